@@ -1,0 +1,134 @@
+//! The Embree 4 backend: safe RAII wrappers over `embree4-sys`. This folder holds all of the
+//! project's `unsafe`, each block with a `SAFETY` note.
+
+mod device;
+mod scene;
+mod sys;
+mod user_geometry;
+
+pub use device::Device;
+pub use scene::{BuildOptions, CommittedScene};
+pub use user_geometry::{AnalyticShape, FaultSink};
+
+use crate::accel::{Accel, Backend};
+use crate::error::Result;
+use crate::geometry::{Hit, Ray, Sphere};
+use crate::scene::Scene;
+use glam::Vec3;
+use std::sync::Arc;
+use sys::{RTCHit, RTCRay, RTCRayHit, INVALID_ID};
+
+/// Embree over a scene. Field order is drop order: the scene before its device.
+pub struct EmbreeAccel<'s> {
+    scene: CommittedScene<'s>,
+    device: Device,
+    faults: Arc<FaultSink>,
+}
+
+fn rtc_ray(ray: &Ray, t_min: f32, t_max: f32) -> RTCRay {
+    RTCRay {
+        org_x: ray.origin.x,
+        org_y: ray.origin.y,
+        org_z: ray.origin.z,
+        tnear: t_min,
+        dir_x: ray.dir.x,
+        dir_y: ray.dir.y,
+        dir_z: ray.dir.z,
+        time: 0.0,
+        tfar: t_max,
+        // Embree 4's default geometry mask is 0x1; all bits set here so every geometry counts.
+        mask: u32::MAX,
+        id: 0,
+        flags: 0,
+    }
+}
+
+impl<'s> EmbreeAccel<'s> {
+    pub fn build(scene: &'s Scene) -> Result<Self> {
+        Self::build_with(scene, BuildOptions::default())
+    }
+
+    pub fn build_with(scene: &'s Scene, opts: BuildOptions) -> Result<Self> {
+        let device = Device::new("verbose=0")?;
+        let faults = Arc::new(FaultSink::default());
+        let committed = CommittedScene::build(&device, scene, &faults, opts)?;
+        Ok(EmbreeAccel {
+            scene: committed,
+            device,
+            faults,
+        })
+    }
+
+    /// A scene of one sphere whose callbacks panic when hit (tests of the FFI boundary).
+    #[doc(hidden)]
+    pub fn panicking_sphere_for_test(sphere: Sphere) -> Result<EmbreeAccel<'static>> {
+        let device = Device::new("verbose=0")?;
+        let faults = Arc::new(FaultSink::default());
+        let committed = CommittedScene::from_shape(&device, AnalyticShape::PanicForTest(sphere), &faults)?;
+        Ok(EmbreeAccel {
+            scene: committed,
+            device,
+            faults,
+        })
+    }
+
+    pub fn device(&self) -> &Device {
+        &self.device
+    }
+}
+
+impl Accel for EmbreeAccel<'_> {
+    fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        let mut rh = RTCRayHit {
+            ray: rtc_ray(ray, t_min, t_max),
+            hit: RTCHit {
+                Ng_x: 0.0,
+                Ng_y: 0.0,
+                Ng_z: 0.0,
+                u: 0.0,
+                v: 0.0,
+                primID: INVALID_ID,
+                geomID: INVALID_ID,
+                instID: [INVALID_ID],
+            },
+        };
+        // SAFETY: the scene is committed and alive; `rh` is a properly aligned RTCRayHit;
+        // null arguments select Embree's defaults.
+        unsafe { sys::rtcIntersect1(self.scene.raw(), &mut rh, std::ptr::null_mut()) };
+        if rh.hit.geomID == INVALID_ID {
+            return None;
+        }
+        let h = &rh.hit;
+        Some(Hit {
+            t: rh.ray.tfar,
+            geom_id: h.geomID,
+            prim_id: h.primID,
+            u: h.u,
+            v: h.v,
+            ng: Vec3::new(h.Ng_x, h.Ng_y, h.Ng_z).normalize_or_zero(),
+        })
+    }
+
+    fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+        let mut r = rtc_ray(ray, t_min, t_max);
+        // SAFETY: as in `intersect`; `r` is a properly aligned RTCRay.
+        unsafe { sys::rtcOccluded1(self.scene.raw(), &mut r, std::ptr::null_mut()) };
+        r.tfar == f32::NEG_INFINITY
+    }
+
+    fn backend(&self) -> Backend {
+        Backend::Embree
+    }
+
+    fn memory_bytes(&self) -> usize {
+        self.device.allocated_bytes()
+    }
+
+    fn prepare_thread(&self) {
+        sys::set_flush_denormals();
+    }
+
+    fn take_fault(&self) -> Option<String> {
+        self.faults.take()
+    }
+}

@@ -1,0 +1,197 @@
+//! An owned, committed Embree scene built from a `scene::Scene`: triangle meshes share the
+//! scene's buffers (no copies), spheres and planes are user geometry.
+
+use super::device::Device;
+use super::sys::{
+    self, RTCBufferType, RTCBuildQuality, RTCFormat, RTCGeometry, RTCGeometryType, RTCScene, RTCSceneFlags,
+};
+use super::user_geometry::{self, AnalyticShape, FaultSink, UserGeometry};
+use crate::error::{Error, Result};
+use crate::scene::{Mesh, Scene, Shape};
+use std::ffi::c_void;
+use std::marker::PhantomData;
+use std::sync::Arc;
+
+/// How the scene is built. `ROBUST` makes Embree's triangle test watertight, like ours.
+#[derive(Clone, Copy, Debug)]
+pub struct BuildOptions {
+    pub quality: RTCBuildQuality,
+    pub flags: RTCSceneFlags,
+}
+
+impl Default for BuildOptions {
+    fn default() -> Self {
+        Self {
+            quality: RTCBuildQuality::MEDIUM,
+            flags: RTCSceneFlags::ROBUST,
+        }
+    }
+}
+
+/// A committed scene. Borrows the `Scene` whose buffers it shares, so they cannot move or be
+/// freed while Embree may read them.
+pub struct CommittedScene<'s> {
+    raw: RTCScene,
+    // The user pointers Embree holds point into these boxes; dropped after `raw` is released.
+    _user: Vec<Box<UserGeometry>>,
+    _shared: PhantomData<&'s Scene>,
+}
+
+// SAFETY: a committed Embree scene is immutable and safe to query from many threads; the user
+// geometry it points to is only read (its FaultSink is a Mutex).
+unsafe impl Send for CommittedScene<'_> {}
+// SAFETY: as above.
+unsafe impl Sync for CommittedScene<'_> {}
+
+/// A geometry handle released on drop (after being attached, the scene holds its own reference).
+struct GeometryHandle(RTCGeometry);
+
+impl Drop for GeometryHandle {
+    fn drop(&mut self) {
+        // SAFETY: we own one reference to this geometry.
+        unsafe { sys::rtcReleaseGeometry(self.0) };
+    }
+}
+
+impl<'s> CommittedScene<'s> {
+    pub fn build(device: &Device, scene: &'s Scene, faults: &Arc<FaultSink>, opts: BuildOptions) -> Result<Self> {
+        // SAFETY: `device` is live.
+        let raw = unsafe { sys::rtcNewScene(device.raw()) };
+        if raw.is_null() {
+            device.check("rtcNewScene")?;
+            return Err(Error::Embree("rtcNewScene returned null".into()));
+        }
+        let mut me = CommittedScene {
+            raw,
+            _user: Vec::new(),
+            _shared: PhantomData,
+        };
+        // SAFETY: `raw` is a live scene, not yet committed.
+        unsafe {
+            sys::rtcSetSceneFlags(raw, opts.flags);
+            sys::rtcSetSceneBuildQuality(raw, opts.quality);
+        }
+        for (gid, object) in scene.objects.iter().enumerate() {
+            let geom_id = gid as u32;
+            let geom = match &object.shape {
+                Shape::Mesh(m) => me.triangle_mesh(device, m, opts)?,
+                Shape::Sphere(s) => me.user_geometry(device, AnalyticShape::Sphere(*s), geom_id, faults)?,
+                Shape::Plane(p) => me.user_geometry(device, AnalyticShape::Plane(*p), geom_id, faults)?,
+            };
+            me.attach(device, geom, geom_id)?;
+        }
+        // SAFETY: every attached geometry is committed and its buffers outlive `'s`.
+        unsafe { sys::rtcCommitScene(raw) };
+        device.check("rtcCommitScene")?;
+        Ok(me)
+    }
+
+    /// A scene holding one user-geometry shape (used by tests to provoke callback faults).
+    #[doc(hidden)]
+    pub fn from_shape(
+        device: &Device,
+        shape: AnalyticShape,
+        faults: &Arc<FaultSink>,
+    ) -> Result<CommittedScene<'static>> {
+        // SAFETY: `device` is live.
+        let raw = unsafe { sys::rtcNewScene(device.raw()) };
+        device.check("rtcNewScene")?;
+        let mut me = CommittedScene {
+            raw,
+            _user: Vec::new(),
+            _shared: PhantomData,
+        };
+        let geom = me.user_geometry(device, shape, 0, faults)?;
+        me.attach(device, geom, 0)?;
+        // SAFETY: the geometry is committed; its user data lives in `me`.
+        unsafe { sys::rtcCommitScene(raw) };
+        device.check("rtcCommitScene")?;
+        Ok(me)
+    }
+
+    pub fn raw(&self) -> RTCScene {
+        self.raw
+    }
+
+    fn attach(&mut self, device: &Device, geom: GeometryHandle, id: u32) -> Result<()> {
+        // SAFETY: both handles are live; ids are unique (indices of scene objects).
+        unsafe { sys::rtcAttachGeometryByID(self.raw, geom.0, id) };
+        device.check("rtcAttachGeometryByID")
+    }
+
+    fn triangle_mesh(&mut self, device: &Device, mesh: &'s Mesh, opts: BuildOptions) -> Result<GeometryHandle> {
+        // SAFETY: `device` is live.
+        let geom = GeometryHandle(unsafe { sys::rtcNewGeometry(device.raw(), RTCGeometryType::TRIANGLE) });
+        device.check("rtcNewGeometry(TRIANGLE)")?;
+        let verts = mesh.positions_padded();
+        let indices = &mesh.indices;
+        // SAFETY: the buffers are borrowed for `'s`, which outlives this scene (PhantomData),
+        // so they stay alive and unmoved while Embree reads them. The vertex array has one
+        // float of padding after the last vertex for Embree's 16-byte loads; strides and
+        // counts match the arrays' layouts ([f32; 3] and [u32; 3], 12 bytes each).
+        unsafe {
+            sys::rtcSetGeometryBuildQuality(geom.0, opts.quality);
+            sys::rtcSetSharedGeometryBuffer(
+                geom.0,
+                RTCBufferType::VERTEX,
+                0,
+                RTCFormat::FLOAT3,
+                verts.as_ptr() as *const c_void,
+                0,
+                12,
+                mesh.vertex_count(),
+            );
+            sys::rtcSetSharedGeometryBuffer(
+                geom.0,
+                RTCBufferType::INDEX,
+                0,
+                RTCFormat::UINT3,
+                indices.as_ptr() as *const c_void,
+                0,
+                12,
+                indices.len(),
+            );
+            sys::rtcCommitGeometry(geom.0);
+        }
+        device.check("triangle mesh")?;
+        Ok(geom)
+    }
+
+    fn user_geometry(
+        &mut self,
+        device: &Device,
+        shape: AnalyticShape,
+        geom_id: u32,
+        faults: &Arc<FaultSink>,
+    ) -> Result<GeometryHandle> {
+        let data = Box::new(UserGeometry {
+            shape,
+            geom_id,
+            faults: Arc::clone(faults),
+        });
+        let user = &*data as *const UserGeometry as *mut c_void;
+        self._user.push(data);
+        // SAFETY: `device` is live.
+        let geom = GeometryHandle(unsafe { sys::rtcNewGeometry(device.raw(), RTCGeometryType::USER) });
+        device.check("rtcNewGeometry(USER)")?;
+        // SAFETY: `user` points into a Box owned by this scene, which outlives the geometry's
+        // use; the callbacks only borrow it. One primitive per geometry.
+        unsafe {
+            sys::rtcSetGeometryUserPrimitiveCount(geom.0, 1);
+            sys::rtcSetGeometryUserData(geom.0, user);
+            sys::rtcSetGeometryBoundsFunction(geom.0, Some(user_geometry::bounds), user);
+            sys::rtcSetGeometryIntersectFunction(geom.0, Some(user_geometry::intersect));
+            sys::rtcSetGeometryOccludedFunction(geom.0, Some(user_geometry::occluded));
+            sys::rtcCommitGeometry(geom.0);
+        }
+        device.check("user geometry")?;
+        Ok(geom)
+    }
+}
+
+impl Drop for CommittedScene<'_> {
+    fn drop(&mut self) {
+        // SAFETY: we own the scene's reference; it releases its geometries.
+        unsafe { sys::rtcReleaseScene(self.raw) };
+    }
+}

@@ -1,0 +1,98 @@
+//! The boundary between shading and intersection: the [`Accel`] trait, and the factory that
+//! builds either backend over a [`Scene`]. The integrator never knows which one answered.
+
+pub mod bvh;
+#[cfg(feature = "embree")]
+pub mod embree;
+
+use crate::error::Result;
+use crate::geometry::{Hit, Ray};
+use crate::scene::Scene;
+use std::fmt;
+use std::str::FromStr;
+
+/// Closest-hit and any-hit queries over a scene's geometry.
+pub trait Accel: Send + Sync {
+    /// The closest hit with `t` in `(t_min, t_max)`.
+    fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit>;
+    /// Whether anything is hit with `t` in `(t_min, t_max)`.
+    fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool;
+    fn backend(&self) -> Backend;
+    /// Bytes held by the acceleration structure itself (not the scene's meshes).
+    fn memory_bytes(&self) -> usize;
+    /// Called once on each thread before it traces (Embree wants FTZ/DAZ set).
+    fn prepare_thread(&self) {}
+    /// A fault caught during tracing (e.g. a panic inside an FFI callback), reported once.
+    fn take_fault(&self) -> Option<String> {
+        None
+    }
+}
+
+/// Which intersection backend answers the rays.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Backend {
+    Embree,
+    Native,
+}
+
+impl Backend {
+    pub const ALL: [Backend; 2] = [Backend::Embree, Backend::Native];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Backend::Embree => "embree",
+            Backend::Native => "native",
+        }
+    }
+
+    /// Whether this build includes the backend.
+    pub fn is_available(self) -> bool {
+        match self {
+            Backend::Embree => cfg!(feature = "embree"),
+            Backend::Native => true,
+        }
+    }
+
+    /// Embree when built in, else native.
+    pub fn default_available() -> Backend {
+        if Backend::Embree.is_available() {
+            Backend::Embree
+        } else {
+            Backend::Native
+        }
+    }
+
+    /// The backends this build has.
+    pub fn available() -> Vec<Backend> {
+        Self::ALL.into_iter().filter(|b| b.is_available()).collect()
+    }
+}
+
+impl fmt::Display for Backend {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Backend {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "embree" => Ok(Backend::Embree),
+            "native" => Ok(Backend::Native),
+            _ => Err(format!("unknown backend '{s}' (expected embree or native)")),
+        }
+    }
+}
+
+/// Builds the acceleration structure of `backend` over `scene`. The result borrows the scene:
+/// Embree shares the meshes' buffers, so they must outlive it and stay where they are.
+pub fn build<'s>(scene: &'s Scene, backend: Backend) -> Result<Box<dyn Accel + 's>> {
+    match backend {
+        Backend::Native => Ok(Box::new(bvh::Bvh::build(scene))),
+        #[cfg(feature = "embree")]
+        Backend::Embree => Ok(Box::new(embree::EmbreeAccel::build(scene)?)),
+        #[cfg(not(feature = "embree"))]
+        Backend::Embree => Err(crate::error::Error::BackendUnavailable("embree".into())),
+    }
+}

@@ -1,0 +1,33 @@
+use glam::Vec3;
+
+/// A ray `P(t) = origin + t·dir`. `dir` need not be unit length; `t` is in units of `dir`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    pub origin: Vec3,
+    pub dir: Vec3,
+}
+
+impl Ray {
+    pub fn new(origin: Vec3, dir: Vec3) -> Self {
+        Self { origin, dir }
+    }
+
+    /// The point at parameter `t`.
+    pub fn at(&self, t: f32) -> Vec3 {
+        self.origin + t * self.dir
+    }
+}
+
+/// What a backend knows about a closest hit. Materials and shading normals are looked up by the
+/// integrator from the scene by `geom_id`/`prim_id`, so both backends feed the same shading code.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    pub t: f32,
+    pub geom_id: u32,
+    pub prim_id: u32,
+    /// Barycentrics in Embree's convention: `p = (1-u-v)·v0 + u·v1 + v·v2`. Zero for analytic shapes.
+    pub u: f32,
+    pub v: f32,
+    /// Unit geometric normal (for triangles `(v1-v0)×(v2-v0)` normalised; outward for spheres).
+    pub ng: Vec3,
+}

@@ -1,0 +1,9 @@
+//! whitted: a CPU Whitted/Hall ray tracer. Embree 4 (FFI) and a native Rust BVH answer the same
+//! ray queries behind [`accel::Accel`]; the integrator in [`render`] shades whatever they return.
+
+pub mod accel;
+pub mod error;
+pub mod geometry;
+pub mod scene;
+
+pub use error::{Error, Result};

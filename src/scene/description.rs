@@ -1,0 +1,139 @@
+//! The TOML scene file of DESIGN.md §4, as serde sees it. Unknown keys are errors, so typos
+//! are caught rather than silently ignored.
+
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+pub type Vec3Desc = [f32; 3];
+
+/// A colour: one number for grey or `[r, g, b]`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum ColorDesc {
+    Scalar(f32),
+    Rgb([f32; 3]),
+}
+
+impl ColorDesc {
+    pub fn rgb(self) -> glam::Vec3 {
+        match self {
+            ColorDesc::Scalar(s) => glam::Vec3::splat(s),
+            ColorDesc::Rgb(c) => glam::Vec3::from(c),
+        }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneDesc {
+    pub camera: CameraDesc,
+    #[serde(default)]
+    pub render: RenderDesc,
+    #[serde(default)]
+    pub lights: Vec<LightDesc>,
+    #[serde(default)]
+    pub materials: BTreeMap<String, MaterialDesc>,
+    #[serde(default)]
+    pub objects: Vec<ObjectDesc>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraDesc {
+    pub position: Vec3Desc,
+    pub look_at: Vec3Desc,
+    #[serde(default = "default_up")]
+    pub up: Vec3Desc,
+    #[serde(default = "default_fov")]
+    pub fov: f32,
+}
+
+fn default_up() -> Vec3Desc {
+    [0.0, 1.0, 0.0]
+}
+
+fn default_fov() -> f32 {
+    45.0
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RenderDesc {
+    pub width: u32,
+    pub height: u32,
+    pub samples: u32,
+    pub max_depth: u32,
+    pub background: ColorDesc,
+    pub ambient: ColorDesc,
+}
+
+impl Default for RenderDesc {
+    fn default() -> Self {
+        Self {
+            width: 640,
+            height: 480,
+            samples: 1,
+            max_depth: 5,
+            background: ColorDesc::Scalar(0.0),
+            ambient: ColorDesc::Scalar(0.1),
+        }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum LightDesc {
+    Point { position: Vec3Desc, intensity: ColorDesc },
+    Directional { direction: Vec3Desc, intensity: ColorDesc },
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialDesc {
+    pub ka: Option<ColorDesc>,
+    pub kd: Option<ColorDesc>,
+    pub ks: Option<ColorDesc>,
+    pub ns: Option<f32>,
+    pub kr: Option<ColorDesc>,
+    pub kt: Option<ColorDesc>,
+    pub nt: Option<f32>,
+    pub ior: Option<f32>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum ObjectDesc {
+    Sphere {
+        center: Vec3Desc,
+        radius: f32,
+        material: Option<String>,
+    },
+    Plane {
+        normal: Vec3Desc,
+        point: Vec3Desc,
+        material: Option<String>,
+    },
+    Mesh {
+        path: String,
+        material: Option<String>,
+        scale: Option<ScaleDesc>,
+        translate: Option<Vec3Desc>,
+    },
+}
+
+/// A uniform scale or one per axis.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum ScaleDesc {
+    Uniform(f32),
+    PerAxis([f32; 3]),
+}
+
+impl ScaleDesc {
+    pub fn vec(self) -> glam::Vec3 {
+        match self {
+            ScaleDesc::Uniform(s) => glam::Vec3::splat(s),
+            ScaleDesc::PerAxis(s) => glam::Vec3::from(s),
+        }
+    }
+}

@@ -1,0 +1,386 @@
+//! The scene: objects (meshes, spheres, planes), materials, lights, camera and render settings,
+//! loaded from a TOML scene file or a bare OBJ. Geometry ids are indices into `objects`, the same
+//! for both backends.
+
+mod camera;
+pub mod description;
+mod light;
+mod material;
+mod mesh;
+pub mod obj;
+
+pub use camera::{Camera, CameraRays};
+pub use light::Light;
+pub use material::Material;
+pub use mesh::Mesh;
+
+use crate::error::{Error, Result};
+use crate::geometry::{Aabb, Plane, Sphere};
+use description::{LightDesc, ObjectDesc, SceneDesc};
+use glam::Vec3;
+use std::collections::HashMap;
+use std::path::Path;
+
+/// Image settings; the CLI may override them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderSettings {
+    pub width: u32,
+    pub height: u32,
+    pub samples: u32,
+    pub max_depth: u32,
+    pub background: Vec3,
+    pub ambient: Vec3,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            width: 640,
+            height: 480,
+            samples: 1,
+            max_depth: 5,
+            background: Vec3::ZERO,
+            ambient: Vec3::splat(0.1),
+        }
+    }
+}
+
+/// One geometry: its shape and its material (an index into `Scene::materials`).
+#[derive(Clone, Debug)]
+pub struct Object {
+    pub shape: Shape,
+    pub material: u32,
+}
+
+#[derive(Clone, Debug)]
+pub enum Shape {
+    Mesh(Mesh),
+    Sphere(Sphere),
+    Plane(Plane),
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Scene {
+    pub objects: Vec<Object>,
+    pub materials: Vec<Material>,
+    pub lights: Vec<Light>,
+    pub camera: Option<Camera>,
+    pub settings: RenderSettings,
+    /// Things the user should hear about that did not stop loading.
+    pub warnings: Vec<String>,
+    bounds: Aabb,
+}
+
+/// How far an infinite plane reaches, in multiples of the scene's size. Embree's user geometry
+/// needs finite bounds; both backends clip planes to this box (`Plane::reach`), so they agree.
+pub const PLANE_REACH_FACTOR: f32 = 1000.0;
+
+impl Scene {
+    /// Loads a `.toml` scene or a bare `.obj` mesh (auto-framed camera, default lights).
+    pub fn load(path: &Path) -> Result<Scene> {
+        match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+            .as_deref()
+        {
+            Some("toml") => Self::from_toml_file(path),
+            Some("obj") => Self::from_obj(path),
+            _ => Err(Error::InvalidInput(format!(
+                "{}: unknown input type (expected a .toml scene or an .obj mesh)",
+                path.display()
+            ))),
+        }
+    }
+
+    pub fn from_toml_file(path: &Path) -> Result<Scene> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        Self::from_toml_str(&text, dir).map_err(|e| match e {
+            Error::InvalidInput(message) => Error::SceneFile {
+                path: path.into(),
+                message,
+            },
+            other => other,
+        })
+    }
+
+    /// Parses a scene; mesh paths are relative to `dir`.
+    pub fn from_toml_str(text: &str, dir: &Path) -> Result<Scene> {
+        let desc: SceneDesc = toml::from_str(text).map_err(|e| Error::InvalidInput(e.to_string().trim_end().into()))?;
+        let mut scene = Scene {
+            materials: vec![Material::default_grey()],
+            ..Default::default()
+        };
+
+        let c = &desc.camera;
+        scene.camera = Some(Camera {
+            position: c.position.into(),
+            look_at: c.look_at.into(),
+            up: c.up.into(),
+            fov: c.fov,
+        });
+        let r = &desc.render;
+        scene.settings = RenderSettings {
+            width: r.width,
+            height: r.height,
+            samples: r.samples,
+            max_depth: r.max_depth,
+            background: r.background.rgb(),
+            ambient: r.ambient.rgb(),
+        };
+        for l in &desc.lights {
+            scene.lights.push(match *l {
+                LightDesc::Point { position, intensity } => Light::Point {
+                    position: position.into(),
+                    intensity: intensity.rgb(),
+                },
+                LightDesc::Directional { direction, intensity } => {
+                    let d = Vec3::from(direction);
+                    if d.length_squared() == 0.0 || !d.is_finite() {
+                        return Err(Error::InvalidInput("directional light with a zero direction".into()));
+                    }
+                    Light::Directional {
+                        direction: d.normalize(),
+                        intensity: intensity.rgb(),
+                    }
+                }
+            });
+        }
+
+        let mut by_name: HashMap<String, u32> = HashMap::new();
+        for (name, m) in &desc.materials {
+            let d = Material::default_grey();
+            let col = |c: Option<description::ColorDesc>, v: Vec3| c.map(|c| c.rgb()).unwrap_or(v);
+            let kd = col(m.kd, d.kd);
+            let mat = Material {
+                name: name.clone(),
+                ka: col(m.ka, kd),
+                kd,
+                ks: col(m.ks, Vec3::ZERO),
+                ns: m.ns.unwrap_or(32.0),
+                kr: col(m.kr, Vec3::ZERO),
+                kt: col(m.kt, Vec3::ZERO),
+                nt: m.nt.unwrap_or(m.ns.unwrap_or(32.0)),
+                ior: m.ior.unwrap_or(1.0),
+            };
+            by_name.insert(name.clone(), scene.materials.len() as u32);
+            scene.materials.push(mat);
+        }
+        let lookup = |name: &Option<String>| -> Result<Option<u32>> {
+            match name {
+                None => Ok(None),
+                Some(n) => by_name
+                    .get(n)
+                    .copied()
+                    .map(Some)
+                    .ok_or_else(|| Error::InvalidInput(format!("unknown material '{n}'"))),
+            }
+        };
+
+        for o in &desc.objects {
+            match o {
+                ObjectDesc::Sphere {
+                    center,
+                    radius,
+                    material,
+                } => {
+                    let center = Vec3::from(*center);
+                    if !(*radius > 0.0 && radius.is_finite()) || !center.is_finite() {
+                        return Err(Error::InvalidInput(format!(
+                            "sphere at {center:?}: radius must be positive and finite, got {radius}"
+                        )));
+                    }
+                    let material = lookup(material)?.unwrap_or(0);
+                    scene.objects.push(Object {
+                        shape: Shape::Sphere(Sphere::new(center, *radius)),
+                        material,
+                    });
+                }
+                ObjectDesc::Plane {
+                    normal,
+                    point,
+                    material,
+                } => {
+                    let n = Vec3::from(*normal);
+                    if n.length_squared() == 0.0 || !n.is_finite() || !Vec3::from(*point).is_finite() {
+                        return Err(Error::InvalidInput(format!("plane with an unusable normal {n:?}")));
+                    }
+                    let material = lookup(material)?.unwrap_or(0);
+                    scene.objects.push(Object {
+                        shape: Shape::Plane(Plane::new(n, (*point).into())),
+                        material,
+                    });
+                }
+                ObjectDesc::Mesh {
+                    path,
+                    material,
+                    scale,
+                    translate,
+                } => {
+                    let over = lookup(material)?;
+                    let file = dir.join(path);
+                    let meshes = obj::load(&file, &mut scene.materials, &mut scene.warnings)?;
+                    let s = scale.map(|s| s.vec()).unwrap_or(Vec3::ONE);
+                    let t = translate.map(Vec3::from).unwrap_or(Vec3::ZERO);
+                    if !s.is_finite() || s.cmpeq(Vec3::ZERO).any() || !t.is_finite() {
+                        return Err(Error::InvalidInput(format!(
+                            "mesh '{path}': scale must be non-zero and finite"
+                        )));
+                    }
+                    for mut lm in meshes {
+                        lm.mesh.transform(s, t);
+                        let material = over.or(lm.material).unwrap_or(0);
+                        scene.objects.push(Object {
+                            shape: Shape::Mesh(lm.mesh),
+                            material,
+                        });
+                    }
+                }
+            }
+        }
+        scene.finish()?;
+        Ok(scene)
+    }
+
+    /// A bare OBJ: camera framed on its bounds, two directional lights, default settings.
+    pub fn from_obj(path: &Path) -> Result<Scene> {
+        let mut scene = Scene {
+            materials: vec![Material::default_grey()],
+            ..Default::default()
+        };
+        for lm in obj::load(path, &mut scene.materials, &mut scene.warnings)? {
+            scene.objects.push(Object {
+                shape: Shape::Mesh(lm.mesh),
+                material: lm.material.unwrap_or(0),
+            });
+        }
+        scene.settings = RenderSettings {
+            width: 800,
+            height: 600,
+            ..Default::default()
+        };
+        scene.camera = Some(scene.framing_camera(40.0));
+        let view = scene
+            .camera
+            .map(|c| (c.look_at - c.position).normalize())
+            .unwrap_or(-Vec3::Z);
+        let right = view.cross(Vec3::Y).normalize_or_zero();
+        scene.lights = vec![
+            // Key from the upper left behind the camera, a dimmer fill from the right.
+            Light::Directional {
+                direction: (view - 0.6 * right - 0.8 * Vec3::Y).normalize(),
+                intensity: Vec3::splat(0.85),
+            },
+            Light::Directional {
+                direction: (view + 0.8 * right - 0.2 * Vec3::Y).normalize(),
+                intensity: Vec3::splat(0.3),
+            },
+        ];
+        scene.finish()?;
+        Ok(scene)
+    }
+
+    /// A camera that sees the whole of the finite geometry, from the front and a little above.
+    pub fn framing_camera(&self, fov: f32) -> Camera {
+        let b = self.geometry_bounds();
+        let (center, radius) = if b.is_empty() {
+            (Vec3::ZERO, 1.0)
+        } else {
+            (b.center(), (0.5 * b.diagonal()).max(1e-6))
+        };
+        let dist = radius / (0.5 * fov.to_radians()).sin() * 1.05;
+        let dir = Vec3::new(0.35, 0.3, 1.0).normalize();
+        Camera {
+            position: center + dir * dist,
+            look_at: center,
+            up: Vec3::Y,
+            fov,
+        }
+    }
+
+    /// Bounds of the finite geometry (meshes and spheres).
+    pub fn geometry_bounds(&self) -> Aabb {
+        let mut b = Aabb::EMPTY;
+        for o in &self.objects {
+            match &o.shape {
+                Shape::Mesh(m) => b = b.union(&m.bounds()),
+                Shape::Sphere(s) => b = b.union(&s.bounds()),
+                Shape::Plane(_) => {}
+            }
+        }
+        b
+    }
+
+    /// Checks settings and camera, and gives planes their reach.
+    pub fn finish(&mut self) -> Result<()> {
+        let s = &self.settings;
+        if s.width == 0 || s.height == 0 {
+            return Err(Error::InvalidInput(format!(
+                "image size {}x{} has no pixels",
+                s.width, s.height
+            )));
+        }
+        if s.samples == 0 {
+            return Err(Error::InvalidInput("samples must be at least 1".into()));
+        }
+        if self.camera.is_none() {
+            self.camera = Some(self.framing_camera(45.0));
+        }
+        if let Some(c) = &self.camera {
+            c.validate().map_err(Error::InvalidInput)?;
+        }
+        // Everything a ray can reach from: geometry, the eye, point lights.
+        let mut b = self.geometry_bounds();
+        if let Some(c) = &self.camera {
+            b.grow(c.position);
+            b.grow(c.look_at);
+        }
+        for l in &self.lights {
+            if let Light::Point { position, .. } = l {
+                b.grow(*position);
+            }
+        }
+        for o in &self.objects {
+            if let Shape::Plane(p) = &o.shape {
+                // Include the foot of the plane so a plane far from everything is still seen.
+                b.grow(-p.d * p.normal);
+            }
+        }
+        self.bounds = b;
+        let half = PLANE_REACH_FACTOR * b.diagonal().max(1.0);
+        let reach = Aabb::new(b.center() - Vec3::splat(half), b.center() + Vec3::splat(half));
+        for o in &mut self.objects {
+            if let Shape::Plane(p) = &mut o.shape {
+                p.reach = reach;
+            }
+        }
+        Ok(())
+    }
+
+    pub fn camera(&self) -> Camera {
+        self.camera.unwrap_or_else(|| self.framing_camera(45.0))
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.objects
+            .iter()
+            .map(|o| {
+                if let Shape::Mesh(m) = &o.shape {
+                    m.triangle_count()
+                } else {
+                    0
+                }
+            })
+            .sum()
+    }
+
+    pub fn count(&self, f: impl Fn(&Shape) -> bool) -> usize {
+        self.objects.iter().filter(|o| f(&o.shape)).count()
+    }
+
+    /// The material of a geometry.
+    pub fn material(&self, geom_id: u32) -> &Material {
+        &self.materials[self.objects[geom_id as usize].material as usize]
+    }
+}

@@ -1,0 +1,137 @@
+//! OBJ/MTL loading through tobj: n-gons fan-triangulated, one mesh per OBJ object/group,
+//! a missing or broken MTL replaced by the default material with a warning.
+
+use super::{Material, Mesh};
+use crate::error::{Error, Result};
+use glam::Vec3;
+use std::path::Path;
+
+/// A mesh from an OBJ with the index of its material in the list passed to [`load`]
+/// (`None`: the file gave it none).
+pub struct LoadedMesh {
+    pub mesh: Mesh,
+    pub material: Option<u32>,
+}
+
+/// Loads every object of an OBJ file. MTL materials are appended to `materials`; problems that
+/// do not stop the render are pushed to `warnings`.
+pub fn load(path: &Path, materials: &mut Vec<Material>, warnings: &mut Vec<String>) -> Result<Vec<LoadedMesh>> {
+    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    if meta.is_dir() {
+        return Err(Error::Obj {
+            path: path.into(),
+            message: "is a directory, not an OBJ file".into(),
+        });
+    }
+    let options = tobj::LoadOptions {
+        triangulate: true,
+        single_index: true,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let (models, mtl) = tobj::load_obj(path, &options).map_err(|e| Error::Obj {
+        path: path.into(),
+        message: describe_tobj_error(&e),
+    })?;
+
+    let base = materials.len() as u32;
+    match mtl {
+        Ok(mtls) => materials.extend(mtls.iter().map(from_mtl)),
+        Err(tobj::LoadError::GenericFailure) if !mentions_mtllib(path) => {}
+        Err(e) => warnings.push(format!(
+            "{}: material library unusable ({}); using the default material",
+            path.display(),
+            describe_tobj_error(&e)
+        )),
+    }
+    let n_mtl = materials.len() as u32 - base;
+
+    let mut out = Vec::with_capacity(models.len());
+    let mut dropped = 0;
+    for model in models {
+        let m = model.mesh;
+        if m.indices.is_empty() {
+            continue;
+        }
+        let tris: Vec<[u32; 3]> = m.indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        let normals: Vec<Vec3> = if m.normals.len() == m.positions.len() {
+            m.normals
+                .chunks_exact(3)
+                .map(|n| Vec3::new(n[0], n[1], n[2]).normalize_or_zero())
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let (mesh, d) = Mesh::new(model.name, m.positions, normals, tris).map_err(|message| Error::Obj {
+            path: path.into(),
+            message,
+        })?;
+        dropped += d;
+        if mesh.triangle_count() == 0 {
+            continue;
+        }
+        let material = m.material_id.filter(|&i| (i as u32) < n_mtl).map(|i| base + i as u32);
+        out.push(LoadedMesh { mesh, material });
+    }
+    if dropped > 0 {
+        warnings.push(format!(
+            "{}: skipped {dropped} degenerate (zero-area) faces",
+            path.display()
+        ));
+    }
+    if out.is_empty() {
+        return Err(Error::Obj {
+            path: path.into(),
+            message: "no triangles to render (the file has no faces, or only points and lines)".into(),
+        });
+    }
+    Ok(out)
+}
+
+/// tobj reports a missing `mtllib` line and a missing file the same way; tell them apart.
+fn mentions_mtllib(path: &Path) -> bool {
+    std::fs::read(path)
+        .map(|b| b.windows(6).any(|w| w == b"mtllib"))
+        .unwrap_or(false)
+}
+
+fn describe_tobj_error(e: &tobj::LoadError) -> String {
+    use tobj::LoadError::*;
+    match e {
+        OpenFileFailed => "cannot open the file".into(),
+        ReadError => "read error (not a text OBJ file?)".into(),
+        UnrecognizedCharacter => "unrecognised character".into(),
+        PositionParseError => "malformed vertex position (v)".into(),
+        NormalParseError => "malformed vertex normal (vn)".into(),
+        TexcoordParseError => "malformed texture coordinate (vt)".into(),
+        FaceParseError => "malformed face (f)".into(),
+        MaterialParseError => "malformed material".into(),
+        InvalidObjectName => "invalid object name".into(),
+        InvalidPolygon => "invalid polygon".into(),
+        FaceVertexOutOfBounds => "face refers to a vertex that does not exist".into(),
+        FaceTexCoordOutOfBounds => "face refers to a texture coordinate that does not exist".into(),
+        FaceNormalOutOfBounds => "face refers to a normal that does not exist".into(),
+        FaceColorOutOfBounds => "face refers to a colour that does not exist".into(),
+        ColorParseError => "malformed vertex colour".into(),
+        ScalingByZeroError => "scaling by zero".into(),
+        InvalidLoadOptionConfig => "invalid load options".into(),
+        GenericFailure => "cannot load".into(),
+    }
+}
+
+/// MTL → the seed's coefficients.
+pub fn from_mtl(m: &tobj::Material) -> Material {
+    let c = |v: Option<[f32; 3]>, d: f32| v.map(Vec3::from).unwrap_or(Vec3::splat(d));
+    let kd = c(m.diffuse, 0.7);
+    Material {
+        name: m.name.clone(),
+        ka: c(m.ambient, 0.0).max(Vec3::ZERO),
+        kd,
+        ks: c(m.specular, 0.0),
+        ns: m.shininess.unwrap_or(1.0).max(1.0),
+        kr: Vec3::ZERO,
+        kt: Vec3::ZERO,
+        nt: m.shininess.unwrap_or(1.0).max(1.0),
+        ior: m.optical_density.unwrap_or(1.0),
+    }
+}
