@@ -2,8 +2,11 @@
 //! ray queries behind [`accel::Accel`]; the integrator in [`render`] shades whatever they return.
 
 pub mod accel;
+pub mod cli;
 pub mod error;
+pub mod generate;
 pub mod geometry;
+pub mod render;
 pub mod scene;
 
 pub use error::{Error, Result};

@@ -2,12 +2,14 @@
 //! functions: the native BVH directly, Embree through its user-geometry callbacks.
 
 mod aabb;
+mod offset;
 mod plane;
 mod ray;
 mod sphere;
 pub mod triangle;
 
 pub use aabb::Aabb;
+pub use offset::offset_ray_origin;
 pub use plane::Plane;
 pub use ray::{Hit, Ray};
 pub use sphere::Sphere;

@@ -83,8 +83,25 @@ impl Default for RenderDesc {
 #[derive(Debug, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
 pub enum LightDesc {
-    Point { position: Vec3Desc, intensity: ColorDesc },
-    Directional { direction: Vec3Desc, intensity: ColorDesc },
+    Point {
+        position: Vec3Desc,
+        intensity: ColorDesc,
+        /// `"none"` (the seed's default) or `"inverse_square"`.
+        #[serde(default)]
+        falloff: Falloff,
+    },
+    Directional {
+        direction: Vec3Desc,
+        intensity: ColorDesc,
+    },
+}
+
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Falloff {
+    #[default]
+    None,
+    InverseSquare,
 }
 
 #[derive(Debug, Deserialize)]

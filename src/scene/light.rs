@@ -2,24 +2,35 @@
 
 use glam::Vec3;
 
-/// A light: `intensity` is RGB. Point lights have no falloff (as in the seed).
+/// A light: `intensity` is RGB. Point lights have no falloff (as in the seed) unless
+/// `inverse_square` is set.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Light {
     Point {
         position: Vec3,
         intensity: Vec3,
+        inverse_square: bool,
     },
     /// `direction` is the way the light travels (unit length).
-    Directional {
-        direction: Vec3,
-        intensity: Vec3,
-    },
+    Directional { direction: Vec3, intensity: Vec3 },
 }
 
 impl Light {
     pub fn intensity(&self) -> Vec3 {
         match *self {
             Light::Point { intensity, .. } | Light::Directional { intensity, .. } => intensity,
+        }
+    }
+
+    /// The intensity arriving at distance `dist`.
+    pub fn intensity_at(&self, dist: f32) -> Vec3 {
+        match *self {
+            Light::Point {
+                intensity,
+                inverse_square: true,
+                ..
+            } => intensity / (dist * dist).max(f32::MIN_POSITIVE),
+            _ => self.intensity(),
         }
     }
 

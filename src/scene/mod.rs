@@ -131,9 +131,14 @@ impl Scene {
         };
         for l in &desc.lights {
             scene.lights.push(match *l {
-                LightDesc::Point { position, intensity } => Light::Point {
+                LightDesc::Point {
+                    position,
+                    intensity,
+                    falloff,
+                } => Light::Point {
                     position: position.into(),
                     intensity: intensity.rgb(),
+                    inverse_square: falloff == description::Falloff::InverseSquare,
                 },
                 LightDesc::Directional { direction, intensity } => {
                     let d = Vec3::from(direction);

@@ -1,0 +1,86 @@
+//! Command-line arguments (clap derive), turned into checked settings by the library.
+
+use crate::accel::Backend;
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "whitted",
+    version,
+    about = "A Whitted/Hall ray tracer with Embree 4 and native BVH backends"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Render a .toml scene or a bare .obj mesh to PNG.
+    Render(RenderArgs),
+    /// Write a deterministic generated mesh as OBJ.
+    Generate(GenerateArgs),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BackendArg {
+    Embree,
+    Native,
+}
+
+impl From<BackendArg> for Backend {
+    fn from(b: BackendArg) -> Backend {
+        match b {
+            BackendArg::Embree => Backend::Embree,
+            BackendArg::Native => Backend::Native,
+        }
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// A .toml scene or an .obj mesh.
+    pub input: PathBuf,
+    /// Output image (.png); defaults to the input's name with .png.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Intersection backend (default: embree when built in).
+    #[arg(long, value_enum)]
+    pub backend: Option<BackendArg>,
+    #[arg(long)]
+    pub width: Option<u32>,
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Samples per pixel (a stratified jittered grid; 1 = the pixel centre).
+    #[arg(long)]
+    pub samples: Option<u32>,
+    /// Specular bounces after the primary hit (0 = local shading only).
+    #[arg(long)]
+    pub max_depth: Option<u32>,
+    /// Render threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Exposure in stops applied before PNG encoding.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub exposure: f32,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Shape {
+    Torus,
+    BumpySphere,
+}
+
+#[derive(Args, Debug)]
+pub struct GenerateArgs {
+    /// What to generate.
+    #[arg(value_enum)]
+    pub shape: Shape,
+    /// Output .obj file.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Approximate triangle count.
+    #[arg(long, default_value_t = 2048)]
+    pub triangles: u64,
+}

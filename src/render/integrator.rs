@@ -1,0 +1,290 @@
+//! The recursive Whitted/Hall integrator of DESIGN.md §3:
+//!
+//! `I = Ia·ka + Σ_i Ii·[kd (N·L) + ks (N·H)^ns | kt (N·H')^nt] + kr·Ir + kt·It`
+//!
+//! The bracket is chosen a priori per light: the Blinn highlight when the light is on the
+//! viewer's side of the surface, Hall's transmitted highlight when it shines through a
+//! transparent surface towards the viewer. Only specular-to-specular transport is global.
+
+use super::stats::RayCounts;
+use crate::accel::Accel;
+use crate::geometry::{offset_ray_origin, Hit, Ray};
+use crate::scene::{Material, Scene, Shape};
+use glam::Vec3;
+
+/// A branch whose accumulated weight falls below this contributes nothing visible.
+pub const MIN_WEIGHT: f32 = 1e-3;
+/// Transparent occluders a shadow ray may pass through before it counts as blocked.
+const MAX_SHADOW_LAYERS: u32 = 16;
+
+/// The shading frame at a hit, with both normals facing the side the ray came from.
+pub struct Surface<'a> {
+    pub p: Vec3,
+    /// Geometric normal, facing the incoming ray.
+    pub ng: Vec3,
+    /// Shading normal (interpolated `vn` where the mesh has them), facing the incoming ray.
+    pub ns: Vec3,
+    /// Whether the ray arrived on the outside (the side the stored normal points to).
+    pub front: bool,
+    pub material: &'a Material,
+}
+
+pub struct Whitted<'a> {
+    pub scene: &'a Scene,
+    pub accel: &'a dyn Accel,
+    pub max_depth: u32,
+    transparent_scene: bool,
+}
+
+impl<'a> Whitted<'a> {
+    pub fn new(scene: &'a Scene, accel: &'a dyn Accel) -> Self {
+        let transparent_scene = scene.materials.iter().any(|m| m.kt.max_element() > 0.0);
+        Self {
+            scene,
+            accel,
+            max_depth: scene.settings.max_depth,
+            transparent_scene,
+        }
+    }
+
+    /// The outward shading normal at a hit, in world space, not flipped towards the viewer.
+    pub fn shading_normal(&self, ray: &Ray, hit: &Hit) -> Vec3 {
+        match &self.scene.objects[hit.geom_id as usize].shape {
+            Shape::Mesh(m) if !m.normals.is_empty() => {
+                let [a, b, c] = m.indices[hit.prim_id as usize];
+                let n = m.normals[a as usize] * (1.0 - hit.u - hit.v)
+                    + m.normals[b as usize] * hit.u
+                    + m.normals[c as usize] * hit.v;
+                let n = n.normalize_or_zero();
+                if n == Vec3::ZERO {
+                    hit.ng
+                } else {
+                    n
+                }
+            }
+            Shape::Sphere(s) => s.normal_at(ray.at(hit.t)).normalize(),
+            _ => hit.ng,
+        }
+    }
+
+    pub fn surface(&self, ray: &Ray, hit: &Hit) -> Surface<'a> {
+        let p = ray.at(hit.t);
+        let front = hit.ng.dot(ray.dir) < 0.0;
+        let ng = if front { hit.ng } else { -hit.ng };
+        let mut ns = self.shading_normal(ray, hit);
+        if ns.dot(hit.ng) < 0.0 {
+            ns = -ns; // a `vn` pointing against the winding: trust the winding
+        }
+        if !front {
+            ns = -ns;
+        }
+        // A shading normal that faces away from the viewer would send rays through the surface.
+        if ns.dot(-ray.dir) <= 0.0 {
+            ns = ng;
+        }
+        Surface {
+            p,
+            ng,
+            ns,
+            front,
+            material: self.scene.material(hit.geom_id),
+        }
+    }
+
+    /// Radiance arriving along `ray` (`dir` unit length). `weight` is the product of the
+    /// coefficients that led here, for the contribution cut-off.
+    pub fn radiance(&self, ray: &Ray, depth: u32, weight: Vec3, counts: &mut RayCounts) -> Vec3 {
+        match self.accel.intersect(ray, 0.0, f32::INFINITY) {
+            Some(hit) => self.shade(ray, &hit, depth, weight, counts),
+            None => self.scene.settings.background,
+        }
+    }
+
+    pub fn shade(&self, ray: &Ray, hit: &Hit, depth: u32, weight: Vec3, counts: &mut RayCounts) -> Vec3 {
+        let s = self.surface(ray, hit);
+        let m = s.material;
+        let i = ray.dir;
+        let v = -i;
+        let mut color = self.scene.settings.ambient * m.ka + self.direct(&s, v, counts);
+
+        if depth >= self.max_depth {
+            return color;
+        }
+        let cos1 = s.ns.dot(v).max(0.0);
+        let mut kr = m.kr;
+        let kt = m.kt;
+        if kt.max_element() > 0.0 && (weight * kt).max_element() >= MIN_WEIGHT {
+            // Relative index across the surface: entering goes from 1 to ior, leaving back.
+            let eta = if s.front { m.ior } else { 1.0 / m.ior };
+            match refract(i, s.ns, cos1, eta) {
+                Some(t) if t.dot(s.ng) < 0.0 => {
+                    let origin = offset_ray_origin(s.p, -s.ng);
+                    counts.refraction += 1;
+                    color += kt * self.radiance(&Ray::new(origin, t), depth + 1, weight * kt, counts);
+                }
+                // Total internal reflection: the transmitted share goes to the reflected ray.
+                _ => kr += kt,
+            }
+        }
+        if kr.max_element() > 0.0 && (weight * kr).max_element() >= MIN_WEIGHT {
+            let mut r = reflect(i, s.ns, cos1);
+            if r.dot(s.ng) <= 0.0 {
+                r = reflect(i, s.ng, s.ng.dot(v)); // the shading normal would reflect into the surface
+            }
+            let origin = offset_ray_origin(s.p, s.ng);
+            counts.reflection += 1;
+            color += kr * self.radiance(&Ray::new(origin, r), depth + 1, weight * kr, counts);
+        }
+        color
+    }
+
+    /// The local model's light terms, with shadows.
+    fn direct(&self, s: &Surface, v: Vec3, counts: &mut RayCounts) -> Vec3 {
+        let m = s.material;
+        let mut sum = Vec3::ZERO;
+        for light in &self.scene.lights {
+            let (l, dist) = light.towards(s.p);
+            let ndl = s.ns.dot(l);
+            let viewer_side = s.ng.dot(l) > 0.0;
+            if viewer_side && ndl > 0.0 {
+                if (m.kd + m.ks).max_element() <= 0.0 {
+                    continue;
+                }
+                let vis = self.transmittance(offset_ray_origin(s.p, s.ng), l, dist, counts);
+                if vis == Vec3::ZERO {
+                    continue;
+                }
+                let h = (l + v).normalize();
+                let spec = s.ns.dot(h).max(0.0).powf(m.ns);
+                sum += light.intensity_at(dist) * vis * (m.kd * ndl + m.ks * spec);
+            } else if !viewer_side && m.kt.max_element() > 0.0 {
+                // Hall's transmitted highlight: the light is on the far side of a transparent
+                // surface. eta = (index on the viewer's side) / (index on the light's side).
+                let eta = if s.front { 1.0 / m.ior } else { m.ior };
+                let Some(h) = transmitted_half_vector(l, v, eta) else {
+                    continue;
+                };
+                let vis = self.transmittance(offset_ray_origin(s.p, -s.ng), l, dist, counts);
+                if vis == Vec3::ZERO {
+                    continue;
+                }
+                let spec = s.ns.dot(h).max(0.0).powf(m.nt);
+                sum += light.intensity_at(dist) * vis * m.kt * spec;
+            }
+        }
+        sum
+    }
+
+    /// How much light gets from `origin` to a light `dist` away along `l`: 1 if unblocked,
+    /// 0 behind an opaque object, the product of the `kt` of transparent occluders otherwise.
+    fn transmittance(&self, origin: Vec3, l: Vec3, dist: f32, counts: &mut RayCounts) -> Vec3 {
+        counts.shadow += 1;
+        let mut ray = Ray::new(origin, l);
+        if !self.transparent_scene {
+            return if self.accel.occluded(&ray, 0.0, dist) {
+                Vec3::ZERO
+            } else {
+                Vec3::ONE
+            };
+        }
+        let mut through = Vec3::ONE;
+        let mut remaining = dist;
+        for _ in 0..MAX_SHADOW_LAYERS {
+            let Some(hit) = self.accel.intersect(&ray, 0.0, remaining) else {
+                return through;
+            };
+            let kt = self.scene.material(hit.geom_id).kt;
+            through *= kt;
+            if through.max_element() < MIN_WEIGHT {
+                return Vec3::ZERO;
+            }
+            let p = ray.at(hit.t);
+            let ng_away = if hit.ng.dot(l) > 0.0 { hit.ng } else { -hit.ng };
+            let next = offset_ray_origin(p, ng_away);
+            remaining -= (next - ray.origin).dot(l);
+            if remaining <= 0.0 {
+                return through;
+            }
+            ray = Ray::new(next, l);
+            counts.shadow += 1;
+        }
+        Vec3::ZERO
+    }
+}
+
+/// `R = I + 2 N cosθ`, `cosθ = −N·I`.
+pub fn reflect(i: Vec3, n: Vec3, cos: f32) -> Vec3 {
+    (i + 2.0 * cos * n).normalize()
+}
+
+/// Snell refraction of unit `i` through a surface with unit normal `n` facing the incoming
+/// side, `cos1 = −N·I`, relative index `eta = η2/η1`:
+/// `T = (1/η) I − (cos θ2 − (1/η) cos θ1) N`. `None` on total internal reflection.
+pub fn refract(i: Vec3, n: Vec3, cos1: f32, eta: f32) -> Option<Vec3> {
+    let inv = 1.0 / eta;
+    let radicand = 1.0 - inv * inv * (1.0 - cos1 * cos1);
+    if radicand < 0.0 {
+        return None;
+    }
+    let cos2 = radicand.sqrt();
+    Some((inv * i - (cos2 - inv * cos1) * n).normalize())
+}
+
+/// Hall's transmitted-highlight half vector `H' = −(L_in − ηV)/(η − 1)`, normalised, where
+/// `L_in = −l` is the light's direction of travel, `l` and `v` point from the surface to the
+/// light and the viewer, and `eta` = (index on the viewer's side) / (index on the light's
+/// side). It equals the surface normal exactly when `l` refracts into `v` by Snell's law
+/// (so the highlight peaks when light, point and eye are collinear through a flat surface),
+/// and the division by `η − 1` turns it to the viewer's side for η above and below 1.
+/// `None` when both sides have the same index (no refraction, no highlight).
+pub fn transmitted_half_vector(l: Vec3, v: Vec3, eta: f32) -> Option<Vec3> {
+    if (eta - 1.0).abs() < 1e-6 {
+        return None;
+    }
+    let h = -(-l - eta * v) / (eta - 1.0);
+    let h = h.normalize_or_zero();
+    (h != Vec3::ZERO).then_some(h)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reflection_mirrors_about_the_normal() {
+        let i = Vec3::new(1.0, -1.0, 0.0).normalize();
+        let r = reflect(i, Vec3::Y, -Vec3::Y.dot(i));
+        assert!((r - Vec3::new(1.0, 1.0, 0.0).normalize()).length() < 1e-6);
+    }
+
+    #[test]
+    fn refraction_obeys_snell() {
+        let i = Vec3::new(0.5f32.sqrt(), -(0.5f32.sqrt()), 0.0);
+        let n = Vec3::Y;
+        let t = refract(i, n, -n.dot(i), 1.5).unwrap();
+        let sin1 = i.x;
+        let sin2 = t.x;
+        assert!((sin1 - 1.5 * sin2).abs() < 1e-6);
+        assert!(t.y < 0.0);
+        // Leaving glass past the critical angle (41.8°): total internal reflection.
+        assert!(refract(i, n, -n.dot(i), 1.0 / 1.5).is_none());
+        // Head-on: straight through.
+        assert!((refract(-Vec3::Y, n, 1.0, 1.5).unwrap() - -Vec3::Y).length() < 1e-6);
+    }
+
+    #[test]
+    fn transmitted_half_vector_is_the_normal_for_a_snell_pair() {
+        // Light below a glass surface (index 1.5), viewer above in air; the refracted light ray.
+        let n = Vec3::Y;
+        let l_in = Vec3::new(0.3, 1.0, 0.0).normalize(); // travelling up, inside the glass
+        let v = refract(l_in, -n, n.dot(l_in), 1.0 / 1.5).unwrap(); // out into the air
+        let h = transmitted_half_vector(-l_in, v, 1.0 / 1.5).unwrap();
+        assert!((h - n).length() < 1e-5, "{h:?}");
+        // And with the media swapped (viewer in the denser medium).
+        let l_in = Vec3::new(0.3, 1.0, 0.0).normalize();
+        let v = refract(l_in, -n, n.dot(l_in), 1.5).unwrap();
+        let h = transmitted_half_vector(-l_in, v, 1.5).unwrap();
+        assert!((h - n).length() < 1e-5, "{h:?}");
+        assert!(transmitted_half_vector(-Vec3::Y, Vec3::Y, 1.0).is_none());
+    }
+}

@@ -1,0 +1,93 @@
+//! Writing images. Files are written beside their destination under a temporary name and
+//! renamed into place, so a failed render never leaves a truncated image or destroys one.
+
+use super::Film;
+use crate::error::{Error, Result};
+use std::path::{Path, PathBuf};
+
+/// Linear → sRGB-encoded 8-bit, after exposure (in stops) and clamping.
+pub fn to_srgb8(c: f32) -> u8 {
+    let c = if c.is_finite() { c.clamp(0.0, 1.0) } else { 0.0 };
+    let s = if c <= 0.003_130_8 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    };
+    (s * 255.0 + 0.5) as u8
+}
+
+/// The image formats we write, chosen by file extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    Png,
+}
+
+pub fn format_of(path: &Path) -> Result<Format> {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase())
+        .as_deref()
+    {
+        Some("png") => Ok(Format::Png),
+        _ => Err(Error::InvalidInput(format!(
+            "{}: output must be a .png file",
+            path.display()
+        ))),
+    }
+}
+
+/// PNG, 8-bit sRGB; `exposure` in stops scales the linear values by `2^exposure`.
+pub fn write_png(path: &Path, film: &Film, exposure: f32) -> Result<()> {
+    let scale = exposure.exp2();
+    let mut bytes = Vec::with_capacity(film.pixels.len() * 3);
+    for p in &film.pixels {
+        let c = *p * scale;
+        bytes.extend([to_srgb8(c.x), to_srgb8(c.y), to_srgb8(c.z)]);
+    }
+    atomic_write(path, |tmp| {
+        image::save_buffer(tmp, &bytes, film.width, film.height, image::ExtendedColorType::Rgb8)
+            .map_err(|e| e.to_string())
+    })
+}
+
+/// Writes through `write` to a temporary file beside `path`, then renames it into place.
+pub fn atomic_write(path: &Path, write: impl FnOnce(&Path) -> std::result::Result<(), String>) -> Result<()> {
+    let tmp = temp_path(path);
+    let result = write(&tmp).and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
+    if let Err(message) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(Error::Output {
+            path: path.into(),
+            message,
+        });
+    }
+    Ok(())
+}
+
+fn temp_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    // Keep the extension last: the image crate picks the encoder from it.
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    path.with_file_name(format!(".{name}.{}.tmp.{ext}", std::process::id()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn srgb_encoding_endpoints() {
+        assert_eq!(to_srgb8(0.0), 0);
+        assert_eq!(to_srgb8(1.0), 255);
+        assert_eq!(to_srgb8(2.0), 255);
+        assert_eq!(to_srgb8(f32::NAN), 0);
+        assert_eq!(to_srgb8(0.5), 188);
+    }
+}

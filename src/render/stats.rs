@@ -1,0 +1,43 @@
+//! Ray counts by kind, gathered per tile and summed.
+
+use std::ops::AddAssign;
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RayCounts {
+    pub primary: u64,
+    pub shadow: u64,
+    pub reflection: u64,
+    pub refraction: u64,
+}
+
+impl RayCounts {
+    pub fn total(&self) -> u64 {
+        self.primary + self.shadow + self.reflection + self.refraction
+    }
+}
+
+impl AddAssign for RayCounts {
+    fn add_assign(&mut self, o: Self) {
+        self.primary += o.primary;
+        self.shadow += o.shadow;
+        self.reflection += o.reflection;
+        self.refraction += o.refraction;
+    }
+}
+
+/// What a render did and how long it took.
+#[derive(Clone, Debug, Default)]
+pub struct RenderStats {
+    pub rays: RayCounts,
+    pub seconds: f64,
+}
+
+impl RenderStats {
+    pub fn mrays_per_second(&self) -> f64 {
+        if self.seconds > 0.0 {
+            self.rays.total() as f64 / self.seconds / 1e6
+        } else {
+            0.0
+        }
+    }
+}
