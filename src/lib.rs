@@ -8,5 +8,6 @@ pub mod generate;
 pub mod geometry;
 pub mod render;
 pub mod scene;
+pub mod validate;
 
 pub use error::{Error, Result};

@@ -72,8 +72,15 @@ impl Aabb {
         p.cmpge(self.min).all() && p.cmple(self.max).all()
     }
 
-    /// Slab test against a ray given its reciprocal direction; returns the entry distance.
-    /// `min`/`max` of f32 ignore the NaN that `0·inf` gives for axis-parallel rays on a slab.
+    /// The reciprocal of a ray direction for [`Aabb::hit`], clamped to finite values so that an
+    /// axis-parallel ray lying exactly on a slab computes `0·big = 0` rather than `0·inf = NaN`.
+    #[inline(always)]
+    pub fn inv_dir(dir: Vec3) -> Vec3 {
+        dir.recip().clamp(Vec3::splat(-f32::MAX), Vec3::splat(f32::MAX))
+    }
+
+    /// Slab test against a ray given its reciprocal direction (from [`Aabb::inv_dir`]);
+    /// returns the entry distance. Boxes are closed: a ray touching a face hits.
     #[inline(always)]
     pub fn hit(&self, origin: Vec3, inv_dir: Vec3, t_min: f32, t_max: f32) -> Option<f32> {
         let t0 = (self.min - origin) * inv_dir;
@@ -107,7 +114,7 @@ mod tests {
     fn slab_test_handles_axis_parallel_rays() {
         let b = Aabb::new(Vec3::ZERO, Vec3::ONE);
         let dir = Vec3::new(1.0, 0.0, 0.0);
-        let inv = dir.recip();
+        let inv = Aabb::inv_dir(dir);
         // Origin exactly on the y = 0 slab: 0·inf is NaN, which min/max must ignore.
         assert!(b.hit(Vec3::new(-1.0, 0.0, 0.5), inv, 0.0, f32::INFINITY).is_some());
         assert!(b.hit(Vec3::new(-1.0, 2.0, 0.5), inv, 0.0, f32::INFINITY).is_none());

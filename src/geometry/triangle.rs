@@ -156,7 +156,8 @@ mod tests {
             Vec3::new(0.0, 1.0, 0.0),
         ];
         let mut misses = 0;
-        for i in 0..=1000 {
+        // Interior points of the diagonal (its ends are corners of the square the two make).
+        for i in 1..1000 {
             let s = i as f32 / 1000.0;
             let p = Vec3::new(1.0 - s, s, 0.0);
             // Slightly oblique so the shear is non-trivial.

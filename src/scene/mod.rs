@@ -68,7 +68,6 @@ pub struct Scene {
     pub settings: RenderSettings,
     /// Things the user should hear about that did not stop loading.
     pub warnings: Vec<String>,
-    bounds: Aabb,
 }
 
 /// How far an infinite plane reaches, in multiples of the scene's size. Embree's user geometry
@@ -191,7 +190,7 @@ impl Scene {
                     material,
                 } => {
                     let center = Vec3::from(*center);
-                    if !(*radius > 0.0 && radius.is_finite()) || !center.is_finite() {
+                    if !(*radius > 0.0 && radius.is_finite() && center.is_finite()) {
                         return Err(Error::InvalidInput(format!(
                             "sphere at {center:?}: radius must be positive and finite, got {radius}"
                         )));
@@ -352,7 +351,6 @@ impl Scene {
                 b.grow(-p.d * p.normal);
             }
         }
-        self.bounds = b;
         let half = PLANE_REACH_FACTOR * b.diagonal().max(1.0);
         let reach = Aabb::new(b.center() - Vec3::splat(half), b.center() + Vec3::splat(half));
         for o in &mut self.objects {

@@ -6,7 +6,7 @@ use crate::geometry::Aabb;
 use glam::Vec3;
 
 const BINS: usize = 16;
-const MAX_LEAF: usize = 8;
+pub(super) const MAX_LEAF: usize = 8;
 /// Cost of a traversal step relative to one primitive test.
 const TRAVERSAL_COST: f32 = 1.0;
 /// Below this many primitives a subtree is built on the current thread.

@@ -90,3 +90,123 @@ impl Accel for Bvh {
             + self.planes.capacity() * std::mem::size_of::<(u32, Plane)>()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::triangle::{self, RayShear};
+    use crate::scene::{Mesh, Object};
+
+    struct Lcg(u64);
+    impl Lcg {
+        fn f(&mut self) -> f32 {
+            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (self.0 >> 40) as f32 / (1u64 << 24) as f32
+        }
+        fn v(&mut self, s: f32) -> Vec3 {
+            Vec3::new(self.f() - 0.5, self.f() - 0.5, self.f() - 0.5) * s
+        }
+    }
+
+    fn soup(n: usize, spheres: usize, rng: &mut Lcg) -> Scene {
+        let mut pos = Vec::new();
+        let mut idx = Vec::new();
+        for i in 0..n {
+            let c = rng.v(10.0);
+            for _ in 0..3 {
+                let p = c + rng.v(1.0);
+                pos.extend([p.x, p.y, p.z]);
+            }
+            let k = 3 * i as u32;
+            idx.push([k, k + 1, k + 2]);
+        }
+        let (mesh, _) = Mesh::new("soup", pos, vec![], idx).unwrap();
+        let mut scene = Scene { materials: vec![crate::scene::Material::default_grey()], ..Default::default() };
+        scene.objects.push(Object { shape: Shape::Mesh(mesh), material: 0 });
+        for _ in 0..spheres {
+            scene.objects.push(Object { shape: Shape::Sphere(Sphere::new(rng.v(10.0), 0.2 + rng.f())), material: 0 });
+        }
+        scene.finish().unwrap();
+        scene
+    }
+
+    /// The closest hit by testing every primitive: the ground truth for the BVH.
+    fn brute_force(scene: &Scene, ray: &Ray) -> Option<(u32, u32, f32)> {
+        let sh = RayShear::new(ray);
+        let mut best: Option<(u32, u32, f32)> = None;
+        for (g, o) in scene.objects.iter().enumerate() {
+            let t_max = best.map_or(f32::INFINITY, |b| b.2);
+            match &o.shape {
+                Shape::Mesh(m) => {
+                    for p in 0..m.triangle_count() as u32 {
+                        let [a, b, c] = m.triangle(p);
+                        let t_max = best.map_or(f32::INFINITY, |b| b.2);
+                        if let Some((t, _, _)) = triangle::intersect(&sh, a, b, c, 0.0, t_max) {
+                            best = Some((g as u32, p, t));
+                        }
+                    }
+                }
+                Shape::Sphere(s) => {
+                    if let Some(t) = s.intersect(ray, 0.0, t_max) {
+                        best = Some((g as u32, 0, t));
+                    }
+                }
+                Shape::Plane(p) => {
+                    if let Some(t) = p.intersect(ray, 0.0, t_max) {
+                        best = Some((g as u32, 0, t));
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn bvh_matches_brute_force_on_random_soups() {
+        let mut rng = Lcg(42);
+        for (n, spheres) in [(1, 0), (7, 2), (300, 5), (5000, 20)] {
+            let scene = soup(n, spheres, &mut rng);
+            let bvh = Bvh::build(&scene);
+            for _ in 0..2000 {
+                let ray = Ray::new(rng.v(24.0), rng.v(2.0));
+                let want = brute_force(&scene, &ray);
+                let got = bvh.intersect(&ray, 0.0, f32::INFINITY);
+                match (want, got) {
+                    (None, None) => {}
+                    (Some((g, p, t)), Some(h)) => {
+                        assert_eq!((g, p), (h.geom_id, h.prim_id), "n={n}");
+                        assert_eq!(t, h.t);
+                    }
+                    other => panic!("n={n}: brute force and BVH disagree: {other:?}"),
+                }
+                assert_eq!(bvh.occluded(&ray, 0.0, f32::INFINITY), want.is_some());
+                if let Some((_, _, t)) = want {
+                    // Limited to just before the closest hit, nothing is hit.
+                    assert!(!bvh.occluded(&ray, 0.0, t * 0.999));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn empty_scene_has_no_hits() {
+        let scene = Scene::default();
+        let bvh = Bvh::build(&scene);
+        let ray = Ray::new(Vec3::ZERO, Vec3::X);
+        assert!(bvh.intersect(&ray, 0.0, f32::INFINITY).is_none());
+        assert!(!bvh.occluded(&ray, 0.0, f32::INFINITY));
+    }
+
+    #[test]
+    fn many_coincident_centroids_build_a_bounded_tree() {
+        // Identical triangles: no SAH split exists; the build must still terminate with small leaves.
+        let pos: Vec<f32> = (0..3000).flat_map(|i| [(i % 3) as f32, ((i % 3) == 1) as u8 as f32, 0.0]).collect();
+        let idx: Vec<[u32; 3]> = (0..1000u32).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
+        let (mesh, _) = Mesh::new("same", pos, vec![], idx).unwrap();
+        let mut scene = Scene::default();
+        scene.objects.push(Object { shape: Shape::Mesh(mesh), material: 0 });
+        let bvh = Bvh::build(&scene);
+        assert!(bvh.nodes.iter().all(|n| n.count as usize <= build::MAX_LEAF));
+        assert!(bvh.intersect(&Ray::new(Vec3::new(0.3, 0.3, 1.0), -Vec3::Z), 0.0, f32::INFINITY).is_some());
+    }
+}

@@ -35,7 +35,7 @@ impl Bvh {
         }
 
         let shear = RayShear::new(ray);
-        let inv = ray.dir.recip();
+        let inv = crate::geometry::Aabb::inv_dir(ray.dir);
         let mut stack = [0u32; STACK_SIZE];
         let mut sp = 0;
         let mut node = 0usize;
@@ -127,7 +127,7 @@ impl Bvh {
             return true;
         }
         let shear = RayShear::new(ray);
-        let inv = ray.dir.recip();
+        let inv = crate::geometry::Aabb::inv_dir(ray.dir);
         let mut stack = [0u32; STACK_SIZE];
         let mut sp = 0;
         if self.nodes.is_empty() || node_hit(&self.nodes[0], ray.origin, inv, t_min, t_max).is_none() {

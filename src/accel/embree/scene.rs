@@ -32,7 +32,9 @@ impl Default for BuildOptions {
 /// freed while Embree may read them.
 pub struct CommittedScene<'s> {
     raw: RTCScene,
-    // The user pointers Embree holds point into these boxes; dropped after `raw` is released.
+    // The user pointers Embree holds point into these boxes, so each needs its own stable
+    // heap address (a Vec<UserGeometry> would move them when it grows). Dropped after `raw`.
+    #[allow(clippy::vec_box)]
     _user: Vec<Box<UserGeometry>>,
     _shared: PhantomData<&'s Scene>,
 }

@@ -1,0 +1,157 @@
+//! Embree and the native BVH give the same answers: on every scene's primary rays, from inside
+//! spheres, parallel to planes, and for shadow rays.
+#![cfg(feature = "embree")]
+
+mod common;
+
+use common::{load, scene_files, Rng};
+use glam::Vec3;
+use whitted::accel::{self, Accel, Backend};
+use whitted::geometry::Ray;
+use whitted::scene::{Light, Scene, Shape};
+use whitted::validate::{compare_backends, primary_rays, same_t};
+
+fn both(scene: &Scene) -> (Box<dyn Accel + '_>, Box<dyn Accel + '_>) {
+    (accel::build(scene, Backend::Embree).unwrap(), accel::build(scene, Backend::Native).unwrap())
+}
+
+#[test]
+fn primary_rays_agree_on_every_scene() {
+    for path in scene_files() {
+        let scene = load(&path);
+        let (e, n) = both(&scene);
+        let rays = primary_rays(&scene);
+        let r = compare_backends(&scene, e.as_ref(), n.as_ref(), &rays);
+        println!(
+            "{}: {} rays, agree {:.5}, ties {}, edges {}, unexplained {}",
+            path.display(),
+            r.rays,
+            r.agreement(),
+            r.ties,
+            r.edges,
+            r.mismatches.len()
+        );
+        assert!(r.agreement() >= 0.999, "{}: agreement {}", path.display(), r.agreement());
+        assert!(r.mismatches.is_empty(), "{}: unexplained disagreements {:#?}", path.display(), &r.mismatches[..r.mismatches.len().min(5)]);
+        assert!(r.occlusion_mismatches.is_empty(), "{}: occlusion {:#?}", path.display(), r.occlusion_mismatches);
+    }
+}
+
+#[test]
+fn rays_from_inside_spheres_hit_the_sphere_at_its_radius() {
+    for path in scene_files() {
+        let scene = load(&path);
+        let (e, n) = both(&scene);
+        let mut rng = Rng::new(7);
+        for (gid, o) in scene.objects.iter().enumerate() {
+            let Shape::Sphere(s) = &o.shape else { continue };
+            for _ in 0..500 {
+                let start = s.center + 0.3 * s.radius * rng.unit_vector();
+                let ray = rng.ray_from(start);
+                let he = e.intersect(&ray, 0.0, f32::INFINITY).expect("embree: a ray from inside must hit");
+                let hn = n.intersect(&ray, 0.0, f32::INFINITY).expect("native: a ray from inside must hit");
+                assert_eq!((he.geom_id, hn.geom_id), (gid as u32, gid as u32));
+                assert!(same_t(he.t, hn.t), "{} vs {}", he.t, hn.t);
+                assert!((ray.at(hn.t).distance(s.center) - s.radius).abs() < 1e-4 * s.radius);
+                // The outward normal points along the ray when leaving.
+                assert!(he.ng.dot(ray.dir) > 0.0 && hn.ng.dot(ray.dir) > 0.0);
+            }
+        }
+    }
+}
+
+#[test]
+fn rays_parallel_to_a_plane_miss_it_in_both_backends() {
+    let scene = load(&common::repo().join("scenes/default.toml"));
+    let (e, n) = both(&scene);
+    let mut rng = Rng::new(11);
+    for (gid, o) in scene.objects.iter().enumerate() {
+        let Shape::Plane(p) = &o.shape else { continue };
+        let (t1, t2) = (p.normal.any_orthonormal_pair().0, p.normal.any_orthonormal_pair().1);
+        for _ in 0..2000 {
+            let a = rng.range(0.0, std::f32::consts::TAU);
+            let dir = a.cos() * t1 + a.sin() * t2;
+            // Above the plane, far from everything else so nothing else interferes.
+            let origin = -p.d * p.normal + p.normal * rng.range(1e-3, 0.5) + 50.0 * dir;
+            let ray = Ray::new(origin, dir);
+            for acc in [&e, &n] {
+                let h = acc.intersect(&ray, 0.0, f32::INFINITY);
+                assert!(h.is_none_or(|h| h.geom_id != gid as u32), "{:?} hit the plane it runs parallel to", acc.backend());
+            }
+        }
+    }
+}
+
+#[test]
+fn shadow_rays_agree() {
+    for path in scene_files() {
+        let scene = load(&path);
+        let (e, n) = both(&scene);
+        let s = &scene.settings;
+        let cam = scene.camera().rays(s.width, s.height);
+        let (mut total, mut agree) = (0usize, 0usize);
+        for y in (0..s.height).step_by(3) {
+            for x in (0..s.width).step_by(3) {
+                let ray = cam.ray(x as f32 + 0.5, y as f32 + 0.5);
+                let Some(hit) = n.intersect(&ray, 0.0, f32::INFINITY) else { continue };
+                let ng = if hit.ng.dot(ray.dir) < 0.0 { hit.ng } else { -hit.ng };
+                let p = whitted::geometry::offset_ray_origin(ray.at(hit.t), ng);
+                for light in &scene.lights {
+                    let (l, dist) = light.towards(p);
+                    let shadow = Ray::new(p, l);
+                    total += 1;
+                    if e.occluded(&shadow, 0.0, dist) == n.occluded(&shadow, 0.0, dist) {
+                        agree += 1;
+                    }
+                    if let Light::Point { .. } = light {
+                        // Segment end inside the range: a light never occludes itself.
+                        assert!(dist.is_finite());
+                    }
+                }
+            }
+        }
+        let share = agree as f64 / total.max(1) as f64;
+        println!("{}: {total} shadow rays, agreement {share:.5}", path.display());
+        assert!(share >= 0.999, "{}: shadow agreement {share}", path.display());
+    }
+}
+
+#[test]
+fn random_rays_through_the_scene_agree() {
+    for path in scene_files() {
+        let scene = load(&path);
+        let (e, n) = both(&scene);
+        let b = scene.geometry_bounds();
+        let mut rng = Rng::new(3);
+        let rays: Vec<Ray> = (0..20_000)
+            .map(|_| {
+                let o = Vec3::new(rng.range(b.min.x, b.max.x), rng.range(b.min.y, b.max.y), rng.range(b.min.z, b.max.z));
+                rng.ray_from(o)
+            })
+            .collect();
+        let r = compare_backends(&scene, e.as_ref(), n.as_ref(), &rays);
+        assert!(r.agreement() >= 0.999, "{}: agreement {}", path.display(), r.agreement());
+        assert!(r.mismatches.is_empty(), "{}: {:#?}", path.display(), &r.mismatches[..r.mismatches.len().min(5)]);
+    }
+}
+
+#[test]
+fn embree_is_version_4() {
+    let dev = whitted::accel::embree::Device::new("verbose=0").unwrap();
+    assert!(dev.version() >= 40000, "Embree {}", dev.version());
+}
+
+#[test]
+fn both_backends_render_the_same_picture() {
+    use whitted::render::{render, RenderOptions};
+    for path in scene_files() {
+        let scene = load(&path);
+        let (e, n) = both(&scene);
+        let opts = RenderOptions::default();
+        let (fe, _) = render(&scene, e.as_ref(), &opts).unwrap();
+        let (fn_, _) = render(&scene, n.as_ref(), &opts).unwrap();
+        let psnr = fe.psnr(&fn_);
+        println!("{}: PSNR embree vs native {psnr:.1} dB", path.display());
+        assert!(psnr >= 50.0, "{}: PSNR {psnr}", path.display());
+    }
+}
