@@ -115,7 +115,12 @@ pub fn compare_backends(scene: &Scene, a: &dyn Accel, b: &dyn Accel, rays: &[Ray
             Verdict::Agree => r.agree += 1,
             Verdict::Tie => r.ties += 1,
             Verdict::Edge => r.edges += 1,
-            Verdict::Mismatch => r.mismatches.push(Disagreement { ray: *ray, a: ha, b: hb, verdict }),
+            Verdict::Mismatch => r.mismatches.push(Disagreement {
+                ray: *ray,
+                a: ha,
+                b: hb,
+                verdict,
+            }),
         }
         // Occlusion up to a finite distance: both ends of the segment matter.
         let t_max = ha.or(hb).map(|h| h.t * 1.5).unwrap_or(1e3);
@@ -125,7 +130,12 @@ pub fn compare_backends(scene: &Scene, a: &dyn Accel, b: &dyn Accel, rays: &[Ray
         if oa == ob {
             r.occlusion_agree += 1;
         } else if verdict == Verdict::Agree && ha.is_some_and(|h| !near_edge(ray, &h, scene)) {
-            r.occlusion_mismatches.push(Disagreement { ray: *ray, a: ha, b: hb, verdict: Verdict::Mismatch });
+            r.occlusion_mismatches.push(Disagreement {
+                ray: *ray,
+                a: ha,
+                b: hb,
+                verdict: Verdict::Mismatch,
+            });
         }
     }
     r

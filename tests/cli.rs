@@ -7,7 +7,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn whitted(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_whitted")).args(args).output().expect("run whitted")
+    Command::new(env!("CARGO_BIN_EXE_whitted"))
+        .args(args)
+        .output()
+        .expect("run whitted")
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -26,7 +29,9 @@ fn default_scene() -> String {
 
 /// Decodes a PNG and checks its size and that it is not one flat colour.
 fn check_png(path: &Path, w: u32, h: u32) -> image::RgbImage {
-    let img = image::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).to_rgb8();
+    let img = image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgb8();
     assert_eq!(img.dimensions(), (w, h));
     let first = img.get_pixel(0, 0);
     let distinct = img.pixels().filter(|p| *p != first).count();
@@ -56,7 +61,11 @@ fn renders_the_default_scene_with_each_backend() {
         images.push(check_png(&out, 160, 100));
     }
     if images.len() == 2 {
-        let differing = images[0].pixels().zip(images[1].pixels()).filter(|(a, b)| a != b).count();
+        let differing = images[0]
+            .pixels()
+            .zip(images[1].pixels())
+            .filter(|(a, b)| a != b)
+            .count();
         assert!(differing < 160 * 100 / 1000, "backends differ on {differing} pixels");
     }
 }
@@ -65,19 +74,39 @@ fn renders_the_default_scene_with_each_backend() {
 fn renders_a_bare_obj_with_an_auto_framed_camera() {
     let out = tmp("torus.png");
     let obj = common::repo().join("scenes/assets/torus.obj");
-    let o = whitted(&["render", obj.to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "120", "--height", "90"]);
+    let o = whitted(&[
+        "render",
+        obj.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--width",
+        "120",
+        "--height",
+        "90",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let img = check_png(&out, 120, 90);
     // Framed: the mesh covers the centre and does not touch the corners.
     let bg = *img.get_pixel(0, 0);
-    assert_ne!(*img.get_pixel(60, 45), bg, "the centre should show the torus' near side or its hole edge");
+    assert_ne!(
+        *img.get_pixel(60, 45),
+        bg,
+        "the centre should show the torus' near side or its hole edge"
+    );
     assert_eq!(*img.get_pixel(119, 89), bg);
 }
 
 #[test]
 fn generate_writes_a_loadable_obj() {
     let out = tmp("gen.obj");
-    let o = whitted(&["generate", "bumpy-sphere", "-o", out.to_str().unwrap(), "--triangles", "5000"]);
+    let o = whitted(&[
+        "generate",
+        "bumpy-sphere",
+        "-o",
+        out.to_str().unwrap(),
+        "--triangles",
+        "5000",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let scene = whitted::scene::Scene::load(&out).unwrap();
     let n = scene.triangle_count();
@@ -89,7 +118,10 @@ fn assert_bad_input(args: &[&str], out: &Path, expect: &str) {
     let o = whitted(args);
     assert_eq!(o.status.code(), Some(2), "args {args:?}: {}", stderr(&o));
     let err = stderr(&o);
-    assert!(err.to_lowercase().contains(&expect.to_lowercase()), "args {args:?}: expected '{expect}' in: {err}");
+    assert!(
+        err.to_lowercase().contains(&expect.to_lowercase()),
+        "args {args:?}: expected '{expect}' in: {err}"
+    );
     assert!(!err.contains("panicked"), "{err}");
     assert!(!out.exists(), "an output file was left behind");
 }
@@ -97,7 +129,11 @@ fn assert_bad_input(args: &[&str], out: &Path, expect: &str) {
 #[test]
 fn missing_input_is_a_clear_error() {
     let out = tmp("missing.png");
-    assert_bad_input(&["render", "/nonexistent/scene.toml", "-o", out.to_str().unwrap()], &out, "no such file");
+    assert_bad_input(
+        &["render", "/nonexistent/scene.toml", "-o", out.to_str().unwrap()],
+        &out,
+        "no such file",
+    );
 }
 
 #[test]
@@ -105,7 +141,11 @@ fn malformed_toml_reports_the_line() {
     let bad = tmp("bad.toml");
     std::fs::write(&bad, "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0\n").unwrap();
     let out = tmp("bad.png");
-    assert_bad_input(&["render", bad.to_str().unwrap(), "-o", out.to_str().unwrap()], &out, "line 3");
+    assert_bad_input(
+        &["render", bad.to_str().unwrap(), "-o", out.to_str().unwrap()],
+        &out,
+        "line 3",
+    );
 }
 
 #[test]
@@ -113,21 +153,36 @@ fn unknown_keys_and_materials_are_errors() {
     let bad = tmp("typo.toml");
     std::fs::write(&bad, "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nfvo = 30\n").unwrap();
     let out = tmp("typo.png");
-    assert_bad_input(&["render", bad.to_str().unwrap(), "-o", out.to_str().unwrap()], &out, "fvo");
+    assert_bad_input(
+        &["render", bad.to_str().unwrap(), "-o", out.to_str().unwrap()],
+        &out,
+        "fvo",
+    );
     let bad = tmp("nomat.toml");
     std::fs::write(
         &bad,
         "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\n[[objects]]\nkind = \"sphere\"\ncenter = [0,0,0]\nradius = 1\nmaterial = \"nope\"\n",
     )
     .unwrap();
-    assert_bad_input(&["render", bad.to_str().unwrap(), "-o", out.to_str().unwrap()], &out, "unknown material 'nope'");
+    assert_bad_input(
+        &["render", bad.to_str().unwrap(), "-o", out.to_str().unwrap()],
+        &out,
+        "unknown material 'nope'",
+    );
 }
 
 #[test]
 fn unknown_backend_is_a_usage_error() {
     let out = tmp("backend.png");
     assert_bad_input(
-        &["render", &default_scene(), "-o", out.to_str().unwrap(), "--backend", "optix"],
+        &[
+            "render",
+            &default_scene(),
+            "-o",
+            out.to_str().unwrap(),
+            "--backend",
+            "optix",
+        ],
         &out,
         "invalid value 'optix'",
     );
@@ -137,10 +192,26 @@ fn unknown_backend_is_a_usage_error() {
 fn absurd_settings_are_refused() {
     let out = tmp("absurd.png");
     let o = out.to_str().unwrap();
-    assert_bad_input(&["render", &default_scene(), "-o", o, "--width", "0"], &out, "no pixels");
-    assert_bad_input(&["render", &default_scene(), "-o", o, "--samples", "0"], &out, "samples");
-    assert_bad_input(&["render", &default_scene(), "-o", o, "--threads", "0"], &out, "threads");
-    assert_bad_input(&["render", &default_scene(), "-o", "/tmp/x.bmp"], Path::new("/tmp/x.bmp"), ".png");
+    assert_bad_input(
+        &["render", &default_scene(), "-o", o, "--width", "0"],
+        &out,
+        "no pixels",
+    );
+    assert_bad_input(
+        &["render", &default_scene(), "-o", o, "--samples", "0"],
+        &out,
+        "samples",
+    );
+    assert_bad_input(
+        &["render", &default_scene(), "-o", o, "--threads", "0"],
+        &out,
+        "threads",
+    );
+    assert_bad_input(
+        &["render", &default_scene(), "-o", "/tmp/x.bmp"],
+        Path::new("/tmp/x.bmp"),
+        ".png",
+    );
 }
 
 #[test]
@@ -152,5 +223,9 @@ fn negative_radius_is_refused() {
     )
     .unwrap();
     let out = tmp("neg.png");
-    assert_bad_input(&["render", bad.to_str().unwrap(), "-o", out.to_str().unwrap()], &out, "radius");
+    assert_bad_input(
+        &["render", bad.to_str().unwrap(), "-o", out.to_str().unwrap()],
+        &out,
+        "radius",
+    );
 }

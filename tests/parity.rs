@@ -12,7 +12,10 @@ use whitted::scene::{Light, Scene, Shape};
 use whitted::validate::{compare_backends, primary_rays, same_t};
 
 fn both(scene: &Scene) -> (Box<dyn Accel + '_>, Box<dyn Accel + '_>) {
-    (accel::build(scene, Backend::Embree).unwrap(), accel::build(scene, Backend::Native).unwrap())
+    (
+        accel::build(scene, Backend::Embree).unwrap(),
+        accel::build(scene, Backend::Native).unwrap(),
+    )
 }
 
 #[test]
@@ -31,9 +34,24 @@ fn primary_rays_agree_on_every_scene() {
             r.edges,
             r.mismatches.len()
         );
-        assert!(r.agreement() >= 0.999, "{}: agreement {}", path.display(), r.agreement());
-        assert!(r.mismatches.is_empty(), "{}: unexplained disagreements {:#?}", path.display(), &r.mismatches[..r.mismatches.len().min(5)]);
-        assert!(r.occlusion_mismatches.is_empty(), "{}: occlusion {:#?}", path.display(), r.occlusion_mismatches);
+        assert!(
+            r.agreement() >= 0.999,
+            "{}: agreement {}",
+            path.display(),
+            r.agreement()
+        );
+        assert!(
+            r.mismatches.is_empty(),
+            "{}: unexplained disagreements {:#?}",
+            path.display(),
+            &r.mismatches[..r.mismatches.len().min(5)]
+        );
+        assert!(
+            r.occlusion_mismatches.is_empty(),
+            "{}: occlusion {:#?}",
+            path.display(),
+            r.occlusion_mismatches
+        );
     }
 }
 
@@ -48,8 +66,12 @@ fn rays_from_inside_spheres_hit_the_sphere_at_its_radius() {
             for _ in 0..500 {
                 let start = s.center + 0.3 * s.radius * rng.unit_vector();
                 let ray = rng.ray_from(start);
-                let he = e.intersect(&ray, 0.0, f32::INFINITY).expect("embree: a ray from inside must hit");
-                let hn = n.intersect(&ray, 0.0, f32::INFINITY).expect("native: a ray from inside must hit");
+                let he = e
+                    .intersect(&ray, 0.0, f32::INFINITY)
+                    .expect("embree: a ray from inside must hit");
+                let hn = n
+                    .intersect(&ray, 0.0, f32::INFINITY)
+                    .expect("native: a ray from inside must hit");
                 assert_eq!((he.geom_id, hn.geom_id), (gid as u32, gid as u32));
                 assert!(same_t(he.t, hn.t), "{} vs {}", he.t, hn.t);
                 assert!((ray.at(hn.t).distance(s.center) - s.radius).abs() < 1e-4 * s.radius);
@@ -76,7 +98,11 @@ fn rays_parallel_to_a_plane_miss_it_in_both_backends() {
             let ray = Ray::new(origin, dir);
             for acc in [&e, &n] {
                 let h = acc.intersect(&ray, 0.0, f32::INFINITY);
-                assert!(h.is_none_or(|h| h.geom_id != gid as u32), "{:?} hit the plane it runs parallel to", acc.backend());
+                assert!(
+                    h.is_none_or(|h| h.geom_id != gid as u32),
+                    "{:?} hit the plane it runs parallel to",
+                    acc.backend()
+                );
             }
         }
     }
@@ -93,7 +119,9 @@ fn shadow_rays_agree() {
         for y in (0..s.height).step_by(3) {
             for x in (0..s.width).step_by(3) {
                 let ray = cam.ray(x as f32 + 0.5, y as f32 + 0.5);
-                let Some(hit) = n.intersect(&ray, 0.0, f32::INFINITY) else { continue };
+                let Some(hit) = n.intersect(&ray, 0.0, f32::INFINITY) else {
+                    continue;
+                };
                 let ng = if hit.ng.dot(ray.dir) < 0.0 { hit.ng } else { -hit.ng };
                 let p = whitted::geometry::offset_ray_origin(ray.at(hit.t), ng);
                 for light in &scene.lights {
@@ -125,13 +153,27 @@ fn random_rays_through_the_scene_agree() {
         let mut rng = Rng::new(3);
         let rays: Vec<Ray> = (0..20_000)
             .map(|_| {
-                let o = Vec3::new(rng.range(b.min.x, b.max.x), rng.range(b.min.y, b.max.y), rng.range(b.min.z, b.max.z));
+                let o = Vec3::new(
+                    rng.range(b.min.x, b.max.x),
+                    rng.range(b.min.y, b.max.y),
+                    rng.range(b.min.z, b.max.z),
+                );
                 rng.ray_from(o)
             })
             .collect();
         let r = compare_backends(&scene, e.as_ref(), n.as_ref(), &rays);
-        assert!(r.agreement() >= 0.999, "{}: agreement {}", path.display(), r.agreement());
-        assert!(r.mismatches.is_empty(), "{}: {:#?}", path.display(), &r.mismatches[..r.mismatches.len().min(5)]);
+        assert!(
+            r.agreement() >= 0.999,
+            "{}: agreement {}",
+            path.display(),
+            r.agreement()
+        );
+        assert!(
+            r.mismatches.is_empty(),
+            "{}: {:#?}",
+            path.display(),
+            &r.mismatches[..r.mismatches.len().min(5)]
+        );
     }
 }
 

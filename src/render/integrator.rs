@@ -103,19 +103,22 @@ impl<'a> Whitted<'a> {
     pub fn shade(&self, ray: &Ray, hit: &Hit, depth: u32, weight: Vec3, counts: &mut RayCounts) -> Vec3 {
         let s = self.surface(ray, hit);
         let m = s.material;
+        let (ka, kd) = m.ambient_diffuse_at(s.p);
+        if m.unlit {
+            return kd;
+        }
         let i = ray.dir;
         let v = -i;
-        let mut color = self.scene.settings.ambient * m.ka + self.direct(&s, v, counts);
+        let mut color = self.scene.settings.ambient * ka + self.direct(&s, kd, v, counts);
 
         if depth >= self.max_depth {
             return color;
         }
         let cos1 = s.ns.dot(v).max(0.0);
-        let mut kr = m.kr;
-        let kt = m.kt;
+        // Relative index across the surface: entering goes from 1 to ior, leaving back.
+        let eta = if s.front { m.ior } else { 1.0 / m.ior };
+        let (mut kr, kt) = m.reflect_transmit(cos1, eta);
         if kt.max_element() > 0.0 && (weight * kt).max_element() >= MIN_WEIGHT {
-            // Relative index across the surface: entering goes from 1 to ior, leaving back.
-            let eta = if s.front { m.ior } else { 1.0 / m.ior };
             match refract(i, s.ns, cos1, eta) {
                 Some(t) if t.dot(s.ng) < 0.0 => {
                     let origin = offset_ray_origin(s.p, -s.ng);
@@ -139,7 +142,7 @@ impl<'a> Whitted<'a> {
     }
 
     /// The local model's light terms, with shadows.
-    fn direct(&self, s: &Surface, v: Vec3, counts: &mut RayCounts) -> Vec3 {
+    fn direct(&self, s: &Surface, kd: Vec3, v: Vec3, counts: &mut RayCounts) -> Vec3 {
         let m = s.material;
         let mut sum = Vec3::ZERO;
         for light in &self.scene.lights {
@@ -147,7 +150,7 @@ impl<'a> Whitted<'a> {
             let ndl = s.ns.dot(l);
             let viewer_side = s.ng.dot(l) > 0.0;
             if viewer_side && ndl > 0.0 {
-                if (m.kd + m.ks).max_element() <= 0.0 {
+                if (kd + m.ks).max_element() <= 0.0 {
                     continue;
                 }
                 let vis = self.transmittance(offset_ray_origin(s.p, s.ng), l, dist, counts);
@@ -156,7 +159,7 @@ impl<'a> Whitted<'a> {
                 }
                 let h = (l + v).normalize();
                 let spec = s.ns.dot(h).max(0.0).powf(m.ns);
-                sum += light.intensity_at(dist) * vis * (m.kd * ndl + m.ks * spec);
+                sum += light.intensity_at(dist) * vis * (kd * ndl + m.ks * spec);
             } else if !viewer_side && m.kt.max_element() > 0.0 {
                 // Hall's transmitted highlight: the light is on the far side of a transparent
                 // surface. eta = (index on the viewer's side) / (index on the light's side).

@@ -115,6 +115,22 @@ pub struct MaterialDesc {
     pub kt: Option<ColorDesc>,
     pub nt: Option<f32>,
     pub ior: Option<f32>,
+    pub checker: Option<CheckerDesc>,
+    /// Split `kr + kt` by the dielectric Fresnel equations instead of constant coefficients.
+    pub fresnel: Option<bool>,
+}
+
+/// `checker = { kd = [r, g, b], size = 1.0 }`: alternate cells use this `kd`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheckerDesc {
+    pub kd: ColorDesc,
+    #[serde(default = "default_checker_size")]
+    pub size: f32,
+}
+
+fn default_checker_size() -> f32 {
+    1.0
 }
 
 #[derive(Debug, Deserialize)]

@@ -1,6 +1,15 @@
-//! Surface materials: the seed's coefficients.
+//! Surface materials: the seed's coefficients, the classic checker, and optional Fresnel.
 
 use glam::Vec3;
+
+/// A 3D checkerboard in world space: cells of `size`, alternating the material's own
+/// `ka`/`kd` with these (Whitted's floor).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Checker {
+    pub size: f32,
+    pub ka: Vec3,
+    pub kd: Vec3,
+}
 
 /// The seed's material: `ka`, `kd`, `ks` (highlight, exponent `ns`), `kr` (mirror), `kt`
 /// (transmission, highlight exponent `nt`) and the index of refraction `ior`.
@@ -15,6 +24,12 @@ pub struct Material {
     pub kt: Vec3,
     pub nt: f32,
     pub ior: f32,
+    pub checker: Option<Checker>,
+    /// Split `kr + kt` between reflection and transmission by the dielectric Fresnel equations
+    /// instead of using the constant coefficients.
+    pub fresnel: bool,
+    /// Constant colour `kd`, no lighting (MTL `illum 0`).
+    pub unlit: bool,
 }
 
 impl Material {
@@ -30,6 +45,44 @@ impl Material {
             kt: Vec3::ZERO,
             nt: 1.0,
             ior: 1.0,
+            checker: None,
+            fresnel: false,
+            unlit: false,
+        }
+    }
+
+    /// `(ka, kd)` at a world-space point (the checker alternates them).
+    pub fn ambient_diffuse_at(&self, p: Vec3) -> (Vec3, Vec3) {
+        match &self.checker {
+            Some(c) => {
+                // A thousandth of a cell of offset keeps points on an axis-aligned plane through
+                // a cell boundary (e.g. y = 0 hit at ±1e-7) in one cell.
+                let q = (p / c.size + 1e-3).floor();
+                if (q.x as i64 + q.y as i64 + q.z as i64) & 1 == 0 {
+                    (self.ka, self.kd)
+                } else {
+                    (c.ka, c.kd)
+                }
+            }
+            None => (self.ka, self.kd),
+        }
+    }
+
+    /// `(kr, kt)` for a ray meeting the surface with `cos_i = N·V` and relative index
+    /// `eta = η_transmitted / η_incident`.
+    pub fn reflect_transmit(&self, cos_i: f32, eta: f32) -> (Vec3, Vec3) {
+        if !self.fresnel {
+            return (self.kr, self.kt);
+        }
+        let f = fresnel_dielectric(cos_i, eta);
+        let budget = self.kr + self.kt;
+        if self.kt.max_element() > 0.0 {
+            (budget * f, budget * (1.0 - f))
+        } else {
+            // An opaque Fresnel reflector (MTL illum 5): kr is the reflectance at normal
+            // incidence, rising to 1 at grazing angles (Schlick's curve through it).
+            let k = (1.0 - cos_i.clamp(0.0, 1.0)).powi(5);
+            (self.kr + (Vec3::ONE - self.kr) * k, Vec3::ZERO)
         }
     }
 }
@@ -37,5 +90,56 @@ impl Material {
 impl Default for Material {
     fn default() -> Self {
         Self::default_grey()
+    }
+}
+
+/// Unpolarised Fresnel reflectance of a dielectric interface; 1 under total internal reflection.
+pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
+    let cos_i = cos_i.clamp(0.0, 1.0);
+    let sin2_t = (1.0 - cos_i * cos_i) / (eta * eta);
+    if sin2_t >= 1.0 {
+        return 1.0;
+    }
+    let cos_t = (1.0 - sin2_t).sqrt();
+    let rs = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    let rp = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+    0.5 * (rs * rs + rp * rp)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fresnel_at_normal_incidence_and_past_the_critical_angle() {
+        assert!((fresnel_dielectric(1.0, 1.5) - 0.04).abs() < 1e-6);
+        assert!((fresnel_dielectric(0.0, 1.5) - 1.0).abs() < 1e-6);
+        assert_eq!(fresnel_dielectric(0.3, 1.0 / 1.5), 1.0); // sin θ > 1/1.5: TIR
+    }
+
+    #[test]
+    fn checker_alternates_and_is_stable_on_a_boundary_plane() {
+        let mut m = Material::default_grey();
+        m.checker = Some(Checker {
+            size: 1.0,
+            ka: Vec3::ZERO,
+            kd: Vec3::X,
+        });
+        let a = m.ambient_diffuse_at(Vec3::new(0.5, 1e-7, 0.5)).1;
+        let b = m.ambient_diffuse_at(Vec3::new(0.5, -1e-7, 0.5)).1;
+        let c = m.ambient_diffuse_at(Vec3::new(1.5, 0.0, 0.5)).1;
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+    }
+
+    #[test]
+    fn fresnel_split_keeps_the_budget() {
+        let mut m = Material::default_grey();
+        m.kr = Vec3::splat(0.1);
+        m.kt = Vec3::splat(0.9);
+        m.fresnel = true;
+        let (r, t) = m.reflect_transmit(0.7, 1.5);
+        assert!((r + t - Vec3::ONE).abs().max_element() < 1e-6);
+        assert!(r.x < 0.1);
     }
 }

@@ -7,11 +7,12 @@ pub mod description;
 mod light;
 mod material;
 mod mesh;
+pub mod mtl;
 pub mod obj;
 
 pub use camera::{Camera, CameraRays};
 pub use light::Light;
-pub use material::Material;
+pub use material::{Checker, Material};
 pub use mesh::Mesh;
 
 use crate::error::{Error, Result};
@@ -166,8 +167,29 @@ impl Scene {
                 kr: col(m.kr, Vec3::ZERO),
                 kt: col(m.kt, Vec3::ZERO),
                 nt: m.nt.unwrap_or(m.ns.unwrap_or(32.0)),
-                ior: m.ior.unwrap_or(1.0),
+                ior: m.ior.unwrap_or(1.5),
+                checker: m.checker.as_ref().map(|c| {
+                    let kd2 = c.kd.rgb();
+                    Checker {
+                        size: c.size,
+                        kd: kd2,
+                        // ka follows kd unless the material gave its own.
+                        ka: if m.ka.is_some() { col(m.ka, kd) } else { kd2 },
+                    }
+                }),
+                fresnel: m.fresnel.unwrap_or(false),
+                unlit: false,
             };
+            if let Some(c) = &mat.checker {
+                if !(c.size > 0.0 && c.size.is_finite()) {
+                    return Err(Error::InvalidInput(format!(
+                        "material '{name}': checker size must be positive"
+                    )));
+                }
+            }
+            if !(mat.ior > 0.0 && mat.ior.is_finite()) {
+                return Err(Error::InvalidInput(format!("material '{name}': ior must be positive")));
+            }
             by_name.insert(name.clone(), scene.materials.len() as u32);
             scene.materials.push(mat);
         }

@@ -36,7 +36,7 @@ pub fn load(path: &Path, materials: &mut Vec<Material>, warnings: &mut Vec<Strin
 
     let base = materials.len() as u32;
     match mtl {
-        Ok(mtls) => materials.extend(mtls.iter().map(from_mtl)),
+        Ok(mtls) => materials.extend(mtls.iter().map(super::mtl::from_mtl)),
         Err(tobj::LoadError::GenericFailure) if !mentions_mtllib(path) => {}
         Err(e) => warnings.push(format!(
             "{}: material library unusable ({}); using the default material",
@@ -116,22 +116,5 @@ fn describe_tobj_error(e: &tobj::LoadError) -> String {
         ScalingByZeroError => "scaling by zero".into(),
         InvalidLoadOptionConfig => "invalid load options".into(),
         GenericFailure => "cannot load".into(),
-    }
-}
-
-/// MTL → the seed's coefficients.
-pub fn from_mtl(m: &tobj::Material) -> Material {
-    let c = |v: Option<[f32; 3]>, d: f32| v.map(Vec3::from).unwrap_or(Vec3::splat(d));
-    let kd = c(m.diffuse, 0.7);
-    Material {
-        name: m.name.clone(),
-        ka: c(m.ambient, 0.0).max(Vec3::ZERO),
-        kd,
-        ks: c(m.specular, 0.0),
-        ns: m.shininess.unwrap_or(1.0).max(1.0),
-        kr: Vec3::ZERO,
-        kt: Vec3::ZERO,
-        nt: m.shininess.unwrap_or(1.0).max(1.0),
-        ior: m.optical_density.unwrap_or(1.0),
     }
 }

@@ -100,7 +100,10 @@ mod tests {
     struct Lcg(u64);
     impl Lcg {
         fn f(&mut self) -> f32 {
-            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (self.0 >> 40) as f32 / (1u64 << 24) as f32
         }
         fn v(&mut self, s: f32) -> Vec3 {
@@ -121,10 +124,19 @@ mod tests {
             idx.push([k, k + 1, k + 2]);
         }
         let (mesh, _) = Mesh::new("soup", pos, vec![], idx).unwrap();
-        let mut scene = Scene { materials: vec![crate::scene::Material::default_grey()], ..Default::default() };
-        scene.objects.push(Object { shape: Shape::Mesh(mesh), material: 0 });
+        let mut scene = Scene {
+            materials: vec![crate::scene::Material::default_grey()],
+            ..Default::default()
+        };
+        scene.objects.push(Object {
+            shape: Shape::Mesh(mesh),
+            material: 0,
+        });
         for _ in 0..spheres {
-            scene.objects.push(Object { shape: Shape::Sphere(Sphere::new(rng.v(10.0), 0.2 + rng.f())), material: 0 });
+            scene.objects.push(Object {
+                shape: Shape::Sphere(Sphere::new(rng.v(10.0), 0.2 + rng.f())),
+                material: 0,
+            });
         }
         scene.finish().unwrap();
         scene
@@ -200,13 +212,20 @@ mod tests {
     #[test]
     fn many_coincident_centroids_build_a_bounded_tree() {
         // Identical triangles: no SAH split exists; the build must still terminate with small leaves.
-        let pos: Vec<f32> = (0..3000).flat_map(|i| [(i % 3) as f32, ((i % 3) == 1) as u8 as f32, 0.0]).collect();
+        let pos: Vec<f32> = (0..3000)
+            .flat_map(|i| [(i % 3) as f32, ((i % 3) == 1) as u8 as f32, 0.0])
+            .collect();
         let idx: Vec<[u32; 3]> = (0..1000u32).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
         let (mesh, _) = Mesh::new("same", pos, vec![], idx).unwrap();
         let mut scene = Scene::default();
-        scene.objects.push(Object { shape: Shape::Mesh(mesh), material: 0 });
+        scene.objects.push(Object {
+            shape: Shape::Mesh(mesh),
+            material: 0,
+        });
         let bvh = Bvh::build(&scene);
         assert!(bvh.nodes.iter().all(|n| n.count as usize <= build::MAX_LEAF));
-        assert!(bvh.intersect(&Ray::new(Vec3::new(0.3, 0.3, 1.0), -Vec3::Z), 0.0, f32::INFINITY).is_some());
+        assert!(bvh
+            .intersect(&Ray::new(Vec3::new(0.3, 0.3, 1.0), -Vec3::Z), 0.0, f32::INFINITY)
+            .is_some());
     }
 }
