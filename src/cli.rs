@@ -61,9 +61,29 @@ pub struct RenderArgs {
     /// Render threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Exposure in stops applied before PNG encoding.
+    /// Exposure in stops (the image is scaled by 2^STOPS before it is written).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub exposure: f32,
+    /// Extra EXR channels: depth (Z), normal (N.X N.Y N.Z), albedo (albedo.R/G/B).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub aov: Vec<Aov>,
+    /// Whitted's adaptive supersampling: refine pixels whose corners differ by more than this
+    /// (e.g. 0.05); replaces --samples.
+    #[arg(long)]
+    pub adaptive: Option<f32>,
+    /// Write EXR colour as half floats instead of 32-bit floats.
+    #[arg(long)]
+    pub half: bool,
+    /// Seed of the sample jitter.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u32,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Aov {
+    Depth,
+    Normal,
+    Albedo,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -83,4 +103,10 @@ pub struct GenerateArgs {
     /// Approximate triangle count.
     #[arg(long, default_value_t = 2048)]
     pub triangles: u64,
+    /// Name an MTL library in the OBJ (`mtllib`).
+    #[arg(long)]
+    pub mtllib: Option<String>,
+    /// Give the object this material (`usemtl`).
+    #[arg(long)]
+    pub material: Option<String>,
 }

@@ -118,7 +118,7 @@ pub fn write_obj_to(w: &mut impl Write, objects: &[ObjObject], mtllib: Option<&s
             writeln!(w, "usemtl {m}")?;
         }
         for p in &o.positions {
-            writeln!(w, "v {} {} {}", p.x, p.y, p.z)?;
+            writeln!(w, "v {:.5} {:.5} {:.5}", p.x, p.y, p.z)?;
         }
         for n in &o.normals {
             writeln!(w, "vn {:.5} {:.5} {:.5}", n.x, n.y, n.z)?;

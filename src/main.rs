@@ -31,10 +31,16 @@ fn main() -> ExitCode {
 
 fn run_render(a: RenderArgs) -> anyhow::Result<()> {
     let out = a.output.clone().unwrap_or_else(|| a.input.with_extension("png"));
-    output::format_of(&out)?;
+    let format = output::format_of(&out)?;
+    if !a.aov.is_empty() && format != output::Format::Exr {
+        return Err(Error::InvalidInput(format!("--aov needs an .exr output, not {}", out.display())).into());
+    }
     let backend = a.backend.map(Backend::from).unwrap_or_else(Backend::default_available);
     if !backend.is_available() {
         return Err(Error::BackendUnavailable(backend.to_string()).into());
+    }
+    if a.threads == Some(0) {
+        return Err(Error::InvalidInput("--threads must be at least 1".into()).into());
     }
 
     let t0 = Instant::now();
@@ -49,35 +55,77 @@ fn run_render(a: RenderArgs) -> anyhow::Result<()> {
     s.samples = a.samples.unwrap_or(s.samples);
     s.max_depth = a.max_depth.unwrap_or(s.max_depth);
     scene.finish()?;
-    if a.threads == Some(0) {
-        return Err(Error::InvalidInput("--threads must be at least 1".into()).into());
-    }
 
     let t1 = Instant::now();
     let accel =
         accel::build(&scene, backend).with_context(|| format!("building the {backend} acceleration structure"))?;
     let build_s = t1.elapsed().as_secs_f64();
+
+    let _ = ctrlc::set_handler(|| render::CANCEL.store(true, std::sync::atomic::Ordering::Relaxed));
+    let progress = progress_bar(render::tile_count(scene.settings.width, scene.settings.height));
     let opts = RenderOptions {
         threads: a.threads,
-        seed: 0,
+        seed: a.seed,
+        aovs: !a.aov.is_empty(),
+        adaptive: a.adaptive,
+        progress: Some(progress.clone()),
     };
-    let (film, stats) = render::render(&scene, accel.as_ref(), &opts)?;
-    output::write_png(&out, &film, a.exposure)?;
+    let rendered = render::render(&scene, accel.as_ref(), &opts);
+    progress.finish_and_clear();
+    let (film, stats) = rendered?;
+
+    let t2 = Instant::now();
+    output::write(&out, &film, a.exposure, a.half)?;
+    let write_s = t2.elapsed().as_secs_f64();
+
+    let r = &stats.rays;
+    let count = |f: fn(&whitted::scene::Shape) -> bool| scene.count(f);
     eprintln!(
-        "whitted: {} triangles, {} spheres, {} planes | load {:.3} s | {backend} build {:.1} ms | render {:.3} s, {} rays, {:.2} Mrays/s | wrote {} ({}x{})",
+        "whitted: {} triangles, {} spheres, {} planes | {}x{}, {} spp{}",
         scene.triangle_count(),
-        scene.count(|s| matches!(s, whitted::scene::Shape::Sphere(_))),
-        scene.count(|s| matches!(s, whitted::scene::Shape::Plane(_))),
-        load_s,
-        build_s * 1e3,
-        stats.seconds,
-        stats.rays.total(),
-        stats.mrays_per_second(),
-        out.display(),
+        count(|s| matches!(s, whitted::scene::Shape::Sphere(_))),
+        count(|s| matches!(s, whitted::scene::Shape::Plane(_))),
         film.width,
         film.height,
+        scene.settings.samples,
+        a.adaptive
+            .map(|t| format!(" (adaptive, threshold {t})"))
+            .unwrap_or_default(),
     );
+    eprintln!(
+        "whitted: load {load_s:.3} s | {backend} build {:.1} ms ({:.1} MiB) | render {:.3} s | write {write_s:.3} s",
+        build_s * 1e3,
+        accel.memory_bytes() as f64 / (1 << 20) as f64,
+        stats.seconds,
+    );
+    eprintln!(
+        "whitted: rays {} primary, {} shadow, {} reflection, {} refraction | {:.2} Mrays/s | peak memory {}",
+        r.primary,
+        r.shadow,
+        r.reflection,
+        r.refraction,
+        stats.mrays_per_second(),
+        render::stats::peak_rss_bytes()
+            .map(|b| format!("{:.1} MiB", b as f64 / (1 << 20) as f64))
+            .unwrap_or("n/a".into()),
+    );
+    eprintln!("whitted: wrote {}", out.display());
     Ok(())
+}
+
+/// A tile progress bar on stderr, drawn only when stderr is a terminal.
+fn progress_bar(tiles: u64) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(tiles);
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("rendering [{bar:40}] {percent:>3}% {elapsed} (eta {eta})")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
 }
 
 fn run_generate(a: GenerateArgs) -> anyhow::Result<()> {
@@ -85,7 +133,7 @@ fn run_generate(a: GenerateArgs) -> anyhow::Result<()> {
         return Err(Error::InvalidInput(format!("{}: output must be an .obj file", a.output.display())).into());
     }
     let tris = a.triangles.clamp(32, 200_000_000) as f64;
-    let object = match a.shape {
+    let mut object = match a.shape {
         Shape::Torus => {
             // rings·sides·2 = tris with rings = 2·sides.
             let sides = (tris / 4.0).sqrt().round().max(3.0) as u32;
@@ -93,7 +141,8 @@ fn run_generate(a: GenerateArgs) -> anyhow::Result<()> {
         }
         Shape::BumpySphere => generate::bumpy_sphere("sphere", 1.0, (tris / 4.0).sqrt().round() as u32),
     };
-    generate::write_obj(&a.output, &[object], None)?;
+    object.material = a.material.clone();
+    generate::write_obj(&a.output, &[object], a.mtllib.as_deref())?;
     eprintln!("whitted: wrote {}", a.output.display());
     Ok(())
 }

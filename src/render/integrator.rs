@@ -6,6 +6,7 @@
 //! viewer's side of the surface, Hall's transmitted highlight when it shines through a
 //! transparent surface towards the viewer. Only specular-to-specular transport is global.
 
+use super::film::AovSample;
 use super::stats::RayCounts;
 use crate::accel::Accel;
 use crate::geometry::{offset_ray_origin, Hit, Ray};
@@ -88,6 +89,18 @@ impl<'a> Whitted<'a> {
             ns,
             front,
             material: self.scene.material(hit.geom_id),
+        }
+    }
+
+    /// The AOVs of a primary ray's first hit.
+    pub fn aov(&self, ray: &Ray, hit: Option<&Hit>) -> AovSample {
+        match hit {
+            None => AovSample::MISS,
+            Some(h) => AovSample {
+                depth: h.t * ray.dir.length(),
+                normal: self.shading_normal(ray, h),
+                albedo: self.scene.material(h.geom_id).ambient_diffuse_at(ray.at(h.t)).1,
+            },
         }
     }
 

@@ -2,24 +2,26 @@
 //! [`Film`], then written out. Output is deterministic: a pixel's samples depend only on the
 //! pixel and the seed, never on the thread count or tile order.
 
+mod adaptive;
 pub mod film;
 pub mod integrator;
 pub mod output;
 pub mod sampling;
 pub mod stats;
 
-pub use film::Film;
+pub use film::{AovSample, Film};
 pub use integrator::Whitted;
 pub use stats::{RayCounts, RenderStats};
 
 use crate::accel::Accel;
 use crate::error::{Error, Result};
-use crate::scene::Scene;
+use crate::scene::{CameraRays, Scene};
 use glam::Vec3;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-const TILE: u32 = 16;
+pub(crate) const TILE: u32 = 16;
 
 /// How to render (beyond what the scene says).
 #[derive(Clone, Debug, Default)]
@@ -28,10 +30,32 @@ pub struct RenderOptions {
     pub threads: Option<usize>,
     /// Seed of the per-pixel sample jitter.
     pub seed: u32,
+    /// Record depth, normal and albedo of each pixel's centre ray.
+    pub aovs: bool,
+    /// Whitted's adaptive supersampling: subdivide a pixel (up to 4 levels) while the colours
+    /// at its corners differ by more than this. Replaces the `samples` grid.
+    pub adaptive: Option<f32>,
+    /// Advanced by one per finished tile.
+    pub progress: Option<indicatif::ProgressBar>,
+}
+
+/// Set by a Ctrl-C handler to stop a render early (it then returns an error, not an image).
+pub static CANCEL: AtomicBool = AtomicBool::new(false);
+
+/// The number of tiles a render of this size has (for progress bars).
+pub fn tile_count(width: u32, height: u32) -> u64 {
+    width.div_ceil(TILE) as u64 * height.div_ceil(TILE) as u64
 }
 
 /// Renders the scene's camera view with `accel` answering the rays.
 pub fn render(scene: &Scene, accel: &dyn Accel, opts: &RenderOptions) -> Result<(Film, RenderStats)> {
+    if let Some(t) = opts.adaptive {
+        if !(t >= 0.0 && t.is_finite()) {
+            return Err(Error::InvalidInput(format!(
+                "adaptive threshold must be a non-negative number, got {t}"
+            )));
+        }
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads.unwrap_or(0))
         .build()
@@ -45,7 +69,19 @@ pub fn render(scene: &Scene, accel: &dyn Accel, opts: &RenderOptions) -> Result<
     if let Some(fault) = accel.take_fault() {
         return Err(Error::Render(fault));
     }
+    if CANCEL.load(Ordering::Relaxed) {
+        return Err(Error::Render("render interrupted".into()));
+    }
     Ok((film, stats))
+}
+
+/// What one tile produced.
+struct TileResult {
+    x0: u32,
+    y0: u32,
+    pixels: Vec<Vec3>,
+    aovs: Vec<AovSample>,
+    counts: RayCounts,
 }
 
 fn render_tiles(scene: &Scene, accel: &dyn Accel, opts: &RenderOptions) -> (Film, RayCounts) {
@@ -57,37 +93,115 @@ fn render_tiles(scene: &Scene, accel: &dyn Accel, opts: &RenderOptions) -> (Film
         .flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx * TILE, ty * TILE)))
         .collect();
 
-    let done: Vec<((u32, u32), Vec<Vec3>, RayCounts)> = tiles
+    let done: Vec<TileResult> = tiles
         .par_iter()
         .map(|&(x0, y0)| {
             accel.prepare_thread();
-            let mut counts = RayCounts::default();
-            let mut px = Vec::with_capacity((TILE * TILE) as usize);
-            let mut samples = Vec::new();
-            for y in y0..(y0 + TILE).min(h) {
-                for x in x0..(x0 + TILE).min(w) {
-                    sampling::pixel_samples(x, y, s.samples, opts.seed, &mut samples);
-                    let mut sum = Vec3::ZERO;
-                    for &(u, v) in &samples {
-                        let ray = cam.ray(x as f32 + u, y as f32 + v);
-                        counts.primary += 1;
-                        sum += whitted.radiance(&ray, 0, Vec3::ONE, &mut counts);
-                    }
-                    px.push(sum / samples.len() as f32);
+            let r = if CANCEL.load(Ordering::Relaxed) {
+                TileResult {
+                    x0,
+                    y0,
+                    pixels: Vec::new(),
+                    aovs: Vec::new(),
+                    counts: RayCounts::default(),
                 }
+            } else {
+                render_tile(&whitted, &cam, opts, x0, y0, (x0 + TILE).min(w), (y0 + TILE).min(h))
+            };
+            if let Some(p) = &opts.progress {
+                p.inc(1);
             }
-            ((x0, y0), px, counts)
+            r
         })
         .collect();
 
-    let mut film = Film::new(w, h);
+    let mut film = Film::new(w, h, opts.aovs);
     let mut total = RayCounts::default();
-    for ((x0, y0), px, counts) in done {
-        total += counts;
-        let tw = (x0 + TILE).min(w) - x0;
-        for (k, c) in px.into_iter().enumerate() {
-            film.set(x0 + k as u32 % tw, y0 + k as u32 / tw, c);
+    for t in done {
+        total += t.counts;
+        let tw = (t.x0 + TILE).min(w) - t.x0;
+        for (k, c) in t.pixels.into_iter().enumerate() {
+            film.set(t.x0 + k as u32 % tw, t.y0 + k as u32 / tw, c);
+        }
+        for (k, a) in t.aovs.into_iter().enumerate() {
+            film.set_aov(t.x0 + k as u32 % tw, t.y0 + k as u32 / tw, a);
         }
     }
     (film, total)
+}
+
+fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, x0: u32, y0: u32, x1: u32, y1: u32) -> TileResult {
+    let mut counts = RayCounts::default();
+    let n = ((x1 - x0) * (y1 - y0)) as usize;
+    let mut pixels = Vec::with_capacity(n);
+    let mut aovs = Vec::with_capacity(if opts.aovs { n } else { 0 });
+    let spp = w.scene.settings.samples;
+
+    let trace = |px: f32, py: f32, counts: &mut RayCounts| -> (Vec3, Option<AovSample>) {
+        let ray = cam.ray(px, py);
+        counts.primary += 1;
+        let hit = w.accel.intersect(&ray, 0.0, f32::INFINITY);
+        let c = match &hit {
+            Some(h) => w.shade(&ray, h, 0, Vec3::ONE, counts),
+            None => w.scene.settings.background,
+        };
+        (c, opts.aovs.then(|| w.aov(&ray, hit.as_ref())))
+    };
+
+    if let Some(threshold) = opts.adaptive {
+        let grid = adaptive::CornerGrid::trace(x0, y0, x1, y1, |x, y| trace(x, y, &mut counts).0);
+        for y in y0..y1 {
+            for x in x0..x1 {
+                pixels.push(adaptive::pixel(&grid, x, y, threshold, &mut |px, py| {
+                    trace(px, py, &mut counts).0
+                }));
+            }
+        }
+        if opts.aovs {
+            for y in y0..y1 {
+                for x in x0..x1 {
+                    aovs.push(
+                        trace(x as f32 + 0.5, y as f32 + 0.5, &mut counts)
+                            .1
+                            .unwrap_or(AovSample::MISS),
+                    );
+                }
+            }
+        }
+        return TileResult {
+            x0,
+            y0,
+            pixels,
+            aovs,
+            counts,
+        };
+    }
+
+    let mut samples = Vec::new();
+    for y in y0..y1 {
+        for x in x0..x1 {
+            sampling::pixel_samples(x, y, spp, opts.seed, &mut samples);
+            let mut sum = Vec3::ZERO;
+            let mut centre = None;
+            for &(u, v) in &samples {
+                let (c, a) = trace(x as f32 + u, y as f32 + v, &mut counts);
+                sum += c;
+                if spp == 1 {
+                    centre = a; // the one sample is the pixel centre
+                }
+            }
+            pixels.push(sum / samples.len() as f32);
+            if opts.aovs {
+                let a = centre.or_else(|| trace(x as f32 + 0.5, y as f32 + 0.5, &mut counts).1);
+                aovs.push(a.unwrap_or(AovSample::MISS));
+            }
+        }
+    }
+    TileResult {
+        x0,
+        y0,
+        pixels,
+        aovs,
+        counts,
+    }
 }

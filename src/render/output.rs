@@ -20,6 +20,7 @@ pub fn to_srgb8(c: f32) -> u8 {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
     Png,
+    Exr,
 }
 
 pub fn format_of(path: &Path) -> Result<Format> {
@@ -30,11 +31,59 @@ pub fn format_of(path: &Path) -> Result<Format> {
         .as_deref()
     {
         Some("png") => Ok(Format::Png),
+        Some("exr") => Ok(Format::Exr),
         _ => Err(Error::InvalidInput(format!(
-            "{}: output must be a .png file",
+            "{}: output must be a .png or .exr file",
             path.display()
         ))),
     }
+}
+
+/// Writes the film in the format its extension names.
+pub fn write(path: &Path, film: &Film, exposure: f32, half: bool) -> Result<()> {
+    match format_of(path)? {
+        Format::Png => write_png(path, film, exposure),
+        Format::Exr => write_exr(path, film, exposure, half),
+    }
+}
+
+/// OpenEXR, linear RGB (half or float) scaled by `2^exposure`, plus the film's AOVs as float
+/// channels: `Z` (depth; +inf on a miss), `N.X N.Y N.Z` (shading normal) and
+/// `albedo.R albedo.G albedo.B`.
+pub fn write_exr(path: &Path, film: &Film, exposure: f32, half: bool) -> Result<()> {
+    use exr::prelude::*;
+    let scale = exposure.exp2();
+    let rgb = |k: usize| -> FlatSamples {
+        let v = film.pixels.iter().map(|p| p[k] * scale);
+        if half {
+            FlatSamples::F16(v.map(f16::from_f32).collect())
+        } else {
+            FlatSamples::F32(v.collect())
+        }
+    };
+    let mut channels = vec![
+        AnyChannel::new("R", rgb(0)),
+        AnyChannel::new("G", rgb(1)),
+        AnyChannel::new("B", rgb(2)),
+    ];
+    if let Some(a) = &film.aovs {
+        let v3 = |data: &[glam::Vec3], k: usize| FlatSamples::F32(data.iter().map(|n| n[k]).collect());
+        channels.push(AnyChannel::new("Z", FlatSamples::F32(a.depth.clone())));
+        for (k, axis) in ["N.X", "N.Y", "N.Z"].iter().enumerate() {
+            channels.push(AnyChannel::new(*axis, v3(&a.normal, k)));
+        }
+        for (k, c) in ["albedo.R", "albedo.G", "albedo.B"].iter().enumerate() {
+            channels.push(AnyChannel::new(*c, v3(&a.albedo, k)));
+        }
+    }
+    let layer = Layer::new(
+        (film.width as usize, film.height as usize),
+        LayerAttributes::named("whitted"),
+        Encoding::FAST_LOSSLESS,
+        AnyChannels::sort(SmallVec::from_vec(channels)),
+    );
+    let image = Image::from_layer(layer);
+    atomic_write(path, |tmp| image.write().to_file(tmp).map_err(|e| e.to_string()))
 }
 
 /// PNG, 8-bit sRGB; `exposure` in stops scales the linear values by `2^exposure`.
