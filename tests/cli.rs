@@ -229,3 +229,76 @@ fn negative_radius_is_refused() {
         "radius",
     );
 }
+
+#[test]
+fn exr_with_aovs_and_png_refuses_them() {
+    let out = tmp("aov.exr");
+    let o = whitted(&[
+        "render",
+        &default_scene(),
+        "-o",
+        out.to_str().unwrap(),
+        "--aov",
+        "depth,normal,albedo",
+        "--width",
+        "40",
+        "--height",
+        "30",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = exr::prelude::read_all_flat_layers_from_file(&out).unwrap();
+    let names: Vec<String> = img.layer_data[0]
+        .channel_data
+        .list
+        .iter()
+        .map(|c| c.name.to_string())
+        .collect();
+    for want in [
+        "R", "G", "B", "Z", "N.X", "N.Y", "N.Z", "albedo.R", "albedo.G", "albedo.B",
+    ] {
+        assert!(names.iter().any(|n| n == want), "missing channel {want} in {names:?}");
+    }
+    let png = tmp("aov.png");
+    assert_bad_input(
+        &[
+            "render",
+            &default_scene(),
+            "-o",
+            png.to_str().unwrap(),
+            "--aov",
+            "depth",
+        ],
+        &png,
+        ".exr",
+    );
+}
+
+#[test]
+fn statistics_report_rays_by_kind() {
+    let out = tmp("stats.png");
+    let showcase = common::repo().join("scenes/showcase.toml");
+    let o = whitted(&[
+        "render",
+        showcase.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--width",
+        "80",
+        "--height",
+        "50",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    for want in [
+        "primary",
+        "shadow",
+        "reflection",
+        "refraction",
+        "Mrays/s",
+        "peak memory",
+        "build",
+        "render",
+    ] {
+        assert!(err.contains(want), "missing '{want}' in: {err}");
+    }
+}
