@@ -21,6 +21,40 @@ pub enum Command {
     Render(RenderArgs),
     /// Write a deterministic generated mesh as OBJ.
     Generate(GenerateArgs),
+    /// Benchmark Embree against the native BVH on the same rays.
+    Bench(BenchArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Scenes (.toml) or meshes (.obj); default: the repository's scenes and generated meshes
+    /// of about 10k, 100k and 1M triangles and a city of many small objects.
+    pub inputs: Vec<PathBuf>,
+    /// Threads for building and tracing (default 1, a fair per-core figure).
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
+    /// Repetitions of each measurement (the median is reported).
+    #[arg(long, default_value_t = 5)]
+    pub reps: usize,
+    /// Image size of the primary rays, WxH (default: each scene's own).
+    #[arg(long, value_parser = parse_resolution)]
+    pub resolution: Option<(u32, u32)>,
+    /// Write the figures as JSON.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Draw the comparison as an SVG bar chart.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+}
+
+fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("'{s}' is not WxH"))?;
+    let w: u32 = w.trim().parse().map_err(|_| format!("bad width in '{s}'"))?;
+    let h: u32 = h.trim().parse().map_err(|_| format!("bad height in '{s}'"))?;
+    if w == 0 || h == 0 || w > 16384 || h > 16384 {
+        return Err(format!("resolution '{s}' must be between 1x1 and 16384x16384"));
+    }
+    Ok((w, h))
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]

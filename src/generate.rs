@@ -47,7 +47,7 @@ pub fn torus(name: &str, major: f32, minor: f32, rings: u32, sides: u32) -> ObjO
     o
 }
 
-/// A sphere made bumpy by a smooth deterministic displacement: about `2·n²` triangles.
+/// A sphere made bumpy by a smooth deterministic displacement: about `4·n²` triangles.
 pub fn bumpy_sphere(name: &str, radius: f32, n: u32) -> ObjObject {
     let (rows, cols) = (n.max(4), 2 * n.max(4));
     let bump = |d: Vec3| 1.0 + 0.08 * ((7.0 * d.x).sin() * (5.0 * d.y).sin() * (6.0 * d.z).cos());
@@ -77,6 +77,132 @@ pub fn bumpy_sphere(name: &str, radius: f32, n: u32) -> ObjObject {
     }
     o.normals = vertex_normals(&o.positions, &o.triangles);
     o
+}
+
+/// An axis-aligned box with each face split into `k × k` quads (flat-shaded: no normals).
+pub fn subdivided_box(name: &str, center: Vec3, half: Vec3, k: u32) -> ObjObject {
+    let k = k.max(1);
+    let mut o = ObjObject {
+        name: name.into(),
+        ..Default::default()
+    };
+    // Each face: an origin corner and two edge vectors whose cross product points outward.
+    let faces = [
+        (
+            Vec3::new(1.0, -1.0, -1.0),
+            Vec3::new(0.0, 2.0, 0.0),
+            Vec3::new(0.0, 0.0, 2.0),
+        ), // +x
+        (
+            Vec3::new(-1.0, -1.0, -1.0),
+            Vec3::new(0.0, 0.0, 2.0),
+            Vec3::new(0.0, 2.0, 0.0),
+        ), // -x
+        (
+            Vec3::new(-1.0, 1.0, -1.0),
+            Vec3::new(0.0, 0.0, 2.0),
+            Vec3::new(2.0, 0.0, 0.0),
+        ), // +y
+        (
+            Vec3::new(-1.0, -1.0, -1.0),
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(0.0, 0.0, 2.0),
+        ), // -y
+        (
+            Vec3::new(-1.0, -1.0, 1.0),
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(0.0, 2.0, 0.0),
+        ), // +z
+        (
+            Vec3::new(-1.0, -1.0, -1.0),
+            Vec3::new(0.0, 2.0, 0.0),
+            Vec3::new(2.0, 0.0, 0.0),
+        ), // -z
+    ];
+    for (corner, eu, ev) in faces {
+        let base = o.positions.len() as u32;
+        for j in 0..=k {
+            for i in 0..=k {
+                let p = corner + eu * (i as f32 / k as f32) + ev * (j as f32 / k as f32);
+                o.positions.push(center + p * half);
+            }
+        }
+        let idx = |i: u32, j: u32| base + j * (k + 1) + i;
+        for j in 0..k {
+            for i in 0..k {
+                o.triangles.push([idx(i, j), idx(i + 1, j), idx(i + 1, j + 1)]);
+                o.triangles.push([idx(i, j), idx(i + 1, j + 1), idx(i, j + 1)]);
+            }
+        }
+    }
+    o
+}
+
+/// An "architectural" scene of many small objects: an `n × n` grid of buildings of hashed
+/// heights (faces split `k × k`), each with a small roof box, on a ground slab.
+pub fn city(n: u32, k: u32) -> Vec<ObjObject> {
+    let mut out = vec![subdivided_box(
+        "ground",
+        Vec3::new(0.0, -0.05, 0.0),
+        Vec3::new(n as f32, 0.05, n as f32),
+        4,
+    )];
+    for gz in 0..n {
+        for gx in 0..n {
+            let h = crate::render::sampling::hash(gx * 7919 + gz * 104_729);
+            let height = 0.3 + 2.5 * (h & 0xffff) as f32 / 65535.0;
+            let width = 0.25 + 0.45 * ((h >> 16) & 0xff) as f32 / 255.0;
+            let x = 2.0 * gx as f32 - n as f32 + 1.0;
+            let z = 2.0 * gz as f32 - n as f32 + 1.0;
+            let half = Vec3::new(width, 0.5 * height, width);
+            out.push(subdivided_box(
+                &format!("building_{gx}_{gz}"),
+                Vec3::new(x, 0.5 * height, z),
+                half,
+                k,
+            ));
+            let roof = Vec3::new(0.3 * width, 0.1, 0.3 * width);
+            out.push(subdivided_box(
+                &format!("roof_{gx}_{gz}"),
+                Vec3::new(x, height + 0.1, z),
+                roof,
+                1,
+            ));
+        }
+    }
+    out
+}
+
+impl ObjObject {
+    /// The object as a scene mesh (zero-area triangles dropped).
+    pub fn into_mesh(self) -> crate::scene::Mesh {
+        let flat: Vec<f32> = self.positions.iter().flat_map(|p| p.to_array()).collect();
+        let normals = if self.normals.len() == self.positions.len() {
+            self.normals
+        } else {
+            Vec::new()
+        };
+        crate::scene::Mesh::new(self.name, flat, normals, self.triangles)
+            .expect("generated meshes are well-formed")
+            .0
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+}
+
+/// A scene of generated objects with the framing camera and default lights of a bare mesh.
+pub fn scene_of(objects: Vec<ObjObject>) -> crate::scene::Scene {
+    use crate::scene::{Material, Object, Scene, Shape};
+    let objects = objects
+        .into_iter()
+        .map(|o| Object {
+            shape: Shape::Mesh(o.into_mesh()),
+            material: 0,
+        })
+        .collect();
+    Scene::framed(objects, vec![Material::default_grey()]).expect("generated scenes are well-formed")
 }
 
 /// Area-weighted vertex normals.
@@ -151,6 +277,18 @@ mod tests {
             let vn = t.normals[tri[0] as usize];
             assert!(ng.dot(vn) > 0.0);
         }
+    }
+
+    #[test]
+    fn subdivided_box_is_outward_and_sized() {
+        let b = subdivided_box("b", Vec3::ZERO, Vec3::ONE, 3);
+        assert_eq!(b.triangles.len(), 6 * 9 * 2);
+        for tri in &b.triangles {
+            let [p, q, r] = tri.map(|i| b.positions[i as usize]);
+            assert!((q - p).cross(r - p).dot(p + q + r) > 0.0);
+        }
+        let c = city(3, 2);
+        assert_eq!(c.len(), 1 + 2 * 9);
     }
 
     #[test]

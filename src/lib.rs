@@ -2,6 +2,7 @@
 //! ray queries behind [`accel::Accel`]; the integrator in [`render`] shades whatever they return.
 
 pub mod accel;
+pub mod bench;
 pub mod cli;
 pub mod error;
 pub mod generate;

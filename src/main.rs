@@ -6,16 +6,17 @@ use clap::Parser;
 use std::process::ExitCode;
 use std::time::Instant;
 use whitted::accel::{self, Backend};
-use whitted::cli::{Cli, Command, GenerateArgs, RenderArgs, Shape};
+use whitted::cli::{BenchArgs, Cli, Command, GenerateArgs, RenderArgs, Shape};
 use whitted::render::{self, output, RenderOptions};
 use whitted::scene::Scene;
-use whitted::{generate, Error};
+use whitted::{bench, generate, Error};
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(args) => run_render(args),
         Command::Generate(args) => run_generate(args),
+        Command::Bench(args) => run_bench(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -144,5 +145,63 @@ fn run_generate(a: GenerateArgs) -> anyhow::Result<()> {
     object.material = a.material.clone();
     generate::write_obj(&a.output, &[object], a.mtllib.as_deref())?;
     eprintln!("whitted: wrote {}", a.output.display());
+    Ok(())
+}
+
+fn run_bench(a: BenchArgs) -> anyhow::Result<()> {
+    if a.threads == 0 || a.reps == 0 {
+        return Err(Error::InvalidInput("--threads and --reps must be at least 1".into()).into());
+    }
+    let inputs = if a.inputs.is_empty() {
+        bench::default_inputs(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("scenes")
+                .as_path(),
+        )?
+    } else {
+        a.inputs
+            .iter()
+            .map(|p| {
+                Ok(bench::BenchInput {
+                    name: p
+                        .file_stem()
+                        .map(|s| s.to_string_lossy().into_owned())
+                        .unwrap_or_default(),
+                    scene: Scene::load(p)?,
+                })
+            })
+            .collect::<whitted::Result<Vec<_>>>()?
+    };
+    let opts = bench::BenchOptions {
+        threads: a.threads,
+        reps: a.reps,
+        resolution: a.resolution,
+    };
+    eprintln!(
+        "whitted bench: {} inputs, {} thread(s), median of {} runs",
+        inputs.len(),
+        opts.threads,
+        opts.reps
+    );
+    let mut reports = Vec::new();
+    for input in &inputs {
+        eprintln!(
+            "whitted bench: {} ({} triangles)",
+            input.name,
+            input.scene.triangle_count()
+        );
+        reports.push(bench::run_input(input, &opts)?);
+    }
+    print!("{}", bench::to_table(&reports));
+    if let Some(path) = &a.json {
+        output::atomic_write(path, |tmp| {
+            std::fs::write(tmp, bench::to_json(&reports)).map_err(|e| e.to_string())
+        })?;
+    }
+    if let Some(path) = &a.plot {
+        output::atomic_write(path, |tmp| {
+            std::fs::write(tmp, bench::to_svg(&reports)).map_err(|e| e.to_string())
+        })?;
+    }
     Ok(())
 }

@@ -88,10 +88,26 @@ impl FromStr for Backend {
 /// Builds the acceleration structure of `backend` over `scene`. The result borrows the scene:
 /// Embree shares the meshes' buffers, so they must outlive it and stay where they are.
 pub fn build<'s>(scene: &'s Scene, backend: Backend) -> Result<Box<dyn Accel + 's>> {
+    build_with_threads(scene, backend, None)
+}
+
+/// As [`build`], with at most `threads` build threads (`None`: every core). The native build
+/// runs on the current rayon pool, so callers limit it with `ThreadPool::install`.
+pub fn build_with_threads<'s>(
+    scene: &'s Scene,
+    backend: Backend,
+    threads: Option<usize>,
+) -> Result<Box<dyn Accel + 's>> {
     match backend {
         Backend::Native => Ok(Box::new(bvh::Bvh::build(scene))),
         #[cfg(feature = "embree")]
-        Backend::Embree => Ok(Box::new(embree::EmbreeAccel::build(scene)?)),
+        Backend::Embree => Ok(Box::new(embree::EmbreeAccel::build_with(
+            scene,
+            embree::BuildOptions {
+                threads,
+                ..Default::default()
+            },
+        )?)),
         #[cfg(not(feature = "embree"))]
         Backend::Embree => Err(crate::error::Error::BackendUnavailable("embree".into())),
     }

@@ -271,16 +271,28 @@ impl Scene {
 
     /// A bare OBJ: camera framed on its bounds, two directional lights, default settings.
     pub fn from_obj(path: &Path) -> Result<Scene> {
-        let mut scene = Scene {
-            materials: vec![Material::default_grey()],
-            ..Default::default()
-        };
-        for lm in obj::load(path, &mut scene.materials, &mut scene.warnings)? {
-            scene.objects.push(Object {
+        let mut materials = vec![Material::default_grey()];
+        let mut warnings = Vec::new();
+        let objects = obj::load(path, &mut materials, &mut warnings)?
+            .into_iter()
+            .map(|lm| Object {
                 shape: Shape::Mesh(lm.mesh),
                 material: lm.material.unwrap_or(0),
-            });
-        }
+            })
+            .collect();
+        let mut scene = Self::framed(objects, materials)?;
+        scene.warnings = warnings;
+        Ok(scene)
+    }
+
+    /// Objects with a camera framed on their bounds, two directional lights and default
+    /// settings: what a bare mesh gets. `materials[0]` should be the default material.
+    pub fn framed(objects: Vec<Object>, materials: Vec<Material>) -> Result<Scene> {
+        let mut scene = Scene {
+            objects,
+            materials,
+            ..Default::default()
+        };
         scene.settings = RenderSettings {
             width: 800,
             height: 600,

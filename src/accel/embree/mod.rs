@@ -49,7 +49,11 @@ impl<'s> EmbreeAccel<'s> {
     }
 
     pub fn build_with(scene: &'s Scene, opts: BuildOptions) -> Result<Self> {
-        let device = Device::new("verbose=0")?;
+        let config = match opts.threads {
+            Some(n) => format!("verbose=0,threads={n}"),
+            None => "verbose=0".to_string(),
+        };
+        let device = Device::new(&config)?;
         let faults = Arc::new(FaultSink::default());
         let committed = CommittedScene::build(&device, scene, &faults, opts)?;
         Ok(EmbreeAccel {

@@ -17,6 +17,8 @@ use std::sync::Arc;
 pub struct BuildOptions {
     pub quality: RTCBuildQuality,
     pub flags: RTCSceneFlags,
+    /// Embree's worker threads (`None`: every core).
+    pub threads: Option<usize>,
 }
 
 impl Default for BuildOptions {
@@ -24,6 +26,7 @@ impl Default for BuildOptions {
         Self {
             quality: RTCBuildQuality::MEDIUM,
             flags: RTCSceneFlags::ROBUST,
+            threads: None,
         }
     }
 }

@@ -1,0 +1,404 @@
+//! The `bench` subcommand's logic: both backends on the same rays, in the same process.
+//!
+//! For each input: build time, closest-hit throughput for primary rays (the scene's camera)
+//! and incoherent rays (cosine-distributed bounces from the primary hits), any-hit throughput
+//! for shadow rays towards the lights, the structure's bytes per primitive, and the share of
+//! rays on which both backends agree. Every figure is the median of `reps` repetitions.
+
+use crate::accel::{self, Accel, Backend};
+use crate::error::Result;
+use crate::geometry::{offset_ray_origin, Ray};
+use crate::render::sampling::PixelRng;
+use crate::scene::{Scene, Shape};
+use crate::validate;
+use glam::Vec3;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::hint::black_box;
+use std::time::Instant;
+
+pub struct BenchInput {
+    pub name: String,
+    pub scene: Scene,
+}
+
+/// The rays every backend traces.
+pub struct RaySets {
+    pub primary: Vec<Ray>,
+    pub incoherent: Vec<Ray>,
+    /// Shadow rays with their segment length.
+    pub shadow: Vec<(Ray, f32)>,
+}
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct BackendFigures {
+    pub build_ms: f64,
+    pub primary_mrays: f64,
+    pub incoherent_mrays: f64,
+    pub shadow_mrays: f64,
+    pub bytes_per_prim: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct InputReport {
+    pub name: String,
+    pub triangles: usize,
+    pub backends: BTreeMap<String, BackendFigures>,
+    /// Share of primary and incoherent rays with the same closest hit in both backends.
+    pub agreement: f64,
+    pub rays: RayCounts,
+}
+
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct RayCounts {
+    pub primary: usize,
+    pub incoherent: usize,
+    pub shadow: usize,
+}
+
+#[derive(Clone, Debug)]
+pub struct BenchOptions {
+    pub threads: usize,
+    pub reps: usize,
+    /// Image size for the primary rays (the scene's own when `None`).
+    pub resolution: Option<(u32, u32)>,
+}
+
+impl Default for BenchOptions {
+    fn default() -> Self {
+        Self {
+            threads: 1,
+            reps: 5,
+            resolution: None,
+        }
+    }
+}
+
+/// The default inputs: the repository's scenes and generated meshes of about 10k, 100k and 1M
+/// triangles, and a city of many small objects.
+pub fn default_inputs(scene_dir: &std::path::Path) -> Result<Vec<BenchInput>> {
+    let mut inputs = Vec::new();
+    let mut files: Vec<_> = std::fs::read_dir(scene_dir)
+        .map_err(|e| crate::Error::io(scene_dir, e))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    for f in files {
+        let name = f
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        inputs.push(BenchInput {
+            name,
+            scene: Scene::load(&f)?,
+        });
+    }
+    inputs.extend(generated_inputs());
+    Ok(inputs)
+}
+
+/// Generated meshes: bumpy spheres of ~10k, ~100k and ~1M triangles and a ~300k-triangle city.
+pub fn generated_inputs() -> Vec<BenchInput> {
+    use crate::generate;
+    let sphere = |n: u32, name: &str| BenchInput {
+        name: name.into(),
+        scene: generate::scene_of(vec![generate::bumpy_sphere("sphere", 1.0, n)]),
+    };
+    vec![
+        sphere(50, "sphere-10k"),
+        sphere(158, "sphere-100k"),
+        sphere(500, "sphere-1m"),
+        BenchInput {
+            name: "city-300k".into(),
+            scene: generate::scene_of(generate::city(40, 4)),
+        },
+    ]
+}
+
+/// Builds the ray sets from the closest hits of `reference`.
+pub fn ray_sets(scene: &Scene, reference: &dyn Accel, resolution: Option<(u32, u32)>) -> RaySets {
+    let (w, h) = resolution.unwrap_or((scene.settings.width, scene.settings.height));
+    let cam = scene.camera().rays(w, h);
+    let primary: Vec<Ray> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| cam.ray(x as f32 + 0.5, y as f32 + 0.5))
+        .collect();
+    let mut incoherent = Vec::new();
+    let mut shadow = Vec::new();
+    for (k, ray) in primary.iter().enumerate() {
+        let Some(hit) = reference.intersect(ray, 0.0, f32::INFINITY) else {
+            continue;
+        };
+        let n = if hit.ng.dot(ray.dir) < 0.0 { hit.ng } else { -hit.ng };
+        let p = offset_ray_origin(ray.at(hit.t), n);
+        let mut rng = PixelRng::new(k as u32, 0, 0x5eed);
+        incoherent.push(Ray::new(p, cosine_direction(n, rng.next_f32(), rng.next_f32())));
+        for light in &scene.lights {
+            let (l, dist) = light.towards(p);
+            shadow.push((Ray::new(p, l), dist));
+        }
+    }
+    RaySets {
+        primary,
+        incoherent,
+        shadow,
+    }
+}
+
+/// A cosine-distributed direction about unit `n`.
+fn cosine_direction(n: Vec3, u1: f32, u2: f32) -> Vec3 {
+    let r = u1.sqrt();
+    let phi = std::f32::consts::TAU * u2;
+    let (t, b) = n.any_orthonormal_pair();
+    (t * (r * phi.cos()) + b * (r * phi.sin()) + n * (1.0 - u1).max(0.0).sqrt()).normalize()
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[v.len() / 2]
+}
+
+/// Seconds to trace every ray once, on `threads` threads.
+fn time_closest(acc: &dyn Accel, rays: &[Ray], pool: &rayon::ThreadPool) -> f64 {
+    let t = Instant::now();
+    let hits: usize = pool.install(|| {
+        rays.par_chunks(4096)
+            .map(|chunk| {
+                acc.prepare_thread();
+                chunk
+                    .iter()
+                    .filter(|r| black_box(acc.intersect(r, 0.0, f32::INFINITY)).is_some())
+                    .count()
+            })
+            .sum()
+    });
+    black_box(hits);
+    t.elapsed().as_secs_f64()
+}
+
+fn time_occluded(acc: &dyn Accel, rays: &[(Ray, f32)], pool: &rayon::ThreadPool) -> f64 {
+    let t = Instant::now();
+    let hits: usize = pool.install(|| {
+        rays.par_chunks(4096)
+            .map(|chunk| {
+                acc.prepare_thread();
+                chunk
+                    .iter()
+                    .filter(|(r, d)| black_box(acc.occluded(r, 0.0, *d)))
+                    .count()
+            })
+            .sum()
+    });
+    black_box(hits);
+    t.elapsed().as_secs_f64()
+}
+
+fn mrays(n: usize, seconds: f64) -> f64 {
+    if seconds > 0.0 {
+        n as f64 / seconds / 1e6
+    } else {
+        0.0
+    }
+}
+
+/// Benchmarks every available backend on one input.
+pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads.max(1))
+        .build()
+        .map_err(|e| crate::Error::Render(format!("cannot start bench threads: {e}")))?;
+    let scene = &input.scene;
+    let reps = opts.reps.max(1);
+    let prims = scene.triangle_count() + scene.count(|s| matches!(s, Shape::Sphere(_)));
+    let reference = accel::build(scene, Backend::Native)?;
+    let rays = ray_sets(scene, reference.as_ref(), opts.resolution);
+    drop(reference);
+
+    let mut backends = BTreeMap::new();
+    let mut built = Vec::new();
+    for backend in Backend::available() {
+        let mut build_times = Vec::new();
+        let mut acc = None;
+        for _ in 0..reps {
+            drop(acc.take()); // free the previous structure before timing the next build
+            let t = Instant::now();
+            let a = pool.install(|| accel::build_with_threads(scene, backend, Some(opts.threads)))?;
+            build_times.push(t.elapsed().as_secs_f64());
+            acc = Some(a);
+        }
+        let acc = acc.expect("reps >= 1");
+        let prim_t = median(
+            (0..reps)
+                .map(|_| time_closest(acc.as_ref(), &rays.primary, &pool))
+                .collect(),
+        );
+        let inco_t = median(
+            (0..reps)
+                .map(|_| time_closest(acc.as_ref(), &rays.incoherent, &pool))
+                .collect(),
+        );
+        let shad_t = median(
+            (0..reps)
+                .map(|_| time_occluded(acc.as_ref(), &rays.shadow, &pool))
+                .collect(),
+        );
+        backends.insert(
+            backend.name().to_string(),
+            BackendFigures {
+                build_ms: median(build_times) * 1e3,
+                primary_mrays: mrays(rays.primary.len(), prim_t),
+                incoherent_mrays: mrays(rays.incoherent.len(), inco_t),
+                shadow_mrays: mrays(rays.shadow.len(), shad_t),
+                bytes_per_prim: acc.memory_bytes() as f64 / prims.max(1) as f64,
+            },
+        );
+        built.push(acc);
+    }
+
+    let agreement = if built.len() == 2 {
+        let all: Vec<Ray> = rays.primary.iter().chain(&rays.incoherent).copied().collect();
+        validate::compare_backends(scene, built[0].as_ref(), built[1].as_ref(), &all).agreement()
+    } else {
+        1.0
+    };
+    Ok(InputReport {
+        name: input.name.clone(),
+        triangles: scene.triangle_count(),
+        backends,
+        agreement,
+        rays: RayCounts {
+            primary: rays.primary.len(),
+            incoherent: rays.incoherent.len(),
+            shadow: rays.shadow.len(),
+        },
+    })
+}
+
+/// The JSON document of `--json`.
+pub fn to_json(reports: &[InputReport]) -> String {
+    #[derive(Serialize)]
+    struct Doc<'a> {
+        inputs: &'a [InputReport],
+    }
+    serde_json::to_string_pretty(&Doc { inputs: reports }).expect("bench reports serialise")
+}
+
+fn ratio(native: f64, embree: f64) -> String {
+    if embree > 0.0 && native > 0.0 {
+        format!("{:.2}", native / embree)
+    } else {
+        "-".into()
+    }
+}
+
+/// The stdout table. For throughput the ratio is Embree/native (how many times slower
+/// native is); for build time and memory it is native/Embree (how many times more).
+pub fn to_table(reports: &[InputReport]) -> String {
+    let mut out = String::new();
+    out += &format!(
+        "{:<14} {:>9} {:>7} | {:>10} {:>10} {:>10} {:>9} | {:>8}\n",
+        "input", "triangles", "backend", "primary", "incoherent", "shadow", "build ms", "B/prim"
+    );
+    out += &format!(
+        "{:<14} {:>9} {:>7} | {:>10} {:>10} {:>10} {:>9} | {:>8}\n",
+        "", "", "", "Mrays/s", "Mrays/s", "Mrays/s", "", ""
+    );
+    for r in reports {
+        for (name, f) in &r.backends {
+            out += &format!(
+                "{:<14} {:>9} {:>7} | {:>10.2} {:>10.2} {:>10.2} {:>9.1} | {:>8.1}\n",
+                r.name,
+                r.triangles,
+                name,
+                f.primary_mrays,
+                f.incoherent_mrays,
+                f.shadow_mrays,
+                f.build_ms,
+                f.bytes_per_prim
+            );
+        }
+        if let (Some(e), Some(n)) = (r.backends.get("embree"), r.backends.get("native")) {
+            out += &format!(
+                "{:<14} {:>9} {:>7} | {:>9}x {:>9}x {:>9}x {:>8}x | {:>7}x   agreement {:.4}\n",
+                "",
+                "",
+                "e/n",
+                ratio(e.primary_mrays, n.primary_mrays),
+                ratio(e.incoherent_mrays, n.incoherent_mrays),
+                ratio(e.shadow_mrays, n.shadow_mrays),
+                ratio(n.build_ms, e.build_ms),
+                ratio(n.bytes_per_prim, e.bytes_per_prim),
+                r.agreement
+            );
+        }
+    }
+    out
+}
+
+/// A grouped bar chart per ray kind (SVG): one group per input, one bar per backend.
+pub fn to_svg(reports: &[InputReport]) -> String {
+    let kinds: [(&str, fn(&BackendFigures) -> f64); 3] = [
+        ("primary", |f| f.primary_mrays),
+        ("incoherent", |f| f.incoherent_mrays),
+        ("shadow", |f| f.shadow_mrays),
+    ];
+    let colors = [("embree", "#3b6fb6"), ("native", "#e08a2c")];
+    let (panel_w, panel_h, margin) = (60.0 + 70.0 * reports.len() as f64, 260.0, 50.0);
+    let width = margin + kinds.len() as f64 * (panel_w + margin);
+    let height = panel_h + 2.5 * margin;
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width:.0}\" height=\"{height:.0}\" font-family=\"sans-serif\" font-size=\"11\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+    );
+    for (k, (kind, get)) in kinds.iter().enumerate() {
+        let x0 = margin + k as f64 * (panel_w + margin);
+        let y0 = margin;
+        let max = reports
+            .iter()
+            .flat_map(|r| r.backends.values().map(get))
+            .fold(0.0f64, f64::max)
+            .max(1e-9);
+        s += &format!(
+            "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"14\">{kind} (Mrays/s)</text>\n",
+            x0,
+            y0 - 15.0
+        );
+        s += &format!(
+            "<line x1=\"{x0:.1}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"black\"/>\n",
+            y0 + panel_h,
+            x0 + panel_w,
+            y0 + panel_h
+        );
+        for (i, r) in reports.iter().enumerate() {
+            let gx = x0 + 10.0 + 70.0 * i as f64;
+            for (j, (b, col)) in colors.iter().enumerate() {
+                let Some(f) = r.backends.get(*b) else { continue };
+                let v = get(f);
+                let bh = panel_h * v / max;
+                let bx = gx + 26.0 * j as f64;
+                s += &format!(
+                    "<rect x=\"{bx:.1}\" y=\"{:.1}\" width=\"24\" height=\"{bh:.1}\" fill=\"{col}\"><title>{} {b}: {v:.2}</title></rect>\n",
+                    y0 + panel_h - bh,
+                    r.name
+                );
+                s += &format!(
+                    "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"9\" text-anchor=\"middle\">{v:.1}</text>\n",
+                    bx + 12.0,
+                    y0 + panel_h - bh - 3.0
+                );
+            }
+            s +=
+                &format!(
+                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\" transform=\"rotate(-35 {:.1} {:.1})\">{}</text>\n",
+                gx + 40.0, y0 + panel_h + 14.0, gx + 40.0, y0 + panel_h + 14.0, r.name
+            );
+        }
+    }
+    for (j, (b, col)) in colors.iter().enumerate() {
+        let lx = margin + 90.0 * j as f64;
+        s += &format!("<rect x=\"{lx:.1}\" y=\"{:.1}\" width=\"12\" height=\"12\" fill=\"{col}\"/><text x=\"{:.1}\" y=\"{:.1}\">{b}</text>\n", height - 22.0, lx + 16.0, height - 12.0);
+    }
+    s += "</svg>\n";
+    s
+}
