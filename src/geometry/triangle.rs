@@ -22,6 +22,11 @@ pub struct RayShear {
 }
 
 impl RayShear {
+    /// The axis permutation `[kx, ky, kz]` and shear `[sx, sy, sz]` (for SIMD versions of the test).
+    pub fn parts(&self) -> ([usize; 3], [f32; 3]) {
+        ([self.kx, self.ky, self.kz], [self.sx, self.sy, self.sz])
+    }
+
     pub fn new(ray: &Ray) -> Self {
         let d = ray.dir;
         let a = d.abs();

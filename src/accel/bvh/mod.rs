@@ -1,15 +1,18 @@
-//! The native backend: a binned-SAH BVH over the scene's triangles and spheres, built in
-//! parallel, flattened depth-first, with primitive data copied into BVH order so a leaf's
-//! primitives sit together in memory. Planes are unbounded and few, so they are tested
-//! directly, through the same `Plane::intersect` (and reach) that Embree's callbacks use.
+//! The native backend. Triangles go into a 4-wide BVH (`wide`: SIMD box tests, triangles four
+//! to a leaf in BVH order); spheres into a binary binned-SAH BVH (`build`, `traverse`); planes
+//! are unbounded and few, so they are tested directly, through the same `Plane::intersect` (and
+//! reach) that Embree's callbacks use.
 
 mod build;
 mod traverse;
+mod tri4;
+mod wide;
 
 use crate::accel::{Accel, Backend};
 use crate::geometry::{Hit, Plane, Ray, Sphere};
 use crate::scene::{Scene, Shape};
 use glam::Vec3;
+use wide::Bvh4;
 
 /// A node: 32 bytes. Interior nodes (`count == 0`) have their left child right after them and
 /// their right child at `offset`; leaves hold `count` primitives from `offset`.
@@ -36,48 +39,71 @@ pub(crate) struct Item {
     pub prim_id: u32,
 }
 
-pub struct Bvh {
+/// A binary BVH over arbitrary items (used for the spheres).
+pub(crate) struct BinaryBvh {
     nodes: Vec<Node>,
     items: Vec<Item>,
+}
+
+impl BinaryBvh {
+    fn build(items: Vec<Item>) -> Self {
+        let (nodes, items) = build::build(items);
+        BinaryBvh { nodes, items }
+    }
+
+    fn memory_bytes(&self) -> usize {
+        self.nodes.capacity() * std::mem::size_of::<Node>() + self.items.capacity() * std::mem::size_of::<Item>()
+    }
+}
+
+pub struct Bvh {
+    triangles: Bvh4,
+    spheres: BinaryBvh,
     planes: Vec<(u32, Plane)>,
 }
 
 impl Bvh {
     pub fn build(scene: &Scene) -> Bvh {
-        let mut items = Vec::with_capacity(scene.triangle_count() + scene.objects.len());
+        let mut tris = Vec::with_capacity(scene.triangle_count());
+        let mut spheres = Vec::new();
         let mut planes = Vec::new();
         for (gid, o) in scene.objects.iter().enumerate() {
             let geom_id = gid as u32;
             match &o.shape {
-                Shape::Mesh(m) => items.extend((0..m.triangle_count() as u32).map(|p| Item {
-                    prim: Primitive::Triangle(m.triangle(p)),
-                    geom_id,
-                    prim_id: p,
-                })),
-                Shape::Sphere(s) => items.push(Item {
-                    prim: Primitive::Sphere(*s),
-                    geom_id,
-                    prim_id: 0,
-                }),
+                Shape::Mesh(m) => tris.extend((0..m.triangle_count() as u32).map(|p| (m.triangle(p), geom_id, p))),
+                Shape::Sphere(s) => spheres.push(Item { prim: Primitive::Sphere(*s), geom_id, prim_id: 0 }),
                 Shape::Plane(p) => planes.push((geom_id, *p)),
             }
         }
-        let (nodes, items) = build::build(items);
-        Bvh { nodes, items, planes }
-    }
-
-    pub fn node_count(&self) -> usize {
-        self.nodes.len()
+        let (triangles, spheres) = rayon::join(|| Bvh4::build(tris), || BinaryBvh::build(spheres));
+        Bvh { triangles, spheres, planes }
     }
 }
 
 impl Accel for Bvh {
     fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
-        self.closest(ray, t_min, t_max)
+        let mut best: Option<Hit> = None;
+        let mut t_max = t_max;
+        for (geom_id, p) in &self.planes {
+            if let Some(t) = p.intersect(ray, t_min, t_max) {
+                t_max = t;
+                best = Some(Hit { t, geom_id: *geom_id, prim_id: 0, u: 0.0, v: 0.0, ng: p.normal });
+            }
+        }
+        if let Some((t, i, u, v)) = self.spheres.closest_item(ray, t_min, t_max) {
+            t_max = t;
+            best = Some(self.spheres.item_hit(ray, t, i, u, v));
+        }
+        if let Some(h) = self.triangles.closest(ray, t_min, t_max) {
+            best = Some(Hit { t: h.t, geom_id: h.geom_id, prim_id: h.prim_id, u: h.u, v: h.v, ng: h.ng });
+        }
+        best
     }
 
     fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
-        self.any(ray, t_min, t_max)
+        self.planes.iter().any(|(_, p)| p.intersect(ray, t_min, t_max).is_some())
+            || self.spheres.any_item(ray, t_min, t_max)
+            || self.triangles.any(ray, t_min, t_max)
     }
 
     fn backend(&self) -> Backend {
@@ -85,8 +111,8 @@ impl Accel for Bvh {
     }
 
     fn memory_bytes(&self) -> usize {
-        self.nodes.capacity() * std::mem::size_of::<Node>()
-            + self.items.capacity() * std::mem::size_of::<Item>()
+        self.triangles.memory_bytes()
+            + self.spheres.memory_bytes()
             + self.planes.capacity() * std::mem::size_of::<(u32, Plane)>()
     }
 }
@@ -223,9 +249,16 @@ mod tests {
             material: 0,
         });
         let bvh = Bvh::build(&scene);
-        assert!(bvh.nodes.iter().all(|n| n.count as usize <= build::MAX_LEAF));
-        assert!(bvh
-            .intersect(&Ray::new(Vec3::new(0.3, 0.3, 1.0), -Vec3::Z), 0.0, f32::INFINITY)
-            .is_some());
+        let ray = Ray::new(Vec3::new(0.3, 0.3, 1.0), -Vec3::Z);
+        assert!(bvh.intersect(&ray, 0.0, f32::INFINITY).is_some());
+        assert!(bvh.triangles.max_leaf_lanes() <= 4);
+        // The binary builder too (it serves the spheres, but takes any item).
+        let Shape::Mesh(m) = &scene.objects[0].shape else { unreachable!() };
+        let items = (0..m.triangle_count() as u32)
+            .map(|p| Item { prim: Primitive::Triangle(m.triangle(p)), geom_id: 0, prim_id: p })
+            .collect();
+        let binary = BinaryBvh::build(items);
+        assert!(binary.nodes.iter().all(|n| n.count as usize <= build::MAX_LEAF));
+        assert!(binary.closest_item(&ray, 0.0, f32::INFINITY).is_some());
     }
 }

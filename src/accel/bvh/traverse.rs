@@ -1,7 +1,7 @@
 //! Stack-based, front-to-back traversal: the nearer child first, subtrees beyond the closest
 //! hit skipped, and an early exit for `occluded`.
 
-use super::{Bvh, Item, Node, Primitive};
+use super::{BinaryBvh, Item, Node, Primitive};
 use crate::geometry::triangle::{self, RayShear};
 use crate::geometry::{Hit, Ray};
 use glam::Vec3;
@@ -23,16 +23,11 @@ fn test(item: &Item, ray: &Ray, shear: &RayShear, t_min: f32, t_max: f32) -> Opt
     }
 }
 
-impl Bvh {
-    pub(super) fn closest(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+impl BinaryBvh {
+    /// The closest hit among the binary tree's items: `(t, item, u, v)`.
+    pub(super) fn closest_item(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<(f32, usize, f32, f32)> {
         let mut best_t = t_max;
-        let mut best: Option<(u32, usize, f32, f32)> = None; // (plane geom or u32::MAX, item, u, v)
-        for (k, (_, p)) in self.planes.iter().enumerate() {
-            if let Some(t) = p.intersect(ray, t_min, best_t) {
-                best_t = t;
-                best = Some((k as u32, usize::MAX, 0.0, 0.0));
-            }
-        }
+        let mut best: Option<(usize, f32, f32)> = None;
 
         let shear = RayShear::new(ray);
         let inv = crate::geometry::Aabb::inv_dir(ray.dir);
@@ -47,7 +42,7 @@ impl Bvh {
                     for i in start..start + n.count as usize {
                         if let Some((t, u, v)) = test(&self.items[i], ray, &shear, t_min, best_t) {
                             best_t = t;
-                            best = Some((u32::MAX, i, u, v));
+                            best = Some((i, u, v));
                         }
                     }
                 } else {
@@ -76,7 +71,7 @@ impl Bvh {
                 // Pop the next subtree that is still nearer than the closest hit.
                 loop {
                     if sp == 0 {
-                        return self.finish(ray, best_t, best);
+                        return best.map(|(i, u, v)| (best_t, i, u, v));
                     }
                     sp -= 1;
                     let cand = stack[sp] as usize;
@@ -87,45 +82,20 @@ impl Bvh {
                 }
             }
         }
-        self.finish(ray, best_t, best)
+        best.map(|(i, u, v)| (best_t, i, u, v))
     }
 
-    fn finish(&self, ray: &Ray, t: f32, best: Option<(u32, usize, f32, f32)>) -> Option<Hit> {
-        let (plane, i, u, v) = best?;
-        if i == usize::MAX {
-            let (geom_id, p) = self.planes[plane as usize];
-            return Some(Hit {
-                t,
-                geom_id,
-                prim_id: 0,
-                u: 0.0,
-                v: 0.0,
-                ng: p.normal,
-            });
-        }
+    /// The `Hit` for item `i` hit at `t`.
+    pub(super) fn item_hit(&self, ray: &Ray, t: f32, i: usize, u: f32, v: f32) -> Hit {
         let item = &self.items[i];
         let ng = match &item.prim {
             Primitive::Triangle([a, b, c]) => triangle::normal(*a, *b, *c),
             Primitive::Sphere(s) => s.normal_at(ray.at(t)).normalize(),
         };
-        Some(Hit {
-            t,
-            geom_id: item.geom_id,
-            prim_id: item.prim_id,
-            u,
-            v,
-            ng,
-        })
+        Hit { t, geom_id: item.geom_id, prim_id: item.prim_id, u, v, ng }
     }
 
-    pub(super) fn any(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
-        if self
-            .planes
-            .iter()
-            .any(|(_, p)| p.intersect(ray, t_min, t_max).is_some())
-        {
-            return true;
-        }
+    pub(super) fn any_item(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
         let shear = RayShear::new(ray);
         let inv = crate::geometry::Aabb::inv_dir(ray.dir);
         let mut stack = [0u32; STACK_SIZE];

@@ -1,0 +1,139 @@
+//! Four triangles in SIMD-friendly layout (structure of arrays, glam's SSE `Vec4` lanes) and the
+//! watertight test of `geometry::triangle` on all four at once. The arithmetic is the scalar
+//! test's, operation for operation, so both give bit-identical `t`, `u` and `v`.
+
+use crate::geometry::triangle::{self, RayShear};
+use glam::{BVec4A, Vec3, Vec4};
+
+/// Up to four triangles: `v[vertex][axis]` holds that coordinate of each lane's triangle.
+/// Unused lanes have NaN vertices (which fail every comparison) and `prim_id == u32::MAX`.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(16))]
+pub(crate) struct Tri4 {
+    pub v: [[Vec4; 3]; 3],
+    pub geom_id: [u32; 4],
+    pub prim_id: [u32; 4],
+}
+
+impl Tri4 {
+    pub fn new(tris: &[([Vec3; 3], u32, u32)]) -> Self {
+        assert!(tris.len() <= 4 && !tris.is_empty());
+        let mut v = [[Vec4::splat(f32::NAN); 3]; 3];
+        let mut geom_id = [u32::MAX; 4];
+        let mut prim_id = [u32::MAX; 4];
+        for (lane, (verts, g, p)) in tris.iter().enumerate() {
+            for (k, vert) in verts.iter().enumerate() {
+                for axis in 0..3 {
+                    v[k][axis][lane] = vert[axis];
+                }
+            }
+            geom_id[lane] = *g;
+            prim_id[lane] = *p;
+        }
+        Tri4 { v, geom_id, prim_id }
+    }
+
+    pub fn lanes(&self) -> usize {
+        self.prim_id.iter().filter(|&&p| p != u32::MAX).count()
+    }
+
+    pub fn vertices(&self, lane: usize) -> [Vec3; 3] {
+        let get = |k: usize| Vec3::new(self.v[k][0][lane], self.v[k][1][lane], self.v[k][2][lane]);
+        [get(0), get(1), get(2)]
+    }
+}
+
+/// The ray in the form the 4-wide test wants: origin and shear splatted across lanes.
+pub(crate) struct ShearedRay {
+    pub shear: RayShear,
+    o: [Vec4; 3],
+    sx: Vec4,
+    sy: Vec4,
+    sz: Vec4,
+    k: [usize; 3],
+}
+
+impl ShearedRay {
+    pub fn new(shear: RayShear) -> Self {
+        let o = shear.origin;
+        let (k, s) = shear.parts();
+        ShearedRay {
+            shear,
+            o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
+            sx: Vec4::splat(s[0]),
+            sy: Vec4::splat(s[1]),
+            sz: Vec4::splat(s[2]),
+            k,
+        }
+    }
+}
+
+/// Per lane: whether it hits with `t` in `(t_min, t_max)`, and `t`, `u`, `v` (valid where it hits).
+#[inline(always)]
+pub(crate) fn intersect4(r: &ShearedRay, tri: &Tri4, t_min: f32, t_max: f32) -> (BVec4A, Vec4, Vec4, Vec4) {
+    let [kx, ky, kz] = r.k;
+    let rel = |vert: usize, axis: usize| tri.v[vert][axis] - r.o[axis];
+    let (a_x, a_y, a_z) = (rel(0, kx), rel(0, ky), rel(0, kz));
+    let (b_x, b_y, b_z) = (rel(1, kx), rel(1, ky), rel(1, kz));
+    let (c_x, c_y, c_z) = (rel(2, kx), rel(2, ky), rel(2, kz));
+    let ax = a_x - r.sx * a_z;
+    let ay = a_y - r.sy * a_z;
+    let bx = b_x - r.sx * b_z;
+    let by = b_y - r.sy * b_z;
+    let cx = c_x - r.sx * c_z;
+    let cy = c_y - r.sy * c_z;
+    let u = cx * by - cy * bx;
+    let v = ax * cy - ay * cx;
+    let w = bx * ay - by * ax;
+    let zero = Vec4::ZERO;
+    let any_zero = u.cmpeq(zero) | v.cmpeq(zero) | w.cmpeq(zero);
+    let mut result = finish(r, u, v, w, a_z, b_z, c_z, t_min, t_max);
+    if any_zero.any() {
+        // An exact zero edge function: the scalar test decides that lane in f64.
+        let (mut hit, mut t, mut uu, mut vv) = (result.0.bitmask(), result.1, result.2, result.3);
+        for lane in 0..4 {
+            if any_zero.test(lane) && tri.prim_id[lane] != u32::MAX {
+                let [p, q, s] = tri.vertices(lane);
+                match triangle::intersect(&r.shear, p, q, s, t_min, t_max) {
+                    Some((tt, a, b)) => {
+                        hit |= 1 << lane;
+                        t[lane] = tt;
+                        uu[lane] = a;
+                        vv[lane] = b;
+                    }
+                    None => hit &= !(1 << lane),
+                }
+            }
+        }
+        let mask = BVec4A::new(hit & 1 != 0, hit & 2 != 0, hit & 4 != 0, hit & 8 != 0);
+        result = (mask, t, uu, vv);
+    }
+    result
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn finish(
+    r: &ShearedRay,
+    u: Vec4,
+    v: Vec4,
+    w: Vec4,
+    a_z: Vec4,
+    b_z: Vec4,
+    c_z: Vec4,
+    t_min: f32,
+    t_max: f32,
+) -> (BVec4A, Vec4, Vec4, Vec4) {
+    let zero = Vec4::ZERO;
+    let neg = u.cmplt(zero) | v.cmplt(zero) | w.cmplt(zero);
+    let pos = u.cmpgt(zero) | v.cmpgt(zero) | w.cmpgt(zero);
+    let det = u + v + w;
+    let az = r.sz * a_z;
+    let bz = r.sz * b_z;
+    let cz = r.sz * c_z;
+    let t_scaled = u * az + v * bz + w * cz;
+    let inv_det = Vec4::ONE / det;
+    let t = t_scaled * inv_det;
+    let hit = !(neg & pos) & det.cmpne(zero) & t.cmpgt(Vec4::splat(t_min)) & t.cmplt(Vec4::splat(t_max));
+    (hit, t, v * inv_det, w * inv_det)
+}
