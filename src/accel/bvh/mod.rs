@@ -28,6 +28,8 @@ pub(crate) struct Node {
 /// A primitive in BVH order.
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum Primitive {
+    /// Triangles go to the 4-wide tree; the binary tree still takes them (its tests use them).
+    #[cfg_attr(not(test), allow(dead_code))]
     Triangle([Vec3; 3]),
     Sphere(Sphere),
 }
@@ -71,12 +73,20 @@ impl Bvh {
             let geom_id = gid as u32;
             match &o.shape {
                 Shape::Mesh(m) => tris.extend((0..m.triangle_count() as u32).map(|p| (m.triangle(p), geom_id, p))),
-                Shape::Sphere(s) => spheres.push(Item { prim: Primitive::Sphere(*s), geom_id, prim_id: 0 }),
+                Shape::Sphere(s) => spheres.push(Item {
+                    prim: Primitive::Sphere(*s),
+                    geom_id,
+                    prim_id: 0,
+                }),
                 Shape::Plane(p) => planes.push((geom_id, *p)),
             }
         }
         let (triangles, spheres) = rayon::join(|| Bvh4::build(tris), || BinaryBvh::build(spheres));
-        Bvh { triangles, spheres, planes }
+        Bvh {
+            triangles,
+            spheres,
+            planes,
+        }
     }
 }
 
@@ -87,7 +97,14 @@ impl Accel for Bvh {
         for (geom_id, p) in &self.planes {
             if let Some(t) = p.intersect(ray, t_min, t_max) {
                 t_max = t;
-                best = Some(Hit { t, geom_id: *geom_id, prim_id: 0, u: 0.0, v: 0.0, ng: p.normal });
+                best = Some(Hit {
+                    t,
+                    geom_id: *geom_id,
+                    prim_id: 0,
+                    u: 0.0,
+                    v: 0.0,
+                    ng: p.normal,
+                });
             }
         }
         if let Some((t, i, u, v)) = self.spheres.closest_item(ray, t_min, t_max) {
@@ -95,13 +112,22 @@ impl Accel for Bvh {
             best = Some(self.spheres.item_hit(ray, t, i, u, v));
         }
         if let Some(h) = self.triangles.closest(ray, t_min, t_max) {
-            best = Some(Hit { t: h.t, geom_id: h.geom_id, prim_id: h.prim_id, u: h.u, v: h.v, ng: h.ng });
+            best = Some(Hit {
+                t: h.t,
+                geom_id: h.geom_id,
+                prim_id: h.prim_id,
+                u: h.u,
+                v: h.v,
+                ng: h.ng,
+            });
         }
         best
     }
 
     fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
-        self.planes.iter().any(|(_, p)| p.intersect(ray, t_min, t_max).is_some())
+        self.planes
+            .iter()
+            .any(|(_, p)| p.intersect(ray, t_min, t_max).is_some())
             || self.spheres.any_item(ray, t_min, t_max)
             || self.triangles.any(ray, t_min, t_max)
     }
@@ -253,9 +279,15 @@ mod tests {
         assert!(bvh.intersect(&ray, 0.0, f32::INFINITY).is_some());
         assert!(bvh.triangles.max_leaf_lanes() <= 4);
         // The binary builder too (it serves the spheres, but takes any item).
-        let Shape::Mesh(m) = &scene.objects[0].shape else { unreachable!() };
+        let Shape::Mesh(m) = &scene.objects[0].shape else {
+            unreachable!()
+        };
         let items = (0..m.triangle_count() as u32)
-            .map(|p| Item { prim: Primitive::Triangle(m.triangle(p)), geom_id: 0, prim_id: p })
+            .map(|p| Item {
+                prim: Primitive::Triangle(m.triangle(p)),
+                geom_id: 0,
+                prim_id: p,
+            })
             .collect();
         let binary = BinaryBvh::build(items);
         assert!(binary.nodes.iter().all(|n| n.count as usize <= build::MAX_LEAF));

@@ -92,7 +92,14 @@ impl BinaryBvh {
             Primitive::Triangle([a, b, c]) => triangle::normal(*a, *b, *c),
             Primitive::Sphere(s) => s.normal_at(ray.at(t)).normalize(),
         };
-        Hit { t, geom_id: item.geom_id, prim_id: item.prim_id, u, v, ng }
+        Hit {
+            t,
+            geom_id: item.geom_id,
+            prim_id: item.prim_id,
+            u,
+            v,
+            ng,
+        }
     }
 
     pub(super) fn any_item(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {

@@ -33,6 +33,7 @@ impl Tri4 {
         Tri4 { v, geom_id, prim_id }
     }
 
+    #[cfg(test)]
     pub fn lanes(&self) -> usize {
         self.prim_id.iter().filter(|&&p| p != u32::MAX).count()
     }

@@ -36,11 +36,66 @@ pub(crate) struct Bvh4 {
     tris: Vec<Tri4>,
 }
 
+/// A triangle's box for the build: `lo.w` carries the triangle's index (as bits), which the
+/// box arithmetic ignores.
 #[derive(Clone, Copy)]
 struct PrimRef {
-    bounds: Aabb,
-    centroid: Vec3,
-    index: u32,
+    lo: Vec4,
+    hi: Vec4,
+}
+
+impl PrimRef {
+    fn index(&self) -> usize {
+        self.lo.w.to_bits() as usize
+    }
+    /// Twice the centroid (the factor cancels everywhere it is used).
+    fn centroid2(&self) -> Vec4 {
+        self.lo + self.hi
+    }
+}
+
+/// Box and centroid box of a set of references, accumulated as they go by.
+#[derive(Clone, Copy)]
+struct Extent {
+    lo: Vec4,
+    hi: Vec4,
+    clo: Vec4,
+    chi: Vec4,
+}
+
+impl Extent {
+    const EMPTY: Extent = Extent {
+        lo: Vec4::splat(f32::INFINITY),
+        hi: Vec4::splat(f32::NEG_INFINITY),
+        clo: Vec4::splat(f32::INFINITY),
+        chi: Vec4::splat(f32::NEG_INFINITY),
+    };
+
+    #[inline(always)]
+    fn add(&mut self, r: &PrimRef) {
+        self.lo = self.lo.min(r.lo);
+        self.hi = self.hi.max(r.hi);
+        let c = r.centroid2();
+        self.clo = self.clo.min(c);
+        self.chi = self.chi.max(c);
+    }
+
+    fn of(refs: &[PrimRef]) -> Extent {
+        let mut e = Extent::EMPTY;
+        refs.iter().for_each(|r| e.add(r));
+        e
+    }
+
+    fn aabb(&self) -> Aabb {
+        Aabb::new(self.lo.truncate(), self.hi.truncate())
+    }
+}
+
+/// Half the surface area of a box given by its corners (enough for SAH comparisons).
+#[inline(always)]
+fn half_area(lo: Vec4, hi: Vec4) -> f32 {
+    let e = (hi - lo).truncate();
+    e.x * e.y + e.y * e.z + e.z * e.x
 }
 
 enum BuildNode {
@@ -56,72 +111,79 @@ impl BuildNode {
     }
 }
 
-/// Bounds and centroid bounds of a range, in one pass.
-fn range_bounds(refs: &[PrimRef]) -> (Aabb, Aabb) {
-    let mut b = Aabb::EMPTY;
-    let mut c = Aabb::EMPTY;
-    for r in refs {
-        b = b.union(&r.bounds);
-        c.grow(r.centroid);
+/// The best binned-SAH split of `refs` (centroid box `ext`), partitioned in place: the left
+/// side's length and both sides' extents, or `None` when every centroid coincides.
+fn sah_partition(refs: &mut [PrimRef], ext: &Extent) -> Option<(usize, Extent, Extent)> {
+    let size = ext.chi - ext.clo;
+    let scale = Vec4::select(size.cmpgt(Vec4::ZERO), Vec4::splat(BINS as f32) / size, Vec4::ZERO);
+    let bin_of = |c: Vec4| {
+        ((c - ext.clo) * scale)
+            .as_uvec4()
+            .min(glam::UVec4::splat(BINS as u32 - 1))
+    };
+    let mut lo = [[Vec4::splat(f32::INFINITY); BINS]; 3];
+    let mut hi = [[Vec4::splat(f32::NEG_INFINITY); BINS]; 3];
+    let mut count = [[0u32; BINS]; 3];
+    for r in refs.iter() {
+        let b = bin_of(r.centroid2());
+        for axis in 0..3 {
+            let k = b[axis] as usize;
+            lo[axis][k] = lo[axis][k].min(r.lo);
+            hi[axis][k] = hi[axis][k].max(r.hi);
+            count[axis][k] += 1;
+        }
     }
-    (b, c)
-}
-
-/// The best binned-SAH split of `refs`: how many go left after partitioning (now at the front),
-/// or `None` when every centroid coincides.
-fn sah_partition(refs: &mut [PrimRef], cb: &Aabb) -> Option<usize> {
-    let ext = cb.extent();
     let mut best: Option<(f32, usize, usize)> = None;
     for axis in 0..3 {
-        if ext[axis] <= 0.0 {
+        if size[axis] <= 0.0 {
             continue;
         }
-        let scale = BINS as f32 / ext[axis];
-        let lo = cb.min[axis];
-        let mut bins = [(Aabb::EMPTY, 0usize); BINS];
-        for r in refs.iter() {
-            let b = (((r.centroid[axis] - lo) * scale) as usize).min(BINS - 1);
-            bins[b].0 = bins[b].0.union(&r.bounds);
-            bins[b].1 += 1;
-        }
-        let mut right = [(0.0f32, 0usize); BINS];
-        let (mut acc, mut cnt) = (Aabb::EMPTY, 0);
+        let mut right = [(0.0f32, 0u32); BINS];
+        let (mut l, mut h, mut c) = (Vec4::splat(f32::INFINITY), Vec4::splat(f32::NEG_INFINITY), 0);
         for i in (1..BINS).rev() {
-            acc = acc.union(&bins[i].0);
-            cnt += bins[i].1;
-            right[i] = (acc.area(), cnt);
+            l = l.min(lo[axis][i]);
+            h = h.max(hi[axis][i]);
+            c += count[axis][i];
+            right[i] = (if c > 0 { half_area(l, h) } else { 0.0 }, c);
         }
-        let (mut acc, mut cnt) = (Aabb::EMPTY, 0);
+        let (mut l, mut h, mut c) = (Vec4::splat(f32::INFINITY), Vec4::splat(f32::NEG_INFINITY), 0);
         for i in 0..BINS - 1 {
-            acc = acc.union(&bins[i].0);
-            cnt += bins[i].1;
+            l = l.min(lo[axis][i]);
+            h = h.max(hi[axis][i]);
+            c += count[axis][i];
             let (ra, rc) = right[i + 1];
-            if cnt == 0 || rc == 0 {
+            if c == 0 || rc == 0 {
                 continue;
             }
             // Leaves are tested four triangles at a time: cost in units of packets.
-            let cost = acc.area() * cnt.div_ceil(LEAF_SIZE) as f32 + ra * rc.div_ceil(LEAF_SIZE) as f32;
-            if best.is_none_or(|(c, _, _)| cost < c) {
+            let cost = half_area(l, h) * (c as usize).div_ceil(LEAF_SIZE) as f32
+                + ra * (rc as usize).div_ceil(LEAF_SIZE) as f32;
+            if best.is_none_or(|(bc, _, _)| cost < bc) {
                 best = Some((cost, axis, i + 1));
             }
         }
     }
     let (_, axis, boundary) = best?;
-    let scale = BINS as f32 / ext[axis];
-    let lo = cb.min[axis];
-    let mut i = 0;
-    for j in 0..refs.len() {
-        if ((((refs[j].centroid[axis] - lo) * scale) as usize).min(BINS - 1)) < boundary {
-            refs.swap(i, j);
+    // Hoare-style partition that also accumulates both sides' extents.
+    let (mut left, mut right) = (Extent::EMPTY, Extent::EMPTY);
+    let (mut i, mut j) = (0, refs.len());
+    while i < j {
+        let r = refs[i];
+        if (bin_of(r.centroid2())[axis] as usize) < boundary {
+            left.add(&r);
             i += 1;
+        } else {
+            right.add(&r);
+            j -= 1;
+            refs.swap(i, j);
         }
     }
-    Some(i)
+    Some((i, left, right))
 }
 
 /// Splits in the middle by count along the widest centroid axis.
-fn median_partition(refs: &mut [PrimRef], cb: &Aabb) -> usize {
-    let e = cb.extent();
+fn median_partition(refs: &mut [PrimRef], ext: &Extent) -> (usize, Extent, Extent) {
+    let e = ext.chi - ext.clo;
     let axis = if e.x >= e.y && e.x >= e.z {
         0
     } else if e.y >= e.z {
@@ -130,86 +192,117 @@ fn median_partition(refs: &mut [PrimRef], cb: &Aabb) -> usize {
         2
     };
     let mid = refs.len() / 2;
-    refs.select_nth_unstable_by(mid, |a, b| a.centroid[axis].total_cmp(&b.centroid[axis]));
-    mid
+    refs.select_nth_unstable_by(mid, |a, b| a.centroid2()[axis].total_cmp(&b.centroid2()[axis]));
+    (mid, Extent::of(&refs[..mid]), Extent::of(&refs[mid..]))
 }
 
-fn split(refs: &mut [PrimRef], cb: &Aabb, depth: usize) -> usize {
+fn split(refs: &mut [PrimRef], ext: &Extent, depth: usize) -> (usize, Extent, Extent) {
     let n = refs.len();
-    let mid = if depth >= MAX_SAH_DEPTH { None } else { sah_partition(refs, cb) };
-    match mid {
-        Some(m) if m > 0 && m < n => m,
-        _ => median_partition(refs, cb),
+    let sah = if depth >= MAX_SAH_DEPTH {
+        None
+    } else {
+        sah_partition(refs, ext)
+    };
+    match sah {
+        Some((m, l, r)) if m > 0 && m < n => (m, l, r),
+        _ => median_partition(refs, ext),
     }
 }
 
-fn build_node(refs: &mut [PrimRef], start: usize, depth: usize) -> BuildNode {
-    let (bounds, cb) = range_bounds(refs);
+fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize) -> BuildNode {
+    let bounds = ext.aabb();
     if refs.len() <= LEAF_SIZE {
-        return BuildNode::Leaf { bounds, start, count: refs.len() };
+        return BuildNode::Leaf {
+            bounds,
+            start,
+            count: refs.len(),
+        };
     }
     // Up to four parts: keep splitting the part with the largest area that can still be split.
-    let mut parts: Vec<(usize, usize, Aabb, Aabb)> = vec![(0, refs.len(), bounds, cb)];
+    let mut parts: Vec<(usize, usize, Extent)> = vec![(0, refs.len(), ext)];
     while parts.len() < 4 {
         let Some(k) = (0..parts.len())
             .filter(|&k| parts[k].1 - parts[k].0 > LEAF_SIZE)
-            .max_by(|&a, &b| parts[a].2.area().total_cmp(&parts[b].2.area()))
+            .max_by(|&a, &b| {
+                half_area(parts[a].2.lo, parts[a].2.hi).total_cmp(&half_area(parts[b].2.lo, parts[b].2.hi))
+            })
         else {
             break;
         };
-        let (s, e, _, pcb) = parts[k];
-        let m = s + split(&mut refs[s..e], &pcb, depth);
-        let (lb, lcb) = range_bounds(&refs[s..m]);
-        let (rb, rcb) = range_bounds(&refs[m..e]);
-        parts[k] = (s, m, lb, lcb);
-        parts.push((m, e, rb, rcb));
+        let (s, e, pext) = parts[k];
+        let (m, l, r) = split(&mut refs[s..e], &pext, depth);
+        parts[k] = (s, s + m, l);
+        parts.push((s + m, e, r));
     }
     parts.sort_by_key(|p| p.0);
     // Disjoint slices for the children.
     let mut slices = Vec::with_capacity(parts.len());
     let mut rest = &mut refs[..];
     let mut offset = 0;
-    for &(s, e, _, _) in &parts {
+    for &(s, e, pext) in &parts {
         let (_, tail) = rest.split_at_mut(s - offset);
         let (mine, tail) = tail.split_at_mut(e - s);
-        slices.push((mine, start + s));
+        slices.push((mine, start + s, pext));
         rest = tail;
         offset = e;
     }
-    let children: Vec<BuildNode> = if refs_len(&slices) > PARALLEL_THRESHOLD {
-        slices.into_par_iter().map(|(sl, st)| build_node(sl, st, depth + 1)).collect()
+    let total: usize = slices.iter().map(|(s, _, _)| s.len()).sum();
+    let children: Vec<BuildNode> = if total > PARALLEL_THRESHOLD {
+        slices
+            .into_par_iter()
+            .map(|(sl, st, ex)| build_node(sl, st, ex, depth + 1))
+            .collect()
     } else {
-        slices.into_iter().map(|(sl, st)| build_node(sl, st, depth + 1)).collect()
+        slices
+            .into_iter()
+            .map(|(sl, st, ex)| build_node(sl, st, ex, depth + 1))
+            .collect()
     };
     BuildNode::Inner { bounds, children }
-}
-
-fn refs_len(slices: &[(&mut [PrimRef], usize)]) -> usize {
-    slices.iter().map(|(s, _)| s.len()).sum()
 }
 
 impl Bvh4 {
     /// Builds over triangles given as `(vertices, geom_id, prim_id)`.
     pub fn build(tris: Vec<([Vec3; 3], u32, u32)>) -> Bvh4 {
         if tris.is_empty() {
-            return Bvh4 { nodes: Vec::new(), tris: Vec::new() };
+            return Bvh4 {
+                nodes: Vec::new(),
+                tris: Vec::new(),
+            };
         }
         let mut refs: Vec<PrimRef> = tris
             .par_iter()
             .enumerate()
             .map(|(i, (v, _, _))| {
-                let mut b = Aabb::from_point(v[0]);
-                b.grow(v[1]);
-                b.grow(v[2]);
-                PrimRef { bounds: b, centroid: b.center(), index: i as u32 }
+                let lo = v[0].min(v[1]).min(v[2]);
+                let hi = v[0].max(v[1]).max(v[2]);
+                PrimRef {
+                    lo: lo.extend(f32::from_bits(i as u32)),
+                    hi: hi.extend(0.0),
+                }
             })
             .collect();
-        let root = build_node(&mut refs, 0, 0);
+        let ext = refs.par_chunks(65536).map(Extent::of).reduce(
+            || Extent::EMPTY,
+            |a, b| Extent {
+                lo: a.lo.min(b.lo),
+                hi: a.hi.max(b.hi),
+                clo: a.clo.min(b.clo),
+                chi: a.chi.max(b.chi),
+            },
+        );
+        let root = build_node(&mut refs, 0, ext, 0);
         let root = match root {
-            leaf @ BuildNode::Leaf { .. } => BuildNode::Inner { bounds: leaf.bounds(), children: vec![leaf] },
+            leaf @ BuildNode::Leaf { .. } => BuildNode::Inner {
+                bounds: leaf.bounds(),
+                children: vec![leaf],
+            },
             inner => inner,
         };
-        let mut bvh = Bvh4 { nodes: Vec::new(), tris: Vec::with_capacity(tris.len().div_ceil(LEAF_SIZE)) };
+        let mut bvh = Bvh4 {
+            nodes: Vec::new(),
+            tris: Vec::with_capacity(tris.len().div_ceil(LEAF_SIZE)),
+        };
         let mut packet = Vec::with_capacity(LEAF_SIZE);
         bvh.flatten(&root, &refs, &tris, &mut packet);
         bvh.nodes.shrink_to_fit();
@@ -225,7 +318,9 @@ impl Bvh4 {
         tris: &[([Vec3; 3], u32, u32)],
         packet: &mut Vec<([Vec3; 3], u32, u32)>,
     ) -> u32 {
-        let BuildNode::Inner { children, .. } = node else { unreachable!("flatten is called on inner nodes") };
+        let BuildNode::Inner { children, .. } = node else {
+            unreachable!("flatten is called on inner nodes")
+        };
         let me = self.nodes.len();
         self.nodes.push(Node4 {
             bounds: [
@@ -243,7 +338,7 @@ impl Bvh4 {
             let index = match child {
                 BuildNode::Leaf { start, count, .. } => {
                     packet.clear();
-                    packet.extend(refs[*start..start + count].iter().map(|r| tris[r.index as usize]));
+                    packet.extend(refs[*start..start + count].iter().map(|r| tris[r.index()]));
                     self.tris.push(Tri4::new(packet));
                     LEAF_BIT | (self.tris.len() - 1) as u32
                 }
@@ -294,7 +389,11 @@ impl BoxRay {
             near,
             far,
             inv: [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)],
-            org_inv: [Vec4::splat(o.x * inv.x), Vec4::splat(o.y * inv.y), Vec4::splat(o.z * inv.z)],
+            org_inv: [
+                Vec4::splat(o.x * inv.x),
+                Vec4::splat(o.y * inv.y),
+                Vec4::splat(o.z * inv.z),
+            ],
         }
     }
 
