@@ -38,6 +38,14 @@ pub struct BackendFigures {
     pub incoherent_mrays: f64,
     pub shadow_mrays: f64,
     pub bytes_per_prim: f64,
+    /// Embree only: a bare `rtcIntersect1` loop over the same rays (no wrapper), and with the
+    /// coherent-ray hint for the primary rays.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub raw_primary_mrays: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub raw_incoherent_mrays: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub raw_coherent_primary_mrays: Option<f64>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -160,8 +168,19 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// Seconds to trace every ray once, on `threads` threads.
+/// Seconds to trace every ray once, on the pool's threads (on this thread when it has one,
+/// exactly like the bare Embree loop it is compared with).
 fn time_closest(acc: &dyn Accel, rays: &[Ray], pool: &rayon::ThreadPool) -> f64 {
+    if pool.current_num_threads() == 1 {
+        acc.prepare_thread();
+        let t = Instant::now();
+        let hits = rays
+            .iter()
+            .filter(|r| black_box(acc.intersect(r, 0.0, f32::INFINITY)).is_some())
+            .count();
+        black_box(hits);
+        return t.elapsed().as_secs_f64();
+    }
     let t = Instant::now();
     let hits: usize = pool.install(|| {
         rays.par_chunks(4096)
@@ -179,6 +198,13 @@ fn time_closest(acc: &dyn Accel, rays: &[Ray], pool: &rayon::ThreadPool) -> f64 
 }
 
 fn time_occluded(acc: &dyn Accel, rays: &[(Ray, f32)], pool: &rayon::ThreadPool) -> f64 {
+    if pool.current_num_threads() == 1 {
+        acc.prepare_thread();
+        let t = Instant::now();
+        let hits = rays.iter().filter(|(r, d)| black_box(acc.occluded(r, 0.0, *d))).count();
+        black_box(hits);
+        return t.elapsed().as_secs_f64();
+    }
     let t = Instant::now();
     let hits: usize = pool.install(|| {
         rays.par_chunks(4096)
@@ -216,9 +242,15 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
     let rays = ray_sets(scene, reference.as_ref(), opts.resolution);
     drop(reference);
 
+    // One backend alive at a time: Embree's TBB workers spin for a while after work, and on a
+    // two-core (hyperthreaded) machine they would slow whatever is measured beside them.
+    // Native goes first, before any TBB thread exists.
     let mut backends = BTreeMap::new();
-    let mut built = Vec::new();
-    for backend in Backend::available() {
+    let all: Vec<Ray> = rays.primary.iter().chain(&rays.incoherent).copied().collect();
+    let mut answers = Vec::new();
+    let mut order = Backend::available();
+    order.sort_by_key(|b| *b != Backend::Native);
+    for backend in order {
         let mut build_times = Vec::new();
         let mut acc = None;
         for _ in 0..reps {
@@ -244,22 +276,66 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
                 .map(|_| time_occluded(acc.as_ref(), &rays.shadow, &pool))
                 .collect(),
         );
-        backends.insert(
-            backend.name().to_string(),
-            BackendFigures {
-                build_ms: median(build_times) * 1e3,
-                primary_mrays: mrays(rays.primary.len(), prim_t),
-                incoherent_mrays: mrays(rays.incoherent.len(), inco_t),
-                shadow_mrays: mrays(rays.shadow.len(), shad_t),
-                bytes_per_prim: acc.memory_bytes() as f64 / prims.max(1) as f64,
-            },
+        let figures = BackendFigures {
+            build_ms: median(build_times) * 1e3,
+            primary_mrays: mrays(rays.primary.len(), prim_t),
+            incoherent_mrays: mrays(rays.incoherent.len(), inco_t),
+            shadow_mrays: mrays(rays.shadow.len(), shad_t),
+            bytes_per_prim: acc.memory_bytes() as f64 / prims.max(1) as f64,
+            ..Default::default()
+        };
+        #[cfg(feature = "embree")]
+        let mut figures = figures;
+        #[cfg(feature = "embree")]
+        if backend == Backend::Embree && opts.threads == 1 {
+            // The same scene, built the same way, traced without the wrapper.
+            let raw = crate::accel::embree::EmbreeAccel::build_with(
+                scene,
+                crate::accel::embree::BuildOptions {
+                    threads: Some(1),
+                    ..Default::default()
+                },
+            )?;
+            drop(acc);
+            raw.prepare_thread();
+            let time = |rays: &[Ray], coherent: bool| {
+                median(
+                    (0..reps)
+                        .map(|_| {
+                            let t = Instant::now();
+                            black_box(raw.raw_intersect_loop(rays, coherent));
+                            t.elapsed().as_secs_f64()
+                        })
+                        .collect(),
+                )
+            };
+            figures.raw_primary_mrays = Some(mrays(rays.primary.len(), time(&rays.primary, false)));
+            figures.raw_incoherent_mrays = Some(mrays(rays.incoherent.len(), time(&rays.incoherent, false)));
+            figures.raw_coherent_primary_mrays = Some(mrays(rays.primary.len(), time(&rays.primary, true)));
+            backends.insert(backend.name().to_string(), figures);
+            answers.push(
+                all.iter()
+                    .map(|r| raw.intersect(r, 0.0, f32::INFINITY))
+                    .collect::<Vec<_>>(),
+            );
+            continue;
+        }
+        backends.insert(backend.name().to_string(), figures);
+        acc.prepare_thread();
+        answers.push(
+            all.iter()
+                .map(|r| acc.intersect(r, 0.0, f32::INFINITY))
+                .collect::<Vec<_>>(),
         );
-        built.push(acc);
     }
 
-    let agreement = if built.len() == 2 {
-        let all: Vec<Ray> = rays.primary.iter().chain(&rays.incoherent).copied().collect();
-        validate::compare_backends(scene, built[0].as_ref(), built[1].as_ref(), &all).agreement()
+    let agreement = if answers.len() == 2 {
+        let same = all
+            .iter()
+            .zip(answers[0].iter().zip(&answers[1]))
+            .filter(|(r, (a, b))| validate::compare_hits(scene, r, a.as_ref(), b.as_ref()) == validate::Verdict::Agree)
+            .count();
+        same as f64 / all.len().max(1) as f64
     } else {
         1.0
     };
@@ -333,13 +409,32 @@ pub fn to_table(reports: &[InputReport]) -> String {
                 r.agreement
             );
         }
+        if let Some(e) = r.backends.get("embree") {
+            if let (Some(rp), Some(ri), Some(rc)) = (
+                e.raw_primary_mrays,
+                e.raw_incoherent_mrays,
+                e.raw_coherent_primary_mrays,
+            ) {
+                out += &format!(
+                    "{:<14} {:>9} {:>7} | {:>10.2} {:>10.2} {:>10} (bare rtcIntersect1; wrapper at {:.0}% / {:.0}%; coherent flag {:.2})\n",
+                    "", "", "raw",
+                    rp,
+                    ri,
+                    "",
+                    100.0 * e.primary_mrays / rp,
+                    100.0 * e.incoherent_mrays / ri,
+                    rc
+                );
+            }
+        }
     }
     out
 }
 
 /// A grouped bar chart per ray kind (SVG): one group per input, one bar per backend.
 pub fn to_svg(reports: &[InputReport]) -> String {
-    let kinds: [(&str, fn(&BackendFigures) -> f64); 3] = [
+    type Metric = fn(&BackendFigures) -> f64;
+    let kinds: [(&str, Metric); 3] = [
         ("primary", |f| f.primary_mrays),
         ("incoherent", |f| f.incoherent_mrays),
         ("shadow", |f| f.shadow_mrays),

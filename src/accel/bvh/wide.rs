@@ -36,8 +36,10 @@ pub(crate) struct Bvh4 {
     tris: Vec<Tri4>,
 }
 
-/// A triangle's box for the build: `lo.w` carries the triangle's index (as bits), which the
-/// box arithmetic ignores.
+/// A triangle's box for the build: `lo.w` carries the triangle's index, which the box
+/// arithmetic ignores. It is stored as the bits of a *normal* float (offset by the bits of
+/// 1.0): raw small integers would be denormals, and every min/max on them would take a
+/// microcode assist on threads without DAZ (a 3× slower build).
 #[derive(Clone, Copy)]
 struct PrimRef {
     lo: Vec4,
@@ -45,8 +47,19 @@ struct PrimRef {
 }
 
 impl PrimRef {
+    const INDEX_BIAS: u32 = 0x3F80_0000;
+    /// Indices up to this fit as normal floats.
+    const MAX_INDEX: usize = (0x7F00_0000 - Self::INDEX_BIAS) as usize;
+
     fn index(&self) -> usize {
-        self.lo.w.to_bits() as usize
+        (self.lo.w.to_bits() - Self::INDEX_BIAS) as usize
+    }
+
+    fn new(lo: Vec3, hi: Vec3, index: usize) -> Self {
+        PrimRef {
+            lo: lo.extend(f32::from_bits(index as u32 + Self::INDEX_BIAS)),
+            hi: hi.extend(0.0),
+        }
     }
     /// Twice the centroid (the factor cancels everywhere it is used).
     fn centroid2(&self) -> Vec4 {
@@ -270,16 +283,18 @@ impl Bvh4 {
                 tris: Vec::new(),
             };
         }
+        assert!(
+            tris.len() <= PrimRef::MAX_INDEX,
+            "more than {} triangles in one BVH",
+            PrimRef::MAX_INDEX
+        );
         let mut refs: Vec<PrimRef> = tris
             .par_iter()
             .enumerate()
             .map(|(i, (v, _, _))| {
                 let lo = v[0].min(v[1]).min(v[2]);
                 let hi = v[0].max(v[1]).max(v[2]);
-                PrimRef {
-                    lo: lo.extend(f32::from_bits(i as u32)),
-                    hi: hi.extend(0.0),
-                }
+                PrimRef::new(lo, hi, i)
             })
             .collect();
         let ext = refs.par_chunks(65536).map(Extent::of).reduce(

@@ -79,6 +79,44 @@ impl<'s> EmbreeAccel<'s> {
     pub fn device(&self) -> &Device {
         &self.device
     }
+
+    /// Traces every ray by a bare `rtcIntersect1` loop (no wrapper, no `Hit` built): the
+    /// reference the wrapper's overhead is measured against. `coherent` passes Embree's
+    /// `RTC_RAY_QUERY_FLAG_COHERENT` hint. Returns the number of hits.
+    pub fn raw_intersect_loop(&self, rays: &[Ray], coherent: bool) -> usize {
+        let mut args = sys::RTCIntersectArguments {
+            flags: if coherent {
+                sys::RTCRayQueryFlags::COHERENT
+            } else {
+                sys::RTCRayQueryFlags::INCOHERENT
+            },
+            feature_mask: sys::RTCFeatureFlags::RTC_FEATURE_FLAG_ALL,
+            context: std::ptr::null_mut(),
+            filter: None,
+            intersect: None,
+        };
+        let mut hits = 0;
+        for ray in rays {
+            let mut rh = RTCRayHit {
+                ray: rtc_ray(ray, 0.0, f32::INFINITY),
+                hit: RTCHit {
+                    Ng_x: 0.0,
+                    Ng_y: 0.0,
+                    Ng_z: 0.0,
+                    u: 0.0,
+                    v: 0.0,
+                    primID: INVALID_ID,
+                    geomID: INVALID_ID,
+                    instID: [INVALID_ID],
+                },
+            };
+            // SAFETY: the scene is committed and alive; `rh` and `args` are valid for the call
+            // (args as rtcInitIntersectArguments would set them, with the chosen flag).
+            unsafe { sys::rtcIntersect1(self.scene.raw(), &mut rh, &mut args) };
+            hits += (rh.hit.geomID != INVALID_ID) as usize;
+        }
+        hits
+    }
 }
 
 impl Accel for EmbreeAccel<'_> {
