@@ -23,6 +23,20 @@ pub enum Command {
     Generate(GenerateArgs),
     /// Benchmark Embree against the native BVH on the same rays.
     Bench(BenchArgs),
+    /// Trace the same rays through both backends and report where they disagree.
+    Validate(ValidateArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct ValidateArgs {
+    /// A .toml scene or an .obj mesh.
+    pub input: PathBuf,
+    /// Primary rays to trace (the image is scaled down to about this many pixels).
+    #[arg(long, default_value_t = 100_000)]
+    pub rays: usize,
+    /// Write the report as JSON.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]

@@ -6,7 +6,7 @@ use clap::Parser;
 use std::process::ExitCode;
 use std::time::Instant;
 use whitted::accel::{self, Backend};
-use whitted::cli::{BenchArgs, Cli, Command, GenerateArgs, RenderArgs, Shape};
+use whitted::cli::{BenchArgs, Cli, Command, GenerateArgs, RenderArgs, Shape, ValidateArgs};
 use whitted::render::{self, output, RenderOptions};
 use whitted::scene::Scene;
 use whitted::{bench, generate, Error};
@@ -17,9 +17,11 @@ fn main() -> ExitCode {
         Command::Render(args) => run_render(args),
         Command::Generate(args) => run_generate(args),
         Command::Bench(args) => run_bench(args),
+        Command::Validate(args) => run_validate(args),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::FAILURE,
         Err(e) => {
             eprintln!("whitted: error: {e:#}");
             let bad_input = e
@@ -30,7 +32,7 @@ fn main() -> ExitCode {
     }
 }
 
-fn run_render(a: RenderArgs) -> anyhow::Result<()> {
+fn run_render(a: RenderArgs) -> anyhow::Result<bool> {
     let out = a.output.clone().unwrap_or_else(|| a.input.with_extension("png"));
     let format = output::format_of(&out)?;
     if !a.aov.is_empty() && format != output::Format::Exr {
@@ -111,7 +113,7 @@ fn run_render(a: RenderArgs) -> anyhow::Result<()> {
             .unwrap_or("n/a".into()),
     );
     eprintln!("whitted: wrote {}", out.display());
-    Ok(())
+    Ok(true)
 }
 
 /// A tile progress bar on stderr, drawn only when stderr is a terminal.
@@ -129,7 +131,7 @@ fn progress_bar(tiles: u64) -> indicatif::ProgressBar {
     bar
 }
 
-fn run_generate(a: GenerateArgs) -> anyhow::Result<()> {
+fn run_generate(a: GenerateArgs) -> anyhow::Result<bool> {
     if !a.output.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")) {
         return Err(Error::InvalidInput(format!("{}: output must be an .obj file", a.output.display())).into());
     }
@@ -145,10 +147,10 @@ fn run_generate(a: GenerateArgs) -> anyhow::Result<()> {
     object.material = a.material.clone();
     generate::write_obj(&a.output, &[object], a.mtllib.as_deref())?;
     eprintln!("whitted: wrote {}", a.output.display());
-    Ok(())
+    Ok(true)
 }
 
-fn run_bench(a: BenchArgs) -> anyhow::Result<()> {
+fn run_bench(a: BenchArgs) -> anyhow::Result<bool> {
     if a.threads == 0 || a.reps == 0 {
         return Err(Error::InvalidInput("--threads and --reps must be at least 1".into()).into());
     }
@@ -203,5 +205,49 @@ fn run_bench(a: BenchArgs) -> anyhow::Result<()> {
             std::fs::write(tmp, bench::to_svg(&reports)).map_err(|e| e.to_string())
         })?;
     }
-    Ok(())
+    Ok(true)
+}
+
+/// Exit 0 only when both backends agree within the documented thresholds.
+fn run_validate(a: ValidateArgs) -> anyhow::Result<bool> {
+    use whitted::validate;
+    if a.rays == 0 {
+        return Err(Error::InvalidInput("--rays must be at least 1".into()).into());
+    }
+    if Backend::available().len() < 2 {
+        return Err(Error::BackendUnavailable("embree (validate compares it with native)".into()).into());
+    }
+    let scene = Scene::load(&a.input)?;
+    for w in &scene.warnings {
+        eprintln!("whitted: warning: {w}");
+    }
+    let embree = accel::build(&scene, Backend::Embree)?;
+    let native = accel::build(&scene, Backend::Native)?;
+    let name = a.input.display().to_string();
+    let report = validate::validate(&name, &scene, embree.as_ref(), native.as_ref(), a.rays);
+    println!("{name}: embree vs native");
+    for (family, f) in &report.families {
+        println!(
+            "  {family:<10} {:>8} rays  agree {:>9.5}  ties {:>5}  edges {:>5}  unexplained {:>5}",
+            f.rays, f.agreement, f.ties, f.edges, f.unexplained
+        );
+    }
+    println!("  render PSNR {:.1} dB", report.psnr_db);
+    for w in &report.worst {
+        println!(
+            "  worst [{}] {}: origin {:?} dir {:?} t_max {} | embree {} | native {}",
+            w.family, w.verdict, w.origin, w.dir, w.t_max, w.a, w.b
+        );
+    }
+    println!(
+        "  {} (thresholds: agreement >= {} and no unexplained disagreement per family, PSNR >= {} dB)",
+        if report.passed { "PASS" } else { "FAIL" },
+        validate::MIN_AGREEMENT,
+        validate::MIN_PSNR_DB
+    );
+    if let Some(path) = &a.json {
+        let text = serde_json::to_string_pretty(&report).expect("reports serialise");
+        output::atomic_write(path, |tmp| std::fs::write(tmp, text).map_err(|e| e.to_string()))?;
+    }
+    Ok(report.passed)
 }

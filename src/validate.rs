@@ -150,3 +150,283 @@ pub fn primary_rays(scene: &Scene) -> Vec<Ray> {
         .map(|(x, y)| cam.ray(x as f32 + 0.5, y as f32 + 0.5))
         .collect()
 }
+
+/// An accelerator that records every query it answers (to replay the integrator's secondary
+/// rays through another backend).
+pub struct Recorder<'a> {
+    inner: &'a dyn Accel,
+    closest: std::sync::Mutex<Vec<(Ray, f32)>>,
+    any: std::sync::Mutex<Vec<(Ray, f32)>>,
+}
+
+impl<'a> Recorder<'a> {
+    pub fn new(inner: &'a dyn Accel) -> Self {
+        Self {
+            inner,
+            closest: Default::default(),
+            any: Default::default(),
+        }
+    }
+
+    /// The recorded closest-hit and any-hit queries (ray, t_max).
+    pub fn into_queries(self) -> (Vec<(Ray, f32)>, Vec<(Ray, f32)>) {
+        (
+            self.closest.into_inner().unwrap_or_default(),
+            self.any.into_inner().unwrap_or_default(),
+        )
+    }
+}
+
+impl Accel for Recorder<'_> {
+    fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        if let Ok(mut v) = self.closest.lock() {
+            v.push((*ray, t_max));
+        }
+        self.inner.intersect(ray, t_min, t_max)
+    }
+    fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+        if let Ok(mut v) = self.any.lock() {
+            v.push((*ray, t_max));
+        }
+        self.inner.occluded(ray, t_min, t_max)
+    }
+    fn backend(&self) -> crate::accel::Backend {
+        self.inner.backend()
+    }
+    fn memory_bytes(&self) -> usize {
+        self.inner.memory_bytes()
+    }
+    fn prepare_thread(&self) {
+        self.inner.prepare_thread()
+    }
+    fn take_fault(&self) -> Option<String> {
+        self.inner.take_fault()
+    }
+}
+
+/// Thresholds `whitted validate` holds the backends to.
+pub const MIN_AGREEMENT: f64 = 0.999;
+pub const MIN_PSNR_DB: f64 = 50.0;
+
+/// Agreement on one family of rays.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct FamilyReport {
+    pub rays: usize,
+    pub agree: usize,
+    pub ties: usize,
+    pub edges: usize,
+    pub unexplained: usize,
+    pub agreement: f64,
+}
+
+/// A disagreement, with everything needed to replay it.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Worst {
+    pub family: String,
+    pub origin: [f32; 3],
+    pub dir: [f32; 3],
+    pub t_max: f32,
+    pub verdict: String,
+    /// `(geom_id, prim_id, t)` per backend, `None` for a miss; for any-hit queries the bool.
+    pub a: String,
+    pub b: String,
+    /// How bad: the relative difference in `t` (1 for hit versus miss).
+    pub severity: f32,
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ValidateReport {
+    pub input: String,
+    pub families: std::collections::BTreeMap<String, FamilyReport>,
+    pub psnr_db: f64,
+    pub worst: Vec<Worst>,
+    pub passed: bool,
+}
+
+fn describe(h: &Option<Hit>) -> String {
+    match h {
+        Some(h) => format!("geom {} prim {} t {}", h.geom_id, h.prim_id, h.t),
+        None => "miss".into(),
+    }
+}
+
+/// Compares closest-hit answers for `(ray, t_max)` queries.
+fn closest_family(
+    scene: &Scene,
+    a: &dyn Accel,
+    b: &dyn Accel,
+    name: &str,
+    q: &[(Ray, f32)],
+    worst: &mut Vec<Worst>,
+) -> FamilyReport {
+    let mut f = FamilyReport {
+        rays: q.len(),
+        ..Default::default()
+    };
+    for (ray, t_max) in q {
+        let ha = a.intersect(ray, 0.0, *t_max);
+        let hb = b.intersect(ray, 0.0, *t_max);
+        let verdict = compare_hits(scene, ray, ha.as_ref(), hb.as_ref());
+        match verdict {
+            Verdict::Agree => f.agree += 1,
+            Verdict::Tie => f.ties += 1,
+            Verdict::Edge => f.edges += 1,
+            Verdict::Mismatch => f.unexplained += 1,
+        }
+        if verdict != Verdict::Agree {
+            let severity = match (&ha, &hb) {
+                (Some(x), Some(y)) => (x.t - y.t).abs() / x.t.abs().max(y.t.abs()).max(1e-6),
+                _ => 1.0,
+            };
+            worst.push(Worst {
+                family: name.into(),
+                origin: ray.origin.to_array(),
+                dir: ray.dir.to_array(),
+                t_max: *t_max,
+                verdict: format!("{verdict:?}"),
+                a: describe(&ha),
+                b: describe(&hb),
+                severity,
+            });
+        }
+    }
+    f.agreement = if f.rays == 0 {
+        1.0
+    } else {
+        f.agree as f64 / f.rays as f64
+    };
+    f
+}
+
+/// Compares any-hit answers; a disagreement is explained when the closest hit of either
+/// backend is at the segment's end or on an edge.
+fn any_family(scene: &Scene, a: &dyn Accel, b: &dyn Accel, q: &[(Ray, f32)], worst: &mut Vec<Worst>) -> FamilyReport {
+    let mut f = FamilyReport {
+        rays: q.len(),
+        ..Default::default()
+    };
+    for (ray, t_max) in q {
+        let (oa, ob) = (a.occluded(ray, 0.0, *t_max), b.occluded(ray, 0.0, *t_max));
+        if oa == ob {
+            f.agree += 1;
+            continue;
+        }
+        let h = a
+            .intersect(ray, 0.0, f32::INFINITY)
+            .or_else(|| b.intersect(ray, 0.0, f32::INFINITY));
+        let explained = h.is_some_and(|h| same_t(h.t, *t_max) || near_edge(ray, &h, scene));
+        if explained {
+            f.edges += 1;
+        } else {
+            f.unexplained += 1;
+        }
+        worst.push(Worst {
+            family: "shadow".into(),
+            origin: ray.origin.to_array(),
+            dir: ray.dir.to_array(),
+            t_max: *t_max,
+            verdict: if explained { "Edge".into() } else { "Mismatch".into() },
+            a: format!("occluded {oa}"),
+            b: format!("occluded {ob}"),
+            severity: if explained { 0.5 } else { 1.0 },
+        });
+    }
+    f.agreement = if f.rays == 0 {
+        1.0
+    } else {
+        f.agree as f64 / f.rays as f64
+    };
+    f
+}
+
+/// `n` rays from random points in the scene's bounds in random directions (deterministic).
+pub fn random_rays(scene: &Scene, n: usize) -> Vec<(Ray, f32)> {
+    use crate::render::sampling::PixelRng;
+    let b = scene.geometry_bounds();
+    let b = if b.is_empty() {
+        crate::geometry::Aabb::new(glam::Vec3::splat(-1.0), glam::Vec3::ONE)
+    } else {
+        b
+    };
+    let mut rng = PixelRng::new(17, 29, 0xa11);
+    (0..n)
+        .map(|_| {
+            let mut r = || rng.next_f32();
+            let o = b.min + (b.max - b.min) * glam::Vec3::new(r(), r(), r());
+            let d = loop {
+                let v = glam::Vec3::new(r(), r(), r()) * 2.0 - 1.0;
+                if v.length_squared() > 1e-4 && v.length_squared() <= 1.0 {
+                    break v.normalize();
+                }
+            };
+            (Ray::new(o, d), f32::INFINITY)
+        })
+        .collect()
+}
+
+/// Validates backend `b` against `a` on a scene: primary rays (at most `max_rays`, on a grid
+/// scaled down from the scene's resolution), the integrator's secondary rays, random rays,
+/// and the PSNR between the two backends' renders.
+pub fn validate(name: &str, scene: &Scene, a: &dyn Accel, b: &dyn Accel, max_rays: usize) -> ValidateReport {
+    use crate::render::{render, RenderOptions};
+    let mut small = scene.clone();
+    let s = &scene.settings;
+    let scale = ((max_rays as f64) / (s.width as f64 * s.height as f64)).sqrt().min(1.0);
+    small.settings.width = ((s.width as f64 * scale) as u32).max(1);
+    small.settings.height = ((s.height as f64 * scale) as u32).max(1);
+    small.settings.samples = 1;
+    a.prepare_thread();
+    b.prepare_thread();
+
+    let primary: Vec<(Ray, f32)> = primary_rays(&small).into_iter().map(|r| (r, f32::INFINITY)).collect();
+    // The integrator's own rays, recorded while `a` renders the small image.
+    let recorder = Recorder::new(a);
+    let opts = RenderOptions {
+        threads: Some(1),
+        ..Default::default()
+    };
+    let _ = render(&small, &recorder, &opts);
+    let (closest, any) = recorder.into_queries();
+    // Primary rays start at the eye; everything else the integrator asked is secondary.
+    let eye = small.camera().position;
+    let secondary: Vec<(Ray, f32)> = closest.into_iter().filter(|(r, _)| r.origin != eye).collect();
+
+    let mut worst = Vec::new();
+    let mut families = std::collections::BTreeMap::new();
+    families.insert(
+        "primary".to_string(),
+        closest_family(scene, a, b, "primary", &primary, &mut worst),
+    );
+    families.insert(
+        "secondary".to_string(),
+        closest_family(scene, a, b, "secondary", &secondary, &mut worst),
+    );
+    families.insert("shadow".to_string(), any_family(scene, a, b, &any, &mut worst));
+    let random = random_rays(scene, max_rays.min(200_000));
+    families.insert(
+        "random".to_string(),
+        closest_family(scene, a, b, "random", &random, &mut worst),
+    );
+
+    let psnr_db = match (render(&small, a, &opts), render(&small, b, &opts)) {
+        (Ok((fa, _)), Ok((fb, _))) => fa.psnr(&fb),
+        _ => 0.0,
+    };
+    worst.sort_by(|x, y| {
+        (y.verdict == "Mismatch")
+            .cmp(&(x.verdict == "Mismatch"))
+            .then(y.severity.total_cmp(&x.severity))
+    });
+    worst.truncate(10);
+    let passed = psnr_db >= MIN_PSNR_DB
+        && families
+            .values()
+            .all(|f| f.unexplained == 0 && (f.rays == 0 || f.agreement >= MIN_AGREEMENT));
+    ValidateReport {
+        input: name.into(),
+        families,
+        psnr_db,
+        worst,
+        passed,
+    }
+}
