@@ -151,6 +151,9 @@ pub fn primary_rays(scene: &Scene) -> Vec<Ray> {
         .collect()
 }
 
+/// A recorded query: the ray and its `t_max`.
+pub type Query = (Ray, f32);
+
 /// An accelerator that records every query it answers (to replay the integrator's secondary
 /// rays through another backend).
 pub struct Recorder<'a> {
@@ -169,7 +172,7 @@ impl<'a> Recorder<'a> {
     }
 
     /// The recorded closest-hit and any-hit queries (ray, t_max).
-    pub fn into_queries(self) -> (Vec<(Ray, f32)>, Vec<(Ray, f32)>) {
+    pub fn into_queries(self) -> (Vec<Query>, Vec<Query>) {
         (
             self.closest.into_inner().unwrap_or_default(),
             self.any.into_inner().unwrap_or_default(),

@@ -87,8 +87,10 @@ impl Aabb {
         let t1 = (self.max - origin) * inv_dir;
         let near = t0.min(t1).max_element().max(t_min);
         let far = t0.max(t1).min_element().min(t_max);
-        // Robust traversal (Ize 2013): widen the far bound by 2 ulps so rounding never culls a hit.
-        if near <= far * (1.0 + 2.0 * f32::EPSILON) {
+        // Robust traversal (Ize 2013): `(b − o)·inv` is off by at most γ(3) relatively, so the
+        // far bound is widened by 2γ(3) and rounding never culls a ray through an edge or corner.
+        const SLACK: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+        if near <= far * SLACK {
             Some(near)
         } else {
             None

@@ -379,14 +379,18 @@ impl Bvh4 {
     }
 }
 
-/// The per-ray constants of the box test: which of min/max is the near plane per axis, and
-/// the origin pre-multiplied by the reciprocal direction.
+/// The per-ray constants of the box test: which of min/max is the near plane per axis.
 struct BoxRay {
     near: [usize; 3],
     far: [usize; 3],
     inv: [Vec4; 3],
-    org_inv: [Vec4; 3],
+    org: [Vec4; 3],
 }
+
+/// Rounding slack of the slab test: `(b − o)·inv` is off by at most γ(3) relatively, so the far
+/// distance is widened by 2γ(3) and a ray through a box's edge or corner is never culled
+/// (Ize, "Robust BVH Ray Traversal", JCGT 2013; PBRT's `1 + 2γ(3)`).
+pub(crate) const SLAB_SLACK: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
 
 impl BoxRay {
     fn new(ray: &Ray) -> Self {
@@ -404,24 +408,20 @@ impl BoxRay {
             near,
             far,
             inv: [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)],
-            org_inv: [
-                Vec4::splat(o.x * inv.x),
-                Vec4::splat(o.y * inv.y),
-                Vec4::splat(o.z * inv.z),
-            ],
+            org: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
         }
     }
 
     /// Entry distances of the four children and the mask of those the ray enters in `[t_min, t_max]`.
+    /// `(b − o)·inv` rather than `b·inv − o·inv`: the latter cancels and breaks the error bound.
     #[inline(always)]
     fn test(&self, n: &Node4, t_min: f32, t_max: f32) -> (Vec4, u32) {
         let b = &n.bounds;
-        let tn = |a: usize| b[self.near[a]] * self.inv[a] - self.org_inv[a];
-        let tf = |a: usize| b[self.far[a]] * self.inv[a] - self.org_inv[a];
+        let tn = |a: usize| (b[self.near[a]] - self.org[a]) * self.inv[a];
+        let tf = |a: usize| (b[self.far[a]] - self.org[a]) * self.inv[a];
         let near = tn(0).max(tn(1)).max(tn(2).max(Vec4::splat(t_min)));
         let far = tf(0).min(tf(1)).min(tf(2).min(Vec4::splat(t_max)));
-        // Widen far by 2 ulps so rounding never culls a hit (robust traversal, Ize 2013).
-        let hit = near.cmple(far * (1.0 + 2.0 * f32::EPSILON));
+        let hit = near.cmple(far * SLAB_SLACK);
         (near, hit.bitmask())
     }
 }

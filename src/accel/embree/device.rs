@@ -105,6 +105,15 @@ impl Device {
         unsafe { sys::rtcGetDeviceProperty(self.raw, RTCDeviceProperty::VERSION) as i64 }
     }
 
+    /// Asks Embree to change its read-only version property, which it refuses with an error
+    /// through the error callback: lets tests see an Embree error become a Rust error.
+    #[doc(hidden)]
+    pub fn provoke_error_for_test(&self) -> Result<()> {
+        // SAFETY: `raw` is a live device; an unsupported property is reported as an error.
+        unsafe { sys::rtcSetDeviceProperty(self.raw, RTCDeviceProperty::VERSION, 1) };
+        self.check("rtcSetDeviceProperty(VERSION)")
+    }
+
     /// Bytes currently allocated by Embree for this device.
     pub fn allocated_bytes(&self) -> usize {
         self.state.bytes.load(Ordering::Relaxed).max(0) as usize
