@@ -105,7 +105,10 @@ fn check_parity(scene: &Scene, rays: &[Ray]) -> Result<(), TestCaseError> {
     Ok(())
 }
 
-fn scene_strategy() -> impl Strategy<Value = (Vec<(Vec3, Vec3, Vec3)>, Vec<(Vec3, f32)>, Vec<(Vec3, Vec3)>)> {
+/// Triangles, spheres (centre, radius) and planes (normal, point).
+type SceneParts = (Vec<(Vec3, Vec3, Vec3)>, Vec<(Vec3, f32)>, Vec<(Vec3, Vec3)>);
+
+fn scene_strategy() -> impl Strategy<Value = SceneParts> {
     let tri = (vec3(5.0), vec3(1.5), vec3(1.5)).prop_map(|(c, d1, d2)| (c, c + d1, c + d2));
     (
         prop::collection::vec(tri, 0..120),
