@@ -20,18 +20,18 @@ pub enum Error {
     Output { path: PathBuf, message: String },
     #[error("{0}")]
     Render(String),
+    #[error("interrupted")]
+    Interrupted,
 }
 
 impl Error {
     /// True when the fault is in what the user gave us (exit code 2), not in the machine.
     pub fn is_bad_input(&self) -> bool {
         match self {
-            Error::Io { source, .. } => matches!(
-                source.kind(),
-                std::io::ErrorKind::NotFound | std::io::ErrorKind::InvalidData | std::io::ErrorKind::PermissionDenied
-            ),
+            // Io errors are raised reading the user's inputs (outputs use `Output`).
+            Error::Io { .. } => true,
             Error::SceneFile { .. } | Error::Obj { .. } | Error::InvalidInput(_) | Error::BackendUnavailable(_) => true,
-            Error::Embree(_) | Error::Output { .. } | Error::Render(_) => false,
+            Error::Embree(_) | Error::Output { .. } | Error::Render(_) | Error::Interrupted => false,
         }
     }
 

@@ -24,9 +24,11 @@ fn main() -> ExitCode {
         Ok(false) => ExitCode::FAILURE,
         Err(e) => {
             eprintln!("whitted: error: {e:#}");
-            let bad_input = e
-                .chain()
-                .any(|c| c.downcast_ref::<Error>().is_some_and(Error::is_bad_input));
+            let ours = || e.chain().filter_map(|c| c.downcast_ref::<Error>());
+            if ours().any(|e| matches!(e, Error::Interrupted)) {
+                return ExitCode::from(130); // the shell's code for SIGINT
+            }
+            let bad_input = ours().any(Error::is_bad_input);
             ExitCode::from(if bad_input { 2 } else { 1 })
         }
     }

@@ -70,7 +70,7 @@ pub fn render(scene: &Scene, accel: &dyn Accel, opts: &RenderOptions) -> Result<
         return Err(Error::Render(fault));
     }
     if CANCEL.load(Ordering::Relaxed) {
-        return Err(Error::Render("render interrupted".into()));
+        return Err(Error::Interrupted);
     }
     Ok((film, stats))
 }

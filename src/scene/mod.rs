@@ -71,6 +71,35 @@ pub struct Scene {
     pub warnings: Vec<String>,
 }
 
+/// Most samples per pixel accepted.
+pub const MAX_SAMPLES: u32 = 65536;
+/// Deepest recursion accepted (each level is a stack frame of the integrator).
+pub const MAX_DEPTH: u32 = 64;
+/// Bytes a render holds per pixel at most (film, AOVs, tile buffers, encoded image).
+const BYTES_PER_PIXEL: u64 = 72;
+
+/// Refuses an image whose buffers would not fit in memory, saying how much it would need.
+fn check_image_memory(width: u32, height: u32) -> Result<()> {
+    let need = width as u64 * height as u64 * BYTES_PER_PIXEL;
+    let available = std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|m| {
+            let line = m.lines().find(|l| l.starts_with("MemAvailable:"))?.to_string();
+            line.split_whitespace().nth(1)?.parse::<u64>().ok()
+        })
+        .map(|kib| kib * 1024)
+        .unwrap_or(64 << 30);
+    let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
+    if width > 65535 || height > 65535 || need > available {
+        return Err(Error::InvalidInput(format!(
+            "image size {width}x{height} would need {:.1} GiB of memory to render ({:.1} GiB available; at most 65535 pixels a side)",
+            gib(need),
+            gib(available)
+        )));
+    }
+    Ok(())
+}
+
 /// How far an infinite plane reaches, in multiples of the scene's size. Embree's user geometry
 /// needs finite bounds; both backends clip planes to this box (`Plane::reach`), so they agree.
 pub const PLANE_REACH_FACTOR: f32 = 1000.0;
@@ -361,6 +390,50 @@ impl Scene {
         }
         if s.samples == 0 {
             return Err(Error::InvalidInput("samples must be at least 1".into()));
+        }
+        if s.samples > MAX_SAMPLES {
+            return Err(Error::InvalidInput(format!(
+                "{} samples per pixel is more than the {MAX_SAMPLES} allowed",
+                s.samples
+            )));
+        }
+        if s.max_depth > MAX_DEPTH {
+            return Err(Error::InvalidInput(format!(
+                "max_depth {} is more than the {MAX_DEPTH} allowed",
+                s.max_depth
+            )));
+        }
+        check_image_memory(s.width, s.height)?;
+        for (what, c) in [("background", s.background), ("ambient", s.ambient)] {
+            if !c.is_finite() || c.min_element() < 0.0 {
+                return Err(Error::InvalidInput(format!(
+                    "{what} must be finite and non-negative, got {c:?}"
+                )));
+            }
+        }
+        for l in &self.lights {
+            let i = l.intensity();
+            let p = match l {
+                Light::Point { position, .. } => *position,
+                Light::Directional { direction, .. } => *direction,
+            };
+            if !i.is_finite() || i.min_element() < 0.0 || !p.is_finite() {
+                return Err(Error::InvalidInput(format!(
+                    "light {l:?}: position/direction must be finite, intensity finite and non-negative"
+                )));
+            }
+        }
+        for m in &self.materials {
+            let colors = [m.ka, m.kd, m.ks, m.kr, m.kt];
+            if colors.iter().any(|c| !c.is_finite() || c.min_element() < 0.0)
+                || !(m.ns.is_finite() && m.nt.is_finite() && m.ns >= 0.0 && m.nt >= 0.0)
+                || !(m.ior.is_finite() && m.ior > 0.0)
+            {
+                return Err(Error::InvalidInput(format!(
+                    "material '{}': coefficients must be finite and non-negative, ior positive",
+                    m.name
+                )));
+            }
         }
         if self.camera.is_none() {
             self.camera = Some(self.framing_camera(45.0));

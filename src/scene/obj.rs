@@ -29,7 +29,14 @@ pub fn load(path: &Path, materials: &mut Vec<Material>, warnings: &mut Vec<Strin
         ignore_points: true,
         ignore_lines: true,
     };
-    let (models, mtl) = tobj::load_obj(path, &options).map_err(|e| Error::Obj {
+    let reader = open_text(path)?;
+    let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let wanted_mtl = std::cell::Cell::new(false);
+    let (models, mtl) = tobj::load_obj_buf(&mut { reader }, &options, |mtl_path| {
+        wanted_mtl.set(true);
+        tobj::load_mtl(dir.join(mtl_path))
+    })
+    .map_err(|e| Error::Obj {
         path: path.into(),
         message: describe_tobj_error(&e),
     })?;
@@ -37,7 +44,7 @@ pub fn load(path: &Path, materials: &mut Vec<Material>, warnings: &mut Vec<Strin
     let base = materials.len() as u32;
     match mtl {
         Ok(mtls) => materials.extend(mtls.iter().map(super::mtl::from_mtl)),
-        Err(tobj::LoadError::GenericFailure) if !mentions_mtllib(path) => {}
+        Err(_) if !wanted_mtl.get() => {}
         Err(e) => warnings.push(format!(
             "{}: material library unusable ({}); using the default material",
             path.display(),
@@ -88,11 +95,32 @@ pub fn load(path: &Path, materials: &mut Vec<Material>, warnings: &mut Vec<Strin
     Ok(out)
 }
 
-/// tobj reports a missing `mtllib` line and a missing file the same way; tell them apart.
-fn mentions_mtllib(path: &Path) -> bool {
-    std::fs::read(path)
-        .map(|b| b.windows(6).any(|w| w == b"mtllib"))
-        .unwrap_or(false)
+/// The file as a buffered text reader, past a UTF-8 byte-order mark; UTF-16 files (which
+/// tobj would misread line by line) are refused with a clear message.
+fn open_text(path: &Path) -> Result<std::io::BufReader<std::fs::File>> {
+    use std::io::{Read, Seek, SeekFrom};
+    let mut f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let mut head = [0u8; 3];
+    let mut n = 0;
+    while n < head.len() {
+        match f.read(&mut head[n..]) {
+            Ok(0) => break,
+            Ok(k) => n += k,
+            Err(e) => return Err(Error::io(path, e)),
+        }
+    }
+    let skip = match &head[..n] {
+        [0xEF, 0xBB, 0xBF] => 3,
+        [0xFF, 0xFE, ..] | [0xFE, 0xFF, ..] => {
+            return Err(Error::Obj {
+                path: path.into(),
+                message: "is UTF-16 encoded; OBJ files must be UTF-8 (or ASCII)".into(),
+            })
+        }
+        _ => 0,
+    };
+    f.seek(SeekFrom::Start(skip)).map_err(|e| Error::io(path, e))?;
+    Ok(std::io::BufReader::with_capacity(1 << 20, f))
 }
 
 fn describe_tobj_error(e: &tobj::LoadError) -> String {

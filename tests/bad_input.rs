@@ -1,0 +1,278 @@
+//! Bad input never hurts: a clear message, exit code 2, no panic, and no output file (an
+//! existing one is left as it was). Also: interrupted renders leave nothing behind.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn whitted(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_whitted"))
+        .args(args)
+        .output()
+        .expect("run whitted")
+}
+
+fn dir() -> PathBuf {
+    let d = std::env::temp_dir().join(format!("whitted-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write(name: &str, bytes: &[u8]) -> PathBuf {
+    let p = dir().join(name);
+    std::fs::write(&p, bytes).unwrap();
+    p
+}
+
+/// Renders `input` and expects exit code 2, `expect` in the message, and no output file.
+fn refused(input: &Path, extra: &[&str], expect: &str) {
+    let out = dir().join(format!("{}.png", input.file_name().unwrap().to_string_lossy()));
+    let _ = std::fs::remove_file(&out);
+    let mut args = vec!["render", input.to_str().unwrap(), "-o", out.to_str().unwrap()];
+    if !extra.iter().any(|a| *a == "--width" || *a == "--height") {
+        args.extend(["--width", "16", "--height", "16"]);
+    }
+    args.extend_from_slice(extra);
+    let o = whitted(&args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{}: {err}", input.display());
+    assert!(
+        err.to_lowercase().contains(&expect.to_lowercase()),
+        "{}: expected '{expect}' in: {err}",
+        input.display()
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(!out.exists(), "{}: an output file was written", input.display());
+    assert_eq!(
+        err.lines().filter(|l| l.contains("error")).count(),
+        1,
+        "one clear line: {err}"
+    );
+}
+
+/// Renders `input` and expects success with `warning` on stderr.
+fn accepted(input: &Path, warning: Option<&str>) {
+    let out = dir().join(format!("{}.png", input.file_name().unwrap().to_string_lossy()));
+    let o = whitted(&[
+        "render",
+        input.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--width",
+        "16",
+        "--height",
+        "16",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{}: {err}", input.display());
+    if let Some(w) = warning {
+        assert!(err.contains(w), "{}: expected warning '{w}' in: {err}", input.display());
+    }
+    assert!(out.exists());
+}
+
+const TRI: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+
+#[test]
+fn broken_obj_files_are_refused_clearly() {
+    refused(&write("empty.obj", b""), &[], "no triangles");
+    refused(
+        &write("truncated.obj", b"v 0 0 0\nv 1 0 0\nv 0 1"),
+        &[],
+        "malformed vertex",
+    );
+    refused(
+        &write("oob.obj", format!("{TRI}f 1 2 9\n").as_bytes()),
+        &[],
+        "does not exist",
+    );
+    refused(
+        &write("negoob.obj", format!("{TRI}f -1 -2 -7\n").as_bytes()),
+        &[],
+        "does not exist",
+    );
+    refused(
+        &write("nan.obj", b"v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+        &[],
+        "non-finite",
+    );
+    refused(
+        &write("inf.obj", b"v 0 0 inf\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+        &[],
+        "non-finite",
+    );
+    refused(
+        &write("points.obj", format!("{TRI}p 1\nl 1 2\n").as_bytes()),
+        &[],
+        "only points and lines",
+    );
+    refused(
+        &write("badface.obj", format!("{TRI}f 1 2 3\nf 1 2 x\n").as_bytes()),
+        &[],
+        "malformed face",
+    );
+    let utf16: Vec<u8> = std::iter::once(0xFEFFu16)
+        .chain(format!("{TRI}f 1 2 3\n").encode_utf16())
+        .flat_map(|c| c.to_le_bytes())
+        .collect();
+    refused(&write("utf16.obj", &utf16), &[], "UTF-16");
+    refused(
+        &write("binary.obj", &[0u8, 159, 146, 150, 0, 1, 2, 255, 10]),
+        &[],
+        "binary.obj",
+    );
+    let d = dir().join("adir.obj");
+    std::fs::create_dir_all(&d).unwrap();
+    refused(&d, &[], "directory");
+    refused(Path::new("/nonexistent/mesh.obj"), &[], "no such file");
+}
+
+#[test]
+fn odd_but_valid_obj_files_render() {
+    accepted(&write("bom.obj", format!("\u{feff}{TRI}f 1 2 3\n").as_bytes()), None);
+    accepted(&write("nonewline.obj", format!("{TRI}f 1 2 3").as_bytes()), None);
+    accepted(&write("negative.obj", format!("{TRI}f -3 -2 -1\n").as_bytes()), None);
+    let long = format!("{TRI}# {}\nf 1 2 3\n", "x".repeat(4_000_000));
+    accepted(&write("long.obj", long.as_bytes()), None);
+    accepted(
+        &write(
+            "degenerate.obj",
+            b"v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 4\n",
+        ),
+        Some("skipped 1 degenerate"),
+    );
+    accepted(
+        &write(
+            "nomtl.obj",
+            format!("mtllib missing.mtl\n{TRI}usemtl x\nf 1 2 3\n").as_bytes(),
+        ),
+        Some("default material"),
+    );
+    write("broken.mtl", b"newmtl\nKd a b c\n");
+    accepted(
+        &write(
+            "brokenmtl.obj",
+            format!("mtllib broken.mtl\n{TRI}usemtl x\nf 1 2 3\n").as_bytes(),
+        ),
+        Some("default material"),
+    );
+}
+
+fn scene(body: &str) -> String {
+    format!("[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\n{body}")
+}
+
+#[test]
+fn broken_scene_files_are_refused_clearly() {
+    refused(&write("empty.toml", b""), &[], "camera");
+    refused(&write("syntax.toml", b"[camera]\nposition = [0, 0, 5\n"), &[], "line 2");
+    refused(&write("unknown.toml", scene("colour = 1\n").as_bytes()), &[], "colour");
+    refused(
+        &write("type.toml", b"[camera]\nposition = \"here\"\nlook_at = [0, 0, 0]\n"),
+        &[],
+        "position",
+    );
+    refused(
+        &write("kind.toml", scene("[[objects]]\nkind = \"cube\"\n").as_bytes()),
+        &[],
+        "cube",
+    );
+    let sphere = |r: &str| {
+        scene(&format!(
+            "[[objects]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\nradius = {r}\n"
+        ))
+    };
+    refused(&write("negr.toml", sphere("-1").as_bytes()), &[], "radius");
+    refused(&write("nanr.toml", sphere("nan").as_bytes()), &[], "radius");
+    let plane = scene("[[objects]]\nkind = \"plane\"\nnormal = [0, 0, 0]\npoint = [0, 0, 0]\n");
+    refused(&write("plane.toml", plane.as_bytes()), &[], "normal");
+    let up = "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nup = [0, 0, 1]\n";
+    refused(&write("up.toml", up.as_bytes()), &[], "parallel");
+    refused(
+        &write("eye.toml", b"[camera]\nposition = [0, 0, 0]\nlook_at = [0, 0, 0]\n"),
+        &[],
+        "look_at",
+    );
+    let light = scene("[[lights]]\nkind = \"point\"\nposition = [0, 1, 0]\nintensity = -1\n");
+    refused(&write("light.toml", light.as_bytes()), &[], "intensity");
+    let mat = scene("[materials.m]\nkd = [0.5, nan, 0.5]\n");
+    refused(&write("mat.toml", mat.as_bytes()), &[], "material 'm'");
+    let mesh = scene("[[objects]]\nkind = \"mesh\"\npath = \"nowhere.obj\"\n");
+    refused(&write("mesh.toml", mesh.as_bytes()), &[], "nowhere.obj");
+    refused(&write("unknownext.txt", b"hello"), &[], "unknown input type");
+}
+
+#[test]
+fn absurd_settings_are_refused_with_a_reason() {
+    let s = common::repo().join("scenes/default.toml");
+    refused(&s, &["--width", "0"], "no pixels");
+    refused(&s, &["--width", "100000", "--height", "100000"], "GiB of memory");
+    refused(&s, &["--samples", "0"], "samples");
+    refused(&s, &["--samples", "1000000"], "samples");
+    refused(&s, &["--max-depth", "100000"], "max_depth");
+    refused(&s, &["--threads", "0"], "threads");
+}
+
+#[test]
+fn a_failed_render_leaves_an_existing_image_untouched() {
+    let out = dir().join("keep.png");
+    std::fs::write(&out, b"precious").unwrap();
+    let bad = write("fails.toml", b"[camera]\nposition = [0, 0, 5\n");
+    let o = whitted(&["render", bad.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read(&out).unwrap(), b"precious");
+    // Writing into a folder that does not exist fails cleanly (exit 1) and leaves no temp file.
+    let nowhere = dir().join("missing-dir").join("x.png");
+    let s = common::repo().join("scenes/default.toml");
+    let o = whitted(&[
+        "render",
+        s.to_str().unwrap(),
+        "-o",
+        nowhere.to_str().unwrap(),
+        "--width",
+        "8",
+        "--height",
+        "8",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("x.png"));
+}
+
+#[test]
+fn ctrl_c_stops_cleanly_and_writes_nothing() {
+    let out = dir().join("interrupted.png");
+    let s = common::repo().join("scenes/showcase.toml");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_whitted"))
+        .args([
+            "render",
+            s.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--width",
+            "4000",
+            "--height",
+            "3000",
+            "--samples",
+            "16",
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1200));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("interrupted"));
+    assert!(!out.exists());
+    let leftovers: Vec<_> = std::fs::read_dir(dir())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains("interrupted.png."))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}
