@@ -98,6 +98,8 @@ pub fn build_with_threads<'s>(
     backend: Backend,
     threads: Option<usize>,
 ) -> Result<Box<dyn Accel + 's>> {
+    #[cfg(not(feature = "embree"))]
+    let _ = threads; // only Embree has its own build threads
     match backend {
         Backend::Native => Ok(Box::new(bvh::Bvh::build(scene))),
         #[cfg(feature = "embree")]

@@ -4,6 +4,7 @@
 
 mod camera;
 pub mod description;
+pub mod fast_obj;
 mod light;
 mod material;
 mod mesh;

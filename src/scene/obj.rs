@@ -13,15 +13,37 @@ pub struct LoadedMesh {
     pub material: Option<u32>,
 }
 
+/// Which OBJ parser to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Parser {
+    /// The fast parallel parser where the file is in its subset, else tobj.
+    Auto,
+    /// tobj only (the reference).
+    Tobj,
+}
+
 /// Loads every object of an OBJ file. MTL materials are appended to `materials`; problems that
 /// do not stop the render are pushed to `warnings`.
 pub fn load(path: &Path, materials: &mut Vec<Material>, warnings: &mut Vec<String>) -> Result<Vec<LoadedMesh>> {
+    load_with(path, materials, warnings, Parser::Auto)
+}
+
+/// The models and materials of an OBJ as tobj gives them (`single_index`, `triangulate`).
+pub fn parse_models(
+    path: &Path,
+    parser: Parser,
+) -> Result<(Vec<tobj::Model>, Result<Vec<tobj::Material>, tobj::LoadError>, bool)> {
     let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
     if meta.is_dir() {
         return Err(Error::Obj {
             path: path.into(),
             message: "is a directory, not an OBJ file".into(),
         });
+    }
+    if parser == Parser::Auto {
+        if let Some((models, mtl)) = super::fast_obj::load(path, open_text(path)?).map_err(|e| Error::io(path, e))? {
+            return Ok((models, mtl, true));
+        }
     }
     let options = tobj::LoadOptions {
         triangulate: true,
@@ -40,11 +62,21 @@ pub fn load(path: &Path, materials: &mut Vec<Material>, warnings: &mut Vec<Strin
         path: path.into(),
         message: describe_tobj_error(&e),
     })?;
+    Ok((models, mtl, wanted_mtl.get()))
+}
 
+/// As [`load`], with a choice of parser.
+pub fn load_with(
+    path: &Path,
+    materials: &mut Vec<Material>,
+    warnings: &mut Vec<String>,
+    parser: Parser,
+) -> Result<Vec<LoadedMesh>> {
+    let (models, mtl, wanted_mtl) = parse_models(path, parser)?;
     let base = materials.len() as u32;
     match mtl {
         Ok(mtls) => materials.extend(mtls.iter().map(super::mtl::from_mtl)),
-        Err(_) if !wanted_mtl.get() => {}
+        Err(_) if !wanted_mtl => {}
         Err(e) => warnings.push(format!(
             "{}: material library unusable ({}); using the default material",
             path.display(),
@@ -145,4 +177,9 @@ fn describe_tobj_error(e: &tobj::LoadError) -> String {
         InvalidLoadOptionConfig => "invalid load options".into(),
         GenericFailure => "cannot load".into(),
     }
+}
+
+/// The fast parser alone: `None` when the file is outside its subset (for tests and benches).
+pub fn parse_fast(path: &Path) -> Result<Option<super::fast_obj::Parsed>> {
+    super::fast_obj::load(path, open_text(path)?).map_err(|e| Error::io(path, e))
 }
