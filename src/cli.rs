@@ -25,6 +25,17 @@ pub enum Command {
     Bench(BenchArgs),
     /// Trace the same rays through both backends and report where they disagree.
     Validate(ValidateArgs),
+    /// Counts, bounds, materials and the memory a render would need.
+    Info(InfoArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct InfoArgs {
+    /// A .toml scene or an .obj mesh.
+    pub input: PathBuf,
+    /// For an .obj: also time the fast parser against tobj on it (MB/s each).
+    #[arg(long)]
+    pub compare_parsers: bool,
 }
 
 #[derive(Args, Debug)]
@@ -138,6 +149,8 @@ pub enum Aov {
 pub enum Shape {
     Torus,
     BumpySphere,
+    /// A displaced terrain split into `--objects` tiles.
+    Terrain,
 }
 
 #[derive(Args, Debug)]
@@ -157,4 +170,7 @@ pub struct GenerateArgs {
     /// Give the object this material (`usemtl`).
     #[arg(long)]
     pub material: Option<String>,
+    /// Objects to split the mesh into (terrain).
+    #[arg(long, default_value_t = 16)]
+    pub objects: u32,
 }

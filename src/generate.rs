@@ -205,6 +205,50 @@ pub fn scene_of(objects: Vec<ObjObject>) -> crate::scene::Scene {
     Scene::framed(objects, vec![Material::default_grey()]).expect("generated scenes are well-formed")
 }
 
+/// A displaced terrain of about `triangles` triangles over `[-1, 1]²`, split into `tiles ×
+/// tiles` objects (shared edges duplicated per tile), with analytic normals.
+pub fn terrain(triangles: u64, tiles: u32) -> Vec<ObjObject> {
+    let tiles = tiles.max(1);
+    let per_tile = (triangles as f64 / (tiles as f64 * tiles as f64) / 2.0)
+        .sqrt()
+        .round()
+        .max(1.0) as u32;
+    let height = |x: f32, z: f32| 0.15 * (3.1 * x).sin() * (2.3 * z).cos() + 0.05 * (11.0 * x + 7.0 * z).sin();
+    let normal = |x: f32, z: f32| {
+        let dx = 0.15 * 3.1 * (3.1 * x).cos() * (2.3 * z).cos() + 0.05 * 11.0 * (11.0 * x + 7.0 * z).cos();
+        let dz = -0.15 * 2.3 * (3.1 * x).sin() * (2.3 * z).sin() + 0.05 * 7.0 * (11.0 * x + 7.0 * z).cos();
+        Vec3::new(-dx, 1.0, -dz).normalize()
+    };
+    let mut out = Vec::new();
+    let n = per_tile;
+    for ty in 0..tiles {
+        for tx in 0..tiles {
+            let mut o = ObjObject {
+                name: format!("tile_{tx}_{ty}"),
+                ..Default::default()
+            };
+            for j in 0..=n {
+                for i in 0..=n {
+                    let x = -1.0 + 2.0 * (tx * n + i) as f32 / (tiles * n) as f32;
+                    let z = -1.0 + 2.0 * (ty * n + j) as f32 / (tiles * n) as f32;
+                    o.positions.push(Vec3::new(x, height(x, z), z));
+                    o.normals.push(normal(x, z));
+                }
+            }
+            let idx = |i: u32, j: u32| j * (n + 1) + i;
+            for j in 0..n {
+                for i in 0..n {
+                    // Counter-clockwise seen from above (+y).
+                    o.triangles.push([idx(i, j), idx(i, j + 1), idx(i + 1, j)]);
+                    o.triangles.push([idx(i + 1, j), idx(i, j + 1), idx(i + 1, j + 1)]);
+                }
+            }
+            out.push(o);
+        }
+    }
+    out
+}
+
 /// Area-weighted vertex normals.
 pub fn vertex_normals(p: &[Vec3], tris: &[[u32; 3]]) -> Vec<Vec3> {
     let mut n = vec![Vec3::ZERO; p.len()];

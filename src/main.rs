@@ -6,7 +6,7 @@ use clap::Parser;
 use std::process::ExitCode;
 use std::time::Instant;
 use whitted::accel::{self, Backend};
-use whitted::cli::{BenchArgs, Cli, Command, GenerateArgs, RenderArgs, Shape, ValidateArgs};
+use whitted::cli::{BenchArgs, Cli, Command, GenerateArgs, InfoArgs, RenderArgs, Shape, ValidateArgs};
 use whitted::render::{self, output, RenderOptions};
 use whitted::scene::Scene;
 use whitted::{bench, generate, Error};
@@ -18,6 +18,7 @@ fn main() -> ExitCode {
         Command::Generate(args) => run_generate(args),
         Command::Bench(args) => run_bench(args),
         Command::Validate(args) => run_validate(args),
+        Command::Info(args) => run_info(args),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,
@@ -145,6 +146,15 @@ fn run_generate(a: GenerateArgs) -> anyhow::Result<bool> {
             generate::torus("torus", 1.0, 0.35, 2 * sides, sides)
         }
         Shape::BumpySphere => generate::bumpy_sphere("sphere", 1.0, (tris / 4.0).sqrt().round() as u32),
+        Shape::Terrain => {
+            let mut tiles = generate::terrain(tris as u64, a.objects.clamp(1, 1024));
+            for t in &mut tiles {
+                t.material = a.material.clone();
+            }
+            generate::write_obj(&a.output, &tiles, a.mtllib.as_deref())?;
+            eprintln!("whitted: wrote {}", a.output.display());
+            return Ok(true);
+        }
     };
     object.material = a.material.clone();
     generate::write_obj(&a.output, &[object], a.mtllib.as_deref())?;
@@ -252,4 +262,85 @@ fn run_validate(a: ValidateArgs) -> anyhow::Result<bool> {
         output::atomic_write(path, |tmp| std::fs::write(tmp, text).map_err(|e| e.to_string()))?;
     }
     Ok(report.passed)
+}
+
+/// Counts, bounds, materials, and an estimate of a render's memory.
+fn run_info(a: InfoArgs) -> anyhow::Result<bool> {
+    use whitted::scene::Shape as S;
+    let t = Instant::now();
+    let scene = Scene::load(&a.input)?;
+    let load_s = t.elapsed().as_secs_f64();
+    for w in &scene.warnings {
+        eprintln!("whitted: warning: {w}");
+    }
+    let file_bytes = std::fs::metadata(&a.input).map(|m| m.len()).unwrap_or(0);
+    let (mut vertices, mut mesh_bytes, mut meshes) = (0usize, 0usize, 0usize);
+    for o in &scene.objects {
+        if let S::Mesh(m) = &o.shape {
+            vertices += m.vertex_count();
+            mesh_bytes += m.memory_bytes();
+            meshes += 1;
+        }
+    }
+    let tris = scene.triangle_count();
+    let b = scene.geometry_bounds();
+    println!("{}", a.input.display());
+    println!(
+        "  objects    {} ({meshes} meshes, {} spheres, {} planes)",
+        scene.objects.len(),
+        scene.count(|s| matches!(s, S::Sphere(_))),
+        scene.count(|s| matches!(s, S::Plane(_)))
+    );
+    println!("  triangles  {tris}");
+    println!("  vertices   {vertices}");
+    if !b.is_empty() {
+        println!("  bounds     {:?} .. {:?}", b.min.to_array(), b.max.to_array());
+    }
+    println!(
+        "  materials  {}",
+        scene
+            .materials
+            .iter()
+            .map(|m| m.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    println!(
+        "  loaded in  {load_s:.3} s ({:.0} MB/s)",
+        file_bytes as f64 / 1e6 / load_s.max(1e-9)
+    );
+    let s = &scene.settings;
+    let film = s.width as u64 * s.height as u64 * 40;
+    let mib = |b: f64| b / (1u64 << 20) as f64;
+    // Per primitive: Embree's BVH measures ~65 B, the native BVH ~63 B plus ~80 B while building.
+    println!(
+        "  memory     scene {:.1} MiB; a {}x{} render needs about {:.1} MiB with embree, {:.1} MiB with native",
+        mib(mesh_bytes as f64),
+        s.width,
+        s.height,
+        mib(mesh_bytes as f64 + 66.0 * tris as f64 + film as f64),
+        mib(mesh_bytes as f64 + 145.0 * tris as f64 + film as f64)
+    );
+    if a.compare_parsers && a.input.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")) {
+        use whitted::scene::obj::{parse_models, Parser};
+        let mb = file_bytes as f64 / 1e6;
+        let time = |p: Parser| -> anyhow::Result<f64> {
+            let t = Instant::now();
+            let r = parse_models(&a.input, p)?;
+            let secs = t.elapsed().as_secs_f64();
+            drop(r);
+            Ok(secs)
+        };
+        let fast = whitted::scene::obj::parse_fast(&a.input)?.is_some();
+        let tobj_s = time(Parser::Tobj)?;
+        let auto_s = time(Parser::Auto)?;
+        println!(
+            "  parsers    tobj {:.0} MB/s, {} {:.0} MB/s: {:.1}x",
+            mb / tobj_s,
+            if fast { "fast" } else { "fast (declined: tobj)" },
+            mb / auto_s,
+            tobj_s / auto_s
+        );
+    }
+    Ok(true)
 }

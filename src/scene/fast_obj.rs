@@ -38,16 +38,58 @@ struct Chunk {
     pos_before: Vec<u32>,
 }
 
+/// Exact powers of ten in f32 (10^10 = 2^10 · 9765625 is the last one a 24-bit mantissa holds).
+const POW10: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
+
+/// `str::parse::<f32>`, bit for bit (tobj uses it). Plain decimals with at most 7 significant
+/// digits take Clinger's fast path: mantissa and power of ten are exact in f32, so one
+/// correctly rounded division gives the correctly rounded result, as the full parser does.
 fn float(tok: &[u8]) -> Option<f32> {
+    let (neg, digits) = match tok.first() {
+        Some(b'-') => (true, &tok[1..]),
+        _ => (false, tok),
+    };
+    let mut m: u32 = 0;
+    let mut frac = 0usize;
+    let mut seen_dot = false;
+    let mut n_digits = 0;
+    let mut simple = !digits.is_empty() && digits.len() <= 12;
+    if simple {
+        for &b in digits {
+            match b {
+                b'0'..=b'9' => {
+                    m = m.wrapping_mul(10).wrapping_add((b - b'0') as u32);
+                    n_digits += 1;
+                    frac += seen_dot as usize;
+                }
+                b'.' if !seen_dot => seen_dot = true,
+                _ => {
+                    simple = false;
+                    break;
+                }
+            }
+        }
+    }
+    if simple && n_digits > 0 && n_digits <= 7 && frac < POW10.len() {
+        let v = m as f32 / POW10[frac];
+        return Some(if neg { -v } else { v });
+    }
     std::str::from_utf8(tok).ok()?.parse::<f32>().ok()
 }
 
+/// A 1-based index (at most 10 digits) as 0-based; `None` for anything else.
 fn index(tok: &[u8]) -> Option<u32> {
-    if tok.is_empty() || tok.len() > 10 || !tok.iter().all(u8::is_ascii_digit) {
-        return None; // negative (relative) or malformed: tobj's business
+    if tok.is_empty() || tok.len() > 10 {
+        return None; // (negative, relative indices included: tobj's business)
     }
-    let x: u64 = std::str::from_utf8(tok).ok()?.parse().ok()?;
-    (1..=u32::MAX as u64 - 1).contains(&x).then(|| (x - 1) as u32)
+    let mut x: u64 = 0;
+    for &b in tok {
+        if !b.is_ascii_digit() {
+            return None;
+        }
+        x = x * 10 + (b - b'0') as u64;
+    }
+    (1..u32::MAX as u64).contains(&x).then(|| (x - 1) as u32)
 }
 
 fn corner(tok: &[u8]) -> Option<Corner> {
@@ -289,22 +331,14 @@ pub fn load(path: &Path, mut reader: impl Read) -> std::io::Result<Option<Parsed
         mtl_error: None,
     };
     let parts = rayon::current_num_threads().max(1) * 4;
-    let mut buf: Vec<u8> = Vec::with_capacity(BLOCK + 4096);
+    let mut buf: Vec<u8> = Vec::new();
     let mut eof = false;
     while !eof {
-        // Fill a block, keep the partial last line for the next one.
-        let start = buf.len();
-        buf.resize(BLOCK.max(start + 4096), 0);
-        let mut filled = start;
-        while filled < buf.len() {
-            let n = reader.read(&mut buf[filled..])?;
-            if n == 0 {
-                eof = true;
-                break;
-            }
-            filled += n;
-        }
-        buf.truncate(filled);
+        // Fill a block (reading only what is there: no 64 MiB of zeroes for a small file),
+        // keep the partial last line for the next one.
+        let want = BLOCK.saturating_sub(buf.len()).max(4096);
+        let n = (&mut reader).take(want as u64).read_to_end(&mut buf)?;
+        eof = n < want;
         let end = if eof {
             buf.len()
         } else {
@@ -337,4 +371,65 @@ pub fn load(path: &Path, mut reader: impl Read) -> std::io::Result<Option<Parsed
         Ok(Vec::new())
     };
     Ok(Some((asm.models, mtl)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn float_is_std_parse_bit_for_bit() {
+        let mut cases: Vec<String> = [
+            "0",
+            "-0",
+            "1",
+            "-1.5",
+            ".5",
+            "5.",
+            "0.1",
+            "3.14159",
+            "-1.02095",
+            "16777216",
+            "16777217",
+            "1234567.8",
+            "0.0000001",
+            "1e5",
+            "1E-3",
+            "nan",
+            "inf",
+            "-inf",
+            "+2",
+            "12345678901",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let mut x: u64 = 1;
+        for _ in 0..20000 {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let digits = (x >> 33) % 100_000_000;
+            let dot = ((x >> 20) % 9) as usize;
+            let mut s = digits.to_string();
+            if dot < s.len() {
+                s.insert(s.len() - dot, '.');
+            }
+            if x & 1 == 0 {
+                s.insert(0, '-');
+            }
+            cases.push(s);
+        }
+        for c in cases {
+            let want = c.parse::<f32>().ok().map(f32::to_bits);
+            assert_eq!(float(c.as_bytes()).map(f32::to_bits), want, "{c}");
+        }
+    }
+
+    #[test]
+    fn index_is_one_based_and_positive() {
+        assert_eq!(index(b"1"), Some(0));
+        assert_eq!(index(b"4294967295"), None);
+        assert_eq!(index(b"0"), None);
+        assert_eq!(index(b"-1"), None);
+        assert_eq!(index(b"12a"), None);
+    }
 }
