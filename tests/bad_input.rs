@@ -243,7 +243,7 @@ fn a_failed_render_leaves_an_existing_image_untouched() {
 fn ctrl_c_stops_cleanly_and_writes_nothing() {
     let out = dir().join("interrupted.png");
     let s = common::repo().join("scenes/showcase.toml");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_whitted"))
+    let child = Command::new(env!("CARGO_BIN_EXE_whitted"))
         .args([
             "render",
             s.to_str().unwrap(),

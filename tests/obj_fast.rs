@@ -17,7 +17,7 @@ fn same_as_tobj(path: &Path) -> Result<(), String> {
     let fast = parse_fast(path)
         .map_err(|e| e.to_string())?
         .ok_or("the fast parser declined")?;
-    let (models, mtl, _) = parse_models(path, Parser::Tobj).map_err(|e| e.to_string())?;
+    let ((models, mtl), _) = parse_models(path, Parser::Tobj).map_err(|e| e.to_string())?;
     let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     if fast.0.len() != models.len() {
         return Err(format!("{} models vs tobj's {}", fast.0.len(), models.len()));

@@ -28,11 +28,9 @@ pub fn load(path: &Path, materials: &mut Vec<Material>, warnings: &mut Vec<Strin
     load_with(path, materials, warnings, Parser::Auto)
 }
 
-/// The models and materials of an OBJ as tobj gives them (`single_index`, `triangulate`).
-pub fn parse_models(
-    path: &Path,
-    parser: Parser,
-) -> Result<(Vec<tobj::Model>, Result<Vec<tobj::Material>, tobj::LoadError>, bool)> {
+/// The models and materials of an OBJ as tobj gives them (`single_index`, `triangulate`), and
+/// whether it named an MTL library.
+pub fn parse_models(path: &Path, parser: Parser) -> Result<(super::fast_obj::Parsed, bool)> {
     let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
     if meta.is_dir() {
         return Err(Error::Obj {
@@ -42,7 +40,7 @@ pub fn parse_models(
     }
     if parser == Parser::Auto {
         if let Some((models, mtl)) = super::fast_obj::load(path, open_text(path)?).map_err(|e| Error::io(path, e))? {
-            return Ok((models, mtl, true));
+            return Ok(((models, mtl), true));
         }
     }
     let options = tobj::LoadOptions {
@@ -62,7 +60,7 @@ pub fn parse_models(
         path: path.into(),
         message: describe_tobj_error(&e),
     })?;
-    Ok((models, mtl, wanted_mtl.get()))
+    Ok(((models, mtl), wanted_mtl.get()))
 }
 
 /// As [`load`], with a choice of parser.
@@ -72,7 +70,7 @@ pub fn load_with(
     warnings: &mut Vec<String>,
     parser: Parser,
 ) -> Result<Vec<LoadedMesh>> {
-    let (models, mtl, wanted_mtl) = parse_models(path, parser)?;
+    let ((models, mtl), wanted_mtl) = parse_models(path, parser)?;
     let base = materials.len() as u32;
     match mtl {
         Ok(mtls) => materials.extend(mtls.iter().map(super::mtl::from_mtl)),
