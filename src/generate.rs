@@ -177,12 +177,13 @@ impl ObjObject {
     /// The object as a scene mesh (zero-area triangles dropped).
     pub fn into_mesh(self) -> crate::scene::Mesh {
         let flat: Vec<f32> = self.positions.iter().flat_map(|p| p.to_array()).collect();
-        let normals = if self.normals.len() == self.positions.len() {
-            self.normals
+        let normals: Vec<f32> = if self.normals.len() == self.positions.len() {
+            self.normals.iter().flat_map(|n| n.to_array()).collect()
         } else {
             Vec::new()
         };
-        crate::scene::Mesh::new(self.name, flat, normals, self.triangles)
+        let indices = self.triangles.iter().flatten().copied().collect();
+        crate::scene::Mesh::new(self.name, flat, normals, indices)
             .expect("generated meshes are well-formed")
             .0
     }

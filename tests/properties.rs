@@ -34,7 +34,7 @@ fn soup_scene(tris: &[(Vec3, Vec3, Vec3)], spheres: &[(Vec3, f32)], planes: &[(V
             .flat_map(|(a, b, c)| [*a, *b, *c])
             .flat_map(|v| (v * scale).to_array())
             .collect();
-        let idx: Vec<[u32; 3]> = (0..tris.len() as u32).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
+        let idx: Vec<u32> = (0..3 * tris.len() as u32).collect();
         let (mesh, _) = Mesh::new("soup", pos, vec![], idx).unwrap();
         if mesh.triangle_count() > 0 {
             scene.objects.push(Object {

@@ -51,11 +51,9 @@ impl<'a> Whitted<'a> {
     /// The outward shading normal at a hit, in world space, not flipped towards the viewer.
     pub fn shading_normal(&self, ray: &Ray, hit: &Hit) -> Vec3 {
         match &self.scene.objects[hit.geom_id as usize].shape {
-            Shape::Mesh(m) if !m.normals.is_empty() => {
-                let [a, b, c] = m.indices[hit.prim_id as usize];
-                let n = m.normals[a as usize] * (1.0 - hit.u - hit.v)
-                    + m.normals[b as usize] * hit.u
-                    + m.normals[c as usize] * hit.v;
+            Shape::Mesh(m) if m.has_normals() => {
+                let [a, b, c] = m.tri(hit.prim_id);
+                let n = m.normal(a) * (1.0 - hit.u - hit.v) + m.normal(b) * hit.u + m.normal(c) * hit.v;
                 let n = n.normalize_or_zero();
                 if n == Vec3::ZERO {
                     hit.ng

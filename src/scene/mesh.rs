@@ -3,29 +3,32 @@
 use crate::geometry::{triangle, Aabb};
 use glam::Vec3;
 
-/// A triangle mesh. Positions are a flat `f32` array with one float of padding at the end,
-/// because Embree reads each vertex with a 16-byte load (the last one would run off the end).
+/// A triangle mesh, laid out as Embree shares it: flat `f32` positions with one float of
+/// padding at the end (Embree reads each vertex with a 16-byte load, the last would run off
+/// the end), flat `u32` triangle indices, and optional flat per-vertex normals. The loader's
+/// arrays are kept as they come (no copies).
 #[derive(Clone, Debug, Default)]
 pub struct Mesh {
     pub name: String,
     positions: Vec<f32>,
-    /// Per-vertex shading normals (same indexing as positions), or empty.
-    pub normals: Vec<Vec3>,
-    pub indices: Vec<[u32; 3]>,
+    /// Per-vertex shading normals, flat `xyz` (same indexing as positions), or empty.
+    normals: Vec<f32>,
+    indices: Vec<u32>,
 }
 
 impl Mesh {
-    /// A mesh from flat `xyz` positions and triangles. Checks that every index is in range and
-    /// every coordinate finite; drops zero-area triangles and returns how many it dropped.
+    /// A mesh from flat `xyz` positions, flat normals (or none) and flat triangle indices.
+    /// Checks that every index is in range and every coordinate finite; drops zero-area
+    /// triangles (compacting in place) and returns how many it dropped.
     pub fn new(
         name: impl Into<String>,
         mut positions: Vec<f32>,
-        normals: Vec<Vec3>,
-        indices: Vec<[u32; 3]>,
+        normals: Vec<f32>,
+        indices: Vec<u32>,
     ) -> Result<(Self, usize), String> {
         let name = name.into();
-        if positions.len() % 3 != 0 {
-            return Err(format!("mesh '{name}': position array length is not a multiple of 3"));
+        if positions.len() % 3 != 0 || indices.len() % 3 != 0 || normals.len() % 3 != 0 {
+            return Err(format!("mesh '{name}': array lengths are not multiples of 3"));
         }
         if let Some(i) = positions.iter().position(|x| !x.is_finite()) {
             return Err(format!(
@@ -34,10 +37,10 @@ impl Mesh {
             ));
         }
         let n = (positions.len() / 3) as u64;
-        if !normals.is_empty() && normals.len() as u64 != n {
-            return Err(format!("mesh '{name}': {} normals for {n} vertices", normals.len()));
+        if !normals.is_empty() && normals.len() as u64 != 3 * n {
+            return Err(format!("mesh '{name}': {} normals for {n} vertices", normals.len() / 3));
         }
-        if let Some(bad) = indices.iter().flatten().find(|&&i| i as u64 >= n) {
+        if let Some(bad) = indices.iter().find(|&&i| i as u64 >= n) {
             return Err(format!(
                 "mesh '{name}': vertex index {bad} out of range (mesh has {n} vertices)"
             ));
@@ -50,16 +53,20 @@ impl Mesh {
             normals,
             indices,
         };
-        let before = mesh.indices.len();
-        let keep: Vec<bool> = (0..before).map(|i| mesh.is_proper(i)).collect();
-        let mut k = keep.iter();
-        mesh.indices.retain(|_| *k.next().unwrap_or(&true));
-        mesh.indices.shrink_to_fit();
-        let dropped = before - mesh.indices.len();
-        if !mesh.normals.iter().all(|n| n.is_finite()) {
-            mesh.normals.clear();
+        let before = mesh.triangle_count();
+        let mut kept = 0;
+        for t in 0..before {
+            if mesh.is_proper(t) {
+                mesh.indices.copy_within(3 * t..3 * t + 3, 3 * kept);
+                kept += 1;
+            }
         }
-        Ok((mesh, dropped))
+        mesh.indices.truncate(3 * kept);
+        mesh.indices.shrink_to_fit();
+        if !mesh.normals.iter().all(|n| n.is_finite()) {
+            mesh.normals = Vec::new();
+        }
+        Ok((mesh, before - kept))
     }
 
     fn is_proper(&self, prim: usize) -> bool {
@@ -67,12 +74,35 @@ impl Mesh {
         (b - a).cross(c - a).length_squared() > 0.0
     }
 
+    /// Vertex indices of a triangle.
+    #[inline]
+    pub fn tri(&self, prim: u32) -> [u32; 3] {
+        let i = 3 * prim as usize;
+        [self.indices[i], self.indices[i + 1], self.indices[i + 2]]
+    }
+
+    pub fn has_normals(&self) -> bool {
+        !self.normals.is_empty()
+    }
+
+    /// The (unnormalised, as the file gave it) shading normal of a vertex.
+    #[inline]
+    pub fn normal(&self, i: u32) -> Vec3 {
+        let i = 3 * i as usize;
+        Vec3::new(self.normals[i], self.normals[i + 1], self.normals[i + 2])
+    }
+
+    /// The flat index array (for sharing with Embree).
+    pub fn indices_flat(&self) -> &[u32] {
+        &self.indices
+    }
+
     pub fn vertex_count(&self) -> usize {
         (self.positions.len() - 1) / 3
     }
 
     pub fn triangle_count(&self) -> usize {
-        self.indices.len()
+        self.indices.len() / 3
     }
 
     #[inline]
@@ -83,7 +113,7 @@ impl Mesh {
 
     #[inline]
     pub fn triangle(&self, prim: u32) -> [Vec3; 3] {
-        let [a, b, c] = self.indices[prim as usize];
+        let [a, b, c] = self.tri(prim);
         [self.vertex(a), self.vertex(b), self.vertex(c)]
     }
 
@@ -114,12 +144,13 @@ impl Mesh {
                 v[k] = v[k] * scale[k] + translate[k];
             }
         }
-        for nrm in &mut self.normals {
-            *nrm = (*nrm / scale).normalize_or_zero();
+        for nrm in self.normals.chunks_exact_mut(3) {
+            let v = (Vec3::new(nrm[0], nrm[1], nrm[2]) / scale).normalize_or_zero();
+            nrm.copy_from_slice(&v.to_array());
         }
         if scale.x * scale.y * scale.z < 0.0 {
             // A mirroring scale flips the winding; swap two indices to keep normals outward.
-            for t in &mut self.indices {
+            for t in self.indices.chunks_exact_mut(3) {
                 t.swap(1, 2);
             }
         }
@@ -127,7 +158,7 @@ impl Mesh {
 
     /// Bytes held by the mesh's arrays.
     pub fn memory_bytes(&self) -> usize {
-        self.positions.capacity() * 4 + self.normals.capacity() * 12 + self.indices.capacity() * 12
+        (self.positions.capacity() + self.normals.capacity() + self.indices.capacity()) * 4
     }
 }
 
@@ -137,14 +168,14 @@ mod tests {
 
     #[test]
     fn rejects_out_of_range_indices_and_nan() {
-        assert!(Mesh::new("m", vec![0.0; 9], vec![], vec![[0, 1, 3]]).is_err());
+        assert!(Mesh::new("m", vec![0.0; 9], vec![], vec![0, 1, 3]).is_err());
         assert!(Mesh::new("m", vec![0.0, f32::NAN, 0.0], vec![], vec![]).is_err());
     }
 
     #[test]
     fn drops_zero_area_faces() {
         let p = vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 2.0, 0.0, 0.0];
-        let (m, dropped) = Mesh::new("m", p, vec![], vec![[0, 1, 2], [0, 1, 3], [0, 0, 2]]).unwrap();
+        let (m, dropped) = Mesh::new("m", p, vec![], vec![0, 1, 2, 0, 1, 3, 0, 0, 2]).unwrap();
         assert_eq!((m.triangle_count(), dropped), (1, 2));
         assert_eq!(m.vertex_count(), 4);
         assert_eq!(m.positions_padded().len(), 13);
@@ -153,7 +184,7 @@ mod tests {
     #[test]
     fn transform_scales_then_translates() {
         let p = vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
-        let (mut m, _) = Mesh::new("m", p, vec![], vec![[0, 1, 2]]).unwrap();
+        let (mut m, _) = Mesh::new("m", p, vec![], vec![0, 1, 2]).unwrap();
         m.transform(Vec3::splat(2.0), Vec3::new(0.0, 0.0, 1.0));
         assert_eq!(m.vertex(1), Vec3::new(2.0, 0.0, 1.0));
         assert_eq!(m.geometric_normal(0), Vec3::Z);

@@ -3,7 +3,6 @@
 
 use super::{Material, Mesh};
 use crate::error::{Error, Result};
-use glam::Vec3;
 use std::path::Path;
 
 /// A mesh from an OBJ with the index of its material in the list passed to [`load`]
@@ -90,16 +89,13 @@ pub fn load_with(
         if m.indices.is_empty() {
             continue;
         }
-        let tris: Vec<[u32; 3]> = m.indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
-        let normals: Vec<Vec3> = if m.normals.len() == m.positions.len() {
+        // The loader's arrays become the mesh's as they are (no copies).
+        let normals = if m.normals.len() == m.positions.len() {
             m.normals
-                .chunks_exact(3)
-                .map(|n| Vec3::new(n[0], n[1], n[2]).normalize_or_zero())
-                .collect()
         } else {
             Vec::new()
         };
-        let (mesh, d) = Mesh::new(model.name, m.positions, normals, tris).map_err(|message| Error::Obj {
+        let (mesh, d) = Mesh::new(model.name, m.positions, normals, m.indices).map_err(|message| Error::Obj {
             path: path.into(),
             message,
         })?;

@@ -173,7 +173,7 @@ mod tests {
                 pos.extend([p.x, p.y, p.z]);
             }
             let k = 3 * i as u32;
-            idx.push([k, k + 1, k + 2]);
+            idx.extend([k, k + 1, k + 2]);
         }
         let (mesh, _) = Mesh::new("soup", pos, vec![], idx).unwrap();
         let mut scene = Scene {
@@ -267,7 +267,7 @@ mod tests {
         let pos: Vec<f32> = (0..3000)
             .flat_map(|i| [(i % 3) as f32, ((i % 3) == 1) as u8 as f32, 0.0])
             .collect();
-        let idx: Vec<[u32; 3]> = (0..1000u32).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
+        let idx: Vec<u32> = (0..3000u32).collect();
         let (mesh, _) = Mesh::new("same", pos, vec![], idx).unwrap();
         let mut scene = Scene::default();
         scene.objects.push(Object {

@@ -129,7 +129,7 @@ impl<'s> CommittedScene<'s> {
         let geom = GeometryHandle(unsafe { sys::rtcNewGeometry(device.raw(), RTCGeometryType::TRIANGLE) });
         device.check("rtcNewGeometry(TRIANGLE)")?;
         let verts = mesh.positions_padded();
-        let indices = &mesh.indices;
+        let indices = mesh.indices_flat();
         // SAFETY: the buffers are borrowed for `'s`, which outlives this scene (PhantomData),
         // so they stay alive and unmoved while Embree reads them. The vertex array has one
         // float of padding after the last vertex for Embree's 16-byte loads; strides and
@@ -154,7 +154,7 @@ impl<'s> CommittedScene<'s> {
                 indices.as_ptr() as *const c_void,
                 0,
                 12,
-                indices.len(),
+                mesh.triangle_count(),
             );
             sys::rtcCommitGeometry(geom.0);
         }
