@@ -136,6 +136,29 @@ pub struct RenderArgs {
     /// Seed of the sample jitter.
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
+    /// Embree's BVH build quality.
+    #[arg(long, value_enum, default_value = "medium")]
+    pub embree_quality: QualityArg,
+    /// Embree's compact scene flag (smaller BVH, slightly slower rays); always on from 4M triangles.
+    #[arg(long)]
+    pub embree_compact: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum QualityArg {
+    Low,
+    Medium,
+    High,
+}
+
+impl From<QualityArg> for crate::accel::Quality {
+    fn from(q: QualityArg) -> Self {
+        match q {
+            QualityArg::Low => Self::Low,
+            QualityArg::Medium => Self::Medium,
+            QualityArg::High => Self::High,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]

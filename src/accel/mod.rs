@@ -91,24 +91,53 @@ pub fn build<'s>(scene: &'s Scene, backend: Backend) -> Result<Box<dyn Accel + '
     build_with_threads(scene, backend, None)
 }
 
-/// As [`build`], with at most `threads` build threads (`None`: every core). The native build
-/// runs on the current rayon pool, so callers limit it with `ThreadPool::install`.
+/// Embree's BVH build quality (`RTC_BUILD_QUALITY_*`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Quality {
+    Low,
+    #[default]
+    Medium,
+    High,
+}
+
+/// How to build an acceleration structure.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BuildConfig {
+    /// Build threads (`None`: every core). The native build runs on the current rayon pool,
+    /// so callers limit it with `ThreadPool::install`; Embree gets its own thread count.
+    pub threads: Option<usize>,
+    /// Embree only: build quality.
+    pub quality: Quality,
+    /// Embree only: `RTC_SCENE_FLAG_COMPACT` (smaller BVH, slightly slower traversal).
+    pub compact: bool,
+}
+
+/// As [`build`], with at most `threads` build threads.
 pub fn build_with_threads<'s>(
     scene: &'s Scene,
     backend: Backend,
     threads: Option<usize>,
 ) -> Result<Box<dyn Accel + 's>> {
+    build_with(
+        scene,
+        backend,
+        &BuildConfig {
+            threads,
+            ..Default::default()
+        },
+    )
+}
+
+/// As [`build`], configured.
+pub fn build_with<'s>(scene: &'s Scene, backend: Backend, config: &BuildConfig) -> Result<Box<dyn Accel + 's>> {
     #[cfg(not(feature = "embree"))]
-    let _ = threads; // only Embree has its own build threads
+    let _ = config; // everything in it is Embree's
     match backend {
         Backend::Native => Ok(Box::new(bvh::Bvh::build(scene))),
         #[cfg(feature = "embree")]
         Backend::Embree => Ok(Box::new(embree::EmbreeAccel::build_with(
             scene,
-            embree::BuildOptions {
-                threads,
-                ..Default::default()
-            },
+            embree::BuildOptions::from_config(config),
         )?)),
         #[cfg(not(feature = "embree"))]
         Backend::Embree => Err(crate::error::Error::BackendUnavailable("embree".into())),

@@ -66,13 +66,13 @@ pub struct Bvh {
 
 impl Bvh {
     pub fn build(scene: &Scene) -> Bvh {
-        let mut tris = Vec::with_capacity(scene.triangle_count());
+        let mut meshes = Vec::new();
         let mut spheres = Vec::new();
         let mut planes = Vec::new();
         for (gid, o) in scene.objects.iter().enumerate() {
             let geom_id = gid as u32;
             match &o.shape {
-                Shape::Mesh(m) => tris.extend((0..m.triangle_count() as u32).map(|p| (m.triangle(p), geom_id, p))),
+                Shape::Mesh(m) => meshes.push((geom_id, m)),
                 Shape::Sphere(s) => spheres.push(Item {
                     prim: Primitive::Sphere(*s),
                     geom_id,
@@ -81,7 +81,8 @@ impl Bvh {
                 Shape::Plane(p) => planes.push((geom_id, *p)),
             }
         }
-        let (triangles, spheres) = rayon::join(|| Bvh4::build(tris), || BinaryBvh::build(spheres));
+        let tris = wide::TriangleSource::new(meshes);
+        let (triangles, spheres) = rayon::join(|| Bvh4::build(&tris), || BinaryBvh::build(spheres));
         Bvh {
             triangles,
             spheres,

@@ -22,6 +22,43 @@ const STACK_SIZE: usize = 256;
 const LEAF_BIT: u32 = 1 << 31;
 const EMPTY: u32 = u32::MAX;
 
+/// The triangles of a scene's meshes, numbered consecutively, read in place (no copy).
+pub(crate) struct TriangleSource<'a> {
+    meshes: Vec<(u32, &'a crate::scene::Mesh)>,
+    /// First global triangle number of each mesh, and the total at the end.
+    starts: Vec<usize>,
+}
+
+impl<'a> TriangleSource<'a> {
+    pub fn new(meshes: Vec<(u32, &'a crate::scene::Mesh)>) -> Self {
+        let mut starts = Vec::with_capacity(meshes.len() + 1);
+        let mut n = 0;
+        for (_, m) in &meshes {
+            starts.push(n);
+            n += m.triangle_count();
+        }
+        starts.push(n);
+        TriangleSource { meshes, starts }
+    }
+
+    pub fn len(&self) -> usize {
+        *self.starts.last().unwrap_or(&0)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Triangle `i`: vertices, geometry id, primitive id.
+    #[inline]
+    pub fn get(&self, i: usize) -> ([Vec3; 3], u32, u32) {
+        let k = self.starts.partition_point(|&s| s <= i) - 1;
+        let (geom, mesh) = self.meshes[k];
+        let prim = (i - self.starts[k]) as u32;
+        (mesh.triangle(prim), geom, prim)
+    }
+}
+
 /// Four children's boxes, one per lane, and their indices.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
@@ -276,7 +313,7 @@ fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize) -> 
 
 impl Bvh4 {
     /// Builds over triangles given as `(vertices, geom_id, prim_id)`.
-    pub fn build(tris: Vec<([Vec3; 3], u32, u32)>) -> Bvh4 {
+    pub fn build(tris: &TriangleSource) -> Bvh4 {
         if tris.is_empty() {
             return Bvh4 {
                 nodes: Vec::new(),
@@ -288,10 +325,10 @@ impl Bvh4 {
             "more than {} triangles in one BVH",
             PrimRef::MAX_INDEX
         );
-        let mut refs: Vec<PrimRef> = tris
-            .par_iter()
-            .enumerate()
-            .map(|(i, (v, _, _))| {
+        let mut refs: Vec<PrimRef> = (0..tris.len())
+            .into_par_iter()
+            .map(|i| {
+                let (v, _, _) = tris.get(i);
                 let lo = v[0].min(v[1]).min(v[2]);
                 let hi = v[0].max(v[1]).max(v[2]);
                 PrimRef::new(lo, hi, i)
@@ -319,7 +356,7 @@ impl Bvh4 {
             tris: Vec::with_capacity(tris.len().div_ceil(LEAF_SIZE)),
         };
         let mut packet = Vec::with_capacity(LEAF_SIZE);
-        bvh.flatten(&root, &refs, &tris, &mut packet);
+        bvh.flatten(&root, &refs, tris, &mut packet);
         bvh.nodes.shrink_to_fit();
         bvh.tris.shrink_to_fit();
         bvh
@@ -330,7 +367,7 @@ impl Bvh4 {
         &mut self,
         node: &BuildNode,
         refs: &[PrimRef],
-        tris: &[([Vec3; 3], u32, u32)],
+        tris: &TriangleSource,
         packet: &mut Vec<([Vec3; 3], u32, u32)>,
     ) -> u32 {
         let BuildNode::Inner { children, .. } = node else {
@@ -353,7 +390,7 @@ impl Bvh4 {
             let index = match child {
                 BuildNode::Leaf { start, count, .. } => {
                     packet.clear();
-                    packet.extend(refs[*start..start + count].iter().map(|r| tris[r.index()]));
+                    packet.extend(refs[*start..start + count].iter().map(|r| tris.get(r.index())));
                     self.tris.push(Tri4::new(packet));
                     LEAF_BIT | (self.tris.len() - 1) as u32
                 }

@@ -31,6 +31,27 @@ impl Default for BuildOptions {
     }
 }
 
+impl BuildOptions {
+    pub fn from_config(c: &crate::accel::BuildConfig) -> Self {
+        use crate::accel::Quality;
+        let quality = match c.quality {
+            Quality::Low => RTCBuildQuality::LOW,
+            Quality::Medium => RTCBuildQuality::MEDIUM,
+            Quality::High => RTCBuildQuality::HIGH,
+        };
+        let flags = if c.compact {
+            RTCSceneFlags(RTCSceneFlags::ROBUST.0 | RTCSceneFlags::COMPACT.0)
+        } else {
+            RTCSceneFlags::ROBUST
+        };
+        BuildOptions {
+            quality,
+            flags,
+            threads: c.threads,
+        }
+    }
+}
+
 /// A committed scene. Borrows the `Scene` whose buffers it shares, so they cannot move or be
 /// freed while Embree may read them.
 pub struct CommittedScene<'s> {
