@@ -53,8 +53,16 @@ fn run_render(a: RenderArgs) -> anyhow::Result<bool> {
     }
 
     let t0 = Instant::now();
-    let mut scene = Scene::load(&a.input)?;
+    let spinner = phase(format!("loading {}", a.input.display()));
+    let loaded = Scene::load(&a.input);
+    spinner.finish_and_clear();
+    let mut scene = loaded?;
     let load_s = t0.elapsed().as_secs_f64();
+    let is_obj = a.input.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj"));
+    let load_rate = match std::fs::metadata(&a.input) {
+        Ok(m) if is_obj => format!(" ({:.0} MB/s)", m.len() as f64 / 1e6 / load_s.max(1e-9)),
+        _ => String::new(),
+    };
     for w in &scene.warnings {
         eprintln!("whitted: warning: {w}");
     }
@@ -66,6 +74,10 @@ fn run_render(a: RenderArgs) -> anyhow::Result<bool> {
     scene.finish()?;
 
     let t1 = Instant::now();
+    let spinner = phase(format!(
+        "building the {backend} BVH over {} triangles",
+        scene.triangle_count()
+    ));
     // Big meshes get Embree's compact BVH: measured on 10M triangles it halves the structure
     // (64 -> 34 B/triangle) and keeps the whole render under 100 B/triangle.
     let compact = a.embree_compact || scene.triangle_count() >= COMPACT_FROM_TRIANGLES;
@@ -76,6 +88,7 @@ fn run_render(a: RenderArgs) -> anyhow::Result<bool> {
     };
     let accel = accel::build_with(&scene, backend, &config)
         .with_context(|| format!("building the {backend} acceleration structure"))?;
+    spinner.finish_and_clear();
     let build_s = t1.elapsed().as_secs_f64();
 
     let _ = ctrlc::set_handler(|| render::CANCEL.store(true, std::sync::atomic::Ordering::Relaxed));
@@ -110,7 +123,7 @@ fn run_render(a: RenderArgs) -> anyhow::Result<bool> {
             .unwrap_or_default(),
     );
     eprintln!(
-        "whitted: load {load_s:.3} s | {backend} build {:.1} ms ({:.1} MiB) | render {:.3} s | write {write_s:.3} s",
+        "whitted: load {load_s:.3} s{load_rate} | {backend} build {:.1} ms ({:.1} MiB) | render {:.3} s | write {write_s:.3} s",
         build_s * 1e3,
         accel.memory_bytes() as f64 / (1 << 20) as f64,
         stats.seconds,
@@ -128,6 +141,17 @@ fn run_render(a: RenderArgs) -> anyhow::Result<bool> {
     );
     eprintln!("whitted: wrote {}", out.display());
     Ok(true)
+}
+
+/// A spinner naming a phase (loading, building) on stderr, drawn only when stderr is a terminal.
+fn phase(message: String) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let spinner = indicatif::ProgressBar::new_spinner().with_message(message);
+    spinner.enable_steady_tick(std::time::Duration::from_millis(120));
+    spinner
 }
 
 /// A tile progress bar on stderr, drawn only when stderr is a terminal.

@@ -201,6 +201,10 @@ fn broken_scene_files_are_refused_clearly() {
     let mesh = scene("[[objects]]\nkind = \"mesh\"\npath = \"nowhere.obj\"\n");
     refused(&write("mesh.toml", mesh.as_bytes()), &[], "nowhere.obj");
     refused(&write("unknownext.txt", b"hello"), &[], "unknown input type");
+    let d = dir().join("adir.toml");
+    std::fs::create_dir_all(&d).unwrap();
+    refused(&d, &[], "directory");
+    refused(&write("notutf8.toml", &[0xff, 0xfe, 0x00, 0x5b]), &[], "notutf8.toml");
 }
 
 #[test]

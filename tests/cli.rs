@@ -302,3 +302,86 @@ fn statistics_report_rays_by_kind() {
         assert!(err.contains(want), "missing '{want}' in: {err}");
     }
 }
+
+#[test]
+fn validate_passes_on_the_default_scene_and_writes_json() {
+    if whitted::accel::Backend::available().len() < 2 {
+        return;
+    }
+    let json = tmp("validate.json");
+    let o = whitted(&[
+        "validate",
+        &default_scene(),
+        "--rays",
+        "5000",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("PASS") && out.contains("PSNR"), "{out}");
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for family in ["primary", "secondary", "shadow", "random"] {
+        assert!(
+            v["families"][family]["agreement"].as_f64().unwrap() >= 0.999,
+            "{family}"
+        );
+    }
+    assert_eq!(v["passed"], true);
+}
+
+#[test]
+fn bench_writes_the_documented_json_and_svg() {
+    let (json, svg) = (tmp("bench.json"), tmp("bench.svg"));
+    let o = whitted(&[
+        "bench",
+        &default_scene(),
+        "--reps",
+        "1",
+        "--resolution",
+        "64x40",
+        "--json",
+        json.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let input = &v["inputs"][0];
+    assert_eq!(input["triangles"], 1600);
+    assert!(input["agreement"].as_f64().is_some());
+    for b in whitted::accel::Backend::available() {
+        for key in [
+            "build_ms",
+            "primary_mrays",
+            "incoherent_mrays",
+            "shadow_mrays",
+            "bytes_per_prim",
+        ] {
+            assert!(
+                input["backends"][b.name()][key].as_f64().is_some_and(|x| x > 0.0),
+                "{b} {key}"
+            );
+        }
+    }
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+}
+
+#[test]
+fn info_reports_counts_and_parser_speeds() {
+    let obj = common::repo().join("scenes/assets/knot.obj");
+    let o = whitted(&["info", obj.to_str().unwrap(), "--compare-parsers"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    for want in [
+        "triangles  1156",
+        "vertices   578",
+        "bounds",
+        "copper",
+        "memory",
+        "tobj",
+        "fast",
+    ] {
+        assert!(out.contains(want), "missing '{want}' in {out}");
+    }
+}
