@@ -168,57 +168,39 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// Seconds to trace every ray once, on the pool's threads (on this thread when it has one,
+/// Seconds to answer every query once, on the pool's threads (on this thread when it has one,
 /// exactly like the bare Embree loop it is compared with).
-fn time_closest(acc: &dyn Accel, rays: &[Ray], pool: &rayon::ThreadPool) -> f64 {
-    if pool.current_num_threads() == 1 {
-        acc.prepare_thread();
-        let t = Instant::now();
-        let hits = rays
-            .iter()
-            .filter(|r| black_box(acc.intersect(r, 0.0, f32::INFINITY)).is_some())
-            .count();
-        black_box(hits);
-        return t.elapsed().as_secs_f64();
-    }
+fn time_queries<Q: Sync>(
+    acc: &dyn Accel,
+    queries: &[Q],
+    pool: &rayon::ThreadPool,
+    hit: impl Fn(&Q) -> bool + Sync,
+) -> f64 {
     let t = Instant::now();
-    let hits: usize = pool.install(|| {
-        rays.par_chunks(4096)
-            .map(|chunk| {
-                acc.prepare_thread();
-                chunk
-                    .iter()
-                    .filter(|r| black_box(acc.intersect(r, 0.0, f32::INFINITY)).is_some())
-                    .count()
-            })
-            .sum()
-    });
+    let hits: usize = if pool.current_num_threads() == 1 {
+        acc.prepare_thread();
+        queries.iter().filter(|q| black_box(hit(q))).count()
+    } else {
+        pool.install(|| {
+            queries
+                .par_chunks(4096)
+                .map(|chunk| {
+                    acc.prepare_thread();
+                    chunk.iter().filter(|q| black_box(hit(q))).count()
+                })
+                .sum()
+        })
+    };
     black_box(hits);
     t.elapsed().as_secs_f64()
 }
 
+fn time_closest(acc: &dyn Accel, rays: &[Ray], pool: &rayon::ThreadPool) -> f64 {
+    time_queries(acc, rays, pool, |r| acc.intersect(r, 0.0, f32::INFINITY).is_some())
+}
+
 fn time_occluded(acc: &dyn Accel, rays: &[(Ray, f32)], pool: &rayon::ThreadPool) -> f64 {
-    if pool.current_num_threads() == 1 {
-        acc.prepare_thread();
-        let t = Instant::now();
-        let hits = rays.iter().filter(|(r, d)| black_box(acc.occluded(r, 0.0, *d))).count();
-        black_box(hits);
-        return t.elapsed().as_secs_f64();
-    }
-    let t = Instant::now();
-    let hits: usize = pool.install(|| {
-        rays.par_chunks(4096)
-            .map(|chunk| {
-                acc.prepare_thread();
-                chunk
-                    .iter()
-                    .filter(|(r, d)| black_box(acc.occluded(r, 0.0, *d)))
-                    .count()
-            })
-            .sum()
-    });
-    black_box(hits);
-    t.elapsed().as_secs_f64()
+    time_queries(acc, rays, pool, |(r, d)| acc.occluded(r, 0.0, *d))
 }
 
 fn mrays(n: usize, seconds: f64) -> f64 {

@@ -11,6 +11,22 @@ use whitted::geometry::Ray;
 use whitted::scene::{Light, Scene, Shape};
 use whitted::validate::{compare_backends, primary_rays, same_t};
 
+/// At least 99.9% agreement, and every disagreement explained by a tie or an edge.
+fn assert_parity(path: &std::path::Path, r: &whitted::validate::ParityReport) {
+    assert!(
+        r.agreement() >= 0.999,
+        "{}: agreement {}",
+        path.display(),
+        r.agreement()
+    );
+    let worst = &r.mismatches[..r.mismatches.len().min(5)];
+    assert!(
+        r.mismatches.is_empty(),
+        "{}: unexplained disagreements {worst:#?}",
+        path.display()
+    );
+}
+
 fn both(scene: &Scene) -> (Box<dyn Accel + '_>, Box<dyn Accel + '_>) {
     (
         accel::build(scene, Backend::Embree).unwrap(),
@@ -34,18 +50,7 @@ fn primary_rays_agree_on_every_scene() {
             r.edges,
             r.mismatches.len()
         );
-        assert!(
-            r.agreement() >= 0.999,
-            "{}: agreement {}",
-            path.display(),
-            r.agreement()
-        );
-        assert!(
-            r.mismatches.is_empty(),
-            "{}: unexplained disagreements {:#?}",
-            path.display(),
-            &r.mismatches[..r.mismatches.len().min(5)]
-        );
+        assert_parity(&path, &r);
         assert!(
             r.occlusion_mismatches.is_empty(),
             "{}: occlusion {:#?}",
@@ -162,18 +167,7 @@ fn random_rays_through_the_scene_agree() {
             })
             .collect();
         let r = compare_backends(&scene, e.as_ref(), n.as_ref(), &rays);
-        assert!(
-            r.agreement() >= 0.999,
-            "{}: agreement {}",
-            path.display(),
-            r.agreement()
-        );
-        assert!(
-            r.mismatches.is_empty(),
-            "{}: {:#?}",
-            path.display(),
-            &r.mismatches[..r.mismatches.len().min(5)]
-        );
+        assert_parity(&path, &r);
     }
 }
 

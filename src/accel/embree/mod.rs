@@ -43,6 +43,23 @@ fn rtc_ray(ray: &Ray, t_min: f32, t_max: f32) -> RTCRay {
     }
 }
 
+/// A ray with an empty hit record, ready for `rtcIntersect1`.
+fn rtc_rayhit(ray: &Ray, t_min: f32, t_max: f32) -> RTCRayHit {
+    RTCRayHit {
+        ray: rtc_ray(ray, t_min, t_max),
+        hit: RTCHit {
+            Ng_x: 0.0,
+            Ng_y: 0.0,
+            Ng_z: 0.0,
+            u: 0.0,
+            v: 0.0,
+            primID: INVALID_ID,
+            geomID: INVALID_ID,
+            instID: [INVALID_ID],
+        },
+    }
+}
+
 impl<'s> EmbreeAccel<'s> {
     pub fn build(scene: &'s Scene) -> Result<Self> {
         Self::build_with(scene, BuildOptions::default())
@@ -97,19 +114,7 @@ impl<'s> EmbreeAccel<'s> {
         };
         let mut hits = 0;
         for ray in rays {
-            let mut rh = RTCRayHit {
-                ray: rtc_ray(ray, 0.0, f32::INFINITY),
-                hit: RTCHit {
-                    Ng_x: 0.0,
-                    Ng_y: 0.0,
-                    Ng_z: 0.0,
-                    u: 0.0,
-                    v: 0.0,
-                    primID: INVALID_ID,
-                    geomID: INVALID_ID,
-                    instID: [INVALID_ID],
-                },
-            };
+            let mut rh = rtc_rayhit(ray, 0.0, f32::INFINITY);
             // SAFETY: the scene is committed and alive; `rh` and `args` are valid for the call
             // (args as rtcInitIntersectArguments would set them, with the chosen flag).
             unsafe { sys::rtcIntersect1(self.scene.raw(), &mut rh, &mut args) };
@@ -121,19 +126,7 @@ impl<'s> EmbreeAccel<'s> {
 
 impl Accel for EmbreeAccel<'_> {
     fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
-        let mut rh = RTCRayHit {
-            ray: rtc_ray(ray, t_min, t_max),
-            hit: RTCHit {
-                Ng_x: 0.0,
-                Ng_y: 0.0,
-                Ng_z: 0.0,
-                u: 0.0,
-                v: 0.0,
-                primID: INVALID_ID,
-                geomID: INVALID_ID,
-                instID: [INVALID_ID],
-            },
-        };
+        let mut rh = rtc_rayhit(ray, t_min, t_max);
         // SAFETY: the scene is committed and alive; `rh` is a properly aligned RTCRayHit;
         // null arguments select Embree's defaults.
         unsafe { sys::rtcIntersect1(self.scene.raw(), &mut rh, std::ptr::null_mut()) };
