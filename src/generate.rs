@@ -206,10 +206,10 @@ pub fn scene_of(objects: Vec<ObjObject>) -> crate::scene::Scene {
     Scene::framed(objects, vec![Material::default_grey()]).expect("generated scenes are well-formed")
 }
 
-/// A displaced terrain of about `triangles` triangles over `[-1, 1]²`, split into `tiles ×
-/// tiles` objects (shared edges duplicated per tile), with analytic normals.
-pub fn terrain(triangles: u64, tiles: u32) -> Vec<ObjObject> {
-    let tiles = tiles.max(1);
+/// A displaced terrain of about `triangles` triangles over `[-1, 1]²`, split into about
+/// `objects` square tiles (shared edges duplicated per tile), with analytic normals.
+pub fn terrain(triangles: u64, objects: u32) -> Vec<ObjObject> {
+    let tiles = (objects.max(1) as f64).sqrt().round().max(1.0) as u32;
     let per_tile = (triangles as f64 / (tiles as f64 * tiles as f64) / 2.0)
         .sqrt()
         .round()

@@ -21,21 +21,38 @@ struct Corner {
     n: u32,
 }
 
-enum Item {
-    Tri([Corner; 3]),
+/// A statement that changes the model being built.
+enum Marker {
     /// `o`/`g`: a new model name.
     Name(String),
     UseMtl(String),
     MtlLib(String),
 }
 
+/// Where a marker stands among the chunk's faces and positions (for tobj's bounds checks).
+struct Mark {
+    faces_before: usize,
+    pos_before: u32,
+    marker: Marker,
+}
+
 #[derive(Default)]
 struct Chunk {
     pos: Vec<f32>,
     nrm: Vec<f32>,
-    items: Vec<Item>,
-    /// Positions defined before each item (relative to the chunk), for tobj's bounds checks.
-    pos_before: Vec<u32>,
+    faces: Vec<[Corner; 3]>,
+    marks: Vec<Mark>,
+}
+
+impl Chunk {
+    fn mark(&mut self, marker: Marker) {
+        let (faces_before, pos_before) = (self.faces.len(), (self.pos.len() / 3) as u32);
+        self.marks.push(Mark {
+            faces_before,
+            pos_before,
+            marker,
+        });
+    }
 }
 
 /// Exact powers of ten in f32 (10^10 = 2^10 · 9765625 is the last one a 24-bit mantissa holds).
@@ -118,11 +135,39 @@ fn rest_of_line(line: &[u8]) -> Option<String> {
     Some(s.split_once(' ').unwrap_or_default().1.trim().to_owned())
 }
 
+/// The whitespace-separated words of a line (what `split_whitespace` gives tobj, for ASCII).
+struct Words<'a> {
+    rest: &'a [u8],
+}
+
+impl<'a> Iterator for Words<'a> {
+    type Item = &'a [u8];
+    #[inline]
+    fn next(&mut self) -> Option<&'a [u8]> {
+        let start = self.rest.iter().position(|b| !b.is_ascii_whitespace())?;
+        let rest = &self.rest[start..];
+        let end = rest.iter().position(|b| b.is_ascii_whitespace()).unwrap_or(rest.len());
+        self.rest = &rest[end..];
+        Some(&rest[..end])
+    }
+}
+
 fn parse_chunk(text: &[u8]) -> Option<Chunk> {
     let mut c = Chunk::default();
-    for raw in text.split(|&b| b == b'\n') {
+    // Bytes tobj would see differently (non-ASCII whitespace, invalid UTF-8) are its business.
+    if !text.is_ascii() {
+        return None;
+    }
+    let mut start = 0;
+    let ends = memchr::memchr_iter(b'\n', text).chain(std::iter::once(text.len()));
+    for end in ends {
+        if start > text.len() {
+            break;
+        }
+        let raw = &text[start..end];
+        start = end + 1;
         let line = raw.strip_suffix(b"\r").unwrap_or(raw);
-        let mut words = line.split(|b| b.is_ascii_whitespace()).filter(|w| !w.is_empty());
+        let mut words = Words { rest: line };
         let Some(key) = words.next() else { continue };
         if key[0] == b'#' {
             continue;
@@ -156,18 +201,15 @@ fn parse_chunk(text: &[u8]) -> Option<Chunk> {
                 {
                     return None;
                 }
-                c.pos_before.push((c.pos.len() / 3) as u32);
-                c.items.push(Item::Tri([corners[0], corners[1], corners[2]]));
+                c.faces.push([corners[0], corners[1], corners[2]]);
                 if k == 4 {
-                    c.pos_before.push((c.pos.len() / 3) as u32);
-                    c.items.push(Item::Tri([corners[0], corners[2], corners[3]]));
+                    c.faces.push([corners[0], corners[2], corners[3]]);
                 }
             }
             b"o" | b"g" if starts_at_column_0 => {
                 let s = std::str::from_utf8(line).ok()?;
                 let name = s[1..].trim();
-                c.pos_before.push((c.pos.len() / 3) as u32);
-                c.items.push(Item::Name(if name.is_empty() {
+                c.mark(Marker::Name(if name.is_empty() {
                     "unnamed_object".into()
                 } else {
                     name.into()
@@ -178,12 +220,11 @@ fn parse_chunk(text: &[u8]) -> Option<Chunk> {
                 if name.is_empty() {
                     return None;
                 }
-                c.pos_before.push((c.pos.len() / 3) as u32);
-                c.items.push(Item::UseMtl(name));
+                c.mark(Marker::UseMtl(name));
             }
             b"mtllib" if starts_at_column_0 => {
-                c.pos_before.push((c.pos.len() / 3) as u32);
-                c.items.push(Item::MtlLib(rest_of_line(line)?));
+                let lib = rest_of_line(line)?;
+                c.mark(Marker::MtlLib(lib));
             }
             b"s" => {}
             _ => return None,
@@ -209,6 +250,71 @@ fn split_lines(buf: &[u8], parts: usize) -> Vec<&[u8]> {
     out
 }
 
+/// A model to export: its faces and what tobj's checks would see when it ended.
+struct Job {
+    faces: Vec<[Corner; 3]>,
+    name: String,
+    mat_id: Option<usize>,
+    /// Positions defined when the model ended (faces may refer only to those).
+    pos_limit: usize,
+    /// Normal floats defined when the model ended.
+    nrm_len: usize,
+}
+
+/// tobj's `export_faces`: vertices in first-use order, keyed by (position, normal). `None`
+/// when an index is out of range (tobj reports that error).
+fn export(job: Job, pos: &[f32], nrm: &[f32]) -> Option<tobj::Model> {
+    let Job {
+        faces,
+        name,
+        mat_id,
+        pos_limit,
+        nrm_len,
+    } = job;
+    let mut mesh = tobj::Mesh {
+        material_id: mat_id,
+        ..Default::default()
+    };
+    // When n == v throughout (or there are no normals), a flat table over the model's range of
+    // positions does the job of tobj's hash map; objects usually use a contiguous range, so the
+    // table is about as long as the model.
+    let (lo, hi) = faces
+        .iter()
+        .flatten()
+        .fold((u32::MAX, 0), |(lo, hi), c| (lo.min(c.v), hi.max(c.v)));
+    let range = if lo <= hi { (hi - lo) as usize + 1 } else { 0 };
+    let keyed_by_v = range <= 24 * faces.len().max(1) && faces.iter().flatten().all(|c| c.n == MISSING || c.n == c.v);
+    let mut by_v: Vec<u32> = if keyed_by_v { vec![MISSING; range] } else { Vec::new() };
+    let mut by_pair: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut next = 0u32;
+    mesh.indices.reserve(faces.len() * 3);
+    for c in faces.iter().flatten() {
+        let slot = if keyed_by_v {
+            &mut by_v[(c.v - lo) as usize]
+        } else {
+            by_pair.entry((c.v, c.n)).or_insert(MISSING)
+        };
+        if *slot == MISSING {
+            let v = c.v as usize;
+            if v >= pos_limit {
+                return None;
+            }
+            mesh.positions.extend_from_slice(&pos[3 * v..3 * v + 3]);
+            if nrm_len > 0 && c.n != MISSING {
+                let n = c.n as usize;
+                if 3 * n + 2 >= nrm_len {
+                    return None;
+                }
+                mesh.normals.extend_from_slice(&nrm[3 * n..3 * n + 3]);
+            }
+            *slot = next;
+            next += 1;
+        }
+        mesh.indices.push(*slot);
+    }
+    Some(tobj::Model::new(mesh, name))
+}
+
 /// tobj's state while replaying the file.
 struct Assembler<'a> {
     dir: &'a Path,
@@ -218,84 +324,51 @@ struct Assembler<'a> {
     mat_id: Option<usize>,
     faces: Vec<[Corner; 3]>,
     faces_pos_limit: usize,
-    models: Vec<tobj::Model>,
+    jobs: Vec<Job>,
     materials: Vec<tobj::Material>,
     mat_map: HashMap<String, usize>,
     mtl_error: Option<tobj::LoadError>,
 }
 
 impl Assembler<'_> {
-    /// tobj's `pop_model`: the faces so far become a model with first-use vertex order.
-    /// `None` when an index is out of range (tobj reports that error).
-    fn pop_model(&mut self) -> Option<()> {
-        let limit = self.faces_pos_limit;
-        let mut mesh = tobj::Mesh {
-            material_id: self.mat_id,
-            ..Default::default()
-        };
-        let with_normals = self.faces.first().is_some_and(|f| f[0].n != MISSING) && !self.nrm.is_empty();
-        // Vertices are keyed by (v, n); when n == v throughout (or there are no normals) a
-        // flat table indexed by v does the job of tobj's hash map.
-        // (A table as long as every position so far only pays for big models.)
-        let keyed_by_v =
-            self.faces.len() * 24 >= limit && self.faces.iter().flatten().all(|c| c.n == MISSING || c.n == c.v);
-        let mut by_v: Vec<u32> = if keyed_by_v { vec![MISSING; limit] } else { Vec::new() };
-        let mut by_pair: HashMap<(u32, u32), u32> = HashMap::new();
-        let mut next = 0u32;
-        mesh.indices.reserve(self.faces.len() * 3);
-        for c in self.faces.iter().flatten() {
-            let slot = if keyed_by_v {
-                by_v.get_mut(c.v as usize)?
-            } else {
-                by_pair.entry((c.v, c.n)).or_insert(MISSING)
-            };
-            if *slot == MISSING {
-                let v = c.v as usize;
-                if v >= limit {
-                    return None;
-                }
-                mesh.positions.extend_from_slice(&self.pos[3 * v..3 * v + 3]);
-                if with_normals && c.n != MISSING {
-                    let n = c.n as usize;
-                    if 3 * n + 2 >= self.nrm.len() {
-                        return None;
-                    }
-                    mesh.normals.extend_from_slice(&self.nrm[3 * n..3 * n + 3]);
-                }
-                *slot = next;
-                next += 1;
-            }
-            mesh.indices.push(*slot);
-        }
-        self.models.push(tobj::Model::new(mesh, self.name.clone()));
-        self.faces.clear();
-        Some(())
+    /// tobj's `pop_model`: the faces so far become a model. The export itself (first-use
+    /// vertex order) waits for the end of the file, so that every model exports in parallel.
+    fn pop_model(&mut self) {
+        self.jobs.push(Job {
+            faces: std::mem::take(&mut self.faces),
+            name: self.name.clone(),
+            mat_id: self.mat_id,
+            pos_limit: self.faces_pos_limit,
+            nrm_len: self.nrm.len(),
+        });
     }
 
     fn replay(&mut self, chunk: Chunk) -> Option<()> {
         let base = self.pos.len() / 3;
         self.pos.extend_from_slice(&chunk.pos);
         self.nrm.extend_from_slice(&chunk.nrm);
-        for (item, before) in chunk.items.into_iter().zip(chunk.pos_before) {
-            let defined = base + before as usize;
-            match item {
-                Item::Tri(t) => self.faces.push(t),
-                Item::Name(n) => {
+        let mut done = 0;
+        for mark in chunk.marks {
+            self.faces.extend_from_slice(&chunk.faces[done..mark.faces_before]);
+            done = mark.faces_before;
+            let defined = base + mark.pos_before as usize;
+            match mark.marker {
+                Marker::Name(n) => {
                     if !self.faces.is_empty() {
                         self.faces_pos_limit = defined;
-                        self.pop_model()?;
+                        self.pop_model();
                     }
                     self.name = n;
                 }
-                Item::UseMtl(m) => {
+                Marker::UseMtl(m) => {
                     let new_mat = self.mat_map.get(&m).copied();
                     if self.mat_id != new_mat && !self.faces.is_empty() {
                         self.faces_pos_limit = defined;
-                        self.pop_model()?;
+                        self.pop_model();
                     }
                     self.mat_id = new_mat;
                 }
-                Item::MtlLib(lib) => match tobj::load_mtl(self.dir.join(lib)) {
+                Marker::MtlLib(lib) => match tobj::load_mtl(self.dir.join(lib)) {
                     Ok((mut mats, map)) => {
                         let offset = self.materials.len();
                         self.materials.append(&mut mats);
@@ -307,15 +380,16 @@ impl Assembler<'_> {
                 },
             }
         }
+        self.faces.extend_from_slice(&chunk.faces[done..]);
         Some(())
     }
 }
 
-/// Parses `path`; `Ok(None)` when the file is outside the fast subset (use tobj).
 /// Models and materials, as `tobj::load_obj_buf` returns them.
 pub type Parsed = (Vec<tobj::Model>, Result<Vec<tobj::Material>, tobj::LoadError>);
 
-pub fn load(path: &Path, mut reader: impl Read) -> std::io::Result<Option<Parsed>> {
+/// Parses `path`; `Ok(None)` when the file is outside the fast subset (use tobj).
+pub fn load<R: Read + Send>(path: &Path, mut reader: R) -> std::io::Result<Option<Parsed>> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut asm = Assembler {
         dir,
@@ -325,44 +399,57 @@ pub fn load(path: &Path, mut reader: impl Read) -> std::io::Result<Option<Parsed
         mat_id: None,
         faces: Vec::new(),
         faces_pos_limit: 0,
-        models: Vec::new(),
+        jobs: Vec::new(),
         materials: Vec::new(),
         mat_map: HashMap::new(),
         mtl_error: None,
     };
     let parts = rayon::current_num_threads().max(1) * 4;
-    let mut buf: Vec<u8> = Vec::new();
-    let mut eof = false;
-    while !eof {
-        // Fill a block (reading only what is there: no 64 MiB of zeroes for a small file),
-        // keep the partial last line for the next one.
+    // Fill a block (reading only what is there: no 64 MiB of zeroes for a small file).
+    let fill = |reader: &mut R, buf: &mut Vec<u8>| -> std::io::Result<bool> {
         let want = BLOCK.saturating_sub(buf.len()).max(4096);
-        let n = (&mut reader).take(want as u64).read_to_end(&mut buf)?;
-        eof = n < want;
+        let n = reader.take(want as u64).read_to_end(buf)?;
+        Ok(n < want) // end of file
+    };
+    let mut buf: Vec<u8> = Vec::new();
+    let mut eof = fill(&mut reader, &mut buf)?;
+    loop {
         let end = if eof {
             buf.len()
         } else {
             buf.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1)
         };
-        if end == 0 && !eof {
-            continue; // one enormous line: keep reading
-        }
-        let chunks: Option<Vec<Chunk>> = split_lines(&buf[..end], parts)
-            .into_par_iter()
-            .map(parse_chunk)
-            .collect();
+        // The partial last line starts the next block, which is read while this one is parsed.
+        let mut next = buf[end..].to_vec();
+        let (chunks, read) = rayon::join(
+            || -> Option<Vec<Chunk>> {
+                split_lines(&buf[..end], parts)
+                    .into_par_iter()
+                    .map(parse_chunk)
+                    .collect()
+            },
+            || if eof { Ok(true) } else { fill(&mut reader, &mut next) },
+        );
         let Some(chunks) = chunks else { return Ok(None) };
         for c in chunks {
             if asm.replay(c).is_none() {
                 return Ok(None);
             }
         }
-        buf.drain(..end);
+        if eof {
+            break;
+        }
+        eof = read?;
+        buf = next;
     }
     asm.faces_pos_limit = asm.pos.len() / 3;
-    if asm.pop_model().is_none() {
-        return Ok(None);
-    }
+    asm.pop_model();
+    let (pos, nrm) = (&asm.pos, &asm.nrm);
+    let models: Option<Vec<tobj::Model>> = std::mem::take(&mut asm.jobs)
+        .into_par_iter()
+        .map(|j| export(j, pos, nrm))
+        .collect();
+    let Some(models) = models else { return Ok(None) };
     let mtl = if !asm.materials.is_empty() {
         Ok(asm.materials)
     } else if let Some(e) = asm.mtl_error {
@@ -370,7 +457,7 @@ pub fn load(path: &Path, mut reader: impl Read) -> std::io::Result<Option<Parsed
     } else {
         Ok(Vec::new())
     };
-    Ok(Some((asm.models, mtl)))
+    Ok(Some((models, mtl)))
 }
 
 #[cfg(test)]

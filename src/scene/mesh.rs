@@ -2,6 +2,7 @@
 
 use crate::geometry::{triangle, Aabb};
 use glam::Vec3;
+use rayon::prelude::*;
 
 /// A triangle mesh, laid out as Embree shares it: flat `f32` positions with one float of
 /// padding at the end (Embree reads each vertex with a 16-byte load, the last would run off
@@ -30,7 +31,7 @@ impl Mesh {
         if positions.len() % 3 != 0 || indices.len() % 3 != 0 || normals.len() % 3 != 0 {
             return Err(format!("mesh '{name}': array lengths are not multiples of 3"));
         }
-        if let Some(i) = positions.iter().position(|x| !x.is_finite()) {
+        if let Some(i) = positions.par_iter().position_first(|x| !x.is_finite()) {
             return Err(format!(
                 "mesh '{name}': vertex {} has a non-finite coordinate",
                 i / 3 + 1
@@ -40,7 +41,7 @@ impl Mesh {
         if !normals.is_empty() && normals.len() as u64 != 3 * n {
             return Err(format!("mesh '{name}': {} normals for {n} vertices", normals.len() / 3));
         }
-        if let Some(bad) = indices.iter().find(|&&i| i as u64 >= n) {
+        if let Some(bad) = indices.par_iter().find_any(|&&i| i as u64 >= n) {
             return Err(format!(
                 "mesh '{name}': vertex index {bad} out of range (mesh has {n} vertices)"
             ));
@@ -54,12 +55,12 @@ impl Mesh {
             indices,
         };
         let before = mesh.triangle_count();
+        // The area test in parallel; the compaction (rare, cheap) in place.
+        let proper: Vec<bool> = (0..before).into_par_iter().map(|t| mesh.is_proper(t)).collect();
         let mut kept = 0;
-        for t in 0..before {
-            if mesh.is_proper(t) {
-                mesh.indices.copy_within(3 * t..3 * t + 3, 3 * kept);
-                kept += 1;
-            }
+        for (t, _) in proper.iter().enumerate().filter(|(_, &ok)| ok) {
+            mesh.indices.copy_within(3 * t..3 * t + 3, 3 * kept);
+            kept += 1;
         }
         mesh.indices.truncate(3 * kept);
         mesh.indices.shrink_to_fit();
@@ -129,11 +130,15 @@ impl Mesh {
     }
 
     pub fn bounds(&self) -> Aabb {
-        let mut b = Aabb::EMPTY;
-        for i in 0..self.vertex_count() as u32 {
-            b.grow(self.vertex(i));
-        }
-        b
+        self.positions[..3 * self.vertex_count()]
+            .par_chunks(3 * 4096)
+            .map(|c| {
+                c.chunks_exact(3).fold(Aabb::EMPTY, |mut b, p| {
+                    b.grow(Vec3::new(p[0], p[1], p[2]));
+                    b
+                })
+            })
+            .reduce(|| Aabb::EMPTY, |a, b| a.union(&b))
     }
 
     /// Scales then translates every vertex; normals follow the inverse transpose.
