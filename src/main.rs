@@ -359,12 +359,25 @@ fn run_info(a: InfoArgs) -> anyhow::Result<bool> {
     if a.compare_parsers && a.input.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")) {
         use whitted::scene::obj::{parse_models, Parser};
         let mb = file_bytes as f64 / 1e6;
-        let time = |p: Parser| -> anyhow::Result<f64> {
+        // The median of five parses each, alternating, the file in the page cache.
+        let once = |p: Parser| -> anyhow::Result<f64> {
             let t = Instant::now();
             let r = parse_models(&a.input, p)?;
             let secs = t.elapsed().as_secs_f64();
             drop(r);
             Ok(secs)
+        };
+        let (mut tobj, mut auto) = (Vec::new(), Vec::new());
+        for _ in 0..5 {
+            tobj.push(once(Parser::Tobj)?);
+            auto.push(once(Parser::Auto)?);
+        }
+        let median = |mut v: Vec<f64>| {
+            v.sort_by(|a, b| a.total_cmp(b));
+            v[v.len() / 2]
+        };
+        let time = |p: Parser| -> anyhow::Result<f64> {
+            Ok(median(if p == Parser::Tobj { tobj.clone() } else { auto.clone() }))
         };
         let fast = whitted::scene::obj::parse_fast(&a.input)?.is_some();
         let tobj_s = time(Parser::Tobj)?;

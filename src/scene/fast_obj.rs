@@ -140,13 +140,20 @@ struct Words<'a> {
     rest: &'a [u8],
 }
 
+/// `char::is_whitespace` for ASCII (which, unlike `u8::is_ascii_whitespace`, includes the
+/// vertical tab): tobj splits with `split_whitespace`.
+#[inline(always)]
+fn is_space(b: u8) -> bool {
+    b == b' ' || (b'\t'..=b'\r').contains(&b)
+}
+
 impl<'a> Iterator for Words<'a> {
     type Item = &'a [u8];
     #[inline]
     fn next(&mut self) -> Option<&'a [u8]> {
-        let start = self.rest.iter().position(|b| !b.is_ascii_whitespace())?;
+        let start = self.rest.iter().position(|&b| !is_space(b))?;
         let rest = &self.rest[start..];
-        let end = rest.iter().position(|b| b.is_ascii_whitespace()).unwrap_or(rest.len());
+        let end = rest.iter().position(|&b| is_space(b)).unwrap_or(rest.len());
         self.rest = &rest[end..];
         Some(&rest[..end])
     }
@@ -154,6 +161,9 @@ impl<'a> Iterator for Words<'a> {
 
 fn parse_chunk(text: &[u8]) -> Option<Chunk> {
     let mut c = Chunk::default();
+    // Rough sizes for a typical mesh file (a face line is ~20-40 bytes), to grow less.
+    c.faces.reserve(text.len() / 48);
+    c.pos.reserve(text.len() / 24);
     // Bytes tobj would see differently (non-ASCII whitespace, invalid UTF-8) are its business.
     if !text.is_ascii() {
         return None;
@@ -413,34 +423,47 @@ pub fn load<R: Read + Send>(path: &Path, mut reader: R) -> std::io::Result<Optio
     };
     let mut buf: Vec<u8> = Vec::new();
     let mut eof = fill(&mut reader, &mut buf)?;
+    // A three-stage pipeline: while block k is parsed on all cores, block k+1 is read and the
+    // chunks of block k-1 are appended to the models (replay is sequential, in file order).
+    let mut parsed: Option<Vec<Chunk>> = None;
     loop {
         let end = if eof {
             buf.len()
         } else {
             buf.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1)
         };
-        // The partial last line starts the next block, which is read while this one is parsed.
+        // The partial last line starts the next block.
         let mut next = buf[end..].to_vec();
-        let (chunks, read) = rayon::join(
-            || -> Option<Vec<Chunk>> {
-                split_lines(&buf[..end], parts)
-                    .into_par_iter()
-                    .map(parse_chunk)
-                    .collect()
+        let previous = parsed.take();
+        let ((chunks, read), replayed) = rayon::join(
+            || {
+                rayon::join(
+                    || -> Option<Vec<Chunk>> {
+                        split_lines(&buf[..end], parts)
+                            .into_par_iter()
+                            .map(parse_chunk)
+                            .collect()
+                    },
+                    || if eof { Ok(true) } else { fill(&mut reader, &mut next) },
+                )
             },
-            || if eof { Ok(true) } else { fill(&mut reader, &mut next) },
+            || previous.map_or(Some(()), |chunks| chunks.into_iter().try_for_each(|c| asm.replay(c))),
         );
-        let Some(chunks) = chunks else { return Ok(None) };
-        for c in chunks {
-            if asm.replay(c).is_none() {
-                return Ok(None);
-            }
+        if replayed.is_none() {
+            return Ok(None);
         }
+        let Some(chunks) = chunks else { return Ok(None) };
+        parsed = Some(chunks);
         if eof {
             break;
         }
         eof = read?;
         buf = next;
+    }
+    if let Some(chunks) = parsed {
+        if chunks.into_iter().try_for_each(|c| asm.replay(c)).is_none() {
+            return Ok(None);
+        }
     }
     asm.faces_pos_limit = asm.pos.len() / 3;
     asm.pop_model();
