@@ -145,3 +145,35 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn odd_but_valid_files_parse_the_same_or_go_to_tobj() {
+    let d = dir();
+    std::fs::write(d.join("broken.mtl"), "newmtl\nKd a b c\n").unwrap();
+    let tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    for (name, text) in [
+        ("bom.obj", format!("\u{feff}{tri}f 1 2 3\n")),
+        ("nonewline.obj", format!("{tri}f 1 2 3")),
+        ("crlf.obj", format!("{tri}f 1 2 3\n").replace('\n', "\r\n")),
+        ("long.obj", format!("{tri}# {}\nf 1 2 3\n", "x".repeat(200_000))),
+        (
+            "degenerate.obj",
+            "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 4\n".to_string(),
+        ),
+        ("nomtl.obj", format!("mtllib missing.mtl\n{tri}usemtl x\nf 1 2 3\n")),
+        ("brokenmtl.obj", format!("mtllib broken.mtl\n{tri}usemtl x\nf 1 2 3\n")),
+        ("vtab.obj", format!("{tri}f 1\u{b}2 3\n")),
+        ("indented.obj", format!("{tri}  o indented name\nf 1 2 3\n")),
+        (
+            "quads.obj",
+            "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n".to_string(),
+        ),
+    ] {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        match parse_fast(&p).unwrap() {
+            Some(_) => same_as_tobj(&p).unwrap_or_else(|e| panic!("{name}: {e}")),
+            None => println!("{name}: declined, tobj parses it"),
+        }
+    }
+}
