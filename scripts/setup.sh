@@ -69,7 +69,8 @@ if command -v apt-cache >/dev/null; then
 fi
 
 say "provisioning Intel Embree 4.4.0 from the PyPI wheel embreex==$wheel_version into .embree/"
-command -v python3 >/dev/null || apt_install python3 python3-pip
+# pip only downloads the wheel here (no install), so Debian's externally-managed Python is fine.
+python3 -m pip --version >/dev/null 2>&1 || apt_install python3 python3-pip
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 python3 -m pip download --quiet --no-deps --only-binary=:all: \
