@@ -24,12 +24,7 @@ pub enum Format {
 }
 
 pub fn format_of(path: &Path) -> Result<Format> {
-    match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(|e| e.to_ascii_lowercase())
-        .as_deref()
-    {
+    match crate::scene::lowercase_extension(path).as_deref() {
         Some("png") => Ok(Format::Png),
         Some("exr") => Ok(Format::Exr),
         _ => Err(Error::InvalidInput(format!(

@@ -105,15 +105,15 @@ fn check_image_memory(width: u32, height: u32) -> Result<()> {
 /// needs finite bounds; both backends clip planes to this box (`Plane::reach`), so they agree.
 pub const PLANE_REACH_FACTOR: f32 = 1000.0;
 
+/// A path's extension in lower case (how inputs and outputs pick their format).
+pub fn lowercase_extension(path: &Path) -> Option<String> {
+    path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase)
+}
+
 impl Scene {
     /// Loads a `.toml` scene or a bare `.obj` mesh (auto-framed camera, default lights).
     pub fn load(path: &Path) -> Result<Scene> {
-        match path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(|e| e.to_ascii_lowercase())
-            .as_deref()
-        {
+        match lowercase_extension(path).as_deref() {
             Some("toml") => Self::from_toml_file(path),
             Some("obj") => Self::from_obj(path),
             _ => Err(Error::InvalidInput(format!(
