@@ -46,6 +46,9 @@ pub struct BackendFigures {
     pub raw_incoherent_mrays: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub raw_coherent_primary_mrays: Option<f64>,
+    /// Embree only: primary rays as packets of eight (`rtcIntersect8`, coherent flag).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub packet8_primary_mrays: Option<f64>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -294,6 +297,16 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
             figures.raw_primary_mrays = Some(mrays(rays.primary.len(), time(&rays.primary, false)));
             figures.raw_incoherent_mrays = Some(mrays(rays.incoherent.len(), time(&rays.incoherent, false)));
             figures.raw_coherent_primary_mrays = Some(mrays(rays.primary.len(), time(&rays.primary, true)));
+            let packets = median(
+                (0..reps)
+                    .map(|_| {
+                        let t = Instant::now();
+                        black_box(raw.raw_intersect8_loop(&rays.primary, true));
+                        t.elapsed().as_secs_f64()
+                    })
+                    .collect(),
+            );
+            figures.packet8_primary_mrays = Some(mrays(rays.primary.len(), packets));
             backends.insert(backend.name().to_string(), figures);
             answers.push(
                 all.iter()
@@ -398,14 +411,15 @@ pub fn to_table(reports: &[InputReport]) -> String {
                 e.raw_coherent_primary_mrays,
             ) {
                 out += &format!(
-                    "{:<14} {:>9} {:>7} | {:>10.2} {:>10.2} {:>10} (bare rtcIntersect1; wrapper at {:.0}% / {:.0}%; coherent flag {:.2})\n",
+                    "{:<14} {:>9} {:>7} | {:>10.2} {:>10.2} {:>10} (bare rtcIntersect1; wrapper at {:.0}% / {:.0}%; coherent flag {:.2}; rtcIntersect8 {:.2})\n",
                     "", "", "raw",
                     rp,
                     ri,
                     "",
                     100.0 * e.primary_mrays / rp,
                     100.0 * e.incoherent_mrays / ri,
-                    rc
+                    rc,
+                    e.packet8_primary_mrays.unwrap_or(0.0)
                 );
             }
         }

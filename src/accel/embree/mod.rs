@@ -124,6 +124,46 @@ impl<'s> EmbreeAccel<'s> {
     }
 }
 
+/// An `rtcIntersect8` validity mask (Embree wants it 32-byte aligned).
+#[repr(C, align(32))]
+struct Valid8([i32; 8]);
+
+impl EmbreeAccel<'_> {
+    /// Traces the rays eight at a time with `rtcIntersect8` (consecutive rays form a packet, so
+    /// for primary rays in pixel order a packet is a strip of a row). Returns the hit count.
+    pub fn raw_intersect8_loop(&self, rays: &[Ray], coherent: bool) -> usize {
+        let mut args = sys::RTCIntersectArguments {
+            flags: if coherent { sys::RTCRayQueryFlags::COHERENT } else { sys::RTCRayQueryFlags::INCOHERENT },
+            feature_mask: sys::RTCFeatureFlags::RTC_FEATURE_FLAG_ALL,
+            context: std::ptr::null_mut(),
+            filter: None,
+            intersect: None,
+        };
+        let mut hits = 0;
+        for packet in rays.chunks(8) {
+            let mut valid = Valid8([0; 8]);
+            // SAFETY: RTCRayHit8 is plain old data (floats and integers); all zeroes is a valid value.
+            let mut rh: sys::RTCRayHit8 = unsafe { std::mem::zeroed() };
+            for (i, ray) in packet.iter().enumerate() {
+                valid.0[i] = -1;
+                let r = &mut rh.ray;
+                (r.org_x[i], r.org_y[i], r.org_z[i]) = (ray.origin.x, ray.origin.y, ray.origin.z);
+                (r.dir_x[i], r.dir_y[i], r.dir_z[i]) = (ray.dir.x, ray.dir.y, ray.dir.z);
+                r.tnear[i] = 0.0;
+                r.tfar[i] = f32::INFINITY;
+                r.mask[i] = u32::MAX;
+                rh.hit.geomID[i] = INVALID_ID;
+                rh.hit.instID[0][i] = INVALID_ID;
+            }
+            // SAFETY: the scene is committed and alive; `valid` and `rh` are live, 32-byte aligned
+            // and hold eight lanes; invalid lanes are masked out.
+            unsafe { sys::rtcIntersect8(valid.0.as_ptr(), self.scene.raw(), &mut rh, &mut args) };
+            hits += (0..packet.len()).filter(|&i| rh.hit.geomID[i] != INVALID_ID).count();
+        }
+        hits
+    }
+}
+
 impl Accel for EmbreeAccel<'_> {
     fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
         let mut rh = rtc_rayhit(ray, t_min, t_max);
