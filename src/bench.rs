@@ -301,7 +301,7 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
                 (0..reps)
                     .map(|_| {
                         let t = Instant::now();
-                        black_box(raw.raw_intersect8_loop(&rays.primary, true));
+                        black_box(raw.raw_intersect8_loop(&rays.primary));
                         t.elapsed().as_secs_f64()
                     })
                     .collect(),

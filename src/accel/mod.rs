@@ -17,6 +17,11 @@ pub trait Accel: Send + Sync {
     fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit>;
     /// Whether anything is hit with `t` in `(t_min, t_max)`.
     fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool;
+    /// Closest hits of many coherent rays (e.g. neighbouring primary rays), appended to `out`,
+    /// each as `intersect(ray, 0, inf)` would answer it. Backends with packet tracing use it.
+    fn intersect_coherent(&self, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
+        out.extend(rays.iter().map(|r| self.intersect(r, 0.0, f32::INFINITY)));
+    }
     fn backend(&self) -> Backend;
     /// Bytes held by the acceleration structure itself (not the scene's meshes).
     fn memory_bytes(&self) -> usize;

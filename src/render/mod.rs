@@ -177,23 +177,40 @@ fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, x0: u32, y0:
         };
     }
 
+    // A row of the tile's primary rays goes to the backend at once (Embree traces them as
+    // packets); each hit is then shaded on its own.
     let mut samples = Vec::new();
+    let mut rays = Vec::new();
+    let mut hits = Vec::new();
     for y in y0..y1 {
+        rays.clear();
+        hits.clear();
         for x in x0..x1 {
             sampling::pixel_samples(x, y, spp, opts.seed, &mut samples);
+            rays.extend(samples.iter().map(|&(u, v)| cam.ray(x as f32 + u, y as f32 + v)));
+        }
+        w.accel.intersect_coherent(&rays, &mut hits);
+        counts.primary += rays.len() as u64;
+        for (k, x) in (x0..x1).enumerate() {
+            let per = spp as usize;
             let mut sum = Vec3::ZERO;
-            let mut centre = None;
-            for &(u, v) in &samples {
-                let (c, a) = trace(x as f32 + u, y as f32 + v, &mut counts);
-                sum += c;
-                if spp == 1 {
-                    centre = a; // the one sample is the pixel centre
-                }
+            for (ray, hit) in rays[k * per..(k + 1) * per].iter().zip(&hits[k * per..(k + 1) * per]) {
+                sum += match hit {
+                    Some(h) => w.shade(ray, h, 0, Vec3::ONE, &mut counts),
+                    None => w.scene.settings.background,
+                };
             }
-            pixels.push(sum / samples.len() as f32);
+            pixels.push(sum / per as f32);
             if opts.aovs {
-                let a = centre.or_else(|| trace(x as f32 + 0.5, y as f32 + 0.5, &mut counts).1);
-                aovs.push(a.unwrap_or(AovSample::MISS));
+                // With one sample it is the pixel centre; otherwise trace the centre ray.
+                let a = if per == 1 {
+                    w.aov(&rays[k], hits[k].as_ref())
+                } else {
+                    trace(x as f32 + 0.5, y as f32 + 0.5, &mut counts)
+                        .1
+                        .unwrap_or(AovSample::MISS)
+                };
+                aovs.push(a);
             }
         }
     }

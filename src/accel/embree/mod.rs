@@ -129,38 +129,49 @@ impl<'s> EmbreeAccel<'s> {
 struct Valid8([i32; 8]);
 
 impl EmbreeAccel<'_> {
-    /// Traces the rays eight at a time with `rtcIntersect8` (consecutive rays form a packet, so
-    /// for primary rays in pixel order a packet is a strip of a row). Returns the hit count.
-    pub fn raw_intersect8_loop(&self, rays: &[Ray], coherent: bool) -> usize {
-        let mut args = sys::RTCIntersectArguments {
-            flags: if coherent { sys::RTCRayQueryFlags::COHERENT } else { sys::RTCRayQueryFlags::INCOHERENT },
+    /// Traces up to eight rays as one `rtcIntersect8` packet; lanes past `rays.len()` are off.
+    fn packet8(&self, rays: &[Ray], args: &mut sys::RTCIntersectArguments) -> sys::RTCRayHit8 {
+        let mut valid = Valid8([0; 8]);
+        // SAFETY: RTCRayHit8 is plain old data (floats and integers); all zeroes is a valid value.
+        let mut rh: sys::RTCRayHit8 = unsafe { std::mem::zeroed() };
+        for (i, ray) in rays.iter().enumerate().take(8) {
+            valid.0[i] = -1;
+            let r = &mut rh.ray;
+            (r.org_x[i], r.org_y[i], r.org_z[i]) = (ray.origin.x, ray.origin.y, ray.origin.z);
+            (r.dir_x[i], r.dir_y[i], r.dir_z[i]) = (ray.dir.x, ray.dir.y, ray.dir.z);
+            r.tnear[i] = 0.0;
+            r.tfar[i] = f32::INFINITY;
+            r.mask[i] = u32::MAX;
+            rh.hit.geomID[i] = INVALID_ID;
+            rh.hit.instID[0][i] = INVALID_ID;
+        }
+        // SAFETY: the scene is committed and alive; `valid` and `rh` are live, 32-byte aligned
+        // and hold eight lanes; lanes without a ray are masked out.
+        unsafe { sys::rtcIntersect8(valid.0.as_ptr(), self.scene.raw(), &mut rh, args) };
+        rh
+    }
+
+    fn coherent_args() -> sys::RTCIntersectArguments {
+        sys::RTCIntersectArguments {
+            flags: sys::RTCRayQueryFlags::COHERENT,
             feature_mask: sys::RTCFeatureFlags::RTC_FEATURE_FLAG_ALL,
             context: std::ptr::null_mut(),
             filter: None,
             intersect: None,
-        };
-        let mut hits = 0;
-        for packet in rays.chunks(8) {
-            let mut valid = Valid8([0; 8]);
-            // SAFETY: RTCRayHit8 is plain old data (floats and integers); all zeroes is a valid value.
-            let mut rh: sys::RTCRayHit8 = unsafe { std::mem::zeroed() };
-            for (i, ray) in packet.iter().enumerate() {
-                valid.0[i] = -1;
-                let r = &mut rh.ray;
-                (r.org_x[i], r.org_y[i], r.org_z[i]) = (ray.origin.x, ray.origin.y, ray.origin.z);
-                (r.dir_x[i], r.dir_y[i], r.dir_z[i]) = (ray.dir.x, ray.dir.y, ray.dir.z);
-                r.tnear[i] = 0.0;
-                r.tfar[i] = f32::INFINITY;
-                r.mask[i] = u32::MAX;
-                rh.hit.geomID[i] = INVALID_ID;
-                rh.hit.instID[0][i] = INVALID_ID;
-            }
-            // SAFETY: the scene is committed and alive; `valid` and `rh` are live, 32-byte aligned
-            // and hold eight lanes; invalid lanes are masked out.
-            unsafe { sys::rtcIntersect8(valid.0.as_ptr(), self.scene.raw(), &mut rh, &mut args) };
-            hits += (0..packet.len()).filter(|&i| rh.hit.geomID[i] != INVALID_ID).count();
         }
-        hits
+    }
+
+    /// Traces the rays eight at a time with `rtcIntersect8` and the coherent flag (consecutive
+    /// rays form a packet, so for primary rays in pixel order a packet is a strip of a row).
+    /// Returns the hit count.
+    pub fn raw_intersect8_loop(&self, rays: &[Ray]) -> usize {
+        let mut args = Self::coherent_args();
+        rays.chunks(8)
+            .map(|p| {
+                let rh = self.packet8(p, &mut args);
+                (0..p.len()).filter(|&i| rh.hit.geomID[i] != INVALID_ID).count()
+            })
+            .sum()
     }
 }
 
@@ -182,6 +193,25 @@ impl Accel for EmbreeAccel<'_> {
             v: h.v,
             ng: Vec3::new(h.Ng_x, h.Ng_y, h.Ng_z).normalize_or_zero(),
         })
+    }
+
+    /// Packets of eight: measured 1.5-1.8x the throughput of single rays for primary rays.
+    fn intersect_coherent(&self, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
+        let mut args = Self::coherent_args();
+        for p in rays.chunks(8) {
+            let rh = self.packet8(p, &mut args);
+            let h = &rh.hit;
+            out.extend((0..p.len()).map(|i| {
+                (h.geomID[i] != INVALID_ID).then(|| Hit {
+                    t: rh.ray.tfar[i],
+                    geom_id: h.geomID[i],
+                    prim_id: h.primID[i],
+                    u: h.u[i],
+                    v: h.v[i],
+                    ng: Vec3::new(h.Ng_x[i], h.Ng_y[i], h.Ng_z[i]).normalize_or_zero(),
+                })
+            }));
+        }
     }
 
     fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
