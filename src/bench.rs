@@ -110,22 +110,29 @@ pub fn default_inputs(scene_dir: &std::path::Path) -> Result<Vec<BenchInput>> {
     Ok(inputs)
 }
 
+/// The names of the generated inputs, smallest first.
+pub const GENERATED: [&str; 4] = ["sphere-10k", "sphere-100k", "sphere-1m", "city-300k"];
+
 /// Generated meshes: bumpy spheres of ~10k, ~100k and ~1M triangles and a ~300k-triangle city.
 pub fn generated_inputs() -> Vec<BenchInput> {
+    GENERATED.iter().filter_map(|n| generated_input(n)).collect()
+}
+
+/// One generated input by name (see [`GENERATED`]).
+pub fn generated_input(name: &str) -> Option<BenchInput> {
     use crate::generate;
-    let sphere = |n: u32, name: &str| BenchInput {
-        name: name.into(),
-        scene: generate::scene_of(vec![generate::bumpy_sphere("sphere", 1.0, n)]),
+    let sphere = |n: u32| generate::scene_of(vec![generate::bumpy_sphere("sphere", 1.0, n)]);
+    let scene = match name {
+        "sphere-10k" => sphere(50),
+        "sphere-100k" => sphere(158),
+        "sphere-1m" => sphere(500),
+        "city-300k" => generate::scene_of(generate::city(40, 4)),
+        _ => return None,
     };
-    vec![
-        sphere(50, "sphere-10k"),
-        sphere(158, "sphere-100k"),
-        sphere(500, "sphere-1m"),
-        BenchInput {
-            name: "city-300k".into(),
-            scene: generate::scene_of(generate::city(40, 4)),
-        },
-    ]
+    Some(BenchInput {
+        name: name.into(),
+        scene,
+    })
 }
 
 /// Builds the ray sets from the closest hits of `reference`.

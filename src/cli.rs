@@ -52,8 +52,8 @@ pub struct ValidateArgs {
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {
-    /// Scenes (.toml) or meshes (.obj); default: the repository's scenes and generated meshes
-    /// of about 10k, 100k and 1M triangles and a city of many small objects.
+    /// Scenes (.toml), meshes (.obj) or generated inputs by name (sphere-10k, sphere-100k,
+    /// sphere-1m, city-300k); default: the repository's scenes and all the generated inputs.
     pub inputs: Vec<PathBuf>,
     /// Threads for building and tracing (default 1, a fair per-core figure).
     #[arg(long, default_value_t = 1)]

@@ -211,6 +211,12 @@ fn run_bench(a: BenchArgs) -> anyhow::Result<bool> {
         a.inputs
             .iter()
             .map(|p| {
+                // A name of a generated input, unless a file of that name exists.
+                if !p.exists() {
+                    if let Some(generated) = p.to_str().and_then(bench::generated_input) {
+                        return Ok(generated);
+                    }
+                }
                 Ok(bench::BenchInput {
                     name: p
                         .file_stem()

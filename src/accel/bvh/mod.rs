@@ -12,7 +12,7 @@ use crate::accel::{Accel, Backend};
 use crate::geometry::{Hit, Plane, Ray, Sphere};
 use crate::scene::{Scene, Shape};
 use glam::Vec3;
-use wide::Bvh4;
+use wide::Bvh8;
 
 /// A node: 32 bytes. Interior nodes (`count == 0`) have their left child right after them and
 /// their right child at `offset`; leaves hold `count` primitives from `offset`.
@@ -59,7 +59,7 @@ impl BinaryBvh {
 }
 
 pub struct Bvh {
-    triangles: Bvh4,
+    triangles: Bvh8,
     spheres: BinaryBvh,
     planes: Vec<(u32, Plane)>,
 }
@@ -82,7 +82,7 @@ impl Bvh {
             }
         }
         let tris = wide::TriangleSource::new(meshes);
-        let (triangles, spheres) = rayon::join(|| Bvh4::build(&tris), || BinaryBvh::build(spheres));
+        let (triangles, spheres) = rayon::join(|| Bvh8::build(&tris), || BinaryBvh::build(spheres));
         Bvh {
             triangles,
             spheres,

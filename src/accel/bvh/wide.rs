@@ -1,22 +1,28 @@
-//! A 4-wide BVH over triangles: binned SAH splits (all three axes, 16 bins) chosen top-down,
-//! each node taking up to four children by repeatedly splitting its largest child (as Embree's
-//! BVH4 builders do), subtrees built in parallel with rayon, then laid out depth-first with
-//! the four children's boxes in SIMD lanes and the triangles packed four to a leaf in BVH order.
-//! Traversal tests four boxes at once and visits hit children nearest first.
+//! An 8-wide BVH over triangles: binned SAH splits (all three axes, 16 bins) chosen top-down,
+//! each node taking up to eight children by repeatedly splitting its largest child (as Embree's
+//! BVH8 builders do), subtrees built in parallel with rayon, then laid out depth-first with
+//! the children's boxes in SIMD lanes (two `Vec4` halves) and the triangles packed four to a
+//! leaf in BVH order. Traversal tests all eight boxes of a node and visits hit children nearest
+//! first. Eight rather than four children: the tree is a third shallower, so a ray waits on
+//! fewer dependent node loads, which is what bounds traversal of meshes larger than the cache.
 
 use super::tri4::{intersect4, ShearedRay, Tri4};
 use crate::geometry::triangle::RayShear;
 use crate::geometry::{Aabb, Ray};
+use arrayvec::ArrayVec;
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
 
 const BINS: usize = 16;
 /// Triangles per leaf: one `Tri4`.
 const LEAF_SIZE: usize = 4;
+/// Children per node.
+const WIDTH: usize = 8;
 /// Subtrees with more triangles than this are built on several threads.
 const PARALLEL_THRESHOLD: usize = 8192;
-/// Past this depth splits are median splits, which bounds the depth and the traversal stack.
-const MAX_SAH_DEPTH: usize = 40;
+/// Past this depth splits are median splits, which bounds the depth (this plus log8 of the
+/// triangle count, under 36) and so the traversal stack (seven entries per level).
+const MAX_SAH_DEPTH: usize = 24;
 const STACK_SIZE: usize = 256;
 /// Child slot flag: the index is a leaf's `Tri4`, not a node.
 const LEAF_BIT: u32 = 1 << 31;
@@ -59,17 +65,18 @@ impl<'a> TriangleSource<'a> {
     }
 }
 
-/// Four children's boxes, one per lane, and their indices.
+/// Eight children's boxes, one per lane, and their indices.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
-pub(crate) struct Node4 {
-    /// `[min_x, min_y, min_z, max_x, max_y, max_z]`.
-    bounds: [Vec4; 6],
-    children: [u32; 4],
+pub(crate) struct Node8 {
+    /// `bounds[plane][half]`, planes `[min_x, min_y, min_z, max_x, max_y, max_z]`, the halves
+    /// holding lanes 0–3 and 4–7.
+    bounds: [[Vec4; 2]; 6],
+    children: [u32; WIDTH],
 }
 
-pub(crate) struct Bvh4 {
-    nodes: Vec<Node4>,
+pub(crate) struct Bvh8 {
+    nodes: Vec<Node8>,
     tris: Vec<Tri4>,
 }
 
@@ -268,9 +275,9 @@ fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize) -> 
             count: refs.len(),
         };
     }
-    // Up to four parts: keep splitting the part with the largest area that can still be split.
+    // Up to eight parts: keep splitting the part with the largest area that can still be split.
     let mut parts: Vec<(usize, usize, Extent)> = vec![(0, refs.len(), ext)];
-    while parts.len() < 4 {
+    while parts.len() < WIDTH {
         let Some(k) = (0..parts.len())
             .filter(|&k| parts[k].1 - parts[k].0 > LEAF_SIZE)
             .max_by(|&a, &b| {
@@ -311,11 +318,11 @@ fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize) -> 
     BuildNode::Inner { bounds, children }
 }
 
-impl Bvh4 {
+impl Bvh8 {
     /// Builds over triangles given as `(vertices, geom_id, prim_id)`.
-    pub fn build(tris: &TriangleSource) -> Bvh4 {
+    pub fn build(tris: &TriangleSource) -> Bvh8 {
         if tris.is_empty() {
-            return Bvh4 {
+            return Bvh8 {
                 nodes: Vec::new(),
                 tris: Vec::new(),
             };
@@ -351,7 +358,7 @@ impl Bvh4 {
             },
             inner => inner,
         };
-        let mut bvh = Bvh4 {
+        let mut bvh = Bvh8 {
             nodes: Vec::new(),
             tris: Vec::with_capacity(tris.len().div_ceil(LEAF_SIZE)),
         };
@@ -374,16 +381,11 @@ impl Bvh4 {
             unreachable!("flatten is called on inner nodes")
         };
         let me = self.nodes.len();
-        self.nodes.push(Node4 {
-            bounds: [
-                Vec4::splat(f32::INFINITY),
-                Vec4::splat(f32::INFINITY),
-                Vec4::splat(f32::INFINITY),
-                Vec4::splat(f32::NEG_INFINITY),
-                Vec4::splat(f32::NEG_INFINITY),
-                Vec4::splat(f32::NEG_INFINITY),
-            ],
-            children: [EMPTY; 4],
+        // Empty lanes get inverted boxes, which no ray enters.
+        let (inf, ninf) = ([Vec4::splat(f32::INFINITY); 2], [Vec4::splat(f32::NEG_INFINITY); 2]);
+        self.nodes.push(Node8 {
+            bounds: [inf, inf, inf, ninf, ninf, ninf],
+            children: [EMPTY; WIDTH],
         });
         for (lane, child) in children.iter().enumerate() {
             let b = child.bounds();
@@ -397,9 +399,10 @@ impl Bvh4 {
                 inner => self.flatten(inner, refs, tris, packet),
             };
             let n = &mut self.nodes[me];
+            let (half, l) = (lane / 4, lane % 4);
             for axis in 0..3 {
-                n.bounds[axis][lane] = b.min[axis];
-                n.bounds[3 + axis][lane] = b.max[axis];
+                n.bounds[axis][half][l] = b.min[axis];
+                n.bounds[3 + axis][half][l] = b.max[axis];
             }
             n.children[lane] = index;
         }
@@ -412,7 +415,7 @@ impl Bvh4 {
     }
 
     pub fn memory_bytes(&self) -> usize {
-        self.nodes.capacity() * std::mem::size_of::<Node4>() + self.tris.capacity() * std::mem::size_of::<Tri4>()
+        self.nodes.capacity() * std::mem::size_of::<Node8>() + self.tris.capacity() * std::mem::size_of::<Tri4>()
     }
 }
 
@@ -449,17 +452,25 @@ impl BoxRay {
         }
     }
 
-    /// Entry distances of the four children and the mask of those the ray enters in `[t_min, t_max]`.
-    /// `(b − o)·inv` rather than `b·inv − o·inv`: the latter cancels and breaks the error bound.
+    /// Entry distances of the eight children and the mask of those the ray enters in
+    /// `[t_min, t_max]`. `(b − o)·inv` rather than `b·inv − o·inv`: the latter cancels and
+    /// breaks the error bound.
     #[inline(always)]
-    fn test(&self, n: &Node4, t_min: f32, t_max: f32) -> (Vec4, u32) {
+    fn test(&self, n: &Node8, t_min: f32, t_max: f32) -> ([f32; WIDTH], u32) {
         let b = &n.bounds;
-        let tn = |a: usize| (b[self.near[a]] - self.org[a]) * self.inv[a];
-        let tf = |a: usize| (b[self.far[a]] - self.org[a]) * self.inv[a];
-        let near = tn(0).max(tn(1)).max(tn(2).max(Vec4::splat(t_min)));
-        let far = tf(0).min(tf(1)).min(tf(2).min(Vec4::splat(t_max)));
-        let hit = near.cmple(far * SLAB_SLACK);
-        (near, hit.bitmask())
+        let half = |h: usize| {
+            let tn = |a: usize| (b[self.near[a]][h] - self.org[a]) * self.inv[a];
+            let tf = |a: usize| (b[self.far[a]][h] - self.org[a]) * self.inv[a];
+            let near = tn(0).max(tn(1)).max(tn(2).max(Vec4::splat(t_min)));
+            let far = tf(0).min(tf(1)).min(tf(2).min(Vec4::splat(t_max)));
+            (near, near.cmple(far * SLAB_SLACK).bitmask())
+        };
+        let (n0, m0) = half(0);
+        let (n1, m1) = half(1);
+        let mut dist = [0.0; WIDTH];
+        n0.write_to_slice(&mut dist[..4]);
+        n1.write_to_slice(&mut dist[4..]);
+        (dist, m0 | m1 << 4)
     }
 }
 
@@ -474,7 +485,7 @@ pub(crate) struct TriHit {
     pub ng: Vec3,
 }
 
-impl Bvh4 {
+impl Bvh8 {
     pub fn closest(&self, ray: &Ray, t_min: f32, mut t_max: f32) -> Option<TriHit> {
         if self.nodes.is_empty() {
             return None;
@@ -482,12 +493,10 @@ impl Bvh4 {
         let br = BoxRay::new(ray);
         let sr = ShearedRay::new(RayShear::new(ray));
         let mut best: Option<(usize, usize, f32, f32)> = None; // (Tri4, lane, u, v)
-        let mut stack = [(0u32, 0f32); STACK_SIZE];
-        let mut sp = 1;
-        stack[0] = (0, t_min);
-        while sp > 0 {
-            sp -= 1;
-            let (mut index, entry) = stack[sp];
+                                                               // Uninitialised storage: zeroing a 2 KiB array per ray is a measurable cost.
+        let mut stack: ArrayVec<(u32, f32), STACK_SIZE> = ArrayVec::new();
+        stack.push((0, t_min));
+        while let Some((mut index, entry)) = stack.pop() {
             if entry > t_max {
                 continue; // entered beyond the closest hit found since it was pushed
             }
@@ -518,26 +527,24 @@ impl Bvh4 {
                     index = node.children[first];
                     continue;
                 }
-                let mut hits = [(0u32, 0f32); 4];
-                hits[0] = (node.children[first], dist[first]);
-                let mut n = 1;
+                let base = stack.len();
+                stack.push((node.children[first], dist[first]));
                 while mask != 0 {
                     let lane = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
-                    hits[n] = (node.children[lane], dist[lane]);
-                    n += 1;
-                }
-                // Insertion sort by distance, farthest first.
-                for i in 1..n {
-                    let mut j = i;
-                    while j > 0 && hits[j - 1].1 < hits[j].1 {
-                        hits.swap(j - 1, j);
+                    stack.push((node.children[lane], dist[lane]));
+                    // Insertion into the new entries, kept farthest first.
+                    let new = &mut stack[base..];
+                    let mut j = new.len() - 1;
+                    while j > 0 && new[j - 1].1 < new[j].1 {
+                        new.swap(j - 1, j);
                         j -= 1;
                     }
                 }
-                stack[sp..sp + n - 1].copy_from_slice(&hits[..n - 1]);
-                sp += n - 1;
-                index = hits[n - 1].0;
+                match stack.pop() {
+                    Some((nearest, _)) => index = nearest,
+                    None => break,
+                }
             }
         }
         best.map(|(leaf, lane, u, v)| {
@@ -560,12 +567,9 @@ impl Bvh4 {
         }
         let br = BoxRay::new(ray);
         let sr = ShearedRay::new(RayShear::new(ray));
-        let mut stack = [0u32; STACK_SIZE];
-        let mut sp = 1;
-        stack[0] = 0;
-        while sp > 0 {
-            sp -= 1;
-            let index = stack[sp];
+        let mut stack: ArrayVec<u32, STACK_SIZE> = ArrayVec::new();
+        stack.push(0);
+        while let Some(index) = stack.pop() {
             if index & LEAF_BIT != 0 {
                 let tri = &self.tris[(index & !LEAF_BIT) as usize];
                 if intersect4(&sr, tri, t_min, t_max).0.any() {
@@ -578,8 +582,7 @@ impl Bvh4 {
             while mask != 0 {
                 let lane = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
-                stack[sp] = node.children[lane];
-                sp += 1;
+                stack.push(node.children[lane]);
             }
         }
         false
