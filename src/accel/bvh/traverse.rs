@@ -26,6 +26,9 @@ fn test(item: &Item, ray: &Ray, shear: &RayShear, t_min: f32, t_max: f32) -> Opt
 impl BinaryBvh {
     /// The closest hit among the binary tree's items: `(t, item, u, v)`.
     pub(super) fn closest_item(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<(f32, usize, f32, f32)> {
+        if self.nodes.is_empty() {
+            return None; // no per-ray set-up for scenes without spheres
+        }
         let mut best_t = t_max;
         let mut best: Option<(usize, f32, f32)> = None;
 
@@ -34,7 +37,7 @@ impl BinaryBvh {
         let mut stack = [0u32; STACK_SIZE];
         let mut sp = 0;
         let mut node = 0usize;
-        if !self.nodes.is_empty() && node_hit(&self.nodes[0], ray.origin, inv, t_min, best_t).is_some() {
+        if node_hit(&self.nodes[0], ray.origin, inv, t_min, best_t).is_some() {
             loop {
                 let n = &self.nodes[node];
                 if n.count > 0 {
@@ -103,11 +106,14 @@ impl BinaryBvh {
     }
 
     pub(super) fn any_item(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+        if self.nodes.is_empty() {
+            return false;
+        }
         let shear = RayShear::new(ray);
         let inv = crate::geometry::Aabb::inv_dir(ray.dir);
         let mut stack = [0u32; STACK_SIZE];
         let mut sp = 0;
-        if self.nodes.is_empty() || node_hit(&self.nodes[0], ray.origin, inv, t_min, t_max).is_none() {
+        if node_hit(&self.nodes[0], ray.origin, inv, t_min, t_max).is_none() {
             return false;
         }
         let mut node = 0usize;

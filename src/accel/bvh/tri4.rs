@@ -88,6 +88,11 @@ pub(crate) fn intersect4(r: &ShearedRay, tri: &Tri4, t_min: f32, t_max: f32) -> 
     let w = bx * ay - by * ax;
     let zero = Vec4::ZERO;
     let any_zero = u.cmpeq(zero) | v.cmpeq(zero) | w.cmpeq(zero);
+    // Most packets miss on the edge signs alone: skip the depth and the division then.
+    let mixed = (u.cmplt(zero) | v.cmplt(zero) | w.cmplt(zero)) & (u.cmpgt(zero) | v.cmpgt(zero) | w.cmpgt(zero));
+    if !(any_zero | !mixed).any() {
+        return (BVec4A::FALSE, zero, zero, zero);
+    }
     let mut result = finish(r, u, v, w, a_z, b_z, c_z, t_min, t_max);
     if any_zero.any() {
         // An exact zero edge function: the scalar test decides that lane in f64.
