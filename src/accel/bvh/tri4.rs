@@ -6,36 +6,29 @@ use crate::geometry::triangle::{self, RayShear};
 use glam::{BVec4A, Vec3, Vec4};
 
 /// Up to four triangles: `v[vertex][axis]` holds that coordinate of each lane's triangle.
-/// Unused lanes have NaN vertices (which fail every comparison) and `prim_id == u32::MAX`.
+/// Unused lanes have NaN vertices, which fail every comparison.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(16))]
 pub(crate) struct Tri4 {
     pub v: [[Vec4; 3]; 3],
-    pub geom_id: [u32; 4],
-    pub prim_id: [u32; 4],
 }
 
 impl Tri4 {
-    pub fn new(tris: &[([Vec3; 3], u32, u32)]) -> Self {
+    pub fn new(tris: &[[Vec3; 3]]) -> Self {
         assert!(tris.len() <= 4 && !tris.is_empty());
         let mut v = [[Vec4::splat(f32::NAN); 3]; 3];
-        let mut geom_id = [u32::MAX; 4];
-        let mut prim_id = [u32::MAX; 4];
-        for (lane, (verts, g, p)) in tris.iter().enumerate() {
+        for (lane, verts) in tris.iter().enumerate() {
             for (k, vert) in verts.iter().enumerate() {
                 for axis in 0..3 {
                     v[k][axis][lane] = vert[axis];
                 }
             }
-            geom_id[lane] = *g;
-            prim_id[lane] = *p;
         }
-        Tri4 { v, geom_id, prim_id }
+        Tri4 { v }
     }
 
-    #[cfg(test)]
-    pub fn lanes(&self) -> usize {
-        self.prim_id.iter().filter(|&&p| p != u32::MAX).count()
+    fn is_empty_lane(&self, lane: usize) -> bool {
+        self.v[0][0][lane].is_nan()
     }
 
     pub fn vertices(&self, lane: usize) -> [Vec3; 3] {
@@ -98,7 +91,7 @@ pub(crate) fn intersect4(r: &ShearedRay, tri: &Tri4, t_min: f32, t_max: f32) -> 
         // An exact zero edge function: the scalar test decides that lane in f64.
         let (mut hit, mut t, mut uu, mut vv) = (result.0.bitmask(), result.1, result.2, result.3);
         for lane in 0..4 {
-            if any_zero.test(lane) && tri.prim_id[lane] != u32::MAX {
+            if any_zero.test(lane) && !tri.is_empty_lane(lane) {
                 let [p, q, s] = tri.vertices(lane);
                 match triangle::intersect(&r.shear, p, q, s, t_min, t_max) {
                     Some((tt, a, b)) => {

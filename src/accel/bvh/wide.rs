@@ -27,6 +27,7 @@ const STACK_SIZE: usize = 256;
 /// Child slot flag: the index is a leaf's `Tri4`, not a node.
 const LEAF_BIT: u32 = 1 << 31;
 const EMPTY: u32 = u32::MAX;
+const NO_TRIANGLE: u32 = u32::MAX;
 
 /// The triangles of a scene's meshes, numbered consecutively, read in place (no copy).
 pub(crate) struct TriangleSource<'a> {
@@ -55,19 +56,30 @@ impl<'a> TriangleSource<'a> {
         self.len() == 0
     }
 
-    /// Triangle `i`: vertices, geometry id, primitive id.
+    /// Triangle `i`'s vertices.
     #[inline]
-    pub fn get(&self, i: usize) -> ([Vec3; 3], u32, u32) {
+    pub fn get(&self, i: usize) -> [Vec3; 3] {
+        let (k, prim) = self.locate(i);
+        self.meshes[k].1.triangle(prim)
+    }
+
+    /// Triangle `i`'s geometry and primitive ids.
+    fn ids(&self, i: usize) -> (u32, u32) {
+        let (k, prim) = self.locate(i);
+        (self.meshes[k].0, prim)
+    }
+
+    /// The mesh (its index in `meshes`) holding triangle `i`, and the triangle's index there.
+    #[inline]
+    fn locate(&self, i: usize) -> (usize, u32) {
         let k = self.starts.partition_point(|&s| s <= i) - 1;
-        let (geom, mesh) = self.meshes[k];
-        let prim = (i - self.starts[k]) as u32;
-        (mesh.triangle(prim), geom, prim)
+        (k, (i - self.starts[k]) as u32)
     }
 }
 
 /// Eight children's boxes, one per lane, and their indices.
 #[derive(Clone, Copy, Debug)]
-#[repr(C, align(64))]
+#[repr(C, align(32))]
 pub(crate) struct Node8 {
     /// `bounds[plane][half]`, planes `[min_x, min_y, min_z, max_x, max_y, max_z]`, the halves
     /// holding lanes 0–3 and 4–7.
@@ -78,6 +90,10 @@ pub(crate) struct Node8 {
 pub(crate) struct Bvh8 {
     nodes: Vec<Node8>,
     tris: Vec<Tri4>,
+    /// Per leaf, each lane's `(geom_id, prim_id)` (`NO_TRIANGLE` for empty lanes). Apart from
+    /// the vertices: only the final hit reads them, so the leaves that traversal streams
+    /// through stay small.
+    ids: Vec<[(u32, u32); 4]>,
 }
 
 /// A triangle's box for the build: `lo.w` carries the triangle's index, which the box
@@ -319,12 +335,12 @@ fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize) -> 
 }
 
 impl Bvh8 {
-    /// Builds over triangles given as `(vertices, geom_id, prim_id)`.
     pub fn build(tris: &TriangleSource) -> Bvh8 {
         if tris.is_empty() {
             return Bvh8 {
                 nodes: Vec::new(),
                 tris: Vec::new(),
+                ids: Vec::new(),
             };
         }
         assert!(
@@ -335,7 +351,7 @@ impl Bvh8 {
         let mut refs: Vec<PrimRef> = (0..tris.len())
             .into_par_iter()
             .map(|i| {
-                let (v, _, _) = tris.get(i);
+                let v = tris.get(i);
                 let lo = v[0].min(v[1]).min(v[2]);
                 let hi = v[0].max(v[1]).max(v[2]);
                 PrimRef::new(lo, hi, i)
@@ -361,11 +377,13 @@ impl Bvh8 {
         let mut bvh = Bvh8 {
             nodes: Vec::new(),
             tris: Vec::with_capacity(tris.len().div_ceil(LEAF_SIZE)),
+            ids: Vec::with_capacity(tris.len().div_ceil(LEAF_SIZE)),
         };
         let mut packet = Vec::with_capacity(LEAF_SIZE);
         bvh.flatten(&root, &refs, tris, &mut packet);
         bvh.nodes.shrink_to_fit();
         bvh.tris.shrink_to_fit();
+        bvh.ids.shrink_to_fit();
         bvh
     }
 
@@ -375,7 +393,7 @@ impl Bvh8 {
         node: &BuildNode,
         refs: &[PrimRef],
         tris: &TriangleSource,
-        packet: &mut Vec<([Vec3; 3], u32, u32)>,
+        packet: &mut Vec<[Vec3; 3]>,
     ) -> u32 {
         let BuildNode::Inner { children, .. } = node else {
             unreachable!("flatten is called on inner nodes")
@@ -391,9 +409,15 @@ impl Bvh8 {
             let b = child.bounds();
             let index = match child {
                 BuildNode::Leaf { start, count, .. } => {
+                    let leaf = &refs[*start..start + count];
                     packet.clear();
-                    packet.extend(refs[*start..start + count].iter().map(|r| tris.get(r.index())));
+                    packet.extend(leaf.iter().map(|r| tris.get(r.index())));
                     self.tris.push(Tri4::new(packet));
+                    let mut ids = [(NO_TRIANGLE, NO_TRIANGLE); 4];
+                    for (id, r) in ids.iter_mut().zip(leaf) {
+                        *id = tris.ids(r.index());
+                    }
+                    self.ids.push(ids);
                     LEAF_BIT | (self.tris.len() - 1) as u32
                 }
                 inner => self.flatten(inner, refs, tris, packet),
@@ -411,11 +435,14 @@ impl Bvh8 {
 
     #[cfg(test)]
     pub fn max_leaf_lanes(&self) -> usize {
-        self.tris.iter().map(Tri4::lanes).max().unwrap_or(0)
+        let lanes = |ids: &[(u32, u32); 4]| ids.iter().filter(|i| i.1 != NO_TRIANGLE).count();
+        self.ids.iter().map(lanes).max().unwrap_or(0)
     }
 
     pub fn memory_bytes(&self) -> usize {
-        self.nodes.capacity() * std::mem::size_of::<Node8>() + self.tris.capacity() * std::mem::size_of::<Tri4>()
+        self.nodes.capacity() * std::mem::size_of::<Node8>()
+            + self.tris.capacity() * std::mem::size_of::<Tri4>()
+            + self.ids.capacity() * std::mem::size_of::<[(u32, u32); 4]>()
     }
 }
 
@@ -548,14 +575,14 @@ impl Bvh8 {
             }
         }
         best.map(|(leaf, lane, u, v)| {
-            let tri = &self.tris[leaf];
-            let [a, b, c] = tri.vertices(lane);
+            let [a, b, c] = self.tris[leaf].vertices(lane);
+            let (geom_id, prim_id) = self.ids[leaf][lane];
             TriHit {
                 t: t_max,
                 u,
                 v,
-                geom_id: tri.geom_id[lane],
-                prim_id: tri.prim_id[lane],
+                geom_id,
+                prim_id,
                 ng: crate::geometry::triangle::normal(a, b, c),
             }
         })
