@@ -4,6 +4,7 @@
 //! reach) that Embree's callbacks use.
 
 mod build;
+mod page_buffer;
 mod traverse;
 mod tri4;
 mod wide;

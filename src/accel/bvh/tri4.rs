@@ -7,7 +7,7 @@ use glam::{BVec4A, Vec3, Vec4};
 
 /// Up to four triangles: `v[vertex][axis]` holds that coordinate of each lane's triangle.
 /// Unused lanes have NaN vertices, which fail every comparison.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 #[repr(C, align(16))]
 pub(crate) struct Tri4 {
     pub v: [[Vec4; 3]; 3],

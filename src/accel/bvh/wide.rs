@@ -6,6 +6,7 @@
 //! first. Eight rather than four children: the tree is a third shallower, so a ray waits on
 //! fewer dependent node loads, which is what bounds traversal of meshes larger than the cache.
 
+use super::page_buffer::PageBuffer;
 use super::tri4::{intersect4, ShearedRay, Tri4};
 use crate::geometry::triangle::RayShear;
 use crate::geometry::{Aabb, Ray};
@@ -13,7 +14,15 @@ use arrayvec::ArrayVec;
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
 
+/// SAH bins: many where a split decides the fate of many triangles, few in the small nodes
+/// at the bottom, which are most of the nodes and where clearing and sweeping the bins
+/// would cost more than binning the triangles.
+const BINS_LARGE: usize = 32;
 const BINS: usize = 16;
+const BINS_SMALL: usize = 8;
+/// Node sizes (triangles) from which the larger bin counts are used.
+const LARGE_NODE: usize = 1 << 14;
+const SMALL_NODE: usize = 64;
 /// Triangles per leaf: one `Tri4`.
 const LEAF_SIZE: usize = 4;
 /// Children per node.
@@ -34,6 +43,8 @@ pub(crate) struct TriangleSource<'a> {
     meshes: Vec<(u32, &'a crate::scene::Mesh)>,
     /// First global triangle number of each mesh, and the total at the end.
     starts: Vec<usize>,
+    /// Each triangle's mesh, when there are several (a search per lookup costs more).
+    mesh_of: Vec<u32>,
 }
 
 impl<'a> TriangleSource<'a> {
@@ -45,7 +56,23 @@ impl<'a> TriangleSource<'a> {
             n += m.triangle_count();
         }
         starts.push(n);
-        TriangleSource { meshes, starts }
+        let mut mesh_of = Vec::new();
+        if meshes.len() > 1 {
+            mesh_of = vec![0; n];
+            let mut rest = &mut mesh_of[..];
+            let mut parts = Vec::with_capacity(meshes.len());
+            for (k, (_, m)) in meshes.iter().enumerate() {
+                let (mine, tail) = rest.split_at_mut(m.triangle_count());
+                parts.push((k as u32, mine));
+                rest = tail;
+            }
+            parts.into_par_iter().for_each(|(k, part)| part.fill(k));
+        }
+        TriangleSource {
+            meshes,
+            starts,
+            mesh_of,
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -56,29 +83,21 @@ impl<'a> TriangleSource<'a> {
         self.len() == 0
     }
 
-    /// Triangle `i`'s vertices.
+    /// Triangle `i`'s vertices and its geometry and primitive ids.
     #[inline]
-    pub fn get(&self, i: usize) -> [Vec3; 3] {
-        let (k, prim) = self.locate(i);
-        self.meshes[k].1.triangle(prim)
-    }
-
-    /// Triangle `i`'s geometry and primitive ids.
-    fn ids(&self, i: usize) -> (u32, u32) {
-        let (k, prim) = self.locate(i);
-        (self.meshes[k].0, prim)
-    }
-
-    /// The mesh (its index in `meshes`) holding triangle `i`, and the triangle's index there.
-    #[inline]
-    fn locate(&self, i: usize) -> (usize, u32) {
-        let k = self.starts.partition_point(|&s| s <= i) - 1;
-        (k, (i - self.starts[k]) as u32)
+    pub fn get(&self, i: usize) -> ([Vec3; 3], (u32, u32)) {
+        let k = match self.mesh_of.get(i) {
+            Some(&k) => k as usize,
+            None => 0,
+        };
+        let prim = (i - self.starts[k]) as u32;
+        let (geom, mesh) = self.meshes[k];
+        (mesh.triangle(prim), (geom, prim))
     }
 }
 
 /// Eight children's boxes, one per lane, and their indices.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 #[repr(C, align(32))]
 pub(crate) struct Node8 {
     /// `bounds[plane][half]`, planes `[min_x, min_y, min_z, max_x, max_y, max_z]`, the halves
@@ -88,8 +107,8 @@ pub(crate) struct Node8 {
 }
 
 pub(crate) struct Bvh8 {
-    nodes: Vec<Node8>,
-    tris: Vec<Tri4>,
+    nodes: PageBuffer<Node8>,
+    tris: PageBuffer<Tri4>,
     /// Per leaf, each lane's `(geom_id, prim_id)` (`NO_TRIANGLE` for empty lanes). Apart from
     /// the vertices: only the final hit reads them, so the leaves that traversal streams
     /// through stay small.
@@ -153,6 +172,15 @@ impl Extent {
         self.chi = self.chi.max(c);
     }
 
+    fn union(&self, o: &Extent) -> Extent {
+        Extent {
+            lo: self.lo.min(o.lo),
+            hi: self.hi.max(o.hi),
+            clo: self.clo.min(o.clo),
+            chi: self.chi.max(o.chi),
+        }
+    }
+
     fn of(refs: &[PrimRef]) -> Extent {
         let mut e = Extent::EMPTY;
         refs.iter().for_each(|r| e.add(r));
@@ -182,25 +210,65 @@ impl BuildNode {
             BuildNode::Leaf { bounds, .. } | BuildNode::Inner { bounds, .. } => *bounds,
         }
     }
+
+    /// Inner nodes and leaves in this subtree.
+    fn counts(&self) -> (usize, usize) {
+        match self {
+            BuildNode::Leaf { .. } => (0, 1),
+            BuildNode::Inner { children, .. } => children.iter().fold((1, 0), |(n, l), c| {
+                let (cn, cl) = c.counts();
+                (n + cn, l + cl)
+            }),
+        }
+    }
+}
+
+/// Bin coordinates run from 0 to `BINS − 1` over the centroid box and round to the nearest
+/// bin (so the end bins are half as wide): adding 2²³ to a float in that range leaves the
+/// rounded whole number in the low mantissa bits, without the branches and compares of a
+/// saturating `as` cast (which were the build's hottest instructions). Any monotonic binning
+/// is a valid one; binning and partitioning just have to agree, so both use `bin`.
+const TWO_23: f32 = 8_388_608.0;
+
+/// The scale from centroid offsets to bin coordinates.
+fn bin_scale<const BINS: usize>(ext: &Extent) -> Vec4 {
+    let size = ext.chi - ext.clo;
+    Vec4::select(
+        size.cmpgt(Vec4::ZERO),
+        Vec4::splat((BINS - 1) as f32) / size,
+        Vec4::ZERO,
+    )
+}
+
+/// The bin of one centroid coordinate `c` (`lo` and `scale` along the same axis).
+#[inline(always)]
+fn bin<const BINS: usize>(c: f32, lo: f32, scale: f32) -> usize {
+    let f = ((c - lo) * scale).max(0.0).min((BINS - 1) as f32);
+    (f + TWO_23).to_bits() as usize % BINS
+}
+
+/// The bins of centroid `c` along the three axes: [`bin`] lane by lane, in SIMD.
+#[inline(always)]
+fn bins_of<const BINS: usize>(c: Vec4, lo: Vec4, scale: Vec4) -> [usize; 3] {
+    let f = ((c - lo) * scale).max(Vec4::ZERO).min(Vec4::splat((BINS - 1) as f32));
+    let bits = (f + Vec4::splat(TWO_23)).to_array();
+    let lane = |x: f32| x.to_bits() as usize % BINS;
+    [lane(bits[0]), lane(bits[1]), lane(bits[2])]
 }
 
 /// The best binned-SAH split of `refs` (centroid box `ext`), partitioned in place: the left
 /// side's length and both sides' extents, or `None` when every centroid coincides.
-fn sah_partition(refs: &mut [PrimRef], ext: &Extent) -> Option<(usize, Extent, Extent)> {
+fn sah_partition<const BINS: usize>(refs: &mut [PrimRef], ext: &Extent) -> Option<(usize, Extent, Extent)> {
     let size = ext.chi - ext.clo;
-    let scale = Vec4::select(size.cmpgt(Vec4::ZERO), Vec4::splat(BINS as f32) / size, Vec4::ZERO);
-    let bin_of = |c: Vec4| {
-        ((c - ext.clo) * scale)
-            .as_uvec4()
-            .min(glam::UVec4::splat(BINS as u32 - 1))
-    };
+    let scale = bin_scale::<BINS>(ext);
+    let bin_of = |c: Vec4| bins_of::<BINS>(c, ext.clo, scale);
     let mut lo = [[Vec4::splat(f32::INFINITY); BINS]; 3];
     let mut hi = [[Vec4::splat(f32::NEG_INFINITY); BINS]; 3];
     let mut count = [[0u32; BINS]; 3];
     for r in refs.iter() {
         let b = bin_of(r.centroid2());
         for axis in 0..3 {
-            let k = b[axis] as usize;
+            let k = b[axis];
             lo[axis][k] = lo[axis][k].min(r.lo);
             hi[axis][k] = hi[axis][k].max(r.hi);
             count[axis][k] += 1;
@@ -237,21 +305,21 @@ fn sah_partition(refs: &mut [PrimRef], ext: &Extent) -> Option<(usize, Extent, E
         }
     }
     let (_, axis, boundary) = best?;
-    // Hoare-style partition that also accumulates both sides' extents.
-    let (mut left, mut right) = (Extent::EMPTY, Extent::EMPTY);
-    let (mut i, mut j) = (0, refs.len());
-    while i < j {
+    // Branch-free Lomuto partition: every element is swapped with the first right-hand one,
+    // which is harmless when it belongs on the right too, and the boundary advances when it
+    // belongs on the left. (The side is a coin toss to the branch predictor.)
+    let (lo, scale) = (ext.clo[axis], scale[axis]);
+    let mut store = 0;
+    for i in 0..refs.len() {
         let r = refs[i];
-        if (bin_of(r.centroid2())[axis] as usize) < boundary {
-            left.add(&r);
-            i += 1;
-        } else {
-            right.add(&r);
-            j -= 1;
-            refs.swap(i, j);
-        }
+        let is_left = bin::<BINS>(r.centroid2()[axis], lo, scale) < boundary;
+        refs[i] = refs[store];
+        refs[store] = r;
+        store += is_left as usize;
     }
-    Some((i, left, right))
+    debug_assert_eq!(store, count[axis][..boundary].iter().sum::<u32>() as usize);
+    let (l, r) = refs.split_at(store);
+    Some((store, Extent::of(l), Extent::of(r)))
 }
 
 /// Splits in the middle by count along the widest centroid axis.
@@ -274,7 +342,11 @@ fn split(refs: &mut [PrimRef], ext: &Extent, depth: usize) -> (usize, Extent, Ex
     let sah = if depth >= MAX_SAH_DEPTH {
         None
     } else {
-        sah_partition(refs, ext)
+        match n {
+            n if n >= LARGE_NODE => sah_partition::<BINS_LARGE>(refs, ext),
+            n if n >= SMALL_NODE => sah_partition::<BINS>(refs, ext),
+            _ => sah_partition::<BINS_SMALL>(refs, ext),
+        }
     };
     match sah {
         Some((m, l, r)) if m > 0 && m < n => (m, l, r),
@@ -338,8 +410,8 @@ impl Bvh8 {
     pub fn build(tris: &TriangleSource) -> Bvh8 {
         if tris.is_empty() {
             return Bvh8 {
-                nodes: Vec::new(),
-                tris: Vec::new(),
+                nodes: PageBuffer::zeroed(0),
+                tris: PageBuffer::zeroed(0),
                 ids: Vec::new(),
             };
         }
@@ -351,21 +423,16 @@ impl Bvh8 {
         let mut refs: Vec<PrimRef> = (0..tris.len())
             .into_par_iter()
             .map(|i| {
-                let v = tris.get(i);
+                let (v, _) = tris.get(i);
                 let lo = v[0].min(v[1]).min(v[2]);
                 let hi = v[0].max(v[1]).max(v[2]);
                 PrimRef::new(lo, hi, i)
             })
             .collect();
-        let ext = refs.par_chunks(65536).map(Extent::of).reduce(
-            || Extent::EMPTY,
-            |a, b| Extent {
-                lo: a.lo.min(b.lo),
-                hi: a.hi.max(b.hi),
-                clo: a.clo.min(b.clo),
-                chi: a.chi.max(b.chi),
-            },
-        );
+        let ext = refs
+            .par_chunks(65536)
+            .map(Extent::of)
+            .reduce(|| Extent::EMPTY, |a, b| a.union(&b));
         let root = build_node(&mut refs, 0, ext, 0);
         let root = match root {
             leaf @ BuildNode::Leaf { .. } => BuildNode::Inner {
@@ -374,53 +441,59 @@ impl Bvh8 {
             },
             inner => inner,
         };
+        let (inner, leaves) = root.counts();
         let mut bvh = Bvh8 {
-            nodes: Vec::new(),
-            tris: Vec::with_capacity(tris.len().div_ceil(LEAF_SIZE)),
-            ids: Vec::with_capacity(tris.len().div_ceil(LEAF_SIZE)),
+            nodes: PageBuffer::zeroed(inner),
+            tris: PageBuffer::zeroed(leaves),
+            ids: Vec::with_capacity(leaves),
         };
         let mut packet = Vec::with_capacity(LEAF_SIZE);
-        bvh.flatten(&root, &refs, tris, &mut packet);
-        bvh.nodes.shrink_to_fit();
-        bvh.tris.shrink_to_fit();
-        bvh.ids.shrink_to_fit();
+        let mut next = (0, 0);
+        bvh.flatten(&root, &refs, tris, &mut packet, &mut next);
+        debug_assert_eq!(next, (inner, leaves));
         bvh
     }
 
-    /// Appends `node` (an inner node) and its subtree; returns its index.
+    /// Writes `node` (an inner node) and its subtree depth first at `next` (the next free
+    /// node and leaf); returns its index.
     fn flatten(
         &mut self,
         node: &BuildNode,
         refs: &[PrimRef],
         tris: &TriangleSource,
         packet: &mut Vec<[Vec3; 3]>,
+        next: &mut (usize, usize),
     ) -> u32 {
         let BuildNode::Inner { children, .. } = node else {
             unreachable!("flatten is called on inner nodes")
         };
-        let me = self.nodes.len();
+        let me = next.0;
+        next.0 += 1;
         // Empty lanes get inverted boxes, which no ray enters.
         let (inf, ninf) = ([Vec4::splat(f32::INFINITY); 2], [Vec4::splat(f32::NEG_INFINITY); 2]);
-        self.nodes.push(Node8 {
+        self.nodes[me] = Node8 {
             bounds: [inf, inf, inf, ninf, ninf, ninf],
             children: [EMPTY; WIDTH],
-        });
+        };
         for (lane, child) in children.iter().enumerate() {
             let b = child.bounds();
             let index = match child {
                 BuildNode::Leaf { start, count, .. } => {
                     let leaf = &refs[*start..start + count];
                     packet.clear();
-                    packet.extend(leaf.iter().map(|r| tris.get(r.index())));
-                    self.tris.push(Tri4::new(packet));
                     let mut ids = [(NO_TRIANGLE, NO_TRIANGLE); 4];
                     for (id, r) in ids.iter_mut().zip(leaf) {
-                        *id = tris.ids(r.index());
+                        let (v, i) = tris.get(r.index());
+                        packet.push(v);
+                        *id = i;
                     }
+                    let at = next.1;
+                    next.1 += 1;
+                    self.tris[at] = Tri4::new(packet);
                     self.ids.push(ids);
-                    LEAF_BIT | (self.tris.len() - 1) as u32
+                    LEAF_BIT | at as u32
                 }
-                inner => self.flatten(inner, refs, tris, packet),
+                inner => self.flatten(inner, refs, tris, packet, next),
             };
             let n = &mut self.nodes[me];
             let (half, l) = (lane / 4, lane % 4);
@@ -440,8 +513,8 @@ impl Bvh8 {
     }
 
     pub fn memory_bytes(&self) -> usize {
-        self.nodes.capacity() * std::mem::size_of::<Node8>()
-            + self.tris.capacity() * std::mem::size_of::<Tri4>()
+        self.nodes.memory_bytes()
+            + self.tris.memory_bytes()
             + self.ids.capacity() * std::mem::size_of::<[(u32, u32); 4]>()
     }
 }
