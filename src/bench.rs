@@ -3,7 +3,8 @@
 //! For each input: build time, closest-hit throughput for primary rays (the scene's camera)
 //! and incoherent rays (cosine-distributed bounces from the primary hits), any-hit throughput
 //! for shadow rays towards the lights, the structure's bytes per primitive, and the share of
-//! rays on which both backends agree. Every figure is the median of `reps` repetitions.
+//! rays on which both backends agree. Every figure is the median of `reps` repetitions, and
+//! the backends' repetitions alternate, so that both see the same machine.
 
 use crate::accel::{self, Accel, Backend};
 use crate::error::Result;
@@ -149,7 +150,8 @@ pub fn ray_sets(scene: &Scene, reference: &dyn Accel, resolution: Option<(u32, u
         let Some(hit) = reference.intersect(ray, 0.0, f32::INFINITY) else {
             continue;
         };
-        let n = if hit.ng.dot(ray.dir) < 0.0 { hit.ng } else { -hit.ng };
+        let n = hit.normal();
+        let n = if n.dot(ray.dir) < 0.0 { n } else { -n };
         let p = offset_ray_origin(ray.at(hit.t), n);
         let mut rng = PixelRng::new(k as u32, 0, 0x5eed);
         incoherent.push(Ray::new(p, cosine_direction(n, rng.next_f32(), rng.next_f32())));
@@ -234,93 +236,87 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
     let rays = ray_sets(scene, reference.as_ref(), opts.resolution);
     drop(reference);
 
-    // One backend alive at a time: Embree's TBB workers spin for a while after work, and on a
-    // two-core (hyperthreaded) machine they would slow whatever is measured beside them.
-    // Native goes first, before any TBB thread exists.
-    let mut backends = BTreeMap::new();
+    // Builds first, native before any Embree (TBB) thread exists, each structure freed
+    // before the next build is timed.
     let all: Vec<Ray> = rays.primary.iter().chain(&rays.incoherent).copied().collect();
-    let mut answers = Vec::new();
     let mut order = Backend::available();
     order.sort_by_key(|b| *b != Backend::Native);
+    let mut built = Vec::new();
     for backend in order {
         let mut build_times = Vec::new();
         let mut acc = None;
         for _ in 0..reps {
-            drop(acc.take()); // free the previous structure before timing the next build
+            drop(acc.take());
             let t = Instant::now();
             let a = pool.install(|| accel::build_with_threads(scene, backend, Some(opts.threads)))?;
             build_times.push(t.elapsed().as_secs_f64());
             acc = Some(a);
         }
-        let acc = acc.expect("reps >= 1");
-        let prim_t = median(
-            (0..reps)
-                .map(|_| time_closest(acc.as_ref(), &rays.primary, &pool))
-                .collect(),
-        );
-        let inco_t = median(
-            (0..reps)
-                .map(|_| time_closest(acc.as_ref(), &rays.incoherent, &pool))
-                .collect(),
-        );
-        let shad_t = median(
-            (0..reps)
-                .map(|_| time_occluded(acc.as_ref(), &rays.shadow, &pool))
-                .collect(),
-        );
-        let figures = BackendFigures {
-            build_ms: median(build_times) * 1e3,
-            primary_mrays: mrays(rays.primary.len(), prim_t),
-            incoherent_mrays: mrays(rays.incoherent.len(), inco_t),
-            shadow_mrays: mrays(rays.shadow.len(), shad_t),
+        built.push((backend, acc.expect("reps >= 1"), median(build_times)));
+    }
+    // Embree traced without the wrapper: the same scene built the same way.
+    #[cfg(feature = "embree")]
+    let raw = if opts.threads == 1 && built.iter().any(|b| b.0 == Backend::Embree) {
+        Some(crate::accel::embree::EmbreeAccel::build_with(
+            scene,
+            crate::accel::embree::BuildOptions {
+                threads: Some(1),
+                ..Default::default()
+            },
+        )?)
+    } else {
+        None
+    };
+
+    // Tracing: the repetitions of the backends interleaved, so that the load of this shared
+    // machine, which drifts over seconds, weighs on both alike.
+    let mut times = vec![[Vec::new(), Vec::new(), Vec::new()]; built.len()];
+    #[cfg(feature = "embree")]
+    let mut raw_times: [Vec<f64>; 4] = Default::default();
+    for _ in 0..reps {
+        for (k, (_, acc, _)) in built.iter().enumerate() {
+            if opts.threads > 1 {
+                // Let the other backend's worker threads go idle first.
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
+            times[k][0].push(time_closest(acc.as_ref(), &rays.primary, &pool));
+            times[k][1].push(time_closest(acc.as_ref(), &rays.incoherent, &pool));
+            times[k][2].push(time_occluded(acc.as_ref(), &rays.shadow, &pool));
+        }
+        #[cfg(feature = "embree")]
+        if let Some(raw) = &raw {
+            raw.prepare_thread();
+            let mut time = |slot: usize, f: &dyn Fn() -> usize| {
+                let t = Instant::now();
+                black_box(f());
+                raw_times[slot].push(t.elapsed().as_secs_f64());
+            };
+            time(0, &|| raw.raw_intersect_loop(&rays.primary, false));
+            time(1, &|| raw.raw_intersect_loop(&rays.incoherent, false));
+            time(2, &|| raw.raw_intersect_loop(&rays.primary, true));
+            time(3, &|| raw.raw_intersect8_loop(&rays.primary));
+        }
+    }
+
+    let mut backends = BTreeMap::new();
+    let mut answers = Vec::new();
+    for ((backend, acc, build_t), [prim, inco, shad]) in built.iter().zip(times) {
+        #[allow(unused_mut)]
+        let mut figures = BackendFigures {
+            build_ms: build_t * 1e3,
+            primary_mrays: mrays(rays.primary.len(), median(prim)),
+            incoherent_mrays: mrays(rays.incoherent.len(), median(inco)),
+            shadow_mrays: mrays(rays.shadow.len(), median(shad)),
             bytes_per_prim: acc.memory_bytes() as f64 / prims.max(1) as f64,
             ..Default::default()
         };
         #[cfg(feature = "embree")]
-        let mut figures = figures;
-        #[cfg(feature = "embree")]
-        if backend == Backend::Embree && opts.threads == 1 {
-            // The same scene, built the same way, traced without the wrapper.
-            let raw = crate::accel::embree::EmbreeAccel::build_with(
-                scene,
-                crate::accel::embree::BuildOptions {
-                    threads: Some(1),
-                    ..Default::default()
-                },
-            )?;
-            drop(acc);
-            raw.prepare_thread();
-            let time = |rays: &[Ray], coherent: bool| {
-                median(
-                    (0..reps)
-                        .map(|_| {
-                            let t = Instant::now();
-                            black_box(raw.raw_intersect_loop(rays, coherent));
-                            t.elapsed().as_secs_f64()
-                        })
-                        .collect(),
-                )
-            };
-            figures.raw_primary_mrays = Some(mrays(rays.primary.len(), time(&rays.primary, false)));
-            figures.raw_incoherent_mrays = Some(mrays(rays.incoherent.len(), time(&rays.incoherent, false)));
-            figures.raw_coherent_primary_mrays = Some(mrays(rays.primary.len(), time(&rays.primary, true)));
-            let packets = median(
-                (0..reps)
-                    .map(|_| {
-                        let t = Instant::now();
-                        black_box(raw.raw_intersect8_loop(&rays.primary));
-                        t.elapsed().as_secs_f64()
-                    })
-                    .collect(),
-            );
-            figures.packet8_primary_mrays = Some(mrays(rays.primary.len(), packets));
-            backends.insert(backend.name().to_string(), figures);
-            answers.push(
-                all.iter()
-                    .map(|r| raw.intersect(r, 0.0, f32::INFINITY))
-                    .collect::<Vec<_>>(),
-            );
-            continue;
+        if *backend == Backend::Embree && raw.is_some() {
+            let [p, i, c, p8] = raw_times.clone();
+            figures.raw_primary_mrays = Some(mrays(rays.primary.len(), median(p)));
+            figures.raw_incoherent_mrays = Some(mrays(rays.incoherent.len(), median(i)));
+            figures.raw_coherent_primary_mrays = Some(mrays(rays.primary.len(), median(c)));
+            figures.packet8_primary_mrays = Some(mrays(rays.primary.len(), median(p8)));
         }
         backends.insert(backend.name().to_string(), figures);
         acc.prepare_thread();

@@ -28,7 +28,7 @@ pub fn same_t(a: f32, b: f32) -> bool {
 }
 
 fn near_edge(ray: &Ray, h: &Hit, scene: &Scene) -> bool {
-    let cos = (h.ng.dot(ray.dir) / ray.dir.length()).abs();
+    let cos = (h.normal().dot(ray.dir) / ray.dir.length()).abs();
     if cos < GRAZING_COS {
         return true;
     }

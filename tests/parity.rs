@@ -127,7 +127,8 @@ fn shadow_rays_agree() {
                 let Some(hit) = n.intersect(&ray, 0.0, f32::INFINITY) else {
                     continue;
                 };
-                let ng = if hit.ng.dot(ray.dir) < 0.0 { hit.ng } else { -hit.ng };
+                let unit = hit.normal();
+                let ng = if unit.dot(ray.dir) < 0.0 { unit } else { -unit };
                 let p = whitted::geometry::offset_ray_origin(ray.at(hit.t), ng);
                 for light in &scene.lights {
                     let (l, dist) = light.towards(p);

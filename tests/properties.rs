@@ -287,7 +287,7 @@ fn hits_and_t_agree_with_analytic_spheres_at_every_scale() {
                 h.t
             );
             let exact = DVec3::new(0.0, 0.0, 1.0);
-            assert!((h.ng.as_dvec3() - exact).length() < 1e-4);
+            assert!((h.normal().as_dvec3() - exact).length() < 1e-4);
         }
     }
 }

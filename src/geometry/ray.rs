@@ -28,6 +28,16 @@ pub struct Hit {
     /// Barycentrics in Embree's convention: `p = (1-u-v)·v0 + u·v1 + v·v2`. Zero for analytic shapes.
     pub u: f32,
     pub v: f32,
-    /// Unit geometric normal (for triangles `(v1-v0)×(v2-v0)` normalised; outward for spheres).
+    /// Geometric normal, of no particular length: what the backend computes anyway (Embree's
+    /// `Ng`; for triangles `(v1-v0)×(v2-v0)`, outward for spheres). Normalising it costs a
+    /// square root and a division per ray that not every query needs; [`Hit::normal`] does it.
     pub ng: Vec3,
+}
+
+impl Hit {
+    /// The unit geometric normal (zero for a degenerate triangle).
+    #[inline]
+    pub fn normal(&self) -> Vec3 {
+        self.ng.normalize_or_zero()
+    }
 }

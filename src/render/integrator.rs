@@ -56,22 +56,23 @@ impl<'a> Whitted<'a> {
                 let n = m.normal(a) * (1.0 - hit.u - hit.v) + m.normal(b) * hit.u + m.normal(c) * hit.v;
                 let n = n.normalize_or_zero();
                 if n == Vec3::ZERO {
-                    hit.ng
+                    hit.normal()
                 } else {
                     n
                 }
             }
             Shape::Sphere(s) => s.normal_at(ray.at(hit.t)).normalize(),
-            _ => hit.ng,
+            _ => hit.normal(),
         }
     }
 
     pub fn surface(&self, ray: &Ray, hit: &Hit) -> Surface<'a> {
         let p = ray.at(hit.t);
-        let front = hit.ng.dot(ray.dir) < 0.0;
-        let ng = if front { hit.ng } else { -hit.ng };
+        let unit_ng = hit.normal();
+        let front = unit_ng.dot(ray.dir) < 0.0;
+        let ng = if front { unit_ng } else { -unit_ng };
         let mut ns = self.shading_normal(ray, hit);
-        if ns.dot(hit.ng) < 0.0 {
+        if ns.dot(unit_ng) < 0.0 {
             ns = -ns; // a `vn` pointing against the winding: trust the winding
         }
         if !front {
@@ -213,7 +214,8 @@ impl<'a> Whitted<'a> {
                 return Vec3::ZERO;
             }
             let p = ray.at(hit.t);
-            let ng_away = if hit.ng.dot(l) > 0.0 { hit.ng } else { -hit.ng };
+            let n = hit.normal();
+            let ng_away = if n.dot(l) > 0.0 { n } else { -n };
             let next = offset_ray_origin(p, ng_away);
             remaining -= (next - ray.origin).dot(l);
             if remaining <= 0.0 {

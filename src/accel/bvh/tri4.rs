@@ -11,10 +11,13 @@ use glam::{BVec4A, Vec3, Vec4};
 #[repr(C, align(16))]
 pub(crate) struct Tri4 {
     pub v: [[Vec4; 3]; 3],
+    /// Each lane's `[geom_id, prim_id]`, read only for the final hit, but beside the
+    /// vertices: a separate array would cost every hit ray a cache miss of its own.
+    pub ids: [[u32; 2]; 4],
 }
 
 impl Tri4 {
-    pub fn new(tris: &[[Vec3; 3]]) -> Self {
+    pub fn new(tris: &[[Vec3; 3]], ids: [[u32; 2]; 4]) -> Self {
         assert!(tris.len() <= 4 && !tris.is_empty());
         let mut v = [[Vec4::splat(f32::NAN); 3]; 3];
         for (lane, verts) in tris.iter().enumerate() {
@@ -24,7 +27,7 @@ impl Tri4 {
                 }
             }
         }
-        Tri4 { v }
+        Tri4 { v, ids }
     }
 
     fn is_empty_lane(&self, lane: usize) -> bool {

@@ -109,10 +109,6 @@ pub(crate) struct Node8 {
 pub(crate) struct Bvh8 {
     nodes: PageBuffer<Node8>,
     tris: PageBuffer<Tri4>,
-    /// Per leaf, each lane's `(geom_id, prim_id)` (`NO_TRIANGLE` for empty lanes). Apart from
-    /// the vertices: only the final hit reads them, so the leaves that traversal streams
-    /// through stay small.
-    ids: Vec<[(u32, u32); 4]>,
 }
 
 /// A triangle's box for the build: `lo.w` carries the triangle's index, which the box
@@ -208,6 +204,38 @@ impl BuildNode {
     fn bounds(&self) -> Aabb {
         match self {
             BuildNode::Leaf { bounds, .. } | BuildNode::Inner { bounds, .. } => *bounds,
+        }
+    }
+
+    /// Pulls grandchildren up into free child slots, bottom up, largest child first. The
+    /// top-down build leaves nodes near the bottom with few children (a node over ten
+    /// triangles gets three or four leaves), so without this an 8-wide node holds about 4.5
+    /// children and a ray fetches many more nodes than the tree needs. A grandchild moved up
+    /// costs nothing: all eight lanes are tested at once anyway.
+    fn collapse(&mut self) {
+        let BuildNode::Inner { children, .. } = self else {
+            return;
+        };
+        for child in children.iter_mut() {
+            child.collapse();
+        }
+        loop {
+            let free = WIDTH - children.len();
+            let candidate = children
+                .iter()
+                .enumerate()
+                .filter_map(|(k, c)| match c {
+                    BuildNode::Inner { bounds, children: g } if g.len() <= free + 1 => Some((k, bounds.area())),
+                    _ => None,
+                })
+                .max_by(|a, b| a.1.total_cmp(&b.1));
+            let Some((k, _)) = candidate else {
+                break;
+            };
+            let BuildNode::Inner { children: grand, .. } = children.swap_remove(k) else {
+                unreachable!("candidates are inner nodes")
+            };
+            children.extend(grand);
         }
     }
 
@@ -412,7 +440,6 @@ impl Bvh8 {
             return Bvh8 {
                 nodes: PageBuffer::zeroed(0),
                 tris: PageBuffer::zeroed(0),
-                ids: Vec::new(),
             };
         }
         assert!(
@@ -441,11 +468,12 @@ impl Bvh8 {
             },
             inner => inner,
         };
+        let mut root = root;
+        root.collapse();
         let (inner, leaves) = root.counts();
         let mut bvh = Bvh8 {
             nodes: PageBuffer::zeroed(inner),
             tris: PageBuffer::zeroed(leaves),
-            ids: Vec::with_capacity(leaves),
         };
         let mut packet = Vec::with_capacity(LEAF_SIZE);
         let mut next = (0, 0);
@@ -481,16 +509,15 @@ impl Bvh8 {
                 BuildNode::Leaf { start, count, .. } => {
                     let leaf = &refs[*start..start + count];
                     packet.clear();
-                    let mut ids = [(NO_TRIANGLE, NO_TRIANGLE); 4];
+                    let mut ids = [[NO_TRIANGLE; 2]; 4];
                     for (id, r) in ids.iter_mut().zip(leaf) {
                         let (v, i) = tris.get(r.index());
                         packet.push(v);
-                        *id = i;
+                        *id = [i.0, i.1];
                     }
                     let at = next.1;
                     next.1 += 1;
-                    self.tris[at] = Tri4::new(packet);
-                    self.ids.push(ids);
+                    self.tris[at] = Tri4::new(packet, ids);
                     LEAF_BIT | at as u32
                 }
                 inner => self.flatten(inner, refs, tris, packet, next),
@@ -508,14 +535,12 @@ impl Bvh8 {
 
     #[cfg(test)]
     pub fn max_leaf_lanes(&self) -> usize {
-        let lanes = |ids: &[(u32, u32); 4]| ids.iter().filter(|i| i.1 != NO_TRIANGLE).count();
-        self.ids.iter().map(lanes).max().unwrap_or(0)
+        let lanes = |t: &Tri4| t.ids.iter().filter(|i| i[1] != NO_TRIANGLE).count();
+        self.tris.iter().map(lanes).max().unwrap_or(0)
     }
 
     pub fn memory_bytes(&self) -> usize {
-        self.nodes.memory_bytes()
-            + self.tris.memory_bytes()
-            + self.ids.capacity() * std::mem::size_of::<[(u32, u32); 4]>()
+        self.nodes.memory_bytes() + self.tris.memory_bytes()
     }
 }
 
@@ -627,6 +652,18 @@ impl Bvh8 {
                     index = node.children[first];
                     continue;
                 }
+                let second = mask.trailing_zeros() as usize;
+                if mask & (mask - 1) == 0 {
+                    // Two children, the commonest case after one: no sorting.
+                    let (a, b) = (
+                        (node.children[first], dist[first]),
+                        (node.children[second], dist[second]),
+                    );
+                    let (near, far) = if b.1 < a.1 { (b, a) } else { (a, b) };
+                    stack.push(far);
+                    index = near.0;
+                    continue;
+                }
                 let base = stack.len();
                 stack.push((node.children[first], dist[first]));
                 while mask != 0 {
@@ -649,14 +686,14 @@ impl Bvh8 {
         }
         best.map(|(leaf, lane, u, v)| {
             let [a, b, c] = self.tris[leaf].vertices(lane);
-            let (geom_id, prim_id) = self.ids[leaf][lane];
+            let [geom_id, prim_id] = self.tris[leaf].ids[lane];
             TriHit {
                 t: t_max,
                 u,
                 v,
                 geom_id,
                 prim_id,
-                ng: crate::geometry::triangle::normal(a, b, c),
+                ng: (b - a).cross(c - a),
             }
         })
     }

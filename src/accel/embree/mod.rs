@@ -191,7 +191,7 @@ impl Accel for EmbreeAccel<'_> {
             prim_id: h.primID,
             u: h.u,
             v: h.v,
-            ng: Vec3::new(h.Ng_x, h.Ng_y, h.Ng_z).normalize_or_zero(),
+            ng: Vec3::new(h.Ng_x, h.Ng_y, h.Ng_z),
         })
     }
 
@@ -208,7 +208,7 @@ impl Accel for EmbreeAccel<'_> {
                     prim_id: h.primID[i],
                     u: h.u[i],
                     v: h.v[i],
-                    ng: Vec3::new(h.Ng_x[i], h.Ng_y[i], h.Ng_z[i]).normalize_or_zero(),
+                    ng: Vec3::new(h.Ng_x[i], h.Ng_y[i], h.Ng_z[i]),
                 })
             }));
         }
