@@ -207,38 +207,6 @@ impl BuildNode {
         }
     }
 
-    /// Pulls grandchildren up into free child slots, bottom up, largest child first. The
-    /// top-down build leaves nodes near the bottom with few children (a node over ten
-    /// triangles gets three or four leaves), so without this an 8-wide node holds about 4.5
-    /// children and a ray fetches many more nodes than the tree needs. A grandchild moved up
-    /// costs nothing: all eight lanes are tested at once anyway.
-    fn collapse(&mut self) {
-        let BuildNode::Inner { children, .. } = self else {
-            return;
-        };
-        for child in children.iter_mut() {
-            child.collapse();
-        }
-        loop {
-            let free = WIDTH - children.len();
-            let candidate = children
-                .iter()
-                .enumerate()
-                .filter_map(|(k, c)| match c {
-                    BuildNode::Inner { bounds, children: g } if g.len() <= free + 1 => Some((k, bounds.area())),
-                    _ => None,
-                })
-                .max_by(|a, b| a.1.total_cmp(&b.1));
-            let Some((k, _)) = candidate else {
-                break;
-            };
-            let BuildNode::Inner { children: grand, .. } = children.swap_remove(k) else {
-                unreachable!("candidates are inner nodes")
-            };
-            children.extend(grand);
-        }
-    }
-
     /// Inner nodes and leaves in this subtree.
     fn counts(&self) -> (usize, usize) {
         match self {
@@ -468,8 +436,6 @@ impl Bvh8 {
             },
             inner => inner,
         };
-        let mut root = root;
-        root.collapse();
         let (inner, leaves) = root.counts();
         let mut bvh = Bvh8 {
             nodes: PageBuffer::zeroed(inner),
