@@ -583,6 +583,8 @@ impl Bvh8 {
         }
         let br = BoxRay::new(ray);
         let sr = ShearedRay::new(RayShear::new(ray));
+        // The arrays as plain slices once, not through `PageBuffer`'s deref at every step.
+        let (nodes, leaves): (&[Node8], &[Tri4]) = (&self.nodes, &self.tris);
         let mut best: Option<(usize, usize, f32, f32)> = None; // (Tri4, lane, u, v)
                                                                // Uninitialised storage: zeroing a 2 KiB array per ray is a measurable cost.
         let mut stack: ArrayVec<(u32, f32), STACK_SIZE> = ArrayVec::new();
@@ -594,7 +596,7 @@ impl Bvh8 {
             loop {
                 if index & LEAF_BIT != 0 {
                     let leaf = (index & !LEAF_BIT) as usize;
-                    let (hit, t, u, v) = intersect4(&sr, &self.tris[leaf], t_min, t_max);
+                    let (hit, t, u, v) = intersect4(&sr, &leaves[leaf], t_min, t_max);
                     let mut mask = hit.bitmask();
                     while mask != 0 {
                         let lane = mask.trailing_zeros() as usize;
@@ -606,7 +608,7 @@ impl Bvh8 {
                     }
                     break;
                 }
-                let node = &self.nodes[index as usize];
+                let node = &nodes[index as usize];
                 let (dist, mut mask) = br.test(node, t_min, t_max);
                 if mask == 0 {
                     break;
@@ -670,17 +672,18 @@ impl Bvh8 {
         }
         let br = BoxRay::new(ray);
         let sr = ShearedRay::new(RayShear::new(ray));
+        let (nodes, leaves): (&[Node8], &[Tri4]) = (&self.nodes, &self.tris);
         let mut stack: ArrayVec<u32, STACK_SIZE> = ArrayVec::new();
         stack.push(0);
         while let Some(index) = stack.pop() {
             if index & LEAF_BIT != 0 {
-                let tri = &self.tris[(index & !LEAF_BIT) as usize];
+                let tri = &leaves[(index & !LEAF_BIT) as usize];
                 if intersect4(&sr, tri, t_min, t_max).0.any() {
                     return true;
                 }
                 continue;
             }
-            let node = &self.nodes[index as usize];
+            let node = &nodes[index as usize];
             let (_, mut mask) = br.test(node, t_min, t_max);
             while mask != 0 {
                 let lane = mask.trailing_zeros() as usize;
