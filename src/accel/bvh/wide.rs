@@ -515,13 +515,26 @@ struct BoxRay {
     near: [usize; 3],
     far: [usize; 3],
     inv: [Vec4; 3],
+    /// `inv` widened by [`FAR_SLACK`], for the far planes: the slack then costs no
+    /// multiplication in the test, where it would lengthen every node's dependency chain.
+    inv_far: [Vec4; 3],
     org: [Vec4; 3],
 }
 
 /// Rounding slack of the slab test: `(b − o)·inv` is off by at most γ(3) relatively, so the far
 /// distance is widened by 2γ(3) and a ray through a box's edge or corner is never culled
 /// (Ize, "Robust BVH Ray Traversal", JCGT 2013; PBRT's `1 + 2γ(3)`).
-pub(crate) const SLAB_SLACK: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+pub(crate) const SLAB_SLACK: f32 = 1.0 + 2.0 * gamma(3);
+
+/// The slack folded into the reciprocal direction: the far distance then takes two more
+/// roundings (of the widened reciprocal and of the widening), so it is `1 + 2γ(5)`.
+const FAR_SLACK: f32 = 1.0 + 2.0 * gamma(5);
+
+/// γ(n) = nu/(1 − nu) with the unit roundoff u, the relative error bound of n roundings.
+const fn gamma(n: u32) -> f32 {
+    let nu = n as f32 * f32::EPSILON * 0.5;
+    nu / (1.0 - nu)
+}
 
 impl BoxRay {
     fn new(ray: &Ray) -> Self {
@@ -535,26 +548,29 @@ impl BoxRay {
             far[a] = if neg { a } else { 3 + a };
         }
         let o = ray.origin;
+        // Kept finite: an infinite reciprocal would make 0·∞ = NaN on a box face.
+        let wide = (inv * FAR_SLACK).clamp(Vec3::splat(-f32::MAX), Vec3::splat(f32::MAX));
         BoxRay {
             near,
             far,
             inv: [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)],
+            inv_far: [Vec4::splat(wide.x), Vec4::splat(wide.y), Vec4::splat(wide.z)],
             org: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
         }
     }
 
     /// Entry distances of the eight children and the mask of those the ray enters in
-    /// `[t_min, t_max]`. `(b − o)·inv` rather than `b·inv − o·inv`: the latter cancels and
-    /// breaks the error bound.
+    /// `[t_min, t_max]` (`t_max_far` is `t_max` widened by [`SLAB_SLACK`]). `(b − o)·inv`
+    /// rather than `b·inv − o·inv`: the latter cancels and breaks the error bound.
     #[inline(always)]
-    fn test(&self, n: &Node8, t_min: f32, t_max: f32) -> ([f32; WIDTH], u32) {
+    fn test(&self, n: &Node8, t_min: f32, t_max_far: f32) -> ([f32; WIDTH], u32) {
         let b = &n.bounds;
         let half = |h: usize| {
             let tn = |a: usize| (b[self.near[a]][h] - self.org[a]) * self.inv[a];
-            let tf = |a: usize| (b[self.far[a]][h] - self.org[a]) * self.inv[a];
+            let tf = |a: usize| (b[self.far[a]][h] - self.org[a]) * self.inv_far[a];
             let near = tn(0).max(tn(1)).max(tn(2).max(Vec4::splat(t_min)));
-            let far = tf(0).min(tf(1)).min(tf(2).min(Vec4::splat(t_max)));
-            (near, near.cmple(far * SLAB_SLACK).bitmask())
+            let far = tf(0).min(tf(1)).min(tf(2).min(Vec4::splat(t_max_far)));
+            (near, near.cmple(far).bitmask())
         };
         let (n0, m0) = half(0);
         let (n1, m1) = half(1);
@@ -609,7 +625,7 @@ impl Bvh8 {
                     break;
                 }
                 let node = &nodes[index as usize];
-                let (dist, mut mask) = br.test(node, t_min, t_max);
+                let (dist, mut mask) = br.test(node, t_min, t_max * SLAB_SLACK);
                 if mask == 0 {
                     break;
                 }
@@ -673,6 +689,7 @@ impl Bvh8 {
         let br = BoxRay::new(ray);
         let sr = ShearedRay::new(RayShear::new(ray));
         let (nodes, leaves): (&[Node8], &[Tri4]) = (&self.nodes, &self.tris);
+        let t_max_far = t_max * SLAB_SLACK;
         let mut stack: ArrayVec<u32, STACK_SIZE> = ArrayVec::new();
         stack.push(0);
         while let Some(index) = stack.pop() {
@@ -684,7 +701,7 @@ impl Bvh8 {
                 continue;
             }
             let node = &nodes[index as usize];
-            let (_, mut mask) = br.test(node, t_min, t_max);
+            let (_, mut mask) = br.test(node, t_min, t_max_far);
             while mask != 0 {
                 let lane = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
