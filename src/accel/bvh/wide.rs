@@ -360,7 +360,8 @@ fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize) -> 
         };
     }
     // Up to eight parts: keep splitting the part with the largest area that can still be split.
-    let mut parts: Vec<(usize, usize, Extent)> = vec![(0, refs.len(), ext)];
+    let mut parts: ArrayVec<(usize, usize, Extent), WIDTH> = ArrayVec::new();
+    parts.push((0, refs.len(), ext));
     while parts.len() < WIDTH {
         let Some(k) = (0..parts.len())
             .filter(|&k| parts[k].1 - parts[k].0 > LEAF_SIZE)
@@ -377,7 +378,7 @@ fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize) -> 
     }
     parts.sort_by_key(|p| p.0);
     // Disjoint slices for the children.
-    let mut slices = Vec::with_capacity(parts.len());
+    let mut slices: ArrayVec<_, WIDTH> = ArrayVec::new();
     let mut rest = &mut refs[..];
     let mut offset = 0;
     for &(s, e, pext) in &parts {
@@ -390,6 +391,8 @@ fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize) -> 
     let total: usize = slices.iter().map(|(s, _, _)| s.len()).sum();
     let children: Vec<BuildNode> = if total > PARALLEL_THRESHOLD {
         slices
+            .into_iter()
+            .collect::<Vec<_>>()
             .into_par_iter()
             .map(|(sl, st, ex)| build_node(sl, st, ex, depth + 1))
             .collect()
@@ -643,9 +646,10 @@ impl Bvh8 {
                         (node.children[first], dist[first]),
                         (node.children[second], dist[second]),
                     );
-                    let (near, far) = if b.1 < a.1 { (b, a) } else { (a, b) };
-                    stack.push(far);
-                    index = near.0;
+                    // Which is nearer is a coin toss to the branch predictor: select instead.
+                    let swap = b.1 < a.1;
+                    stack.push(std::hint::select_unpredictable(swap, a, b));
+                    index = std::hint::select_unpredictable(swap, b.0, a.0);
                     continue;
                 }
                 let base = stack.len();
