@@ -26,7 +26,7 @@ impl PixelRng {
 /// The grid used for `n` samples: `cols × rows` with `cols·rows == n`, as square as possible.
 pub fn grid(n: u32) -> (u32, u32) {
     let mut rows = (n as f64).sqrt() as u32;
-    while rows > 1 && n % rows != 0 {
+    while rows > 1 && !n.is_multiple_of(rows) {
         rows -= 1;
     }
     (n / rows.max(1), rows.max(1))

@@ -28,7 +28,7 @@ impl Mesh {
         indices: Vec<u32>,
     ) -> Result<(Self, usize), String> {
         let name = name.into();
-        if positions.len() % 3 != 0 || indices.len() % 3 != 0 || normals.len() % 3 != 0 {
+        if !positions.len().is_multiple_of(3) || !indices.len().is_multiple_of(3) || !normals.len().is_multiple_of(3) {
             return Err(format!("mesh '{name}': array lengths are not multiples of 3"));
         }
         if let Some(i) = positions.par_iter().position_first(|x| !x.is_finite()) {
