@@ -43,8 +43,6 @@ pub(crate) struct TriangleSource<'a> {
     meshes: Vec<(u32, &'a crate::scene::Mesh)>,
     /// First global triangle number of each mesh, and the total at the end.
     starts: Vec<usize>,
-    /// Each triangle's mesh, when there are several (a search per lookup costs more).
-    mesh_of: Vec<u32>,
 }
 
 impl<'a> TriangleSource<'a> {
@@ -56,23 +54,7 @@ impl<'a> TriangleSource<'a> {
             n += m.triangle_count();
         }
         starts.push(n);
-        let mut mesh_of = Vec::new();
-        if meshes.len() > 1 {
-            mesh_of = vec![0; n];
-            let mut rest = &mut mesh_of[..];
-            let mut parts = Vec::with_capacity(meshes.len());
-            for (k, (_, m)) in meshes.iter().enumerate() {
-                let (mine, tail) = rest.split_at_mut(m.triangle_count());
-                parts.push((k as u32, mine));
-                rest = tail;
-            }
-            parts.into_par_iter().for_each(|(k, part)| part.fill(k));
-        }
-        TriangleSource {
-            meshes,
-            starts,
-            mesh_of,
-        }
+        TriangleSource { meshes, starts }
     }
 
     pub fn len(&self) -> usize {
@@ -83,16 +65,36 @@ impl<'a> TriangleSource<'a> {
         self.len() == 0
     }
 
-    /// Triangle `i`'s vertices and its geometry and primitive ids.
+    /// Triangle `prim` of mesh `k`: its vertices and its geometry and primitive ids.
     #[inline]
-    pub fn get(&self, i: usize) -> ([Vec3; 3], (u32, u32)) {
-        let k = match self.mesh_of.get(i) {
-            Some(&k) => k as usize,
-            None => 0,
-        };
-        let prim = (i - self.starts[k]) as u32;
+    pub fn get(&self, k: usize, prim: u32) -> ([Vec3; 3], (u32, u32)) {
         let (geom, mesh) = self.meshes[k];
         (mesh.triangle(prim), (geom, prim))
+    }
+
+    /// A reference for every triangle, built on all threads.
+    fn prim_refs(&self) -> Vec<PrimRef> {
+        const CHUNK: usize = 1 << 16;
+        let mut refs = vec![PrimRef::new(Vec3::ZERO, Vec3::ZERO, 0, 0); self.len()];
+        let mut jobs = Vec::new();
+        let mut rest = &mut refs[..];
+        for (k, (_, mesh)) in self.meshes.iter().enumerate() {
+            let (mine, tail) = rest.split_at_mut(mesh.triangle_count());
+            rest = tail;
+            jobs.extend(
+                mine.chunks_mut(CHUNK)
+                    .enumerate()
+                    .map(|(c, chunk)| (k, c * CHUNK, chunk)),
+            );
+        }
+        jobs.into_par_iter().for_each(|(k, first, chunk)| {
+            for (j, r) in chunk.iter_mut().enumerate() {
+                let prim = first + j;
+                let (v, _) = self.get(k, prim as u32);
+                *r = PrimRef::new(v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]), k, prim);
+            }
+        });
+        refs
     }
 }
 
@@ -126,14 +128,18 @@ impl PrimRef {
     /// Indices up to this fit as normal floats.
     const MAX_INDEX: usize = (0x7F00_0000 - Self::INDEX_BIAS) as usize;
 
-    fn index(&self) -> usize {
-        (self.lo.w.to_bits() - Self::INDEX_BIAS) as usize
+    /// The triangle's mesh (its index in the `TriangleSource`) and its index there.
+    fn triangle(&self) -> (usize, u32) {
+        let mesh = self.hi.w.to_bits() - Self::INDEX_BIAS;
+        (mesh as usize, self.lo.w.to_bits() - Self::INDEX_BIAS)
     }
 
-    fn new(lo: Vec3, hi: Vec3, index: usize) -> Self {
+    /// `hi.w` carries the mesh like `lo.w` the triangle: flattening reads the triangle straight
+    /// from its mesh, without a lookup that would be one more cache miss per triangle.
+    fn new(lo: Vec3, hi: Vec3, mesh: usize, prim: usize) -> Self {
         PrimRef {
-            lo: lo.extend(f32::from_bits(index as u32 + Self::INDEX_BIAS)),
-            hi: hi.extend(0.0),
+            lo: lo.extend(f32::from_bits(prim as u32 + Self::INDEX_BIAS)),
+            hi: hi.extend(f32::from_bits(mesh as u32 + Self::INDEX_BIAS)),
         }
     }
     /// Twice the centroid (the factor cancels everywhere it is used).
@@ -196,8 +202,18 @@ fn half_area(lo: Vec4, hi: Vec4) -> f32 {
 }
 
 enum BuildNode {
-    Leaf { bounds: Aabb, start: usize, count: usize },
-    Inner { bounds: Aabb, children: Vec<BuildNode> },
+    Leaf {
+        bounds: Aabb,
+        start: usize,
+        count: usize,
+    },
+    Inner {
+        bounds: Aabb,
+        children: Vec<BuildNode>,
+        /// Inner nodes and leaves in this subtree, itself included: the flattening hands every
+        /// subtree its own ranges of the arrays up front, so subtrees are written in parallel.
+        counts: (usize, usize),
+    },
 }
 
 impl BuildNode {
@@ -211,10 +227,19 @@ impl BuildNode {
     fn counts(&self) -> (usize, usize) {
         match self {
             BuildNode::Leaf { .. } => (0, 1),
-            BuildNode::Inner { children, .. } => children.iter().fold((1, 0), |(n, l), c| {
-                let (cn, cl) = c.counts();
-                (n + cn, l + cl)
-            }),
+            BuildNode::Inner { counts, .. } => *counts,
+        }
+    }
+
+    fn inner(bounds: Aabb, children: Vec<BuildNode>) -> BuildNode {
+        let counts = children.iter().fold((1, 0), |(n, l), c| {
+            let (cn, cl) = c.counts();
+            (n + cn, l + cl)
+        });
+        BuildNode::Inner {
+            bounds,
+            children,
+            counts,
         }
     }
 }
@@ -402,7 +427,7 @@ fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize) -> 
             .map(|(sl, st, ex)| build_node(sl, st, ex, depth + 1))
             .collect()
     };
-    BuildNode::Inner { bounds, children }
+    BuildNode::inner(bounds, children)
 }
 
 impl Bvh8 {
@@ -418,25 +443,14 @@ impl Bvh8 {
             "more than {} triangles in one BVH",
             PrimRef::MAX_INDEX
         );
-        let mut refs: Vec<PrimRef> = (0..tris.len())
-            .into_par_iter()
-            .map(|i| {
-                let (v, _) = tris.get(i);
-                let lo = v[0].min(v[1]).min(v[2]);
-                let hi = v[0].max(v[1]).max(v[2]);
-                PrimRef::new(lo, hi, i)
-            })
-            .collect();
+        let mut refs = tris.prim_refs();
         let ext = refs
             .par_chunks(65536)
             .map(Extent::of)
             .reduce(|| Extent::EMPTY, |a, b| a.union(&b));
         let root = build_node(&mut refs, 0, ext, 0);
         let root = match root {
-            leaf @ BuildNode::Leaf { .. } => BuildNode::Inner {
-                bounds: leaf.bounds(),
-                children: vec![leaf],
-            },
+            leaf @ BuildNode::Leaf { .. } => BuildNode::inner(leaf.bounds(), vec![leaf]),
             inner => inner,
         };
         let (inner, leaves) = root.counts();
@@ -444,62 +458,14 @@ impl Bvh8 {
             nodes: PageBuffer::zeroed(inner),
             tris: PageBuffer::zeroed(leaves),
         };
-        let mut packet = Vec::with_capacity(LEAF_SIZE);
-        let mut next = (0, 0);
-        bvh.flatten(&root, &refs, tris, &mut packet, &mut next);
-        debug_assert_eq!(next, (inner, leaves));
+        let out = Flat {
+            nodes: &mut bvh.nodes,
+            leaves: &mut bvh.tris,
+            node_base: 0,
+            leaf_base: 0,
+        };
+        flatten(&root, out, &refs, tris);
         bvh
-    }
-
-    /// Writes `node` (an inner node) and its subtree depth first at `next` (the next free
-    /// node and leaf); returns its index.
-    fn flatten(
-        &mut self,
-        node: &BuildNode,
-        refs: &[PrimRef],
-        tris: &TriangleSource,
-        packet: &mut Vec<[Vec3; 3]>,
-        next: &mut (usize, usize),
-    ) -> u32 {
-        let BuildNode::Inner { children, .. } = node else {
-            unreachable!("flatten is called on inner nodes")
-        };
-        let me = next.0;
-        next.0 += 1;
-        // Empty lanes get inverted boxes, which no ray enters.
-        let (inf, ninf) = ([Vec4::splat(f32::INFINITY); 2], [Vec4::splat(f32::NEG_INFINITY); 2]);
-        self.nodes[me] = Node8 {
-            bounds: [inf, inf, inf, ninf, ninf, ninf],
-            children: [EMPTY; WIDTH],
-        };
-        for (lane, child) in children.iter().enumerate() {
-            let b = child.bounds();
-            let index = match child {
-                BuildNode::Leaf { start, count, .. } => {
-                    let leaf = &refs[*start..start + count];
-                    packet.clear();
-                    let mut ids = [[NO_TRIANGLE; 2]; 4];
-                    for (id, r) in ids.iter_mut().zip(leaf) {
-                        let (v, i) = tris.get(r.index());
-                        packet.push(v);
-                        *id = [i.0, i.1];
-                    }
-                    let at = next.1;
-                    next.1 += 1;
-                    self.tris[at] = Tri4::new(packet, ids);
-                    LEAF_BIT | at as u32
-                }
-                inner => self.flatten(inner, refs, tris, packet, next),
-            };
-            let n = &mut self.nodes[me];
-            let (half, l) = (lane / 4, lane % 4);
-            for axis in 0..3 {
-                n.bounds[axis][half][l] = b.min[axis];
-                n.bounds[3 + axis][half][l] = b.max[axis];
-            }
-            n.children[lane] = index;
-        }
-        me as u32
     }
 
     #[cfg(test)]
@@ -510,6 +476,96 @@ impl Bvh8 {
 
     pub fn memory_bytes(&self) -> usize {
         self.nodes.memory_bytes() + self.tris.memory_bytes()
+    }
+}
+
+/// A subtree's share of the node and leaf arrays, and the indices of their first elements.
+struct Flat<'a> {
+    nodes: &'a mut [Node8],
+    leaves: &'a mut [Tri4],
+    node_base: usize,
+    leaf_base: usize,
+}
+
+/// Subtrees with more leaves than this are flattened on several threads (the gathers of the
+/// triangles from the meshes miss the cache, and took 2 s of a 10M-triangle build on one).
+const PARALLEL_FLATTEN: usize = 2048;
+
+/// Writes inner node `node` and its subtree depth first into `out`, which holds exactly its
+/// share: the node first, then each child's subtree (or leaf) in child order.
+fn flatten(node: &BuildNode, out: Flat, refs: &[PrimRef], tris: &TriangleSource) {
+    let BuildNode::Inner {
+        children,
+        counts: (_, subtree_leaves),
+        ..
+    } = node
+    else {
+        unreachable!("flatten is called on inner nodes")
+    };
+    let Some((me, mut nodes)) = out.nodes.split_first_mut() else {
+        unreachable!("a subtree's share holds its root")
+    };
+    let mut leaves = out.leaves;
+    let (mut node_at, mut leaf_at) = (out.node_base + 1, out.leaf_base);
+    // Empty lanes get inverted boxes, which no ray enters.
+    let (inf, ninf) = ([Vec4::splat(f32::INFINITY); 2], [Vec4::splat(f32::NEG_INFINITY); 2]);
+    let mut n = Node8 {
+        bounds: [inf, inf, inf, ninf, ninf, ninf],
+        children: [EMPTY; WIDTH],
+    };
+    let mut subtrees: ArrayVec<(&BuildNode, Flat), WIDTH> = ArrayVec::new();
+    for (lane, child) in children.iter().enumerate() {
+        let b = child.bounds();
+        let (half, l) = (lane / 4, lane % 4);
+        for axis in 0..3 {
+            n.bounds[axis][half][l] = b.min[axis];
+            n.bounds[3 + axis][half][l] = b.max[axis];
+        }
+        let (child_nodes, child_leaves) = child.counts();
+        let (my_nodes, rest) = std::mem::take(&mut nodes).split_at_mut(child_nodes);
+        nodes = rest;
+        let (my_leaves, rest) = std::mem::take(&mut leaves).split_at_mut(child_leaves);
+        leaves = rest;
+        n.children[lane] = match child {
+            BuildNode::Leaf { start, count, .. } => {
+                let mut packet: ArrayVec<[Vec3; 3], LEAF_SIZE> = ArrayVec::new();
+                let mut ids = [[NO_TRIANGLE; 2]; 4];
+                for (id, r) in ids.iter_mut().zip(&refs[*start..start + count]) {
+                    let (k, prim) = r.triangle();
+                    let (v, (geom, prim)) = tris.get(k, prim);
+                    packet.push(v);
+                    *id = [geom, prim];
+                }
+                my_leaves[0] = Tri4::new(&packet, ids);
+                LEAF_BIT | leaf_at as u32
+            }
+            BuildNode::Inner { .. } => {
+                subtrees.push((
+                    child,
+                    Flat {
+                        nodes: my_nodes,
+                        leaves: my_leaves,
+                        node_base: node_at,
+                        leaf_base: leaf_at,
+                    },
+                ));
+                node_at as u32
+            }
+        };
+        node_at += child_nodes;
+        leaf_at += child_leaves;
+    }
+    *me = n;
+    if *subtree_leaves > PARALLEL_FLATTEN {
+        subtrees
+            .into_iter()
+            .collect::<Vec<_>>()
+            .into_par_iter()
+            .for_each(|(child, out)| flatten(child, out, refs, tris));
+    } else {
+        for (child, out) in subtrees {
+            flatten(child, out, refs, tris);
+        }
     }
 }
 
