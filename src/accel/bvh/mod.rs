@@ -264,6 +264,40 @@ mod tests {
     }
 
     #[test]
+    fn a_deep_unbalanced_tree_fits_the_traversal_stack() {
+        // Exponentially spaced triangles: binned SAH splits off a few far ones at a time, so
+        // the tree is as deep as the depth cap allows, then median splits take over.
+        let mut pos = Vec::new();
+        for k in 0..800 {
+            let x = 1.1f32.powi(k);
+            pos.extend([x, -0.1 * x, -0.1 * x, x, 0.1 * x, -0.1 * x, x, 0.0, 0.1 * x]);
+        }
+        let idx: Vec<u32> = (0..pos.len() as u32 / 3).collect();
+        let (mesh, _) = Mesh::new("deep", pos, vec![], idx).unwrap();
+        let mut scene = Scene::default();
+        scene.objects.push(Object {
+            shape: Shape::Mesh(mesh),
+            material: 0,
+        });
+        let bvh = Bvh::build(&scene);
+        let depth = bvh.triangles.depth();
+        assert!(depth > 20, "the input should make a deep tree, got {depth} levels");
+        let mut rng = Lcg(7);
+        for k in 0..800 {
+            // From behind triangle k's plane, straight at it, and a random ray from there.
+            let x = 1.1f32.powi(k);
+            let axial = Ray::new(Vec3::new(0.999 * x, 0.0, 0.0), Vec3::X);
+            let random = Ray::new(Vec3::new(0.5 * x, 0.0, 0.0), rng.v(2.0));
+            for ray in [axial, random] {
+                let want = brute_force(&scene, &ray).map(|(g, p, _)| (g, p));
+                let got = bvh.intersect(&ray, 0.0, f32::INFINITY).map(|h| (h.geom_id, h.prim_id));
+                assert_eq!(want, got, "triangle {k}");
+                assert_eq!(bvh.occluded(&ray, 0.0, f32::INFINITY), want.is_some());
+            }
+        }
+    }
+
+    #[test]
     fn many_coincident_centroids_build_a_bounded_tree() {
         // Identical triangles: no SAH split exists; the build must still terminate with small leaves.
         let pos: Vec<f32> = (0..3000)

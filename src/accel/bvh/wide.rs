@@ -468,6 +468,27 @@ impl Bvh8 {
         bvh
     }
 
+    /// Node levels from the root to the deepest leaf.
+    #[cfg(test)]
+    pub fn depth(&self) -> usize {
+        fn below(bvh: &Bvh8, index: u32) -> usize {
+            if index == EMPTY || index & LEAF_BIT != 0 {
+                return 0;
+            }
+            1 + bvh.nodes[index as usize]
+                .children
+                .iter()
+                .map(|&c| below(bvh, c))
+                .max()
+                .unwrap_or(0)
+        }
+        if self.nodes.is_empty() {
+            0
+        } else {
+            below(self, 0)
+        }
+    }
+
     #[cfg(test)]
     pub fn max_leaf_lanes(&self) -> usize {
         let lanes = |t: &Tri4| t.ids.iter().filter(|i| i[1] != NO_TRIANGLE).count();
