@@ -85,8 +85,12 @@ impl Aabb {
     pub fn hit(&self, origin: Vec3, inv_dir: Vec3, t_min: f32, t_max: f32) -> Option<f32> {
         let t0 = (self.min - origin) * inv_dir;
         let t1 = (self.max - origin) * inv_dir;
-        let near = t0.min(t1).max_element().max(t_min);
-        let far = t0.max(t1).min_element().min(t_max);
+        // Plain comparisons (one instruction each) rather than `f32::min`/`max`, whose NaN
+        // handling costs three: nothing here is NaN (finite boxes, a clamped reciprocal).
+        let min = |a: f32, b: f32| if a < b { a } else { b };
+        let max = |a: f32, b: f32| if a > b { a } else { b };
+        let near = max(max(min(t0.x, t1.x), min(t0.y, t1.y)), max(min(t0.z, t1.z), t_min));
+        let far = min(min(max(t0.x, t1.x), max(t0.y, t1.y)), min(max(t0.z, t1.z), t_max));
         // Robust traversal (Ize 2013): `(b − o)·inv` is off by at most γ(3) relatively, so the
         // far bound is widened by 2γ(3) and rounding never culls a ray through an edge or corner.
         const SLACK: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);

@@ -5,6 +5,7 @@ use super::{BinaryBvh, Item, Node, Primitive};
 use crate::geometry::triangle::{self, RayShear};
 use crate::geometry::{Hit, Ray};
 use glam::Vec3;
+use std::cell::OnceCell;
 
 /// Enough for any tree `build` makes (depth < `MAX_SAH_DEPTH + 32`).
 const STACK_SIZE: usize = 128;
@@ -16,9 +17,13 @@ fn node_hit(n: &Node, origin: Vec3, inv: Vec3, t_min: f32, t_max: f32) -> Option
 
 /// One primitive test: `(t, u, v)`.
 #[inline(always)]
-fn test(item: &Item, ray: &Ray, shear: &RayShear, t_min: f32, t_max: f32) -> Option<(f32, f32, f32)> {
+/// `shear` is set up on first use: the tree usually holds only spheres, which do not need it.
+#[inline(always)]
+fn test(item: &Item, ray: &Ray, shear: &OnceCell<RayShear>, t_min: f32, t_max: f32) -> Option<(f32, f32, f32)> {
     match &item.prim {
-        Primitive::Triangle([a, b, c]) => triangle::intersect(shear, *a, *b, *c, t_min, t_max),
+        Primitive::Triangle([a, b, c]) => {
+            triangle::intersect(shear.get_or_init(|| RayShear::new(ray)), *a, *b, *c, t_min, t_max)
+        }
         Primitive::Sphere(s) => s.intersect(ray, t_min, t_max).map(|t| (t, 0.0, 0.0)),
     }
 }
@@ -32,7 +37,7 @@ impl BinaryBvh {
         let mut best_t = t_max;
         let mut best: Option<(usize, f32, f32)> = None;
 
-        let shear = RayShear::new(ray);
+        let shear = OnceCell::new();
         let inv = crate::geometry::Aabb::inv_dir(ray.dir);
         let mut stack = [0u32; STACK_SIZE];
         let mut sp = 0;
@@ -109,7 +114,7 @@ impl BinaryBvh {
         if self.nodes.is_empty() {
             return false;
         }
-        let shear = RayShear::new(ray);
+        let shear = OnceCell::new();
         let inv = crate::geometry::Aabb::inv_dir(ray.dir);
         let mut stack = [0u32; STACK_SIZE];
         let mut sp = 0;
