@@ -15,9 +15,9 @@ fn node_hit(n: &Node, origin: Vec3, inv: Vec3, t_min: f32, t_max: f32) -> Option
     crate::geometry::Aabb::new(n.min, n.max).hit(origin, inv, t_min, t_max)
 }
 
-/// One primitive test: `(t, u, v)`.
+/// One primitive test: `(t, u, v)`. `shear` is set up on first use: the tree usually holds
+/// only spheres, which do not need it.
 #[inline(always)]
-/// `shear` is set up on first use: the tree usually holds only spheres, which do not need it.
 fn test(item: &Item, ray: &Ray, shear: &OnceCell<RayShear>, t_min: f32, t_max: f32) -> Option<(f32, f32, f32)> {
     match &item.prim {
         Primitive::Triangle([a, b, c]) => {
