@@ -274,14 +274,21 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
     #[cfg(feature = "embree")]
     let mut raw_times: [Vec<f64>; 4] = Default::default();
     for _ in 0..reps {
-        for (k, (_, acc, _)) in built.iter().enumerate() {
-            if opts.threads > 1 {
-                // Let the other backend's worker threads go idle first.
-                std::thread::sleep(std::time::Duration::from_millis(20));
+        // Each kind of ray by both backends back to back: the pairs compared are measured
+        // within a fraction of a second of each other.
+        for kind in 0..3 {
+            for (k, (_, acc, _)) in built.iter().enumerate() {
+                if opts.threads > 1 {
+                    // Let the other backend's worker threads go idle first.
+                    std::thread::sleep(std::time::Duration::from_millis(20));
+                }
+                let acc = acc.as_ref();
+                times[k][kind].push(match kind {
+                    0 => time_closest(acc, &rays.primary, &pool),
+                    1 => time_closest(acc, &rays.incoherent, &pool),
+                    _ => time_occluded(acc, &rays.shadow, &pool),
+                });
             }
-            times[k][0].push(time_closest(acc.as_ref(), &rays.primary, &pool));
-            times[k][1].push(time_closest(acc.as_ref(), &rays.incoherent, &pool));
-            times[k][2].push(time_occluded(acc.as_ref(), &rays.shadow, &pool));
         }
         #[cfg(feature = "embree")]
         if let Some(raw) = &raw {
