@@ -276,18 +276,18 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
     for _ in 0..reps {
         // Each kind of ray by both backends back to back: the pairs compared are measured
         // within a fraction of a second of each other.
-        for kind in 0..3 {
+        let kinds: [&dyn Fn(&dyn Accel) -> f64; 3] = [
+            &|acc| time_closest(acc, &rays.primary, &pool),
+            &|acc| time_closest(acc, &rays.incoherent, &pool),
+            &|acc| time_occluded(acc, &rays.shadow, &pool),
+        ];
+        for (kind, measure) in kinds.iter().enumerate() {
             for (k, (_, acc, _)) in built.iter().enumerate() {
                 if opts.threads > 1 {
                     // Let the other backend's worker threads go idle first.
                     std::thread::sleep(std::time::Duration::from_millis(20));
                 }
-                let acc = acc.as_ref();
-                times[k][kind].push(match kind {
-                    0 => time_closest(acc, &rays.primary, &pool),
-                    1 => time_closest(acc, &rays.incoherent, &pool),
-                    _ => time_occluded(acc, &rays.shadow, &pool),
-                });
+                times[k][kind].push(measure(acc.as_ref()));
             }
         }
         #[cfg(feature = "embree")]
