@@ -215,6 +215,9 @@ fn time_occluded(acc: &dyn Accel, rays: &[(Ray, f32)], pool: &rayon::ThreadPool)
     time_queries(acc, rays, pool, |(r, d)| acc.occluded(r, 0.0, *d))
 }
 
+/// Seconds one backend takes for one kind of ray.
+type Measure<'a> = dyn Fn(&dyn Accel) -> f64 + 'a;
+
 fn mrays(n: usize, seconds: f64) -> f64 {
     if seconds > 0.0 {
         n as f64 / seconds / 1e6
@@ -276,7 +279,7 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
     for _ in 0..reps {
         // Each kind of ray by both backends back to back: the pairs compared are measured
         // within a fraction of a second of each other.
-        let kinds: [&dyn Fn(&dyn Accel) -> f64; 3] = [
+        let kinds: [&Measure; 3] = [
             &|acc| time_closest(acc, &rays.primary, &pool),
             &|acc| time_closest(acc, &rays.incoherent, &pool),
             &|acc| time_occluded(acc, &rays.shadow, &pool),
