@@ -5,25 +5,14 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::hint::black_box;
 use whitted::accel::{self, Backend};
-use whitted::bench::ray_sets;
-use whitted::generate;
+use whitted::bench::{generated_input, ray_sets, GENERATED};
 
+/// The generated inputs of `whitted bench` (same meshes, same cameras).
 fn meshes() -> Vec<(&'static str, whitted::scene::Scene)> {
-    vec![
-        (
-            "sphere-10k",
-            generate::scene_of(vec![generate::bumpy_sphere("s", 1.0, 50)]),
-        ),
-        (
-            "sphere-100k",
-            generate::scene_of(vec![generate::bumpy_sphere("s", 1.0, 158)]),
-        ),
-        (
-            "sphere-1m",
-            generate::scene_of(vec![generate::bumpy_sphere("s", 1.0, 500)]),
-        ),
-        ("city-300k", generate::scene_of(generate::city(40, 4))),
-    ]
+    GENERATED
+        .iter()
+        .filter_map(|&name| generated_input(name).map(|input| (name, input.scene)))
+        .collect()
 }
 
 fn build(c: &mut Criterion) {

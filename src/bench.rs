@@ -127,7 +127,18 @@ pub fn generated_input(name: &str) -> Option<BenchInput> {
         "sphere-10k" => sphere(50),
         "sphere-100k" => sphere(158),
         "sphere-1m" => sphere(500),
-        "city-300k" => generate::scene_of(generate::city(40, 4)),
+        "city-300k" => {
+            // Inside the city, looking down a street: every pixel sees buildings or ground
+            // (from the framing camera outside, nine pixels in ten saw only sky).
+            let mut city = generate::scene_of(generate::city(40, 4));
+            city.camera = Some(crate::scene::Camera {
+                position: Vec3::new(1.0, 3.0, 24.0),
+                look_at: Vec3::new(-3.0, 0.5, 0.0),
+                up: Vec3::Y,
+                fov: 50.0,
+            });
+            city
+        }
         _ => return None,
     };
     Some(BenchInput {
