@@ -183,6 +183,17 @@ impl Extent {
         }
     }
 
+    /// [`Extent::of`], on all threads for large sets.
+    fn of_all(refs: &[PrimRef]) -> Extent {
+        if refs.len() >= PARALLEL_BINNING {
+            refs.par_chunks(PARALLEL_BINNING / 4)
+                .map(Extent::of)
+                .reduce(|| Extent::EMPTY, |a, b| a.union(&b))
+        } else {
+            Extent::of(refs)
+        }
+    }
+
     fn of(refs: &[PrimRef]) -> Extent {
         let mut e = Extent::EMPTY;
         refs.iter().for_each(|r| e.add(r));
@@ -282,19 +293,16 @@ fn bins_of<const BINS: usize>(c: Vec4, lo: Vec4, scale: Vec4) -> [usize; 3] {
 fn sah_partition<const BINS: usize>(refs: &mut [PrimRef], ext: &Extent) -> Option<(usize, Extent, Extent)> {
     let size = ext.chi - ext.clo;
     let scale = bin_scale::<BINS>(ext);
-    let bin_of = |c: Vec4| bins_of::<BINS>(c, ext.clo, scale);
-    let mut lo = [[Vec4::splat(f32::INFINITY); BINS]; 3];
-    let mut hi = [[Vec4::splat(f32::NEG_INFINITY); BINS]; 3];
-    let mut count = [[0u32; BINS]; 3];
-    for r in refs.iter() {
-        let b = bin_of(r.centroid2());
-        for axis in 0..3 {
-            let k = b[axis];
-            lo[axis][k] = lo[axis][k].min(r.lo);
-            hi[axis][k] = hi[axis][k].max(r.hi);
-            count[axis][k] += 1;
-        }
-    }
+    let bin_refs = |refs: &[PrimRef]| Bins::<BINS>::of(refs, ext.clo, scale);
+    // The largest nodes, near the root, are binned on all threads: until the root's children
+    // exist there is nothing else for the other threads to do.
+    let Bins { lo, hi, count } = if refs.len() >= PARALLEL_BINNING {
+        refs.par_chunks(PARALLEL_BINNING / 4)
+            .map(bin_refs)
+            .reduce(Bins::empty, |a, b| a.merge(&b))
+    } else {
+        bin_refs(refs)
+    };
     let mut best: Option<(f32, usize, usize)> = None;
     for axis in 0..3 {
         if size[axis] <= 0.0 {
@@ -340,7 +348,52 @@ fn sah_partition<const BINS: usize>(refs: &mut [PrimRef], ext: &Extent) -> Optio
     }
     debug_assert_eq!(store, count[axis][..boundary].iter().sum::<u32>() as usize);
     let (l, r) = refs.split_at(store);
-    Some((store, Extent::of(l), Extent::of(r)))
+    Some((store, Extent::of_all(l), Extent::of_all(r)))
+}
+
+/// Nodes from this many references bin (and measure their children) on all threads.
+const PARALLEL_BINNING: usize = 1 << 17;
+
+/// Per axis and bin: the bounds and number of the references whose centroids fall in it.
+struct Bins<const BINS: usize> {
+    lo: [[Vec4; BINS]; 3],
+    hi: [[Vec4; BINS]; 3],
+    count: [[u32; BINS]; 3],
+}
+
+impl<const BINS: usize> Bins<BINS> {
+    fn empty() -> Self {
+        Bins {
+            lo: [[Vec4::splat(f32::INFINITY); BINS]; 3],
+            hi: [[Vec4::splat(f32::NEG_INFINITY); BINS]; 3],
+            count: [[0; BINS]; 3],
+        }
+    }
+
+    fn of(refs: &[PrimRef], clo: Vec4, scale: Vec4) -> Self {
+        let mut bins = Self::empty();
+        for r in refs {
+            let b = bins_of::<BINS>(r.centroid2(), clo, scale);
+            for axis in 0..3 {
+                let k = b[axis];
+                bins.lo[axis][k] = bins.lo[axis][k].min(r.lo);
+                bins.hi[axis][k] = bins.hi[axis][k].max(r.hi);
+                bins.count[axis][k] += 1;
+            }
+        }
+        bins
+    }
+
+    fn merge(mut self, o: &Self) -> Self {
+        for axis in 0..3 {
+            for k in 0..BINS {
+                self.lo[axis][k] = self.lo[axis][k].min(o.lo[axis][k]);
+                self.hi[axis][k] = self.hi[axis][k].max(o.hi[axis][k]);
+                self.count[axis][k] += o.count[axis][k];
+            }
+        }
+        self
+    }
 }
 
 /// Splits in the middle by count along the widest centroid axis.
