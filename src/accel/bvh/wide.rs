@@ -374,8 +374,7 @@ impl<const BINS: usize> Bins<BINS> {
         let mut bins = Self::empty();
         for r in refs {
             let b = bins_of::<BINS>(r.centroid2(), clo, scale);
-            for axis in 0..3 {
-                let k = b[axis];
+            for (axis, &k) in b.iter().enumerate() {
                 bins.lo[axis][k] = bins.lo[axis][k].min(r.lo);
                 bins.hi[axis][k] = bins.hi[axis][k].max(r.hi);
                 bins.count[axis][k] += 1;
