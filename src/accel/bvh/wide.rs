@@ -1,10 +1,11 @@
-//! An 8-wide BVH over triangles: binned SAH splits (all three axes, 16 bins) chosen top-down,
+//! An 8-wide BVH over triangles: binned SAH splits (all three axes, 8 to 32 bins) chosen top-down,
 //! each node taking up to eight children by repeatedly splitting its largest child (as Embree's
 //! BVH8 builders do), subtrees built in parallel with rayon, then laid out depth-first with
 //! the children's boxes in SIMD lanes (two `Vec4` halves) and the triangles packed four to a
 //! leaf in BVH order. Traversal tests all eight boxes of a node and visits hit children nearest
 //! first. Eight rather than four children: the tree is a third shallower, so a ray waits on
 //! fewer dependent node loads, which is what bounds traversal of meshes larger than the cache.
+//! The arrays live in pages advised for huge pages (`page_buffer`), as Embree's do.
 
 use super::page_buffer::PageBuffer;
 use super::tri4::{intersect4, ShearedRay, Tri4};
