@@ -731,7 +731,9 @@ impl Bvh8 {
             return None;
         }
         let br = BoxRay::new(ray);
-        let sr = ShearedRay::new(RayShear::new(ray));
+        // The triangle test's set-up (a division among it) waits for the first leaf: many
+        // rays reach none.
+        let mut sheared: Option<ShearedRay> = None;
         // The arrays as plain slices once, not through `PageBuffer`'s deref at every step.
         let (nodes, leaves): (&[Node8], &[Tri4]) = (&self.nodes, &self.tris);
         let mut best: Option<(usize, usize, f32, f32)> = None; // (Tri4, lane, u, v)
@@ -745,7 +747,8 @@ impl Bvh8 {
             loop {
                 if index & LEAF_BIT != 0 {
                     let leaf = (index & !LEAF_BIT) as usize;
-                    let (hit, t, u, v) = intersect4(&sr, &leaves[leaf], t_min, t_max);
+                    let sr = sheared.get_or_insert_with(|| ShearedRay::new(RayShear::new(ray)));
+                    let (hit, t, u, v) = intersect4(sr, &leaves[leaf], t_min, t_max);
                     let mut mask = hit.bitmask();
                     while mask != 0 {
                         let lane = mask.trailing_zeros() as usize;
@@ -821,7 +824,9 @@ impl Bvh8 {
             return false;
         }
         let br = BoxRay::new(ray);
-        let sr = ShearedRay::new(RayShear::new(ray));
+        // The triangle test's set-up (a division among it) waits for the first leaf: many
+        // rays reach none.
+        let mut sheared: Option<ShearedRay> = None;
         let (nodes, leaves): (&[Node8], &[Tri4]) = (&self.nodes, &self.tris);
         let t_max_far = t_max * SLAB_SLACK;
         let mut stack: ArrayVec<u32, STACK_SIZE> = ArrayVec::new();
@@ -829,7 +834,8 @@ impl Bvh8 {
         while let Some(index) = stack.pop() {
             if index & LEAF_BIT != 0 {
                 let tri = &leaves[(index & !LEAF_BIT) as usize];
-                if intersect4(&sr, tri, t_min, t_max).0.any() {
+                let sr = sheared.get_or_insert_with(|| ShearedRay::new(RayShear::new(ray)));
+                if intersect4(sr, tri, t_min, t_max).0.any() {
                     return true;
                 }
                 continue;
