@@ -1,9 +1,9 @@
 //! The boundary between shading and intersection: the [`Accel`] trait, and the factory that
 //! builds either backend over a [`Scene`]. The integrator never knows which one answered.
 
-pub mod bvh;
 #[cfg(feature = "embree")]
 pub mod embree;
+pub mod native;
 
 use crate::error::Result;
 use crate::geometry::{Hit, Ray};
@@ -138,7 +138,7 @@ pub fn build_with<'s>(scene: &'s Scene, backend: Backend, config: &BuildConfig) 
     #[cfg(not(feature = "embree"))]
     let _ = config; // everything in it is Embree's
     match backend {
-        Backend::Native => Ok(Box::new(bvh::Bvh::build(scene))),
+        Backend::Native => Ok(Box::new(native::NativeAccel::build(scene)?)),
         #[cfg(feature = "embree")]
         Backend::Embree => Ok(Box::new(embree::EmbreeAccel::build_with(
             scene,

@@ -8,7 +8,7 @@ mod ray;
 mod sphere;
 pub mod triangle;
 
-pub use aabb::Aabb;
+pub use aabb::{gamma, Aabb, SLAB_SLACK};
 pub use offset::offset_ray_origin;
 pub use plane::Plane;
 pub use ray::{Hit, Ray};

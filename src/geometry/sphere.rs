@@ -20,7 +20,7 @@ impl Sphere {
 
     /// Outward unit normal at a point on the surface.
     pub fn normal_at(&self, p: Vec3) -> Vec3 {
-        (p - self.center) / self.radius
+        ((p - self.center) / self.radius).normalize()
     }
 
     /// The nearest root of `a t² + b t + c = 0` in `(t_min, t_max)`, with `a = d·d`,

@@ -61,7 +61,7 @@ impl<'a> Whitted<'a> {
                     n
                 }
             }
-            Shape::Sphere(s) => s.normal_at(ray.at(hit.t)).normalize(),
+            Shape::Sphere(s) => s.normal_at(ray.at(hit.t)),
             _ => hit.normal(),
         }
     }

@@ -47,9 +47,7 @@ impl AnalyticShape {
     /// `(t, unit geometric normal)`.
     fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<(f32, Vec3)> {
         match self {
-            AnalyticShape::Sphere(s) => s
-                .intersect(ray, t_min, t_max)
-                .map(|t| (t, s.normal_at(ray.at(t)).normalize())),
+            AnalyticShape::Sphere(s) => s.intersect(ray, t_min, t_max).map(|t| (t, s.normal_at(ray.at(t)))),
             AnalyticShape::Plane(p) => p.intersect(ray, t_min, t_max).map(|t| (t, p.normal)),
             AnalyticShape::PanicForTest(s) => {
                 if s.intersect(ray, t_min, t_max).is_some() {

@@ -2,7 +2,9 @@
 //! watertight test of `geometry::triangle` on all four at once. The arithmetic is the scalar
 //! test's, operation for operation, so both give bit-identical `t`, `u` and `v`.
 
+use super::leaf::{LaneHits, Leaf};
 use crate::geometry::triangle::{self, RayShear};
+use crate::geometry::{Hit, Ray};
 use glam::{BVec4A, Vec3, Vec4};
 
 /// Up to four triangles: `v[vertex][axis]` holds that coordinate of each lane's triangle.
@@ -40,7 +42,44 @@ impl Tri4 {
     }
 }
 
-/// The ray in the form the 4-wide test wants: origin and shear splatted across lanes.
+impl Leaf for Tri4 {
+    type RayData = ShearedRay;
+
+    fn prepare(ray: &Ray) -> ShearedRay {
+        ShearedRay::new(RayShear::new(ray))
+    }
+
+    #[inline(always)]
+    fn intersect(&self, r: &ShearedRay, _ray: &Ray, t_min: f32, t_max: f32) -> LaneHits {
+        let (hit, t, u, v) = intersect4(r, self, t_min, t_max);
+        LaneHits {
+            mask: hit.bitmask(),
+            t,
+            u,
+            v,
+        }
+    }
+
+    fn hit(&self, lane: usize, _ray: &Ray, t: f32, u: f32, v: f32) -> Hit {
+        let [a, b, c] = self.vertices(lane);
+        let [geom_id, prim_id] = self.ids[lane];
+        Hit {
+            t,
+            geom_id,
+            prim_id,
+            u,
+            v,
+            ng: (b - a).cross(c - a),
+        }
+    }
+
+    #[cfg(test)]
+    fn occupied(&self) -> usize {
+        (0..4).filter(|&lane| !self.is_empty_lane(lane)).count()
+    }
+}
+
+/// The ray in the form the four-lane test wants: origin and shear splatted across lanes.
 pub(crate) struct ShearedRay {
     pub shear: RayShear,
     o: [Vec4; 3],

@@ -1,0 +1,248 @@
+//! Top-down construction: each node takes up to eight children by repeatedly splitting its
+//! largest child (as Embree's BVH8 builders do), subtrees are built in parallel with rayon,
+//! then laid out depth first into the node and leaf arrays, subtrees in parallel too.
+
+use super::leaf::Primitives;
+use super::node::{Node8, LEAF_BIT, WIDTH};
+use super::page_buffer::PageBuffer;
+use super::prim_ref::{Extent, PrimRef};
+use super::sah::{split, MAX_SAH_DEPTH};
+use super::{WideBvh, LEAF_SIZE};
+use crate::error::{Error, Result};
+use crate::geometry::Aabb;
+use arrayvec::ArrayVec;
+use rayon::prelude::*;
+
+/// Subtrees with more primitives than this are built on several threads.
+const PARALLEL_THRESHOLD: usize = 8192;
+/// Subtrees with more leaves than this are flattened on several threads (gathering the
+/// primitives from the meshes misses the cache).
+const PARALLEL_FLATTEN: usize = 2048;
+
+/// The most primitives one tree holds (the indices a `PrimRef` can carry).
+pub const MAX_PRIMITIVES: usize = PrimRef::MAX_INDEX;
+
+/// The most interior nodes on any path from the root to a leaf.
+///
+/// Proof. A node at depth `d` splits its primitives by SAH while `d < MAX_SAH_DEPTH` and by
+/// count (`median_partition`) from then on. A median split gives halves of `⌊n/2⌋` and `⌈n/2⌉`
+/// and the further splits of a node only shrink its parts, so each child of a node of `n`
+/// primitives at depth `d ≥ MAX_SAH_DEPTH` has at most `⌈n/2⌉`. A node at depth
+/// `MAX_SAH_DEPTH + k` therefore holds at most `⌈N/2^k⌉` of the `N ≤ MAX_PRIMITIVES`
+/// primitives, and it is interior only if that exceeds `LEAF_SIZE`, so `k < log2(N/LEAF_SIZE)`.
+/// Interior depths are thus below `MAX_SAH_DEPTH + ⌈log2(MAX_PRIMITIVES/LEAF_SIZE)⌉`, and this
+/// is the number of interior levels. `a_tree_from_adversarial_input_stays_within_its_depth_bound`
+/// in `tests.rs` builds the deepest trees we know how to provoke and checks them against it.
+pub(crate) const MAX_INTERIOR_LEVELS: usize = MAX_SAH_DEPTH + ceil_log2(MAX_PRIMITIVES.div_ceil(LEAF_SIZE));
+
+/// Entries a traversal stack needs. Traversal keeps, for each interior level of the path it is
+/// on, at most the `WIDTH − 1` children it has not visited yet, and momentarily all `WIDTH`
+/// children of the deepest node: `(WIDTH − 1)·levels + 1` entries.
+pub(crate) const STACK_SIZE: usize = (WIDTH - 1) * MAX_INTERIOR_LEVELS + 1;
+
+const fn ceil_log2(n: usize) -> usize {
+    (usize::BITS - (n - 1).leading_zeros()) as usize
+}
+
+/// A node of the tree while it is built; leaves are ranges of the sorted references.
+enum BuildNode {
+    Leaf {
+        bounds: Aabb,
+        start: usize,
+        count: usize,
+    },
+    Inner {
+        bounds: Aabb,
+        children: Vec<BuildNode>,
+        /// Inner nodes and leaves in this subtree, itself included: the flattening hands every
+        /// subtree its own ranges of the arrays up front, so subtrees are written in parallel.
+        counts: (usize, usize),
+    },
+}
+
+impl BuildNode {
+    fn bounds(&self) -> Aabb {
+        match self {
+            BuildNode::Leaf { bounds, .. } | BuildNode::Inner { bounds, .. } => *bounds,
+        }
+    }
+
+    /// Inner nodes and leaves in this subtree.
+    fn counts(&self) -> (usize, usize) {
+        match self {
+            BuildNode::Leaf { .. } => (0, 1),
+            BuildNode::Inner { counts, .. } => *counts,
+        }
+    }
+
+    fn inner(bounds: Aabb, children: Vec<BuildNode>) -> BuildNode {
+        let counts = children.iter().fold((1, 0), |(n, l), c| {
+            let (cn, cl) = c.counts();
+            (n + cn, l + cl)
+        });
+        BuildNode::Inner {
+            bounds,
+            children,
+            counts,
+        }
+    }
+}
+
+fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize) -> BuildNode {
+    let bounds = ext.aabb();
+    if refs.len() <= LEAF_SIZE {
+        return BuildNode::Leaf {
+            bounds,
+            start,
+            count: refs.len(),
+        };
+    }
+    // Up to eight parts: keep splitting the part with the largest area that can still be split.
+    let mut parts: ArrayVec<(usize, usize, Extent), WIDTH> = ArrayVec::new();
+    parts.push((0, refs.len(), ext));
+    while parts.len() < WIDTH {
+        let Some(k) = (0..parts.len())
+            .filter(|&k| parts[k].1 - parts[k].0 > LEAF_SIZE)
+            .max_by(|&a, &b| parts[a].2.half_area().total_cmp(&parts[b].2.half_area()))
+        else {
+            break;
+        };
+        let (s, e, pext) = parts[k];
+        let (m, l, r) = split(&mut refs[s..e], &pext, depth);
+        parts[k] = (s, s + m, l);
+        parts.push((s + m, e, r));
+    }
+    parts.sort_by_key(|p| p.0);
+    // Disjoint slices for the children.
+    let mut slices: ArrayVec<_, WIDTH> = ArrayVec::new();
+    let mut rest = &mut refs[..];
+    let mut offset = 0;
+    for &(s, e, pext) in &parts {
+        let (_, tail) = rest.split_at_mut(s - offset);
+        let (mine, tail) = tail.split_at_mut(e - s);
+        slices.push((mine, start + s, pext));
+        rest = tail;
+        offset = e;
+    }
+    let total: usize = slices.iter().map(|(s, _, _)| s.len()).sum();
+    let children: Vec<BuildNode> = if total > PARALLEL_THRESHOLD {
+        slices
+            .into_iter()
+            .collect::<Vec<_>>()
+            .into_par_iter()
+            .map(|(sl, st, ex)| build_node(sl, st, ex, depth + 1))
+            .collect()
+    } else {
+        slices
+            .into_iter()
+            .map(|(sl, st, ex)| build_node(sl, st, ex, depth + 1))
+            .collect()
+    };
+    BuildNode::inner(bounds, children)
+}
+
+impl<L: super::leaf::Leaf> WideBvh<L> {
+    /// The tree over `prims`; an error when there are more than [`MAX_PRIMITIVES`].
+    pub fn build<P: Primitives<Leaf = L>>(prims: &P) -> Result<Self> {
+        if prims.len() == 0 {
+            return Ok(WideBvh {
+                nodes: PageBuffer::zeroed(0),
+                leaves: PageBuffer::zeroed(0),
+            });
+        }
+        if prims.len() > MAX_PRIMITIVES {
+            return Err(Error::InvalidInput(format!(
+                "{} primitives of one kind are more than the native BVH holds ({MAX_PRIMITIVES}); \
+                 try --backend embree",
+                prims.len()
+            )));
+        }
+        let mut refs = prims.prim_refs();
+        let ext = Extent::of_all(&refs);
+        let root = match build_node(&mut refs, 0, ext, 0) {
+            leaf @ BuildNode::Leaf { .. } => BuildNode::inner(leaf.bounds(), vec![leaf]),
+            inner => inner,
+        };
+        let (inner, leaves) = root.counts();
+        let mut bvh = WideBvh {
+            nodes: PageBuffer::zeroed(inner),
+            leaves: PageBuffer::zeroed(leaves),
+        };
+        let out = Flat {
+            nodes: &mut bvh.nodes,
+            leaves: &mut bvh.leaves,
+            node_base: 0,
+            leaf_base: 0,
+        };
+        flatten(&root, out, &refs, prims);
+        Ok(bvh)
+    }
+}
+
+/// A subtree's share of the node and leaf arrays, and the indices of their first elements.
+struct Flat<'a, L> {
+    nodes: &'a mut [Node8],
+    leaves: &'a mut [L],
+    node_base: usize,
+    leaf_base: usize,
+}
+
+/// Writes inner node `node` and its subtree depth first into `out`, which holds exactly its
+/// share: the node first, then each child's subtree (or leaf) in child order.
+fn flatten<P: Primitives>(node: &BuildNode, out: Flat<P::Leaf>, refs: &[PrimRef], prims: &P) {
+    let BuildNode::Inner {
+        children,
+        counts: (_, subtree_leaves),
+        ..
+    } = node
+    else {
+        unreachable!("flatten is called on inner nodes")
+    };
+    let Some((me, mut nodes)) = out.nodes.split_first_mut() else {
+        unreachable!("a subtree's share holds its root")
+    };
+    let mut leaves = out.leaves;
+    let (mut node_at, mut leaf_at) = (out.node_base + 1, out.leaf_base);
+    let mut n = Node8::empty();
+    let mut subtrees: ArrayVec<(&BuildNode, Flat<P::Leaf>), WIDTH> = ArrayVec::new();
+    for (lane, child) in children.iter().enumerate() {
+        let (child_nodes, child_leaves) = child.counts();
+        let (my_nodes, rest) = std::mem::take(&mut nodes).split_at_mut(child_nodes);
+        nodes = rest;
+        let (my_leaves, rest) = std::mem::take(&mut leaves).split_at_mut(child_leaves);
+        leaves = rest;
+        let index = match child {
+            BuildNode::Leaf { start, count, .. } => {
+                my_leaves[0] = prims.leaf(&refs[*start..start + count]);
+                LEAF_BIT | leaf_at as u32
+            }
+            BuildNode::Inner { .. } => {
+                subtrees.push((
+                    child,
+                    Flat {
+                        nodes: my_nodes,
+                        leaves: my_leaves,
+                        node_base: node_at,
+                        leaf_base: leaf_at,
+                    },
+                ));
+                node_at as u32
+            }
+        };
+        n.set_child(lane, child.bounds(), index);
+        node_at += child_nodes;
+        leaf_at += child_leaves;
+    }
+    *me = n;
+    if *subtree_leaves > PARALLEL_FLATTEN {
+        subtrees
+            .into_iter()
+            .collect::<Vec<_>>()
+            .into_par_iter()
+            .for_each(|(child, out)| flatten(child, out, refs, prims));
+    } else {
+        for (child, out) in subtrees {
+            flatten(child, out, refs, prims);
+        }
+    }
+}

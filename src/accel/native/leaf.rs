@@ -1,0 +1,51 @@
+//! What the tree is generic over: the primitives it is built from, and how its leaves store and
+//! test them. Triangles (`tri4.rs`) and spheres (`sphere4.rs`) are the two kinds of leaf.
+
+use super::prim_ref::PrimRef;
+use crate::geometry::{Hit, Ray};
+use glam::Vec4;
+
+/// Up to `LEAF_SIZE` primitives stored together and tested at once.
+pub(crate) trait Leaf: bytemuck::Pod + Send + Sync {
+    /// What a ray needs to test this kind of leaf, set up at the first leaf it reaches.
+    type RayData;
+    fn prepare(ray: &Ray) -> Self::RayData;
+    /// Per lane: whether it is hit with `t` in `(t_min, t_max)` (bit `lane` of the mask), and
+    /// `t`, `u`, `v` (valid where hit).
+    fn intersect(&self, r: &Self::RayData, ray: &Ray, t_min: f32, t_max: f32) -> LaneHits;
+    /// The hit record of lane `lane`, hit at `t` with barycentrics `u`, `v`.
+    fn hit(&self, lane: usize, ray: &Ray, t: f32, u: f32, v: f32) -> Hit;
+    /// Lanes holding a primitive.
+    #[cfg(test)]
+    fn occupied(&self) -> usize;
+}
+
+/// Which lanes of a leaf a ray hits, and where.
+pub(crate) struct LaneHits {
+    pub mask: u32,
+    pub t: Vec4,
+    pub u: Vec4,
+    pub v: Vec4,
+}
+
+impl LaneHits {
+    pub const NONE: LaneHits = LaneHits {
+        mask: 0,
+        t: Vec4::ZERO,
+        u: Vec4::ZERO,
+        v: Vec4::ZERO,
+    };
+}
+
+/// The primitives a tree is built over, read in place.
+pub(crate) trait Primitives: Sync {
+    type Leaf: Leaf;
+    fn len(&self) -> usize;
+    /// A reference for every primitive.
+    fn prim_refs(&self) -> Vec<PrimRef>;
+    /// The leaf holding these (at most `LEAF_SIZE`, at least one) primitives.
+    fn leaf(&self, refs: &[PrimRef]) -> Self::Leaf;
+}
+
+/// A lane's ids when it holds no primitive.
+pub(crate) const NO_PRIMITIVE: [u32; 2] = [u32::MAX; 2];

@@ -1,0 +1,126 @@
+//! The native backend: an 8-wide BVH, generic over its kind of leaf, built twice, once over the
+//! scene's triangles (four to a leaf, tested in SIMD lanes, `tri4.rs`) and once over its spheres
+//! (`sphere4.rs`). Planes are unbounded and few, so they are tested directly. Every primitive
+//! test is the function Embree's user-geometry callbacks (or, for triangles, the scalar test of
+//! `geometry::triangle`) compute, so the two backends answer alike. See docs/ARCHITECTURE.md.
+//!
+//! - `prim_ref.rs`: the boxes the builder sorts; `sah.rs`: where to split a node;
+//!   `build.rs`: the top-down build, the layout, and the proof of the stack bound;
+//! - `node.rs`: the node layout and its box test; `traverse.rs`: closest and any-hit queries;
+//! - `leaf.rs`: the traits a kind of primitive implements; `triangles.rs`, `tri4.rs`,
+//!   `sphere4.rs`: the two kinds; `page_buffer.rs`: the arrays' memory.
+
+mod build;
+mod leaf;
+mod node;
+mod page_buffer;
+mod prim_ref;
+mod sah;
+mod sphere4;
+#[cfg(test)]
+mod tests;
+mod traverse;
+mod tri4;
+mod triangles;
+
+use crate::accel::{Accel, Backend};
+use crate::error::Result;
+use crate::geometry::{Hit, Plane, Ray};
+use crate::scene::{Scene, Shape};
+use node::Node8;
+use page_buffer::PageBuffer;
+use sphere4::{Sphere4, SphereSource};
+use tri4::Tri4;
+use triangles::TriangleSource;
+
+pub use build::MAX_PRIMITIVES;
+
+/// Primitives per leaf.
+pub(crate) const LEAF_SIZE: usize = 4;
+
+/// A tree of [`Node8`] nodes over leaves of kind `L`, both arrays in depth-first order.
+pub(crate) struct WideBvh<L: bytemuck::Pod> {
+    nodes: PageBuffer<Node8>,
+    leaves: PageBuffer<L>,
+}
+
+impl<L: bytemuck::Pod> WideBvh<L> {
+    fn memory_bytes(&self) -> usize {
+        self.nodes.memory_bytes() + self.leaves.memory_bytes()
+    }
+}
+
+/// The native acceleration structure of a scene.
+pub struct NativeAccel {
+    triangles: WideBvh<Tri4>,
+    spheres: WideBvh<Sphere4>,
+    planes: Vec<(u32, Plane)>,
+}
+
+impl NativeAccel {
+    /// Builds on the current rayon pool (`ThreadPool::install` limits its threads).
+    pub fn build(scene: &Scene) -> Result<NativeAccel> {
+        let mut meshes = Vec::new();
+        let mut spheres = Vec::new();
+        let mut planes = Vec::new();
+        for (gid, o) in scene.objects.iter().enumerate() {
+            let geom_id = gid as u32;
+            match &o.shape {
+                Shape::Mesh(m) => meshes.push((geom_id, m)),
+                Shape::Sphere(s) => spheres.push((geom_id, *s)),
+                Shape::Plane(p) => planes.push((geom_id, *p)),
+            }
+        }
+        let triangles = TriangleSource::new(meshes);
+        let spheres = SphereSource(spheres);
+        let (triangles, spheres) = rayon::join(|| WideBvh::build(&triangles), || WideBvh::build(&spheres));
+        Ok(NativeAccel {
+            triangles: triangles?,
+            spheres: spheres?,
+            planes,
+        })
+    }
+}
+
+impl Accel for NativeAccel {
+    fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        let mut best: Option<Hit> = None;
+        let mut t_max = t_max;
+        for (geom_id, p) in &self.planes {
+            if let Some(t) = p.intersect(ray, t_min, t_max) {
+                t_max = t;
+                best = Some(Hit {
+                    t,
+                    geom_id: *geom_id,
+                    prim_id: 0,
+                    u: 0.0,
+                    v: 0.0,
+                    ng: p.normal,
+                });
+            }
+        }
+        if let Some(h) = self.spheres.closest(ray, t_min, t_max) {
+            t_max = h.t;
+            best = Some(h);
+        }
+        self.triangles.closest(ray, t_min, t_max).or(best)
+    }
+
+    fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+        self.planes
+            .iter()
+            .any(|(_, p)| p.intersect(ray, t_min, t_max).is_some())
+            || self.spheres.any(ray, t_min, t_max)
+            || self.triangles.any(ray, t_min, t_max)
+    }
+
+    fn backend(&self) -> Backend {
+        Backend::Native
+    }
+
+    fn memory_bytes(&self) -> usize {
+        self.triangles.memory_bytes()
+            + self.spheres.memory_bytes()
+            + self.planes.capacity() * std::mem::size_of::<(u32, Plane)>()
+    }
+}

@@ -1,0 +1,196 @@
+//! Choosing where to split a node: binned SAH over all three axes (Wald, "On fast Construction of
+//! SAH-based Bounding Volume Hierarchies", 2007), and a median split that bounds the depth.
+
+use super::prim_ref::{half_area, Extent, PrimRef, PARALLEL_BINNING};
+use super::LEAF_SIZE;
+use glam::{Vec3, Vec4};
+use rayon::prelude::*;
+
+/// SAH bins: many where a split decides the fate of many primitives, few in the small nodes
+/// at the bottom, which are most of the nodes and where clearing and sweeping the bins
+/// would cost more than binning the primitives.
+const BINS_LARGE: usize = 32;
+const BINS: usize = 16;
+const BINS_SMALL: usize = 8;
+/// Node sizes (primitives) from which the larger bin counts are used.
+const LARGE_NODE: usize = 1 << 14;
+const SMALL_NODE: usize = 64;
+
+/// From this node depth on, splits are median splits by count, which halve every part: see
+/// `MAX_TREE_DEPTH` in `build.rs` for the bound this gives.
+pub(crate) const MAX_SAH_DEPTH: usize = 24;
+
+/// Splits `refs` (extent `ext`) in two in place: the left side's length and both sides'
+/// extents. The left side is never empty and never everything.
+pub(crate) fn split(refs: &mut [PrimRef], ext: &Extent, depth: usize) -> (usize, Extent, Extent) {
+    let n = refs.len();
+    let sah = if depth >= MAX_SAH_DEPTH {
+        None
+    } else {
+        match n {
+            n if n >= LARGE_NODE => sah_partition::<BINS_LARGE>(refs, ext),
+            n if n >= SMALL_NODE => sah_partition::<BINS>(refs, ext),
+            _ => sah_partition::<BINS_SMALL>(refs, ext),
+        }
+    };
+    match sah {
+        Some((m, l, r)) if m > 0 && m < n => (m, l, r),
+        _ => median_partition(refs, ext),
+    }
+}
+
+/// The axis along which `e` is longest (the first of equals).
+pub(crate) fn widest_axis(e: Vec3) -> usize {
+    if e.x >= e.y && e.x >= e.z {
+        0
+    } else if e.y >= e.z {
+        1
+    } else {
+        2
+    }
+}
+
+/// Splits in the middle by count along the widest centroid axis: both sides get half.
+fn median_partition(refs: &mut [PrimRef], ext: &Extent) -> (usize, Extent, Extent) {
+    let axis = widest_axis((ext.chi - ext.clo).truncate());
+    let mid = refs.len() / 2;
+    refs.select_nth_unstable_by(mid, |a, b| a.centroid2()[axis].total_cmp(&b.centroid2()[axis]));
+    (mid, Extent::of(&refs[..mid]), Extent::of(&refs[mid..]))
+}
+
+/// Bin coordinates run from 0 to `BINS − 1` over the centroid box and round to the nearest
+/// bin (so the end bins are half as wide): adding 2²³ to a float in that range leaves the
+/// rounded whole number in the low mantissa bits, without the branches and compares of a
+/// saturating `as` cast. Any monotonic binning is a valid one; binning and partitioning just
+/// have to agree, so both use `bin`.
+const TWO_23: f32 = 8_388_608.0;
+
+/// The scale from centroid offsets to bin coordinates.
+fn bin_scale<const BINS: usize>(ext: &Extent) -> Vec4 {
+    let size = ext.chi - ext.clo;
+    Vec4::select(
+        size.cmpgt(Vec4::ZERO),
+        Vec4::splat((BINS - 1) as f32) / size,
+        Vec4::ZERO,
+    )
+}
+
+/// The bin of one centroid coordinate `c` (`lo` and `scale` along the same axis).
+#[inline(always)]
+fn bin<const BINS: usize>(c: f32, lo: f32, scale: f32) -> usize {
+    let f = ((c - lo) * scale).max(0.0).min((BINS - 1) as f32);
+    (f + TWO_23).to_bits() as usize % BINS
+}
+
+/// The bins of centroid `c` along the three axes: [`bin`] lane by lane, in SIMD.
+#[inline(always)]
+fn bins_of<const BINS: usize>(c: Vec4, lo: Vec4, scale: Vec4) -> [usize; 3] {
+    let f = ((c - lo) * scale).max(Vec4::ZERO).min(Vec4::splat((BINS - 1) as f32));
+    let bits = (f + Vec4::splat(TWO_23)).to_array();
+    let lane = |x: f32| x.to_bits() as usize % BINS;
+    [lane(bits[0]), lane(bits[1]), lane(bits[2])]
+}
+
+/// The best binned-SAH split of `refs` (centroid box `ext`), partitioned in place: the left
+/// side's length and both sides' extents, or `None` when every centroid coincides.
+fn sah_partition<const BINS: usize>(refs: &mut [PrimRef], ext: &Extent) -> Option<(usize, Extent, Extent)> {
+    let size = ext.chi - ext.clo;
+    let scale = bin_scale::<BINS>(ext);
+    let bin_refs = |refs: &[PrimRef]| Bins::<BINS>::of(refs, ext.clo, scale);
+    // The largest nodes, near the root, are binned on all threads: until the root's children
+    // exist there is nothing else for the other threads to do.
+    let Bins { lo, hi, count } = if refs.len() >= PARALLEL_BINNING {
+        refs.par_chunks(PARALLEL_BINNING / 4)
+            .map(bin_refs)
+            .reduce(Bins::empty, |a, b| a.merge(&b))
+    } else {
+        bin_refs(refs)
+    };
+    let mut best: Option<(f32, usize, usize)> = None;
+    for axis in 0..3 {
+        if size[axis] <= 0.0 {
+            continue;
+        }
+        let mut right = [(0.0f32, 0u32); BINS];
+        let (mut l, mut h, mut c) = (Vec4::splat(f32::INFINITY), Vec4::splat(f32::NEG_INFINITY), 0);
+        for i in (1..BINS).rev() {
+            l = l.min(lo[axis][i]);
+            h = h.max(hi[axis][i]);
+            c += count[axis][i];
+            right[i] = (if c > 0 { half_area(l, h) } else { 0.0 }, c);
+        }
+        let (mut l, mut h, mut c) = (Vec4::splat(f32::INFINITY), Vec4::splat(f32::NEG_INFINITY), 0);
+        for i in 0..BINS - 1 {
+            l = l.min(lo[axis][i]);
+            h = h.max(hi[axis][i]);
+            c += count[axis][i];
+            let (ra, rc) = right[i + 1];
+            if c == 0 || rc == 0 {
+                continue;
+            }
+            // Leaves are tested `LEAF_SIZE` primitives at a time: cost in units of leaves.
+            let cost = half_area(l, h) * (c as usize).div_ceil(LEAF_SIZE) as f32
+                + ra * (rc as usize).div_ceil(LEAF_SIZE) as f32;
+            if best.is_none_or(|(bc, _, _)| cost < bc) {
+                best = Some((cost, axis, i + 1));
+            }
+        }
+    }
+    let (_, axis, boundary) = best?;
+    // Branch-free Lomuto partition: every element is swapped with the first right-hand one,
+    // which is harmless when it belongs on the right too, and the boundary advances when it
+    // belongs on the left. (The side is a coin toss to the branch predictor.)
+    let (lo, scale) = (ext.clo[axis], scale[axis]);
+    let mut store = 0;
+    for i in 0..refs.len() {
+        let r = refs[i];
+        let is_left = bin::<BINS>(r.centroid2()[axis], lo, scale) < boundary;
+        refs[i] = refs[store];
+        refs[store] = r;
+        store += is_left as usize;
+    }
+    debug_assert_eq!(store, count[axis][..boundary].iter().sum::<u32>() as usize);
+    let (l, r) = refs.split_at(store);
+    Some((store, Extent::of_all(l), Extent::of_all(r)))
+}
+
+/// Per axis and bin: the bounds and number of the references whose centroids fall in it.
+struct Bins<const BINS: usize> {
+    lo: [[Vec4; BINS]; 3],
+    hi: [[Vec4; BINS]; 3],
+    count: [[u32; BINS]; 3],
+}
+
+impl<const BINS: usize> Bins<BINS> {
+    fn empty() -> Self {
+        Bins {
+            lo: [[Vec4::splat(f32::INFINITY); BINS]; 3],
+            hi: [[Vec4::splat(f32::NEG_INFINITY); BINS]; 3],
+            count: [[0; BINS]; 3],
+        }
+    }
+
+    fn of(refs: &[PrimRef], clo: Vec4, scale: Vec4) -> Self {
+        let mut bins = Self::empty();
+        for r in refs {
+            let b = bins_of::<BINS>(r.centroid2(), clo, scale);
+            for (axis, &k) in b.iter().enumerate() {
+                bins.lo[axis][k] = bins.lo[axis][k].min(r.lo);
+                bins.hi[axis][k] = bins.hi[axis][k].max(r.hi);
+                bins.count[axis][k] += 1;
+            }
+        }
+        bins
+    }
+
+    fn merge(mut self, o: &Self) -> Self {
+        for axis in 0..3 {
+            for k in 0..BINS {
+                self.lo[axis][k] = self.lo[axis][k].min(o.lo[axis][k]);
+                self.hi[axis][k] = self.hi[axis][k].max(o.hi[axis][k]);
+                self.count[axis][k] += o.count[axis][k];
+            }
+        }
+        self
+    }
+}

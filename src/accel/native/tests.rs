@@ -1,0 +1,293 @@
+//! The native BVH against brute force, and its depth bound against adversarial input.
+
+use super::build::{MAX_INTERIOR_LEVELS, STACK_SIZE};
+use super::leaf::Leaf;
+use super::node::{EMPTY, LEAF_BIT};
+use super::*;
+use crate::geometry::triangle::{self, RayShear};
+use crate::geometry::Sphere;
+use crate::scene::{Mesh, Object};
+use glam::Vec3;
+
+struct Lcg(u64);
+impl Lcg {
+    fn f(&mut self) -> f32 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 40) as f32 / (1u64 << 24) as f32
+    }
+    fn v(&mut self, s: f32) -> Vec3 {
+        Vec3::new(self.f() - 0.5, self.f() - 0.5, self.f() - 0.5) * s
+    }
+}
+
+fn soup(n: usize, spheres: usize, rng: &mut Lcg) -> Scene {
+    let mut pos = Vec::new();
+    let mut idx = Vec::new();
+    for i in 0..n {
+        let c = rng.v(10.0);
+        for _ in 0..3 {
+            let p = c + rng.v(1.0);
+            pos.extend([p.x, p.y, p.z]);
+        }
+        let k = 3 * i as u32;
+        idx.extend([k, k + 1, k + 2]);
+    }
+    let (mesh, _) = Mesh::new("soup", pos, vec![], idx).unwrap();
+    let mut scene = Scene {
+        materials: vec![crate::scene::Material::default_grey()],
+        ..Default::default()
+    };
+    scene.objects.push(Object {
+        shape: Shape::Mesh(mesh),
+        material: 0,
+    });
+    for _ in 0..spheres {
+        scene.objects.push(Object {
+            shape: Shape::Sphere(Sphere::new(rng.v(10.0), 0.2 + rng.f())),
+            material: 0,
+        });
+    }
+    scene.finish().unwrap();
+    scene
+}
+
+/// The closest hit by testing every primitive: the ground truth for the BVH.
+fn brute_force(scene: &Scene, ray: &Ray) -> Option<(u32, u32, f32)> {
+    let sh = RayShear::new(ray);
+    let mut best: Option<(u32, u32, f32)> = None;
+    for (g, o) in scene.objects.iter().enumerate() {
+        let t_max = best.map_or(f32::INFINITY, |b| b.2);
+        match &o.shape {
+            Shape::Mesh(m) => {
+                for p in 0..m.triangle_count() as u32 {
+                    let [a, b, c] = m.triangle(p);
+                    let t_max = best.map_or(f32::INFINITY, |b| b.2);
+                    if let Some((t, _, _)) = triangle::intersect(&sh, a, b, c, 0.0, t_max) {
+                        best = Some((g as u32, p, t));
+                    }
+                }
+            }
+            Shape::Sphere(s) => {
+                if let Some(t) = s.intersect(ray, 0.0, t_max) {
+                    best = Some((g as u32, 0, t));
+                }
+            }
+            Shape::Plane(p) => {
+                if let Some(t) = p.intersect(ray, 0.0, t_max) {
+                    best = Some((g as u32, 0, t));
+                }
+            }
+        }
+    }
+    best
+}
+
+#[test]
+fn bvh_matches_brute_force_on_random_soups() {
+    let mut rng = Lcg(42);
+    for (n, spheres) in [(1, 0), (7, 2), (300, 5), (5000, 20)] {
+        let scene = soup(n, spheres, &mut rng);
+        let bvh = NativeAccel::build(&scene).unwrap();
+        for _ in 0..2000 {
+            let ray = Ray::new(rng.v(24.0), rng.v(2.0));
+            let want = brute_force(&scene, &ray);
+            let got = bvh.intersect(&ray, 0.0, f32::INFINITY);
+            match (want, got) {
+                (None, None) => {}
+                (Some((g, p, t)), Some(h)) => {
+                    assert_eq!((g, p), (h.geom_id, h.prim_id), "n={n}");
+                    assert_eq!(t, h.t);
+                }
+                other => panic!("n={n}: brute force and BVH disagree: {other:?}"),
+            }
+            assert_eq!(bvh.occluded(&ray, 0.0, f32::INFINITY), want.is_some());
+            if let Some((_, _, t)) = want {
+                // Limited to just before the closest hit, nothing is hit.
+                assert!(!bvh.occluded(&ray, 0.0, t * 0.999));
+            }
+        }
+    }
+}
+
+#[test]
+fn empty_scene_has_no_hits() {
+    let scene = Scene::default();
+    let bvh = NativeAccel::build(&scene).unwrap();
+    let ray = Ray::new(Vec3::ZERO, Vec3::X);
+    assert!(bvh.intersect(&ray, 0.0, f32::INFINITY).is_none());
+    assert!(!bvh.occluded(&ray, 0.0, f32::INFINITY));
+}
+
+#[test]
+fn a_deep_unbalanced_tree_fits_the_traversal_stack() {
+    // Exponentially spaced triangles: binned SAH splits off a few far ones at a time, so
+    // the tree is as deep as the depth cap allows, then median splits take over.
+    let mut pos = Vec::new();
+    for k in 0..800 {
+        let x = 1.1f32.powi(k);
+        pos.extend([x, -0.1 * x, -0.1 * x, x, 0.1 * x, -0.1 * x, x, 0.0, 0.1 * x]);
+    }
+    let idx: Vec<u32> = (0..pos.len() as u32 / 3).collect();
+    let (mesh, _) = Mesh::new("deep", pos, vec![], idx).unwrap();
+    let mut scene = Scene::default();
+    scene.objects.push(Object {
+        shape: Shape::Mesh(mesh),
+        material: 0,
+    });
+    let bvh = NativeAccel::build(&scene).unwrap();
+    let depth = interior_levels(&bvh.triangles);
+    assert!(depth > 20, "the input should make a deep tree, got {depth} levels");
+    let mut rng = Lcg(7);
+    for k in 0..800 {
+        // From behind triangle k's plane, straight at it, and a random ray from there.
+        let x = 1.1f32.powi(k);
+        let axial = Ray::new(Vec3::new(0.999 * x, 0.0, 0.0), Vec3::X);
+        let random = Ray::new(Vec3::new(0.5 * x, 0.0, 0.0), rng.v(2.0));
+        for ray in [axial, random] {
+            let want = brute_force(&scene, &ray).map(|(g, p, _)| (g, p));
+            let got = bvh.intersect(&ray, 0.0, f32::INFINITY).map(|h| (h.geom_id, h.prim_id));
+            assert_eq!(want, got, "triangle {k}");
+            assert_eq!(bvh.occluded(&ray, 0.0, f32::INFINITY), want.is_some());
+        }
+    }
+}
+
+#[test]
+fn many_coincident_centroids_build_a_bounded_tree() {
+    // Identical triangles: no SAH split exists; the build must still terminate with small leaves.
+    let pos: Vec<f32> = (0..3000)
+        .flat_map(|i| [(i % 3) as f32, ((i % 3) == 1) as u8 as f32, 0.0])
+        .collect();
+    let idx: Vec<u32> = (0..3000u32).collect();
+    let (mesh, _) = Mesh::new("same", pos, vec![], idx).unwrap();
+    let mut scene = Scene::default();
+    scene.objects.push(Object {
+        shape: Shape::Mesh(mesh),
+        material: 0,
+    });
+    let bvh = NativeAccel::build(&scene).unwrap();
+    let ray = Ray::new(Vec3::new(0.3, 0.3, 1.0), -Vec3::Z);
+    assert!(bvh.intersect(&ray, 0.0, f32::INFINITY).is_some());
+    assert!(max_leaf_lanes(&bvh.triangles) <= LEAF_SIZE);
+    // And spheres: identical spheres have coincident centroids too.
+    let mut scene = Scene::default();
+    for _ in 0..100 {
+        scene.objects.push(Object {
+            shape: Shape::Sphere(Sphere::new(Vec3::ZERO, 1.0)),
+            material: 0,
+        });
+    }
+    let bvh = NativeAccel::build(&scene).unwrap();
+    assert!(max_leaf_lanes(&bvh.spheres) <= LEAF_SIZE);
+    let hit = bvh.intersect(&Ray::new(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z), 0.0, f32::INFINITY);
+    assert_eq!(hit.map(|h| h.t), Some(4.0));
+}
+
+/// Interior levels on the longest path from the root.
+fn interior_levels<L: Leaf>(bvh: &WideBvh<L>) -> usize {
+    fn below<L: Leaf>(bvh: &WideBvh<L>, index: u32) -> usize {
+        if index == EMPTY || index & LEAF_BIT != 0 {
+            return 0;
+        }
+        let children = bvh.nodes[index as usize].children;
+        1 + children.iter().map(|&c| below(bvh, c)).max().unwrap_or(0)
+    }
+    if bvh.nodes.is_empty() {
+        0
+    } else {
+        below(bvh, 0)
+    }
+}
+
+fn max_leaf_lanes<L: Leaf>(bvh: &WideBvh<L>) -> usize {
+    bvh.leaves.iter().map(Leaf::occupied).max().unwrap_or(0)
+}
+
+#[test]
+fn the_stack_bound_covers_the_deepest_tree_the_builder_can_make() {
+    // (WIDTH - 1) entries per interior level, plus one.
+    assert_eq!(STACK_SIZE, 7 * MAX_INTERIOR_LEVELS + 1);
+    assert_eq!(MAX_INTERIOR_LEVELS, 24 + 28);
+}
+
+/// A mesh of the given triangles (flat positions, three vertices each) and index list.
+fn mesh_scene(pos: Vec<f32>, idx: Vec<u32>) -> Scene {
+    let (mesh, _) = Mesh::new("adversarial", pos, vec![], idx).unwrap();
+    let mut scene = Scene::default();
+    scene.objects.push(Object {
+        shape: Shape::Mesh(mesh),
+        material: 0,
+    });
+    scene
+}
+
+/// Triangles along +x at exponentially growing distances, each facing the x axis.
+fn exponential_chain(n: i32, pos: &mut Vec<f32>) {
+    for k in 0..n {
+        let x = 1.1f32.powi(k);
+        pos.extend([x, -0.1 * x, -0.1 * x, x, 0.1 * x, -0.1 * x, x, 0.0, 0.1 * x]);
+    }
+}
+
+#[test]
+fn a_tree_from_adversarial_input_stays_within_its_depth_bound() {
+    let mut rng = Lcg(3);
+    let mut cases: Vec<(&str, Scene)> = Vec::new();
+    // Exponentially spaced triangles: binned SAH peels a few far ones off at a time.
+    let mut pos = Vec::new();
+    exponential_chain(800, &mut pos);
+    let n = pos.len() as u32 / 3;
+    cases.push(("exponential", mesh_scene(pos, (0..n).collect())));
+    // Clusters within clusters, eight scales of a thousandfold each (down to f32's resolution).
+    let mut pos = Vec::new();
+    for _ in 0..60_000 {
+        let mut c = Vec3::ZERO;
+        let mut scale = 1.0f32;
+        for _ in 0..(rng.f() * 8.0) as usize {
+            c += rng.v(scale);
+            scale *= 0.03;
+        }
+        for _ in 0..3 {
+            let p = c + rng.v(scale * 0.1);
+            pos.extend([p.x, p.y, p.z]);
+        }
+    }
+    let n = pos.len() as u32 / 3;
+    cases.push(("nested clusters", mesh_scene(pos, (0..n).collect())));
+    // Two million copies of one triangle (no split separates them: median splits all the way
+    // down), at the near end of an exponential chain.
+    let mut pos = vec![0.0, -0.5, -0.5, 0.0, 0.5, -0.5, 0.0, 0.0, 0.5];
+    exponential_chain(400, &mut pos);
+    let n = pos.len() as u32 / 3;
+    let mut idx: Vec<u32> = (0..n).collect();
+    for _ in 0..2_000_000 {
+        idx.extend([0, 1, 2]);
+    }
+    cases.push(("duplicates", mesh_scene(pos, idx)));
+
+    let mut deepest = 0;
+    for (name, scene) in &cases {
+        let bvh = NativeAccel::build(scene).unwrap();
+        let levels = interior_levels(&bvh.triangles);
+        assert!(levels <= MAX_INTERIOR_LEVELS, "{name}: {levels} levels");
+        deepest = deepest.max(levels);
+        // Rays from all over at the geometry, with both queries, against brute force.
+        let mut rays = vec![Ray::new(Vec3::new(-1.0, 0.01, 0.02), Vec3::X)];
+        // (Fewer for the big case: brute force there is two million tests a ray.)
+        let count = if scene.triangle_count() > 100_000 { 40 } else { 300 };
+        for _ in 0..count {
+            rays.push(Ray::new(rng.v(4.0), rng.v(2.0)));
+            rays.push(Ray::new(rng.v(0.01), rng.v(2.0)));
+        }
+        for ray in rays {
+            let want = brute_force(scene, &ray);
+            let got = bvh.intersect(&ray, 0.0, f32::INFINITY);
+            assert_eq!(want.map(|w| w.2), got.map(|h| h.t), "{name}: {ray:?}");
+            assert_eq!(bvh.occluded(&ray, 0.0, f32::INFINITY), want.is_some(), "{name}");
+        }
+    }
+    assert!(deepest > 20, "the inputs should make deep trees, got {deepest} levels");
+}

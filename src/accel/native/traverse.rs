@@ -1,0 +1,126 @@
+//! Front-to-back traversal: all eight boxes of a node tested at once, the hit children visited
+//! nearest first, subtrees entered beyond the closest hit skipped, and an early exit for
+//! `any`. The stack is a fixed array whose size [`STACK_SIZE`] is proven large enough in
+//! `build.rs`.
+
+use super::build::STACK_SIZE;
+use super::leaf::Leaf;
+use super::node::{BoxRay, Node8, LEAF_BIT};
+use super::WideBvh;
+use crate::geometry::{Hit, Ray};
+use arrayvec::ArrayVec;
+
+impl<L: Leaf> WideBvh<L> {
+    /// The closest hit with `t` in `(t_min, t_max)`.
+    pub fn closest(&self, ray: &Ray, t_min: f32, mut t_max: f32) -> Option<Hit> {
+        if self.nodes.is_empty() {
+            return None;
+        }
+        let br = BoxRay::new(ray);
+        // The leaf test's set-up waits for the first leaf: many rays reach none.
+        let mut prepared: Option<L::RayData> = None;
+        // The arrays as plain slices once, not through `PageBuffer`'s deref at every step.
+        let (nodes, leaves): (&[Node8], &[L]) = (&self.nodes, &self.leaves);
+        let mut best: Option<(usize, usize, f32, f32)> = None; // (leaf, lane, u, v)
+                                                               // Uninitialised storage: zeroing the whole array per ray would cost more than a node.
+        let mut stack: ArrayVec<(u32, f32), STACK_SIZE> = ArrayVec::new();
+        stack.push((0, t_min));
+        while let Some((mut index, entry)) = stack.pop() {
+            if entry > t_max {
+                continue; // entered beyond the closest hit found since it was pushed
+            }
+            loop {
+                if index & LEAF_BIT != 0 {
+                    let leaf = (index & !LEAF_BIT) as usize;
+                    let r = prepared.get_or_insert_with(|| L::prepare(ray));
+                    let hits = leaves[leaf].intersect(r, ray, t_min, t_max);
+                    let mut mask = hits.mask;
+                    while mask != 0 {
+                        let lane = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        if hits.t[lane] < t_max {
+                            t_max = hits.t[lane];
+                            best = Some((leaf, lane, hits.u[lane], hits.v[lane]));
+                        }
+                    }
+                    break;
+                }
+                let node = &nodes[index as usize];
+                let (dist, mut mask) = br.test(node, t_min, BoxRay::far_limit(t_max));
+                if mask == 0 {
+                    break;
+                }
+                // Visit the nearest hit child now; push the others far-to-near.
+                let first = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                if mask == 0 {
+                    index = node.children[first];
+                    continue;
+                }
+                let second = mask.trailing_zeros() as usize;
+                if mask & (mask - 1) == 0 {
+                    // Two children, the commonest case after one: no sorting.
+                    let (a, b) = (
+                        (node.children[first], dist[first]),
+                        (node.children[second], dist[second]),
+                    );
+                    // Which is nearer is a coin toss to the branch predictor: select instead.
+                    let swap = b.1 < a.1;
+                    stack.push(std::hint::select_unpredictable(swap, a, b));
+                    index = std::hint::select_unpredictable(swap, b.0, a.0);
+                    continue;
+                }
+                let base = stack.len();
+                stack.push((node.children[first], dist[first]));
+                while mask != 0 {
+                    let lane = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    stack.push((node.children[lane], dist[lane]));
+                    // Insertion into the new entries, kept farthest first.
+                    let new = &mut stack[base..];
+                    let mut j = new.len() - 1;
+                    while j > 0 && new[j - 1].1 < new[j].1 {
+                        new.swap(j - 1, j);
+                        j -= 1;
+                    }
+                }
+                match stack.pop() {
+                    Some((nearest, _)) => index = nearest,
+                    None => break,
+                }
+            }
+        }
+        best.map(|(leaf, lane, u, v)| self.leaves[leaf].hit(lane, ray, t_max, u, v))
+    }
+
+    /// Whether anything is hit with `t` in `(t_min, t_max)`.
+    pub fn any(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+        if self.nodes.is_empty() {
+            return false;
+        }
+        let br = BoxRay::new(ray);
+        let mut prepared: Option<L::RayData> = None;
+        let (nodes, leaves): (&[Node8], &[L]) = (&self.nodes, &self.leaves);
+        let t_max_far = BoxRay::far_limit(t_max);
+        let mut stack: ArrayVec<u32, STACK_SIZE> = ArrayVec::new();
+        stack.push(0);
+        while let Some(index) = stack.pop() {
+            if index & LEAF_BIT != 0 {
+                let leaf = &leaves[(index & !LEAF_BIT) as usize];
+                let r = prepared.get_or_insert_with(|| L::prepare(ray));
+                if leaf.intersect(r, ray, t_min, t_max).mask != 0 {
+                    return true;
+                }
+                continue;
+            }
+            let node = &nodes[index as usize];
+            let (_, mut mask) = br.test(node, t_min, t_max_far);
+            while mask != 0 {
+                let lane = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                stack.push(node.children[lane]);
+            }
+        }
+        false
+    }
+}
