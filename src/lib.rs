@@ -3,7 +3,6 @@
 
 pub mod accel;
 pub mod bench;
-pub mod cli;
 pub mod error;
 pub mod generate;
 pub mod geometry;

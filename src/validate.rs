@@ -412,7 +412,7 @@ pub fn validate(name: &str, scene: &Scene, a: &dyn Accel, b: &dyn Accel, max_ray
     );
 
     let psnr_db = match (render(&small, a, &opts), render(&small, b, &opts)) {
-        (Ok((fa, _)), Ok((fb, _))) => fa.psnr(&fb),
+        (Ok((fa, _)), Ok((fb, _))) => fa.psnr(&fb).unwrap_or(0.0),
         _ => 0.0,
     };
     worst.sort_by(|x, y| {

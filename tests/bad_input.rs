@@ -210,12 +210,19 @@ fn broken_scene_files_are_refused_clearly() {
 #[test]
 fn absurd_settings_are_refused_with_a_reason() {
     let s = common::repo().join("scenes/default.toml");
-    refused(&s, &["--width", "0"], "no pixels");
-    refused(&s, &["--width", "100000", "--height", "100000"], "GiB of memory");
+    refused(&s, &["--width", "0"], "--width");
+    refused(&s, &["--width", "-5"], "-5 is not in 1..=65535");
+    refused(&s, &["--width", "70000"], "65535");
+    refused(&s, &["--width", "40000", "--height", "40000"], "GiB of memory");
     refused(&s, &["--samples", "0"], "samples");
     refused(&s, &["--samples", "1000000"], "samples");
-    refused(&s, &["--max-depth", "100000"], "max_depth");
+    refused(&s, &["--max-depth", "100000"], "max-depth");
     refused(&s, &["--threads", "0"], "threads");
+    refused(&s, &["--exposure", "nan"], "--exposure");
+    refused(&s, &["--exposure", "inf"], "not a finite number");
+    refused(&s, &["--adaptive", "-1"], "negative");
+    refused(&s, &["--adaptive", "0.1", "--samples", "4"], "cannot be used with");
+    refused(&s, &["--aov", "depth"], "--aov needs an .exr output");
 }
 
 #[test]
@@ -226,7 +233,7 @@ fn a_failed_render_leaves_an_existing_image_untouched() {
     let o = whitted(&["render", bad.to_str().unwrap(), "-o", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(std::fs::read(&out).unwrap(), b"precious");
-    // Writing into a folder that does not exist fails cleanly (exit 1) and leaves no temp file.
+    // Writing into a folder that does not exist is refused before any work, naming the path.
     let nowhere = dir().join("missing-dir").join("x.png");
     let s = common::repo().join("scenes/default.toml");
     let o = whitted(&[
@@ -239,8 +246,9 @@ fn a_failed_render_leaves_an_existing_image_untouched() {
         "--height",
         "8",
     ]);
-    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("x.png"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("x.png") && err.contains("does not exist"), "{err}");
 }
 
 #[test]

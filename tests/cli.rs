@@ -195,7 +195,7 @@ fn absurd_settings_are_refused() {
     assert_bad_input(
         &["render", &default_scene(), "-o", o, "--width", "0"],
         &out,
-        "no pixels",
+        "0 is not in 1..=65535",
     );
     assert_bad_input(
         &["render", &default_scene(), "-o", o, "--samples", "0"],

@@ -187,7 +187,7 @@ fn both_backends_render_the_same_picture() {
         let opts = RenderOptions::default();
         let (fe, _) = render(&scene, e.as_ref(), &opts).unwrap();
         let (fn_, _) = render(&scene, n.as_ref(), &opts).unwrap();
-        let psnr = fe.psnr(&fn_);
+        let psnr = fe.psnr(&fn_).unwrap();
         println!("{}: PSNR embree vs native {psnr:.1} dB", path.display());
         assert!(psnr >= 50.0, "{}: PSNR {psnr}", path.display());
     }

@@ -392,11 +392,11 @@ fn total_internal_reflection_transmits_nothing() {
             stats.rays.reflection >= 81,
             "{b}: the transmitted share goes to reflection"
         );
-        assert!(tir.pixels.iter().all(|p| *p == Vec3::ZERO), "{b}: energy leaked out");
+        assert!(tir.colors().iter().all(|p| *p == Vec3::ZERO), "{b}: energy leaked out");
         let (through, _) = render_with(&sc(0.2), b, &RenderOptions::default());
         assert!(
             through
-                .pixels
+                .colors()
                 .iter()
                 .all(|p| (*p - Vec3::ONE).abs().max_element() < 1e-5),
             "{b}"
@@ -483,7 +483,7 @@ fn without_lights_nothing_is_brighter_than_the_background() {
     }
     let bg = s.settings.background;
     each_backend(&s, |b, film, _| {
-        for p in &film.pixels {
+        for p in &film.colors() {
             assert!(p.is_finite(), "{b}: non-finite pixel");
             assert!(
                 p.cmple(bg + 1e-6).all(),
@@ -501,7 +501,7 @@ fn no_nan_or_infinity_in_any_scene() {
         s.settings.height = 100;
         each_backend(&s, |b, film, _| {
             assert!(
-                film.pixels.iter().all(|p| p.is_finite() && p.cmpge(Vec3::ZERO).all()),
+                film.colors().iter().all(|p| p.is_finite() && p.cmpge(Vec3::ZERO).all()),
                 "{b}: {}",
                 path.display()
             );
@@ -534,9 +534,9 @@ fn one_and_two_threads_give_the_same_image_bit_for_bit() {
         )
         .0;
         assert!(
-            one.pixels
+            one.colors()
                 .iter()
-                .zip(&two.pixels)
+                .zip(&two.colors())
                 .all(|(a, c)| a.to_array().map(f32::to_bits) == c.to_array().map(f32::to_bits)),
             "{b}"
         );
@@ -594,7 +594,7 @@ fn exr_depth_and_normal_channels_match_the_analytic_sphere() {
             &s,
             b,
             &RenderOptions {
-                aovs: true,
+                aovs: whitted::render::AovSet::ALL,
                 ..Default::default()
             },
         );

@@ -67,6 +67,17 @@ impl Backend {
         }
     }
 
+    /// Peak bytes per triangle of building and holding this backend's structure, as measured
+    /// on large meshes (`whitted bench`, README "Large meshes"): Embree's BVH about 66 (34 with
+    /// its compact flag), the native BVH 63 plus 80 of build references.
+    pub fn peak_bytes_per_triangle(self, compact: bool) -> u64 {
+        match (self, compact) {
+            (Backend::Embree, false) => 66,
+            (Backend::Embree, true) => 34,
+            (Backend::Native, _) => 143,
+        }
+    }
+
     /// The backends this build has.
     pub fn available() -> Vec<Backend> {
         Self::ALL.into_iter().filter(|b| b.is_available()).collect()

@@ -8,27 +8,16 @@
 
 use super::film::AovSample;
 use super::stats::RayCounts;
+use super::surface::SurfacePoint;
 use crate::accel::Accel;
 use crate::geometry::{offset_ray_origin, Hit, Ray};
-use crate::scene::{Material, Scene, Shape};
+use crate::scene::Scene;
 use glam::Vec3;
 
 /// A branch whose accumulated weight falls below this contributes nothing visible.
 pub const MIN_WEIGHT: f32 = 1e-3;
 /// Transparent occluders a shadow ray may pass through before it counts as blocked.
 const MAX_SHADOW_LAYERS: u32 = 16;
-
-/// The shading frame at a hit, with both normals facing the side the ray came from.
-pub struct Surface<'a> {
-    pub p: Vec3,
-    /// Geometric normal, facing the incoming ray.
-    pub ng: Vec3,
-    /// Shading normal (interpolated `vn` where the mesh has them), facing the incoming ray.
-    pub ns: Vec3,
-    /// Whether the ray arrived on the outside (the side the stored normal points to).
-    pub front: bool,
-    pub material: &'a Material,
-}
 
 pub struct Whitted<'a> {
     pub scene: &'a Scene,
@@ -48,58 +37,18 @@ impl<'a> Whitted<'a> {
         }
     }
 
-    /// The outward shading normal at a hit, in world space, not flipped towards the viewer.
-    pub fn shading_normal(&self, ray: &Ray, hit: &Hit) -> Vec3 {
-        match &self.scene.objects[hit.geom_id as usize].shape {
-            Shape::Mesh(m) if m.has_normals() => {
-                let [a, b, c] = m.tri(hit.prim_id);
-                let n = m.normal(a) * (1.0 - hit.u - hit.v) + m.normal(b) * hit.u + m.normal(c) * hit.v;
-                let n = n.normalize_or_zero();
-                if n == Vec3::ZERO {
-                    hit.normal()
-                } else {
-                    n
-                }
-            }
-            Shape::Sphere(s) => s.normal_at(ray.at(hit.t)),
-            _ => hit.normal(),
-        }
-    }
-
-    pub fn surface(&self, ray: &Ray, hit: &Hit) -> Surface<'a> {
-        let p = ray.at(hit.t);
-        let unit_ng = hit.normal();
-        let front = unit_ng.dot(ray.dir) < 0.0;
-        let ng = if front { unit_ng } else { -unit_ng };
-        let mut ns = self.shading_normal(ray, hit);
-        if ns.dot(unit_ng) < 0.0 {
-            ns = -ns; // a `vn` pointing against the winding: trust the winding
-        }
-        if !front {
-            ns = -ns;
-        }
-        // A shading normal that faces away from the viewer would send rays through the surface.
-        if ns.dot(-ray.dir) <= 0.0 {
-            ns = ng;
-        }
-        Surface {
-            p,
-            ng,
-            ns,
-            front,
-            material: self.scene.material(hit.geom_id),
-        }
-    }
-
     /// The AOVs of a primary ray's first hit.
     pub fn aov(&self, ray: &Ray, hit: Option<&Hit>) -> AovSample {
         match hit {
             None => AovSample::MISS,
-            Some(h) => AovSample {
-                depth: h.t * ray.dir.length(),
-                normal: self.shading_normal(ray, h),
-                albedo: self.scene.material(h.geom_id).ambient_diffuse_at(ray.at(h.t)).1,
-            },
+            Some(h) => {
+                let s = SurfacePoint::new(self.scene, ray, h);
+                AovSample {
+                    depth: h.t * ray.dir.length(),
+                    normal: s.normal,
+                    albedo: s.material.ambient_diffuse_at(s.p).1,
+                }
+            }
         }
     }
 
@@ -113,7 +62,7 @@ impl<'a> Whitted<'a> {
     }
 
     pub fn shade(&self, ray: &Ray, hit: &Hit, depth: u32, weight: Vec3, counts: &mut RayCounts) -> Vec3 {
-        let s = self.surface(ray, hit);
+        let s = SurfacePoint::new(self.scene, ray, hit);
         let m = s.material;
         let (ka, kd) = m.ambient_diffuse_at(s.p);
         if m.unlit {
@@ -154,7 +103,7 @@ impl<'a> Whitted<'a> {
     }
 
     /// The local model's light terms, with shadows.
-    fn direct(&self, s: &Surface, kd: Vec3, v: Vec3, counts: &mut RayCounts) -> Vec3 {
+    fn direct(&self, s: &SurfacePoint, kd: Vec3, v: Vec3, counts: &mut RayCounts) -> Vec3 {
         let m = s.material;
         let mut sum = Vec3::ZERO;
         for light in &self.scene.lights {

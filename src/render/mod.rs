@@ -1,54 +1,85 @@
-//! Rendering: tiles traced in parallel with rayon through the Whitted integrator into a
-//! [`Film`], then written out. Output is deterministic: a pixel's samples depend only on the
-//! pixel and the seed, never on the thread count or tile order.
+//! Rendering: tiles traced in parallel with rayon through the Whitted integrator, each into a
+//! [`Film`] of its own that is then merged into the film of the region asked for. Output is
+//! deterministic: a pixel's samples depend only on the pixel and the seed, never on the thread
+//! count, the tile order or the region, so a region is the same pixels as the full render.
+//! The library draws nothing: progress goes to a [`Progress`] observer, and a [`CancelToken`]
+//! stops a render early. See docs/ARCHITECTURE.md, "Rendering".
 
 mod adaptive;
+mod control;
 pub mod film;
 pub mod integrator;
+pub mod memory;
 pub mod output;
 pub mod sampling;
 pub mod stats;
+mod surface;
 
-pub use film::{AovSample, Film};
+pub use control::{CancelToken, NoProgress, Progress};
+pub use film::{Aov, AovSample, AovSet, Film, PixelBounds};
 pub use integrator::Whitted;
 pub use stats::{RayCounts, RenderStats};
+pub use surface::SurfacePoint;
 
 use crate::accel::Accel;
 use crate::error::{Error, Result};
 use crate::scene::{CameraRays, Scene};
 use glam::Vec3;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-pub(crate) const TILE: u32 = 16;
+/// Tiles are squares of this many pixels a side, aligned to the full image.
+pub const TILE: u32 = 16;
 
 /// How to render (beyond what the scene says).
 #[derive(Clone, Debug, Default)]
 pub struct RenderOptions {
     /// Worker threads; `None` uses every core.
     pub threads: Option<usize>,
-    /// Seed of the per-pixel sample jitter.
+    /// Added to every pixel's hash: a different jitter pattern.
     pub seed: u32,
-    /// Record depth, normal and albedo of each pixel's centre ray.
-    pub aovs: bool,
+    /// The AOVs to record, from each pixel's centre ray.
+    pub aovs: AovSet,
     /// Whitted's adaptive supersampling: subdivide a pixel (up to 4 levels) while the colours
     /// at its corners differ by more than this. Replaces the `samples` grid.
     pub adaptive: Option<f32>,
-    /// Advanced by one per finished tile.
-    pub progress: Option<indicatif::ProgressBar>,
+    /// The region to render; `None` is the whole image.
+    pub bounds: Option<PixelBounds>,
+    /// Checked between tiles; once cancelled the render returns [`Error::Interrupted`].
+    pub cancel: CancelToken,
 }
 
-/// Set by a Ctrl-C handler to stop a render early (it then returns an error, not an image).
-pub static CANCEL: AtomicBool = AtomicBool::new(false);
-
-/// The number of tiles a render of this size has (for progress bars).
-pub fn tile_count(width: u32, height: u32) -> u64 {
-    width.div_ceil(TILE) as u64 * height.div_ceil(TILE) as u64
+/// The tiles of the full image that overlap `bounds`, each clipped to it.
+pub fn tiles(bounds: PixelBounds) -> Vec<PixelBounds> {
+    let (tx0, ty0) = (bounds.x0 / TILE, bounds.y0 / TILE);
+    let (tx1, ty1) = (bounds.x1.div_ceil(TILE), bounds.y1.div_ceil(TILE));
+    (ty0..ty1)
+        .flat_map(|ty| (tx0..tx1).map(move |tx| (tx, ty)))
+        .map(|(tx, ty)| {
+            let tile = PixelBounds {
+                x0: tx * TILE,
+                x1: (tx + 1) * TILE,
+                y0: ty * TILE,
+                y1: (ty + 1) * TILE,
+            };
+            tile.intersect(&bounds)
+        })
+        .filter(|t| !t.is_empty())
+        .collect()
 }
 
-/// Renders the scene's camera view with `accel` answering the rays.
+/// Renders the scene's camera view with `accel` answering the rays, without observers.
 pub fn render(scene: &Scene, accel: &dyn Accel, opts: &RenderOptions) -> Result<(Film, RenderStats)> {
+    render_observed(scene, accel, opts, &NoProgress)
+}
+
+/// Renders, telling `progress` about each finished tile.
+pub fn render_observed(
+    scene: &Scene,
+    accel: &dyn Accel,
+    opts: &RenderOptions,
+    progress: &dyn Progress,
+) -> Result<(Film, RenderStats)> {
     if let Some(t) = opts.adaptive {
         if !(t >= 0.0 && t.is_finite()) {
             return Err(Error::InvalidInput(format!(
@@ -56,86 +87,82 @@ pub fn render(scene: &Scene, accel: &dyn Accel, opts: &RenderOptions) -> Result<
             )));
         }
     }
+    let s = &scene.settings;
+    let full = PixelBounds::full(s.width, s.height);
+    let bounds = opts.bounds.unwrap_or(full);
+    if bounds.is_empty() || !full.contains_bounds(&bounds) {
+        return Err(Error::InvalidInput(format!(
+            "pixel bounds {bounds} are empty or outside the {}x{} image",
+            s.width, s.height
+        )));
+    }
+    memory::check_image(s.width, s.height, opts.aovs)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads.unwrap_or(0))
         .build()
         .map_err(|e| Error::Render(format!("cannot start render threads: {e}")))?;
     let start = Instant::now();
-    let (film, rays) = pool.install(|| render_tiles(scene, accel, opts));
+    let (film, rays) = pool.install(|| render_tiles(scene, accel, opts, bounds, progress))?;
     let stats = RenderStats {
         rays,
         seconds: start.elapsed().as_secs_f64(),
+        pixels: bounds.pixel_count() as u64,
     };
     if let Some(fault) = accel.take_fault() {
         return Err(Error::Render(fault));
     }
-    if CANCEL.load(Ordering::Relaxed) {
+    if opts.cancel.is_cancelled() {
         return Err(Error::Interrupted);
     }
     Ok((film, stats))
 }
 
-/// What one tile produced.
-struct TileResult {
-    x0: u32,
-    y0: u32,
-    pixels: Vec<Vec3>,
-    aovs: Vec<AovSample>,
-    counts: RayCounts,
-}
-
-fn render_tiles(scene: &Scene, accel: &dyn Accel, opts: &RenderOptions) -> (Film, RayCounts) {
+fn render_tiles(
+    scene: &Scene,
+    accel: &dyn Accel,
+    opts: &RenderOptions,
+    bounds: PixelBounds,
+    progress: &dyn Progress,
+) -> Result<(Film, RayCounts)> {
     let s = &scene.settings;
-    let (w, h) = (s.width, s.height);
-    let cam = scene.camera().rays(w, h);
+    let cam = scene.camera().rays(s.width, s.height);
     let whitted = Whitted::new(scene, accel);
-    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE))
-        .flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx * TILE, ty * TILE)))
-        .collect();
+    let tiles = tiles(bounds);
+    progress.start(tiles.len() as u64);
 
-    let done: Vec<TileResult> = tiles
-        .par_iter()
-        .map(|&(x0, y0)| {
-            accel.prepare_thread();
-            let r = if CANCEL.load(Ordering::Relaxed) {
-                TileResult {
-                    x0,
-                    y0,
-                    pixels: Vec::new(),
-                    aovs: Vec::new(),
-                    counts: RayCounts::default(),
-                }
-            } else {
-                render_tile(&whitted, &cam, opts, x0, y0, (x0 + TILE).min(w), (y0 + TILE).min(h))
-            };
-            if let Some(p) = &opts.progress {
-                p.inc(1);
-            }
-            r
-        })
-        .collect();
-
-    let mut film = Film::new(w, h, opts.aovs);
-    let mut total = RayCounts::default();
-    for t in done {
-        total += t.counts;
-        let tw = (t.x0 + TILE).min(w) - t.x0;
-        for (k, c) in t.pixels.into_iter().enumerate() {
-            film.set(t.x0 + k as u32 % tw, t.y0 + k as u32 / tw, c);
+    // Each tile is merged as soon as it is done: its pixels are its own, so the order of the
+    // merges cannot change a bit of the result.
+    let film = std::sync::Mutex::new((Film::new(s.width, s.height, bounds, opts.aovs), RayCounts::default()));
+    tiles.par_iter().try_for_each(|tile| -> Result<()> {
+        if opts.cancel.is_cancelled() {
+            return Ok(());
         }
-        for (k, a) in t.aovs.into_iter().enumerate() {
-            film.set_aov(t.x0 + k as u32 % tw, t.y0 + k as u32 / tw, a);
+        accel.prepare_thread();
+        let (tile_film, counts) = render_tile(&whitted, &cam, opts, *tile);
+        {
+            let mut done = film
+                .lock()
+                .map_err(|_| Error::Render("a render thread panicked".into()))?;
+            done.0.merge(&tile_film)?;
+            done.1 += counts;
         }
-    }
-    (film, total)
+        progress.tile_done();
+        Ok(())
+    })?;
+    let (film, total) = film
+        .into_inner()
+        .map_err(|_| Error::Render("a render thread panicked".into()))?;
+    Ok((film, total))
 }
 
-fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, x0: u32, y0: u32, x1: u32, y1: u32) -> TileResult {
+/// Renders one tile into a film of its own.
+fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, tile: PixelBounds) -> (Film, RayCounts) {
+    let s = &w.scene.settings;
+    let mut film = Film::new(s.width, s.height, tile, opts.aovs);
     let mut counts = RayCounts::default();
-    let n = ((x1 - x0) * (y1 - y0)) as usize;
-    let mut pixels = Vec::with_capacity(n);
-    let mut aovs = Vec::with_capacity(if opts.aovs { n } else { 0 });
-    let spp = w.scene.settings.samples;
+    let with_aovs = opts.aovs.any();
+    let spp = s.samples;
+    let PixelBounds { x0, x1, y0, y1 } = tile;
 
     let trace = |px: f32, py: f32, counts: &mut RayCounts| -> (Vec3, Option<AovSample>) {
         let ray = cam.ray(px, py);
@@ -143,38 +170,29 @@ fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, x0: u32, y0:
         let hit = w.accel.intersect(&ray, 0.0, f32::INFINITY);
         let c = match &hit {
             Some(h) => w.shade(&ray, h, 0, Vec3::ONE, counts),
-            None => w.scene.settings.background,
+            None => s.background,
         };
-        (c, opts.aovs.then(|| w.aov(&ray, hit.as_ref())))
+        (c, with_aovs.then(|| w.aov(&ray, hit.as_ref())))
+    };
+    let centre_aov = |x: u32, y: u32, counts: &mut RayCounts| {
+        trace(x as f32 + 0.5, y as f32 + 0.5, counts)
+            .1
+            .unwrap_or(AovSample::MISS)
     };
 
     if let Some(threshold) = opts.adaptive {
         let grid = adaptive::CornerGrid::trace(x0, y0, x1, y1, |x, y| trace(x, y, &mut counts).0);
-        for y in y0..y1 {
-            for x in x0..x1 {
-                pixels.push(adaptive::pixel(&grid, x, y, threshold, &mut |px, py| {
-                    trace(px, py, &mut counts).0
-                }));
+        for (x, y) in tile.pixels() {
+            let c = adaptive::pixel(&grid, x, y, threshold, &mut |px, py| trace(px, py, &mut counts).0);
+            film.add(x, y, c, 1.0);
+        }
+        if with_aovs {
+            for (x, y) in tile.pixels() {
+                let a = centre_aov(x, y, &mut counts);
+                film.add_aov(x, y, a, 1.0);
             }
         }
-        if opts.aovs {
-            for y in y0..y1 {
-                for x in x0..x1 {
-                    aovs.push(
-                        trace(x as f32 + 0.5, y as f32 + 0.5, &mut counts)
-                            .1
-                            .unwrap_or(AovSample::MISS),
-                    );
-                }
-            }
-        }
-        return TileResult {
-            x0,
-            y0,
-            pixels,
-            aovs,
-            counts,
-        };
+        return (film, counts);
     }
 
     // A row of the tile's primary rays goes to the backend at once (Embree traces them as
@@ -182,6 +200,7 @@ fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, x0: u32, y0:
     let mut samples = Vec::new();
     let mut rays = Vec::new();
     let mut hits = Vec::new();
+    let per = spp as usize;
     for y in y0..y1 {
         rays.clear();
         hits.clear();
@@ -192,33 +211,24 @@ fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, x0: u32, y0:
         w.accel.intersect_coherent(&rays, &mut hits);
         counts.primary += rays.len() as u64;
         for (k, x) in (x0..x1).enumerate() {
-            let per = spp as usize;
             let mut sum = Vec3::ZERO;
             for (ray, hit) in rays[k * per..(k + 1) * per].iter().zip(&hits[k * per..(k + 1) * per]) {
                 sum += match hit {
                     Some(h) => w.shade(ray, h, 0, Vec3::ONE, &mut counts),
-                    None => w.scene.settings.background,
+                    None => s.background,
                 };
             }
-            pixels.push(sum / per as f32);
-            if opts.aovs {
+            film.add(x, y, sum, per as f32);
+            if with_aovs {
                 // With one sample it is the pixel centre; otherwise trace the centre ray.
                 let a = if per == 1 {
                     w.aov(&rays[k], hits[k].as_ref())
                 } else {
-                    trace(x as f32 + 0.5, y as f32 + 0.5, &mut counts)
-                        .1
-                        .unwrap_or(AovSample::MISS)
+                    centre_aov(x, y, &mut counts)
                 };
-                aovs.push(a);
+                film.add_aov(x, y, a, 1.0);
             }
         }
     }
-    TileResult {
-        x0,
-        y0,
-        pixels,
-        aovs,
-        counts,
-    }
+    (film, counts)
 }

@@ -1,7 +1,7 @@
 //! Writing images. Files are written beside their destination under a temporary name and
 //! renamed into place, so a failed render never leaves a truncated image or destroys one.
 
-use super::Film;
+use super::film::{Aov, AovSample, Film};
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
 
@@ -43,13 +43,14 @@ pub fn write(path: &Path, film: &Film, exposure: f32, half: bool) -> Result<()> 
 }
 
 /// OpenEXR, linear RGB (half or float) scaled by `2^exposure`, plus the film's AOVs as float
-/// channels: `Z` (depth; +inf on a miss), `N.X N.Y N.Z` (shading normal) and
-/// `albedo.R albedo.G albedo.B`.
+/// channels, each only when recorded: `Z` (depth; +inf on a miss), `N.X N.Y N.Z` (shading
+/// normal) and `albedo.R albedo.G albedo.B`.
 pub fn write_exr(path: &Path, film: &Film, exposure: f32, half: bool) -> Result<()> {
     use exr::prelude::*;
     let scale = exposure.exp2();
+    let colors = film.colors();
     let rgb = |k: usize| -> FlatSamples {
-        let v = film.pixels.iter().map(|p| p[k] * scale);
+        let v = colors.iter().map(|p| p[k] * scale);
         if half {
             FlatSamples::F16(v.map(f16::from_f32).collect())
         } else {
@@ -61,18 +62,29 @@ pub fn write_exr(path: &Path, film: &Film, exposure: f32, half: bool) -> Result<
         AnyChannel::new("G", rgb(1)),
         AnyChannel::new("B", rgb(2)),
     ];
-    if let Some(a) = &film.aovs {
-        let v3 = |data: &[glam::Vec3], k: usize| FlatSamples::F32(data.iter().map(|n| n[k]).collect());
-        channels.push(AnyChannel::new("Z", FlatSamples::F32(a.depth.clone())));
-        for (k, axis) in ["N.X", "N.Y", "N.Z"].iter().enumerate() {
-            channels.push(AnyChannel::new(*axis, v3(&a.normal, k)));
+    let set = film.aov_set();
+    if set.any() {
+        let aovs: Vec<AovSample> = film.bounds.pixels().map(|(x, y)| film.aov(x, y)).collect();
+        let v3 = |f: fn(&AovSample) -> glam::Vec3, k: usize| FlatSamples::F32(aovs.iter().map(|a| f(a)[k]).collect());
+        if set.contains(Aov::Depth) {
+            channels.push(AnyChannel::new(
+                "Z",
+                FlatSamples::F32(aovs.iter().map(|a| a.depth).collect()),
+            ));
         }
-        for (k, c) in ["albedo.R", "albedo.G", "albedo.B"].iter().enumerate() {
-            channels.push(AnyChannel::new(*c, v3(&a.albedo, k)));
+        if set.contains(Aov::Normal) {
+            for (k, axis) in ["N.X", "N.Y", "N.Z"].iter().enumerate() {
+                channels.push(AnyChannel::new(*axis, v3(|a| a.normal, k)));
+            }
+        }
+        if set.contains(Aov::Albedo) {
+            for (k, c) in ["albedo.R", "albedo.G", "albedo.B"].iter().enumerate() {
+                channels.push(AnyChannel::new(*c, v3(|a| a.albedo, k)));
+            }
         }
     }
     let layer = Layer::new(
-        (film.width as usize, film.height as usize),
+        (film.bounds.width() as usize, film.bounds.height() as usize),
         LayerAttributes::named("whitted"),
         Encoding::FAST_LOSSLESS,
         AnyChannels::sort(SmallVec::from_vec(channels)),
@@ -84,14 +96,15 @@ pub fn write_exr(path: &Path, film: &Film, exposure: f32, half: bool) -> Result<
 /// PNG, 8-bit sRGB; `exposure` in stops scales the linear values by `2^exposure`.
 pub fn write_png(path: &Path, film: &Film, exposure: f32) -> Result<()> {
     let scale = exposure.exp2();
-    let mut bytes = Vec::with_capacity(film.pixels.len() * 3);
-    for p in &film.pixels {
+    let colors = film.colors();
+    let mut bytes = Vec::with_capacity(colors.len() * 3);
+    for p in &colors {
         let c = *p * scale;
         bytes.extend([to_srgb8(c.x), to_srgb8(c.y), to_srgb8(c.z)]);
     }
+    let (w, h) = (film.bounds.width(), film.bounds.height());
     atomic_write(path, |tmp| {
-        image::save_buffer(tmp, &bytes, film.width, film.height, image::ExtendedColorType::Rgb8)
-            .map_err(|e| e.to_string())
+        image::save_buffer(tmp, &bytes, w, h, image::ExtendedColorType::Rgb8).map_err(|e| e.to_string())
     })
 }
 

@@ -30,9 +30,16 @@ impl AddAssign for RayCounts {
 pub struct RenderStats {
     pub rays: RayCounts,
     pub seconds: f64,
+    /// Pixels rendered.
+    pub pixels: u64,
 }
 
 impl RenderStats {
+    /// Primary rays traced per pixel, on average (what adaptive sampling actually spent).
+    pub fn primary_per_pixel(&self) -> f64 {
+        self.rays.primary as f64 / self.pixels.max(1) as f64
+    }
+
     pub fn mrays_per_second(&self) -> f64 {
         if self.seconds > 0.0 {
             self.rays.total() as f64 / self.seconds / 1e6

@@ -1,7 +1,7 @@
 //! Triangle meshes, stored the way Embree shares them (no copies).
 
 use crate::geometry::{triangle, Aabb};
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
 /// A triangle mesh, laid out as Embree shares it: flat `f32` positions with one float of
@@ -14,6 +14,8 @@ pub struct Mesh {
     positions: Vec<f32>,
     /// Per-vertex shading normals, flat `xyz` (same indexing as positions), or empty.
     normals: Vec<f32>,
+    /// Per-vertex texture coordinates, flat `uv` (same indexing as positions), or empty.
+    uvs: Vec<f32>,
     indices: Vec<u32>,
 }
 
@@ -52,6 +54,7 @@ impl Mesh {
             name,
             positions,
             normals,
+            uvs: Vec::new(),
             indices,
         };
         let before = mesh.triangle_count();
@@ -80,6 +83,34 @@ impl Mesh {
     pub fn tri(&self, prim: u32) -> [u32; 3] {
         let i = 3 * prim as usize;
         [self.indices[i], self.indices[i + 1], self.indices[i + 2]]
+    }
+
+    /// The mesh with per-vertex texture coordinates (flat `uv`, one pair per vertex).
+    pub fn with_uvs(mut self, uvs: Vec<f32>) -> Result<Self, String> {
+        if uvs.len() != 2 * self.vertex_count() {
+            return Err(format!(
+                "mesh '{}': {} texture coordinates for {} vertices",
+                self.name,
+                uvs.len() / 2,
+                self.vertex_count()
+            ));
+        }
+        if uvs.iter().any(|x| !x.is_finite()) {
+            return Err(format!("mesh '{}': a texture coordinate is not finite", self.name));
+        }
+        self.uvs = uvs;
+        Ok(self)
+    }
+
+    pub fn has_uvs(&self) -> bool {
+        !self.uvs.is_empty()
+    }
+
+    /// The texture coordinates of a vertex.
+    #[inline]
+    pub fn uv(&self, i: u32) -> Vec2 {
+        let i = 2 * i as usize;
+        Vec2::new(self.uvs[i], self.uvs[i + 1])
     }
 
     pub fn has_normals(&self) -> bool {
@@ -163,7 +194,7 @@ impl Mesh {
 
     /// Bytes held by the mesh's arrays.
     pub fn memory_bytes(&self) -> usize {
-        (self.positions.capacity() + self.normals.capacity() + self.indices.capacity()) * 4
+        (self.positions.capacity() + self.normals.capacity() + self.uvs.capacity() + self.indices.capacity()) * 4
     }
 }
 

@@ -76,30 +76,8 @@ pub struct Scene {
 pub const MAX_SAMPLES: u32 = 65536;
 /// Deepest recursion accepted (each level is a stack frame of the integrator).
 pub const MAX_DEPTH: u32 = 64;
-/// Bytes a render holds per pixel at most (film, AOVs, tile buffers, encoded image).
-const BYTES_PER_PIXEL: u64 = 72;
-
-/// Refuses an image whose buffers would not fit in memory, saying how much it would need.
-fn check_image_memory(width: u32, height: u32) -> Result<()> {
-    let need = width as u64 * height as u64 * BYTES_PER_PIXEL;
-    let available = std::fs::read_to_string("/proc/meminfo")
-        .ok()
-        .and_then(|m| {
-            let line = m.lines().find(|l| l.starts_with("MemAvailable:"))?.to_string();
-            line.split_whitespace().nth(1)?.parse::<u64>().ok()
-        })
-        .map(|kib| kib * 1024)
-        .unwrap_or(64 << 30);
-    let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
-    if width > 65535 || height > 65535 || need > available {
-        return Err(Error::InvalidInput(format!(
-            "image size {width}x{height} would need {:.1} GiB of memory to render ({:.1} GiB available; at most 65535 pixels a side)",
-            gib(need),
-            gib(available)
-        )));
-    }
-    Ok(())
-}
+/// The longest image side accepted, in pixels.
+pub const MAX_IMAGE_SIDE: u32 = 65535;
 
 /// How far an infinite plane reaches, in multiples of the scene's size. Embree's user geometry
 /// needs finite bounds; both backends clip planes to this box (`Plane::reach`), so they agree.
@@ -404,7 +382,12 @@ impl Scene {
                 s.max_depth
             )));
         }
-        check_image_memory(s.width, s.height)?;
+        if s.width > MAX_IMAGE_SIDE || s.height > MAX_IMAGE_SIDE {
+            return Err(Error::InvalidInput(format!(
+                "image size {}x{} is larger than the {MAX_IMAGE_SIDE} pixels a side allowed",
+                s.width, s.height
+            )));
+        }
         for (what, c) in [("background", s.background), ("ambient", s.ambient)] {
             if !c.is_finite() || c.min_element() < 0.0 {
                 return Err(Error::InvalidInput(format!(

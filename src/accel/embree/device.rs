@@ -107,7 +107,7 @@ impl Device {
 
     /// Asks Embree to change its read-only version property, which it refuses with an error
     /// through the error callback: lets tests see an Embree error become a Rust error.
-    #[doc(hidden)]
+    #[cfg(test)]
     pub fn provoke_error_for_test(&self) -> Result<()> {
         // SAFETY: `raw` is a live device; an unsupported property is reported as an error.
         unsafe { sys::rtcSetDeviceProperty(self.raw, RTCDeviceProperty::VERSION, 1) };

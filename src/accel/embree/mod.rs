@@ -4,6 +4,8 @@
 mod device;
 mod scene;
 mod sys;
+#[cfg(test)]
+mod tests;
 mod user_geometry;
 
 pub use device::Device;
@@ -12,7 +14,7 @@ pub use user_geometry::{AnalyticShape, FaultSink};
 
 use crate::accel::{Accel, Backend};
 use crate::error::Result;
-use crate::geometry::{Hit, Ray, Sphere};
+use crate::geometry::{Hit, Ray};
 use crate::scene::Scene;
 use glam::Vec3;
 use std::sync::Arc;
@@ -81,8 +83,8 @@ impl<'s> EmbreeAccel<'s> {
     }
 
     /// A scene of one sphere whose callbacks panic when hit (tests of the FFI boundary).
-    #[doc(hidden)]
-    pub fn panicking_sphere_for_test(sphere: Sphere) -> Result<EmbreeAccel<'static>> {
+    #[cfg(test)]
+    pub fn panicking_sphere_for_test(sphere: crate::geometry::Sphere) -> Result<EmbreeAccel<'static>> {
         let device = Device::new("verbose=0")?;
         let faults = Arc::new(FaultSink::default());
         let committed = CommittedScene::from_shape(&device, AnalyticShape::PanicForTest(sphere), &faults)?;

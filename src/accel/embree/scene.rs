@@ -113,7 +113,7 @@ impl<'s> CommittedScene<'s> {
     }
 
     /// A scene holding one user-geometry shape (used by tests to provoke callback faults).
-    #[doc(hidden)]
+    #[cfg(test)]
     pub fn from_shape(
         device: &Device,
         shape: AnalyticShape,

@@ -32,15 +32,17 @@ pub enum AnalyticShape {
     Sphere(Sphere),
     Plane(Plane),
     /// Panics when hit: lets tests prove that a panic never crosses the FFI boundary.
-    #[doc(hidden)]
+    #[cfg(test)]
     PanicForTest(Sphere),
 }
 
 impl AnalyticShape {
     fn bounds(&self) -> Aabb {
         match self {
-            AnalyticShape::Sphere(s) | AnalyticShape::PanicForTest(s) => s.bounds(),
+            AnalyticShape::Sphere(s) => s.bounds(),
             AnalyticShape::Plane(p) => p.bounds(),
+            #[cfg(test)]
+            AnalyticShape::PanicForTest(s) => s.bounds(),
         }
     }
 
@@ -49,6 +51,7 @@ impl AnalyticShape {
         match self {
             AnalyticShape::Sphere(s) => s.intersect(ray, t_min, t_max).map(|t| (t, s.normal_at(ray.at(t)))),
             AnalyticShape::Plane(p) => p.intersect(ray, t_min, t_max).map(|t| (t, p.normal)),
+            #[cfg(test)]
             AnalyticShape::PanicForTest(s) => {
                 if s.intersect(ray, t_min, t_max).is_some() {
                     panic!("deliberate test panic");

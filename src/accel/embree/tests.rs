@@ -1,11 +1,10 @@
-//! Faults at the FFI boundary surface as Rust errors: Embree's own errors with its message,
+//! Faults at the FFI boundary (unit tests: the hooks that provoke them exist only in test builds) surface as Rust errors: Embree's own errors with its message,
 //! and panics inside user-geometry callbacks caught and reported, never unwound into C.
-#![cfg(feature = "embree")]
 
+use super::{Device, EmbreeAccel};
+use crate::accel::Accel;
+use crate::geometry::{Ray, Sphere};
 use glam::Vec3;
-use whitted::accel::embree::{Device, EmbreeAccel};
-use whitted::accel::Accel;
-use whitted::geometry::{Ray, Sphere};
 
 #[test]
 fn embree_errors_carry_embrees_message() {
@@ -50,7 +49,7 @@ fn a_render_over_a_faulting_callback_fails_with_the_message() {
     let acc = EmbreeAccel::panicking_sphere_for_test(Sphere::new(Vec3::ZERO, 1.0)).unwrap();
     let toml = "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\n[render]\nwidth = 8\nheight = 8\n\
                 [[objects]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\n";
-    let scene = whitted::scene::Scene::from_toml_str(toml, std::path::Path::new(".")).unwrap();
-    let err = whitted::render::render(&scene, &acc, &Default::default()).unwrap_err();
+    let scene = crate::scene::Scene::from_toml_str(toml, std::path::Path::new(".")).unwrap();
+    let err = crate::render::render(&scene, &acc, &Default::default()).unwrap_err();
     assert!(err.to_string().contains("panic in Embree"), "{err}");
 }

@@ -1,0 +1,242 @@
+//! The command line (clap derive). Values are only parsed here; `job.rs` checks how they combine.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+use whitted::accel::{Backend, Quality};
+use whitted::render::Aov;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "whitted",
+    version,
+    about = "A Whitted/Hall ray tracer with Embree 4 and native BVH backends: renders .toml scenes \
+             and .obj meshes to PNG or EXR"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+    /// Print only errors (no statistics, no warnings).
+    #[arg(long, short, global = true, conflicts_with = "verbose")]
+    pub quiet: bool,
+    /// Also print what each phase did (inputs, settings, structure sizes).
+    #[arg(long, short, global = true)]
+    pub verbose: bool,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Render a .toml scene or a bare .obj mesh to PNG or EXR.
+    Render(RenderArgs),
+    /// Write a deterministic generated mesh as OBJ.
+    Generate(GenerateArgs),
+    /// Benchmark Embree against the native BVH on the same rays.
+    Bench(BenchArgs),
+    /// Trace the same rays through both backends and report where they disagree.
+    Validate(ValidateArgs),
+    /// Counts, bounds, materials and the memory a render would need.
+    Info(InfoArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct InfoArgs {
+    /// A .toml scene or an .obj mesh.
+    pub input: PathBuf,
+    /// For an .obj: also time the fast parser against tobj on it (MB/s each).
+    #[arg(long)]
+    pub compare_parsers: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ValidateArgs {
+    /// A .toml scene or an .obj mesh.
+    pub input: PathBuf,
+    /// Primary rays to trace (the image is scaled down to about this many pixels).
+    #[arg(long, default_value_t = 100_000, value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
+    pub rays: u64,
+    /// Also write the report as JSON to this file (.json).
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Scenes (.toml), meshes (.obj) or generated inputs by name (sphere-10k, sphere-100k,
+    /// sphere-1m, city-300k); default: the repository's scenes and all the generated inputs.
+    pub inputs: Vec<PathBuf>,
+    /// Threads for building and tracing (a fair per-core figure with 1).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub threads: u64,
+    /// Repetitions of each measurement (the median is reported).
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    pub reps: u64,
+    /// Image size of the primary rays, WxH in pixels (default: each scene's own).
+    #[arg(long, value_parser = parse_resolution)]
+    pub resolution: Option<(u32, u32)>,
+    /// Also write the figures as JSON to this file (.json).
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Also draw the comparison as an SVG bar chart in this file (.svg).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+}
+
+fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("'{s}' is not WxH"))?;
+    let w: u32 = w.trim().parse().map_err(|_| format!("bad width in '{s}'"))?;
+    let h: u32 = h.trim().parse().map_err(|_| format!("bad height in '{s}'"))?;
+    if w == 0 || h == 0 || w > 16384 || h > 16384 {
+        return Err(format!("resolution '{s}' must be between 1x1 and 16384x16384"));
+    }
+    Ok((w, h))
+}
+
+/// A finite number (NaN and infinities are refused by name).
+fn finite(s: &str) -> Result<f32, String> {
+    let v: f32 = s.trim().parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if !v.is_finite() {
+        return Err(format!("'{s}' is not a finite number"));
+    }
+    Ok(v)
+}
+
+/// A finite number of at least zero.
+fn non_negative(s: &str) -> Result<f32, String> {
+    let v = finite(s)?;
+    if v < 0.0 {
+        return Err(format!("{s} is negative; it must be at least 0"));
+    }
+    Ok(v)
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BackendArg {
+    Embree,
+    Native,
+}
+
+impl From<BackendArg> for Backend {
+    fn from(b: BackendArg) -> Backend {
+        match b {
+            BackendArg::Embree => Backend::Embree,
+            BackendArg::Native => Backend::Native,
+        }
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// A .toml scene or an .obj mesh.
+    pub input: PathBuf,
+    /// Output image, PNG (8-bit sRGB) or EXR (linear float) by its extension [default: the
+    /// input's name with .png, next to the input].
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Intersection backend [default: embree when built in, else native].
+    #[arg(long, value_enum)]
+    pub backend: Option<BackendArg>,
+    /// Image width in pixels, 1 to 65535 [default: the scene's; given alone, the height follows
+    /// the scene's aspect ratio].
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=65535))]
+    pub width: Option<u32>,
+    /// Image height in pixels, 1 to 65535 [default: the scene's; given alone, the width follows
+    /// the scene's aspect ratio].
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=65535))]
+    pub height: Option<u32>,
+    /// Samples per pixel: a stratified jittered grid, 1 = the pixel centre [default: the scene's].
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=65536))]
+    pub samples: Option<u32>,
+    /// Specular bounces after the primary hit, 0 = local shading only [default: the scene's].
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(0..=64))]
+    pub max_depth: Option<u32>,
+    /// Render threads [default: all cores].
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u64).range(1..=4096))]
+    pub threads: Option<u64>,
+    /// Exposure in stops: the image is scaled by 2^STOPS before it is written (negative darkens).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = finite)]
+    pub exposure: f32,
+    /// Extra EXR channels, a comma-separated list: depth (Z), normal (N.X N.Y N.Z), albedo
+    /// (albedo.R/G/B).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub aov: Vec<AovArg>,
+    /// Whitted's adaptive supersampling instead of --samples: refine pixels whose corners differ
+    /// by more than this in any channel (e.g. 0.05).
+    #[arg(long, allow_negative_numbers = true, value_parser = non_negative, conflicts_with = "samples")]
+    pub adaptive: Option<f32>,
+    /// Write EXR colour as half floats instead of 32-bit floats.
+    #[arg(long)]
+    pub half: bool,
+    /// Seed of the sample jitter (a different, equally good pattern).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u32,
+    /// Embree's BVH build quality.
+    #[arg(long, value_enum, default_value = "medium")]
+    pub embree_quality: QualityArg,
+    /// Embree's compact scene flag (smaller BVH, slightly slower rays) [default: on from 4M
+    /// triangles].
+    #[arg(long)]
+    pub embree_compact: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum QualityArg {
+    Low,
+    Medium,
+    High,
+}
+
+impl From<QualityArg> for Quality {
+    fn from(q: QualityArg) -> Self {
+        match q {
+            QualityArg::Low => Self::Low,
+            QualityArg::Medium => Self::Medium,
+            QualityArg::High => Self::High,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum AovArg {
+    Depth,
+    Normal,
+    Albedo,
+}
+
+impl From<AovArg> for Aov {
+    fn from(a: AovArg) -> Aov {
+        match a {
+            AovArg::Depth => Aov::Depth,
+            AovArg::Normal => Aov::Normal,
+            AovArg::Albedo => Aov::Albedo,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Shape {
+    Torus,
+    BumpySphere,
+    /// A displaced terrain split into `--objects` tiles.
+    Terrain,
+}
+
+#[derive(Args, Debug)]
+pub struct GenerateArgs {
+    /// What to generate.
+    #[arg(value_enum)]
+    pub shape: Shape,
+    /// Output .obj file.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Approximate triangle count, 32 to 200000000.
+    #[arg(long, default_value_t = 2048, value_parser = clap::value_parser!(u64).range(0..=200_000_000))]
+    pub triangles: u64,
+    /// Name an MTL library in the OBJ (`mtllib`).
+    #[arg(long)]
+    pub mtllib: Option<String>,
+    /// Give the object this material (`usemtl`).
+    #[arg(long)]
+    pub material: Option<String>,
+    /// Objects to split the mesh into (terrain only), 1 to 1024.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub objects: Option<u32>,
+}

@@ -1,0 +1,43 @@
+//! `whitted generate`: deterministic meshes of any size, written as OBJ.
+
+use super::args::{GenerateArgs, Shape};
+use super::log::Log;
+use super::paths::check_output;
+use super::Exit;
+use whitted::generate;
+
+/// Fewest triangles a generated mesh has.
+const MIN_TRIANGLES: u64 = 32;
+
+pub fn run(a: GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
+    check_output(&a.output, &["obj"], "output")?;
+    if a.triangles < MIN_TRIANGLES {
+        log.warn(format!(
+            "--triangles {} is below the smallest mesh; generating {MIN_TRIANGLES}",
+            a.triangles
+        ));
+    }
+    if a.objects.is_some() && a.shape != Shape::Terrain {
+        log.warn("--objects only splits the terrain; this shape is one object");
+    }
+    let tris = a.triangles.max(MIN_TRIANGLES) as f64;
+    let mut objects = match a.shape {
+        Shape::Torus => {
+            // rings·sides·2 = tris with rings = 2·sides.
+            let sides = (tris / 4.0).sqrt().round().max(3.0) as u32;
+            vec![generate::torus("torus", 1.0, 0.35, 2 * sides, sides)]
+        }
+        Shape::BumpySphere => vec![generate::bumpy_sphere(
+            "sphere",
+            1.0,
+            (tris / 4.0).sqrt().round() as u32,
+        )],
+        Shape::Terrain => generate::terrain(tris as u64, a.objects.unwrap_or(16)),
+    };
+    for o in &mut objects {
+        o.material = a.material.clone();
+    }
+    generate::write_obj(&a.output, &objects, a.mtllib.as_deref())?;
+    log.stat(format!("wrote {}", a.output.display()));
+    Ok(Exit::Success)
+}

@@ -1,0 +1,142 @@
+//! `whitted info`: counts, bounds, materials, and an estimate of a render's memory.
+
+use super::args::InfoArgs;
+use super::job::{scene_warnings, COMPACT_FROM_TRIANGLES};
+use super::log::{count, Log};
+use super::Exit;
+use std::time::Instant;
+use whitted::accel::Backend;
+use whitted::render::{memory, AovSet};
+use whitted::scene::obj::{parse_fast, parse_models, Parser};
+use whitted::scene::{Scene, Shape};
+
+pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
+    let is_obj = whitted::scene::lowercase_extension(&a.input).as_deref() == Some("obj");
+    if a.compare_parsers && !is_obj {
+        log.warn("--compare-parsers times OBJ parsers; the input is not an .obj");
+    }
+    let t = Instant::now();
+    let scene = Scene::load(&a.input)?;
+    let load_s = t.elapsed().as_secs_f64();
+    for w in &scene.warnings {
+        log.warn(w);
+    }
+    let file_bytes = std::fs::metadata(&a.input).map(|m| m.len()).unwrap_or(0);
+    let (mut vertices, mut mesh_bytes, mut meshes) = (0u64, 0u64, 0u64);
+    for o in &scene.objects {
+        if let Shape::Mesh(m) = &o.shape {
+            vertices += m.vertex_count() as u64;
+            mesh_bytes += m.memory_bytes() as u64;
+            meshes += 1;
+        }
+    }
+    let tris = scene.triangle_count() as u64;
+    let shapes = |f: fn(&Shape) -> bool| scene.count(f) as u64;
+    println!("{}", a.input.display());
+    println!(
+        "  objects    {} ({}, {}, {})",
+        scene.objects.len(),
+        count(meshes, "mesh", "meshes"),
+        count(shapes(|s| matches!(s, Shape::Sphere(_))), "sphere", "spheres"),
+        count(shapes(|s| matches!(s, Shape::Plane(_))), "plane", "planes")
+    );
+    println!("  triangles  {tris}");
+    println!("  vertices   {vertices}");
+    let b = scene.geometry_bounds();
+    if !b.is_empty() {
+        println!(
+            "  bounds     {} .. {}",
+            point(b.min.to_array()),
+            point(b.max.to_array())
+        );
+    }
+    let used: std::collections::HashSet<u32> = scene.objects.iter().map(|o| o.material).collect();
+    let names: Vec<String> = scene
+        .materials
+        .iter()
+        .enumerate()
+        .map(|(k, m)| {
+            if used.contains(&(k as u32)) {
+                m.name.clone()
+            } else {
+                format!("{} (unused)", m.name)
+            }
+        })
+        .collect();
+    println!("  materials  {}", names.join(", "));
+    let rate = if load_s >= 0.01 {
+        format!(" ({:.0} MB/s)", file_bytes as f64 / 1e6 / load_s)
+    } else {
+        String::new()
+    };
+    println!("  loaded in  {load_s:.3} s{rate}");
+    let s = &scene.settings;
+    let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
+    let image = memory::image_bytes(s.width as u64 * s.height as u64, AovSet::NONE);
+    let need = |backend: Backend| {
+        mesh_bytes + backend.peak_bytes_per_triangle(tris as usize >= COMPACT_FROM_TRIANGLES) * tris + image
+    };
+    let estimates: Vec<String> = Backend::available()
+        .into_iter()
+        .map(|backend| format!("{:.1} MiB with {backend}", mib(need(backend))))
+        .collect();
+    println!(
+        "  memory     scene {:.1} MiB; a {}x{} render needs about {}",
+        mib(mesh_bytes),
+        s.width,
+        s.height,
+        estimates.join(", ")
+    );
+    for w in scene_warnings(&scene) {
+        log.warn(w);
+    }
+    if a.compare_parsers && is_obj {
+        compare_parsers(&a.input, file_bytes)?;
+    }
+    Ok(Exit::Success)
+}
+
+/// A point with as many digits as it needs, at most six significant ones.
+fn point(p: [f32; 3]) -> String {
+    let f = |x: f32| {
+        let s = format!("{:.6}", x);
+        let g = format!("{}", (x as f64 * 1e6).round() / 1e6);
+        if g.len() < s.len() {
+            g
+        } else {
+            s
+        }
+    };
+    format!("[{}, {}, {}]", f(p[0]), f(p[1]), f(p[2]))
+}
+
+/// The median of five parses each, alternating, the file in the page cache.
+fn compare_parsers(input: &std::path::Path, file_bytes: u64) -> anyhow::Result<()> {
+    let mb = file_bytes as f64 / 1e6;
+    let once = |p: Parser| -> anyhow::Result<f64> {
+        let t = Instant::now();
+        let r = parse_models(input, p)?;
+        let secs = t.elapsed().as_secs_f64();
+        drop(r);
+        Ok(secs)
+    };
+    let (mut tobj, mut auto) = (Vec::new(), Vec::new());
+    for _ in 0..5 {
+        tobj.push(once(Parser::Tobj)?);
+        auto.push(once(Parser::Auto)?);
+    }
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(|a, b| a.total_cmp(b));
+        v[v.len() / 2]
+    };
+    let fast = parse_fast(input)?.is_some();
+    let (tobj_s, auto_s) = (median(tobj), median(auto));
+    println!(
+        "  parsers    tobj {:.0} MB/s, {} {:.0} MB/s: {:.1}x",
+        mb / tobj_s,
+        if fast { "fast" } else { "fast (declined: tobj)" },
+        mb / auto_s,
+        tobj_s / auto_s
+    );
+    Ok(())
+}

@@ -1,0 +1,160 @@
+//! The render command's arguments merged with the scene's settings into one checked
+//! [`RenderJob`]: every check of how values combine happens here, once.
+
+use super::args::RenderArgs;
+use super::log::Log;
+use super::paths::check_output;
+use std::path::PathBuf;
+use whitted::accel::{Backend, BuildConfig};
+use whitted::render::output::{self, Format};
+use whitted::render::{AovSet, PixelBounds, RenderOptions};
+use whitted::scene::Scene;
+use whitted::{Error, Result};
+
+/// From this many triangles Embree builds its compact BVH (about half the memory).
+pub const COMPACT_FROM_TRIANGLES: usize = 4_000_000;
+
+/// Everything a render needs beyond the scene, checked.
+#[derive(Clone, Debug)]
+pub struct RenderJob {
+    pub input: PathBuf,
+    pub output: PathBuf,
+    pub width: u32,
+    pub height: u32,
+    pub samples: u32,
+    pub max_depth: u32,
+    pub threads: Option<usize>,
+    pub backend: Backend,
+    pub build: BuildConfig,
+    pub exposure: f32,
+    pub half: bool,
+    pub aovs: AovSet,
+    pub adaptive: Option<f32>,
+    pub seed: u32,
+    /// The region to render; `None` is the whole image.
+    pub bounds: Option<PixelBounds>,
+}
+
+/// What can be checked before the scene is loaded: the output, the backend, the flags'
+/// combinations. Returns the output path and its format.
+pub fn check_arguments(a: &RenderArgs, log: &Log) -> Result<(PathBuf, Format)> {
+    // Next to the input, as Mitsuba does, unless told otherwise.
+    let out = a.output.clone().unwrap_or_else(|| a.input.with_extension("png"));
+    check_output(&out, &["png", "exr"], "output")?;
+    let format = output::format_of(&out)?;
+    if !a.aov.is_empty() && format != Format::Exr {
+        return Err(Error::InvalidInput(format!(
+            "--aov needs an .exr output, not {}",
+            out.display()
+        )));
+    }
+    let backend = backend_of(a);
+    if !backend.is_available() {
+        return Err(Error::BackendUnavailable(backend.to_string()));
+    }
+    if a.half && format == Format::Png {
+        log.warn("--half only changes EXR output; the PNG is 8-bit either way");
+    }
+    if backend == Backend::Native && (a.embree_compact || a.embree_quality != super::args::QualityArg::Medium) {
+        log.warn("--embree-quality and --embree-compact do nothing with --backend native");
+    }
+    Ok((out, format))
+}
+
+fn backend_of(a: &RenderArgs) -> Backend {
+    a.backend.map(Backend::from).unwrap_or_else(Backend::default_available)
+}
+
+impl RenderJob {
+    /// Merges the arguments into the scene's settings and checks the result (the scene's
+    /// `finish` checks sizes, samples and depth against their limits).
+    pub fn new(a: &RenderArgs, scene: &mut Scene, log: &Log) -> Result<RenderJob> {
+        let (output, _) = check_arguments(a, &Log::new(true, false))?;
+        let s = &mut scene.settings;
+        let (w0, h0) = (s.width.max(1) as f64, s.height.max(1) as f64);
+        // One side given keeps the scene's aspect ratio.
+        let keep = |side: u32, ratio: f64| ((side as f64 * ratio).round() as u32).clamp(1, 65535);
+        (s.width, s.height) = match (a.width, a.height) {
+            (Some(w), Some(h)) => (w, h),
+            (Some(w), None) => (w, keep(w, h0 / w0)),
+            (None, Some(h)) => (keep(h, w0 / h0), h),
+            (None, None) => (s.width, s.height),
+        };
+        s.samples = a.samples.unwrap_or(s.samples);
+        s.max_depth = a.max_depth.unwrap_or(s.max_depth);
+        if a.adaptive.is_some() && s.samples > 1 && a.samples.is_none() {
+            log.warn(format!(
+                "--adaptive replaces the scene's {} samples per pixel",
+                s.samples
+            ));
+        }
+        scene.finish()?;
+        for w in scene_warnings(scene) {
+            log.warn(w);
+        }
+        let s = &scene.settings;
+        let backend = backend_of(a);
+        let build = BuildConfig {
+            threads: None,
+            quality: a.embree_quality.into(),
+            compact: a.embree_compact || scene.triangle_count() >= COMPACT_FROM_TRIANGLES,
+        };
+        let aovs = AovSet::of(&a.aov.iter().map(|&x| x.into()).collect::<Vec<_>>());
+        whitted::render::memory::check_image(s.width, s.height, aovs)?;
+        Ok(RenderJob {
+            input: a.input.clone(),
+            output,
+            width: s.width,
+            height: s.height,
+            samples: s.samples,
+            max_depth: s.max_depth,
+            threads: a.threads.map(|t| t as usize),
+            backend,
+            build,
+            exposure: a.exposure,
+            half: a.half,
+            aovs,
+            adaptive: a.adaptive,
+            seed: a.seed,
+            bounds: None,
+        })
+    }
+
+    /// The library's render options for this job (`cancel` stops it).
+    pub fn render_options(&self, cancel: whitted::render::CancelToken) -> RenderOptions {
+        RenderOptions {
+            threads: self.threads,
+            seed: self.seed,
+            aovs: self.aovs,
+            adaptive: self.adaptive,
+            bounds: self.bounds,
+            cancel,
+        }
+    }
+}
+
+/// Things that are legal but almost surely mistakes.
+pub fn scene_warnings(scene: &Scene) -> Vec<String> {
+    let mut w = Vec::new();
+    if scene.objects.is_empty() {
+        w.push("the scene has no objects: the image is the background".to_string());
+    } else if scene.lights.is_empty() {
+        w.push("the scene has no lights: only the ambient term lights it".to_string());
+    }
+    let used: std::collections::HashSet<u32> = scene.objects.iter().map(|o| o.material).collect();
+    for (k, m) in scene.materials.iter().enumerate() {
+        // Material 0 is the built-in default, there whether used or not.
+        if k > 0 && !used.contains(&(k as u32)) {
+            w.push(format!("material '{}' is not used by any object", m.name));
+        }
+        for (name, c) in [("kr", m.kr), ("kt", m.kt)] {
+            if c.max_element() > 1.0 {
+                w.push(format!(
+                    "material '{}': {name} above 1 adds energy at every bounce",
+                    m.name
+                ));
+            }
+        }
+    }
+    w
+}

@@ -1,0 +1,38 @@
+//! The subcommands: each file turns checked arguments into library calls and prints the
+//! results. Nothing here traces a ray; everything here may print.
+
+pub mod args;
+mod bench;
+mod exit;
+mod generate;
+mod info;
+mod job;
+mod log;
+mod paths;
+mod progress;
+mod render;
+mod validate;
+
+pub use exit::Exit;
+
+use args::{Cli, Command};
+use log::Log;
+
+/// Runs one command line to its exit code.
+pub fn run(cli: Cli) -> Exit {
+    let log = Log::new(cli.quiet, cli.verbose);
+    let result = match cli.command {
+        Command::Render(a) => render::run(a, &log),
+        Command::Generate(a) => generate::run(a, &log),
+        Command::Bench(a) => bench::run(a, &log),
+        Command::Validate(a) => validate::run(a, &log),
+        Command::Info(a) => info::run(a, &log),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            log.error(&e);
+            Exit::of_error(&e)
+        }
+    }
+}

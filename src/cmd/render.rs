@@ -1,0 +1,113 @@
+//! `whitted render`: load, build, render, write, and say what it took.
+
+use super::args::RenderArgs;
+use super::job::{check_arguments, RenderJob};
+use super::log::{count, Log};
+use super::progress::{cancel_on_ctrl_c, Phase, TileBar};
+use super::Exit;
+use anyhow::Context;
+use std::time::Instant;
+use whitted::accel;
+use whitted::render::{self, output};
+use whitted::scene::{Scene, Shape};
+
+pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
+    check_arguments(&a, log)?;
+    let t0 = Instant::now();
+    let loaded = {
+        let _phase = Phase::start(format!("loading {}", a.input.display()), log.is_quiet());
+        Scene::load(&a.input)
+    };
+    let mut scene = loaded?;
+    let load_s = t0.elapsed().as_secs_f64();
+    for w in &scene.warnings {
+        log.warn(w);
+    }
+    let job = RenderJob::new(&a, &mut scene, log)?;
+    log.detail(format!(
+        "{} -> {}: {}x{}, {}, depth {}, {} backend",
+        job.input.display(),
+        job.output.display(),
+        job.width,
+        job.height,
+        match job.adaptive {
+            Some(t) => format!("adaptive threshold {t}"),
+            None => count(job.samples, "sample per pixel", "samples per pixel"),
+        },
+        job.max_depth,
+        job.backend
+    ));
+
+    let t1 = Instant::now();
+    let built = {
+        let _phase = Phase::start(
+            format!(
+                "building the {} BVH over {}",
+                job.backend,
+                count(scene.triangle_count() as u64, "triangle", "triangles")
+            ),
+            log.is_quiet(),
+        );
+        accel::build_with(&scene, job.backend, &job.build)
+    };
+    let accel = built.with_context(|| format!("building the {} acceleration structure", job.backend))?;
+    let build_s = t1.elapsed().as_secs_f64();
+
+    let rendered = {
+        let bar = TileBar::new(log.is_quiet());
+        render::render_observed(&scene, accel.as_ref(), &job.render_options(cancel_on_ctrl_c()), &bar)
+    };
+    let (film, stats) = rendered?;
+
+    let t2 = Instant::now();
+    output::write(&job.output, &film, job.exposure, job.half)?;
+    let write_s = t2.elapsed().as_secs_f64();
+
+    let r = &stats.rays;
+    let shapes = |f: fn(&Shape) -> bool| scene.count(f) as u64;
+    let sampling = match job.adaptive {
+        Some(t) => format!(
+            "adaptive (threshold {t}): {:.2} primary rays per pixel",
+            stats.primary_per_pixel()
+        ),
+        None => format!("{} spp", job.samples),
+    };
+    log.stat(format!(
+        "{}, {}, {} | {}x{}, {sampling}",
+        count(scene.triangle_count() as u64, "triangle", "triangles"),
+        count(shapes(|s| matches!(s, Shape::Sphere(_))), "sphere", "spheres"),
+        count(shapes(|s| matches!(s, Shape::Plane(_))), "plane", "planes"),
+        job.width,
+        job.height,
+    ));
+    log.stat(format!(
+        "load {load_s:.3} s{} | {} build {:.1} ms ({:.1} MiB) | render {:.3} s | write {write_s:.3} s",
+        load_rate(&a.input, load_s),
+        job.backend,
+        build_s * 1e3,
+        accel.memory_bytes() as f64 / (1 << 20) as f64,
+        stats.seconds,
+    ));
+    log.stat(format!(
+        "rays {} primary, {} shadow, {} reflection, {} refraction | {:.2} Mrays/s | peak memory {}",
+        r.primary,
+        r.shadow,
+        r.reflection,
+        r.refraction,
+        stats.mrays_per_second(),
+        render::stats::peak_rss_bytes()
+            .map(|b| format!("{:.1} MiB", b as f64 / (1 << 20) as f64))
+            .unwrap_or("n/a".into()),
+    ));
+    log.stat(format!("wrote {}", job.output.display()));
+    Ok(Exit::Success)
+}
+
+/// " (N MB/s)" for an OBJ that took long enough to measure, else nothing.
+pub fn load_rate(input: &std::path::Path, seconds: f64) -> String {
+    let is_obj = whitted::scene::lowercase_extension(input).as_deref() == Some("obj");
+    match std::fs::metadata(input) {
+        Ok(m) if is_obj && seconds >= 0.01 => format!(" ({:.0} MB/s)", m.len() as f64 / 1e6 / seconds),
+        _ => String::new(),
+    }
+}

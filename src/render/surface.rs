@@ -1,0 +1,79 @@
+//! The one record of a ray's hit that shading, AOVs (and texture lookups and alpha tests)
+//! read, built in one place from what the backend returned. See docs/ARCHITECTURE.md, "Hits".
+
+use crate::geometry::{Hit, Ray};
+use crate::scene::{Material, Scene, Shape};
+use glam::{Vec2, Vec3};
+
+/// A hit point with its shading frame.
+#[derive(Clone, Copy, Debug)]
+pub struct SurfacePoint<'a> {
+    pub p: Vec3,
+    /// Unit geometric normal, facing the side the ray came from.
+    pub ng: Vec3,
+    /// Unit shading normal (interpolated `vn` where the mesh has them), facing the side the ray
+    /// came from and never facing away from the viewer.
+    pub ns: Vec3,
+    /// The outward shading normal as the geometry gives it, before it is turned towards the
+    /// ray (what the normal AOV records).
+    pub normal: Vec3,
+    /// Texture coordinates: interpolated `vt` where the mesh has them, else the barycentric
+    /// `(u, v)` of the hit (zero on analytic shapes).
+    pub uv: Vec2,
+    /// Whether the ray arrived on the outside (the side the stored normal points to).
+    pub front: bool,
+    pub material: &'a Material,
+}
+
+impl<'a> SurfacePoint<'a> {
+    pub fn new(scene: &'a Scene, ray: &Ray, hit: &Hit) -> Self {
+        let p = ray.at(hit.t);
+        let unit_ng = hit.normal();
+        let (normal, uv) = outward_shading_normal_and_uv(scene, p, hit);
+        let front = unit_ng.dot(ray.dir) < 0.0;
+        let ng = if front { unit_ng } else { -unit_ng };
+        let mut ns = normal;
+        if ns.dot(unit_ng) < 0.0 {
+            ns = -ns; // a `vn` pointing against the winding: trust the winding
+        }
+        if !front {
+            ns = -ns;
+        }
+        // A shading normal that faces away from the viewer would send rays through the surface.
+        if ns.dot(-ray.dir) <= 0.0 {
+            ns = ng;
+        }
+        SurfacePoint {
+            p,
+            ng,
+            ns,
+            normal,
+            uv,
+            front,
+            material: scene.material(hit.geom_id),
+        }
+    }
+}
+
+/// The outward unit shading normal at `p` and the texture coordinates of the hit.
+fn outward_shading_normal_and_uv(scene: &Scene, p: Vec3, hit: &Hit) -> (Vec3, Vec2) {
+    let barycentric = Vec2::new(hit.u, hit.v);
+    match &scene.objects[hit.geom_id as usize].shape {
+        Shape::Mesh(m) => {
+            let [a, b, c] = m.tri(hit.prim_id);
+            let w = [1.0 - hit.u - hit.v, hit.u, hit.v];
+            let uv = if m.has_uvs() {
+                m.uv(a) * w[0] + m.uv(b) * w[1] + m.uv(c) * w[2]
+            } else {
+                barycentric
+            };
+            if !m.has_normals() {
+                return (hit.normal(), uv);
+            }
+            let n = (m.normal(a) * w[0] + m.normal(b) * w[1] + m.normal(c) * w[2]).normalize_or_zero();
+            (if n == Vec3::ZERO { hit.normal() } else { n }, uv)
+        }
+        Shape::Sphere(s) => (s.normal_at(p), barycentric),
+        Shape::Plane(_) => (hit.normal(), barycentric),
+    }
+}
