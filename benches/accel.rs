@@ -1,3 +1,4 @@
+#![allow(missing_docs)] // criterion_group! makes an undocumented public function
 //! Criterion benches of both backends on the same generated meshes and the same rays:
 //! build, primary (closest hit), incoherent (closest hit) and shadow (any hit) rays.
 //! `cargo bench` tracks regressions; `whitted bench` prints the side-by-side comparison.
@@ -5,7 +6,7 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::hint::black_box;
 use whitted::accel::{self, Backend};
-use whitted::bench::{generated_input, ray_sets, GENERATED};
+use whitted::tools::bench::{generated_input, ray_sets, GENERATED};
 
 /// The generated inputs of `whitted bench` (same meshes, same cameras).
 fn meshes() -> Vec<(&'static str, whitted::scene::Scene)> {

@@ -2,26 +2,65 @@
 
 use std::path::PathBuf;
 
+/// Everything that can go wrong, by whose fault it is (see [`Error::is_bad_input`]).
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    #[error("{}: {source}", path.display())]
-    Io { path: PathBuf, source: std::io::Error },
+    /// An input file could not be read.
+    #[error("{}: {}", path.display(), io_message(source))]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+    /// A scene file is malformed or asks for something impossible.
     #[error("{}: {message}", path.display())]
-    SceneFile { path: PathBuf, message: String },
+    SceneFile {
+        /// The scene file.
+        path: PathBuf,
+        /// What is wrong, with the line where known.
+        message: String,
+    },
+    /// An OBJ (or MTL) file is malformed.
     #[error("{}: {message}", path.display())]
-    Obj { path: PathBuf, message: String },
+    Obj {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, with the line where known.
+        message: String,
+    },
+    /// A value or a combination of values that cannot work.
     #[error("{0}")]
     InvalidInput(String),
+    /// Embree reported an error (its own message).
     #[error("Embree: {0}")]
     Embree(String),
+    /// A backend this build does not include.
     #[error("backend '{0}' is not available in this build")]
     BackendUnavailable(String),
+    /// An output file could not be written.
     #[error("{}: {message}", path.display())]
-    Output { path: PathBuf, message: String },
+    Output {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// A fault while rendering (e.g. a panic caught at the FFI boundary).
     #[error("{0}")]
     Render(String),
+    /// Cancelled through the render's `CancelToken`.
     #[error("interrupted")]
     Interrupted,
+}
+
+/// The system's message without Rust's " (os error N)" suffix, which says nothing to a user.
+fn io_message(e: &std::io::Error) -> String {
+    let s = e.to_string();
+    match s.find(" (os error") {
+        Some(i) => s[..i].to_string(),
+        None => s,
+    }
 }
 
 impl Error {
@@ -35,6 +74,7 @@ impl Error {
         }
     }
 
+    /// An [`Error::Io`] for `path`.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
@@ -43,4 +83,5 @@ impl Error {
     }
 }
 
+/// The library's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

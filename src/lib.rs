@@ -2,12 +2,10 @@
 //! ray queries behind [`accel::Accel`]; the integrator in [`render`] shades whatever they return.
 
 pub mod accel;
-pub mod bench;
 pub mod error;
-pub mod generate;
 pub mod geometry;
 pub mod render;
 pub mod scene;
-pub mod validate;
+pub mod tools;
 
 pub use error::{Error, Result};

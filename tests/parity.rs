@@ -9,10 +9,10 @@ use glam::Vec3;
 use whitted::accel::{self, Accel, Backend};
 use whitted::geometry::Ray;
 use whitted::scene::{Light, Scene, Shape};
-use whitted::validate::{compare_backends, primary_rays, same_t};
+use whitted::tools::validate::{compare_backends, primary_rays, same_t};
 
 /// At least 99.9% agreement, and every disagreement explained by a tie or an edge.
-fn assert_parity(path: &std::path::Path, r: &whitted::validate::ParityReport) {
+fn assert_parity(path: &std::path::Path, r: &whitted::tools::validate::ParityReport) {
     assert!(
         r.agreement() >= 0.999,
         "{}: agreement {}",

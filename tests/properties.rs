@@ -10,7 +10,7 @@ use proptest::prelude::*;
 use whitted::accel::{self, Accel, Backend};
 use whitted::geometry::{offset_ray_origin, Plane, Ray, Sphere};
 use whitted::scene::{Material, Mesh, Object, Scene, Shape};
-use whitted::validate::{compare_hits, same_t, Verdict};
+use whitted::tools::validate::{compare_hits, same_t, Verdict};
 
 fn vec3(r: f32) -> impl Strategy<Value = Vec3> {
     (-r..r, -r..r, -r..r).prop_map(|(x, y, z)| Vec3::new(x, y, z))
@@ -163,7 +163,8 @@ proptest! {
 
 /// A closed mesh: the bumpy sphere (shared edges and vertices everywhere).
 fn closed_mesh_scene() -> Scene {
-    let mut scene = whitted::generate::scene_of(vec![whitted::generate::torus("closed", 1.0, 0.4, 48, 24)]);
+    let mut scene =
+        whitted::tools::generate::scene_of(vec![whitted::tools::generate::torus("closed", 1.0, 0.4, 48, 24)]);
     scene.finish().unwrap();
     scene
 }

@@ -2,6 +2,7 @@
 //! builds either backend over a [`Scene`]. The integrator never knows which one answered.
 
 #[cfg(feature = "embree")]
+#[allow(unsafe_code)] // the FFI: every block carries a SAFETY note
 pub mod embree;
 pub mod native;
 
@@ -22,6 +23,7 @@ pub trait Accel: Send + Sync {
     fn intersect_coherent(&self, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
         out.extend(rays.iter().map(|r| self.intersect(r, 0.0, f32::INFINITY)));
     }
+    /// Which backend this is.
     fn backend(&self) -> Backend;
     /// Bytes held by the acceleration structure itself (not the scene's meshes).
     fn memory_bytes(&self) -> usize;
@@ -36,13 +38,17 @@ pub trait Accel: Send + Sync {
 /// Which intersection backend answers the rays.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Backend {
+    /// Intel Embree 4, through FFI.
     Embree,
+    /// The project's own 8-wide BVH.
     Native,
 }
 
 impl Backend {
+    /// Every backend, built in or not.
     pub const ALL: [Backend; 2] = [Backend::Embree, Backend::Native];
 
+    /// The name used on the command line and in reports.
     pub fn name(self) -> &'static str {
         match self {
             Backend::Embree => "embree",
@@ -110,9 +116,12 @@ pub fn build<'s>(scene: &'s Scene, backend: Backend) -> Result<Box<dyn Accel + '
 /// Embree's BVH build quality (`RTC_BUILD_QUALITY_*`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Quality {
+    /// `RTC_BUILD_QUALITY_LOW`: fastest build.
     Low,
     #[default]
+    /// `RTC_BUILD_QUALITY_MEDIUM`: Embree's default.
     Medium,
+    /// `RTC_BUILD_QUALITY_HIGH`: spatial splits, slowest build.
     High,
 }
 

@@ -165,7 +165,7 @@ pub struct RenderArgs {
     /// Write EXR colour as half floats instead of 32-bit floats.
     #[arg(long)]
     pub half: bool,
-    /// Seed of the sample jitter (a different, equally good pattern).
+    /// Picks the jitter pattern: any number gives a different, equally good one.
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
     /// Embree's BVH build quality.

@@ -6,7 +6,8 @@ use super::paths::check_output;
 use super::Exit;
 use whitted::render::output;
 use whitted::scene::Scene;
-use whitted::{bench, Result};
+use whitted::tools::bench;
+use whitted::Result;
 
 pub fn run(a: BenchArgs, log: &Log) -> anyhow::Result<Exit> {
     if let Some(p) = &a.json {

@@ -4,7 +4,7 @@ use super::args::{GenerateArgs, Shape};
 use super::log::Log;
 use super::paths::check_output;
 use super::Exit;
-use whitted::generate;
+use whitted::tools::generate;
 
 /// Fewest triangles a generated mesh has.
 const MIN_TRIANGLES: u64 = 32;

@@ -7,7 +7,8 @@ use super::Exit;
 use whitted::accel::{self, Backend};
 use whitted::render::output;
 use whitted::scene::Scene;
-use whitted::{validate, Error};
+use whitted::tools::validate;
+use whitted::Error;
 
 pub fn run(a: ValidateArgs, log: &Log) -> anyhow::Result<Exit> {
     if let Some(p) = &a.json {

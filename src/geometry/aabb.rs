@@ -3,7 +3,9 @@ use glam::Vec3;
 /// An axis-aligned bounding box. The empty box has `min = +inf`, `max = -inf`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Aabb {
+    /// The smallest corner.
     pub min: Vec3,
+    /// The largest corner.
     pub max: Vec3,
 }
 
@@ -14,28 +16,34 @@ impl Default for Aabb {
 }
 
 impl Aabb {
+    /// The box of nothing: the identity of `union` and `grow`.
     pub const EMPTY: Aabb = Aabb {
         min: Vec3::splat(f32::INFINITY),
         max: Vec3::splat(f32::NEG_INFINITY),
     };
 
+    /// The box between two corners.
     pub fn new(min: Vec3, max: Vec3) -> Self {
         Self { min, max }
     }
 
+    /// The box of one point.
     pub fn from_point(p: Vec3) -> Self {
         Self { min: p, max: p }
     }
 
+    /// Whether the box holds nothing (a minimum above its maximum).
     pub fn is_empty(&self) -> bool {
         self.min.cmpgt(self.max).any()
     }
 
+    /// Grows the box to hold `p`.
     pub fn grow(&mut self, p: Vec3) {
         self.min = self.min.min(p);
         self.max = self.max.max(p);
     }
 
+    /// The box holding both.
     pub fn union(&self, o: &Aabb) -> Aabb {
         Aabb {
             min: self.min.min(o.min),
@@ -43,14 +51,17 @@ impl Aabb {
         }
     }
 
+    /// The centre point.
     pub fn center(&self) -> Vec3 {
         0.5 * (self.min + self.max)
     }
 
+    /// The size along each axis.
     pub fn extent(&self) -> Vec3 {
         (self.max - self.min).max(Vec3::ZERO)
     }
 
+    /// The length of the diagonal; zero for an empty box.
     pub fn diagonal(&self) -> f32 {
         if self.is_empty() {
             0.0
@@ -68,6 +79,7 @@ impl Aabb {
         2.0 * (e.x * e.y + e.y * e.z + e.z * e.x)
     }
 
+    /// Whether `p` lies inside or on the box.
     pub fn contains(&self, p: Vec3) -> bool {
         p.cmpge(self.min).all() && p.cmple(self.max).all()
     }

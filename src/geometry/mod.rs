@@ -1,4 +1,4 @@
-//! Rays, hits, bounding boxes and the seed's intersection maths. Both backends call these
+//! Rays, hits, bounding boxes and the course notes' intersection maths. Both backends call these
 //! functions: the native BVH directly, Embree through its user-geometry callbacks.
 
 mod aabb;
@@ -6,7 +6,7 @@ mod offset;
 mod plane;
 mod ray;
 mod sphere;
-pub mod triangle;
+pub(crate) mod triangle;
 
 pub use aabb::{gamma, Aabb, SLAB_SLACK};
 pub use offset::offset_ray_origin;

@@ -1,15 +1,18 @@
 use super::{Aabb, Ray};
 use glam::Vec3;
 
-/// The seed's plane `a x + b y + c z + d = 0`, with `(a, b, c)` unit length.
+/// The course notes' plane `a x + b y + c z + d = 0`, with `(a, b, c)` unit length.
 ///
 /// Embree's user geometry needs finite bounds, so a plane carries a `reach`: the box (usually
 /// the scene bounds grown a thousandfold, see `scene::Scene::finish`) outside of which it does
 /// not exist. Both backends call [`Plane::intersect`], which applies it, so they agree exactly.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Plane {
+    /// Unit normal `(a, b, c)`.
     pub normal: Vec3,
+    /// The plane's `d`: `n·p + d = 0` on the plane.
     pub d: f32,
+    /// The finite box the plane is clipped to, the same in both backends (`Scene::finish` sets it).
     pub reach: Aabb,
 }
 

@@ -1,18 +1,22 @@
 use super::{Aabb, Ray};
 use glam::Vec3;
 
-/// The seed's sphere: centre `C`, radius `r`.
+/// The course notes' sphere: centre `C`, radius `r`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sphere {
+    /// The centre `C`.
     pub center: Vec3,
+    /// The radius `r`.
     pub radius: f32,
 }
 
 impl Sphere {
+    /// A sphere of centre `center` and radius `radius`.
     pub fn new(center: Vec3, radius: f32) -> Self {
         Self { center, radius }
     }
 
+    /// The box around the sphere.
     pub fn bounds(&self) -> Aabb {
         let r = Vec3::splat(self.radius);
         Aabb::new(self.center - r, self.center + r)
@@ -24,7 +28,7 @@ impl Sphere {
     }
 
     /// The nearest root of `a t² + b t + c = 0` in `(t_min, t_max)`, with `a = d·d`,
-    /// `b = 2 d·(P1 − C)`, `c = |P1 − C|² − r²` (the seed's `c`, regrouped).
+    /// `b = 2 d·(P1 − C)`, `c = |P1 − C|² − r²` (the course notes' `c`, regrouped).
     ///
     /// Numerically careful (Haines et al., Ray Tracing Gems ch. 7): the discriminant is taken from
     /// the closest-approach vector rather than `b² − 4ac`, which cancels catastrophically for small

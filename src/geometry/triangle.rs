@@ -3,7 +3,7 @@
 //! The ray is sheared so that it points along +z from the origin; the triangle's 2D edge
 //! functions are then evaluated exactly enough that a ray through a shared edge or vertex hits
 //! at least one of the triangles that share it (falling back to f64 when an edge function is
-//! zero in f32). The seed's "intersect the plane, then test against the edges" in a form that
+//! zero in f32). The course notes' "intersect the plane, then test against the edges" in a form that
 //! agrees with Embree along shared edges.
 
 use super::Ray;

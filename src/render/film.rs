@@ -10,9 +10,13 @@ use std::fmt;
 /// A half-open rectangle of pixels `[x0, x1) × [y0, y1)` in full-image coordinates.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub struct PixelBounds {
+    /// First column.
     pub x0: u32,
+    /// One past the last column.
     pub x1: u32,
+    /// First row (row 0 is the top of the image).
     pub y0: u32,
+    /// One past the last row.
     pub y1: u32,
 }
 
@@ -27,22 +31,27 @@ impl PixelBounds {
         }
     }
 
+    /// Columns.
     pub fn width(&self) -> u32 {
         self.x1.saturating_sub(self.x0)
     }
 
+    /// Rows.
     pub fn height(&self) -> u32 {
         self.y1.saturating_sub(self.y0)
     }
 
+    /// Pixels inside.
     pub fn pixel_count(&self) -> usize {
         self.width() as usize * self.height() as usize
     }
 
+    /// Whether there are no pixels inside.
     pub fn is_empty(&self) -> bool {
         self.pixel_count() == 0
     }
 
+    /// Whether pixel `(x, y)` is inside.
     pub fn contains(&self, x: u32, y: u32) -> bool {
         x >= self.x0 && x < self.x1 && y >= self.y0 && y < self.y1
     }
@@ -86,8 +95,10 @@ pub enum Aov {
 }
 
 impl Aov {
+    /// Every AOV, in the order channels are written.
     pub const ALL: [Aov; 3] = [Aov::Depth, Aov::Normal, Aov::Albedo];
 
+    /// The name used by `--aov`.
     pub fn name(self) -> &'static str {
         match self {
             Aov::Depth => "depth",
@@ -100,23 +111,29 @@ impl Aov {
 /// Which AOVs a film records.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct AovSet {
+    /// Distance to the first hit (EXR channel `Z`).
     pub depth: bool,
+    /// Shading normal (`N.X N.Y N.Z`).
     pub normal: bool,
+    /// Diffuse reflectance (`albedo.R albedo.G albedo.B`).
     pub albedo: bool,
 }
 
 impl AovSet {
+    /// No AOVs.
     pub const NONE: AovSet = AovSet {
         depth: false,
         normal: false,
         albedo: false,
     };
+    /// Every AOV.
     pub const ALL: AovSet = AovSet {
         depth: true,
         normal: true,
         albedo: true,
     };
 
+    /// The set of the AOVs listed.
     pub fn of(aovs: &[Aov]) -> AovSet {
         let mut s = AovSet::NONE;
         for a in aovs {
@@ -125,6 +142,7 @@ impl AovSet {
         s
     }
 
+    /// Adds one AOV to the set.
     pub fn insert(&mut self, a: Aov) {
         match a {
             Aov::Depth => self.depth = true,
@@ -133,6 +151,7 @@ impl AovSet {
         }
     }
 
+    /// Whether the AOV is in the set.
     pub fn contains(&self, a: Aov) -> bool {
         match a {
             Aov::Depth => self.depth,
@@ -141,6 +160,7 @@ impl AovSet {
         }
     }
 
+    /// Whether the set holds any AOV.
     pub fn any(&self) -> bool {
         self.depth || self.normal || self.albedo
     }
@@ -154,12 +174,16 @@ impl AovSet {
 /// One pixel's AOV values.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AovSample {
+    /// See [`Aov::Depth`].
     pub depth: f32,
+    /// See [`Aov::Normal`].
     pub normal: Vec3,
+    /// See [`Aov::Albedo`].
     pub albedo: Vec3,
 }
 
 impl AovSample {
+    /// What a primary ray that hits nothing records.
     pub const MISS: AovSample = AovSample {
         depth: f32::INFINITY,
         normal: Vec3::ZERO,
@@ -177,9 +201,11 @@ struct AovSums {
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// The pixels of a region of an image: colour sums and weights, and the AOVs asked for.
 pub struct Film {
     /// The full image's resolution.
     pub width: u32,
+    /// The full image's height.
     pub height: u32,
     /// The pixels this film holds.
     pub bounds: PixelBounds,
@@ -219,6 +245,7 @@ impl Film {
         Self::new(width, height, PixelBounds::full(width, height), aovs)
     }
 
+    /// The AOVs this film records.
     pub fn aov_set(&self) -> AovSet {
         self.aov_set
     }

@@ -19,14 +19,19 @@ pub const MIN_WEIGHT: f32 = 1e-3;
 /// Transparent occluders a shadow ray may pass through before it counts as blocked.
 const MAX_SHADOW_LAYERS: u32 = 16;
 
+/// The recursive Whitted/Hall integrator over a scene and the backend answering its rays.
 pub struct Whitted<'a> {
+    /// What is shaded.
     pub scene: &'a Scene,
+    /// Who answers the rays.
     pub accel: &'a dyn Accel,
+    /// Specular bounces after the primary hit.
     pub max_depth: u32,
     transparent_scene: bool,
 }
 
 impl<'a> Whitted<'a> {
+    /// An integrator over `scene`, tracing with `accel`.
     pub fn new(scene: &'a Scene, accel: &'a dyn Accel) -> Self {
         let transparent_scene = scene.materials.iter().any(|m| m.kt.max_element() > 0.0);
         Self {
@@ -61,6 +66,7 @@ impl<'a> Whitted<'a> {
         }
     }
 
+    /// Radiance leaving `hit` back along `ray`: local terms, shadows, and the reflected and refracted rays below `max_depth`.
     pub fn shade(&self, ray: &Ray, hit: &Hit, depth: u32, weight: Vec3, counts: &mut RayCounts) -> Vec3 {
         let s = SurfacePoint::new(self.scene, ray, hit);
         let m = s.material;

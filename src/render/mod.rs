@@ -1,17 +1,17 @@
 //! Rendering: tiles traced in parallel with rayon through the Whitted integrator, each into a
 //! [`Film`] of its own that is then merged into the film of the region asked for. Output is
-//! deterministic: a pixel's samples depend only on the pixel and the seed, never on the thread
+//! deterministic: a pixel's samples depend only on the pixel and the jitter key, never on the thread
 //! count, the tile order or the region, so a region is the same pixels as the full render.
 //! The library draws nothing: progress goes to a [`Progress`] observer, and a [`CancelToken`]
 //! stops a render early. See docs/ARCHITECTURE.md, "Rendering".
 
 mod adaptive;
 mod control;
-pub mod film;
-pub mod integrator;
+mod film;
+mod integrator;
 pub mod memory;
 pub mod output;
-pub mod sampling;
+pub(crate) mod sampling;
 pub mod stats;
 mod surface;
 
@@ -36,7 +36,7 @@ pub const TILE: u32 = 16;
 pub struct RenderOptions {
     /// Worker threads; `None` uses every core.
     pub threads: Option<usize>,
-    /// Added to every pixel's hash: a different jitter pattern.
+    /// Mixed into every pixel's hash: a different, equally good jitter pattern.
     pub seed: u32,
     /// The AOVs to record, from each pixel's centre ray.
     pub aovs: AovSet,

@@ -19,10 +19,13 @@ pub fn to_srgb8(c: f32) -> u8 {
 /// The image formats we write, chosen by file extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
+    /// 8-bit sRGB PNG.
     Png,
+    /// Linear OpenEXR (float or half).
     Exr,
 }
 
+/// The format a file name asks for (by its extension, in any case).
 pub fn format_of(path: &Path) -> Result<Format> {
     match crate::scene::lowercase_extension(path).as_deref() {
         Some("png") => Ok(Format::Png),

@@ -1,7 +1,7 @@
 //! Sample positions inside a pixel: the centre for one sample, else a stratified jittered grid
-//! whose jitter depends only on the pixel and the seed (never on threads or tile order).
+//! whose jitter depends only on the pixel and the jitter key (never on threads or tile order).
 
-/// A small, fast, well-mixed hash (PCG output permutation) for per-pixel seeds.
+/// A small, fast, well-mixed hash (PCG output permutation) for per-pixel random streams.
 pub fn hash(mut x: u32) -> u32 {
     x = x.wrapping_mul(747796405).wrapping_add(2891336453);
     let w = ((x >> ((x >> 28) + 4)) ^ x).wrapping_mul(277803737);

@@ -3,14 +3,20 @@
 use std::ops::AddAssign;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// Rays traced, by kind.
 pub struct RayCounts {
+    /// Camera rays (including adaptive refinements and AOV centre rays).
     pub primary: u64,
+    /// Rays towards lights, one per transparent layer crossed.
     pub shadow: u64,
+    /// Mirror rays.
     pub reflection: u64,
+    /// Refracted rays.
     pub refraction: u64,
 }
 
 impl RayCounts {
+    /// All rays.
     pub fn total(&self) -> u64 {
         self.primary + self.shadow + self.reflection + self.refraction
     }
@@ -28,7 +34,9 @@ impl AddAssign for RayCounts {
 /// What a render did and how long it took.
 #[derive(Clone, Debug, Default)]
 pub struct RenderStats {
+    /// The rays it traced.
     pub rays: RayCounts,
+    /// Wall-clock time of the render, in seconds.
     pub seconds: f64,
     /// Pixels rendered.
     pub pixels: u64,
@@ -40,6 +48,7 @@ impl RenderStats {
         self.rays.primary as f64 / self.pixels.max(1) as f64
     }
 
+    /// Millions of rays per second, all kinds together.
     pub fn mrays_per_second(&self) -> f64 {
         if self.seconds > 0.0 {
             self.rays.total() as f64 / self.seconds / 1e6

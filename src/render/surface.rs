@@ -8,6 +8,7 @@ use glam::{Vec2, Vec3};
 /// A hit point with its shading frame.
 #[derive(Clone, Copy, Debug)]
 pub struct SurfacePoint<'a> {
+    /// The hit point.
     pub p: Vec3,
     /// Unit geometric normal, facing the side the ray came from.
     pub ng: Vec3,
@@ -22,10 +23,12 @@ pub struct SurfacePoint<'a> {
     pub uv: Vec2,
     /// Whether the ray arrived on the outside (the side the stored normal points to).
     pub front: bool,
+    /// The object's material.
     pub material: &'a Material,
 }
 
 impl<'a> SurfacePoint<'a> {
+    /// The surface record of `hit`, which `ray` found in `scene`.
     pub fn new(scene: &'a Scene, ray: &Ray, hit: &Hit) -> Self {
         let p = ray.at(hit.t);
         let unit_ng = hit.normal();

@@ -6,9 +6,13 @@ use glam::Vec3;
 /// A pinhole at `position` looking at `look_at`; `fov` is the vertical field of view in degrees.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
+    /// The eye (the pinhole).
     pub position: Vec3,
+    /// The point the view centres on.
     pub look_at: Vec3,
+    /// Which way is up (+Y by default); must not be parallel to the view.
     pub up: Vec3,
+    /// Vertical field of view, in degrees.
     pub fov: f32,
 }
 
@@ -42,6 +46,7 @@ impl Camera {
         Ok(())
     }
 
+    /// The camera's rays for a `width × height` image.
     pub fn rays(&self, width: u32, height: u32) -> CameraRays {
         let forward = (self.look_at - self.position).normalize();
         let right = forward.cross(self.up).normalize();

@@ -56,28 +56,16 @@ fn default_fov() -> f32 {
     45.0
 }
 
-#[derive(Debug, Deserialize)]
+/// The `[render]` table; what it leaves out comes from `RenderSettings::default()`.
+#[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RenderDesc {
-    pub width: u32,
-    pub height: u32,
-    pub samples: u32,
-    pub max_depth: u32,
-    pub background: ColorDesc,
-    pub ambient: ColorDesc,
-}
-
-impl Default for RenderDesc {
-    fn default() -> Self {
-        Self {
-            width: 640,
-            height: 480,
-            samples: 1,
-            max_depth: 5,
-            background: ColorDesc::Scalar(0.0),
-            ambient: ColorDesc::Scalar(0.1),
-        }
-    }
+    pub width: Option<u32>,
+    pub height: Option<u32>,
+    pub samples: Option<u32>,
+    pub max_depth: Option<u32>,
+    pub background: Option<ColorDesc>,
+    pub ambient: Option<ColorDesc>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -86,7 +74,7 @@ pub enum LightDesc {
     Point {
         position: Vec3Desc,
         intensity: ColorDesc,
-        /// `"none"` (the seed's default) or `"inverse_square"`.
+        /// `"none"` (the course notes' default) or `"inverse_square"`.
         #[serde(default)]
         falloff: Falloff,
     },

@@ -2,20 +2,30 @@
 
 use glam::Vec3;
 
-/// A light: `intensity` is RGB. Point lights have no falloff (as in the seed) unless
+/// A light: `intensity` is RGB. Point lights have no falloff (as in the course notes) unless
 /// `inverse_square` is set.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Light {
+    /// A light at a point, shining in every direction.
     Point {
+        /// Where it is.
         position: Vec3,
+        /// Its RGB intensity (at unit distance when it falls off).
         intensity: Vec3,
+        /// Whether it falls off with the square of the distance.
         inverse_square: bool,
     },
-    /// `direction` is the way the light travels (unit length).
-    Directional { direction: Vec3, intensity: Vec3 },
+    /// A light infinitely far away, shining one way.
+    Directional {
+        /// The way the light travels (unit length).
+        direction: Vec3,
+        /// Its RGB intensity.
+        intensity: Vec3,
+    },
 }
 
 impl Light {
+    /// The RGB intensity.
     pub fn intensity(&self) -> Vec3 {
         match *self {
             Light::Point { intensity, .. } | Light::Directional { intensity, .. } => intensity,

@@ -1,4 +1,4 @@
-//! Surface materials: the seed's coefficients, the classic checker, and optional Fresnel.
+//! Surface materials: the course notes' coefficients, the classic checker, and optional Fresnel.
 
 use glam::Vec3;
 
@@ -6,24 +6,37 @@ use glam::Vec3;
 /// `ka`/`kd` with these (Whitted's floor).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Checker {
+    /// Edge of a square, in world units.
     pub size: f32,
+    /// The other squares' ambient colour.
     pub ka: Vec3,
+    /// The other squares' diffuse colour.
     pub kd: Vec3,
 }
 
-/// The seed's material: `ka`, `kd`, `ks` (highlight, exponent `ns`), `kr` (mirror), `kt`
+/// The course notes' material: `ka`, `kd`, `ks` (highlight, exponent `ns`), `kr` (mirror), `kt`
 /// (transmission, highlight exponent `nt`) and the index of refraction `ior`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Material {
+    /// The name scenes and MTL files use.
     pub name: String,
+    /// Ambient reflectance.
     pub ka: Vec3,
+    /// Diffuse reflectance.
     pub kd: Vec3,
+    /// Specular (highlight) reflectance.
     pub ks: Vec3,
+    /// Highlight exponent.
     pub ns: f32,
+    /// Mirror reflectance (weight of the reflected ray).
     pub kr: Vec3,
+    /// Transmittance (weight of the refracted ray and of Hall's transmitted highlight).
     pub kt: Vec3,
+    /// Transmitted-highlight exponent.
     pub nt: f32,
+    /// Index of refraction inside the surface (outside is 1).
     pub ior: f32,
+    /// Whitted's checkerboard, alternating with `ka`/`kd`.
     pub checker: Option<Checker>,
     /// Split `kr + kt` between reflection and transmission by the dielectric Fresnel equations
     /// instead of using the constant coefficients.

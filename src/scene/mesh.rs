@@ -10,6 +10,7 @@ use rayon::prelude::*;
 /// arrays are kept as they come (no copies).
 #[derive(Clone, Debug, Default)]
 pub struct Mesh {
+    /// The object's name in its file.
     pub name: String,
     positions: Vec<f32>,
     /// Per-vertex shading normals, flat `xyz` (same indexing as positions), or empty.
@@ -102,6 +103,7 @@ impl Mesh {
         Ok(self)
     }
 
+    /// Whether the mesh has texture coordinates.
     pub fn has_uvs(&self) -> bool {
         !self.uvs.is_empty()
     }
@@ -113,6 +115,7 @@ impl Mesh {
         Vec2::new(self.uvs[i], self.uvs[i + 1])
     }
 
+    /// Whether the mesh has per-vertex shading normals.
     pub fn has_normals(&self) -> bool {
         !self.normals.is_empty()
     }
@@ -129,21 +132,25 @@ impl Mesh {
         &self.indices
     }
 
+    /// Vertices.
     pub fn vertex_count(&self) -> usize {
         (self.positions.len() - 1) / 3
     }
 
+    /// Triangles.
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
     }
 
     #[inline]
+    /// The position of a vertex.
     pub fn vertex(&self, i: u32) -> Vec3 {
         let i = i as usize * 3;
         Vec3::new(self.positions[i], self.positions[i + 1], self.positions[i + 2])
     }
 
     #[inline]
+    /// The three corners of a triangle.
     pub fn triangle(&self, prim: u32) -> [Vec3; 3] {
         let [a, b, c] = self.tri(prim);
         [self.vertex(a), self.vertex(b), self.vertex(c)]
@@ -160,6 +167,7 @@ impl Mesh {
         &self.positions
     }
 
+    /// The box around every vertex.
     pub fn bounds(&self) -> Aabb {
         self.positions[..3 * self.vertex_count()]
             .par_chunks(3 * 4096)

@@ -3,12 +3,12 @@
 //! for both backends.
 
 mod camera;
-pub mod description;
-pub mod fast_obj;
+mod description;
+mod fast_obj;
 mod light;
 mod material;
 mod mesh;
-pub mod mtl;
+mod mtl;
 pub mod obj;
 
 pub use camera::{Camera, CameraRays};
@@ -23,14 +23,21 @@ use glam::Vec3;
 use std::collections::HashMap;
 use std::path::Path;
 
-/// Image settings; the CLI may override them.
+/// Image settings; the CLI may override them. `Default` is the one table of render defaults:
+/// the scene file's `[render]` keys fall back to it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {
+    /// Image width in pixels.
     pub width: u32,
+    /// Image height in pixels.
     pub height: u32,
+    /// Samples per pixel.
     pub samples: u32,
+    /// Specular bounces after the primary hit.
     pub max_depth: u32,
+    /// Colour of rays that leave the scene.
     pub background: Vec3,
+    /// Ambient light `Ia`.
     pub ambient: Vec3,
 }
 
@@ -47,26 +54,49 @@ impl Default for RenderSettings {
     }
 }
 
+impl RenderSettings {
+    /// What a bare mesh (an `.obj` given as the input) renders with: a larger image.
+    pub fn for_bare_mesh() -> Self {
+        Self {
+            width: 800,
+            height: 600,
+            ..Self::default()
+        }
+    }
+}
+
 /// One geometry: its shape and its material (an index into `Scene::materials`).
 #[derive(Clone, Debug)]
 pub struct Object {
+    /// Its geometry.
     pub shape: Shape,
+    /// An index into `Scene::materials`.
     pub material: u32,
 }
 
 #[derive(Clone, Debug)]
+/// The kinds of geometry.
 pub enum Shape {
+    /// A triangle mesh.
     Mesh(Mesh),
+    /// An analytic sphere.
     Sphere(Sphere),
+    /// An infinite plane (clipped to the scene's reach).
     Plane(Plane),
 }
 
 #[derive(Clone, Debug, Default)]
+/// Everything a render needs: geometry, materials, lights, camera and settings.
 pub struct Scene {
+    /// The geometry; an object's index is its geometry id in both backends.
     pub objects: Vec<Object>,
+    /// The materials; index 0 is the default grey.
     pub materials: Vec<Material>,
+    /// The lights.
     pub lights: Vec<Light>,
+    /// The camera; `finish` frames one on the geometry when there is none.
     pub camera: Option<Camera>,
+    /// Image size, samples, depth, background, ambient.
     pub settings: RenderSettings,
     /// Things the user should hear about that did not stop loading.
     pub warnings: Vec<String>,
@@ -101,6 +131,7 @@ impl Scene {
         }
     }
 
+    /// Loads a `.toml` scene.
     pub fn from_toml_file(path: &Path) -> Result<Scene> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         let dir = path.parent().unwrap_or(Path::new("."));
@@ -128,14 +159,14 @@ impl Scene {
             up: c.up.into(),
             fov: c.fov,
         });
-        let r = &desc.render;
+        let (r, d) = (&desc.render, RenderSettings::default());
         scene.settings = RenderSettings {
-            width: r.width,
-            height: r.height,
-            samples: r.samples,
-            max_depth: r.max_depth,
-            background: r.background.rgb(),
-            ambient: r.ambient.rgb(),
+            width: r.width.unwrap_or(d.width),
+            height: r.height.unwrap_or(d.height),
+            samples: r.samples.unwrap_or(d.samples),
+            max_depth: r.max_depth.unwrap_or(d.max_depth),
+            background: r.background.map_or(d.background, |c| c.rgb()),
+            ambient: r.ambient.map_or(d.ambient, |c| c.rgb()),
         };
         for l in &desc.lights {
             scene.lights.push(match *l {
@@ -301,11 +332,7 @@ impl Scene {
             materials,
             ..Default::default()
         };
-        scene.settings = RenderSettings {
-            width: 800,
-            height: 600,
-            ..Default::default()
-        };
+        scene.settings = RenderSettings::for_bare_mesh();
         scene.camera = Some(scene.framing_camera(40.0));
         let view = scene
             .camera
@@ -452,10 +479,12 @@ impl Scene {
         Ok(())
     }
 
+    /// The camera (the framing camera when the scene has none).
     pub fn camera(&self) -> Camera {
         self.camera.unwrap_or_else(|| self.framing_camera(45.0))
     }
 
+    /// Triangles over all meshes.
     pub fn triangle_count(&self) -> usize {
         self.objects
             .iter()
@@ -469,6 +498,7 @@ impl Scene {
             .sum()
     }
 
+    /// Objects whose shape satisfies `f`.
     pub fn count(&self, f: impl Fn(&Shape) -> bool) -> usize {
         self.objects.iter().filter(|o| f(&o.shape)).count()
     }

@@ -1,4 +1,4 @@
-//! MTL → the seed's coefficients. The mapping (also in the README):
+//! MTL → the course notes' coefficients. The mapping (also in the README):
 //!
 //! | MTL      | whitted                                                                |
 //! |----------|------------------------------------------------------------------------|

@@ -8,7 +8,9 @@ use std::path::Path;
 /// A mesh from an OBJ with the index of its material in the list passed to [`load`]
 /// (`None`: the file gave it none).
 pub struct LoadedMesh {
+    /// The mesh.
     pub mesh: Mesh,
+    /// Its MTL material, as an index into the scene's materials.
     pub material: Option<u32>,
 }
 

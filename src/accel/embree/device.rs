@@ -15,6 +15,7 @@ struct DeviceState {
     bytes: AtomicI64,
 }
 
+/// An Embree device with its error and memory callbacks; scenes keep a reference to it.
 pub struct Device {
     raw: RTCDevice,
     // Dropped after `raw` is released (fields drop in order, `Drop::drop` first).
@@ -86,6 +87,7 @@ impl Device {
         Ok(Device { raw, state })
     }
 
+    /// The raw handle, for the calls this folder makes.
     pub fn raw(&self) -> RTCDevice {
         self.raw
     }

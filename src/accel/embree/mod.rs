@@ -63,10 +63,12 @@ fn rtc_rayhit(ray: &Ray, t_min: f32, t_max: f32) -> RTCRayHit {
 }
 
 impl<'s> EmbreeAccel<'s> {
+    /// Builds with the default options.
     pub fn build(scene: &'s Scene) -> Result<Self> {
         Self::build_with(scene, BuildOptions::default())
     }
 
+    /// Builds a device and a committed scene over `scene`, sharing its mesh buffers.
     pub fn build_with(scene: &'s Scene, opts: BuildOptions) -> Result<Self> {
         let config = match opts.threads {
             Some(n) => format!("verbose=0,threads={n}"),
@@ -95,6 +97,7 @@ impl<'s> EmbreeAccel<'s> {
         })
     }
 
+    /// The device the scene lives on.
     pub fn device(&self) -> &Device {
         &self.device
     }
@@ -197,7 +200,8 @@ impl Accel for EmbreeAccel<'_> {
         })
     }
 
-    /// Packets of eight: measured 1.4-2.4x the throughput of single rays for primary rays.
+    /// Packets of eight (`rtcIntersect8` with the coherent flag): Embree traces neighbouring
+    /// primary rays faster together than one by one.
     fn intersect_coherent(&self, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
         let mut args = Self::coherent_args();
         for p in rays.chunks(8) {

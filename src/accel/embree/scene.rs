@@ -15,7 +15,9 @@ use std::sync::Arc;
 /// How the scene is built. `ROBUST` makes Embree's triangle test watertight, like ours.
 #[derive(Clone, Copy, Debug)]
 pub struct BuildOptions {
+    /// `RTC_BUILD_QUALITY_*`.
     pub quality: RTCBuildQuality,
+    /// `RTC_SCENE_FLAG_*` (robust always; compact on request).
     pub flags: RTCSceneFlags,
     /// Embree's worker threads (`None`: every core).
     pub threads: Option<usize>,
@@ -32,6 +34,7 @@ impl Default for BuildOptions {
 }
 
 impl BuildOptions {
+    /// The Embree part of a backend-neutral build configuration.
     pub fn from_config(c: &crate::accel::BuildConfig) -> Self {
         use crate::accel::Quality;
         let quality = match c.quality {
@@ -80,6 +83,7 @@ impl Drop for GeometryHandle {
 }
 
 impl<'s> CommittedScene<'s> {
+    /// Attaches every object of `scene` (meshes shared, analytic shapes as user geometry) and commits.
     pub fn build(device: &Device, scene: &'s Scene, faults: &Arc<FaultSink>, opts: BuildOptions) -> Result<Self> {
         // SAFETY: `device` is live.
         let raw = unsafe { sys::rtcNewScene(device.raw()) };
@@ -135,6 +139,7 @@ impl<'s> CommittedScene<'s> {
         Ok(me)
     }
 
+    /// The raw handle, for the calls this folder makes.
     pub fn raw(&self) -> RTCScene {
         self.raw
     }

@@ -1,4 +1,4 @@
-//! The seed's sphere and plane as Embree user geometry: bounds, intersect and occluded
+//! The course notes' sphere and plane as Embree user geometry: bounds, intersect and occluded
 //! callbacks that call the same `geometry::Sphere::intersect` / `Plane::intersect` the native
 //! backend uses. Every callback body runs under `catch_unwind`: a panic is recorded in the
 //! accelerator's [`FaultSink`] and the ray is left untouched, never unwound into C.
@@ -21,6 +21,7 @@ impl FaultSink {
         }
     }
 
+    /// The first fault recorded since the last call, if any.
     pub fn take(&self) -> Option<String> {
         self.0.lock().ok().and_then(|mut s| s.take())
     }
@@ -29,7 +30,9 @@ impl FaultSink {
 /// An analytic shape with the geometry id the scene gave it.
 #[derive(Clone, Copy, Debug)]
 pub enum AnalyticShape {
+    /// A sphere, through `Sphere::intersect`.
     Sphere(Sphere),
+    /// A plane, through `Plane::intersect`, bounded by its reach.
     Plane(Plane),
     /// Panics when hit: lets tests prove that a panic never crosses the FFI boundary.
     #[cfg(test)]

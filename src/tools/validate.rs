@@ -14,15 +14,19 @@ pub const EDGE_TOLERANCE: f32 = 1e-3;
 pub const GRAZING_COS: f32 = 2e-2;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// How two backends' answers to one ray compare.
 pub enum Verdict {
+    /// The same geometry and primitive, `t` within tolerance.
     Agree,
     /// Both hit, different primitives, same distance.
     Tie,
     /// Near an edge or silhouette: rounding decides.
     Edge,
+    /// A disagreement nothing explains.
     Mismatch,
 }
 
+/// Whether two hit distances agree within the relative tolerance.
 pub fn same_t(a: f32, b: f32) -> bool {
     (a - b).abs() <= T_TOLERANCE * a.abs().max(b.abs()).max(1e-3)
 }
@@ -71,22 +75,34 @@ pub fn compare_hits(scene: &Scene, ray: &Ray, a: Option<&Hit>, b: Option<&Hit>) 
 /// A disagreement worth showing: the ray and both answers, to replay it.
 #[derive(Clone, Debug)]
 pub struct Disagreement {
+    /// The ray.
     pub ray: Ray,
+    /// Backend `a`'s answer.
     pub a: Option<Hit>,
+    /// Backend `b`'s answer.
     pub b: Option<Hit>,
+    /// How they compare.
     pub verdict: Verdict,
 }
 
 #[derive(Clone, Debug, Default)]
+/// How two backends compare on a set of rays.
 pub struct ParityReport {
+    /// Closest-hit rays compared.
     pub rays: usize,
+    /// Rays with the same answer.
     pub agree: usize,
+    /// Rays where both hit at the same `t` but different primitives (a tie).
     pub ties: usize,
+    /// Rays through an edge or vertex that one backend counts and the other not.
     pub edges: usize,
+    /// The disagreements.
     pub mismatches: Vec<Disagreement>,
     /// Occlusion queries that disagreed without an edge or tie to explain it.
     pub occlusion_mismatches: Vec<Disagreement>,
+    /// Any-hit rays compared.
     pub occlusion_rays: usize,
+    /// Any-hit rays with the same answer.
     pub occlusion_agree: usize,
 }
 
@@ -163,6 +179,7 @@ pub struct Recorder<'a> {
 }
 
 impl<'a> Recorder<'a> {
+    /// A recorder passing queries on to `inner`.
     pub fn new(inner: &'a dyn Accel) -> Self {
         Self {
             inner,
@@ -209,40 +226,59 @@ impl Accel for Recorder<'_> {
 
 /// Thresholds `whitted validate` holds the backends to.
 pub const MIN_AGREEMENT: f64 = 0.999;
+/// Least PSNR between the backends' renders for `validate` to pass.
 pub const MIN_PSNR_DB: f64 = 50.0;
 
 /// Agreement on one family of rays.
 #[derive(Clone, Debug, Default, serde::Serialize)]
 pub struct FamilyReport {
+    /// Rays compared.
     pub rays: usize,
+    /// Rays with the same answer.
     pub agree: usize,
+    /// Ties (same `t`, different primitives).
     pub ties: usize,
+    /// Edge or vertex cases one backend counts and the other not.
     pub edges: usize,
+    /// Disagreements nothing explains.
     pub unexplained: usize,
+    /// Share of rays that agree (ties and edges count as agreeing).
     pub agreement: f64,
 }
 
 /// A disagreement, with everything needed to replay it.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Worst {
+    /// The family of rays (primary, secondary, shadow, random).
     pub family: String,
+    /// Ray origin.
     pub origin: [f32; 3],
+    /// Ray direction.
     pub dir: [f32; 3],
+    /// The query's far limit.
     pub t_max: f32,
+    /// The verdict.
     pub verdict: String,
     /// `(geom_id, prim_id, t)` per backend, `None` for a miss; for any-hit queries the bool.
     pub a: String,
+    /// Backend `b`'s answer (see `a`).
     pub b: String,
     /// How bad: the relative difference in `t` (1 for hit versus miss).
     pub severity: f32,
 }
 
 #[derive(Clone, Debug, serde::Serialize)]
+/// The result of `whitted validate`.
 pub struct ValidateReport {
+    /// The input's name.
     pub input: String,
+    /// Results by ray family.
     pub families: std::collections::BTreeMap<String, FamilyReport>,
+    /// PSNR between the two backends' renders, dB.
     pub psnr_db: f64,
+    /// The worst disagreements (at most ten).
     pub worst: Vec<Worst>,
+    /// Whether every threshold is met.
     pub passed: bool,
 }
 

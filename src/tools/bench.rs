@@ -11,7 +11,7 @@ use crate::error::Result;
 use crate::geometry::{offset_ray_origin, Ray};
 use crate::render::sampling::PixelRng;
 use crate::scene::{Scene, Shape};
-use crate::validate;
+use crate::tools::validate;
 use glam::Vec3;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -19,33 +19,46 @@ use std::collections::BTreeMap;
 use std::hint::black_box;
 use std::time::Instant;
 
+/// A scene to benchmark, by name.
 pub struct BenchInput {
+    /// The name in the report.
     pub name: String,
+    /// The scene.
     pub scene: Scene,
 }
 
 /// The rays every backend traces.
 pub struct RaySets {
+    /// The camera's rays through the pixel centres.
     pub primary: Vec<Ray>,
+    /// Cosine-distributed bounces from the primary hits.
     pub incoherent: Vec<Ray>,
     /// Shadow rays with their segment length.
     pub shadow: Vec<(Ray, f32)>,
 }
 
 #[derive(Clone, Debug, Default, Serialize)]
+/// One backend's figures on one input.
 pub struct BackendFigures {
+    /// Build time, milliseconds.
     pub build_ms: f64,
+    /// Closest-hit throughput of the primary rays, millions per second.
     pub primary_mrays: f64,
+    /// Closest-hit throughput of the incoherent rays, millions per second.
     pub incoherent_mrays: f64,
+    /// Any-hit throughput of the shadow rays, millions per second.
     pub shadow_mrays: f64,
+    /// The structure's bytes per primitive.
     pub bytes_per_prim: f64,
     /// Embree only: a bare `rtcIntersect1` loop over the same rays (no wrapper), and with the
     /// coherent-ray hint for the primary rays.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub raw_primary_mrays: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    /// Embree only: a bare `rtcIntersect1` loop over the incoherent rays.
     pub raw_incoherent_mrays: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
+    /// Embree only: the bare loop over the primary rays with the coherent-ray hint.
     pub raw_coherent_primary_mrays: Option<f64>,
     /// Embree only: primary rays as packets of eight (`rtcIntersect8`, coherent flag).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -53,25 +66,37 @@ pub struct BackendFigures {
 }
 
 #[derive(Clone, Debug, Serialize)]
+/// The figures of one input.
 pub struct InputReport {
+    /// The input's name.
     pub name: String,
+    /// Its triangles.
     pub triangles: usize,
+    /// Figures by backend name.
     pub backends: BTreeMap<String, BackendFigures>,
     /// Share of primary and incoherent rays with the same closest hit in both backends.
     pub agreement: f64,
+    /// How many rays of each kind were traced.
     pub rays: RayCounts,
 }
 
 #[derive(Clone, Copy, Debug, Default, Serialize)]
+/// Rays per set.
 pub struct RayCounts {
+    /// Primary rays.
     pub primary: usize,
+    /// Incoherent rays.
     pub incoherent: usize,
+    /// Shadow rays.
     pub shadow: usize,
 }
 
 #[derive(Clone, Debug)]
+/// How to benchmark.
 pub struct BenchOptions {
+    /// Threads for building and tracing.
     pub threads: usize,
+    /// Repetitions of each measurement (the median is reported).
     pub reps: usize,
     /// Image size for the primary rays (the scene's own when `None`).
     pub resolution: Option<(u32, u32)>,
@@ -121,7 +146,7 @@ pub fn generated_inputs() -> Vec<BenchInput> {
 
 /// One generated input by name (see [`GENERATED`]).
 pub fn generated_input(name: &str) -> Option<BenchInput> {
-    use crate::generate;
+    use crate::tools::generate;
     let sphere = |n: u32| generate::scene_of(vec![generate::bumpy_sphere("sphere", 1.0, n)]);
     let scene = match name {
         "sphere-10k" => sphere(50),

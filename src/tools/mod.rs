@@ -1,0 +1,6 @@
+//! The library side of the tools around the renderer: comparing the backends (`validate`),
+//! timing them (`bench`) and making test meshes (`generate`).
+
+pub mod bench;
+pub mod generate;
+pub mod validate;
