@@ -6,12 +6,13 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// An input file could not be read.
-    #[error("{}: {}", path.display(), io_message(source))]
+    #[error("{}: {}", path.display(), io_message(cause))]
     Io {
         /// The file.
         path: PathBuf,
-        /// What the system said.
-        source: std::io::Error,
+        /// What the system said (not a `source`: the message above already says it, and
+        /// error reports that print the chain would say it twice).
+        cause: std::io::Error,
     },
     /// A scene file is malformed or asks for something impossible.
     #[error("{}: {message}", path.display())]
@@ -75,10 +76,10 @@ impl Error {
     }
 
     /// An [`Error::Io`] for `path`.
-    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+    pub fn io(path: impl Into<PathBuf>, cause: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
-            source,
+            cause,
         }
     }
 }

@@ -126,7 +126,7 @@ impl<'a> Whitted<'a> {
                 }
                 let h = (l + v).normalize();
                 let spec = s.ns.dot(h).max(0.0).powf(m.ns);
-                sum += light.intensity_at(dist) * vis * (kd * ndl + m.ks * spec);
+                sum += light.intensity_towards(l, dist) * vis * (kd * ndl + m.ks * spec);
             } else if !viewer_side && m.kt.max_element() > 0.0 {
                 // Hall's transmitted highlight: the light is on the far side of a transparent
                 // surface. eta = (index on the viewer's side) / (index on the light's side).
@@ -139,7 +139,7 @@ impl<'a> Whitted<'a> {
                     continue;
                 }
                 let spec = s.ns.dot(h).max(0.0).powf(m.nt);
-                sum += light.intensity_at(dist) * vis * m.kt * spec;
+                sum += light.intensity_towards(l, dist) * vis * m.kt * spec;
             }
         }
         sum

@@ -1,25 +1,79 @@
-//! The TOML scene file of DESIGN.md §4, as serde sees it. Unknown keys are errors, so typos
-//! are caught rather than silently ignored.
+//! The TOML scene file (docs/ARCHITECTURE.md and the README's "Scene files"), as serde sees it.
+//! Unknown keys are errors, so typos are caught rather than silently ignored. Objects and lights
+//! are flat tables whose keys keep their place in the file (`Spanned`), so an error names the
+//! key's own line rather than its table's, and a value of the wrong kind is reported by toml at
+//! the value itself.
 
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::Deserialize;
 use std::collections::BTreeMap;
+use std::fmt;
+use toml::Spanned;
 
 pub type Vec3Desc = [f32; 3];
 
 /// A colour: one number for grey or `[r, g, b]`.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
-#[serde(untagged)]
-pub enum ColorDesc {
-    Scalar(f32),
-    Rgb([f32; 3]),
-}
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ColorDesc(pub [f32; 3]);
 
 impl ColorDesc {
     pub fn rgb(self) -> glam::Vec3 {
-        match self {
-            ColorDesc::Scalar(s) => glam::Vec3::splat(s),
-            ColorDesc::Rgb(c) => glam::Vec3::from(c),
+        glam::Vec3::from(self.0)
+    }
+}
+
+/// A number, or a list of three: what colours and scales accept.
+fn number_or_triple<'de, D: Deserializer<'de>>(d: D) -> Result<[f32; 3], D::Error> {
+    struct V;
+    impl<'de> Visitor<'de> for V {
+        type Value = [f32; 3];
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("a number or [r, g, b]")
         }
+        fn visit_f64<E: de::Error>(self, v: f64) -> Result<[f32; 3], E> {
+            Ok([v as f32; 3])
+        }
+        fn visit_i64<E: de::Error>(self, v: i64) -> Result<[f32; 3], E> {
+            Ok([v as f32; 3])
+        }
+        fn visit_u64<E: de::Error>(self, v: u64) -> Result<[f32; 3], E> {
+            Ok([v as f32; 3])
+        }
+        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<[f32; 3], A::Error> {
+            let mut out = [0.0; 3];
+            for (k, slot) in out.iter_mut().enumerate() {
+                *slot = seq
+                    .next_element::<f32>()?
+                    .ok_or_else(|| de::Error::invalid_length(k, &"three numbers"))?;
+            }
+            if seq.next_element::<de::IgnoredAny>()?.is_some() {
+                return Err(de::Error::invalid_length(4, &"three numbers"));
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_any(V)
+}
+
+impl<'de> Deserialize<'de> for ColorDesc {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        number_or_triple(d).map(ColorDesc)
+    }
+}
+
+/// A uniform scale or one per axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScaleDesc(pub [f32; 3]);
+
+impl ScaleDesc {
+    pub fn vec(self) -> glam::Vec3 {
+        glam::Vec3::from(self.0)
+    }
+}
+
+impl<'de> Deserialize<'de> for ScaleDesc {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        number_or_triple(d).map(ScaleDesc)
     }
 }
 
@@ -30,58 +84,49 @@ pub struct SceneDesc {
     #[serde(default)]
     pub render: RenderDesc,
     #[serde(default)]
-    pub lights: Vec<LightDesc>,
+    pub lights: Vec<Spanned<LightDesc>>,
     #[serde(default)]
-    pub materials: BTreeMap<String, MaterialDesc>,
+    pub materials: BTreeMap<String, Spanned<MaterialDesc>>,
     #[serde(default)]
-    pub objects: Vec<ObjectDesc>,
+    pub objects: Vec<Spanned<ObjectDesc>>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraDesc {
-    pub position: Vec3Desc,
-    pub look_at: Vec3Desc,
-    #[serde(default = "default_up")]
-    pub up: Vec3Desc,
-    #[serde(default = "default_fov")]
-    pub fov: f32,
-}
-
-fn default_up() -> Vec3Desc {
-    [0.0, 1.0, 0.0]
-}
-
-fn default_fov() -> f32 {
-    45.0
+    pub position: Spanned<Vec3Desc>,
+    pub look_at: Spanned<Vec3Desc>,
+    pub up: Option<Spanned<Vec3Desc>>,
+    pub fov: Option<Spanned<f32>>,
 }
 
 /// The `[render]` table; what it leaves out comes from `RenderSettings::default()`.
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RenderDesc {
-    pub width: Option<u32>,
-    pub height: Option<u32>,
+    pub width: Option<Spanned<u32>>,
+    pub height: Option<Spanned<u32>>,
     pub samples: Option<u32>,
     pub max_depth: Option<u32>,
-    pub background: Option<ColorDesc>,
-    pub ambient: Option<ColorDesc>,
+    pub background: Option<Spanned<ColorDesc>>,
+    pub ambient: Option<Spanned<ColorDesc>>,
 }
 
+/// A `[[lights]]` table: `kind` says which keys apply.
 #[derive(Debug, Deserialize)]
-#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
-pub enum LightDesc {
-    Point {
-        position: Vec3Desc,
-        intensity: ColorDesc,
-        /// `"none"` (the course notes' default) or `"inverse_square"`.
-        #[serde(default)]
-        falloff: Falloff,
-    },
-    Directional {
-        direction: Vec3Desc,
-        intensity: ColorDesc,
-    },
+#[serde(deny_unknown_fields)]
+pub struct LightDesc {
+    /// `"point"`, `"directional"` or `"spot"`.
+    pub kind: Spanned<String>,
+    pub position: Option<Spanned<Vec3Desc>>,
+    pub direction: Option<Spanned<Vec3Desc>>,
+    pub intensity: Option<Spanned<ColorDesc>>,
+    /// `"none"` (the course notes' default) or `"inverse_square"`.
+    pub falloff: Option<Spanned<Falloff>>,
+    /// Spot lights: the half-angle of the full beam, in degrees.
+    pub falloff_angle: Option<Spanned<f32>>,
+    /// Spot lights: the half-angle past which no light goes, in degrees.
+    pub cone_angle: Option<Spanned<f32>>,
 }
 
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
@@ -121,40 +166,18 @@ fn default_checker_size() -> f32 {
     1.0
 }
 
+/// An `[[objects]]` table: `kind` says which keys apply.
 #[derive(Debug, Deserialize)]
-#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
-pub enum ObjectDesc {
-    Sphere {
-        center: Vec3Desc,
-        radius: f32,
-        material: Option<String>,
-    },
-    Plane {
-        normal: Vec3Desc,
-        point: Vec3Desc,
-        material: Option<String>,
-    },
-    Mesh {
-        path: String,
-        material: Option<String>,
-        scale: Option<ScaleDesc>,
-        translate: Option<Vec3Desc>,
-    },
-}
-
-/// A uniform scale or one per axis.
-#[derive(Clone, Copy, Debug, Deserialize)]
-#[serde(untagged)]
-pub enum ScaleDesc {
-    Uniform(f32),
-    PerAxis([f32; 3]),
-}
-
-impl ScaleDesc {
-    pub fn vec(self) -> glam::Vec3 {
-        match self {
-            ScaleDesc::Uniform(s) => glam::Vec3::splat(s),
-            ScaleDesc::PerAxis(s) => glam::Vec3::from(s),
-        }
-    }
+#[serde(deny_unknown_fields)]
+pub struct ObjectDesc {
+    /// `"sphere"`, `"plane"` or `"mesh"`.
+    pub kind: Spanned<String>,
+    pub center: Option<Spanned<Vec3Desc>>,
+    pub radius: Option<Spanned<f32>>,
+    pub normal: Option<Spanned<Vec3Desc>>,
+    pub point: Option<Spanned<Vec3Desc>>,
+    pub path: Option<Spanned<String>>,
+    pub material: Option<Spanned<String>>,
+    pub scale: Option<Spanned<ScaleDesc>>,
+    pub translate: Option<Spanned<Vec3Desc>>,
 }

@@ -1,9 +1,9 @@
-//! Light sources.
+//! Light sources: point, directional and spot lights, all seen through shadow rays.
 
 use glam::Vec3;
 
-/// A light: `intensity` is RGB. Point lights have no falloff (as in the course notes) unless
-/// `inverse_square` is set.
+/// A light: `intensity` is RGB. Point and spot lights have no falloff with distance (as in the
+/// course notes) unless `inverse_square` is set.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Light {
     /// A light at a point, shining in every direction.
@@ -22,24 +22,66 @@ pub enum Light {
         /// Its RGB intensity.
         intensity: Vec3,
     },
+    /// A point light shining in a cone, as pbrt's spot light: full intensity within
+    /// `cos_falloff` of its axis, none beyond `cos_cone`, and a smoothstep in between.
+    Spot {
+        /// Where it is.
+        position: Vec3,
+        /// The cone's axis, the way the light travels (unit length).
+        direction: Vec3,
+        /// Its RGB intensity on the axis (at unit distance when it falls off).
+        intensity: Vec3,
+        /// Whether it falls off with the square of the distance.
+        inverse_square: bool,
+        /// Cosine of the half-angle within which the light is at full intensity.
+        cos_falloff: f32,
+        /// Cosine of the half-angle beyond which there is no light.
+        cos_cone: f32,
+    },
 }
 
 impl Light {
-    /// The RGB intensity.
+    /// The RGB intensity (on the axis, for a spot light).
     pub fn intensity(&self) -> Vec3 {
         match *self {
-            Light::Point { intensity, .. } | Light::Directional { intensity, .. } => intensity,
+            Light::Point { intensity, .. } | Light::Directional { intensity, .. } | Light::Spot { intensity, .. } => {
+                intensity
+            }
         }
     }
 
-    /// The intensity arriving at distance `dist`.
-    pub fn intensity_at(&self, dist: f32) -> Vec3 {
+    /// Where the light is, for lights that have a position.
+    pub fn position(&self) -> Option<Vec3> {
+        match *self {
+            Light::Point { position, .. } | Light::Spot { position, .. } => Some(position),
+            Light::Directional { .. } => None,
+        }
+    }
+
+    /// The intensity arriving at a point that sees the light in unit direction `l`, `dist` away.
+    pub fn intensity_towards(&self, l: Vec3, dist: f32) -> Vec3 {
+        let inverse_square = |i: Vec3| i / (dist * dist).max(f32::MIN_POSITIVE);
         match *self {
             Light::Point {
                 intensity,
                 inverse_square: true,
                 ..
-            } => intensity / (dist * dist).max(f32::MIN_POSITIVE),
+            } => inverse_square(intensity),
+            Light::Spot {
+                direction,
+                intensity,
+                inverse_square: falls_off,
+                cos_falloff,
+                cos_cone,
+                ..
+            } => {
+                let i = intensity * spot_falloff(-l.dot(direction), cos_cone, cos_falloff);
+                if falls_off {
+                    inverse_square(i)
+                } else {
+                    i
+                }
+            }
             _ => self.intensity(),
         }
     }
@@ -48,12 +90,53 @@ impl Light {
     /// directional lights).
     pub fn towards(&self, p: Vec3) -> (Vec3, f32) {
         match *self {
-            Light::Point { position, .. } => {
+            Light::Point { position, .. } | Light::Spot { position, .. } => {
                 let d = position - p;
                 let dist = d.length();
                 (d / dist, dist)
             }
             Light::Directional { direction, .. } => (-direction, f32::INFINITY),
         }
+    }
+}
+
+/// A spot light's share of its intensity at angle cosine `cos` from its axis: 0 outside the
+/// cone, 1 inside the falloff angle, and a smoothstep on the cosine in between (pbrt-v4's
+/// `SmoothStep(cosFalloffEnd, cosFalloffStart, cosθ)`).
+pub fn spot_falloff(cos: f32, cos_cone: f32, cos_falloff: f32) -> f32 {
+    if cos >= cos_falloff {
+        return 1.0;
+    }
+    if cos <= cos_cone {
+        return 0.0;
+    }
+    let t = ((cos - cos_cone) / (cos_falloff - cos_cone)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spot_falloff_is_one_inside_zero_outside_and_smooth_between() {
+        let (cone, falloff) = (30f32.to_radians().cos(), 20f32.to_radians().cos());
+        assert_eq!(spot_falloff(1.0, cone, falloff), 1.0);
+        assert_eq!(spot_falloff(falloff, cone, falloff), 1.0);
+        assert_eq!(spot_falloff(cone, cone, falloff), 0.0);
+        assert_eq!(spot_falloff(0.0, cone, falloff), 0.0);
+        // Halfway in cosine is half the light (the smoothstep's midpoint), and it only falls.
+        let mid = 0.5 * (cone + falloff);
+        assert!((spot_falloff(mid, cone, falloff) - 0.5).abs() < 1e-6);
+        let mut last = 1.0;
+        for k in 0..=100 {
+            let c = falloff + (cone - falloff) * k as f32 / 100.0;
+            let f = spot_falloff(c, cone, falloff);
+            assert!(f <= last + 1e-7);
+            last = f;
+        }
+        // A hard edge when both angles are equal.
+        assert_eq!(spot_falloff(cone + 1e-4, cone, cone), 1.0);
+        assert_eq!(spot_falloff(cone - 1e-4, cone, cone), 0.0);
     }
 }

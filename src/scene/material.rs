@@ -65,6 +65,29 @@ impl Material {
     }
 
     /// `(ka, kd)` at a world-space point (the checker alternates them).
+    /// Checks every coefficient, naming the first that is wrong.
+    pub fn check(&self) -> Result<(), String> {
+        let name = &self.name;
+        for (key, c) in [("ka", self.ka), ("kd", self.kd), ("ks", self.ks), ("kr", self.kr), ("kt", self.kt)] {
+            if !c.is_finite() || c.min_element() < 0.0 {
+                return Err(format!(
+                    "material '{name}': {key} must be finite and non-negative, got [{}, {}, {}]",
+                    c.x, c.y, c.z
+                ));
+            }
+        }
+        for (key, e) in [("ns", self.ns), ("nt", self.nt)] {
+            if !(e.is_finite() && e >= 0.0) {
+                return Err(format!("material '{name}': {key} must be finite and non-negative, got {e}"));
+            }
+        }
+        if !(self.ior.is_finite() && self.ior > 0.0) {
+            return Err(format!("material '{name}': ior must be positive and finite, got {}", self.ior));
+        }
+        Ok(())
+    }
+
+    /// The ambient and diffuse reflectance at `p` (the checker's where it applies).
     pub fn ambient_diffuse_at(&self, p: Vec3) -> (Vec3, Vec3) {
         match &self.checker {
             Some(c) => {

@@ -10,6 +10,7 @@ mod material;
 mod mesh;
 mod mtl;
 pub mod obj;
+mod toml_scene;
 
 pub use camera::{Camera, CameraRays};
 pub use light::Light;
@@ -18,9 +19,7 @@ pub use mesh::Mesh;
 
 use crate::error::{Error, Result};
 use crate::geometry::{Aabb, Plane, Sphere};
-use description::{LightDesc, ObjectDesc, SceneDesc};
 use glam::Vec3;
-use std::collections::HashMap;
 use std::path::Path;
 
 /// Image settings; the CLI may override them. `Default` is the one table of render defaults:
@@ -146,166 +145,7 @@ impl Scene {
 
     /// Parses a scene; mesh paths are relative to `dir`.
     pub fn from_toml_str(text: &str, dir: &Path) -> Result<Scene> {
-        let desc: SceneDesc = toml::from_str(text).map_err(|e| Error::InvalidInput(e.to_string().trim_end().into()))?;
-        let mut scene = Scene {
-            materials: vec![Material::default_grey()],
-            ..Default::default()
-        };
-
-        let c = &desc.camera;
-        scene.camera = Some(Camera {
-            position: c.position.into(),
-            look_at: c.look_at.into(),
-            up: c.up.into(),
-            fov: c.fov,
-        });
-        let (r, d) = (&desc.render, RenderSettings::default());
-        scene.settings = RenderSettings {
-            width: r.width.unwrap_or(d.width),
-            height: r.height.unwrap_or(d.height),
-            samples: r.samples.unwrap_or(d.samples),
-            max_depth: r.max_depth.unwrap_or(d.max_depth),
-            background: r.background.map_or(d.background, |c| c.rgb()),
-            ambient: r.ambient.map_or(d.ambient, |c| c.rgb()),
-        };
-        for l in &desc.lights {
-            scene.lights.push(match *l {
-                LightDesc::Point {
-                    position,
-                    intensity,
-                    falloff,
-                } => Light::Point {
-                    position: position.into(),
-                    intensity: intensity.rgb(),
-                    inverse_square: falloff == description::Falloff::InverseSquare,
-                },
-                LightDesc::Directional { direction, intensity } => {
-                    let d = Vec3::from(direction);
-                    if d.length_squared() == 0.0 || !d.is_finite() {
-                        return Err(Error::InvalidInput("directional light with a zero direction".into()));
-                    }
-                    Light::Directional {
-                        direction: d.normalize(),
-                        intensity: intensity.rgb(),
-                    }
-                }
-            });
-        }
-
-        let mut by_name: HashMap<String, u32> = HashMap::new();
-        for (name, m) in &desc.materials {
-            let d = Material::default_grey();
-            let col = |c: Option<description::ColorDesc>, v: Vec3| c.map(|c| c.rgb()).unwrap_or(v);
-            let kd = col(m.kd, d.kd);
-            let mat = Material {
-                name: name.clone(),
-                ka: col(m.ka, kd),
-                kd,
-                ks: col(m.ks, Vec3::ZERO),
-                ns: m.ns.unwrap_or(32.0),
-                kr: col(m.kr, Vec3::ZERO),
-                kt: col(m.kt, Vec3::ZERO),
-                nt: m.nt.unwrap_or(m.ns.unwrap_or(32.0)),
-                ior: m.ior.unwrap_or(1.5),
-                checker: m.checker.as_ref().map(|c| {
-                    let kd2 = c.kd.rgb();
-                    Checker {
-                        size: c.size,
-                        kd: kd2,
-                        // ka follows kd unless the material gave its own.
-                        ka: if m.ka.is_some() { col(m.ka, kd) } else { kd2 },
-                    }
-                }),
-                fresnel: m.fresnel.unwrap_or(false),
-                unlit: false,
-            };
-            if let Some(c) = &mat.checker {
-                if !(c.size > 0.0 && c.size.is_finite()) {
-                    return Err(Error::InvalidInput(format!(
-                        "material '{name}': checker size must be positive"
-                    )));
-                }
-            }
-            if !(mat.ior > 0.0 && mat.ior.is_finite()) {
-                return Err(Error::InvalidInput(format!("material '{name}': ior must be positive")));
-            }
-            by_name.insert(name.clone(), scene.materials.len() as u32);
-            scene.materials.push(mat);
-        }
-        let lookup = |name: &Option<String>| -> Result<Option<u32>> {
-            match name {
-                None => Ok(None),
-                Some(n) => by_name
-                    .get(n)
-                    .copied()
-                    .map(Some)
-                    .ok_or_else(|| Error::InvalidInput(format!("unknown material '{n}'"))),
-            }
-        };
-
-        for o in &desc.objects {
-            match o {
-                ObjectDesc::Sphere {
-                    center,
-                    radius,
-                    material,
-                } => {
-                    let center = Vec3::from(*center);
-                    if !(*radius > 0.0 && radius.is_finite() && center.is_finite()) {
-                        return Err(Error::InvalidInput(format!(
-                            "sphere at {center:?}: radius must be positive and finite, got {radius}"
-                        )));
-                    }
-                    let material = lookup(material)?.unwrap_or(0);
-                    scene.objects.push(Object {
-                        shape: Shape::Sphere(Sphere::new(center, *radius)),
-                        material,
-                    });
-                }
-                ObjectDesc::Plane {
-                    normal,
-                    point,
-                    material,
-                } => {
-                    let n = Vec3::from(*normal);
-                    if n.length_squared() == 0.0 || !n.is_finite() || !Vec3::from(*point).is_finite() {
-                        return Err(Error::InvalidInput(format!("plane with an unusable normal {n:?}")));
-                    }
-                    let material = lookup(material)?.unwrap_or(0);
-                    scene.objects.push(Object {
-                        shape: Shape::Plane(Plane::new(n, (*point).into())),
-                        material,
-                    });
-                }
-                ObjectDesc::Mesh {
-                    path,
-                    material,
-                    scale,
-                    translate,
-                } => {
-                    let over = lookup(material)?;
-                    let file = dir.join(path);
-                    let meshes = obj::load(&file, &mut scene.materials, &mut scene.warnings)?;
-                    let s = scale.map(|s| s.vec()).unwrap_or(Vec3::ONE);
-                    let t = translate.map(Vec3::from).unwrap_or(Vec3::ZERO);
-                    if !s.is_finite() || s.cmpeq(Vec3::ZERO).any() || !t.is_finite() {
-                        return Err(Error::InvalidInput(format!(
-                            "mesh '{path}': scale must be non-zero and finite"
-                        )));
-                    }
-                    for mut lm in meshes {
-                        lm.mesh.transform(s, t);
-                        let material = over.or(lm.material).unwrap_or(0);
-                        scene.objects.push(Object {
-                            shape: Shape::Mesh(lm.mesh),
-                            material,
-                        });
-                    }
-                }
-            }
-        }
-        scene.finish()?;
-        Ok(scene)
+        toml_scene::from_toml_str(text, dir)
     }
 
     /// A bare OBJ: camera framed on its bounds, two directional lights, default settings.
@@ -422,29 +262,24 @@ impl Scene {
                 )));
             }
         }
-        for l in &self.lights {
+        for (k, l) in self.lights.iter().enumerate() {
             let i = l.intensity();
-            let p = match l {
-                Light::Point { position, .. } => *position,
-                Light::Directional { direction, .. } => *direction,
-            };
-            if !i.is_finite() || i.min_element() < 0.0 || !p.is_finite() {
+            if !i.is_finite() || i.min_element() < 0.0 {
                 return Err(Error::InvalidInput(format!(
-                    "light {l:?}: position/direction must be finite, intensity finite and non-negative"
+                    "light {}: intensity must be finite and non-negative",
+                    k + 1
+                )));
+            }
+            let (Light::Point { position: p, .. } | Light::Spot { position: p, .. } | Light::Directional { direction: p, .. }) = *l;
+            if !p.is_finite() {
+                return Err(Error::InvalidInput(format!(
+                    "light {}: position and direction must be finite",
+                    k + 1
                 )));
             }
         }
         for m in &self.materials {
-            let colors = [m.ka, m.kd, m.ks, m.kr, m.kt];
-            if colors.iter().any(|c| !c.is_finite() || c.min_element() < 0.0)
-                || !(m.ns.is_finite() && m.nt.is_finite() && m.ns >= 0.0 && m.nt >= 0.0)
-                || !(m.ior.is_finite() && m.ior > 0.0)
-            {
-                return Err(Error::InvalidInput(format!(
-                    "material '{}': coefficients must be finite and non-negative, ior positive",
-                    m.name
-                )));
-            }
+            m.check().map_err(Error::InvalidInput)?;
         }
         if self.camera.is_none() {
             self.camera = Some(self.framing_camera(45.0));
@@ -458,10 +293,8 @@ impl Scene {
             b.grow(c.position);
             b.grow(c.look_at);
         }
-        for l in &self.lights {
-            if let Light::Point { position, .. } = l {
-                b.grow(*position);
-            }
+        for p in self.lights.iter().filter_map(Light::position) {
+            b.grow(p);
         }
         for o in &self.objects {
             if let Shape::Plane(p) = &o.shape {

@@ -1,0 +1,347 @@
+//! A TOML scene file made into a [`Scene`]: every value checked where it is read, and every
+//! error naming its own key and line.
+
+use super::description::{CameraDesc, ColorDesc, Falloff, LightDesc, MaterialDesc, ObjectDesc, SceneDesc};
+use super::{obj, Camera, Checker, Light, Material, Object, RenderSettings, Scene, Shape};
+use crate::error::{Error, Result};
+use crate::geometry::{Plane, Sphere};
+use glam::Vec3;
+use std::collections::HashMap;
+use std::path::Path;
+use toml::Spanned;
+
+/// Parses a scene; mesh paths are relative to `dir`.
+pub(super) fn from_toml_str(text: &str, dir: &Path) -> Result<Scene> {
+    let desc: SceneDesc = toml::from_str(text).map_err(|e| Error::InvalidInput(e.to_string().trim_end().into()))?;
+    let doc = Doc { text };
+    let mut scene = Scene {
+        materials: vec![Material::default_grey()],
+        ..Default::default()
+    };
+    scene.camera = Some(camera(&doc, &desc.camera)?);
+    let (r, d) = (&desc.render, RenderSettings::default());
+    scene.settings = RenderSettings {
+        width: r.width.as_ref().map_or(d.width, |w| *w.get_ref()),
+        height: r.height.as_ref().map_or(d.height, |h| *h.get_ref()),
+        samples: r.samples.unwrap_or(d.samples),
+        max_depth: r.max_depth.unwrap_or(d.max_depth),
+        background: r.background.as_ref().map_or(Ok(d.background), |c| doc.colour(c, "background"))?,
+        ambient: r.ambient.as_ref().map_or(Ok(d.ambient), |c| doc.colour(c, "ambient"))?,
+    };
+    for (k, l) in desc.lights.iter().enumerate() {
+        scene.lights.push(light(&doc, k + 1, l)?);
+    }
+    let mut by_name: HashMap<String, u32> = HashMap::new();
+    for (name, m) in &desc.materials {
+        let mat = material(name, m.get_ref()).map_err(|e| doc.at(m, e))?;
+        by_name.insert(name.clone(), scene.materials.len() as u32);
+        scene.materials.push(mat);
+    }
+    for (k, o) in desc.objects.iter().enumerate() {
+        add_object(&doc, dir, k + 1, o, &by_name, &mut scene)?;
+    }
+    scene.finish()?;
+    Ok(scene)
+}
+
+/// The file's text, for turning spans into line numbers.
+struct Doc<'a> {
+    text: &'a str,
+}
+
+impl Doc<'_> {
+    fn line<T>(&self, s: &Spanned<T>) -> usize {
+        let at = s.span().start.min(self.text.len());
+        self.text[..at].matches('\n').count() + 1
+    }
+
+    /// An error at a value's line.
+    fn at<T>(&self, s: &Spanned<T>, message: impl std::fmt::Display) -> Error {
+        Error::InvalidInput(format!("line {}: {message}", self.line(s)))
+    }
+
+    fn finite3(&self, v: &Spanned<[f32; 3]>, what: &str) -> Result<Vec3> {
+        let x = Vec3::from(*v.get_ref());
+        if !x.is_finite() {
+            return Err(self.at(v, format!("{what} must be finite, got {}", show(x))));
+        }
+        Ok(x)
+    }
+
+    fn colour(&self, c: &Spanned<ColorDesc>, what: &str) -> Result<Vec3> {
+        let x = c.get_ref().rgb();
+        if !x.is_finite() || x.min_element() < 0.0 {
+            return Err(self.at(c, format!("{what} must be finite and non-negative, got {}", show(x))));
+        }
+        Ok(x)
+    }
+
+    fn number(&self, v: &Spanned<f32>, what: &str) -> Result<f32> {
+        let x = *v.get_ref();
+        if !x.is_finite() {
+            return Err(self.at(v, format!("{what} must be finite, got {x}")));
+        }
+        Ok(x)
+    }
+}
+
+/// A vector as the scene file writes it.
+fn show(v: Vec3) -> String {
+    format!("[{}, {}, {}]", v.x, v.y, v.z)
+}
+
+fn camera(doc: &Doc, c: &CameraDesc) -> Result<Camera> {
+    let position = doc.finite3(&c.position, "camera position")?;
+    let look_at = doc.finite3(&c.look_at, "camera look_at")?;
+    if look_at == position {
+        return Err(doc.at(&c.look_at, "camera look_at equals its position"));
+    }
+    let up = match &c.up {
+        Some(u) => {
+            let up = doc.finite3(u, "camera up")?;
+            if up == Vec3::ZERO {
+                return Err(doc.at(u, "camera up is [0, 0, 0]; it needs a direction"));
+            }
+            if (look_at - position).normalize().cross(up.normalize()).length() < 1e-6 {
+                return Err(doc.at(u, "camera up is parallel to its view direction"));
+            }
+            up
+        }
+        None => Vec3::Y,
+    };
+    let fov = match &c.fov {
+        Some(f) => {
+            let fov = doc.number(f, "camera fov")?;
+            if !(fov > 0.0 && fov < 180.0) {
+                return Err(doc.at(f, format!("camera fov must be in (0, 180) degrees, got {fov}")));
+            }
+            fov
+        }
+        None => 45.0,
+    };
+    let camera = Camera {
+        position,
+        look_at,
+        up,
+        fov,
+    };
+    camera.validate().map_err(|e| doc.at(&c.position, e))?;
+    Ok(camera)
+}
+
+/// Refuses a key that the table's kind does not take.
+fn unused<T>(doc: &Doc, key: &Option<Spanned<T>>, name: &str, what: &str) -> Result<()> {
+    match key {
+        Some(k) => Err(doc.at(k, format!("{what} has no `{name}`"))),
+        None => Ok(()),
+    }
+}
+
+/// A key the table's kind needs.
+fn needed<'k, T>(doc: &Doc, key: &'k Option<Spanned<T>>, name: &str, what: &str, table: &Spanned<impl Sized>) -> Result<&'k Spanned<T>> {
+    key.as_ref().ok_or_else(|| doc.at(table, format!("{what} needs `{name}`")))
+}
+
+fn light(doc: &Doc, k: usize, l: &Spanned<LightDesc>) -> Result<Light> {
+    let d = l.get_ref();
+    let kind = d.kind.get_ref().as_str();
+    let what = format!("[[lights]] entry {k} ({kind})");
+    let intensity = doc.colour(needed(doc, &d.intensity, "intensity", &what, l)?, "intensity")?;
+    let inverse_square = d.falloff.as_ref().is_some_and(|f| *f.get_ref() == Falloff::InverseSquare);
+    let direction = |doc: &Doc| -> Result<Vec3> {
+        let dir = needed(doc, &d.direction, "direction", &what, l)?;
+        let v = doc.finite3(dir, "direction")?;
+        if v == Vec3::ZERO {
+            return Err(doc.at(dir, "direction is [0, 0, 0]; it needs a direction"));
+        }
+        Ok(v.normalize())
+    };
+    match kind {
+        "point" => {
+            unused(doc, &d.direction, "direction", &what)?;
+            unused(doc, &d.cone_angle, "cone_angle", &what)?;
+            unused(doc, &d.falloff_angle, "falloff_angle", &what)?;
+            Ok(Light::Point {
+                position: doc.finite3(needed(doc, &d.position, "position", &what, l)?, "position")?,
+                intensity,
+                inverse_square,
+            })
+        }
+        "directional" => {
+            unused(doc, &d.position, "position", &what)?;
+            unused(doc, &d.falloff, "falloff", &what)?;
+            unused(doc, &d.cone_angle, "cone_angle", &what)?;
+            unused(doc, &d.falloff_angle, "falloff_angle", &what)?;
+            Ok(Light::Directional {
+                direction: direction(doc)?,
+                intensity,
+            })
+        }
+        "spot" => {
+            let position = doc.finite3(needed(doc, &d.position, "position", &what, l)?, "position")?;
+            let direction = direction(doc)?;
+            let cone = needed(doc, &d.cone_angle, "cone_angle", &what, l)?;
+            let cone_deg = doc.number(cone, "cone_angle")?;
+            if !(cone_deg > 0.0 && cone_deg < 180.0) {
+                return Err(doc.at(cone, format!("cone_angle must be in (0, 180) degrees, got {cone_deg}")));
+            }
+            let falloff_deg = match &d.falloff_angle {
+                Some(f) => {
+                    let v = doc.number(f, "falloff_angle")?;
+                    if !(0.0..=cone_deg).contains(&v) {
+                        return Err(doc.at(
+                            f,
+                            format!("falloff_angle must be between 0 and cone_angle ({cone_deg}) degrees, got {v}"),
+                        ));
+                    }
+                    v
+                }
+                None => cone_deg,
+            };
+            Ok(Light::Spot {
+                position,
+                direction,
+                intensity,
+                inverse_square,
+                cos_falloff: falloff_deg.to_radians().cos(),
+                cos_cone: cone_deg.to_radians().cos(),
+            })
+        }
+        other => Err(doc.at(
+            &d.kind,
+            format!("unknown light kind '{other}' (expected point, directional or spot)"),
+        )),
+    }
+}
+
+fn material(name: &str, m: &MaterialDesc) -> std::result::Result<Material, String> {
+    let d = Material::default_grey();
+    let col = |c: Option<ColorDesc>, v: Vec3| c.map(|c| c.rgb()).unwrap_or(v);
+    let kd = col(m.kd, d.kd);
+    let mat = Material {
+        name: name.to_string(),
+        ka: col(m.ka, kd),
+        kd,
+        ks: col(m.ks, Vec3::ZERO),
+        ns: m.ns.unwrap_or(32.0),
+        kr: col(m.kr, Vec3::ZERO),
+        kt: col(m.kt, Vec3::ZERO),
+        nt: m.nt.unwrap_or(m.ns.unwrap_or(32.0)),
+        ior: m.ior.unwrap_or(1.5),
+        checker: m.checker.as_ref().map(|c| {
+            let kd2 = c.kd.rgb();
+            Checker {
+                size: c.size,
+                kd: kd2,
+                // ka follows kd unless the material gave its own.
+                ka: if m.ka.is_some() { col(m.ka, kd) } else { kd2 },
+            }
+        }),
+        fresnel: m.fresnel.unwrap_or(false),
+        unlit: false,
+    };
+    if let Some(c) = &mat.checker {
+        if !(c.size > 0.0 && c.size.is_finite()) {
+            return Err(format!("material '{name}': checker size must be positive, got {}", c.size));
+        }
+    }
+    mat.check()?;
+    Ok(mat)
+}
+
+fn add_object(
+    doc: &Doc,
+    dir: &Path,
+    k: usize,
+    o: &Spanned<ObjectDesc>,
+    by_name: &HashMap<String, u32>,
+    scene: &mut Scene,
+) -> Result<()> {
+    let d = o.get_ref();
+    let kind = d.kind.get_ref().as_str();
+    let what = format!("[[objects]] entry {k} ({kind})");
+    let material = match &d.material {
+        None => None,
+        Some(n) => Some(
+            by_name
+                .get(n.get_ref())
+                .copied()
+                .ok_or_else(|| doc.at(n, format!("unknown material '{}'", n.get_ref())))?,
+        ),
+    };
+    match kind {
+        "sphere" => {
+            for (key, name) in [(&d.normal, "normal"), (&d.point, "point"), (&d.translate, "translate")] {
+                unused(doc, key, name, &what)?;
+            }
+            unused(doc, &d.path, "path", &what)?;
+            unused(doc, &d.scale, "scale", &what)?;
+            let center = doc.finite3(needed(doc, &d.center, "center", &what, o)?, "sphere center")?;
+            let r = needed(doc, &d.radius, "radius", &what, o)?;
+            let radius = *r.get_ref();
+            if !(radius > 0.0 && radius.is_finite()) {
+                return Err(doc.at(r, format!("sphere radius must be positive and finite, got {radius}")));
+            }
+            scene.objects.push(Object {
+                shape: Shape::Sphere(Sphere::new(center, radius)),
+                material: material.unwrap_or(0),
+            });
+        }
+        "plane" => {
+            for (key, name) in [(&d.center, "center"), (&d.translate, "translate")] {
+                unused(doc, key, name, &what)?;
+            }
+            unused(doc, &d.radius, "radius", &what)?;
+            unused(doc, &d.path, "path", &what)?;
+            unused(doc, &d.scale, "scale", &what)?;
+            let nk = needed(doc, &d.normal, "normal", &what, o)?;
+            let n = doc.finite3(nk, "plane normal")?;
+            if n == Vec3::ZERO {
+                return Err(doc.at(nk, "plane normal is [0, 0, 0]; it needs a direction"));
+            }
+            let point = doc.finite3(needed(doc, &d.point, "point", &what, o)?, "plane point")?;
+            scene.objects.push(Object {
+                shape: Shape::Plane(Plane::new(n, point)),
+                material: material.unwrap_or(0),
+            });
+        }
+        "mesh" => {
+            for (key, name) in [(&d.center, "center"), (&d.normal, "normal"), (&d.point, "point")] {
+                unused(doc, key, name, &what)?;
+            }
+            unused(doc, &d.radius, "radius", &what)?;
+            let path = needed(doc, &d.path, "path", &what, o)?;
+            let s = match &d.scale {
+                Some(s) => {
+                    let v = s.get_ref().vec();
+                    if !v.is_finite() || v.cmpeq(Vec3::ZERO).any() {
+                        return Err(doc.at(s, format!("mesh scale must be non-zero and finite, got {}", show(v))));
+                    }
+                    v
+                }
+                None => Vec3::ONE,
+            };
+            let t = match &d.translate {
+                Some(t) => doc.finite3(t, "mesh translate")?,
+                None => Vec3::ZERO,
+            };
+            let file = dir.join(path.get_ref());
+            let meshes = obj::load(&file, &mut scene.materials, &mut scene.warnings)
+                .map_err(|e| doc.at(path, format!("{what}: {e}")))?;
+            for mut lm in meshes {
+                lm.mesh.transform(s, t);
+                scene.objects.push(Object {
+                    shape: Shape::Mesh(lm.mesh),
+                    material: material.or(lm.material).unwrap_or(0),
+                });
+            }
+        }
+        other => {
+            return Err(doc.at(
+                &d.kind,
+                format!("unknown object kind '{other}' (expected sphere, plane or mesh)"),
+            ))
+        }
+    }
+    Ok(())
+}
