@@ -288,3 +288,99 @@ fn ctrl_c_stops_cleanly_and_writes_nothing() {
         .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }
+
+#[test]
+fn each_message_names_its_own_cause_and_line() {
+    // Each case: the scene body after the camera, and what the one error line must say.
+    let cases: &[(&str, &str, &[&str])] = &[
+        (
+            "center.toml",
+            "[[objects]]\nkind = \"sphere\"\ncenter = [0, inf, 0]\nradius = 1\n",
+            &["line 6", "center", "[0, inf, 0]"],
+        ),
+        (
+            "key.toml",
+            "\n[[objects]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\ncolour = 1\nradius = 1\n",
+            &["line 8", "colour"],
+        ),
+        (
+            "colour.toml",
+            "[[lights]]\nkind = \"point\"\nposition = [0, 1, 0]\nintensity = \"bright\"\n",
+            &["line 7", "expected a number or [r, g, b]"],
+        ),
+        (
+            "umat.toml",
+            "[[objects]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"glas\"\n",
+            &["line 8", "unknown material 'glas'"],
+        ),
+        (
+            "nomesh.toml",
+            "[[objects]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\n[[objects]]\nkind = \"mesh\"\npath = \"nowhere.obj\"\n",
+            &["line 10", "[[objects]] entry 2", "nowhere.obj: No such file or directory"],
+        ),
+        (
+            "radius.toml",
+            "[[objects]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\nradius = -2\n",
+            &["line 7", "radius", "-2"],
+        ),
+        (
+            "lightkey.toml",
+            "[[lights]]\nkind = \"directional\"\ndirection = [0, -1, 0]\nposition = [0, 1, 0]\nintensity = 1\n",
+            &["line 7", "has no `position`"],
+        ),
+        (
+            "spot.toml",
+            "[[lights]]\nkind = \"spot\"\nposition = [0, 1, 0]\ndirection = [0, -1, 0]\ncone_angle = 20\nfalloff_angle = 30\nintensity = 1\n",
+            &["line 9", "falloff_angle"],
+        ),
+        (
+            "mat.toml",
+            "[materials.m]\nkd = [0.5, 0.5, 0.5]\nior = -1\n",
+            &["material 'm'", "ior"],
+        ),
+    ];
+    for (name, body, wants) in cases {
+        let f = write(name, scene(body).as_bytes());
+        let out = dir().join(format!("{name}.png"));
+        let o = whitted(&["render", f.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        for want in *wants {
+            assert!(err.contains(want), "{name}: expected '{want}' in: {err}");
+        }
+        assert!(!err.contains("os error"), "{name}: {err}");
+        assert!(
+            !err.contains("Vec3(") && !err.contains(" { "),
+            "{name}: a Debug dump: {err}"
+        );
+        assert!(!out.exists());
+    }
+    // The up vector and the image size limit, each blamed for itself.
+    let up = write(
+        "upzero.toml",
+        b"[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nup = [0, 0, 0]\n",
+    );
+    let o = whitted(&[
+        "render",
+        up.to_str().unwrap(),
+        "-o",
+        dir().join("up.png").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("line 4") && err.contains("up is [0, 0, 0]"), "{err}");
+    assert!(!err.contains("parallel"), "{err}");
+    let wide = write("wide.toml", scene("[render]\nwidth = 70000\n").as_bytes());
+    let o = whitted(&[
+        "render",
+        wide.to_str().unwrap(),
+        "-o",
+        dir().join("wide.png").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("65535") && !err.contains("GiB"), "{err}");
+    // A missing input is said once.
+    let o = whitted(&["render", "/nonexistent/whitted.obj"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.matches("No such file or directory").count(), 1, "{err}");
+}

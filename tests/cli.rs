@@ -385,3 +385,281 @@ fn info_reports_counts_and_parser_speeds() {
         assert!(out.contains(want), "missing '{want}' in {out}");
     }
 }
+
+/// The README's scene example, with its mesh path made absolute.
+fn readme_scene() -> String {
+    let readme = std::fs::read_to_string(common::repo().join("README.md")).unwrap();
+    let start = readme.find("## Scene files").expect("README has a scene section");
+    let block = &readme[start..];
+    let open = block.find("```toml\n").expect("a toml block") + "```toml\n".len();
+    let close = block[open..].find("```").unwrap();
+    let mesh = common::repo().join("scenes/assets/torus.obj");
+    block[open..open + close].replace("\"assets/torus.obj\"", &format!("{:?}", mesh.display().to_string()))
+}
+
+#[test]
+fn the_readmes_scene_example_renders_as_written() {
+    let text = readme_scene();
+    let scene = whitted::scene::Scene::from_toml_str(&text, Path::new(".")).unwrap();
+    // The floor uses its checker material, and every light kind is there.
+    let plane = scene
+        .objects
+        .iter()
+        .find(|o| matches!(o.shape, whitted::scene::Shape::Plane(_)))
+        .unwrap();
+    assert_eq!(scene.materials[plane.material as usize].name, "floor");
+    assert!(scene
+        .lights
+        .iter()
+        .any(|l| matches!(l, whitted::scene::Light::Spot { .. })));
+    let file = tmp("readme.toml");
+    std::fs::write(&file, &text).unwrap();
+    let out = tmp("readme.png");
+    let o = whitted(&[
+        "render",
+        file.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--width",
+        "96",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // --width alone keeps the scene's 4:3.
+    let img = image::open(&out).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), (96, 72));
+    // Both checker colours show on the floor (the lower rows).
+    let floor: Vec<_> = (60..72)
+        .flat_map(|y| (0..96).map(move |x| (x, y)))
+        .map(|(x, y)| *img.get_pixel(x, y))
+        .collect();
+    let yellowish = floor.iter().any(|p| p[0] > 60 && p[1] > 60 && p[2] < p[1] / 2);
+    let reddish = floor
+        .iter()
+        .any(|p| p[0] > 80 && (p[1] as u32) * 10 < (p[0] as u32) * 6);
+    assert!(yellowish && reddish, "the floor should show the checker");
+}
+
+/// A small scene file: one sphere over one plane, one light (or none), extra text appended.
+fn small_scene(name: &str, lights: bool, extra: &str) -> PathBuf {
+    let light = if lights {
+        "[[lights]]\nkind = \"point\"\nposition = [2, 4, 4]\nintensity = 1\n"
+    } else {
+        ""
+    };
+    let text = format!(
+        "[camera]\nposition = [0, 1, 5]\nlook_at = [0, 0, 0]\n[render]\nwidth = 32\nheight = 24\n{light}\
+         [[objects]]\nkind = \"sphere\"\ncenter = [0, 0.5, 0]\nradius = 0.5\n\
+         [[objects]]\nkind = \"plane\"\nnormal = [0, 1, 0]\npoint = [0, 0, 0]\n{extra}"
+    );
+    let p = tmp(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn aovs_written_are_exactly_those_asked_for() {
+    use exr::prelude::*;
+    let s = small_scene("aovs.toml", true, "");
+    for (list, want) in [
+        ("depth", vec!["B", "G", "R", "Z"]),
+        (
+            "normal,albedo",
+            vec!["B", "G", "N.X", "N.Y", "N.Z", "R", "albedo.B", "albedo.G", "albedo.R"],
+        ),
+    ] {
+        let out = tmp(&format!("aov-{list}.exr"));
+        let o = whitted(&[
+            "render",
+            s.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--aov",
+            list,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let image = read_all_flat_layers_from_file(&out).unwrap();
+        let mut names: Vec<String> = image.layer_data[0]
+            .channel_data
+            .list
+            .iter()
+            .map(|c| c.name.to_string())
+            .collect();
+        names.sort();
+        assert_eq!(names, want, "--aov {list}");
+    }
+}
+
+#[test]
+fn statistics_say_what_was_done_in_plain_words() {
+    let s = small_scene("stats.toml", true, "");
+    let out = tmp("stats.png");
+    let o = whitted(&["render", s.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("0 triangles, 1 sphere, 1 plane |"), "{err}");
+    assert!(!err.contains("0 MB/s"), "{err}");
+    // Adaptive sampling reports what it actually traced.
+    let o = whitted(&[
+        "render",
+        s.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--adaptive",
+        "0.01",
+    ]);
+    let err = stderr(&o);
+    let per_pixel: f64 = err
+        .split("adaptive (threshold 0.01): ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no rays per pixel in: {err}"));
+    assert!(per_pixel > 1.0, "{err}");
+    assert!(!err.contains(" spp"), "{err}");
+    // The PNG says it is sRGB.
+    let bytes = std::fs::read(&out).unwrap();
+    assert!(bytes.windows(4).any(|w| w == b"sRGB"), "no sRGB chunk");
+    // --quiet: nothing; --verbose: the settings too.
+    let o = whitted(&["render", s.to_str().unwrap(), "-o", out.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success() && o.stderr.is_empty(), "{}", stderr(&o));
+    let o = whitted(&["render", s.to_str().unwrap(), "-o", out.to_str().unwrap(), "--verbose"]);
+    assert!(stderr(&o).contains("1 sample per pixel, depth 5"), "{}", stderr(&o));
+}
+
+#[test]
+fn likely_mistakes_are_warned_about_once() {
+    let out = tmp("warn.png");
+    let o = out.to_str().unwrap();
+    let cases: Vec<(PathBuf, Vec<&str>, &str)> = vec![
+        (small_scene("nolights.toml", false, ""), vec![], "no lights"),
+        (
+            small_scene("unused.toml", true, "[materials.spare]\nkd = 0.5\n"),
+            vec![],
+            "material 'spare' is not used",
+        ),
+        (
+            small_scene(
+                "hot.toml",
+                true,
+                "[materials.hot]\nkr = 1.5\n[[objects]]\nkind = \"sphere\"\ncenter = [1, 0.5, 0]\nradius = 0.3\nmaterial = \"hot\"\n",
+            ),
+            vec![],
+            "kr above 1",
+        ),
+        (small_scene("half.toml", true, ""), vec!["--half"], "--half only changes EXR"),
+    ];
+    for (scene, extra, want) in &cases {
+        let mut args = vec!["render", scene.to_str().unwrap(), "-o", o];
+        args.extend(extra);
+        let r = whitted(&args);
+        let err = stderr(&r);
+        assert!(r.status.success(), "{err}");
+        assert_eq!(err.matches(want).count(), 1, "expected '{want}' once in: {err}");
+    }
+    if whitted::accel::Backend::available().len() > 1 {
+        let s = small_scene("native.toml", true, "");
+        let r = whitted(&[
+            "render",
+            s.to_str().unwrap(),
+            "-o",
+            o,
+            "--backend",
+            "native",
+            "--embree-compact",
+        ]);
+        assert!(
+            stderr(&r).contains("do nothing with --backend native"),
+            "{}",
+            stderr(&r)
+        );
+    }
+    let r = whitted(&["info", &default_scene(), "--compare-parsers"]);
+    assert!(stderr(&r).contains("not an .obj"), "{}", stderr(&r));
+    let obj = tmp("gen.obj");
+    let r = whitted(&["generate", "torus", "-o", obj.to_str().unwrap(), "--objects", "4"]);
+    assert!(
+        stderr(&r).contains("--objects only splits the terrain"),
+        "{}",
+        stderr(&r)
+    );
+    let r = whitted(&["generate", "torus", "-o", obj.to_str().unwrap(), "--triangles", "0"]);
+    assert!(
+        r.status.success() && stderr(&r).contains("--triangles 0"),
+        "{}",
+        stderr(&r)
+    );
+}
+
+#[test]
+fn output_paths_are_checked_before_any_work() {
+    for args in [
+        vec!["bench", "sphere-10k", "--json", "/nonexistent-dir/x.json"],
+        vec!["bench", "sphere-10k", "--plot", "chart.png"],
+        vec!["validate", "scenes/default.toml", "--json", "/nonexistent-dir/v.json"],
+        vec!["render", "scenes/default.toml", "-o", "/nonexistent-dir/x.png"],
+        vec!["render", "scenes/default.toml", "-o", "x.bmp"],
+        vec!["generate", "torus", "-o", "/nonexistent-dir/t.obj"],
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_whitted"))
+            .args(&args)
+            .current_dir(common::repo())
+            .output()
+            .unwrap();
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        let path = args.last().unwrap();
+        assert!(err.contains(path), "{args:?}: the message should name {path}: {err}");
+        // Refused before the work: bench and validate print their results on stdout.
+        assert!(
+            o.stdout.is_empty(),
+            "{args:?}: nothing should be done: {}",
+            String::from_utf8_lossy(&o.stdout)
+        );
+        assert!(!err.contains("bench:"), "{args:?}: the bench started: {err}");
+    }
+}
+
+#[test]
+fn help_states_formats_defaults_and_units() {
+    let o = whitted(&["render", "--help"]);
+    let help = String::from_utf8_lossy(&o.stdout);
+    for want in [
+        "PNG",
+        "EXR",
+        "pixels",
+        "comma-separated",
+        "aspect ratio",
+        "next to the input",
+        "stops",
+    ] {
+        assert!(help.contains(want), "render --help lacks '{want}':\n{help}");
+    }
+    let o = whitted(&["--help"]);
+    let help = String::from_utf8_lossy(&o.stdout);
+    assert!(help.contains("PNG or EXR") && help.contains("--quiet"), "{help}");
+}
+
+#[test]
+fn validate_counts_shadow_rays_in_scenes_with_glass() {
+    if whitted::accel::Backend::available().len() < 2 {
+        return;
+    }
+    // The showcase has a glass sphere: its shadow rays pass through transparent occluders.
+    let json = tmp("validate-glass.json");
+    let scene = common::repo().join("scenes/showcase.toml");
+    let o = whitted(&[
+        "validate",
+        scene.to_str().unwrap(),
+        "--rays",
+        "3000",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let shadow = v["families"]["shadow"]["rays"].as_u64().unwrap();
+    let secondary = v["families"]["secondary"]["rays"].as_u64().unwrap();
+    assert!(shadow > 1000, "shadow rays: {shadow}");
+    // Shadow rays are not counted as secondary: fewer secondary rays than shadow rays here.
+    assert!(secondary < shadow, "secondary {secondary}, shadow {shadow}");
+}

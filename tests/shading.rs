@@ -1,4 +1,4 @@
-//! The seed's illumination model against analytic answers, with both backends.
+//! The course notes' illumination model against analytic answers, with both backends.
 
 mod common;
 
@@ -636,4 +636,75 @@ fn exr_depth_and_normal_channels_match_the_analytic_sphere() {
         assert!(hits > 500);
         let _ = std::fs::remove_file(&path);
     }
+}
+
+#[test]
+fn a_spot_light_falls_off_smoothly_between_its_angles() {
+    // A spot light 4 above a white diffuse floor, pointing straight down, seen from above.
+    let (cone, falloff) = (30.0f64, 15.0f64);
+    let s = scene(&format!(
+        r#"
+        [camera]
+        position = [0, 10, 0]
+        look_at = [0, 0, 0]
+        up = [0, 0, -1]
+        fov = 40
+        [render]
+        width = 64
+        height = 64
+        max_depth = 0
+        ambient = 0
+        [[lights]]
+        kind = "spot"
+        position = [0, 4, 0]
+        direction = [0, -1, 0]
+        cone_angle = {cone}
+        falloff_angle = {falloff}
+        intensity = 1
+        [materials.white]
+        kd = 1
+        ka = 0
+        [[objects]]
+        kind = "plane"
+        normal = [0, 1, 0]
+        point = [0, 0, 0]
+        material = "white"
+        "#
+    ));
+    let cam = s.camera().rays(64, 64);
+    let light = DVec3::new(0.0, 4.0, 0.0);
+    let (cos_cone, cos_falloff) = (cone.to_radians().cos(), falloff.to_radians().cos());
+    each_backend(&s, |b, film, _| {
+        let (mut inside, mut between, mut outside) = (0, 0, 0);
+        for y in 0..64 {
+            for x in 0..64 {
+                let r = cam.ray(x as f32 + 0.5, y as f32 + 0.5);
+                let (o, d) = (r.origin.as_dvec3(), r.dir.as_dvec3());
+                let p = o + d * (-o.y / d.y);
+                let l = (light - p).normalize();
+                let cos = l.y; // the angle from the spot's axis, which points down
+                let share = if cos >= cos_falloff {
+                    inside += 1;
+                    1.0
+                } else if cos <= cos_cone {
+                    outside += 1;
+                    0.0
+                } else {
+                    between += 1;
+                    let t = (cos - cos_cone) / (cos_falloff - cos_cone);
+                    t * t * (3.0 - 2.0 * t)
+                };
+                let want = (share * l.y) as f32; // kd (N·L) with N = +y
+                let got = film.get(x, y);
+                assert!(
+                    (got - Vec3::splat(want)).abs().max_element() < 1e-3,
+                    "{b}: pixel ({x}, {y}) at {cos}: {got:?} vs {want}"
+                );
+            }
+        }
+        assert!(
+            inside > 50 && between > 50 && outside > 50,
+            "{inside} {between} {outside}"
+        );
+    });
 }

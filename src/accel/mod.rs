@@ -18,6 +18,12 @@ pub trait Accel: Send + Sync {
     fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit>;
     /// Whether anything is hit with `t` in `(t_min, t_max)`.
     fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool;
+    /// The closest hit of a shadow ray, which the integrator asks for to pass through
+    /// transparent occluders one at a time. Backends answer it as [`Accel::intersect`]; it is
+    /// its own method so that tools can tell shadow rays from the others.
+    fn intersect_shadow(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        self.intersect(ray, t_min, t_max)
+    }
     /// Closest hits of many coherent rays (e.g. neighbouring primary rays), appended to `out`,
     /// each as `intersect(ray, 0, inf)` would answer it. Backends with packet tracing use it.
     fn intersect_coherent(&self, rays: &[Ray], out: &mut Vec<Option<Hit>>) {

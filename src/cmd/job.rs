@@ -38,6 +38,7 @@ pub struct RenderJob {
 /// What can be checked before the scene is loaded: the output, the backend, the flags'
 /// combinations. Returns the output path and its format.
 pub fn check_arguments(a: &RenderArgs, log: &Log) -> Result<(PathBuf, Format)> {
+    std::fs::metadata(&a.input).map_err(|e| Error::io(&a.input, e))?;
     // Next to the input, as Mitsuba does, unless told otherwise.
     let out = a.output.clone().unwrap_or_else(|| a.input.with_extension("png"));
     check_output(&out, &["png", "exr"], "output")?;

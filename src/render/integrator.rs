@@ -160,7 +160,7 @@ impl<'a> Whitted<'a> {
         let mut through = Vec3::ONE;
         let mut remaining = dist;
         for _ in 0..MAX_SHADOW_LAYERS {
-            let Some(hit) = self.accel.intersect(&ray, 0.0, remaining) else {
+            let Some(hit) = self.accel.intersect_shadow(&ray, 0.0, remaining) else {
                 return through;
             };
             let kt = self.scene.material(hit.geom_id).kt;

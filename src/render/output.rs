@@ -96,7 +96,8 @@ pub fn write_exr(path: &Path, film: &Film, exposure: f32, half: bool) -> Result<
     atomic_write(path, |tmp| image.write().to_file(tmp).map_err(|e| e.to_string()))
 }
 
-/// PNG, 8-bit sRGB; `exposure` in stops scales the linear values by `2^exposure`.
+/// PNG, 8-bit sRGB, marked as such (an `sRGB` chunk, with the `gAMA` and `cHRM` fallbacks), so
+/// viewers need not guess; `exposure` in stops scales the linear values by `2^exposure`.
 pub fn write_png(path: &Path, film: &Film, exposure: f32) -> Result<()> {
     let scale = exposure.exp2();
     let colors = film.colors();
@@ -107,7 +108,14 @@ pub fn write_png(path: &Path, film: &Film, exposure: f32) -> Result<()> {
     }
     let (w, h) = (film.bounds.width(), film.bounds.height());
     atomic_write(path, |tmp| {
-        image::save_buffer(tmp, &bytes, w, h, image::ExtendedColorType::Rgb8).map_err(|e| e.to_string())
+        let file = std::fs::File::create(tmp).map_err(|e| e.to_string())?;
+        let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), w, h);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+        let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+        writer.write_image_data(&bytes).map_err(|e| e.to_string())?;
+        writer.finish().map_err(|e| e.to_string())
     })
 }
 

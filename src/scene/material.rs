@@ -68,7 +68,13 @@ impl Material {
     /// Checks every coefficient, naming the first that is wrong.
     pub fn check(&self) -> Result<(), String> {
         let name = &self.name;
-        for (key, c) in [("ka", self.ka), ("kd", self.kd), ("ks", self.ks), ("kr", self.kr), ("kt", self.kt)] {
+        for (key, c) in [
+            ("ka", self.ka),
+            ("kd", self.kd),
+            ("ks", self.ks),
+            ("kr", self.kr),
+            ("kt", self.kt),
+        ] {
             if !c.is_finite() || c.min_element() < 0.0 {
                 return Err(format!(
                     "material '{name}': {key} must be finite and non-negative, got [{}, {}, {}]",
@@ -78,11 +84,16 @@ impl Material {
         }
         for (key, e) in [("ns", self.ns), ("nt", self.nt)] {
             if !(e.is_finite() && e >= 0.0) {
-                return Err(format!("material '{name}': {key} must be finite and non-negative, got {e}"));
+                return Err(format!(
+                    "material '{name}': {key} must be finite and non-negative, got {e}"
+                ));
             }
         }
         if !(self.ior.is_finite() && self.ior > 0.0) {
-            return Err(format!("material '{name}': ior must be positive and finite, got {}", self.ior));
+            return Err(format!(
+                "material '{name}': ior must be positive and finite, got {}",
+                self.ior
+            ));
         }
         Ok(())
     }

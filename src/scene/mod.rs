@@ -270,7 +270,9 @@ impl Scene {
                     k + 1
                 )));
             }
-            let (Light::Point { position: p, .. } | Light::Spot { position: p, .. } | Light::Directional { direction: p, .. }) = *l;
+            let (Light::Point { position: p, .. }
+            | Light::Spot { position: p, .. }
+            | Light::Directional { direction: p, .. }) = *l;
             if !p.is_finite() {
                 return Err(Error::InvalidInput(format!(
                     "light {}: position and direction must be finite",

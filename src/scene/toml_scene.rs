@@ -25,7 +25,10 @@ pub(super) fn from_toml_str(text: &str, dir: &Path) -> Result<Scene> {
         height: r.height.as_ref().map_or(d.height, |h| *h.get_ref()),
         samples: r.samples.unwrap_or(d.samples),
         max_depth: r.max_depth.unwrap_or(d.max_depth),
-        background: r.background.as_ref().map_or(Ok(d.background), |c| doc.colour(c, "background"))?,
+        background: r
+            .background
+            .as_ref()
+            .map_or(Ok(d.background), |c| doc.colour(c, "background"))?,
         ambient: r.ambient.as_ref().map_or(Ok(d.ambient), |c| doc.colour(c, "ambient"))?,
     };
     for (k, l) in desc.lights.iter().enumerate() {
@@ -138,8 +141,15 @@ fn unused<T>(doc: &Doc, key: &Option<Spanned<T>>, name: &str, what: &str) -> Res
 }
 
 /// A key the table's kind needs.
-fn needed<'k, T>(doc: &Doc, key: &'k Option<Spanned<T>>, name: &str, what: &str, table: &Spanned<impl Sized>) -> Result<&'k Spanned<T>> {
-    key.as_ref().ok_or_else(|| doc.at(table, format!("{what} needs `{name}`")))
+fn needed<'k, T>(
+    doc: &Doc,
+    key: &'k Option<Spanned<T>>,
+    name: &str,
+    what: &str,
+    table: &Spanned<impl Sized>,
+) -> Result<&'k Spanned<T>> {
+    key.as_ref()
+        .ok_or_else(|| doc.at(table, format!("{what} needs `{name}`")))
 }
 
 fn light(doc: &Doc, k: usize, l: &Spanned<LightDesc>) -> Result<Light> {
@@ -147,7 +157,10 @@ fn light(doc: &Doc, k: usize, l: &Spanned<LightDesc>) -> Result<Light> {
     let kind = d.kind.get_ref().as_str();
     let what = format!("[[lights]] entry {k} ({kind})");
     let intensity = doc.colour(needed(doc, &d.intensity, "intensity", &what, l)?, "intensity")?;
-    let inverse_square = d.falloff.as_ref().is_some_and(|f| *f.get_ref() == Falloff::InverseSquare);
+    let inverse_square = d
+        .falloff
+        .as_ref()
+        .is_some_and(|f| *f.get_ref() == Falloff::InverseSquare);
     let direction = |doc: &Doc| -> Result<Vec3> {
         let dir = needed(doc, &d.direction, "direction", &what, l)?;
         let v = doc.finite3(dir, "direction")?;
@@ -242,7 +255,10 @@ fn material(name: &str, m: &MaterialDesc) -> std::result::Result<Material, Strin
     };
     if let Some(c) = &mat.checker {
         if !(c.size > 0.0 && c.size.is_finite()) {
-            return Err(format!("material '{name}': checker size must be positive, got {}", c.size));
+            return Err(format!(
+                "material '{name}': checker size must be positive, got {}",
+                c.size
+            ));
         }
     }
     mat.check()?;

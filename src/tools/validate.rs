@@ -176,6 +176,17 @@ pub struct Recorder<'a> {
     inner: &'a dyn Accel,
     closest: std::sync::Mutex<Vec<(Ray, f32)>>,
     any: std::sync::Mutex<Vec<(Ray, f32)>>,
+    shadow: std::sync::Mutex<Vec<(Ray, f32)>>,
+}
+
+/// The queries a [`Recorder`] saw, by kind.
+pub struct Queries {
+    /// Closest-hit queries of camera, reflected and refracted rays.
+    pub closest: Vec<Query>,
+    /// Any-hit queries (shadow rays in scenes without transparency).
+    pub any: Vec<Query>,
+    /// Closest-hit queries of shadow rays (through transparent occluders).
+    pub shadow: Vec<Query>,
 }
 
 impl<'a> Recorder<'a> {
@@ -185,15 +196,17 @@ impl<'a> Recorder<'a> {
             inner,
             closest: Default::default(),
             any: Default::default(),
+            shadow: Default::default(),
         }
     }
 
-    /// The recorded closest-hit and any-hit queries (ray, t_max).
-    pub fn into_queries(self) -> (Vec<Query>, Vec<Query>) {
-        (
-            self.closest.into_inner().unwrap_or_default(),
-            self.any.into_inner().unwrap_or_default(),
-        )
+    /// The recorded queries.
+    pub fn into_queries(self) -> Queries {
+        Queries {
+            closest: self.closest.into_inner().unwrap_or_default(),
+            any: self.any.into_inner().unwrap_or_default(),
+            shadow: self.shadow.into_inner().unwrap_or_default(),
+        }
     }
 }
 
@@ -203,6 +216,12 @@ impl Accel for Recorder<'_> {
             v.push((*ray, t_max));
         }
         self.inner.intersect(ray, t_min, t_max)
+    }
+    fn intersect_shadow(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        if let Ok(mut v) = self.shadow.lock() {
+            v.push((*ray, t_max));
+        }
+        self.inner.intersect_shadow(ray, t_min, t_max)
     }
     fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
         if let Ok(mut v) = self.any.lock() {
@@ -242,8 +261,24 @@ pub struct FamilyReport {
     pub edges: usize,
     /// Disagreements nothing explains.
     pub unexplained: usize,
-    /// Share of rays that agree (ties and edges count as agreeing).
+    /// Share of rays with the same answer.
     pub agreement: f64,
+}
+
+impl FamilyReport {
+    /// Both reports' rays counted as one family.
+    pub fn merge(&self, o: &FamilyReport) -> FamilyReport {
+        let rays = self.rays + o.rays;
+        let agree = self.agree + o.agree;
+        FamilyReport {
+            rays,
+            agree,
+            ties: self.ties + o.ties,
+            edges: self.edges + o.edges,
+            unexplained: self.unexplained + o.unexplained,
+            agreement: if rays == 0 { 1.0 } else { agree as f64 / rays as f64 },
+        }
+    }
 }
 
 /// A disagreement, with everything needed to replay it.
@@ -425,7 +460,7 @@ pub fn validate(name: &str, scene: &Scene, a: &dyn Accel, b: &dyn Accel, max_ray
         ..Default::default()
     };
     let _ = render(&small, &recorder, &opts);
-    let (closest, any) = recorder.into_queries();
+    let Queries { closest, any, shadow } = recorder.into_queries();
     // Primary rays start at the eye; everything else the integrator asked is secondary.
     let eye = small.camera().position;
     let secondary: Vec<(Ray, f32)> = closest.into_iter().filter(|(r, _)| r.origin != eye).collect();
@@ -440,7 +475,10 @@ pub fn validate(name: &str, scene: &Scene, a: &dyn Accel, b: &dyn Accel, max_ray
         "secondary".to_string(),
         closest_family(scene, a, b, "secondary", &secondary, &mut worst),
     );
-    families.insert("shadow".to_string(), any_family(scene, a, b, &any, &mut worst));
+    // Shadow rays are any-hit queries, or closest-hit ones where transparent occluders are.
+    let shadow_any = any_family(scene, a, b, &any, &mut worst);
+    let shadow_closest = closest_family(scene, a, b, "shadow", &shadow, &mut worst);
+    families.insert("shadow".to_string(), shadow_any.merge(&shadow_closest));
     let random = random_rays(scene, max_rays.min(200_000));
     families.insert(
         "random".to_string(),
