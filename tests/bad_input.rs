@@ -85,12 +85,12 @@ fn broken_obj_files_are_refused_clearly() {
     refused(
         &write("oob.obj", format!("{TRI}f 1 2 9\n").as_bytes()),
         &[],
-        "does not exist",
+        "face refers to vertex 9",
     );
     refused(
         &write("negoob.obj", format!("{TRI}f -1 -2 -7\n").as_bytes()),
         &[],
-        "does not exist",
+        "face refers to vertex -7",
     );
     refused(
         &write("nan.obj", b"v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
@@ -223,6 +223,21 @@ fn absurd_settings_are_refused_with_a_reason() {
     refused(&s, &["--adaptive", "-1"], "negative");
     refused(&s, &["--adaptive", "0.1", "--samples", "4"], "cannot be used with");
     refused(&s, &["--aov", "depth"], "--aov needs an .exr output");
+    refused(&s, &["--seed", "-1"], "-1 is not in 0..=4294967295");
+    for args in [
+        ["bench", "--threads", "-2"],
+        ["validate", "scenes/default.toml", "--rays"],
+    ] {
+        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_whitted"));
+        let mut args = args.to_vec();
+        if args[0] == "validate" {
+            args.push("-7");
+        }
+        let o = cmd.args(&args).current_dir(common::repo()).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("is not in") && !err.contains("-- -"), "{args:?}: {err}");
+    }
 }
 
 #[test]
@@ -383,4 +398,20 @@ fn each_message_names_its_own_cause_and_line() {
     let o = whitted(&["render", "/nonexistent/whitted.obj"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(err.matches("No such file or directory").count(), 1, "{err}");
+}
+
+#[test]
+fn obj_index_errors_say_the_line() {
+    let obj = write("badindex.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 -9\n");
+    refused(
+        &obj,
+        &[],
+        "line 5: face refers to vertex -9, but 3 vertices are defined",
+    );
+    let obj = write("badvt.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/4\n");
+    refused(
+        &obj,
+        &[],
+        "line 5: face refers to texture coordinate 4, but 1 texture coordinate is defined",
+    );
 }

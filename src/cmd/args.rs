@@ -51,7 +51,7 @@ pub struct ValidateArgs {
     /// A .toml scene or an .obj mesh.
     pub input: PathBuf,
     /// Primary rays to trace (the image is scaled down to about this many pixels).
-    #[arg(long, default_value_t = 100_000, value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
+    #[arg(long, default_value_t = 100_000, allow_negative_numbers = true, value_parser = clap::builder::RangedI64ValueParser::<u64>::new().range(1..=100_000_000))]
     pub rays: u64,
     /// Also write the report as JSON to this file (.json).
     #[arg(long)]
@@ -64,13 +64,13 @@ pub struct BenchArgs {
     /// sphere-1m, city-300k); default: the repository's scenes and all the generated inputs.
     pub inputs: Vec<PathBuf>,
     /// Threads for building and tracing (a fair per-core figure with 1).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = clap::builder::RangedI64ValueParser::<u64>::new().range(1..=1024))]
     pub threads: u64,
     /// Repetitions of each measurement (the median is reported).
-    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    #[arg(long, default_value_t = 5, allow_negative_numbers = true, value_parser = clap::builder::RangedI64ValueParser::<u64>::new().range(1..=1000))]
     pub reps: u64,
     /// Image size of the primary rays, WxH in pixels (default: each scene's own).
-    #[arg(long, value_parser = parse_resolution)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_resolution)]
     pub resolution: Option<(u32, u32)>,
     /// Also write the figures as JSON to this file (.json).
     #[arg(long)]
@@ -129,7 +129,7 @@ pub struct RenderArgs {
     pub input: PathBuf,
     /// Output image, PNG (8-bit sRGB) or EXR (linear float) by its extension [default: the
     /// input's name with .png, next to the input].
-    #[arg(short, long)]
+    #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
     /// Intersection backend [default: embree when built in, else native].
     #[arg(long, value_enum)]
@@ -149,30 +149,30 @@ pub struct RenderArgs {
     #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(0..=64))]
     pub max_depth: Option<u32>,
     /// Render threads [default: all cores].
-    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u64).range(1..=4096))]
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::builder::RangedI64ValueParser::<u64>::new().range(1..=4096))]
     pub threads: Option<u64>,
     /// Exposure in stops: the image is scaled by 2^STOPS before it is written (negative darkens).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = finite)]
+    #[arg(long, value_name = "STOPS", default_value_t = 0.0, allow_negative_numbers = true, value_parser = finite)]
     pub exposure: f32,
     /// Extra EXR channels, a comma-separated list: depth (Z), normal (N.X N.Y N.Z), albedo
     /// (albedo.R/G/B).
-    #[arg(long, value_enum, value_delimiter = ',')]
+    #[arg(long, value_name = "LIST", value_enum, value_delimiter = ',')]
     pub aov: Vec<AovArg>,
     /// Whitted's adaptive supersampling instead of --samples: refine pixels whose corners differ
-    /// by more than this in any channel (e.g. 0.05).
-    #[arg(long, allow_negative_numbers = true, value_parser = non_negative, conflicts_with = "samples")]
+    /// by more than this in any channel, e.g. 0.05 [default: off].
+    #[arg(long, value_name = "THRESHOLD", allow_negative_numbers = true, value_parser = non_negative, conflicts_with = "samples")]
     pub adaptive: Option<f32>,
-    /// Write EXR colour as half floats instead of 32-bit floats.
+    /// Write EXR colour as half floats instead of 32-bit floats [default: 32-bit].
     #[arg(long)]
     pub half: bool,
     /// Picks the jitter pattern: any number gives a different, equally good one.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub seed: u32,
     /// Embree's BVH build quality.
     #[arg(long, value_enum, default_value = "medium")]
     pub embree_quality: QualityArg,
-    /// Embree's compact scene flag (smaller BVH, slightly slower rays) [default: on from 4M
-    /// triangles].
+    /// Embree's compact scene flag (smaller BVH, slightly slower rays) [default: off below 4M
+    /// triangles, on from 4M].
     #[arg(long)]
     pub embree_compact: bool,
 }
@@ -228,7 +228,7 @@ pub struct GenerateArgs {
     #[arg(short, long)]
     pub output: PathBuf,
     /// Approximate triangle count, 32 to 200000000.
-    #[arg(long, default_value_t = 2048, value_parser = clap::value_parser!(u64).range(0..=200_000_000))]
+    #[arg(long, default_value_t = 2048, allow_negative_numbers = true, value_parser = clap::builder::RangedI64ValueParser::<u64>::new().range(0..=200_000_000))]
     pub triangles: u64,
     /// Name an MTL library in the OBJ (`mtllib`).
     #[arg(long)]
@@ -237,6 +237,6 @@ pub struct GenerateArgs {
     #[arg(long)]
     pub material: Option<String>,
     /// Objects to split the mesh into (terrain only), 1 to 1024.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub objects: Option<u32>,
 }

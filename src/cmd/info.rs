@@ -21,6 +21,9 @@ pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
     for w in &scene.warnings {
         log.warn(w);
     }
+    for w in scene_warnings(&scene) {
+        log.warn(w);
+    }
     let file_bytes = std::fs::metadata(&a.input).map(|m| m.len()).unwrap_or(0);
     let (mut vertices, mut mesh_bytes, mut meshes) = (0u64, 0u64, 0u64);
     for o in &scene.objects {
@@ -44,10 +47,11 @@ pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
     println!("  vertices   {vertices}");
     let b = scene.geometry_bounds();
     if !b.is_empty() {
+        let extent = b.extent().max_element();
         println!(
             "  bounds     {} .. {}",
-            point(b.min.to_array()),
-            point(b.max.to_array())
+            point(b.min.to_array(), extent),
+            point(b.max.to_array(), extent)
         );
     }
     let used: std::collections::HashSet<u32> = scene.objects.iter().map(|o| o.material).collect();
@@ -87,27 +91,21 @@ pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
         s.height,
         estimates.join(", ")
     );
-    for w in scene_warnings(&scene) {
-        log.warn(w);
-    }
     if a.compare_parsers && is_obj {
         compare_parsers(&a.input, file_bytes)?;
     }
     Ok(Exit::Success)
 }
 
-/// A point with as many digits as it needs, at most six significant ones.
-fn point(p: [f32; 3]) -> String {
-    let f = |x: f32| {
-        let s = format!("{:.6}", x);
-        let g = format!("{}", (x as f64 * 1e6).round() / 1e6);
-        if g.len() < s.len() {
-            g
-        } else {
-            s
-        }
+/// A point to four significant digits of the box's size `extent` (so a box 6 units wide prints
+/// millimetres, not micrometres).
+fn point(p: [f32; 3], extent: f32) -> String {
+    let digits = if extent > 0.0 && extent.is_finite() {
+        (3.0 - extent.log10().floor()).clamp(0.0, 9.0) as usize
+    } else {
+        3
     };
-    format!("[{}, {}, {}]", f(p[0]), f(p[1]), f(p[2]))
+    format!("[{:.digits$}, {:.digits$}, {:.digits$}]", p[0], p[1], p[2])
 }
 
 /// The median of five parses each, alternating, the file in the page cache.

@@ -145,7 +145,7 @@ pub fn scene_warnings(scene: &Scene) -> Vec<String> {
     let used: std::collections::HashSet<u32> = scene.objects.iter().map(|o| o.material).collect();
     for (k, m) in scene.materials.iter().enumerate() {
         // Material 0 is the built-in default, there whether used or not.
-        if k > 0 && !used.contains(&(k as u32)) {
+        if k > 0 && !m.from_library && !used.contains(&(k as u32)) {
             w.push(format!("material '{}' is not used by any object", m.name));
         }
         for (name, c) in [("kr", m.kr), ("kt", m.kt)] {

@@ -43,6 +43,8 @@ pub struct Material {
     pub fresnel: bool,
     /// Constant colour `kd`, no lighting (MTL `illum 0`).
     pub unlit: bool,
+    /// Whether an MTL library defined it (libraries often hold materials no object uses).
+    pub from_library: bool,
 }
 
 impl Material {
@@ -61,6 +63,7 @@ impl Material {
             checker: None,
             fresnel: false,
             unlit: false,
+            from_library: false,
         }
     }
 

@@ -61,6 +61,7 @@ pub fn from_mtl(m: &tobj::Material) -> Material {
         checker: None,
         fresnel: false,
         unlit: false,
+        from_library: true,
     };
     let illum = m.illumination_model.unwrap_or(2);
     match illum {

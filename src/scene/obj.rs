@@ -71,10 +71,33 @@ pub fn load_with(
     warnings: &mut Vec<String>,
     parser: Parser,
 ) -> Result<Vec<LoadedMesh>> {
-    let ((models, mtl), wanted_mtl) = parse_models(path, parser)?;
-    let base = materials.len() as u32;
+    let ((models, mtl), wanted_mtl) = match parse_models(path, parser) {
+        Err(Error::Obj { message, .. }) if message.contains("does not exist") => {
+            // tobj does not say where: find the face.
+            let message = bad_face_line(path).unwrap_or(message);
+            return Err(Error::Obj {
+                path: path.into(),
+                message,
+            });
+        }
+        other => other?,
+    };
+    // The scene index of each of the library's materials: one already there (the same MTL
+    // loaded for another mesh) is shared, not added twice.
+    let mut scene_index = Vec::new();
     match mtl {
-        Ok(mtls) => materials.extend(mtls.iter().map(super::mtl::from_mtl)),
+        Ok(mtls) => {
+            for m in mtls.iter().map(super::mtl::from_mtl) {
+                let k = match materials.iter().position(|e| *e == m) {
+                    Some(k) => k,
+                    None => {
+                        materials.push(m);
+                        materials.len() - 1
+                    }
+                };
+                scene_index.push(k as u32);
+            }
+        }
         Err(_) if !wanted_mtl => {}
         Err(e) => warnings.push(format!(
             "{}: material library unusable ({}); using the default material",
@@ -82,7 +105,6 @@ pub fn load_with(
             describe_tobj_error(&e)
         )),
     }
-    let n_mtl = materials.len() as u32 - base;
 
     let mut out = Vec::with_capacity(models.len());
     let mut dropped = 0;
@@ -105,7 +127,7 @@ pub fn load_with(
         if mesh.triangle_count() == 0 {
             continue;
         }
-        let material = m.material_id.filter(|&i| (i as u32) < n_mtl).map(|i| base + i as u32);
+        let material = m.material_id.and_then(|i| scene_index.get(i).copied());
         out.push(LoadedMesh { mesh, material });
     }
     if dropped > 0 {
@@ -178,4 +200,46 @@ fn describe_tobj_error(e: &tobj::LoadError) -> String {
 /// The fast parser alone: `None` when the file is outside its subset (for tests and benches).
 pub fn parse_fast(path: &Path) -> Result<Option<super::fast_obj::Parsed>> {
     super::fast_obj::load(path, open_text(path)?).map_err(|e| Error::io(path, e))
+}
+
+/// The first face line whose vertex, texture or normal index is out of range, described with
+/// its line number (relative indices counted back from the elements read so far).
+fn bad_face_line(path: &Path) -> Option<String> {
+    let text = std::fs::read(path).ok()?;
+    let text = String::from_utf8_lossy(&text);
+    let (mut v, mut vt, mut vn) = (0i64, 0i64, 0i64);
+    for (k, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => v += 1,
+            Some("vt") => vt += 1,
+            Some("vn") => vn += 1,
+            Some("f") => {
+                let kinds = [
+                    (v, "vertex", "vertices"),
+                    (vt, "texture coordinate", "texture coordinates"),
+                    (vn, "normal", "normals"),
+                ];
+                for corner in words {
+                    for (part, (count, one, many)) in corner.split('/').zip(kinds) {
+                        let Ok(n) = part.parse::<i64>() else { continue };
+                        let resolved = if n < 0 { count + n + 1 } else { n };
+                        if resolved < 1 || resolved > count {
+                            let defined = if count == 1 {
+                                format!("1 {one} is")
+                            } else {
+                                format!("{count} {many} are")
+                            };
+                            return Some(format!(
+                                "line {}: face refers to {one} {n}, but {defined} defined by then",
+                                k + 1
+                            ));
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    None
 }

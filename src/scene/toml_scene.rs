@@ -252,6 +252,7 @@ fn material(name: &str, m: &MaterialDesc) -> std::result::Result<Material, Strin
         }),
         fresnel: m.fresnel.unwrap_or(false),
         unlit: false,
+        from_library: false,
     };
     if let Some(c) = &mat.checker {
         if !(c.size > 0.0 && c.size.is_finite()) {
