@@ -1,4 +1,4 @@
-//! The recursive Whitted/Hall integrator of DESIGN.md §3:
+//! The recursive Whitted/Hall integrator (docs/ARCHITECTURE.md, "The illumination model"):
 //!
 //! `I = Ia·ka + Σ_i Ii·[kd (N·L) + ks (N·H)^ns | kt (N·H')^nt] + kr·Ir + kt·It`
 //!

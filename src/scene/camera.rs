@@ -1,4 +1,4 @@
-//! The pinhole camera of DESIGN.md §4.
+//! The pinhole camera (docs/ARCHITECTURE.md, "Camera, film and sampling contracts").
 
 use crate::geometry::Ray;
 use glam::Vec3;

@@ -27,7 +27,7 @@ use crate::accel::{Accel, Backend};
 use crate::error::Result;
 use crate::geometry::{Hit, Plane, Ray};
 use crate::scene::{Scene, Shape};
-use node::Node8;
+use node::{BoxRay, Node8};
 use page_buffer::PageBuffer;
 use sphere4::{Sphere4, SphereSource};
 use tri4::Tri4;
@@ -99,19 +99,31 @@ impl Accel for NativeAccel {
                 });
             }
         }
-        if let Some(h) = self.spheres.closest(ray, t_min, t_max) {
+        if self.spheres.is_empty() && self.triangles.is_empty() {
+            return best;
+        }
+        // One box-test set-up for both trees.
+        let br = BoxRay::new(ray);
+        if let Some(h) = self.spheres.closest(&br, ray, t_min, t_max) {
             t_max = h.t;
             best = Some(h);
         }
-        self.triangles.closest(ray, t_min, t_max).or(best)
+        self.triangles.closest(&br, ray, t_min, t_max).or(best)
     }
 
     fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
-        self.planes
+        if self
+            .planes
             .iter()
             .any(|(_, p)| p.intersect(ray, t_min, t_max).is_some())
-            || self.spheres.any(ray, t_min, t_max)
-            || self.triangles.any(ray, t_min, t_max)
+        {
+            return true;
+        }
+        if self.spheres.is_empty() && self.triangles.is_empty() {
+            return false;
+        }
+        let br = BoxRay::new(ray);
+        self.spheres.any(&br, ray, t_min, t_max) || self.triangles.any(&br, ray, t_min, t_max)
     }
 
     fn backend(&self) -> Backend {

@@ -56,6 +56,7 @@ pub(crate) struct BoxRay {
 const FAR_SLACK: f32 = 1.0 + 2.0 * gamma(5);
 
 impl BoxRay {
+    #[inline]
     pub fn new(ray: &Ray) -> Self {
         let inv = Aabb::inv_dir(ray.dir);
         let mut near = [0; 3];

@@ -11,12 +11,18 @@ use crate::geometry::{Hit, Ray};
 use arrayvec::ArrayVec;
 
 impl<L: Leaf> WideBvh<L> {
-    /// The closest hit with `t` in `(t_min, t_max)`.
-    pub fn closest(&self, ray: &Ray, t_min: f32, mut t_max: f32) -> Option<Hit> {
+    /// Whether the tree holds nothing (every query misses without a look).
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// The closest hit with `t` in `(t_min, t_max)`; `br` is the ray's box-test set-up, shared
+    /// by the trees a query visits.
+    #[inline]
+    pub fn closest(&self, br: &BoxRay, ray: &Ray, t_min: f32, mut t_max: f32) -> Option<Hit> {
         if self.nodes.is_empty() {
             return None;
         }
-        let br = BoxRay::new(ray);
         // The leaf test's set-up waits for the first leaf: many rays reach none.
         let mut prepared: Option<L::RayData> = None;
         // The arrays as plain slices once, not through `PageBuffer`'s deref at every step.
@@ -93,12 +99,12 @@ impl<L: Leaf> WideBvh<L> {
         best.map(|(leaf, lane, u, v)| self.leaves[leaf].hit(lane, ray, t_max, u, v))
     }
 
-    /// Whether anything is hit with `t` in `(t_min, t_max)`.
-    pub fn any(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+    /// Whether anything is hit with `t` in `(t_min, t_max)` (`br` as for [`WideBvh::closest`]).
+    #[inline]
+    pub fn any(&self, br: &BoxRay, ray: &Ray, t_min: f32, t_max: f32) -> bool {
         if self.nodes.is_empty() {
             return false;
         }
-        let br = BoxRay::new(ray);
         let mut prepared: Option<L::RayData> = None;
         let (nodes, leaves): (&[Node8], &[L]) = (&self.nodes, &self.leaves);
         let t_max_far = BoxRay::far_limit(t_max);

@@ -45,6 +45,7 @@ impl Tri4 {
 impl Leaf for Tri4 {
     type RayData = ShearedRay;
 
+    #[inline]
     fn prepare(ray: &Ray) -> ShearedRay {
         ShearedRay::new(RayShear::new(ray))
     }
@@ -90,6 +91,7 @@ pub(crate) struct ShearedRay {
 }
 
 impl ShearedRay {
+    #[inline]
     pub fn new(shear: RayShear) -> Self {
         let o = shear.origin;
         let (k, s) = shear.parts();
