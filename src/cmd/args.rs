@@ -90,6 +90,41 @@ fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
+/// Four comma-separated values.
+fn four<T: std::str::FromStr>(s: &str, what: &str) -> Result<[T; 4], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 4 {
+        return Err(format!("'{s}' is not four comma-separated {what}"));
+    }
+    let mut out = Vec::with_capacity(4);
+    for p in parts {
+        out.push(
+            p.parse::<T>()
+                .map_err(|_| format!("'{p}' in '{s}' is not one of the {what}"))?,
+        );
+    }
+    out.try_into().map_err(|_| format!("'{s}' is not four {what}"))
+}
+
+fn parse_bounds(s: &str) -> Result<[u32; 4], String> {
+    let b: [u32; 4] = four(s, "whole numbers of pixels (0 or more)")?;
+    if b[0] >= b[1] || b[2] >= b[3] {
+        return Err(format!("'{s}' is empty: it needs x0 < x1 and y0 < y1"));
+    }
+    Ok(b)
+}
+
+fn parse_window(s: &str) -> Result<[f32; 4], String> {
+    let w: [f32; 4] = four(s, "numbers")?;
+    if w.iter().any(|f| !f.is_finite() || !(0.0..=1.0).contains(f)) {
+        return Err(format!("'{s}': every fraction must be between 0 and 1"));
+    }
+    if w[0] >= w[1] || w[2] >= w[3] {
+        return Err(format!("'{s}' is empty: it needs fx0 < fx1 and fy0 < fy1"));
+    }
+    Ok(w)
+}
+
 /// A finite number (NaN and infinities are refused by name).
 fn finite(s: &str) -> Result<f32, String> {
     let v: f32 = s.trim().parse().map_err(|_| format!("'{s}' is not a number"))?;
@@ -168,6 +203,14 @@ pub struct RenderArgs {
     /// Picks the jitter pattern: any number gives a different, equally good one.
     #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub seed: u32,
+    /// Render only this region, in pixels: x0,x1,y0,y1 with the upper bounds exclusive and row 0
+    /// at the top [default: the whole image]. An EXR keeps the full image's display window.
+    #[arg(long, value_name = "X0,X1,Y0,Y1", allow_negative_numbers = true, value_parser = parse_bounds, conflicts_with = "crop_window")]
+    pub pixel_bounds: Option<[u32; 4]>,
+    /// Render only this region, as fractions of the image: fx0,fx1,fy0,fy1; the pixel bounds are
+    /// ceil(size x fraction), so abutting windows tile the image exactly.
+    #[arg(long, value_name = "FX0,FX1,FY0,FY1", allow_negative_numbers = true, value_parser = parse_window)]
+    pub crop_window: Option<[f32; 4]>,
     /// Embree's BVH build quality.
     #[arg(long, value_enum, default_value = "medium")]
     pub embree_quality: QualityArg,

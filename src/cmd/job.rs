@@ -101,6 +101,7 @@ impl RenderJob {
             compact: a.embree_compact || scene.triangle_count() >= COMPACT_FROM_TRIANGLES,
         };
         let aovs = AovSet::of(&a.aov.iter().map(|&x| x.into()).collect::<Vec<_>>());
+        let bounds = region(a, s.width, s.height)?;
         whitted::render::memory::check_image(s.width, s.height, aovs)?;
         Ok(RenderJob {
             input: a.input.clone(),
@@ -117,7 +118,7 @@ impl RenderJob {
             aovs,
             adaptive: a.adaptive,
             seed: a.seed,
-            bounds: None,
+            bounds,
         })
     }
 
@@ -132,6 +133,36 @@ impl RenderJob {
             cancel,
         }
     }
+}
+
+/// The region `--pixel-bounds` or `--crop-window` asks for, checked against the image size.
+pub fn region(a: &RenderArgs, width: u32, height: u32) -> Result<Option<PixelBounds>> {
+    let full = PixelBounds::full(width, height);
+    let b = match (a.pixel_bounds, a.crop_window) {
+        (Some([x0, x1, y0, y1]), _) => PixelBounds { x0, x1, y0, y1 },
+        // As in RenderMan and pbrt: ceil(resolution · fraction) on both sides.
+        (None, Some([fx0, fx1, fy0, fy1])) => {
+            let at = |res: u32, f: f32| ((res as f64 * f as f64).ceil() as u32).min(res);
+            PixelBounds {
+                x0: at(width, fx0),
+                x1: at(width, fx1),
+                y0: at(height, fy0),
+                y1: at(height, fy1),
+            }
+        }
+        (None, None) => return Ok(None),
+    };
+    if b.is_empty() {
+        return Err(Error::InvalidInput(format!(
+            "the region {b} of the {width}x{height} image has no pixels"
+        )));
+    }
+    if !full.contains_bounds(&b) {
+        return Err(Error::InvalidInput(format!(
+            "--pixel-bounds {b} reach outside the {width}x{height} image"
+        )));
+    }
+    Ok(Some(b))
 }
 
 /// Things that are legal but almost surely mistakes.

@@ -86,13 +86,20 @@ pub fn write_exr(path: &Path, film: &Film, exposure: f32, half: bool) -> Result<
             }
         }
     }
+    // The data window is the film's region; the display window is always the full image, so
+    // any EXR tool can place (and assemble) regions.
+    let b = film.bounds;
     let layer = Layer::new(
-        (film.bounds.width() as usize, film.bounds.height() as usize),
-        LayerAttributes::named("whitted"),
+        (b.width() as usize, b.height() as usize),
+        LayerAttributes::named("whitted").with_position(Vec2(b.x0 as i32, b.y0 as i32)),
         Encoding::FAST_LOSSLESS,
         AnyChannels::sort(SmallVec::from_vec(channels)),
     );
-    let image = Image::from_layer(layer);
+    let mut image = Image::from_layer(layer);
+    image.attributes = ImageAttributes::new(IntegerBounds::new(
+        Vec2(0, 0),
+        Vec2(film.width as usize, film.height as usize),
+    ));
     atomic_write(path, |tmp| image.write().to_file(tmp).map_err(|e| e.to_string()))
 }
 
