@@ -4,6 +4,7 @@
 pub mod accel;
 pub mod error;
 pub mod geometry;
+pub mod job;
 pub mod render;
 pub mod scene;
 pub mod tools;

@@ -35,6 +35,61 @@ pub enum Command {
     Validate(ValidateArgs),
     /// Counts, bounds, materials and the memory a render would need.
     Info(InfoArgs),
+    /// Split a render into tasks of tiles for a batch scheduler: writes JOB/manifest.json.
+    Plan(PlanArgs),
+    /// Assemble a planned job's tiles into the image, once every task is done.
+    Merge(MergeArgs),
+    /// Which of a planned job's tasks are done and which are missing.
+    Status(StatusArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct PlanArgs {
+    /// A .toml scene or an .obj mesh.
+    pub input: PathBuf,
+    /// The job folder to create (it must not hold a job already).
+    #[arg(short, long, value_name = "JOB")]
+    pub output: PathBuf,
+    /// Tiles across and down, CxR [default: 4x4].
+    #[arg(long, value_name = "CxR", value_parser = parse_grid, conflicts_with = "tile_size")]
+    pub tiles: Option<(u32, u32)>,
+    /// Square tiles of this many pixels a side instead of --tiles.
+    #[arg(long, value_name = "PIXELS", allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=65535))]
+    pub tile_size: Option<u32>,
+    /// Tiles each task renders (Slurm's default array limit is 1001 tasks).
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(1..=1_000_000))]
+    pub tiles_per_task: usize,
+    /// The image `merge` writes, PNG or EXR [default: JOB/<input name>.png].
+    #[arg(long, value_name = "FILE")]
+    pub image: Option<PathBuf>,
+    /// How the image is rendered.
+    #[command(flatten)]
+    pub settings: ImageSettings,
+}
+
+#[derive(Args, Debug)]
+pub struct MergeArgs {
+    /// The job folder.
+    pub job: PathBuf,
+    /// The image to write, PNG or EXR [default: the one the plan named].
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct StatusArgs {
+    /// The job folder.
+    pub job: PathBuf,
+}
+
+fn parse_grid(s: &str) -> Result<(u32, u32), String> {
+    let (c, r) = s.split_once(['x', 'X']).ok_or_else(|| format!("'{s}' is not CxR"))?;
+    let c: u32 = c.trim().parse().map_err(|_| format!("bad column count in '{s}'"))?;
+    let r: u32 = r.trim().parse().map_err(|_| format!("bad row count in '{s}'"))?;
+    if c == 0 || r == 0 || c > 4096 || r > 4096 {
+        return Err(format!("tiles '{s}' must be between 1x1 and 4096x4096"));
+    }
+    Ok((c, r))
 }
 
 #[derive(Args, Debug)]
@@ -160,12 +215,39 @@ impl From<BackendArg> for Backend {
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
-    /// A .toml scene or an .obj mesh.
-    pub input: PathBuf,
+    /// A .toml scene or an .obj mesh (not with --job).
+    #[arg(required_unless_present = "job", conflicts_with = "job")]
+    pub input: Option<PathBuf>,
     /// Output image, PNG (8-bit sRGB) or EXR (linear float) by its extension [default: the
     /// input's name with .png, next to the input].
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
+    /// Render threads [default: all cores].
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::builder::RangedI64ValueParser::<u64>::new().range(1..=4096))]
+    pub threads: Option<u64>,
+    /// Render only this region, in pixels: x0,x1,y0,y1 with the upper bounds exclusive and row 0
+    /// at the top [default: the whole image]. An EXR keeps the full image's display window.
+    #[arg(long, value_name = "X0,X1,Y0,Y1", allow_negative_numbers = true, value_parser = parse_bounds, conflicts_with = "crop_window")]
+    pub pixel_bounds: Option<[u32; 4]>,
+    /// Render only this region, as fractions of the image: fx0,fx1,fy0,fy1; the pixel bounds are
+    /// ceil(size x fraction), so abutting windows tile the image exactly.
+    #[arg(long, value_name = "FX0,FX1,FY0,FY1", allow_negative_numbers = true, value_parser = parse_window)]
+    pub crop_window: Option<[f32; 4]>,
+    /// How the image is rendered.
+    #[command(flatten)]
+    pub settings: ImageSettings,
+    /// Render a task of a planned job (`whitted plan`) instead of a scene.
+    #[arg(long, value_name = "JOB", conflicts_with_all = ["output", "pixel_bounds", "crop_window"])]
+    pub job: Option<PathBuf>,
+    /// The task of --job to render [default: from WHITTED_TASK_INDEX, SLURM_ARRAY_TASK_ID,
+    /// JOB_COMPLETION_INDEX or AWS_BATCH_JOB_ARRAY_INDEX, the first set].
+    #[arg(long, requires = "job", allow_negative_numbers = true, value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(0..))]
+    pub task: Option<usize>,
+}
+
+/// What a render is, beyond the scene: shared by `render` and `plan` (a plan records them).
+#[derive(Args, Debug, Clone)]
+pub struct ImageSettings {
     /// Intersection backend [default: embree when built in, else native].
     #[arg(long, value_enum)]
     pub backend: Option<BackendArg>,
@@ -183,9 +265,6 @@ pub struct RenderArgs {
     /// Specular bounces after the primary hit, 0 = local shading only [default: the scene's].
     #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(0..=64))]
     pub max_depth: Option<u32>,
-    /// Render threads [default: all cores].
-    #[arg(long, allow_negative_numbers = true, value_parser = clap::builder::RangedI64ValueParser::<u64>::new().range(1..=4096))]
-    pub threads: Option<u64>,
     /// Exposure in stops: the image is scaled by 2^STOPS before it is written (negative darkens).
     #[arg(long, value_name = "STOPS", default_value_t = 0.0, allow_negative_numbers = true, value_parser = finite)]
     pub exposure: f32,
@@ -203,14 +282,6 @@ pub struct RenderArgs {
     /// Picks the jitter pattern: any number gives a different, equally good one.
     #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub seed: u32,
-    /// Render only this region, in pixels: x0,x1,y0,y1 with the upper bounds exclusive and row 0
-    /// at the top [default: the whole image]. An EXR keeps the full image's display window.
-    #[arg(long, value_name = "X0,X1,Y0,Y1", allow_negative_numbers = true, value_parser = parse_bounds, conflicts_with = "crop_window")]
-    pub pixel_bounds: Option<[u32; 4]>,
-    /// Render only this region, as fractions of the image: fx0,fx1,fy0,fy1; the pixel bounds are
-    /// ceil(size x fraction), so abutting windows tile the image exactly.
-    #[arg(long, value_name = "FX0,FX1,FY0,FY1", allow_negative_numbers = true, value_parser = parse_window)]
-    pub crop_window: Option<[f32; 4]>,
     /// Embree's BVH build quality.
     #[arg(long, value_enum, default_value = "medium")]
     pub embree_quality: QualityArg,

@@ -4,7 +4,7 @@
 use super::args::RenderArgs;
 use super::log::Log;
 use super::paths::check_output;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use whitted::accel::{Backend, BuildConfig};
 use whitted::render::output::{self, Format};
 use whitted::render::{AovSet, PixelBounds, RenderOptions};
@@ -37,13 +37,13 @@ pub struct RenderJob {
 
 /// What can be checked before the scene is loaded: the output, the backend, the flags'
 /// combinations. Returns the output path and its format.
-pub fn check_arguments(a: &RenderArgs, log: &Log) -> Result<(PathBuf, Format)> {
-    std::fs::metadata(&a.input).map_err(|e| Error::io(&a.input, e))?;
+pub fn check_arguments(input: &Path, a: &RenderArgs, log: &Log) -> Result<(PathBuf, Format)> {
+    std::fs::metadata(input).map_err(|e| Error::io(input, e))?;
     // Next to the input, as Mitsuba does, unless told otherwise.
-    let out = a.output.clone().unwrap_or_else(|| a.input.with_extension("png"));
+    let out = a.output.clone().unwrap_or_else(|| input.with_extension("png"));
     check_output(&out, &["png", "exr"], "output")?;
     let format = output::format_of(&out)?;
-    if !a.aov.is_empty() && format != Format::Exr {
+    if !a.settings.aov.is_empty() && format != Format::Exr {
         return Err(Error::InvalidInput(format!(
             "--aov needs an .exr output, not {}",
             out.display()
@@ -53,37 +53,42 @@ pub fn check_arguments(a: &RenderArgs, log: &Log) -> Result<(PathBuf, Format)> {
     if !backend.is_available() {
         return Err(Error::BackendUnavailable(backend.to_string()));
     }
-    if a.half && format == Format::Png {
+    if a.settings.half && format == Format::Png {
         log.warn("--half only changes EXR output; the PNG is 8-bit either way");
     }
-    if backend == Backend::Native && (a.embree_compact || a.embree_quality != super::args::QualityArg::Medium) {
+    if backend == Backend::Native
+        && (a.settings.embree_compact || a.settings.embree_quality != super::args::QualityArg::Medium)
+    {
         log.warn("--embree-quality and --embree-compact do nothing with --backend native");
     }
     Ok((out, format))
 }
 
 fn backend_of(a: &RenderArgs) -> Backend {
-    a.backend.map(Backend::from).unwrap_or_else(Backend::default_available)
+    a.settings
+        .backend
+        .map(Backend::from)
+        .unwrap_or_else(Backend::default_available)
 }
 
 impl RenderJob {
     /// Merges the arguments into the scene's settings and checks the result (the scene's
     /// `finish` checks sizes, samples and depth against their limits).
-    pub fn new(a: &RenderArgs, scene: &mut Scene, log: &Log) -> Result<RenderJob> {
-        let (output, _) = check_arguments(a, &Log::new(true, false))?;
+    pub fn new(input: &Path, a: &RenderArgs, scene: &mut Scene, log: &Log) -> Result<RenderJob> {
+        let (output, _) = check_arguments(input, a, &Log::new(true, false))?;
         let s = &mut scene.settings;
         let (w0, h0) = (s.width.max(1) as f64, s.height.max(1) as f64);
         // One side given keeps the scene's aspect ratio.
         let keep = |side: u32, ratio: f64| ((side as f64 * ratio).round() as u32).clamp(1, 65535);
-        (s.width, s.height) = match (a.width, a.height) {
+        (s.width, s.height) = match (a.settings.width, a.settings.height) {
             (Some(w), Some(h)) => (w, h),
             (Some(w), None) => (w, keep(w, h0 / w0)),
             (None, Some(h)) => (keep(h, w0 / h0), h),
             (None, None) => (s.width, s.height),
         };
-        s.samples = a.samples.unwrap_or(s.samples);
-        s.max_depth = a.max_depth.unwrap_or(s.max_depth);
-        if a.adaptive.is_some() && s.samples > 1 && a.samples.is_none() {
+        s.samples = a.settings.samples.unwrap_or(s.samples);
+        s.max_depth = a.settings.max_depth.unwrap_or(s.max_depth);
+        if a.settings.adaptive.is_some() && s.samples > 1 && a.settings.samples.is_none() {
             log.warn(format!(
                 "--adaptive replaces the scene's {} samples per pixel",
                 s.samples
@@ -97,14 +102,14 @@ impl RenderJob {
         let backend = backend_of(a);
         let build = BuildConfig {
             threads: None,
-            quality: a.embree_quality.into(),
-            compact: a.embree_compact || scene.triangle_count() >= COMPACT_FROM_TRIANGLES,
+            quality: a.settings.embree_quality.into(),
+            compact: a.settings.embree_compact || scene.triangle_count() >= COMPACT_FROM_TRIANGLES,
         };
-        let aovs = AovSet::of(&a.aov.iter().map(|&x| x.into()).collect::<Vec<_>>());
+        let aovs = AovSet::of(&a.settings.aov.iter().map(|&x| x.into()).collect::<Vec<_>>());
         let bounds = region(a, s.width, s.height)?;
         whitted::render::memory::check_image(s.width, s.height, aovs)?;
         Ok(RenderJob {
-            input: a.input.clone(),
+            input: input.to_path_buf(),
             output,
             width: s.width,
             height: s.height,
@@ -113,11 +118,11 @@ impl RenderJob {
             threads: a.threads.map(|t| t as usize),
             backend,
             build,
-            exposure: a.exposure,
-            half: a.half,
+            exposure: a.settings.exposure,
+            half: a.settings.half,
             aovs,
-            adaptive: a.adaptive,
-            seed: a.seed,
+            adaptive: a.settings.adaptive,
+            seed: a.settings.seed,
             bounds,
         })
     }

@@ -8,9 +8,13 @@ mod generate;
 mod info;
 mod job;
 mod log;
+mod merge;
 mod paths;
+mod plan;
 mod progress;
 mod render;
+mod status;
+mod task;
 mod validate;
 
 pub use exit::Exit;
@@ -27,6 +31,9 @@ pub fn run(cli: Cli) -> Exit {
         Command::Bench(a) => bench::run(a, &log),
         Command::Validate(a) => validate::run(a, &log),
         Command::Info(a) => info::run(a, &log),
+        Command::Plan(a) => plan::run(a, &log),
+        Command::Merge(a) => merge::run(a, &log),
+        Command::Status(a) => status::run(a, &log),
     };
     match result {
         Ok(code) => code,

@@ -2,7 +2,9 @@
 //! when stderr is a terminal; and the Ctrl-C handler that cancels a render.
 
 use indicatif::{ProgressBar, ProgressStyle};
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Mutex;
 use whitted::render::{CancelToken, Progress};
 
 fn drawn() -> bool {
@@ -29,42 +31,98 @@ impl Drop for Phase {
     }
 }
 
-/// A tile progress bar, cleared when dropped.
-pub struct TileBar(ProgressBar);
+/// Tile progress: a bar on a terminal; elsewhere (a farm manager's log) `Progress: NN%` lines,
+/// flushed, at most one per percent, which Deadline-style progress regexes parse.
+pub enum TileBar {
+    /// Drawn on the terminal, cleared when dropped.
+    Bar(ProgressBar),
+    /// Lines on a log.
+    Lines(LineProgress),
+    /// Nothing (`--quiet`).
+    Silent,
+}
+
+/// The state of [`TileBar::Lines`].
+pub struct LineProgress {
+    total: AtomicU64,
+    done: AtomicU64,
+    /// The last percentage printed, behind a lock so lines come out in order.
+    printed: Mutex<Option<u64>>,
+}
 
 impl TileBar {
     pub fn new(quiet: bool) -> TileBar {
-        if quiet || !drawn() {
-            return TileBar(ProgressBar::hidden());
+        if quiet {
+            return TileBar::Silent;
+        }
+        if !drawn() {
+            return TileBar::Lines(LineProgress {
+                total: AtomicU64::new(0),
+                done: AtomicU64::new(0),
+                printed: Mutex::new(None),
+            });
         }
         let bar = ProgressBar::new(0);
         if let Ok(style) = ProgressStyle::with_template("rendering [{bar:40}] {percent:>3}% {elapsed} (eta {eta})") {
             bar.set_style(style.progress_chars("=> "));
         }
-        TileBar(bar)
+        TileBar::Bar(bar)
+    }
+}
+
+impl LineProgress {
+    fn report(&self) {
+        let total = self.total.load(Ordering::Relaxed).max(1);
+        let done = self.done.load(Ordering::Relaxed).min(total);
+        let percent = done * 100 / total;
+        if let Ok(mut last) = self.printed.lock() {
+            if *last < Some(percent) {
+                *last = Some(percent);
+                let mut err = std::io::stderr().lock();
+                let _ = writeln!(err, "Progress: {percent}%");
+                let _ = err.flush();
+            }
+        }
     }
 }
 
 impl Progress for TileBar {
     fn start(&self, tiles: u64) {
-        self.0.set_length(tiles);
+        match self {
+            TileBar::Bar(b) => b.set_length(tiles),
+            TileBar::Lines(l) => {
+                l.total.store(tiles, Ordering::Relaxed);
+                l.done.store(0, Ordering::Relaxed);
+                l.report();
+            }
+            TileBar::Silent => {}
+        }
     }
 
     fn tile_done(&self) {
-        self.0.inc(1);
+        match self {
+            TileBar::Bar(b) => b.inc(1),
+            TileBar::Lines(l) => {
+                l.done.fetch_add(1, Ordering::Relaxed);
+                l.report();
+            }
+            TileBar::Silent => {}
+        }
     }
 }
 
 impl Drop for TileBar {
     fn drop(&mut self) {
-        self.0.finish_and_clear();
+        if let TileBar::Bar(b) = self {
+            b.finish_and_clear();
+        }
     }
 }
 
 /// A token that Ctrl-C cancels. The handler is installed once per process (a second render in
 /// the same process gets a fresh token the handler cancels instead).
 pub fn cancel_on_ctrl_c() -> CancelToken {
-    use std::sync::{Mutex, OnceLock};
+    use std::sync::OnceLock;
     static CURRENT: OnceLock<Mutex<CancelToken>> = OnceLock::new();
     let token = CancelToken::new();
     let slot = CURRENT.get_or_init(|| {

@@ -10,20 +10,27 @@ use std::time::Instant;
 use whitted::accel;
 use whitted::render::{self, output};
 use whitted::scene::{Scene, Shape};
+use whitted::Error;
 
 pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
-    check_arguments(&a, log)?;
+    if let Some(job) = &a.job {
+        return super::task::run(job, &a, log);
+    }
+    let Some(input) = a.input.clone() else {
+        return Err(Error::InvalidInput("render needs an INPUT scene or --job".into()).into());
+    };
+    check_arguments(&input, &a, log)?;
     let t0 = Instant::now();
     let loaded = {
-        let _phase = Phase::start(format!("loading {}", a.input.display()), log.is_quiet());
-        Scene::load(&a.input)
+        let _phase = Phase::start(format!("loading {}", input.display()), log.is_quiet());
+        Scene::load(&input)
     };
     let mut scene = loaded?;
     let load_s = t0.elapsed().as_secs_f64();
     for w in &scene.warnings {
         log.warn(w);
     }
-    let job = RenderJob::new(&a, &mut scene, log)?;
+    let job = RenderJob::new(&input, &a, &mut scene, log)?;
     log.detail(format!(
         "{} -> {}: {}x{}, {}, depth {}, {} backend",
         job.input.display(),
@@ -82,7 +89,7 @@ pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
     ));
     log.stat(format!(
         "load {load_s:.3} s{} | {} build {:.1} ms ({:.1} MiB) | render {:.3} s | write {write_s:.3} s",
-        load_rate(&a.input, load_s),
+        load_rate(&input, load_s),
         job.backend,
         build_s * 1e3,
         accel.memory_bytes() as f64 / (1 << 20) as f64,

@@ -49,6 +49,12 @@ pub fn write(path: &Path, film: &Film, exposure: f32, half: bool) -> Result<()> 
 /// channels, each only when recorded: `Z` (depth; +inf on a miss), `N.X N.Y N.Z` (shading
 /// normal) and `albedo.R albedo.G albedo.B`.
 pub fn write_exr(path: &Path, film: &Film, exposure: f32, half: bool) -> Result<()> {
+    write_exr_tagged(path, film, exposure, half, &[])
+}
+
+/// [`write_exr`], with text attributes `(name, value)` in the header (a job's tiles carry
+/// their job's hash and task there).
+pub fn write_exr_tagged(path: &Path, film: &Film, exposure: f32, half: bool, tags: &[(&str, &str)]) -> Result<()> {
     use exr::prelude::*;
     let scale = exposure.exp2();
     let colors = film.colors();
@@ -89,9 +95,19 @@ pub fn write_exr(path: &Path, film: &Film, exposure: f32, half: bool) -> Result<
     // The data window is the film's region; the display window is always the full image, so
     // any EXR tool can place (and assemble) regions.
     let b = film.bounds;
+    let mut attributes = LayerAttributes::named("whitted").with_position(Vec2(b.x0 as i32, b.y0 as i32));
+    for (name, value) in tags {
+        let text = |s: &str| {
+            Text::new_or_none(s).ok_or_else(|| crate::error::Error::Output {
+                path: path.into(),
+                message: format!("header attribute '{s}' is not plain text"),
+            })
+        };
+        attributes.other.insert(text(name)?, AttributeValue::Text(text(value)?));
+    }
     let layer = Layer::new(
         (b.width() as usize, b.height() as usize),
-        LayerAttributes::named("whitted").with_position(Vec2(b.x0 as i32, b.y0 as i32)),
+        attributes,
         Encoding::FAST_LOSSLESS,
         AnyChannels::sort(SmallVec::from_vec(channels)),
     );
@@ -126,10 +142,18 @@ pub fn write_png(path: &Path, film: &Film, exposure: f32) -> Result<()> {
     })
 }
 
-/// Writes through `write` to a temporary file beside `path`, then renames it into place.
+/// Writes through `write` to a temporary file beside `path`, flushes it to disk, then renames
+/// it into place: a reader (or a crash) sees the old file or the whole new one, never a part.
 pub fn atomic_write(path: &Path, write: impl FnOnce(&Path) -> std::result::Result<(), String>) -> Result<()> {
     let tmp = temp_path(path);
-    let result = write(&tmp).and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
+    let sync = |p: &Path| {
+        std::fs::File::open(p)
+            .and_then(|f| f.sync_all())
+            .map_err(|e| e.to_string())
+    };
+    let result = write(&tmp)
+        .and_then(|()| sync(&tmp))
+        .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
     if let Err(message) = result {
         let _ = std::fs::remove_file(&tmp);
         return Err(Error::Output {
@@ -138,6 +162,85 @@ pub fn atomic_write(path: &Path, write: impl FnOnce(&Path) -> std::result::Resul
         });
     }
     Ok(())
+}
+
+/// An EXR as whitted writes it: the film of its data window (each pixel one sample of its
+/// stored value, so the film resolves to the same bits) and its text attributes.
+pub fn read_exr(path: &Path) -> Result<(Film, std::collections::BTreeMap<String, String>)> {
+    use exr::prelude::*;
+    let bad = |message: String| crate::error::Error::Obj {
+        path: path.into(),
+        message,
+    };
+    let image = read_all_flat_layers_from_file(path).map_err(|e| bad(format!("not a readable EXR: {e}")))?;
+    let layer = image.layer_data.first().ok_or_else(|| bad("has no layers".into()))?;
+    let d = image.attributes.display_window;
+    let (pos, size) = (layer.attributes.layer_position, layer.size);
+    if d.position != Vec2(0, 0) || pos.0 < 0 || pos.1 < 0 {
+        return Err(bad("its windows do not start inside the image".into()));
+    }
+    let (w, h) = (d.size.0 as u32, d.size.1 as u32);
+    let bounds = crate::render::PixelBounds {
+        x0: pos.0 as u32,
+        x1: pos.0 as u32 + size.0 as u32,
+        y0: pos.1 as u32,
+        y1: pos.1 as u32 + size.1 as u32,
+    };
+    if !crate::render::PixelBounds::full(w, h).contains_bounds(&bounds) {
+        return Err(bad(format!("data window {bounds} outside its {w}x{h} display window")));
+    }
+    let channel = |name: &str| -> Option<Vec<f32>> {
+        layer
+            .channel_data
+            .list
+            .iter()
+            .find(|c| c.name.to_string() == name)
+            .map(|c| c.sample_data.values_as_f32().collect())
+    };
+    let rgb = ["R", "G", "B"].map(channel);
+    let [Some(r), Some(g), Some(b)] = rgb else {
+        return Err(bad("has no R, G and B channels".into()));
+    };
+    let z = channel("Z");
+    let n = ["N.X", "N.Y", "N.Z"].map(channel);
+    let a = ["albedo.R", "albedo.G", "albedo.B"].map(channel);
+    let mut aovs = Vec::new();
+    if z.is_some() {
+        aovs.push(Aov::Depth);
+    }
+    if n.iter().all(Option::is_some) {
+        aovs.push(Aov::Normal);
+    }
+    if a.iter().all(Option::is_some) {
+        aovs.push(Aov::Albedo);
+    }
+    let set = crate::render::AovSet::of(&aovs);
+    let mut film = Film::new(w, h, bounds, set);
+    let v3 = |c: &[Option<Vec<f32>>; 3], i: usize| match c {
+        [Some(x), Some(y), Some(z)] => glam::Vec3::new(x[i], y[i], z[i]),
+        _ => glam::Vec3::ZERO,
+    };
+    for (i, (x, y)) in bounds.pixels().enumerate() {
+        film.add(x, y, glam::Vec3::new(r[i], g[i], b[i]), 1.0);
+        if set.any() {
+            let sample = AovSample {
+                depth: z.as_ref().map_or(f32::INFINITY, |z| z[i]),
+                normal: v3(&n, i),
+                albedo: v3(&a, i),
+            };
+            film.add_aov(x, y, sample, 1.0);
+        }
+    }
+    let tags = layer
+        .attributes
+        .other
+        .iter()
+        .filter_map(|(k, v)| match v {
+            AttributeValue::Text(t) => Some((k.to_string(), t.to_string())),
+            _ => None,
+        })
+        .collect();
+    Ok((film, tags))
 }
 
 fn temp_path(path: &Path) -> PathBuf {

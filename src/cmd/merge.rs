@@ -1,0 +1,53 @@
+//! `whitted merge JOB`: the job's tiles assembled into the image, exposed and encoded once,
+//! after every tile is checked against the manifest. Nothing is written unless all are there.
+
+use super::args::MergeArgs;
+use super::log::{count, Log};
+use super::paths::check_output;
+use super::task::check_tile;
+use super::Exit;
+use whitted::job::{array_syntax, Manifest};
+use whitted::render::{output, Aov, AovSet, Film};
+use whitted::Error;
+
+pub fn run(a: MergeArgs, log: &Log) -> anyhow::Result<Exit> {
+    let (manifest, hash) = Manifest::load(&a.job)?;
+    let out = a.output.clone().unwrap_or_else(|| manifest.output.clone());
+    check_output(&out, &["png", "exr"], "output")?;
+    let aovs: Vec<Aov> = Aov::ALL
+        .into_iter()
+        .filter(|x| manifest.aovs.iter().any(|n| n == x.name()))
+        .collect();
+    let mut film = Film::full(manifest.width, manifest.height, AovSet::of(&aovs));
+    let mut missing = Vec::new();
+    for task in &manifest.tasks {
+        for tile in &task.tiles {
+            match check_tile(&a.job, tile, &hash, task.index) {
+                Ok(part) => film.merge(&part)?,
+                Err(why) => {
+                    if why != "missing" {
+                        log.warn(format!("task {}: {why}", task.index));
+                    }
+                    missing.push(task.index);
+                }
+            }
+        }
+    }
+    if !missing.is_empty() {
+        missing.dedup();
+        return Err(Error::InvalidInput(format!(
+            "{} of {} not done, nothing written; rerun: --array={}",
+            count(missing.len() as u64, "task", "tasks"),
+            manifest.tasks.len(),
+            array_syntax(&missing)
+        ))
+        .into());
+    }
+    output::write(&out, &film, manifest.exposure, manifest.half)?;
+    log.stat(format!(
+        "merged {} into {}",
+        count(manifest.tasks.len() as u64, "task", "tasks"),
+        out.display()
+    ));
+    Ok(Exit::Success)
+}

@@ -1,0 +1,90 @@
+//! `whitted plan`: a job folder with a manifest splitting the render into tasks of tiles.
+
+use super::args::{PlanArgs, RenderArgs};
+use super::job::RenderJob;
+use super::log::{count, Log};
+use super::paths::check_output;
+use super::Exit;
+use whitted::job::{sha256_hex, Manifest, MANIFEST_FORMAT};
+use whitted::render::Aov;
+use whitted::scene::Scene;
+use whitted::Error;
+
+pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
+    let input = std::fs::canonicalize(&a.input).map_err(|e| Error::io(&a.input, e))?;
+    let stem = input
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or("image".into());
+    let image = a.image.clone().unwrap_or_else(|| a.output.join(format!("{stem}.png")));
+    if a.output.join("manifest.json").exists() {
+        return Err(Error::InvalidInput(format!(
+            "{} already holds a job; plan into a new folder",
+            a.output.display()
+        ))
+        .into());
+    }
+    if image.starts_with(&a.output) {
+        whitted::render::output::format_of(&image)?;
+    } else {
+        check_output(&image, &["png", "exr"], "--image")?;
+    }
+    let mut scene = Scene::load(&input)?;
+    for w in &scene.warnings {
+        log.warn(w);
+    }
+    // The checks of a render of the whole image. Its output stands in for the merged image
+    // (same format) next to the input, since the job folder does not exist yet.
+    let whole = RenderArgs {
+        input: Some(input.clone()),
+        output: Some(input.with_extension(ext(&image))),
+        threads: None,
+        pixel_bounds: None,
+        crop_window: None,
+        settings: a.settings.clone(),
+        job: None,
+        task: None,
+    };
+    let job = RenderJob::new(&input, &whole, &mut scene, log)?;
+    let (cols, rows) = match (a.tiles, a.tile_size) {
+        (Some(grid), _) => grid,
+        (None, Some(n)) => (job.width.div_ceil(n), job.height.div_ceil(n)),
+        (None, None) => (4, 4),
+    };
+    let tiles = Manifest::tiles(job.width, job.height, cols.min(job.width), rows.min(job.height));
+    let bytes = std::fs::read(&input).map_err(|e| Error::io(&input, e))?;
+    let manifest = Manifest {
+        format: MANIFEST_FORMAT,
+        whitted_version: env!("CARGO_PKG_VERSION").into(),
+        scene: input.clone(),
+        scene_sha256: sha256_hex(&bytes),
+        width: job.width,
+        height: job.height,
+        samples: job.samples,
+        max_depth: job.max_depth,
+        adaptive: job.adaptive,
+        seed: job.seed,
+        aovs: job.aovs.iter().map(|x: Aov| x.name().to_string()).collect(),
+        backend: job.backend.to_string(),
+        exposure: job.exposure,
+        half: job.half,
+        output: std::path::absolute(&image).unwrap_or(image.clone()),
+        tasks: Manifest::tasks(&tiles, a.tiles_per_task),
+    };
+    let hash = manifest.write(&a.output)?;
+    log.stat(format!(
+        "planned {}: {} of {} over {}x{} pixels; job {}",
+        a.output.display(),
+        count(manifest.tasks.len() as u64, "task", "tasks"),
+        count(a.tiles_per_task as u64, "tile", "tiles"),
+        job.width,
+        job.height,
+        &hash[..12]
+    ));
+    println!("{}", manifest.tasks.len());
+    Ok(Exit::Success)
+}
+
+fn ext(p: &std::path::Path) -> String {
+    whitted::scene::lowercase_extension(p).unwrap_or_else(|| "png".into())
+}

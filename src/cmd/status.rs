@@ -1,0 +1,44 @@
+//! `whitted status JOB`: which tasks are done and which are missing, in `--array` syntax.
+//! Exits 0 when every task is done, 2 otherwise (so scripts can ask).
+
+use super::args::StatusArgs;
+use super::log::Log;
+use super::task::survey;
+use super::Exit;
+use whitted::job::{array_syntax, Manifest};
+
+pub fn run(a: StatusArgs, _log: &Log) -> anyhow::Result<Exit> {
+    let (manifest, hash) = Manifest::load(&a.job)?;
+    let (done, problems) = survey(&a.job, &manifest.tasks, &hash);
+    let missing: Vec<usize> = problems.iter().map(|(k, _)| *k).collect();
+    println!(
+        "{}: {} of {} tasks done",
+        a.job.display(),
+        done.len(),
+        manifest.tasks.len()
+    );
+    println!(
+        "  done     {}",
+        if done.is_empty() {
+            "-".into()
+        } else {
+            array_syntax(&done)
+        }
+    );
+    println!(
+        "  missing  {}",
+        if missing.is_empty() {
+            "-".into()
+        } else {
+            array_syntax(&missing)
+        }
+    );
+    for (k, why) in problems.iter().filter(|(_, why)| why != "missing") {
+        println!("  task {k}: {why}");
+    }
+    Ok(if missing.is_empty() {
+        Exit::Success
+    } else {
+        Exit::BadInput
+    })
+}

@@ -1,0 +1,191 @@
+//! `whitted render --job JOB [--task I]`: one task of a planned job. Its tiles are linear float
+//! EXRs carrying the job's hash and the task in their headers; a tile whose valid output is
+//! already there is not rendered again, so a scheduler may rerun any task.
+
+use super::args::{AovArg, BackendArg, ImageSettings, QualityArg, RenderArgs};
+use super::job::RenderJob;
+use super::log::{count, Log};
+use super::progress::{cancel_on_ctrl_c, TileBar};
+use super::Exit;
+use std::path::Path;
+use whitted::accel;
+use whitted::job::{sha256_hex, task_index_from, Manifest, Task, Tile};
+use whitted::render::{self, output};
+use whitted::scene::Scene;
+use whitted::Error;
+
+/// The header attributes a job's tiles carry.
+pub const JOB_ATTRIBUTE: &str = "whitted.job";
+/// See [`JOB_ATTRIBUTE`].
+pub const TASK_ATTRIBUTE: &str = "whitted.task";
+
+pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
+    let (manifest, hash) = Manifest::load(job_dir)?;
+    let index = match a.task {
+        Some(i) => i,
+        None => {
+            let (var, value) = task_index_from(|k| std::env::var(k).ok()).ok_or_else(|| {
+                Error::InvalidInput(format!(
+                    "no --task, and none of {} is set",
+                    whitted::job::TASK_INDEX_VARS.join(", ")
+                ))
+            })?;
+            value
+                .trim()
+                .parse()
+                .map_err(|_| Error::InvalidInput(format!("{var}={value} is not a task index")))?
+        }
+    };
+    let Some(task) = manifest.tasks.get(index) else {
+        return Err(Error::InvalidInput(format!(
+            "task {index} is out of range: the job has tasks 0 to {}",
+            manifest.tasks.len() - 1
+        ))
+        .into());
+    };
+    let todo: Vec<&Tile> = task
+        .tiles
+        .iter()
+        .filter(|t| !tile_is_done(job_dir, t, &hash, index))
+        .collect();
+    if todo.is_empty() {
+        log.stat(format!("task {index} is already done"));
+        return Ok(Exit::Success);
+    }
+    let bytes = std::fs::read(&manifest.scene).map_err(|e| Error::io(&manifest.scene, e))?;
+    if sha256_hex(&bytes) != manifest.scene_sha256 {
+        return Err(Error::InvalidInput(format!(
+            "{} has changed since the job was planned; plan it again",
+            manifest.scene.display()
+        ))
+        .into());
+    }
+    let mut scene = Scene::load(&manifest.scene)?;
+    let settings = settings_of(&manifest)?;
+    let args = |tile: &Tile| RenderArgs {
+        input: Some(manifest.scene.clone()),
+        output: Some(job_dir.join(&tile.output)),
+        threads: a.threads,
+        pixel_bounds: Some([tile.bounds.x0, tile.bounds.x1, tile.bounds.y0, tile.bounds.y1]),
+        crop_window: None,
+        settings: settings.clone(),
+        job: None,
+        task: None,
+    };
+    // The first tile's job decides the structure; every tile shares the scene and settings.
+    let first = RenderJob::new(&manifest.scene, &args(todo[0]), &mut scene, log)?;
+    let accel = accel::build_with(&scene, first.backend, &first.build)?;
+    let cancel = cancel_on_ctrl_c();
+    for tile in &todo {
+        // Tiles differ only in their region and file (the manifest checked both).
+        let job = RenderJob {
+            bounds: Some(tile.bounds),
+            output: job_dir.join(&tile.output),
+            ..first.clone()
+        };
+        let (film, stats) = {
+            let bar = TileBar::new(log.is_quiet());
+            render::render_observed(&scene, accel.as_ref(), &job.render_options(cancel.clone()), &bar)?
+        };
+        let task_text = index.to_string();
+        output::write_exr_tagged(
+            &job.output,
+            &film,
+            0.0,
+            false,
+            &[(JOB_ATTRIBUTE, &hash), (TASK_ATTRIBUTE, &task_text)],
+        )?;
+        log.stat(format!(
+            "task {index}: tile {} in {:.3} s, wrote {}",
+            tile.bounds,
+            stats.seconds,
+            job.output.display()
+        ));
+    }
+    log.stat(format!(
+        "task {index} done ({})",
+        count(task.tiles.len() as u64, "tile", "tiles")
+    ));
+    Ok(Exit::Success)
+}
+
+/// The render settings a manifest records, as the command line would give them.
+fn settings_of(m: &Manifest) -> Result<ImageSettings, Error> {
+    let backend = match m.backend.as_str() {
+        "embree" => BackendArg::Embree,
+        "native" => BackendArg::Native,
+        other => {
+            return Err(Error::InvalidInput(format!(
+                "the manifest names an unknown backend '{other}'"
+            )))
+        }
+    };
+    let aov = m
+        .aovs
+        .iter()
+        .map(|name| match name.as_str() {
+            "depth" => Ok(AovArg::Depth),
+            "normal" => Ok(AovArg::Normal),
+            "albedo" => Ok(AovArg::Albedo),
+            other => Err(Error::InvalidInput(format!(
+                "the manifest names an unknown AOV '{other}'"
+            ))),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(ImageSettings {
+        backend: Some(backend),
+        width: Some(m.width),
+        height: Some(m.height),
+        samples: m.adaptive.is_none().then_some(m.samples),
+        max_depth: Some(m.max_depth),
+        exposure: 0.0,
+        aov,
+        adaptive: m.adaptive,
+        half: false,
+        seed: m.seed,
+        embree_quality: QualityArg::Medium,
+        embree_compact: false,
+    })
+}
+
+/// Whether a tile's output exists and belongs to this job, task and region.
+pub fn tile_is_done(job_dir: &Path, tile: &Tile, hash: &str, task: usize) -> bool {
+    check_tile(job_dir, tile, hash, task).is_ok()
+}
+
+/// Why a tile's output is not a finished tile of this job, if it is not.
+pub fn check_tile(job_dir: &Path, tile: &Tile, hash: &str, task: usize) -> Result<render::Film, String> {
+    let path = job_dir.join(&tile.output);
+    if !path.exists() {
+        return Err("missing".into());
+    }
+    let (film, tags) = output::read_exr(&path).map_err(|e| e.to_string())?;
+    if tags.get(JOB_ATTRIBUTE).map(String::as_str) != Some(hash) {
+        return Err(format!("{} belongs to another job", path.display()));
+    }
+    if tags.get(TASK_ATTRIBUTE) != Some(&task.to_string()) {
+        return Err(format!("{} belongs to another task", path.display()));
+    }
+    if film.bounds != tile.bounds {
+        return Err(format!("{} holds {}, not {}", path.display(), film.bounds, tile.bounds));
+    }
+    Ok(film)
+}
+
+/// The tasks of a job none of whose tiles is missing or wrong, and the problems of the others.
+pub fn survey(job_dir: &Path, tasks: &[Task], hash: &str) -> (Vec<usize>, Vec<(usize, String)>) {
+    let mut done = Vec::new();
+    let mut problems = Vec::new();
+    for t in tasks {
+        match t
+            .tiles
+            .iter()
+            .map(|tile| check_tile(job_dir, tile, hash, t.index))
+            .find_map(Result::err)
+        {
+            None => done.push(t.index),
+            Some(why) => problems.push((t.index, why)),
+        }
+    }
+    (done, problems)
+}

@@ -1,0 +1,226 @@
+//! `JOB/manifest.json`: everything a task needs to render its tiles, and what `merge` checks
+//! the tiles against. The job's hash is the SHA-256 of the manifest file: tiles carry it, so a
+//! tile from another plan (or an edited manifest) is never merged.
+
+use crate::error::{Error, Result};
+use crate::render::PixelBounds;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::path::{Path, PathBuf};
+
+/// The manifest format this build reads and writes.
+pub const MANIFEST_FORMAT: u32 = 1;
+
+/// A planned render: the scene, how to render it, and its tasks.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    /// [`MANIFEST_FORMAT`] of the writer.
+    pub format: u32,
+    /// The version of whitted that planned the job.
+    pub whitted_version: String,
+    /// The scene file, absolute.
+    pub scene: PathBuf,
+    /// SHA-256 of the scene file when planned (tasks refuse a scene that changed since).
+    pub scene_sha256: String,
+    /// The full image's size in pixels.
+    pub width: u32,
+    /// See `width`.
+    pub height: u32,
+    /// Samples per pixel (ignored with `adaptive`).
+    pub samples: u32,
+    /// Specular bounces after the primary hit.
+    pub max_depth: u32,
+    /// Whitted's adaptive supersampling threshold, if used.
+    pub adaptive: Option<f32>,
+    /// The jitter pattern's key.
+    pub seed: u32,
+    /// The AOVs each tile records (`depth`, `normal`, `albedo`).
+    pub aovs: Vec<String>,
+    /// The intersection backend (`embree` or `native`).
+    pub backend: String,
+    /// Exposure in stops, applied by `merge` (tiles are linear).
+    pub exposure: f32,
+    /// Whether `merge` writes EXR colour as half floats.
+    pub half: bool,
+    /// The merged image `merge` writes by default.
+    pub output: PathBuf,
+    /// The tasks, indexed from 0 in order.
+    pub tasks: Vec<Task>,
+}
+
+/// What one process of the job renders.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Task {
+    /// Its index (the scheduler's array index).
+    pub index: usize,
+    /// Its tiles, rendered one after the other over one acceleration structure.
+    pub tiles: Vec<Tile>,
+}
+
+/// A region of the image and the file it is rendered to.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tile {
+    /// The pixels.
+    pub bounds: PixelBounds,
+    /// The EXR it is written to, relative to the job folder.
+    pub output: String,
+}
+
+/// The path of a job folder's manifest.
+pub fn manifest_path(job: &Path) -> PathBuf {
+    job.join("manifest.json")
+}
+
+/// SHA-256 of some bytes, as lower-case hex.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+impl Manifest {
+    /// Splits a `width × height` image into `cols × rows` tiles (as even as whole pixels allow),
+    /// `per_task` tiles to a task, in row order.
+    pub fn tiles(width: u32, height: u32, cols: u32, rows: u32) -> Vec<PixelBounds> {
+        let edge = |k: u32, n: u32, size: u32| (k as u64 * size as u64 / n as u64) as u32;
+        let mut out = Vec::new();
+        for r in 0..rows {
+            for c in 0..cols {
+                out.push(PixelBounds {
+                    x0: edge(c, cols, width),
+                    x1: edge(c + 1, cols, width),
+                    y0: edge(r, rows, height),
+                    y1: edge(r + 1, rows, height),
+                });
+            }
+        }
+        out.retain(|b| !b.is_empty());
+        out
+    }
+
+    /// Groups tiles into tasks of `per_task`, naming each tile's file.
+    pub fn tasks(tiles: &[PixelBounds], per_task: usize) -> Vec<Task> {
+        tiles
+            .chunks(per_task.max(1))
+            .enumerate()
+            .map(|(index, chunk)| Task {
+                index,
+                tiles: chunk
+                    .iter()
+                    .map(|&bounds| Tile {
+                        bounds,
+                        output: format!("tiles/{}-{}_{}-{}.exr", bounds.x0, bounds.x1, bounds.y0, bounds.y1),
+                    })
+                    .collect(),
+            })
+            .collect()
+    }
+
+    /// Writes `JOB/manifest.json` (and `JOB/tiles/`), refusing to overwrite another job's.
+    pub fn write(&self, job: &Path) -> Result<String> {
+        let path = manifest_path(job);
+        if path.exists() {
+            return Err(Error::InvalidInput(format!(
+                "{} already holds a job; plan into a new folder",
+                job.display()
+            )));
+        }
+        std::fs::create_dir_all(job.join("tiles")).map_err(|e| Error::Output {
+            path: job.into(),
+            message: e.to_string(),
+        })?;
+        let text = serde_json::to_string_pretty(self).map_err(|e| Error::Render(e.to_string()))? + "\n";
+        crate::render::output::atomic_write(&path, |tmp| std::fs::write(tmp, &text).map_err(|e| e.to_string()))?;
+        Ok(sha256_hex(text.as_bytes()))
+    }
+
+    /// Reads and checks `JOB/manifest.json`: the manifest and its hash.
+    pub fn load(job: &Path) -> Result<(Manifest, String)> {
+        let path = manifest_path(job);
+        let bytes = std::fs::read(&path).map_err(|e| Error::io(&path, e))?;
+        let bad = |message: String| Error::SceneFile {
+            path: path.clone(),
+            message,
+        };
+        let m: Manifest = serde_json::from_slice(&bytes).map_err(|e| bad(format!("not a job manifest: {e}")))?;
+        if m.format != MANIFEST_FORMAT {
+            return Err(bad(format!(
+                "manifest format {} (this whitted reads {MANIFEST_FORMAT})",
+                m.format
+            )));
+        }
+        m.check().map_err(bad)?;
+        Ok((m, sha256_hex(&bytes)))
+    }
+
+    /// Checks that the tasks are numbered in order and their tiles cover the image exactly once.
+    fn check(&self) -> std::result::Result<(), String> {
+        if self.width == 0 || self.height == 0 {
+            return Err(format!("image size {}x{} has no pixels", self.width, self.height));
+        }
+        if self.tasks.is_empty() {
+            return Err("no tasks".into());
+        }
+        let full = PixelBounds::full(self.width, self.height);
+        let mut area = 0u64;
+        let mut tiles: Vec<&Tile> = Vec::new();
+        for (k, t) in self.tasks.iter().enumerate() {
+            if t.index != k {
+                return Err(format!("task {k} is numbered {}", t.index));
+            }
+            if t.tiles.is_empty() {
+                return Err(format!("task {k} has no tiles"));
+            }
+            for tile in &t.tiles {
+                let b = tile.bounds;
+                if b.is_empty() || !full.contains_bounds(&b) {
+                    return Err(format!("task {k}: tile {b} is empty or outside the image"));
+                }
+                if tile.output.is_empty() || Path::new(&tile.output).is_absolute() || tile.output.contains("..") {
+                    return Err(format!(
+                        "task {k}: tile output '{}' must be a path inside the job",
+                        tile.output
+                    ));
+                }
+                area += b.pixel_count() as u64;
+                tiles.push(tile);
+            }
+        }
+        if area != full.pixel_count() as u64 {
+            return Err(format!(
+                "the tiles cover {area} pixels of the image's {}",
+                full.pixel_count()
+            ));
+        }
+        // Equal area and no overlap: every pixel exactly once.
+        tiles.sort_by_key(|t| (t.bounds.y0, t.bounds.x0));
+        for (i, a) in tiles.iter().enumerate() {
+            for b in &tiles[i + 1..] {
+                if b.bounds.y0 >= a.bounds.y1 {
+                    break;
+                }
+                if !a.bounds.intersect(&b.bounds).is_empty() {
+                    return Err(format!("tiles {} and {} overlap", a.bounds, b.bounds));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tiles_cover_the_image_exactly() {
+        let tiles = Manifest::tiles(101, 37, 4, 3);
+        assert_eq!(tiles.len(), 12);
+        let area: usize = tiles.iter().map(|t| t.pixel_count()).sum();
+        assert_eq!(area, 101 * 37);
+        let tasks = Manifest::tasks(&tiles, 5);
+        assert_eq!(tasks.len(), 3);
+        assert_eq!(tasks[2].tiles.len(), 2);
+    }
+}

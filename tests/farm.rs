@@ -1,0 +1,272 @@
+//! Planned jobs: tasks rendered by separate processes merge into the single-process render bit
+//! for bit; the task index comes from the schedulers' variables in order; reruns are
+//! idempotent; and every fault (missing or foreign tiles, bad manifests, bad indices) is a
+//! clear exit 2 that writes nothing.
+
+mod common;
+
+use exr::prelude::*;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn whitted_env(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_whitted"));
+    cmd.args(args).current_dir(common::repo());
+    for v in whitted::job::TASK_INDEX_VARS {
+        cmd.env_remove(v);
+    }
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    cmd.output().expect("run whitted")
+}
+
+fn whitted(args: &[&str]) -> Output {
+    whitted_env(args, &[])
+}
+
+fn ok(o: Output) -> Output {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("whitted-farm-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+const SIZE: [&str; 4] = ["--width", "96", "--height", "64"];
+
+/// Plans the showcase into `name` with extra arguments; returns the job folder and task count.
+fn plan(name: &str, extra: &[&str]) -> (PathBuf, usize) {
+    let job = tmp(name);
+    let _ = std::fs::remove_dir_all(&job);
+    let mut args = vec!["plan", "scenes/showcase.toml", "-o", s(&job)];
+    args.extend(SIZE);
+    args.extend(extra);
+    let o = ok(whitted(&args));
+    let tasks = String::from_utf8_lossy(&o.stdout).trim().parse().unwrap();
+    (job, tasks)
+}
+
+fn exr_bits(path: &Path) -> Vec<(String, Vec<u32>)> {
+    let image = read_all_flat_layers_from_file(path).unwrap();
+    let mut v: Vec<(String, Vec<u32>)> = image.layer_data[0]
+        .channel_data
+        .list
+        .iter()
+        .map(|c| {
+            (
+                c.name.to_string(),
+                c.sample_data.values_as_f32().map(f32::to_bits).collect(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn tasks_in_separate_processes_merge_into_the_single_render() {
+    let render = ["--samples", "4", "--aov", "depth,normal,albedo"];
+    let (job, tasks) = plan(
+        "merge-job",
+        &[
+            &["--tiles", "3x2", "--tiles-per-task", "2", "--image"][..],
+            &[s(&tmp("merged.exr"))],
+            &render[..],
+        ]
+        .concat(),
+    );
+    assert_eq!(tasks, 3);
+    // Each task by a different scheduler's variable.
+    let vars = ["WHITTED_TASK_INDEX", "SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"];
+    for (k, var) in vars.iter().enumerate() {
+        let i = k.to_string();
+        let o = ok(whitted_env(&["render", "--job", s(&job)], &[(var, &i)]));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(&format!("task {k} done")), "{err}");
+        assert!(
+            err.contains("Progress: 100%"),
+            "progress lines for farm managers: {err}"
+        );
+    }
+    ok(whitted(&["status", s(&job)]));
+    ok(whitted(&["merge", s(&job)]));
+    let single = tmp("single.exr");
+    ok(whitted(
+        &[
+            &["render", "scenes/showcase.toml", "-o", s(&single)][..],
+            &SIZE[..],
+            &render[..],
+        ]
+        .concat(),
+    ));
+    assert_eq!(
+        exr_bits(&tmp("merged.exr")),
+        exr_bits(&single),
+        "merged EXR vs single render"
+    );
+    // A PNG merge too, with the plan's exposure applied once, after the merge.
+    let png = tmp("merged.png");
+    ok(whitted(&["merge", s(&job), "-o", s(&png)]));
+    let single_png = tmp("single.png");
+    ok(whitted(
+        &[
+            &["render", "scenes/showcase.toml", "-o", s(&single_png), "--samples", "4"][..],
+            &SIZE[..],
+        ]
+        .concat(),
+    ));
+    assert_eq!(
+        image::open(&png).unwrap().to_rgb8(),
+        image::open(&single_png).unwrap().to_rgb8()
+    );
+}
+
+#[test]
+fn an_adaptive_job_merges_into_the_single_render_too() {
+    let (job, tasks) = plan("adaptive-job", &["--tile-size", "40", "--adaptive", "0.05"]);
+    for i in 0..tasks {
+        ok(whitted(&["render", "--job", s(&job), "--task", &i.to_string(), "-q"]));
+    }
+    let merged = tmp("adaptive.png");
+    ok(whitted(&["merge", s(&job), "-o", s(&merged)]));
+    let single = tmp("adaptive-single.png");
+    ok(whitted(
+        &[
+            &["render", "scenes/showcase.toml", "-o", s(&single), "--adaptive", "0.05"][..],
+            &SIZE[..],
+        ]
+        .concat(),
+    ));
+    assert_eq!(
+        image::open(&merged).unwrap().to_rgb8(),
+        image::open(&single).unwrap().to_rgb8()
+    );
+}
+
+#[test]
+fn reruns_are_idempotent_and_missing_tasks_are_named() {
+    let (job, tasks) = plan("rerun-job", &["--tiles", "4x2"]);
+    assert_eq!(tasks, 8);
+    for i in [0usize, 1, 2, 4, 5] {
+        ok(whitted(&["render", "--job", s(&job), "--task", &i.to_string(), "-q"]));
+    }
+    let tile = job.join("tiles");
+    let before: Vec<_> = std::fs::read_dir(&tile)
+        .unwrap()
+        .map(|e| e.unwrap().metadata().unwrap().modified().unwrap())
+        .collect();
+    let o = ok(whitted(&["render", "--job", s(&job), "--task", "1"]));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("already done"));
+    let after: Vec<_> = std::fs::read_dir(&tile)
+        .unwrap()
+        .map(|e| e.unwrap().metadata().unwrap().modified().unwrap())
+        .collect();
+    assert_eq!(before, after, "a rerun of a finished task writes nothing");
+    let out = tmp("rerun.png");
+    let o = whitted(&["merge", s(&job), "-o", s(&out)]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--array=3,6-7"), "{err}");
+    assert!(!out.exists(), "an incomplete merge writes nothing");
+    let o = whitted(&["status", s(&job)]);
+    assert_eq!(o.status.code(), Some(2));
+    let report = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        report.contains("done     0-2,4-5") && report.contains("missing  3,6-7"),
+        "{report}"
+    );
+}
+
+#[test]
+fn faults_are_clear_errors() {
+    let (job, tasks) = plan("fault-job", &["--tiles", "2x2"]);
+    for i in 0..tasks {
+        ok(whitted(&["render", "--job", s(&job), "--task", &i.to_string(), "-q"]));
+    }
+    let out = tmp("fault.png");
+    // A task index out of range, or from a variable that is not a number, or none at all.
+    for (args, env, want) in [
+        (vec!["--task", "4"], vec![], "out of range"),
+        (vec![], vec![("SLURM_ARRAY_TASK_ID", "x")], "not a task index"),
+        (vec![], vec![], "none of WHITTED_TASK_INDEX"),
+    ] {
+        let o = whitted_env(&[&["render", "--job", s(&job)][..], &args[..]].concat(), &env);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(want), "expected '{want}' in {err}");
+    }
+    // A tile from another job is refused by name.
+    let (other, _) = plan("other-job", &["--tiles", "2x2", "--seed", "7"]);
+    ok(whitted(&["render", "--job", s(&other), "--task", "2", "-q"]));
+    let name = "tiles/0-48_32-64.exr";
+    std::fs::copy(other.join(name), job.join(name)).unwrap();
+    let o = whitted(&["merge", s(&job), "-o", s(&out)]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("another job") && err.contains("--array=2"), "{err}");
+    assert!(!out.exists());
+    // Its rerun replaces it, and the job completes.
+    ok(whitted(&["render", "--job", s(&job), "--task", "2", "-q"]));
+    ok(whitted(&["merge", s(&job), "-o", s(&out)]));
+    // A tile with the wrong bounds (another tile's file in its place) is refused.
+    std::fs::copy(job.join("tiles/0-48_0-32.exr"), job.join("tiles/48-96_0-32.exr")).unwrap();
+    let o = whitted(&["merge", s(&job), "-o", s(&tmp("fault2.png"))]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("another task") || err.contains("holds"), "{err}");
+    // Manifests: missing, truncated, edited inconsistently.
+    let manifest = job.join("manifest.json");
+    let text = std::fs::read_to_string(&manifest).unwrap();
+    let cases = [
+        ("truncated", text[..text.len() / 2].to_string(), "not a job manifest"),
+        ("overlap", text.replacen("\"x1\": 48", "\"x1\": 60", 1), "cover"),
+        (
+            "renumbered",
+            text.replacen("\"index\": 1", "\"index\": 5", 1),
+            "numbered",
+        ),
+    ];
+    for (what, body, want) in cases {
+        std::fs::write(&manifest, &body).unwrap();
+        let o = whitted(&["merge", s(&job), "-o", s(&tmp("fault3.png"))]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{what}: {err}");
+        assert!(
+            err.contains(want) && err.contains("manifest.json"),
+            "{what}: expected '{want}' in {err}"
+        );
+    }
+    std::fs::remove_file(&manifest).unwrap();
+    let o = whitted(&["status", s(&job)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("manifest.json"));
+    // Planning into a folder that holds a job is refused.
+    let o = whitted(&[&["plan", "scenes/showcase.toml", "-o", s(&other)][..], &SIZE[..]].concat());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("already holds a job"));
+}
+
+#[test]
+fn a_task_killed_mid_render_leaves_nothing_and_its_rerun_completes() {
+    let (job, _) = plan("killed-job", &["--tiles", "1x1", "--samples", "256"]);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_whitted"))
+        .args(["render", "--job", s(&job), "--task", "0", "-q"])
+        .current_dir(common::repo())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    child.kill().unwrap();
+    let _ = child.wait();
+    let files: Vec<_> = std::fs::read_dir(job.join("tiles")).unwrap().collect();
+    assert!(files.is_empty(), "a killed task left {files:?}");
+    ok(whitted(&["render", "--job", s(&job), "--task", "0", "-q"]));
+    ok(whitted(&["merge", s(&job)]));
+}
