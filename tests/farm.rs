@@ -206,7 +206,7 @@ fn faults_are_clear_errors() {
     // A tile from another job is refused by name.
     let (other, _) = plan("other-job", &["--tiles", "2x2", "--seed", "7"]);
     ok(whitted(&["render", "--job", s(&other), "--task", "2", "-q"]));
-    let name = "tiles/0-48_32-64.exr";
+    let name = "tiles/0_0-48_32-64.exr";
     std::fs::copy(other.join(name), job.join(name)).unwrap();
     let o = whitted(&["merge", s(&job), "-o", s(&out)]);
     let err = String::from_utf8_lossy(&o.stderr);
@@ -217,7 +217,7 @@ fn faults_are_clear_errors() {
     ok(whitted(&["render", "--job", s(&job), "--task", "2", "-q"]));
     ok(whitted(&["merge", s(&job), "-o", s(&out)]));
     // A tile with the wrong bounds (another tile's file in its place) is refused.
-    std::fs::copy(job.join("tiles/0-48_0-32.exr"), job.join("tiles/48-96_0-32.exr")).unwrap();
+    std::fs::copy(job.join("tiles/0_0-48_0-32.exr"), job.join("tiles/0_48-96_0-32.exr")).unwrap();
     let o = whitted(&["merge", s(&job), "-o", s(&tmp("fault2.png"))]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
@@ -269,4 +269,99 @@ fn a_task_killed_mid_render_leaves_nothing_and_its_rerun_completes() {
     assert!(files.is_empty(), "a killed task left {files:?}");
     ok(whitted(&["render", "--job", s(&job), "--task", "0", "-q"]));
     ok(whitted(&["merge", s(&job)]));
+}
+
+/// The showcase with its camera animated: keyframes, or a turntable.
+fn animated(name: &str, animation: &str) -> PathBuf {
+    let text = std::fs::read_to_string(common::repo().join("scenes/showcase.toml")).unwrap();
+    let text = text.replace("\"assets/", &format!("\"{}/scenes/assets/", common::repo().display()));
+    let p = tmp(name);
+    std::fs::write(&p, format!("{text}\n{animation}")).unwrap();
+    p
+}
+
+#[test]
+fn animated_frames_render_alone_and_as_a_job_alike() {
+    let scene = animated(
+        "keys.toml",
+        "[[animation.camera]]\nframe = 1\nposition = [0, 2, 9]\nlook_at = [0, 1, 0]\n\
+         [[animation.camera]]\nframe = 3\nposition = [4, 3, 7]\nlook_at = [0, 1, 0]\nfov = 50\n",
+    );
+    let job = tmp("anim-job");
+    let _ = std::fs::remove_dir_all(&job);
+    let o = ok(whitted(
+        &[&["plan", s(&scene), "-o", s(&job), "--tiles", "2x1"][..], &SIZE[..]].concat(),
+    ));
+    assert_eq!(String::from_utf8_lossy(&o.stdout).trim(), "6", "3 frames of 2 tiles");
+    for i in 0..6 {
+        ok(whitted(&["render", "--job", s(&job), "--task", &i.to_string(), "-q"]));
+    }
+    let pattern = tmp("anim.####.png");
+    ok(whitted(&["merge", s(&job), "-o", s(&pattern)]));
+    let mut images = Vec::new();
+    for f in 1..=3 {
+        let alone = tmp("alone.###.png");
+        ok(whitted(
+            &[
+                &["render", s(&scene), "--frame", &f.to_string(), "-o", s(&alone)][..],
+                &SIZE[..],
+            ]
+            .concat(),
+        ));
+        let rendered = image::open(tmp(&format!("alone.{f:03}.png"))).unwrap().to_rgb8();
+        let merged = image::open(tmp(&format!("anim.{f:04}.png"))).unwrap().to_rgb8();
+        assert_eq!(rendered, merged, "frame {f}");
+        images.push(merged);
+    }
+    assert_ne!(images[0], images[2], "the camera moves");
+    assert_ne!(images[0], images[1], "frame 2 is between the keys");
+    // Without #### a job of several frames has nowhere to put them.
+    let o = whitted(&["merge", s(&job), "-o", s(&tmp("flat.png"))]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("####"));
+}
+
+#[test]
+fn a_turntable_plans_its_frames_and_orbits() {
+    let scene = animated(
+        "turntable.toml",
+        "[animation]\nturntable = { frames = 4, axis = [0, 1, 0] }\n",
+    );
+    let job = tmp("turn-job");
+    let _ = std::fs::remove_dir_all(&job);
+    let o = ok(whitted(
+        &[&["plan", s(&scene), "-o", s(&job), "--tiles", "1x1"][..], &SIZE[..]].concat(),
+    ));
+    assert_eq!(String::from_utf8_lossy(&o.stdout).trim(), "4");
+    let (a, b) = (tmp("turn0.png"), tmp("turn1.png"));
+    ok(whitted(
+        &[&["render", s(&scene), "--frame", "0", "-o", s(&a)][..], &SIZE[..]].concat(),
+    ));
+    ok(whitted(
+        &[&["render", s(&scene), "--frame", "1", "-o", s(&b)][..], &SIZE[..]].concat(),
+    ));
+    assert_ne!(image::open(&a).unwrap().to_rgb8(), image::open(&b).unwrap().to_rgb8());
+    // Frame 4 is frame 0 again, one full orbit later (one sample: the pixel centres, which no
+    // frame's jitter moves).
+    let (c, d) = (tmp("turn0c.png"), tmp("turn4c.png"));
+    ok(whitted(
+        &[
+            &["render", s(&scene), "--frame", "0", "--samples", "1", "-o", s(&c)][..],
+            &SIZE[..],
+        ]
+        .concat(),
+    ));
+    ok(whitted(
+        &[
+            &["render", s(&scene), "--frame", "4", "--samples", "1", "-o", s(&d)][..],
+            &SIZE[..],
+        ]
+        .concat(),
+    ));
+    let (i0, i4) = (image::open(&c).unwrap().to_rgb8(), image::open(&d).unwrap().to_rgb8());
+    let differing = i0.pixels().zip(i4.pixels()).filter(|(p, q)| p != q).count();
+    assert!(
+        differing <= 96 * 64 / 200,
+        "{differing} pixels differ after a full orbit"
+    );
 }

@@ -59,7 +59,11 @@ pub struct PlanArgs {
     /// Tiles each task renders (Slurm's default array limit is 1001 tasks).
     #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(1..=1_000_000))]
     pub tiles_per_task: usize,
-    /// The image `merge` writes, PNG or EXR [default: JOB/<input name>.png].
+    /// The frames to render, A-B or F [default: an animated scene's frames, else 0].
+    #[arg(long, value_name = "A-B", value_parser = parse_frames)]
+    pub frames: Option<(u32, u32)>,
+    /// The image `merge` writes, PNG or EXR, with #### for the frame number when there are
+    /// several [default: JOB/<input name>.png, or JOB/<input name>.####.png].
     #[arg(long, value_name = "FILE")]
     pub image: Option<PathBuf>,
     /// How the image is rendered.
@@ -80,6 +84,25 @@ pub struct MergeArgs {
 pub struct StatusArgs {
     /// The job folder.
     pub job: PathBuf,
+}
+
+fn parse_frames(s: &str) -> Result<(u32, u32), String> {
+    let (a, b) = s.split_once('-').unwrap_or((s, s));
+    let a: u32 = a
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a frame range A-B"))?;
+    let b: u32 = b
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a frame range A-B"))?;
+    if a > b {
+        return Err(format!("frame range '{s}' runs backwards"));
+    }
+    if b - a >= 100_000 {
+        return Err(format!("frame range '{s}' has more than 100000 frames"));
+    }
+    Ok((a, b))
 }
 
 fn parse_grid(s: &str) -> Result<(u32, u32), String> {
@@ -233,6 +256,10 @@ pub struct RenderArgs {
     /// ceil(size x fraction), so abutting windows tile the image exactly.
     #[arg(long, value_name = "FX0,FX1,FY0,FY1", allow_negative_numbers = true, value_parser = parse_window)]
     pub crop_window: Option<[f32; 4]>,
+    /// The frame of an animated scene; `#`s in -o become the zero-padded frame number
+    /// (out.####.png) [default: 0].
+    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32))]
+    pub frame: Option<u32>,
     /// How the image is rendered.
     #[command(flatten)]
     pub settings: ImageSettings,

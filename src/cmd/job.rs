@@ -33,6 +33,22 @@ pub struct RenderJob {
     pub seed: u32,
     /// The region to render; `None` is the whole image.
     pub bounds: Option<PixelBounds>,
+    /// The frame of an animated scene.
+    pub frame: u32,
+}
+
+/// `path` with its run of `#`s replaced by `frame`, zero-padded to as many digits
+/// (`out.####.png`, frame 7: `out.0007.png`); unchanged without `#`.
+pub fn frame_path(path: &Path, frame: u32) -> PathBuf {
+    let Some(name) = path.file_name().and_then(|n| n.to_str()) else {
+        return path.to_path_buf();
+    };
+    let Some(start) = name.find('#') else {
+        return path.to_path_buf();
+    };
+    let width = name[start..].chars().take_while(|&c| c == '#').count();
+    let numbered = format!("{}{frame:0width$}{}", &name[..start], &name[start + width..]);
+    path.with_file_name(numbered)
 }
 
 /// What can be checked before the scene is loaded: the output, the backend, the flags'
@@ -41,6 +57,7 @@ pub fn check_arguments(input: &Path, a: &RenderArgs, log: &Log) -> Result<(PathB
     std::fs::metadata(input).map_err(|e| Error::io(input, e))?;
     // Next to the input, as Mitsuba does, unless told otherwise.
     let out = a.output.clone().unwrap_or_else(|| input.with_extension("png"));
+    let out = frame_path(&out, a.frame.unwrap_or(0));
     check_output(&out, &["png", "exr"], "output")?;
     let format = output::format_of(&out)?;
     if !a.settings.aov.is_empty() && format != Format::Exr {
@@ -95,6 +112,13 @@ impl RenderJob {
             ));
         }
         scene.finish()?;
+        if let (Some(f), None) = (a.frame, &scene.animation) {
+            if f != 0 {
+                log.warn(format!(
+                    "--frame {f}: the scene does not animate; every frame is the same"
+                ));
+            }
+        }
         for w in scene_warnings(scene) {
             log.warn(w);
         }
@@ -124,6 +148,7 @@ impl RenderJob {
             adaptive: a.settings.adaptive,
             seed: a.settings.seed,
             bounds,
+            frame: a.frame.unwrap_or(0),
         })
     }
 
@@ -135,6 +160,7 @@ impl RenderJob {
             aovs: self.aovs,
             adaptive: self.adaptive,
             bounds: self.bounds,
+            frame: self.frame,
             cancel,
         }
     }

@@ -2,6 +2,7 @@
 //! after every tile is checked against the manifest. Nothing is written unless all are there.
 
 use super::args::MergeArgs;
+use super::job::frame_path;
 use super::log::{count, Log};
 use super::paths::check_output;
 use super::task::check_tile;
@@ -14,13 +15,28 @@ pub fn run(a: MergeArgs, log: &Log) -> anyhow::Result<Exit> {
     let (manifest, hash) = Manifest::load(&a.job)?;
     let out = a.output.clone().unwrap_or_else(|| manifest.output.clone());
     check_output(&out, &["png", "exr"], "output")?;
+    let frames = manifest.frames();
+    if frames.len() > 1 && !out.to_string_lossy().contains('#') {
+        return Err(Error::InvalidInput(format!(
+            "{}: the job has {} frames; name the output with #### for the frame number",
+            out.display(),
+            frames.len()
+        ))
+        .into());
+    }
     let aovs: Vec<Aov> = Aov::ALL
         .into_iter()
         .filter(|x| manifest.aovs.iter().any(|n| n == x.name()))
         .collect();
-    let mut film = Film::full(manifest.width, manifest.height, AovSet::of(&aovs));
+    let mut films: Vec<(u32, Film)> = frames
+        .iter()
+        .map(|&f| (f, Film::full(manifest.width, manifest.height, AovSet::of(&aovs))))
+        .collect();
     let mut missing = Vec::new();
     for task in &manifest.tasks {
+        let Some((_, film)) = films.iter_mut().find(|(f, _)| *f == task.frame) else {
+            continue;
+        };
         for tile in &task.tiles {
             match check_tile(&a.job, tile, &hash, task.index) {
                 Ok(part) => film.merge(&part)?,
@@ -43,11 +59,15 @@ pub fn run(a: MergeArgs, log: &Log) -> anyhow::Result<Exit> {
         ))
         .into());
     }
-    output::write(&out, &film, manifest.exposure, manifest.half)?;
+    for (frame, film) in &films {
+        let path = frame_path(&out, *frame);
+        output::write(&path, film, manifest.exposure, manifest.half)?;
+        log.stat(format!("wrote {}", path.display()));
+    }
     log.stat(format!(
         "merged {} into {}",
         count(manifest.tasks.len() as u64, "task", "tasks"),
-        out.display()
+        count(films.len() as u64, "image", "images")
     ));
     Ok(Exit::Success)
 }

@@ -16,7 +16,6 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or("image".into());
-    let image = a.image.clone().unwrap_or_else(|| a.output.join(format!("{stem}.png")));
     if a.output.join("manifest.json").exists() {
         return Err(Error::InvalidInput(format!(
             "{} already holds a job; plan into a new folder",
@@ -24,14 +23,33 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         ))
         .into());
     }
+    let mut scene = Scene::load(&input)?;
+    for w in &scene.warnings {
+        log.warn(w);
+    }
+    let (first, last) = match (a.frames, &scene.animation) {
+        (Some(range), _) => range,
+        (None, Some(anim)) => anim.frames(),
+        (None, None) => (0, 0),
+    };
+    let frames: Vec<u32> = (first..=last).collect();
+    let numbered = if frames.len() > 1 { ".####" } else { "" };
+    let image = a
+        .image
+        .clone()
+        .unwrap_or_else(|| a.output.join(format!("{stem}{numbered}.png")));
+    if frames.len() > 1 && !image.to_string_lossy().contains('#') {
+        return Err(Error::InvalidInput(format!(
+            "--image {}: {} frames need #### in the name for the frame number",
+            image.display(),
+            frames.len()
+        ))
+        .into());
+    }
     if image.starts_with(&a.output) {
         whitted::render::output::format_of(&image)?;
     } else {
         check_output(&image, &["png", "exr"], "--image")?;
-    }
-    let mut scene = Scene::load(&input)?;
-    for w in &scene.warnings {
-        log.warn(w);
     }
     // The checks of a render of the whole image. Its output stands in for the merged image
     // (same format) next to the input, since the job folder does not exist yet.
@@ -41,6 +59,7 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         threads: None,
         pixel_bounds: None,
         crop_window: None,
+        frame: None,
         settings: a.settings.clone(),
         job: None,
         task: None,
@@ -69,16 +88,23 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         exposure: job.exposure,
         half: job.half,
         output: std::path::absolute(&image).unwrap_or(image.clone()),
-        tasks: Manifest::tasks(&tiles, a.tiles_per_task),
+        tasks: Manifest::tasks(&tiles, a.tiles_per_task, &frames),
     };
     let hash = manifest.write(&a.output)?;
+    for &f in &frames {
+        scene
+            .camera_at(f)
+            .validate()
+            .map_err(|e| Error::InvalidInput(format!("frame {f}: {e}")))?;
+    }
     log.stat(format!(
-        "planned {}: {} of {} over {}x{} pixels; job {}",
+        "planned {}: {} of at most {} over {}x{} pixels, {}; job {}",
         a.output.display(),
         count(manifest.tasks.len() as u64, "task", "tasks"),
         count(a.tiles_per_task as u64, "tile", "tiles"),
         job.width,
         job.height,
+        count(frames.len() as u64, "frame", "frames"),
         &hash[..12]
     ));
     println!("{}", manifest.tasks.len());

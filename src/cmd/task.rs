@@ -68,6 +68,7 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         threads: a.threads,
         pixel_bounds: Some([tile.bounds.x0, tile.bounds.x1, tile.bounds.y0, tile.bounds.y1]),
         crop_window: None,
+        frame: Some(task.frame),
         settings: settings.clone(),
         job: None,
         task: None,

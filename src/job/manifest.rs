@@ -55,6 +55,9 @@ pub struct Manifest {
 pub struct Task {
     /// Its index (the scheduler's array index).
     pub index: usize,
+    /// The frame its tiles belong to.
+    #[serde(default)]
+    pub frame: u32,
     /// Its tiles, rendered one after the other over one acceleration structure.
     pub tiles: Vec<Tile>,
 }
@@ -99,22 +102,35 @@ impl Manifest {
         out
     }
 
-    /// Groups tiles into tasks of `per_task`, naming each tile's file.
-    pub fn tasks(tiles: &[PixelBounds], per_task: usize) -> Vec<Task> {
-        tiles
-            .chunks(per_task.max(1))
-            .enumerate()
-            .map(|(index, chunk)| Task {
-                index,
-                tiles: chunk
+    /// The tasks of every frame: each frame's tiles in groups of `per_task`, each tile's file
+    /// named after its frame and bounds.
+    pub fn tasks(tiles: &[PixelBounds], per_task: usize, frames: &[u32]) -> Vec<Task> {
+        let mut tasks = Vec::new();
+        for &frame in frames {
+            for chunk in tiles.chunks(per_task.max(1)) {
+                let tiles = chunk
                     .iter()
-                    .map(|&bounds| Tile {
-                        bounds,
-                        output: format!("tiles/{}-{}_{}-{}.exr", bounds.x0, bounds.x1, bounds.y0, bounds.y1),
+                    .map(|&b| Tile {
+                        bounds: b,
+                        output: format!("tiles/{frame}_{}-{}_{}-{}.exr", b.x0, b.x1, b.y0, b.y1),
                     })
-                    .collect(),
-            })
-            .collect()
+                    .collect();
+                tasks.push(Task {
+                    index: tasks.len(),
+                    frame,
+                    tiles,
+                });
+            }
+        }
+        tasks
+    }
+
+    /// The frames the job renders, in order.
+    pub fn frames(&self) -> Vec<u32> {
+        let mut f: Vec<u32> = self.tasks.iter().map(|t| t.frame).collect();
+        f.sort_unstable();
+        f.dedup();
+        f
     }
 
     /// Writes `JOB/manifest.json` (and `JOB/tiles/`), refusing to overwrite another job's.
@@ -162,10 +178,23 @@ impl Manifest {
         if self.tasks.is_empty() {
             return Err("no tasks".into());
         }
+        for (k, t) in self.tasks.iter().enumerate() {
+            if t.index != k {
+                return Err(format!("task {k} is numbered {}", t.index));
+            }
+        }
+        for frame in self.frames() {
+            self.check_frame(frame)?;
+        }
+        Ok(())
+    }
+
+    /// Checks that one frame's tiles cover the image exactly once.
+    fn check_frame(&self, frame: u32) -> std::result::Result<(), String> {
         let full = PixelBounds::full(self.width, self.height);
         let mut area = 0u64;
         let mut tiles: Vec<&Tile> = Vec::new();
-        for (k, t) in self.tasks.iter().enumerate() {
+        for (k, t) in self.tasks.iter().enumerate().filter(|(_, t)| t.frame == frame) {
             if t.index != k {
                 return Err(format!("task {k} is numbered {}", t.index));
             }
@@ -189,7 +218,7 @@ impl Manifest {
         }
         if area != full.pixel_count() as u64 {
             return Err(format!(
-                "the tiles cover {area} pixels of the image's {}",
+                "the tiles of frame {frame} cover {area} pixels of the image's {}",
                 full.pixel_count()
             ));
         }
@@ -219,8 +248,13 @@ mod tests {
         assert_eq!(tiles.len(), 12);
         let area: usize = tiles.iter().map(|t| t.pixel_count()).sum();
         assert_eq!(area, 101 * 37);
-        let tasks = Manifest::tasks(&tiles, 5);
+        let tasks = Manifest::tasks(&tiles, 5, &[0]);
         assert_eq!(tasks.len(), 3);
         assert_eq!(tasks[2].tiles.len(), 2);
+        let animated = Manifest::tasks(&tiles, 12, &[3, 4, 5]);
+        assert_eq!(
+            animated.iter().map(|t| (t.index, t.frame)).collect::<Vec<_>>(),
+            [(0, 3), (1, 4), (2, 5)]
+        );
     }
 }

@@ -45,6 +45,8 @@ pub struct RenderOptions {
     pub adaptive: Option<f32>,
     /// The region to render; `None` is the whole image.
     pub bounds: Option<PixelBounds>,
+    /// The frame of an animated scene (its camera, and part of every pixel's jitter key).
+    pub frame: u32,
     /// Checked between tiles; once cancelled the render returns [`Error::Interrupted`].
     pub cancel: CancelToken,
 }
@@ -97,6 +99,10 @@ pub fn render_observed(
         )));
     }
     memory::check_image(s.width, s.height, opts.aovs)?;
+    scene
+        .camera_at(opts.frame)
+        .validate()
+        .map_err(|e| Error::InvalidInput(format!("frame {}: {e}", opts.frame)))?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads.unwrap_or(0))
         .build()
@@ -125,7 +131,7 @@ fn render_tiles(
     progress: &dyn Progress,
 ) -> Result<(Film, RayCounts)> {
     let s = &scene.settings;
-    let cam = scene.camera().rays(s.width, s.height);
+    let cam = scene.camera_at(opts.frame).rays(s.width, s.height);
     let whitted = Whitted::new(scene, accel);
     let tiles = tiles(bounds);
     progress.start(tiles.len() as u64);
@@ -205,7 +211,7 @@ fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, tile: PixelB
         rays.clear();
         hits.clear();
         for x in x0..x1 {
-            sampling::pixel_samples(x, y, spp, opts.seed, &mut samples);
+            sampling::pixel_samples(x, y, spp, sampling::jitter_key(opts.seed, opts.frame), &mut samples);
             rays.extend(samples.iter().map(|&(u, v)| cam.ray(x as f32 + u, y as f32 + v)));
         }
         w.accel.intersect_coherent(&rays, &mut hits);

@@ -8,6 +8,16 @@ pub fn hash(mut x: u32) -> u32 {
     (w >> 22) ^ w
 }
 
+/// The key of a frame's jitter: the render's key for frame 0 (so a still is the same for any
+/// scene), a different pattern for every other frame.
+pub fn jitter_key(seed: u32, frame: u32) -> u32 {
+    if frame == 0 {
+        seed
+    } else {
+        seed ^ hash(frame.wrapping_mul(0x9E37_79B9))
+    }
+}
+
 /// A deterministic random stream for one pixel.
 pub struct PixelRng(u32);
 

@@ -89,6 +89,35 @@ pub struct SceneDesc {
     pub materials: BTreeMap<String, Spanned<MaterialDesc>>,
     #[serde(default)]
     pub objects: Vec<Spanned<ObjectDesc>>,
+    pub animation: Option<AnimationDesc>,
+}
+
+/// The `[animation]` table: camera keyframes, or a turntable.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnimationDesc {
+    #[serde(default)]
+    pub camera: Vec<Spanned<KeyframeDesc>>,
+    pub turntable: Option<Spanned<TurntableDesc>>,
+}
+
+/// `[[animation.camera]]`: the camera at a frame; what it leaves out comes from `[camera]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KeyframeDesc {
+    pub frame: u32,
+    pub position: Option<Spanned<Vec3Desc>>,
+    pub look_at: Option<Spanned<Vec3Desc>>,
+    pub up: Option<Spanned<Vec3Desc>>,
+    pub fov: Option<Spanned<f32>>,
+}
+
+/// `turntable = { frames = N, axis = [0, 1, 0] }`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TurntableDesc {
+    pub frames: u32,
+    pub axis: Option<Vec3Desc>,
 }
 
 #[derive(Debug, Deserialize)]

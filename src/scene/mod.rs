@@ -2,6 +2,7 @@
 //! loaded from a TOML scene file or a bare OBJ. Geometry ids are indices into `objects`, the same
 //! for both backends.
 
+mod animation;
 mod camera;
 mod description;
 mod fast_obj;
@@ -12,6 +13,7 @@ mod mtl;
 pub mod obj;
 mod toml_scene;
 
+pub use animation::{Animation, CameraKey};
 pub use camera::{Camera, CameraRays};
 pub use light::Light;
 pub use material::{Checker, Material};
@@ -97,6 +99,8 @@ pub struct Scene {
     pub camera: Option<Camera>,
     /// Image size, samples, depth, background, ambient.
     pub settings: RenderSettings,
+    /// How the camera moves over frames, if it does.
+    pub animation: Option<Animation>,
     /// Things the user should hear about that did not stop loading.
     pub warnings: Vec<String>,
 }
@@ -314,7 +318,15 @@ impl Scene {
         Ok(())
     }
 
-    /// The camera (the framing camera when the scene has none).
+    /// The camera at `frame` (the still camera when the scene does not animate).
+    pub fn camera_at(&self, frame: u32) -> Camera {
+        match &self.animation {
+            Some(a) => a.camera_at(frame),
+            None => self.camera(),
+        }
+    }
+
+    /// The still camera (the framing camera when the scene has none).
     pub fn camera(&self) -> Camera {
         self.camera.unwrap_or_else(|| self.framing_camera(45.0))
     }
