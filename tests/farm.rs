@@ -55,20 +55,7 @@ fn plan(name: &str, extra: &[&str]) -> (PathBuf, usize) {
 }
 
 fn exr_bits(path: &Path) -> Vec<(String, Vec<u32>)> {
-    let image = read_all_flat_layers_from_file(path).unwrap();
-    let mut v: Vec<(String, Vec<u32>)> = image.layer_data[0]
-        .channel_data
-        .list
-        .iter()
-        .map(|c| {
-            (
-                c.name.to_string(),
-                c.sample_data.values_as_f32().map(f32::to_bits).collect(),
-            )
-        })
-        .collect();
-    v.sort();
-    v
+    common::exr_channel_bits(&read_all_flat_layers_from_file(path).unwrap().layer_data[0])
 }
 
 #[test]

@@ -39,17 +39,7 @@ fn read_exr(path: &Path) -> Exr {
         display: (d.size.0, d.size.1),
         origin: (layer.attributes.layer_position.0, layer.attributes.layer_position.1),
         size: (layer.size.0, layer.size.1),
-        channels: layer
-            .channel_data
-            .list
-            .iter()
-            .map(|c| {
-                (
-                    c.name.to_string(),
-                    c.sample_data.values_as_f32().map(f32::to_bits).collect(),
-                )
-            })
-            .collect(),
+        channels: common::exr_channel_bits(layer),
     }
 }
 

@@ -37,6 +37,17 @@ pub struct RenderJob {
     pub frame: u32,
 }
 
+/// Refuses an output path without `#`s for the frame number when there are several frames.
+pub fn check_frame_pattern(path: &Path, frames: usize, what: &str) -> Result<()> {
+    if frames > 1 && !path.to_string_lossy().contains('#') {
+        return Err(Error::InvalidInput(format!(
+            "{what} {}: {frames} frames need #### in the name for the frame number",
+            path.display()
+        )));
+    }
+    Ok(())
+}
+
 /// `path` with its run of `#`s replaced by `frame`, zero-padded to as many digits
 /// (`out.####.png`, frame 7: `out.0007.png`); unchanged without `#`.
 pub fn frame_path(path: &Path, frame: u32) -> PathBuf {

@@ -2,7 +2,7 @@
 //! after every tile is checked against the manifest. Nothing is written unless all are there.
 
 use super::args::MergeArgs;
-use super::job::frame_path;
+use super::job::{check_frame_pattern, frame_path};
 use super::log::{count, Log};
 use super::paths::check_output;
 use super::task::check_tile;
@@ -16,14 +16,7 @@ pub fn run(a: MergeArgs, log: &Log) -> anyhow::Result<Exit> {
     let out = a.output.clone().unwrap_or_else(|| manifest.output.clone());
     check_output(&out, &["png", "exr"], "output")?;
     let frames = manifest.frames();
-    if frames.len() > 1 && !out.to_string_lossy().contains('#') {
-        return Err(Error::InvalidInput(format!(
-            "{}: the job has {} frames; name the output with #### for the frame number",
-            out.display(),
-            frames.len()
-        ))
-        .into());
-    }
+    check_frame_pattern(&out, frames.len(), "output")?;
     let aovs: Vec<Aov> = Aov::ALL
         .into_iter()
         .filter(|x| manifest.aovs.iter().any(|n| n == x.name()))

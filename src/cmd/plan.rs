@@ -1,7 +1,7 @@
 //! `whitted plan`: a job folder with a manifest splitting the render into tasks of tiles.
 
 use super::args::{PlanArgs, RenderArgs};
-use super::job::RenderJob;
+use super::job::{check_frame_pattern, RenderJob};
 use super::log::{count, Log};
 use super::paths::check_output;
 use super::Exit;
@@ -38,14 +38,7 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         .image
         .clone()
         .unwrap_or_else(|| a.output.join(format!("{stem}{numbered}.png")));
-    if frames.len() > 1 && !image.to_string_lossy().contains('#') {
-        return Err(Error::InvalidInput(format!(
-            "--image {}: {} frames need #### in the name for the frame number",
-            image.display(),
-            frames.len()
-        ))
-        .into());
-    }
+    check_frame_pattern(&image, frames.len(), "--image")?;
     if image.starts_with(&a.output) {
         whitted::render::output::format_of(&image)?;
     } else {

@@ -55,3 +55,22 @@ impl Rng {
         Ray::new(origin, self.unit_vector())
     }
 }
+
+/// An EXR's channels by name, each sample as its bits (to compare images exactly).
+pub fn exr_channel_bits(
+    layer: &exr::image::Layer<exr::image::AnyChannels<exr::image::FlatSamples>>,
+) -> Vec<(String, Vec<u32>)> {
+    let mut v: Vec<(String, Vec<u32>)> = layer
+        .channel_data
+        .list
+        .iter()
+        .map(|c| {
+            (
+                c.name.to_string(),
+                c.sample_data.values_as_f32().map(f32::to_bits).collect(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
