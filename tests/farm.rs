@@ -184,6 +184,11 @@ fn faults_are_clear_errors() {
         (vec!["--task", "4"], vec![], "out of range"),
         (vec![], vec![("SLURM_ARRAY_TASK_ID", "x")], "not a task index"),
         (vec![], vec![], "none of WHITTED_TASK_INDEX"),
+        (
+            vec!["--task", "0", "--samples", "9"],
+            vec![],
+            "settings of its manifest",
+        ),
     ] {
         let o = whitted_env(&[&["render", "--job", s(&job)][..], &args[..]].concat(), &env);
         let err = String::from_utf8_lossy(&o.stderr);

@@ -260,11 +260,18 @@ pub struct RenderArgs {
     /// (out.####.png) [default: 0].
     #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32))]
     pub frame: Option<u32>,
+    /// Embree's BVH build quality.
+    #[arg(long, value_enum, default_value = "medium")]
+    pub embree_quality: QualityArg,
+    /// Embree's compact scene flag (smaller BVH, slightly slower rays) [default: off below 4M
+    /// triangles, on from 4M].
+    #[arg(long)]
+    pub embree_compact: bool,
     /// How the image is rendered.
     #[command(flatten)]
     pub settings: ImageSettings,
     /// Render a task of a planned job (`whitted plan`) instead of a scene.
-    #[arg(long, value_name = "JOB", conflicts_with_all = ["output", "pixel_bounds", "crop_window"])]
+    #[arg(long, value_name = "JOB", conflicts_with_all = ["output", "pixel_bounds", "crop_window", "frame"])]
     pub job: Option<PathBuf>,
     /// The task of --job to render [default: from WHITTED_TASK_INDEX, SLURM_ARRAY_TASK_ID,
     /// JOB_COMPLETION_INDEX or AWS_BATCH_JOB_ARRAY_INDEX, the first set].
@@ -309,13 +316,6 @@ pub struct ImageSettings {
     /// Picks the jitter pattern: any number gives a different, equally good one.
     #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub seed: u32,
-    /// Embree's BVH build quality.
-    #[arg(long, value_enum, default_value = "medium")]
-    pub embree_quality: QualityArg,
-    /// Embree's compact scene flag (smaller BVH, slightly slower rays) [default: off below 4M
-    /// triangles, on from 4M].
-    #[arg(long)]
-    pub embree_compact: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -368,16 +368,16 @@ pub struct GenerateArgs {
     /// Output .obj file.
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Approximate triangle count, 32 to 200000000.
+    /// Approximate triangle count (at least 32 are made), up to 200000000.
     #[arg(long, default_value_t = 2048, allow_negative_numbers = true, value_parser = clap::builder::RangedI64ValueParser::<u64>::new().range(0..=200_000_000))]
     pub triangles: u64,
-    /// Name an MTL library in the OBJ (`mtllib`).
+    /// Name an MTL library in the OBJ (`mtllib`) [default: none].
     #[arg(long)]
     pub mtllib: Option<String>,
-    /// Give the object this material (`usemtl`).
+    /// Give the object this material (`usemtl`) [default: none].
     #[arg(long)]
     pub material: Option<String>,
-    /// Objects to split the mesh into (terrain only), 1 to 1024.
+    /// Objects to split the mesh into (terrain only), 1 to 1024 [default: 16].
     #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub objects: Option<u32>,
 }

@@ -84,9 +84,7 @@ pub fn check_arguments(input: &Path, a: &RenderArgs, log: &Log) -> Result<(PathB
     if a.settings.half && format == Format::Png {
         log.warn("--half only changes EXR output; the PNG is 8-bit either way");
     }
-    if backend == Backend::Native
-        && (a.settings.embree_compact || a.settings.embree_quality != super::args::QualityArg::Medium)
-    {
+    if backend == Backend::Native && (a.embree_compact || a.embree_quality != super::args::QualityArg::Medium) {
         log.warn("--embree-quality and --embree-compact do nothing with --backend native");
     }
     Ok((out, format))
@@ -137,8 +135,8 @@ impl RenderJob {
         let backend = backend_of(a);
         let build = BuildConfig {
             threads: None,
-            quality: a.settings.embree_quality.into(),
-            compact: a.settings.embree_compact || scene.triangle_count() >= COMPACT_FROM_TRIANGLES,
+            quality: a.embree_quality.into(),
+            compact: a.embree_compact || scene.triangle_count() >= COMPACT_FROM_TRIANGLES,
         };
         let aovs = AovSet::of(&a.settings.aov.iter().map(|&x| x.into()).collect::<Vec<_>>());
         let bounds = region(a, s.width, s.height)?;

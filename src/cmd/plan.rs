@@ -53,6 +53,8 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         pixel_bounds: None,
         crop_window: None,
         frame: None,
+        embree_quality: super::args::QualityArg::Medium,
+        embree_compact: false,
         settings: a.settings.clone(),
         job: None,
         task: None,

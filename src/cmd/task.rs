@@ -2,7 +2,7 @@
 //! EXRs carrying the job's hash and the task in their headers; a tile whose valid output is
 //! already there is not rendered again, so a scheduler may rerun any task.
 
-use super::args::{AovArg, BackendArg, ImageSettings, QualityArg, RenderArgs};
+use super::args::{AovArg, BackendArg, ImageSettings, RenderArgs};
 use super::job::RenderJob;
 use super::log::{count, Log};
 use super::progress::{cancel_on_ctrl_c, TileBar};
@@ -20,6 +20,23 @@ pub const JOB_ATTRIBUTE: &str = "whitted.job";
 pub const TASK_ATTRIBUTE: &str = "whitted.task";
 
 pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
+    let g = &a.settings;
+    let overridden = g.backend.is_some()
+        || g.width.is_some()
+        || g.height.is_some()
+        || g.samples.is_some()
+        || g.max_depth.is_some()
+        || g.adaptive.is_some()
+        || !g.aov.is_empty()
+        || g.half
+        || g.seed != 0
+        || g.exposure != 0.0;
+    if overridden {
+        return Err(Error::InvalidInput(
+            "a job renders with the settings of its manifest; plan it again to change them".into(),
+        )
+        .into());
+    }
     let (manifest, hash) = Manifest::load(job_dir)?;
     let index = match a.task {
         Some(i) => i,
@@ -69,6 +86,8 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         pixel_bounds: Some([tile.bounds.x0, tile.bounds.x1, tile.bounds.y0, tile.bounds.y1]),
         crop_window: None,
         frame: Some(task.frame),
+        embree_quality: a.embree_quality,
+        embree_compact: a.embree_compact,
         settings: settings.clone(),
         job: None,
         task: None,
@@ -144,8 +163,6 @@ fn settings_of(m: &Manifest) -> Result<ImageSettings, Error> {
         adaptive: m.adaptive,
         half: false,
         seed: m.seed,
-        embree_quality: QualityArg::Medium,
-        embree_compact: false,
     })
 }
 
