@@ -155,7 +155,7 @@ fn odd_but_valid_obj_files_render() {
             "brokenmtl.obj",
             format!("mtllib broken.mtl\n{TRI}usemtl x\nf 1 2 3\n").as_bytes(),
         ),
-        Some("default material"),
+        Some("line 2: Kd needs one or three numbers, got 'a b c' (skipped)"),
     );
 }
 
@@ -413,5 +413,30 @@ fn obj_index_errors_say_the_line() {
         &obj,
         &[],
         "line 5: face refers to texture coordinate 4, but 1 texture coordinate is defined",
+    );
+}
+
+#[test]
+fn mtl_lines_that_once_panicked_render_with_their_values() {
+    let d = dir().join("mtl-lenient");
+    std::fs::create_dir_all(&d).unwrap();
+    std::fs::write(
+        d.join("m.mtl"),
+        b"newmtl a\nKd 0.5\nKs\nKa 0.1 0.2\nmap_Kd -s 1 1 1 tex\\wood grain.png\nnewmtl\n\x01\x02\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("m.obj"),
+        b"mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n",
+    )
+    .unwrap();
+    accepted(
+        &d.join("m.obj"),
+        Some("line 3: Ks needs one or three numbers, got '' (skipped)"),
+    );
+    accepted(&d.join("m.obj"), Some("newmtl without a name"));
+    accepted(
+        &d.join("m.obj"),
+        Some("texture maps (map_Kd, map_Ka) of 1 material(s) are not applied"),
     );
 }

@@ -378,7 +378,7 @@ impl Assembler<'_> {
                     }
                     self.mat_id = new_mat;
                 }
-                Marker::MtlLib(lib) => match tobj::load_mtl(self.dir.join(lib)) {
+                Marker::MtlLib(lib) => match super::mtl::load_mtl(&self.dir.join(lib)) {
                     Ok((mut mats, map)) => {
                         let offset = self.materials.len();
                         self.materials.append(&mut mats);

@@ -55,7 +55,7 @@ pub fn parse_models(path: &Path, parser: Parser) -> Result<(super::fast_obj::Par
     let wanted_mtl = std::cell::Cell::new(false);
     let (models, mtl) = tobj::load_obj_buf(&mut { reader }, &options, |mtl_path| {
         wanted_mtl.set(true);
-        tobj::load_mtl(dir.join(mtl_path))
+        super::mtl::load_mtl(&dir.join(mtl_path))
     })
     .map_err(|e| Error::Obj {
         path: path.into(),
@@ -82,11 +82,22 @@ pub fn load_with(
         }
         other => other?,
     };
+    warnings.extend(super::mtl::take_warnings());
     // The scene index of each of the library's materials: one already there (the same MTL
     // loaded for another mesh) is shared, not added twice.
     let mut scene_index = Vec::new();
     match mtl {
         Ok(mtls) => {
+            let textured = mtls
+                .iter()
+                .filter(|m| m.diffuse_texture.is_some() || m.ambient_texture.is_some())
+                .count();
+            if textured > 0 {
+                warnings.push(format!(
+                    "{}: texture maps (map_Kd, map_Ka) of {textured} material(s) are not applied; they keep their constant colours",
+                    path.display()
+                ));
+            }
             for m in mtls.iter().map(super::mtl::from_mtl) {
                 let k = match materials.iter().position(|e| *e == m) {
                     Some(k) => k,
