@@ -663,3 +663,56 @@ fn validate_counts_shadow_rays_in_scenes_with_glass() {
     // Shadow rays are not counted as secondary: fewer secondary rays than shadow rays here.
     assert!(secondary < shadow, "secondary {secondary}, shadow {shadow}");
 }
+
+#[test]
+fn the_camera_can_be_set_from_the_command_line() {
+    let s = small_scene("camera.toml", true, "");
+    let (a, b, c) = (tmp("cam-a.png"), tmp("cam-b.png"), tmp("cam-c.png"));
+    let o = s.to_str().unwrap();
+    // The scene's own camera given again changes nothing; another one does.
+    assert!(whitted(&["render", o, "-o", a.to_str().unwrap()]).status.success());
+    let same = ["--camera-position", "0,1,5", "--look-at", "0,0,0", "--fov", "45"];
+    assert!(
+        whitted(&[&["render", o, "-o", b.to_str().unwrap()][..], &same[..]].concat())
+            .status
+            .success()
+    );
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    let moved = ["--camera-position", "-3,2,4", "--fov", "30"];
+    assert!(
+        whitted(&[&["render", o, "-o", c.to_str().unwrap()][..], &moved[..]].concat())
+            .status
+            .success()
+    );
+    assert_ne!(std::fs::read(&a).unwrap(), std::fs::read(&c).unwrap());
+    // A bare mesh seen from inside-out is possible too; impossible cameras are refused.
+    let knot = common::repo().join("scenes/assets/knot.obj");
+    let k = knot.to_str().unwrap();
+    let out = tmp("cam-knot.png");
+    let ok = whitted(&[
+        "render",
+        k,
+        "-o",
+        out.to_str().unwrap(),
+        "--width",
+        "32",
+        "--camera-position",
+        "0,4,0.01",
+    ]);
+    assert!(ok.status.success(), "{}", stderr(&ok));
+    for (args, want) in [
+        (
+            vec!["--camera-position", "0,0,0", "--look-at", "0,0,0"],
+            "--camera-position/--look-at/--fov",
+        ),
+        (vec!["--fov", "200"], "not between 0 and 180"),
+        (vec!["--look-at", "1,2"], "not x,y,z"),
+        (vec!["--camera-position", "0,nan,1"], "not a finite number"),
+    ] {
+        let bad = tmp("cam-bad.png");
+        let r = whitted(&[&["render", o, "-o", bad.to_str().unwrap()][..], &args[..]].concat());
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {}", stderr(&r));
+        assert!(stderr(&r).contains(want), "{args:?}: {}", stderr(&r));
+        assert!(!bad.exists());
+    }
+}

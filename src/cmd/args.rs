@@ -203,6 +203,24 @@ fn parse_window(s: &str) -> Result<[f32; 4], String> {
     Ok(w)
 }
 
+/// Three finite numbers, x,y,z.
+fn point3(s: &str) -> Result<[f32; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let [x, y, z] = parts.as_slice() else {
+        return Err(format!("'{s}' is not x,y,z"));
+    };
+    Ok([finite(x)?, finite(y)?, finite(z)?])
+}
+
+/// A field of view in degrees, strictly between 0 and 180.
+fn fov(s: &str) -> Result<f32, String> {
+    let v = finite(s)?;
+    if !(v > 0.0 && v < 180.0) {
+        return Err(format!("{s} degrees is not between 0 and 180"));
+    }
+    Ok(v)
+}
+
 /// A finite number (NaN and infinities are refused by name).
 fn finite(s: &str) -> Result<f32, String> {
     let v: f32 = s.trim().parse().map_err(|_| format!("'{s}' is not a number"))?;
@@ -250,11 +268,11 @@ pub struct RenderArgs {
     pub threads: Option<u64>,
     /// Render only this region, in pixels: x0,x1,y0,y1 with the upper bounds exclusive and row 0
     /// at the top [default: the whole image]. An EXR keeps the full image's display window.
-    #[arg(long, value_name = "X0,X1,Y0,Y1", allow_negative_numbers = true, value_parser = parse_bounds, conflicts_with = "crop_window")]
+    #[arg(long, value_name = "X0,X1,Y0,Y1", allow_hyphen_values = true, value_parser = parse_bounds, conflicts_with = "crop_window")]
     pub pixel_bounds: Option<[u32; 4]>,
     /// Render only this region, as fractions of the image: fx0,fx1,fy0,fy1; the pixel bounds are
     /// ceil(size x fraction), so abutting windows tile the image exactly.
-    #[arg(long, value_name = "FX0,FX1,FY0,FY1", allow_negative_numbers = true, value_parser = parse_window)]
+    #[arg(long, value_name = "FX0,FX1,FY0,FY1", allow_hyphen_values = true, value_parser = parse_window)]
     pub crop_window: Option<[f32; 4]>,
     /// The frame of an animated scene; `#`s in -o become the zero-padded frame number
     /// (out.####.png) [default: 0].
@@ -313,6 +331,15 @@ pub struct ImageSettings {
     /// Write EXR colour as half floats instead of 32-bit floats [default: 32-bit].
     #[arg(long)]
     pub half: bool,
+    /// Put the camera here (the scene's or the framed camera otherwise) [default: the scene's].
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = point3)]
+    pub camera_position: Option<[f32; 3]>,
+    /// Point the camera at this point [default: the scene's].
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = point3)]
+    pub look_at: Option<[f32; 3]>,
+    /// The camera's vertical field of view in degrees [default: the scene's].
+    #[arg(long, value_name = "DEGREES", allow_negative_numbers = true, value_parser = fov)]
+    pub fov: Option<f32>,
     /// Picks the jitter pattern: any number gives a different, equally good one.
     #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub seed: u32,

@@ -4,6 +4,7 @@
 use super::args::RenderArgs;
 use super::log::Log;
 use super::paths::check_output;
+use glam::Vec3;
 use std::path::{Path, PathBuf};
 use whitted::accel::{Backend, BuildConfig};
 use whitted::render::output::{self, Format};
@@ -119,6 +120,19 @@ impl RenderJob {
                 "--adaptive replaces the scene's {} samples per pixel",
                 s.samples
             ));
+        }
+        let g = &a.settings;
+        if g.camera_position.is_some() || g.look_at.is_some() || g.fov.is_some() {
+            let mut c = scene.camera();
+            c.position = g.camera_position.map(Vec3::from).unwrap_or(c.position);
+            c.look_at = g.look_at.map(Vec3::from).unwrap_or(c.look_at);
+            c.fov = g.fov.unwrap_or(c.fov);
+            c.validate()
+                .map_err(|e| Error::InvalidInput(format!("--camera-position/--look-at/--fov: {e}")))?;
+            scene.camera = Some(c);
+            if scene.animation.take().is_some() {
+                log.warn("the camera given on the command line replaces the scene's animation");
+            }
         }
         scene.finish()?;
         if let (Some(f), None) = (a.frame, &scene.animation) {

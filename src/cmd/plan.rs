@@ -82,6 +82,9 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         backend: job.backend.to_string(),
         exposure: job.exposure,
         half: job.half,
+        camera_position: a.settings.camera_position,
+        look_at: a.settings.look_at,
+        fov: a.settings.fov,
         output: std::path::absolute(&image).unwrap_or(image.clone()),
         tasks: Manifest::tasks(&tiles, a.tiles_per_task, &frames),
     };

@@ -30,7 +30,10 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         || !g.aov.is_empty()
         || g.half
         || g.seed != 0
-        || g.exposure != 0.0;
+        || g.exposure != 0.0
+        || g.camera_position.is_some()
+        || g.look_at.is_some()
+        || g.fov.is_some();
     if overridden {
         return Err(Error::InvalidInput(
             "a job renders with the settings of its manifest; plan it again to change them".into(),
@@ -163,6 +166,9 @@ fn settings_of(m: &Manifest) -> Result<ImageSettings, Error> {
         adaptive: m.adaptive,
         half: false,
         seed: m.seed,
+        camera_position: m.camera_position,
+        look_at: m.look_at,
+        fov: m.fov,
     })
 }
 

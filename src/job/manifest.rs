@@ -43,6 +43,15 @@ pub struct Manifest {
     pub exposure: f32,
     /// Whether `merge` writes EXR colour as half floats.
     pub half: bool,
+    /// A camera position given at planning time, overriding the scene's.
+    #[serde(default)]
+    pub camera_position: Option<[f32; 3]>,
+    /// A look-at point given at planning time.
+    #[serde(default)]
+    pub look_at: Option<[f32; 3]>,
+    /// A field of view given at planning time, in degrees.
+    #[serde(default)]
+    pub fov: Option<f32>,
     /// The merged image `merge` writes by default.
     pub output: PathBuf,
     /// The tasks, indexed from 0 in order.
