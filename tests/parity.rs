@@ -192,3 +192,57 @@ fn both_backends_render_the_same_picture() {
         assert!(psnr >= 50.0, "{}: PSNR {psnr}", path.display());
     }
 }
+
+/// A scene over an OBJ written from `obj`, seen from `eye` looking at the origin.
+fn obj_scene(name: &str, obj: &str, eye: &str) -> Scene {
+    let dir = std::env::temp_dir().join(format!("whitted-parity-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join(format!("{name}.obj")), obj).unwrap();
+    let toml = format!(
+        "[camera]\nposition = {eye}\nlook_at = [0, 0, 0]\n[render]\nwidth = 64\nheight = 48\n\
+         [[lights]]\nkind = \"point\"\nposition = [1, 3, 2]\nintensity = 1\n\
+         [[objects]]\nkind = \"mesh\"\npath = \"{name}.obj\"\n"
+    );
+    Scene::from_toml_str(&toml, &dir).unwrap()
+}
+
+#[test]
+fn validate_explains_coplanar_faces_and_still_catches_a_real_fault() {
+    use whitted::tools::validate::validate;
+    // Two coplanar quads over each other (an exporter's doubled faces) seen from close by.
+    let quad = |z: f32, k: u32| {
+        format!(
+            "v -2 -2 {z}\nv 2 -2 {z}\nv 2 2 {z}\nv -2 2 {z}\nf {} {} {}\nf {} {} {}\n",
+            k + 1,
+            k + 2,
+            k + 3,
+            k + 1,
+            k + 3,
+            k + 4
+        )
+    };
+    let doubled = obj_scene(
+        "doubled",
+        &format!("o a\n{}o b\n{}", quad(0.0, 0), quad(0.0, 4)),
+        "[0.3, 0.2, 0.0003]",
+    );
+    let (e, n) = both(&doubled);
+    let report = validate("doubled", &doubled, e.as_ref(), n.as_ref(), 3000);
+    let primary = &report.families["primary"];
+    assert!(report.passed, "{:?}", report.families);
+    assert_eq!(primary.unexplained, 0);
+
+    // The same quad, with one of its triangles moved in the native backend only: a fault.
+    let good = obj_scene("good", &quad(0.0, 0), "[0.5, 0.4, 3]");
+    let shifted = quad(0.0, 0).replacen("v 2 2 0", "v 2 2 0.05", 1);
+    let bad = obj_scene("bad", &shifted, "[0.5, 0.4, 3]");
+    let e = accel::build(&good, Backend::Embree).unwrap();
+    let n = accel::build(&bad, Backend::Native).unwrap();
+    let report = validate("fault", &good, e.as_ref(), n.as_ref(), 3000);
+    assert!(
+        !report.passed,
+        "a moved triangle must fail validation: {:?}",
+        report.families
+    );
+    assert!(report.families["primary"].unexplained > 0);
+}

@@ -33,8 +33,8 @@ pub fn run(a: ValidateArgs, log: &Log) -> anyhow::Result<Exit> {
     println!("{name}: embree vs native");
     for (family, f) in &report.families {
         println!(
-            "  {family:<10} {:>8} rays  agree {:>9.5}  ties {:>5}  edges {:>5}  unexplained {:>5}",
-            f.rays, f.agreement, f.ties, f.edges, f.unexplained
+            "  {family:<10} {:>8} rays  agree {:>9.5}  ties {:>5}  precision {:>5}  edges {:>5}  unexplained {:>5}",
+            f.rays, f.agreement, f.ties, f.precision, f.edges, f.unexplained
         );
     }
     println!("  render PSNR {:.1} dB", report.psnr_db);
@@ -51,7 +51,7 @@ pub fn run(a: ValidateArgs, log: &Log) -> anyhow::Result<Exit> {
         );
     }
     println!(
-        "  {} (thresholds: agreement >= {} and no unexplained disagreement per family, PSNR >= {} dB)",
+        "  {} (thresholds: agreement >= {} of the rays that are not ties or precision cases, and no unexplained\n     disagreement, per family; PSNR >= {} dB)",
         if report.passed { "PASS" } else { "FAIL" },
         validate::MIN_AGREEMENT,
         validate::MIN_PSNR_DB

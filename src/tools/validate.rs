@@ -1,6 +1,9 @@
 //! Comparing two backends on the same rays: which answers agree, and whether each disagreement
-//! is explained by a tie (two surfaces at the same distance) or an edge (a hit on a triangle's
-//! edge or a grazing hit on a silhouette, where either answer is right to rounding).
+//! is explained by a tie (two surfaces at the same distance), by precision (the same surface at
+//! distances that differ by no more than rounding in the two intersection tests can make), or
+//! by an edge (a hit on a triangle's edge or a grazing hit on a silhouette, where either answer
+//! is right to rounding). Ties and precision cases are explained and left out of the agreement
+//! share, which judges the rest.
 
 use crate::accel::Accel;
 use crate::geometry::{Hit, Ray};
@@ -20,6 +23,8 @@ pub enum Verdict {
     Agree,
     /// Both hit, different primitives, same distance.
     Tie,
+    /// The same primitive at distances within the two tests' rounding error of each other.
+    Precision,
     /// Near an edge or silhouette: rounding decides.
     Edge,
     /// A disagreement nothing explains.
@@ -29,6 +34,22 @@ pub enum Verdict {
 /// Whether two hit distances agree within the relative tolerance.
 pub fn same_t(a: f32, b: f32) -> bool {
     (a - b).abs() <= T_TOLERANCE * a.abs().max(b.abs()).max(1e-3)
+}
+
+/// The largest difference in `t` that rounding can make between two watertight triangle tests
+/// (or two sphere tests) of the same surface at `t`: each computes `t` from coordinates as large as
+/// the origin and the hit point, through a few dozen roundings (the ray shear, the edge
+/// functions, their sums and the division, Woop et al. 2013), so a bound of 64 ulps of those
+/// magnitudes, in units of the direction, covers both with room.
+pub fn t_error_bound(ray: &Ray, t: f32) -> f32 {
+    let p = ray.at(t);
+    let scale = ray.origin.abs().max_element() + p.abs().max_element();
+    64.0 * f32::EPSILON * scale / ray.dir.length().max(f32::MIN_POSITIVE)
+}
+
+/// Whether two hit distances are the same to tolerance or to rounding.
+fn close(ray: &Ray, a: f32, b: f32) -> bool {
+    same_t(a, b) || (a - b).abs() <= t_error_bound(ray, a.max(b))
 }
 
 fn near_edge(ray: &Ray, h: &Hit, scene: &Scene) -> bool {
@@ -47,7 +68,10 @@ pub fn compare_hits(scene: &Scene, ray: &Ray, a: Option<&Hit>, b: Option<&Hit>) 
     match (a, b) {
         (None, None) => Verdict::Agree,
         (Some(x), Some(y)) if x.geom_id == y.geom_id && x.prim_id == y.prim_id && same_t(x.t, y.t) => Verdict::Agree,
-        (Some(x), Some(y)) if same_t(x.t, y.t) => {
+        (Some(x), Some(y)) if x.geom_id == y.geom_id && x.prim_id == y.prim_id && close(ray, x.t, y.t) => {
+            Verdict::Precision
+        }
+        (Some(x), Some(y)) if close(ray, x.t, y.t) => {
             if x.geom_id == y.geom_id || near_edge(ray, x, scene) || near_edge(ray, y, scene) {
                 Verdict::Edge
             } else {
@@ -63,7 +87,10 @@ pub fn compare_hits(scene: &Scene, ray: &Ray, a: Option<&Hit>, b: Option<&Hit>) 
             }
         }
         (Some(h), None) | (None, Some(h)) => {
-            if near_edge(ray, h, scene) {
+            // A hit within rounding of the origin: the ray starts on the surface.
+            if h.t <= t_error_bound(ray, h.t) {
+                Verdict::Precision
+            } else if near_edge(ray, h, scene) {
                 Verdict::Edge
             } else {
                 Verdict::Mismatch
@@ -94,6 +121,8 @@ pub struct ParityReport {
     pub agree: usize,
     /// Rays where both hit at the same `t` but different primitives (a tie).
     pub ties: usize,
+    /// Rays where both hit the same primitive at `t`s within rounding error of each other.
+    pub precision: usize,
     /// Rays through an edge or vertex that one backend counts and the other not.
     pub edges: usize,
     /// The disagreements.
@@ -107,13 +136,10 @@ pub struct ParityReport {
 }
 
 impl ParityReport {
-    /// Share of closest-hit rays on which the two backends gave the same answer.
+    /// Share of closest-hit rays on which the two backends gave the same answer, among those
+    /// that are not ties or precision cases.
     pub fn agreement(&self) -> f64 {
-        if self.rays == 0 {
-            1.0
-        } else {
-            self.agree as f64 / self.rays as f64
-        }
+        share(self.agree, self.rays - self.ties - self.precision)
     }
 }
 
@@ -130,6 +156,7 @@ pub fn compare_backends(scene: &Scene, a: &dyn Accel, b: &dyn Accel, rays: &[Ray
         match verdict {
             Verdict::Agree => r.agree += 1,
             Verdict::Tie => r.ties += 1,
+            Verdict::Precision => r.precision += 1,
             Verdict::Edge => r.edges += 1,
             Verdict::Mismatch => r.mismatches.push(Disagreement {
                 ray: *ray,
@@ -257,27 +284,39 @@ pub struct FamilyReport {
     pub agree: usize,
     /// Ties (same `t`, different primitives).
     pub ties: usize,
+    /// The same primitive at `t`s within rounding error.
+    pub precision: usize,
     /// Edge or vertex cases one backend counts and the other not.
     pub edges: usize,
     /// Disagreements nothing explains.
     pub unexplained: usize,
-    /// Share of rays with the same answer.
+    /// Share of rays with the same answer, among those that are not ties or precision cases.
     pub agreement: f64,
+}
+
+/// `part / whole`, 1 for nothing.
+fn share(part: usize, whole: usize) -> f64 {
+    if whole == 0 {
+        1.0
+    } else {
+        part as f64 / whole as f64
+    }
 }
 
 impl FamilyReport {
     /// Both reports' rays counted as one family.
     pub fn merge(&self, o: &FamilyReport) -> FamilyReport {
-        let rays = self.rays + o.rays;
-        let agree = self.agree + o.agree;
-        FamilyReport {
-            rays,
-            agree,
+        let mut f = FamilyReport {
+            rays: self.rays + o.rays,
+            agree: self.agree + o.agree,
             ties: self.ties + o.ties,
+            precision: self.precision + o.precision,
             edges: self.edges + o.edges,
             unexplained: self.unexplained + o.unexplained,
-            agreement: if rays == 0 { 1.0 } else { agree as f64 / rays as f64 },
-        }
+            agreement: 0.0,
+        };
+        f.agreement = share(f.agree, f.rays - f.ties - f.precision);
+        f
     }
 }
 
@@ -344,10 +383,11 @@ fn closest_family(
         match verdict {
             Verdict::Agree => f.agree += 1,
             Verdict::Tie => f.ties += 1,
+            Verdict::Precision => f.precision += 1,
             Verdict::Edge => f.edges += 1,
             Verdict::Mismatch => f.unexplained += 1,
         }
-        if verdict != Verdict::Agree {
+        if verdict != Verdict::Agree && verdict != Verdict::Precision {
             let severity = match (&ha, &hb) {
                 (Some(x), Some(y)) => (x.t - y.t).abs() / x.t.abs().max(y.t.abs()).max(1e-6),
                 _ => 1.0,
@@ -364,11 +404,7 @@ fn closest_family(
             });
         }
     }
-    f.agreement = if f.rays == 0 {
-        1.0
-    } else {
-        f.agree as f64 / f.rays as f64
-    };
+    f.agreement = share(f.agree, f.rays - f.ties - f.precision);
     f
 }
 
@@ -405,11 +441,7 @@ fn any_family(scene: &Scene, a: &dyn Accel, b: &dyn Accel, q: &[(Ray, f32)], wor
             severity: if explained { 0.5 } else { 1.0 },
         });
     }
-    f.agreement = if f.rays == 0 {
-        1.0
-    } else {
-        f.agree as f64 / f.rays as f64
-    };
+    f.agreement = share(f.agree, f.rays - f.ties - f.precision);
     f
 }
 
