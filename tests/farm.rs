@@ -248,13 +248,13 @@ fn faults_are_clear_errors() {
 
 #[test]
 fn a_task_killed_mid_render_leaves_nothing_and_its_rerun_completes() {
-    let (job, _) = plan("killed-job", &["--tiles", "1x1", "--samples", "256"]);
+    let (job, _) = plan("killed-job", &["--tiles", "1x1", "--samples", "576"]);
     let mut child = Command::new(env!("CARGO_BIN_EXE_whitted"))
         .args(["render", "--job", s(&job), "--task", "0", "-q"])
         .current_dir(common::repo())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(300));
+    std::thread::sleep(std::time::Duration::from_millis(200));
     child.kill().unwrap();
     let _ = child.wait();
     let files: Vec<_> = std::fs::read_dir(job.join("tiles")).unwrap().collect();

@@ -177,3 +177,30 @@ fn odd_but_valid_files_parse_the_same_or_go_to_tobj() {
         }
     }
 }
+
+#[test]
+fn texture_coordinates_reach_the_surface_point() {
+    use whitted::geometry::Ray;
+    use whitted::render::SurfacePoint;
+    use whitted::scene::{Scene, Shape};
+    let path = dir().join("uv.obj");
+    std::fs::write(
+        &path,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0.25 0.5\nvt 0.75 0.5\nvt 0.25 1\nf 1/1 2/2 3/3\n",
+    )
+    .unwrap();
+    let scene = Scene::load(&path).unwrap();
+    let Shape::Mesh(m) = &scene.objects[0].shape else {
+        panic!("a mesh")
+    };
+    assert!(m.has_uvs());
+    for b in whitted::accel::Backend::available() {
+        let accel = whitted::accel::build(&scene, b).unwrap();
+        // Through the triangle at barycentrics (0.5, 0.25): uv = 0.25 (0.25, 0.5) + 0.5 (0.75, 0.5) + 0.25 (0.25, 1).
+        let ray = Ray::new(glam::Vec3::new(0.5, 0.25, 1.0), -glam::Vec3::Z);
+        let hit = accel.intersect(&ray, 0.0, f32::INFINITY).unwrap();
+        let s = SurfacePoint::new(&scene, &ray, &hit);
+        let want = glam::Vec2::new(0.5, 0.625);
+        assert!((s.uv - want).length() < 1e-5, "{b}: {:?}", s.uv);
+    }
+}

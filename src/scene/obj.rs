@@ -130,10 +130,26 @@ pub fn load_with(
         } else {
             Vec::new()
         };
-        let (mesh, d) = Mesh::new(model.name, m.positions, normals, m.indices).map_err(|message| Error::Obj {
+        let uvs = m.texcoords;
+        let (mut mesh, d) = Mesh::new(model.name, m.positions, normals, m.indices).map_err(|message| Error::Obj {
             path: path.into(),
             message,
         })?;
+        // Texture coordinates per vertex, as tobj's single index gives them.
+        if !uvs.is_empty() && uvs.len() == 2 * mesh.vertex_count() {
+            if uvs.iter().all(|x| x.is_finite()) {
+                mesh = mesh.with_uvs(uvs).map_err(|message| Error::Obj {
+                    path: path.into(),
+                    message,
+                })?;
+            } else {
+                warnings.push(format!(
+                    "{}: mesh '{}' has a texture coordinate that is not a number; its vt are ignored",
+                    path.display(),
+                    mesh.name
+                ));
+            }
+        }
         dropped += d;
         if mesh.triangle_count() == 0 {
             continue;
