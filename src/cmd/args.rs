@@ -106,13 +106,20 @@ fn parse_frames(s: &str) -> Result<(u32, u32), String> {
 }
 
 fn parse_grid(s: &str) -> Result<(u32, u32), String> {
-    let (c, r) = s.split_once(['x', 'X']).ok_or_else(|| format!("'{s}' is not CxR"))?;
-    let c: u32 = c.trim().parse().map_err(|_| format!("bad column count in '{s}'"))?;
-    let r: u32 = r.trim().parse().map_err(|_| format!("bad row count in '{s}'"))?;
-    if c == 0 || r == 0 || c > 4096 || r > 4096 {
-        return Err(format!("tiles '{s}' must be between 1x1 and 4096x4096"));
+    parse_pair(s, ["CxR", "column count", "row count", "tiles"], 4096)
+}
+
+/// `AxB` with both between 1 and `max`; `names` are the form, the two values' names and what
+/// the pair is, for messages.
+fn parse_pair(s: &str, names: [&str; 4], max: u32) -> Result<(u32, u32), String> {
+    let [form, first, second, what] = names;
+    let (a, b) = s.split_once(['x', 'X']).ok_or_else(|| format!("'{s}' is not {form}"))?;
+    let a: u32 = a.trim().parse().map_err(|_| format!("bad {first} in '{s}'"))?;
+    let b: u32 = b.trim().parse().map_err(|_| format!("bad {second} in '{s}'"))?;
+    if a == 0 || b == 0 || a > max || b > max {
+        return Err(format!("{what} '{s}' must be between 1x1 and {max}x{max}"));
     }
-    Ok((c, r))
+    Ok((a, b))
 }
 
 #[derive(Args, Debug)]
@@ -159,13 +166,7 @@ pub struct BenchArgs {
 }
 
 fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("'{s}' is not WxH"))?;
-    let w: u32 = w.trim().parse().map_err(|_| format!("bad width in '{s}'"))?;
-    let h: u32 = h.trim().parse().map_err(|_| format!("bad height in '{s}'"))?;
-    if w == 0 || h == 0 || w > 16384 || h > 16384 {
-        return Err(format!("resolution '{s}' must be between 1x1 and 16384x16384"));
-    }
-    Ok((w, h))
+    parse_pair(s, ["WxH", "width", "height", "resolution"], 16384)
 }
 
 /// Four comma-separated values.

@@ -81,26 +81,32 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         .into());
     }
     let mut scene = Scene::load(&manifest.scene)?;
-    let settings = settings_of(&manifest)?;
-    let args = |tile: &Tile| RenderArgs {
+    // The first tile's arguments are checked as a render's would be; the job they make
+    // decides the structure, and the other tiles differ only in region and file.
+    let first_tile = todo[0];
+    let args = RenderArgs {
         input: Some(manifest.scene.clone()),
-        output: Some(job_dir.join(&tile.output)),
+        output: Some(job_dir.join(&first_tile.output)),
         threads: a.threads,
-        pixel_bounds: Some([tile.bounds.x0, tile.bounds.x1, tile.bounds.y0, tile.bounds.y1]),
+        pixel_bounds: Some([
+            first_tile.bounds.x0,
+            first_tile.bounds.x1,
+            first_tile.bounds.y0,
+            first_tile.bounds.y1,
+        ]),
         crop_window: None,
         frame: Some(task.frame),
         embree_quality: a.embree_quality,
         embree_compact: a.embree_compact,
-        settings: settings.clone(),
+        settings: settings_of(&manifest)?,
         job: None,
         task: None,
     };
-    // The first tile's job decides the structure; every tile shares the scene and settings.
-    let first = RenderJob::new(&manifest.scene, &args(todo[0]), &mut scene, log)?;
+    let first = RenderJob::new(&manifest.scene, &args, &mut scene, log)?;
     let accel = accel::build_with(&scene, first.backend, &first.build)?;
     let cancel = cancel_on_ctrl_c();
     for tile in &todo {
-        // Tiles differ only in their region and file (the manifest checked both).
+        // The manifest checked every tile's region and file.
         let job = RenderJob {
             bounds: Some(tile.bounds),
             output: job_dir.join(&tile.output),

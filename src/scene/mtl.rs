@@ -28,13 +28,20 @@ use std::path::Path;
 /// not UTF-8 is decoded lossily, and a `newmtl` without a name gets one.
 pub fn load_mtl(path: &Path) -> tobj::MTLLoadResult {
     let bytes = std::fs::read(path).map_err(|_| tobj::LoadError::OpenFileFailed)?;
-    let (materials, index, problems) = parse_mtl_checked(&String::from_utf8_lossy(&bytes));
+    let (materials, problems) = parse_mtl_checked(&String::from_utf8_lossy(&bytes));
     // tobj's callback has no room for warnings: they wait here for the OBJ loader.
     WARNINGS.with(|w| {
         w.borrow_mut()
             .extend(problems.into_iter().map(|p| format!("{}: {p}", path.display())))
     });
+    let index = name_index(&materials);
     Ok((materials, index))
+}
+
+/// Each material's index by name (a later `newmtl` of the same name wins, as in tobj), in
+/// whichever map type the caller (tobj's loader) wants.
+fn name_index<M: FromIterator<(String, usize)>>(materials: &[tobj::Material]) -> M {
+    materials.iter().enumerate().map(|(k, m)| (m.name.clone(), k)).collect()
 }
 
 thread_local! {
@@ -48,19 +55,15 @@ pub fn take_warnings() -> Vec<String> {
 
 /// See [`load_mtl`].
 #[cfg(test)]
-pub fn parse_mtl(text: &str) -> (Vec<tobj::Material>, <tobj::MTLLoadResult as ResultParts>::Map) {
-    let (materials, index, _) = parse_mtl_checked(text);
+pub fn parse_mtl(text: &str) -> (Vec<tobj::Material>, std::collections::HashMap<String, usize>) {
+    let (materials, _) = parse_mtl_checked(text);
+    let index = name_index(&materials);
     (materials, index)
 }
 
-type Parsed = (
-    Vec<tobj::Material>,
-    <tobj::MTLLoadResult as ResultParts>::Map,
-    Vec<String>,
-);
-
-/// [`parse_mtl`], and what it had to skip: one line for each kind of problem, at its first line.
-fn parse_mtl_checked(text: &str) -> Parsed {
+/// The materials of an MTL text, and what it had to skip: one line for each kind of problem, at
+/// its first line.
+fn parse_mtl_checked(text: &str) -> (Vec<tobj::Material>, Vec<String>) {
     let problems: std::cell::RefCell<Vec<(&'static str, String)>> = Default::default();
     let problem = |kind: &'static str, message: String| {
         let mut p = problems.borrow_mut();
@@ -69,7 +72,6 @@ fn parse_mtl_checked(text: &str) -> Parsed {
         }
     };
     let mut materials: Vec<tobj::Material> = Vec::new();
-    let mut index = <tobj::MTLLoadResult as ResultParts>::Map::default();
     let mut unnamed = 0;
     // `\` at a line's end continues it.
     let joined = text.replace("\\\r\n", " ").replace("\\\n", " ");
@@ -91,7 +93,6 @@ fn parse_mtl_checked(text: &str) -> Parsed {
             } else {
                 rest.to_string()
             };
-            index.insert(name.clone(), materials.len());
             materials.push(tobj::Material {
                 name,
                 ..Default::default()
@@ -156,17 +157,7 @@ fn parse_mtl_checked(text: &str) -> Parsed {
         }
     }
     let problems = problems.into_inner().into_iter().map(|(_, m)| m).collect();
-    (materials, index, problems)
-}
-
-/// Names the map type of an `MTLLoadResult`'s `Ok` (tobj's hash map).
-pub trait ResultParts {
-    /// The name-to-index map.
-    type Map: Default;
-}
-
-impl<M: Default> ResultParts for Result<(Vec<tobj::Material>, M), tobj::LoadError> {
-    type Map = M;
+    (materials, problems)
 }
 
 /// A colour statement's value: one number is grey, three (or more) are RGB, two are refused.
