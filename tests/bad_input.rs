@@ -80,7 +80,7 @@ fn broken_obj_files_are_refused_clearly() {
     refused(
         &write("truncated.obj", b"v 0 0 0\nv 1 0 0\nv 0 1"),
         &[],
-        "malformed vertex",
+        "line 3: v needs three numbers",
     );
     refused(
         &write("oob.obj", format!("{TRI}f 1 2 9\n").as_bytes()),
@@ -110,7 +110,7 @@ fn broken_obj_files_are_refused_clearly() {
     refused(
         &write("badface.obj", format!("{TRI}f 1 2 3\nf 1 2 x\n").as_bytes()),
         &[],
-        "malformed face",
+        "line 5: face corner 'x' is not an index",
     );
     let utf16: Vec<u8> = std::iter::once(0xFEFFu16)
         .chain(format!("{TRI}f 1 2 3\n").encode_utf16())

@@ -380,7 +380,7 @@ fn info_reports_counts_and_parser_speeds() {
         "copper",
         "memory",
         "tobj",
-        "fast",
+        "whitted",
     ] {
         assert!(out.contains(want), "missing '{want}' in {out}");
     }

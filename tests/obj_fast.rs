@@ -1,11 +1,12 @@
-//! The fast OBJ parser gives exactly tobj's models (names, positions, normals, indices,
-//! material ids) on every file in its subset, and declines everything else.
+//! The project's OBJ parser against tobj (the reference) wherever tobj is right: the same
+//! models, names, materials and triangles (each corner's position, normal and texture
+//! coordinate, bit for bit); and the grammar where whitted deliberately differs.
 
 mod common;
 
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
-use whitted::scene::obj::{parse_fast, parse_models, Parser};
+use whitted::scene::obj::{parse, ObjData, ObjModel, Parser};
 
 fn dir() -> PathBuf {
     let d = std::env::temp_dir().join(format!("whitted-fastobj-{}", std::process::id()));
@@ -13,44 +14,65 @@ fn dir() -> PathBuf {
     d
 }
 
-fn same_as_tobj(path: &Path) -> Result<(), String> {
-    let fast = parse_fast(path)
-        .map_err(|e| e.to_string())?
-        .ok_or("the fast parser declined")?;
-    let ((models, mtl), _) = parse_models(path, Parser::Tobj).map_err(|e| e.to_string())?;
-    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-    if fast.0.len() != models.len() {
-        return Err(format!("{} models vs tobj's {}", fast.0.len(), models.len()));
+/// A model's triangles as corner attribute bits (independent of vertex numbering).
+fn corners(m: &ObjModel) -> Vec<Vec<u32>> {
+    m.indices
+        .iter()
+        .map(|&i| {
+            let i = i as usize;
+            let mut c: Vec<u32> = m.positions[3 * i..3 * i + 3].iter().map(|x| x.to_bits()).collect();
+            if !m.normals.is_empty() {
+                c.extend(m.normals[3 * i..3 * i + 3].iter().map(|x| x.to_bits()));
+            }
+            if !m.uvs.is_empty() {
+                c.extend(m.uvs[2 * i..2 * i + 2].iter().map(|x| x.to_bits()));
+            }
+            c
+        })
+        .collect()
+}
+
+fn same_models(fast: &ObjData, tobj: &ObjData) -> Result<(), String> {
+    if fast.models.len() != tobj.models.len() {
+        return Err(format!(
+            "{} models vs tobj's {}: {:?} vs {:?}",
+            fast.models.len(),
+            tobj.models.len(),
+            fast.models.iter().map(|m| (&m.name, &m.material)).collect::<Vec<_>>(),
+            tobj.models.iter().map(|m| (&m.name, &m.material)).collect::<Vec<_>>()
+        ));
     }
-    for (a, b) in fast.0.iter().zip(&models) {
-        let same = a.name == b.name
-            && bits(&a.mesh.positions) == bits(&b.mesh.positions)
-            && bits(&a.mesh.normals) == bits(&b.mesh.normals)
-            && a.mesh.indices == b.mesh.indices
-            && a.mesh.material_id == b.mesh.material_id;
-        if !same {
+    for (a, b) in fast.models.iter().zip(&tobj.models) {
+        if a.name != b.name || a.material != b.material {
             return Err(format!(
-                "model '{}' differs: {} vs {} positions, {} vs {} normals, indices equal {}, materials {:?} vs {:?}",
+                "model {:?}/{:?} vs {:?}/{:?}",
+                a.name, a.material, b.name, b.material
+            ));
+        }
+        let (ca, cb) = (corners(a), corners(b));
+        if ca != cb {
+            let first = ca.iter().zip(&cb).position(|(x, y)| x != y);
+            return Err(format!(
+                "model '{}': {} vs {} corners, first difference at {first:?}",
                 a.name,
-                a.mesh.positions.len(),
-                b.mesh.positions.len(),
-                a.mesh.normals.len(),
-                b.mesh.normals.len(),
-                a.mesh.indices == b.mesh.indices,
-                a.mesh.material_id,
-                b.mesh.material_id
+                ca.len(),
+                cb.len()
             ));
         }
     }
-    let names = |m: &Result<Vec<tobj::Material>, tobj::LoadError>| {
-        m.as_ref()
-            .map(|v| v.iter().map(|x| x.name.clone()).collect::<Vec<_>>())
-            .ok()
-    };
-    if names(&fast.1) != names(&mtl) {
-        return Err(format!("materials differ: {:?} vs {:?}", names(&fast.1), names(&mtl)));
-    }
     Ok(())
+}
+
+fn same_as_tobj(path: &Path) -> Result<(), String> {
+    let fast = parse(path, Parser::Fast).map_err(|e| e.to_string())?;
+    let tobj = parse(path, Parser::Tobj).map_err(|e| e.to_string())?;
+    same_models(&fast, &tobj)
+}
+
+fn write(name: &str, text: &str) -> PathBuf {
+    let p = dir().join(name);
+    std::fs::write(&p, text).unwrap();
+    p
 }
 
 #[test]
@@ -62,65 +84,167 @@ fn the_repository_meshes_parse_the_same() {
 }
 
 #[test]
-fn files_outside_the_subset_are_declined() {
-    let d = dir();
+fn the_whole_grammar_parses_as_tobj_reads_it() {
+    let quad = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n";
+    let uvs = "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1 0\n";
     for (name, text) in [
-        ("vt.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n"),
-        ("negative.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\n"),
+        ("vt.obj", format!("{quad}{uvs}f 1/1 2/2 3/3\n")),
+        ("vtvn.obj", format!("{quad}{uvs}vn 0 0 1\nf 1/1/1 2/2/1 3/3/1 4/4/1\n")),
+        ("vn.obj", format!("{quad}vn 0 0 1\nf 1//1 2//1 3//1\n")),
         (
-            "polygon.obj",
-            "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 2 0\nf 1 2 3 4 5\n",
+            "negative.obj",
+            format!("{quad}{uvs}f -4/-4 -3/-3 -2/-2\nv 5 5 0\nf -5/1 -4/-1 -1/-2\n"),
         ),
-        ("colour.obj", "v 0 0 0 1 0 0\nv 1 0 0 1 0 0\nv 0 1 0 1 0 0\nf 1 2 3\n"),
-        ("bad.obj", "v 0 0 x\n"),
+        (
+            "pentagon.obj",
+            "v 0 0 0\nv 2 0 0\nv 3 1 0\nv 1 2 0\nv -1 1 0\nf 1 2 3 4 5\n".into(),
+        ),
+        ("colour.obj", format!("{}f 1 2 3\n", quad.replace('\n', " 1 0.5 0\n"))),
+        ("bom.obj", format!("\u{feff}{quad}f 1 2 3\n")),
+        ("nonewline.obj", format!("{quad}f 1 2 3")),
+        ("crlf.obj", format!("{quad}{uvs}f 1/1 2/2 3/3\n").replace('\n', "\r\n")),
+        ("long.obj", format!("{quad}# {}\nf 1 2 3\n", "x".repeat(200_000))),
+        ("vtab.obj", format!("{quad}f 1\u{b}2 3\n")),
+        (
+            "groups.obj",
+            format!("{quad}o a\nf 1 2 3\ng b c\nf 1 3 4\ng\nf 2 3 4\n"),
+        ),
     ] {
-        let p = d.join(name);
-        std::fs::write(&p, text).unwrap();
-        assert!(parse_fast(&p).unwrap().is_none(), "{name} should go to tobj");
+        let p = write(name, &text);
+        same_as_tobj(&p).unwrap_or_else(|e| panic!("{name}: {e}"));
     }
 }
 
-/// An OBJ in the subset: several objects and groups, materials, quads, normals shared or not.
+fn triangles(text: &str) -> (ObjData, Vec<[[f32; 3]; 3]>) {
+    let data = parse(&write("case.obj", text), Parser::Fast).unwrap();
+    let tris = data
+        .models
+        .iter()
+        .flat_map(|m| {
+            m.indices.chunks(3).map(|t| {
+                t.iter()
+                    .map(|&i| {
+                        let i = 3 * i as usize;
+                        [m.positions[i], m.positions[i + 1], m.positions[i + 2]]
+                    })
+                    .collect::<Vec<_>>()
+                    .try_into()
+                    .unwrap()
+            })
+        })
+        .collect();
+    (data, tris)
+}
+
+#[test]
+fn where_whitted_differs_from_tobj() {
+    // A concave polygon is ear-clipped: its triangles cover its area exactly (tobj's fan from
+    // the first corner covers the notch).
+    let (_, t) = triangles("v 0 0 0\nv 1 0.5 0\nv 2 0 0\nv 1 2 0\nf 1 2 3 4\n");
+    let area: f32 = t
+        .iter()
+        .map(|[a, b, c]| {
+            let (a, b, c) = (glam::Vec3::from(*a), glam::Vec3::from(*b), glam::Vec3::from(*c));
+            (b - a).cross(c - a).z / 2.0
+        })
+        .sum();
+    assert!((area - 1.5).abs() < 1e-6, "{t:?}");
+    // Indented statements are statements (tobj keeps "o " in the name).
+    let (d, _) = triangles("v 0 0 0\nv 1 0 0\nv 0 1 0\n  o indented name\n\tf 1 2 3\n");
+    assert_eq!(d.models[0].name, "indented name");
+    // `\` continues a line.
+    let (_, t) = triangles("v 0 0 0\nv 1 \\\n 0 0\nv 0 1 0\nf 1 2 \\\r\n 3\n");
+    assert_eq!(t, [[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]]);
+    // Unknown statements are skipped, one warning per kind with its first line.
+    let (d, t) = triangles("v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nl 2 3\ncurv 0 1 1 2\nf 1 2\nf 1 2 3\n");
+    assert_eq!(t.len(), 1);
+    assert_eq!(d.warnings.len(), 3, "{:?}", d.warnings);
+    assert!(
+        d.warnings[0].starts_with("line 4: 'l' skipped (and 1 more)"),
+        "{:?}",
+        d.warnings
+    );
+    assert!(d.warnings[1].starts_with("line 6: 'curv'"), "{:?}", d.warnings);
+    assert!(d.warnings[2].starts_with("line 7: a face of fewer"), "{:?}", d.warnings);
+}
+
+#[test]
+fn problems_name_their_line() {
+    for (text, want) in [
+        ("v 0 0 0\nv 1 0\n", "line 2: v needs three numbers"),
+        ("v 0 0 0\n\n\nvn 0 x 1\n", "line 4: vn: 'x' is not a number"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 0\n", "line 4: face corner '0' is 0"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1/1/1 2 3\n", "more than three parts"),
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n",
+            "line 4: face refers to vertex 4, but 3 vertices are defined",
+        ),
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\n",
+            "line 4: face refers to vertex -4",
+        ),
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/2 2/1 3/1\n",
+            "line 5: face refers to texture coordinate 2",
+        ),
+    ] {
+        let e = parse(&write("bad.obj", text), Parser::Fast).unwrap_err().to_string();
+        assert!(e.contains(want), "{text:?}: {e}");
+    }
+}
+
+/// An OBJ of every statement tobj reads correctly: objects, groups, materials, triangles and
+/// convex polygons with any corner form, relative indices, CRLF.
 fn obj_text() -> impl Strategy<Value = String> {
     let vertex = (-100i32..100, -100i32..100, -100i32..100)
         .prop_map(|(x, y, z)| (x as f32 * 0.37, y as f32 * 1.3e-3, z as f32 * 7.1));
     (
         prop::collection::vec(vertex, 3..40),
-        prop::collection::vec((0u8..8, any::<u32>(), any::<u32>(), any::<u32>(), any::<u32>()), 1..60),
+        prop::collection::vec((0u8..10, any::<u32>(), any::<u32>(), any::<u32>(), any::<u32>()), 1..60),
         any::<bool>(),
+        0u8..4,
         any::<bool>(),
     )
-        .prop_map(|(verts, ops, crlf, with_normals)| {
-            let n = verts.len() as u32;
+        .prop_map(|(verts, ops, crlf, form, relative)| {
+            let n = verts.len() as u32 + 8;
             let eol = if crlf { "\r\n" } else { "\n" };
             let mut s = format!("# generated{eol}mtllib test.mtl{eol}");
+            // A convex octagon first (vertices 1-8) for polygons, then the random vertices.
+            for k in 0..8 {
+                let a = k as f32 * std::f32::consts::TAU / 8.0;
+                s += &format!("v {} {} 5{eol}", a.cos(), a.sin());
+            }
             for (x, y, z) in &verts {
                 s += &format!("v {x} {y} {z}{eol}");
-                if with_normals {
-                    s += &format!("vn {} {} {}{eol}", y, z, x);
-                }
             }
+            for k in 0..n {
+                s += &format!("vn {} {} {}{eol}", k % 3, k % 5, 1 + k % 2);
+                s += &format!("vt {} {}{eol}", k as f32 / 7.0, k % 4);
+            }
+            let corner = |i: u32, j: u32| {
+                let (i, j) = if relative {
+                    (format!("-{}", n + 1 - i), format!("-{}", n + 1 - j))
+                } else {
+                    (i.to_string(), j.to_string())
+                };
+                match form {
+                    0 => i,
+                    1 => format!("{i}/{j}"),
+                    2 => format!("{i}//{j}"),
+                    _ => format!("{i}/{j}/{i}"),
+                }
+            };
             for (op, a, b, c, d) in ops {
                 let (a, b, c, d) = (a % n + 1, b % n + 1, c % n + 1, d % n + 1);
-                let corner = |i: u32, j: u32| {
-                    if with_normals {
-                        format!("{i}//{j}")
-                    } else {
-                        format!("{i}")
-                    }
-                };
                 match op {
                     0 => s += &format!("o part{a}{eol}"),
                     1 => s += &format!("g{eol}"),
-                    2 => s += &format!("usemtl {}{eol}", ["red", "blue", "nosuch"][(a % 3) as usize]),
+                    2 => s += &format!("usemtl {}{eol}", ["red", "blue"][(a % 2) as usize]),
                     3 => {
-                        s += &format!(
-                            "f {} {} {} {}{eol}",
-                            corner(a, a),
-                            corner(b, b),
-                            corner(c, c),
-                            corner(d, d)
-                        )
+                        let k = 4 + a % 5;
+                        let first = b % 8;
+                        let poly: Vec<String> = (0..k).map(|i| corner((first + i) % 8 + 1, d)).collect();
+                        s += &format!("f {}{eol}", poly.join(" "));
                     }
                     4 => s += &format!("f {} {} {}{eol}", corner(a, d), corner(b, c), corner(c, b)),
                     5 => s += &format!("s 1{eol}"),
@@ -135,45 +259,13 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
 
     #[test]
-    fn random_objs_in_the_subset_parse_exactly_like_tobj(text in obj_text()) {
+    fn random_objs_parse_exactly_like_tobj(text in obj_text()) {
         let d = dir();
         std::fs::write(d.join("test.mtl"), "newmtl red\nKd 1 0 0\nnewmtl blue\nKd 0 0 1\n").unwrap();
         let p = d.join("random.obj");
         std::fs::write(&p, &text).unwrap();
         if let Err(e) = same_as_tobj(&p) {
             return Err(TestCaseError::fail(format!("{e}\n{text}")));
-        }
-    }
-}
-
-#[test]
-fn odd_but_valid_files_parse_the_same_or_go_to_tobj() {
-    let d = dir();
-    std::fs::write(d.join("broken.mtl"), "newmtl\nKd a b c\n").unwrap();
-    let tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
-    for (name, text) in [
-        ("bom.obj", format!("\u{feff}{tri}f 1 2 3\n")),
-        ("nonewline.obj", format!("{tri}f 1 2 3")),
-        ("crlf.obj", format!("{tri}f 1 2 3\n").replace('\n', "\r\n")),
-        ("long.obj", format!("{tri}# {}\nf 1 2 3\n", "x".repeat(200_000))),
-        (
-            "degenerate.obj",
-            "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 4\n".to_string(),
-        ),
-        ("nomtl.obj", format!("mtllib missing.mtl\n{tri}usemtl x\nf 1 2 3\n")),
-        ("brokenmtl.obj", format!("mtllib broken.mtl\n{tri}usemtl x\nf 1 2 3\n")),
-        ("vtab.obj", format!("{tri}f 1\u{b}2 3\n")),
-        ("indented.obj", format!("{tri}  o indented name\nf 1 2 3\n")),
-        (
-            "quads.obj",
-            "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n".to_string(),
-        ),
-    ] {
-        let p = d.join(name);
-        std::fs::write(&p, text).unwrap();
-        match parse_fast(&p).unwrap() {
-            Some(_) => same_as_tobj(&p).unwrap_or_else(|e| panic!("{name}: {e}")),
-            None => println!("{name}: declined, tobj parses it"),
         }
     }
 }

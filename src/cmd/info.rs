@@ -7,7 +7,7 @@ use super::Exit;
 use std::time::Instant;
 use whitted::accel::Backend;
 use whitted::render::{memory, AovSet};
-use whitted::scene::obj::{parse_fast, parse_models, Parser};
+use whitted::scene::obj::{load_with, Parser};
 use whitted::scene::{Scene, Shape};
 
 pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
@@ -108,33 +108,37 @@ fn point(p: [f32; 3], extent: f32) -> String {
     format!("[{:.digits$}, {:.digits$}, {:.digits$}]", p[0], p[1], p[2])
 }
 
-/// The median of five parses each, alternating, the file in the page cache.
+/// The median of five whole loads (parse, checks, the meshes' arrays) with each parser,
+/// alternating, the file in the page cache.
 fn compare_parsers(input: &std::path::Path, file_bytes: u64) -> anyhow::Result<()> {
     let mb = file_bytes as f64 / 1e6;
     let once = |p: Parser| -> anyhow::Result<f64> {
         let t = Instant::now();
-        let r = parse_models(input, p)?;
+        let r = load_with(input, &mut Vec::new(), &mut Vec::new(), p)?;
         let secs = t.elapsed().as_secs_f64();
         drop(r);
         Ok(secs)
     };
-    let (mut tobj, mut auto) = (Vec::new(), Vec::new());
+    let (mut tobj, mut fast) = (Vec::new(), Vec::new());
     for _ in 0..5 {
         tobj.push(once(Parser::Tobj)?);
-        auto.push(once(Parser::Auto)?);
+        fast.push(once(Parser::Fast)?);
     }
     let median = |mut v: Vec<f64>| {
         v.sort_by(|a, b| a.total_cmp(b));
         v[v.len() / 2]
     };
-    let fast = parse_fast(input)?.is_some();
-    let (tobj_s, auto_s) = (median(tobj), median(auto));
+    let spread = |v: &[f64]| {
+        let (lo, hi) = v.iter().fold((f64::MAX, 0f64), |(lo, hi), &x| (lo.min(x), hi.max(x)));
+        format!("{:.0}-{:.0}", mb / hi, mb / lo)
+    };
+    let (ts, fs) = (spread(&tobj), spread(&fast));
+    let (tobj_s, fast_s) = (median(tobj), median(fast));
     println!(
-        "  parsers    tobj {:.0} MB/s, {} {:.0} MB/s: {:.1}x",
+        "  parsers    whole load, median of 5: tobj {:.0} MB/s ({ts}), whitted {:.0} MB/s ({fs}): {:.1}x",
         mb / tobj_s,
-        if fast { "fast" } else { "fast (declined: tobj)" },
-        mb / auto_s,
-        tobj_s / auto_s
+        mb / fast_s,
+        tobj_s / fast_s
     );
     Ok(())
 }

@@ -34,7 +34,8 @@ impl Mesh {
         if !positions.len().is_multiple_of(3) || !indices.len().is_multiple_of(3) || !normals.len().is_multiple_of(3) {
             return Err(format!("mesh '{name}': array lengths are not multiples of 3"));
         }
-        if let Some(i) = positions.par_iter().position_first(|x| !x.is_finite()) {
+        if positions.par_chunks(1 << 16).any(|c| c.iter().any(|x| !x.is_finite())) {
+            let i = positions.iter().position(|x| !x.is_finite()).unwrap_or(0);
             return Err(format!(
                 "mesh '{name}': vertex {} has a non-finite coordinate",
                 i / 3 + 1
@@ -43,11 +44,6 @@ impl Mesh {
         let n = (positions.len() / 3) as u64;
         if !normals.is_empty() && normals.len() as u64 != 3 * n {
             return Err(format!("mesh '{name}': {} normals for {n} vertices", normals.len() / 3));
-        }
-        if let Some(bad) = indices.par_iter().find_any(|&&i| i as u64 >= n) {
-            return Err(format!(
-                "mesh '{name}': vertex index {bad} out of range (mesh has {n} vertices)"
-            ));
         }
         positions.reserve_exact(1);
         positions.push(0.0);
@@ -58,24 +54,60 @@ impl Mesh {
             uvs: Vec::new(),
             indices,
         };
-        let before = mesh.triangle_count();
-        // The area test in parallel; the compaction (rare, cheap) in place.
-        let proper: Vec<bool> = (0..before).into_par_iter().map(|t| mesh.is_proper(t)).collect();
-        let mut kept = 0;
-        for (t, _) in proper.iter().enumerate().filter(|(_, &ok)| ok) {
-            mesh.indices.copy_within(3 * t..3 * t + 3, 3 * kept);
-            kept += 1;
+        // One parallel pass: every index in range (else `OUT`), and which triangles have area.
+        const OUT: u8 = 2;
+        let status: Vec<u8> = mesh
+            .indices
+            .par_chunks_exact(3)
+            .map(|t| {
+                if t.iter().any(|&i| i as u64 >= n) {
+                    OUT
+                } else {
+                    u8::from(mesh.is_proper_tri([t[0], t[1], t[2]]))
+                }
+            })
+            .collect();
+        if let Some(t) = memchr::memchr(OUT, &status) {
+            let bad = mesh.tri(t as u32).into_iter().find(|&i| i as u64 >= n).unwrap_or(0);
+            return Err(format!(
+                "mesh '{}': vertex index {bad} out of range (mesh has {n} vertices)",
+                mesh.name
+            ));
         }
-        mesh.indices.truncate(3 * kept);
-        mesh.indices.shrink_to_fit();
-        if !mesh.normals.iter().all(|n| n.is_finite()) {
+        let before = mesh.triangle_count();
+        let kept = if memchr::memchr(0, &status).is_none() {
+            before
+        } else {
+            let first = memchr::memchr(0, &status).unwrap_or(before);
+            let mut kept = first;
+            let idx = &mut mesh.indices;
+            for t in first..before {
+                if status[t] == 1 {
+                    (idx[3 * kept], idx[3 * kept + 1], idx[3 * kept + 2]) =
+                        (idx[3 * t], idx[3 * t + 1], idx[3 * t + 2]);
+                    kept += 1;
+                }
+            }
+            mesh.indices.truncate(3 * kept);
+            // Give the memory back only when it is worth a copy.
+            if kept < before - before / 16 {
+                mesh.indices.shrink_to_fit();
+            }
+            kept
+        };
+        if !mesh
+            .normals
+            .par_chunks(1 << 16)
+            .all(|c| c.iter().all(|n| n.is_finite()))
+        {
             mesh.normals = Vec::new();
         }
         Ok((mesh, before - kept))
     }
 
-    fn is_proper(&self, prim: usize) -> bool {
-        let [a, b, c] = self.triangle(prim as u32);
+    #[inline]
+    fn is_proper_tri(&self, [a, b, c]: [u32; 3]) -> bool {
+        let [a, b, c] = [a, b, c].map(|i| self.vertex(i));
         (b - a).cross(c - a).length_squared() > 0.0
     }
 

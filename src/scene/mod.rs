@@ -5,7 +5,6 @@
 mod animation;
 mod camera;
 mod description;
-mod fast_obj;
 mod light;
 mod material;
 mod mesh;

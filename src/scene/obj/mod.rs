@@ -1,0 +1,422 @@
+//! OBJ loading: the project's parallel parser (the whole grammar: `v`, `vt`, `vn`, faces in
+//! all four corner forms with relative indices and polygons of any size, `o`, `g`, `s`,
+//! `usemtl`, several `mtllib`s, `\` continuations, CRLF), MTL libraries through the project's
+//! MTL parser, and tobj as the reference it is checked against. Where whitted deliberately
+//! differs from tobj: concave polygons are ear-clipped (tobj fans them, covering the notch);
+//! `\` continues a line; `vt` may have one value; `usemtl` of a name no library defines is a
+//! model cut with a warning (tobj silently merges it with its neighbours); statements tobj
+//! rejects (`l` with texture indices, free-form curves) are skipped with a warning.
+
+mod assemble;
+mod number;
+mod parse;
+mod reference;
+mod triangulate;
+
+use super::{Material, Mesh};
+use crate::error::{Error, Result};
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// One model of an OBJ file (an `o`/`g` with one material), single-indexed: vertex `i` has
+/// position `positions[3i..]`, normal `normals[3i..]` and texture coordinates `uvs[2i..]`
+/// (either may be empty), in first-use order of the file's (v, vt, vn) triples.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ObjModel {
+    /// The `o` or `g` name (`unnamed_object` before any).
+    pub name: String,
+    /// The `usemtl` name in force.
+    pub material: Option<String>,
+    /// Flat `xyz`.
+    pub positions: Vec<f32>,
+    /// Flat `xyz`, or empty.
+    pub normals: Vec<f32>,
+    /// Flat `uv`, or empty.
+    pub uvs: Vec<f32>,
+    /// Triangles, three vertex numbers each.
+    pub indices: Vec<u32>,
+}
+
+/// A parsed OBJ file.
+#[derive(Clone, Debug, Default)]
+pub struct ObjData {
+    /// Its models, in file order.
+    pub models: Vec<ObjModel>,
+    /// The `mtllib` statements' text, in file order.
+    pub mtllibs: Vec<String>,
+    /// What was skipped, with line numbers.
+    pub warnings: Vec<String>,
+}
+
+/// A mesh from an OBJ with the index of its material in the list passed to [`load`]
+/// (`None`: the file gave it none).
+pub struct LoadedMesh {
+    /// The mesh.
+    pub mesh: Mesh,
+    /// Its MTL material, as an index into the scene's materials.
+    pub material: Option<u32>,
+}
+
+/// Which OBJ parser to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Parser {
+    /// The project's parallel parser.
+    Fast,
+    /// tobj only (the reference).
+    Tobj,
+}
+
+/// Loads every object of an OBJ file. MTL materials are appended to `materials`; problems that
+/// do not stop the render are pushed to `warnings`.
+pub fn load(path: &Path, materials: &mut Vec<Material>, warnings: &mut Vec<String>) -> Result<Vec<LoadedMesh>> {
+    load_with(path, materials, warnings, Parser::Fast)
+}
+
+/// Reads and parses an OBJ file with the chosen parser.
+pub fn parse(path: &Path, parser: Parser) -> Result<ObjData> {
+    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    if meta.is_dir() {
+        return Err(obj_error(path, "is a directory, not an OBJ file"));
+    }
+    match parser {
+        Parser::Fast => parse_fast(path),
+        Parser::Tobj => reference::parse(path),
+    }
+}
+
+fn obj_error(path: &Path, message: impl Into<String>) -> Error {
+    Error::Obj {
+        path: path.into(),
+        message: message.into(),
+    }
+}
+
+/// Whether a line starts at `p` in `text`, which begins at file offset `offset` (the file's
+/// text begins at `origin`, past any byte-order mark; a `\` before the line end continues the
+/// previous line, so no line starts after it).
+fn line_starts_at(text: &[u8], offset: usize, origin: usize, p: usize) -> bool {
+    if p + offset == origin {
+        return true;
+    }
+    let before = |k: usize| (p >= k).then(|| text[p - k]);
+    before(1) == Some(b'\n') && before(2) != Some(b'\\') && !(before(2) == Some(b'\r') && before(3) == Some(b'\\'))
+}
+
+/// Bytes each parallel task reads and parses (enough to make a task's set-up cheap, few
+/// enough that pieces parsed in parallel stay in cache).
+const PIECE: u64 = 4 << 20;
+
+/// Reads and parses the file in pieces on all cores, each task reading its own piece (reading
+/// from the page cache is a copy, which one core does at half the speed of two; and a piece
+/// parsed as soon as it is read is still in cache). A piece holds the statements that start in
+/// its nominal range, reading on past its end to finish the last one.
+fn read_chunks(path: &Path, piece: u64) -> Result<Vec<parse::Chunk>> {
+    use std::cell::RefCell;
+    let io = |e| Error::io(path, e);
+    let file = std::fs::File::open(path).map_err(io)?;
+    let len = file.metadata().map_err(io)?.len();
+    let mut head = [0u8; 3];
+    let n = read_at(&file, &mut head, 0).map_err(io)?;
+    let bom = match &head[..n] {
+        [0xEF, 0xBB, 0xBF] => 3,
+        [0xFF, 0xFE, ..] | [0xFE, 0xFF, ..] => {
+            return Err(obj_error(path, "is UTF-16 encoded; OBJ files must be UTF-8 (or ASCII)"))
+        }
+        _ => 0,
+    };
+    thread_local! {
+        static BUF: RefCell<Vec<u8>> = const { RefCell::new(Vec::new()) };
+    }
+    let pieces = len.div_ceil(piece).max(1);
+    (0..pieces)
+        .into_par_iter()
+        .map(|k| {
+            BUF.with(|buf| -> std::io::Result<parse::Chunk> {
+                let mut buf = buf.borrow_mut();
+                // Three bytes before the piece, to see whether a line starts at its first byte.
+                let nominal_start = (k * piece).max(bom);
+                let nominal_end = ((k + 1) * piece).min(len);
+                if nominal_start >= nominal_end {
+                    return Ok(parse::Chunk::default());
+                }
+                let from = nominal_start.saturating_sub(3).max(bom);
+                let mut want = (nominal_end - from) as usize + (64 << 10);
+                loop {
+                    buf.resize(want, 0);
+                    let got = read_at(&file, &mut buf[..], from)?;
+                    let text = &buf[..got];
+                    let offset = from as usize;
+                    let lead = (nominal_start - from) as usize;
+                    let start = (lead..=text.len())
+                        .find(|&p| line_starts_at(text, offset, bom as usize, p))
+                        .unwrap_or(text.len());
+                    let tail = (nominal_end - from) as usize;
+                    let end = if from + got as u64 >= len {
+                        // The file's end: every statement left is this piece's (when one starts
+                        // in its range).
+                        (tail.min(text.len())..=text.len())
+                            .find(|&p| p == text.len() || line_starts_at(text, offset, bom as usize, p))
+                            .unwrap_or(text.len())
+                    } else {
+                        match (tail..text.len()).find(|&p| line_starts_at(text, offset, bom as usize, p)) {
+                            Some(e) => e,
+                            None => {
+                                want *= 2; // a long last statement: read further
+                                continue;
+                            }
+                        }
+                    };
+                    let start = start.min(end);
+                    return Ok(parse::parse_chunk(&text[start..end]));
+                }
+            })
+        })
+        .collect::<std::io::Result<Vec<_>>>()
+        .map_err(io)
+}
+
+/// Reads at `offset` until `buf` is full or the file ends; the bytes read.
+fn read_at(file: &std::fs::File, buf: &mut [u8], offset: u64) -> std::io::Result<usize> {
+    #[cfg(unix)]
+    use std::os::unix::fs::FileExt;
+    #[cfg(windows)]
+    use std::os::windows::fs::FileExt;
+    let mut n = 0;
+    while n < buf.len() {
+        #[cfg(unix)]
+        let r = file.read_at(&mut buf[n..], offset + n as u64);
+        #[cfg(windows)]
+        let r = file.seek_read(&mut buf[n..], offset + n as u64);
+        match r {
+            Ok(0) => break,
+            Ok(k) => n += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(n)
+}
+
+fn parse_fast(path: &Path) -> Result<ObjData> {
+    let chunks = read_chunks(path, PIECE)?;
+    assemble::assemble(chunks).map_err(|p| match p {
+        assemble::Problem::Line(line, message) => obj_error(path, format!("line {line}: {message}")),
+        assemble::Problem::IndexOutOfRange => {
+            let text = std::fs::read(path).unwrap_or_default();
+            obj_error(
+                path,
+                bad_face_line(&text).unwrap_or_else(|| "a face refers to an element that does not exist".into()),
+            )
+        }
+    })
+}
+
+/// As [`load`], with a choice of parser.
+pub fn load_with(
+    path: &Path,
+    materials: &mut Vec<Material>,
+    warnings: &mut Vec<String>,
+    parser: Parser,
+) -> Result<Vec<LoadedMesh>> {
+    let data = parse(path, parser)?;
+    let shown = path.display();
+    warnings.extend(data.warnings.iter().map(|w| format!("{shown}: {w}")));
+    let by_name = load_libraries(path, &data.mtllibs, materials, warnings);
+    let mut unknown: Vec<&str> = Vec::new();
+    let mut material_of = Vec::with_capacity(data.models.len());
+    for model in &data.models {
+        let found = model.material.as_deref().and_then(|name| {
+            let found = by_name.get(name).copied();
+            if found.is_none() && !unknown.contains(&name) {
+                unknown.push(name);
+            }
+            found
+        });
+        material_of.push(found);
+    }
+    for name in unknown {
+        warnings.push(format!(
+            "{shown}: usemtl '{name}' is not defined by any material library; its faces use the default material"
+        ));
+    }
+    let meshes: Vec<Result<(LoadedMesh, usize, Option<String>)>> = data
+        .models
+        .into_par_iter()
+        .zip(material_of)
+        .map(|(m, material)| {
+            let bad = |message| obj_error(path, message);
+            let (mut mesh, dropped) = Mesh::new(m.name, m.positions, m.normals, m.indices).map_err(bad)?;
+            let mut warning = None;
+            if !m.uvs.is_empty() {
+                if m.uvs.par_iter().all(|x| x.is_finite()) {
+                    mesh = mesh.with_uvs(m.uvs).map_err(bad)?;
+                } else {
+                    warning = Some(format!(
+                        "{shown}: object '{}' has a texture coordinate that is not a number; its vt are ignored",
+                        mesh.name
+                    ));
+                }
+            }
+            Ok((LoadedMesh { mesh, material }, dropped, warning))
+        })
+        .collect();
+    let mut loaded = Vec::with_capacity(meshes.len());
+    let mut dropped = 0;
+    for m in meshes {
+        let (m, d, w) = m?;
+        dropped += d;
+        warnings.extend(w);
+        if m.mesh.triangle_count() > 0 {
+            loaded.push(m);
+        }
+    }
+    if dropped > 0 {
+        warnings.push(format!("{shown}: skipped {dropped} degenerate (zero-area) faces"));
+    }
+    if loaded.is_empty() {
+        return Err(obj_error(
+            path,
+            "no triangles to render (the file has no faces, or only points and lines)",
+        ));
+    }
+    Ok(loaded)
+}
+
+/// The MTL files an `mtllib` statement names: the whole rest of the line if that is a file
+/// (a name with spaces), else each word.
+fn library_files(dir: &Path, statement: &str) -> Vec<PathBuf> {
+    let whole = dir.join(statement.replace('\\', "/"));
+    if whole.is_file() {
+        return vec![whole];
+    }
+    statement
+        .split_whitespace()
+        .map(|w| dir.join(w.replace('\\', "/")))
+        .collect()
+}
+
+/// Loads the OBJ's material libraries into `materials` (a material already there, from the
+/// same library loaded for another mesh, is shared) and gives each name's scene index (the
+/// first library to define a name wins).
+fn load_libraries(
+    path: &Path,
+    mtllibs: &[String],
+    materials: &mut Vec<Material>,
+    warnings: &mut Vec<String>,
+) -> HashMap<String, u32> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let mut by_name = HashMap::new();
+    let mut textured = 0;
+    for statement in mtllibs {
+        if statement.is_empty() {
+            warnings.push(format!("{}: mtllib without a file name (skipped)", path.display()));
+            continue;
+        }
+        for file in library_files(dir, statement) {
+            let Ok((mtls, _)) = super::mtl::load_mtl(&file) else {
+                let why = if file.is_dir() {
+                    "is a folder"
+                } else {
+                    "cannot be opened"
+                };
+                warnings.push(format!(
+                    "{}: material library {} {why}; its materials are the default material",
+                    path.display(),
+                    file.display()
+                ));
+                continue;
+            };
+            warnings.extend(super::mtl::take_warnings());
+            textured += mtls
+                .iter()
+                .filter(|m| m.diffuse_texture.is_some() || m.ambient_texture.is_some())
+                .count();
+            for m in &mtls {
+                let material = super::mtl::from_mtl(m);
+                let k = match materials.iter().position(|e| *e == material) {
+                    Some(k) => k,
+                    None => {
+                        materials.push(material);
+                        materials.len() - 1
+                    }
+                };
+                by_name.entry(m.name.clone()).or_insert(k as u32);
+            }
+        }
+    }
+    if textured > 0 {
+        warnings.push(format!(
+            "{}: texture maps (map_Kd, map_Ka) of {textured} material(s) are not applied; they keep their constant colours",
+            path.display()
+        ));
+    }
+    by_name
+}
+
+/// The first face line whose vertex, texture or normal index is out of range, described with
+/// its line number (relative indices counted back from the elements read so far).
+fn bad_face_line(text: &[u8]) -> Option<String> {
+    let text = String::from_utf8_lossy(text);
+    let (mut v, mut vt, mut vn) = (0i64, 0i64, 0i64);
+    for (k, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => v += 1,
+            Some("vt") => vt += 1,
+            Some("vn") => vn += 1,
+            Some("f") => {
+                let kinds = [
+                    (v, "vertex", "vertices"),
+                    (vt, "texture coordinate", "texture coordinates"),
+                    (vn, "normal", "normals"),
+                ];
+                for corner in words {
+                    for (part, (count, one, many)) in corner.split('/').zip(kinds) {
+                        let Ok(n) = part.parse::<i64>() else { continue };
+                        let resolved = if n < 0 { count + n + 1 } else { n };
+                        if resolved < 1 || resolved > count {
+                            let defined = if count == 1 {
+                                format!("1 {one} is")
+                            } else {
+                                format!("{count} {many} are")
+                            };
+                            return Some(format!(
+                                "line {}: face refers to {one} {n}, but {defined} defined by then",
+                                k + 1
+                            ));
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pieces_of_any_size_parse_as_one() {
+        let text = "\u{feff}v 0 0 0\r\nv 1 \\\n 0 0\nv 0 1 0\\\r\n\nvt 0 0\no a b\nf 1/1 2/1 \\\n\\\n 3/1\n# c\\\nf 1 2 3\ng\nf -3 -2 -1";
+        let dir = std::env::temp_dir().join(format!("whitted-pieces-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("p.obj");
+        std::fs::write(&path, text).unwrap();
+        let whole = match assemble::assemble(read_chunks(&path, 1 << 20).unwrap()) {
+            Ok(d) => d,
+            Err(assemble::Problem::Line(l, m)) => panic!("line {l}: {m}"),
+            Err(_) => panic!("index out of range"),
+        };
+        assert_eq!(whole.models.len(), 2);
+        assert_eq!(whole.models[0].indices.len(), 3);
+        for piece in 1..text.len() as u64 + 2 {
+            let data = assemble::assemble(read_chunks(&path, piece).unwrap()).ok().unwrap();
+            assert_eq!(data.models, whole.models, "pieces of {piece} bytes");
+        }
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+}

@@ -1,0 +1,227 @@
+//! The numbers of an OBJ line: floats exactly as `str::parse::<f32>` reads them (correctly
+//! rounded), fast for the plain decimals exporters write, and face indices.
+
+/// Exact powers of ten in f64 (10^22 is the last one a 53-bit mantissa holds).
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20,
+    1e21, 1e22,
+];
+
+/// A float, bit for bit what `str::parse::<f32>` gives. See [`float_at`].
+#[cfg(test)]
+fn float(tok: &[u8]) -> Option<f32> {
+    let mut i = 0;
+    let x = float_at(tok, &mut i)?;
+    (i == tok.len()).then_some(x)
+}
+
+/// The float starting at `s[*i]` and running to the next whitespace (or the end), advancing
+/// `*i` past it. Plain decimals (`-12.345678`) whose digits fit 2^53 take Clinger's fast path,
+/// in one pass: mantissa and power of ten are exact in f64, so their quotient is correctly
+/// rounded to f64; rounding that to f32 is correct unless the f64 lands exactly halfway
+/// between two f32s (then, and for anything else, the full parser decides).
+#[inline(always)]
+pub fn float_at(s: &[u8], i: &mut usize) -> Option<f32> {
+    let start = *i;
+    let mut j = start;
+    let neg = s.get(j) == Some(&b'-');
+    j += neg as usize;
+    let mut m: u64 = 0;
+    let mut n_digits = 0;
+    while let Some(&b) = s.get(j) {
+        let d = b.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        m = m.wrapping_mul(10).wrapping_add(d as u64);
+        n_digits += 1;
+        j += 1;
+    }
+    let mut frac = 0;
+    if s.get(j) == Some(&b'.') {
+        j += 1;
+        while let Some(&b) = s.get(j) {
+            let d = b.wrapping_sub(b'0');
+            if d > 9 {
+                break;
+            }
+            m = m.wrapping_mul(10).wrapping_add(d as u64);
+            frac += 1;
+            j += 1;
+        }
+    }
+    let ends = s.get(j).is_none_or(|&b| super::parse::is_space(b));
+    if ends && n_digits + frac > 0 && n_digits + frac <= 15 && frac < POW10.len() {
+        // (m < 2^50 here: the signed conversion is one instruction, the unsigned one several.)
+        let q = m as i64 as f64 / POW10[frac];
+        // Halfway between two f32s: the 29 bits below an f32's mantissa are 1 and then zeros.
+        if q.to_bits() & ((1u64 << 29) - 1) != 1 << 28 {
+            *i = j;
+            let f = q as f32;
+            return Some(if neg { -f } else { f });
+        }
+    }
+    while s.get(j).is_some_and(|&b| !super::parse::is_space(b)) {
+        j += 1;
+    }
+    *i = j;
+    slow(&s[start..j])
+}
+
+#[cold]
+fn slow(tok: &[u8]) -> Option<f32> {
+    std::str::from_utf8(tok).ok()?.parse::<f32>().ok()
+}
+
+/// Relative (negative) indices are stored as this bit plus the index counted from
+/// `RELATIVE_BIAS` below the chunk's own count, and resolved once the chunks are merged.
+pub const RELATIVE: u32 = 1 << 31;
+/// See [`RELATIVE`].
+pub const RELATIVE_BIAS: i64 = 1 << 30;
+/// A corner without this attribute.
+pub const MISSING: u32 = u32::MAX;
+
+/// A face index (`1`-based, or negative: counted back from the last element read, where
+/// `count` elements of its kind precede it in the chunk) as a stored index.
+#[cfg(test)]
+fn index(tok: &[u8], count: usize) -> Result<u32, &'static str> {
+    let mut i = 0;
+    let x = index_at(tok, &mut i, count)?;
+    if i != tok.len() {
+        return Err("is not an index");
+    }
+    Ok(x)
+}
+
+/// The index starting at `s[*i]` (digits with an optional sign), advancing `*i` past it.
+#[inline(always)]
+pub fn index_at(s: &[u8], i: &mut usize, count: usize) -> Result<u32, &'static str> {
+    let mut j = *i;
+    let neg = match s.get(j) {
+        Some(b'-') => true,
+        Some(b'+') => false,
+        _ => {
+            j = j.wrapping_sub(1);
+            false
+        }
+    };
+    j = j.wrapping_add(1);
+    let first = j;
+    let mut x: u64 = 0;
+    while let Some(&b) = s.get(j) {
+        let d = b.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        x = x * 10 + d as u64;
+        j += 1;
+        if j - first > 10 {
+            return Err("is out of range");
+        }
+    }
+    if j == first {
+        return Err("is not an index");
+    }
+    *i = j;
+    if x == 0 {
+        return Err("is 0 (OBJ indices start at 1)");
+    }
+    if neg {
+        let local = count as i64 - x as i64 + RELATIVE_BIAS;
+        if !(0..RELATIVE_BIAS * 2 - 1).contains(&local) {
+            return Err("is out of range");
+        }
+        Ok(RELATIVE | local as u32)
+    } else if x > RELATIVE as u64 {
+        Err("is out of range")
+    } else {
+        Ok((x - 1) as u32)
+    }
+}
+
+/// A stored index as a 0-based one, given the elements of its kind before the chunk (`base`)
+/// and in the whole file (`total`); `None` when out of range.
+#[inline(always)]
+pub fn resolve(i: u32, base: usize, total: usize) -> Option<u32> {
+    let abs = if i & RELATIVE == 0 {
+        i as i64
+    } else {
+        base as i64 + (i & !RELATIVE) as i64 - RELATIVE_BIAS
+    };
+    (0..total as i64).contains(&abs).then_some(abs as u32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn float_is_std_parse_bit_for_bit() {
+        let mut cases: Vec<String> = [
+            "0",
+            "-0",
+            "1",
+            "-1.5",
+            ".5",
+            "5.",
+            "0.1",
+            "3.14159",
+            "-1.02095",
+            "16777216",
+            "16777217",
+            "1234567.8",
+            "0.0000001",
+            "1e5",
+            "1E-3",
+            "nan",
+            "inf",
+            "-inf",
+            "+2",
+            "12345678901",
+            "-12.345678",
+            "0.000000000000001",
+            "1.00000005960464477539",
+            "16777217.0",
+            "33554434.0",
+            "0.30000001192092896",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        let mut x: u64 = 1;
+        for _ in 0..200_000 {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let digits = (x >> 20) % 10u64.pow(1 + ((x >> 8) % 16) as u32);
+            let dot = ((x >> 4) % 17) as usize;
+            let mut s = digits.to_string();
+            if dot < s.len() {
+                s.insert(s.len() - dot, '.');
+            }
+            if x & 1 == 0 {
+                s.insert(0, '-');
+            }
+            cases.push(s);
+        }
+        // Halfway cases: f32 midpoints written out exactly.
+        for m in [1u32, 3, 12345, 8388607] {
+            let mid = (f32::from_bits(0x3f80_0000 + m) as f64 + f32::from_bits(0x3f80_0001 + m) as f64) / 2.0;
+            cases.push(format!("{mid:.15}"));
+        }
+        for c in cases {
+            let want = c.parse::<f32>().ok().map(f32::to_bits);
+            assert_eq!(float(c.as_bytes()).map(f32::to_bits), want, "{c}");
+        }
+    }
+
+    #[test]
+    fn indices_absolute_and_relative() {
+        assert_eq!(index(b"1", 0), Ok(0));
+        assert_eq!(resolve(index(b"-1", 5).unwrap(), 10, 100), Some(14));
+        assert_eq!(resolve(index(b"-6", 5).unwrap(), 0, 100), None);
+        assert_eq!(resolve(index(b"-6", 5).unwrap(), 1, 100), Some(0));
+        assert!(index(b"0", 0).is_err());
+        assert!(index(b"12a", 0).is_err());
+        assert!(index(b"99999999999", 0).is_err());
+        assert_eq!(resolve(index(b"7", 0).unwrap(), 0, 6), None);
+    }
+}

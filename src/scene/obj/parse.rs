@@ -1,0 +1,369 @@
+//! One chunk of an OBJ file (a run of whole lines) read into its elements, faces and state
+//! changes. Chunks are parsed in parallel and merged in file order by `assemble`; relative
+//! indices stay relative to the chunk until then (see `number::RELATIVE`).
+
+use super::number::{float_at, index_at, MISSING};
+
+/// A face corner: stored position, texture-coordinate and normal indices (`MISSING` if absent).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Corner {
+    /// Position.
+    pub v: u32,
+    /// Texture coordinate.
+    pub t: u32,
+    /// Normal.
+    pub n: u32,
+}
+
+/// A statement that changes the model being built.
+pub enum Marker {
+    /// `o` or `g`: a new model name.
+    Name(String),
+    /// `usemtl`.
+    UseMtl(String),
+    /// `mtllib`: the rest of the line (one name with spaces, or several names).
+    MtlLib(String),
+}
+
+/// A marker and how many triangles and polygons of its chunk precede it.
+pub struct Mark {
+    pub tris_before: usize,
+    pub polys_before: usize,
+    pub marker: Marker,
+}
+
+/// A face of more than three corners: `len` corners from `start` in `poly_corners`, coming
+/// after `tris_before` of the chunk's triangles.
+#[derive(Clone, Copy)]
+pub struct Poly {
+    pub tris_before: usize,
+    pub start: usize,
+    pub len: usize,
+}
+
+/// Statements skipped, by keyword: how many and where the first was.
+pub struct Skipped {
+    pub keyword: String,
+    pub count: usize,
+    pub first_line: usize,
+}
+
+/// What a chunk holds. Line numbers are the chunk's own (1-based).
+#[derive(Default)]
+pub struct Chunk {
+    pub pos: Vec<f32>,
+    pub uv: Vec<f32>,
+    pub nrm: Vec<f32>,
+    pub tris: Vec<[Corner; 3]>,
+    pub polys: Vec<Poly>,
+    pub poly_corners: Vec<Corner>,
+    pub marks: Vec<Mark>,
+    /// Lines read (every chunk but the last ends at a line end, so this is its line count).
+    pub lines: usize,
+    /// The first problem that stops the load, and its line.
+    pub error: Option<(usize, String)>,
+    pub skipped: Vec<Skipped>,
+    /// Faces of fewer than three corners: how many, and the first one's line.
+    pub short_faces: Option<(usize, usize)>,
+    scratch: Vec<Corner>,
+}
+
+/// ASCII whitespace including the vertical tab (what `char::is_whitespace` says for ASCII).
+#[inline(always)]
+pub fn is_space(b: u8) -> bool {
+    b == b' ' || (b'\t'..=b'\r').contains(&b)
+}
+
+/// The next whitespace-separated word of `s`, advancing `s` past it.
+#[inline(always)]
+fn next_word<'a>(s: &mut &'a [u8]) -> Option<&'a [u8]> {
+    let mut i = 0;
+    while i < s.len() && is_space(s[i]) {
+        i += 1;
+    }
+    if i == s.len() {
+        *s = &[];
+        return None;
+    }
+    let mut j = i + 1;
+    while j < s.len() && !is_space(s[j]) {
+        j += 1;
+    }
+    let w = &s[i..j];
+    *s = &s[j..];
+    Some(w)
+}
+
+/// The word starting at `s[start]`.
+fn word_at(s: &[u8], start: usize) -> &[u8] {
+    let end = s[start..]
+        .iter()
+        .position(|&b| is_space(b))
+        .map_or(s.len(), |k| start + k);
+    &s[start..end]
+}
+
+fn trim(s: &[u8]) -> &[u8] {
+    let a = s.iter().position(|&b| !is_space(b)).unwrap_or(s.len());
+    let b = s.iter().rposition(|&b| !is_space(b)).map_or(a, |i| i + 1);
+    &s[a..b]
+}
+
+fn text(s: &[u8]) -> String {
+    String::from_utf8_lossy(trim(s)).into_owned()
+}
+
+fn shown(s: &[u8]) -> String {
+    let t = text(s);
+    if t.chars().count() > 40 {
+        format!("{}...", t.chars().take(40).collect::<String>())
+    } else {
+        t
+    }
+}
+
+impl Chunk {
+    fn mark(&mut self, marker: Marker) {
+        self.marks.push(Mark {
+            tris_before: self.tris.len(),
+            polys_before: self.polys.len(),
+            marker,
+        });
+    }
+
+    fn floats<const N: usize>(rest: &[u8], need: usize, key: &str) -> Result<[f32; N], String> {
+        let mut out = [0f32; N];
+        let mut i = 0;
+        for (k, x) in out.iter_mut().enumerate() {
+            while i < rest.len() && is_space(rest[i]) {
+                i += 1;
+            }
+            if i == rest.len() {
+                if k >= need {
+                    break;
+                }
+                return Err(format!(
+                    "{key} needs {} numbers, got '{}'",
+                    if need == 3 { "three" } else { "one to three" },
+                    shown(rest)
+                ));
+            }
+            let start = i;
+            *x = float_at(rest, &mut i)
+                .ok_or_else(|| format!("{key}: '{}' is not a number", shown(word_at(rest, start))))?;
+        }
+        Ok(out)
+    }
+
+    /// The corner at `s[*i]` (`v`, `v/t`, `v//n` or `v/t/n`), advancing `*i` past it.
+    #[inline(always)]
+    fn corner_at(&self, s: &[u8], i: &mut usize) -> Result<Corner, String> {
+        let start = *i;
+        let bad = |why: &str| format!("face corner '{}' {why}", shown(word_at(s, start)));
+        let v = index_at(s, i, self.pos.len() / 3).map_err(bad)?;
+        let (mut t, mut n) = (MISSING, MISSING);
+        if s.get(*i) == Some(&b'/') {
+            *i += 1;
+            if s.get(*i) != Some(&b'/') {
+                t = index_at(s, i, self.uv.len() / 2).map_err(bad)?;
+            }
+            if s.get(*i) == Some(&b'/') {
+                *i += 1;
+                n = index_at(s, i, self.nrm.len() / 3).map_err(bad)?;
+            }
+        }
+        if s.get(*i).is_some_and(|&b| !is_space(b)) {
+            return Err(bad(if s[*i] == b'/' {
+                "has more than three parts"
+            } else {
+                "is not an index"
+            }));
+        }
+        Ok(Corner { v, t, n })
+    }
+
+    fn face(&mut self, rest: &[u8], line: usize) -> Result<(), String> {
+        // Triangles (most faces) straight into the array; polygons through the scratch list.
+        let mut tri = [Corner { v: 0, t: 0, n: 0 }; 3];
+        let mut k = 0;
+        let mut i = 0;
+        loop {
+            while i < rest.len() && is_space(rest[i]) {
+                i += 1;
+            }
+            if i == rest.len() {
+                break;
+            }
+            let c = self.corner_at(rest, &mut i)?;
+            if k < 3 {
+                tri[k] = c;
+            } else {
+                if k == 3 {
+                    self.scratch.clear();
+                    self.scratch.extend_from_slice(&tri);
+                }
+                self.scratch.push(c);
+            }
+            k += 1;
+        }
+        match k {
+            0..=2 => {
+                let s = self.short_faces.get_or_insert((0, line));
+                s.0 += 1;
+            }
+            3 => self.tris.push(tri),
+            len => {
+                self.polys.push(Poly {
+                    tris_before: self.tris.len(),
+                    start: self.poly_corners.len(),
+                    len,
+                });
+                self.poly_corners.extend_from_slice(&self.scratch);
+            }
+        }
+        Ok(())
+    }
+
+    fn skip(&mut self, keyword: &[u8], line: usize) {
+        let keyword = String::from_utf8_lossy(keyword);
+        match self.skipped.iter_mut().find(|s| s.keyword == keyword) {
+            Some(s) => s.count += 1,
+            None => self.skipped.push(Skipped {
+                keyword: keyword.into_owned(),
+                count: 1,
+                first_line: line,
+            }),
+        }
+    }
+
+    /// One statement (a whole line, continuations joined).
+    fn statement(&mut self, line: &[u8], number: usize) -> Result<(), String> {
+        // The common statements, written at the line's start, without splitting off a word.
+        let space_at = |i: usize| line.get(i).is_some_and(|&b| is_space(b));
+        match line.first() {
+            Some(b'f') if space_at(1) => return self.face(&line[2..], number),
+            Some(b'v') if space_at(1) => {
+                let p: [f32; 3] = Self::floats(&line[2..], 3, "v")?;
+                self.pos.extend_from_slice(&p);
+                return Ok(());
+            }
+            _ => {}
+        }
+        let mut rest = line;
+        let Some(key) = next_word(&mut rest) else {
+            return Ok(());
+        };
+        match key {
+            b"v" => {
+                // Extra values (w, or the vertex colours some exporters append) are ignored.
+                let p: [f32; 3] = Self::floats(rest, 3, "v")?;
+                self.pos.extend_from_slice(&p);
+            }
+            b"vt" => {
+                let t: [f32; 2] = Self::floats(rest, 1, "vt")?;
+                self.uv.extend_from_slice(&t);
+            }
+            b"vn" => {
+                let n: [f32; 3] = Self::floats(rest, 3, "vn")?;
+                self.nrm.extend_from_slice(&n);
+            }
+            b"f" => self.face(rest, number)?,
+            b"s" => {}
+            b"o" | b"g" => {
+                let name = text(rest);
+                self.mark(Marker::Name(if name.is_empty() {
+                    "unnamed_object".into()
+                } else {
+                    name
+                }));
+            }
+            b"usemtl" => self.mark(Marker::UseMtl(text(rest))),
+            b"mtllib" => self.mark(Marker::MtlLib(text(rest))),
+            _ if key[0] == b'#' => {}
+            _ => self.skip(key, number),
+        }
+        Ok(())
+    }
+}
+
+fn strip_cr(line: &[u8]) -> &[u8] {
+    line.strip_suffix(b"\r").unwrap_or(line)
+}
+
+/// Parses whole lines. A problem that stops the load ends the chunk with `error` set.
+pub fn parse_chunk(text: &[u8]) -> Chunk {
+    let mut c = Chunk::default();
+    // Rough sizes for a typical mesh file (a face line is ~20-80 bytes), to grow less.
+    c.tris.reserve(text.len() / 48);
+    c.pos.reserve(text.len() / 24);
+    let mut at = 0;
+    let mut line_no = 0;
+    let mut joined = Vec::new();
+    let next_line = |at: &mut usize, line_no: &mut usize| {
+        let end = memchr::memchr(b'\n', &text[*at..]).map_or(text.len(), |i| *at + i);
+        *line_no += 1;
+        let line = strip_cr(&text[*at..end]);
+        *at = end + 1;
+        line
+    };
+    while at < text.len() {
+        let mut line = next_line(&mut at, &mut line_no);
+        let first = line_no;
+        if let Some(head) = line.strip_suffix(b"\\") {
+            // `\` at the end continues the statement on the next line.
+            joined.clear();
+            joined.extend_from_slice(head);
+            while at < text.len() {
+                joined.push(b' ');
+                let next = next_line(&mut at, &mut line_no);
+                match next.strip_suffix(b"\\") {
+                    Some(h) => joined.extend_from_slice(h),
+                    None => {
+                        joined.extend_from_slice(next);
+                        break;
+                    }
+                }
+            }
+            line = &joined;
+        }
+        if let Err(e) = c.statement(line, first) {
+            c.error = Some((first, e));
+            break;
+        }
+    }
+    c.lines = line_no;
+    c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn continuations_join() {
+        let c = parse_chunk(b"v 1 \\\n 2 3\nf 1 \\\r\n1 1\n");
+        assert!(c.error.is_none(), "{:?}", c.error);
+        assert_eq!(c.pos, [1.0, 2.0, 3.0]);
+        assert_eq!(c.tris.len(), 1);
+        assert_eq!(c.lines, 4);
+    }
+
+    #[test]
+    fn corner_forms_and_errors() {
+        let c = parse_chunk(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2//1 -1/1\n");
+        assert!(c.error.is_none());
+        let [a, b, d] = c.tris[0];
+        assert_eq!((a.v, a.t, a.n), (0, 0, 0));
+        assert_eq!((b.t, b.n), (MISSING, 0));
+        assert_eq!(d.n, MISSING);
+        let e = parse_chunk(b"v 0 0\n").error.unwrap();
+        assert_eq!(e.0, 1);
+        assert!(e.1.contains("three numbers"), "{}", e.1);
+        let e = parse_chunk(b"\n\nf 1/2/3/4 1 1\n").error.unwrap();
+        assert_eq!(e.0, 3);
+        let c = parse_chunk(b"l 1 2\nl 2 3\ncurv 0 1 1 2\nf 1 2\n");
+        assert_eq!(c.skipped.len(), 2);
+        assert_eq!(c.skipped[0].count, 2);
+        assert_eq!(c.short_faces, Some((1, 4)));
+    }
+}
