@@ -437,6 +437,6 @@ fn mtl_lines_that_once_panicked_render_with_their_values() {
     accepted(&d.join("m.obj"), Some("newmtl without a name"));
     accepted(
         &d.join("m.obj"),
-        Some("texture maps (map_Kd, map_Ka) of 1 material(s) are not applied"),
+        Some("material 'a': texture 'tex/wood grain.png' not found"),
     );
 }

@@ -296,3 +296,26 @@ fn texture_coordinates_reach_the_surface_point() {
         assert!((s.uv - want).length() < 1e-5, "{b}: {:?}", s.uv);
     }
 }
+
+#[test]
+fn a_ring_cut_open_by_a_bridge_keeps_its_hole() {
+    // LightWave3D's export of an annulus as one 66-corner polygon whose outline runs round the
+    // outside, across a bridge, round the hole and back (assimp's test model): its area is the
+    // shoelace area of the outline, 0.24550.
+    let p = common::repo().join("tests/data/assimp/concave_polygon.obj");
+    let d = parse(&p, Parser::Fast).unwrap();
+    let m = &d.models[0];
+    let at = |i: u32| glam::Vec3::from_slice(&m.positions[3 * i as usize..]);
+    let (mut signed, mut total) = (0.0f32, 0.0f32);
+    for t in m.indices.chunks(3) {
+        let a = (at(t[1]) - at(t[0])).cross(at(t[2]) - at(t[0])).x / 2.0;
+        signed += a;
+        total += a.abs();
+    }
+    assert_eq!(m.indices.len() / 3, 64);
+    assert!((signed.abs() - 0.24550).abs() < 1e-4, "{signed}");
+    assert!(
+        (total - signed.abs()).abs() < 1e-4,
+        "overlapping triangles: {total} vs {signed}"
+    );
+}

@@ -7,7 +7,7 @@ use super::Exit;
 use std::time::Instant;
 use whitted::accel::Backend;
 use whitted::render::{memory, AovSet};
-use whitted::scene::obj::{load_with, Parser};
+use whitted::scene::obj::{load_with, Library, Parser};
 use whitted::scene::{Scene, Shape};
 
 pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
@@ -114,7 +114,13 @@ fn compare_parsers(input: &std::path::Path, file_bytes: u64) -> anyhow::Result<(
     let mb = file_bytes as f64 / 1e6;
     let once = |p: Parser| -> anyhow::Result<f64> {
         let t = Instant::now();
-        let r = load_with(input, &mut Vec::new(), &mut Vec::new(), p)?;
+        let (mut materials, mut images, mut warnings) = (Vec::new(), Vec::new(), Vec::new());
+        let library = Library {
+            materials: &mut materials,
+            images: &mut images,
+            warnings: &mut warnings,
+        };
+        let r = load_with(input, library, p)?;
         let secs = t.elapsed().as_secs_f64();
         drop(r);
         Ok(secs)

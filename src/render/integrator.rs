@@ -11,7 +11,7 @@ use super::stats::RayCounts;
 use super::surface::SurfacePoint;
 use crate::accel::Accel;
 use crate::geometry::{offset_ray_origin, Hit, Ray};
-use crate::scene::Scene;
+use crate::scene::{Coefficients, Scene};
 use glam::Vec3;
 
 /// A branch whose accumulated weight falls below this contributes nothing visible.
@@ -51,7 +51,7 @@ impl<'a> Whitted<'a> {
                 AovSample {
                     depth: h.t * ray.dir.length(),
                     normal: s.normal,
-                    albedo: s.material.ambient_diffuse_at(s.p).1,
+                    albedo: s.material.at(s.p, s.uv, &self.scene.images).kd,
                 }
             }
         }
@@ -70,13 +70,13 @@ impl<'a> Whitted<'a> {
     pub fn shade(&self, ray: &Ray, hit: &Hit, depth: u32, weight: Vec3, counts: &mut RayCounts) -> Vec3 {
         let s = SurfacePoint::new(self.scene, ray, hit);
         let m = s.material;
-        let (ka, kd) = m.ambient_diffuse_at(s.p);
+        let c = m.at(s.p, s.uv, &self.scene.images);
         if m.unlit {
-            return kd;
+            return c.kd;
         }
         let i = ray.dir;
         let v = -i;
-        let mut color = self.scene.settings.ambient * ka + self.direct(&s, kd, v, counts);
+        let mut color = self.scene.settings.ambient * c.ka + self.direct(&s, &c, v, counts);
 
         if depth >= self.max_depth {
             return color;
@@ -109,7 +109,7 @@ impl<'a> Whitted<'a> {
     }
 
     /// The local model's light terms, with shadows.
-    fn direct(&self, s: &SurfacePoint, kd: Vec3, v: Vec3, counts: &mut RayCounts) -> Vec3 {
+    fn direct(&self, s: &SurfacePoint, c: &Coefficients, v: Vec3, counts: &mut RayCounts) -> Vec3 {
         let m = s.material;
         let mut sum = Vec3::ZERO;
         for light in &self.scene.lights {
@@ -117,7 +117,7 @@ impl<'a> Whitted<'a> {
             let ndl = s.ns.dot(l);
             let viewer_side = s.ng.dot(l) > 0.0;
             if viewer_side && ndl > 0.0 {
-                if (kd + m.ks).max_element() <= 0.0 {
+                if (c.kd + c.ks).max_element() <= 0.0 {
                     continue;
                 }
                 let vis = self.transmittance(offset_ray_origin(s.p, s.ng), l, dist, counts);
@@ -125,8 +125,8 @@ impl<'a> Whitted<'a> {
                     continue;
                 }
                 let h = (l + v).normalize();
-                let spec = s.ns.dot(h).max(0.0).powf(m.ns);
-                sum += light.intensity_towards(l, dist) * vis * (kd * ndl + m.ks * spec);
+                let spec = s.ns.dot(h).max(0.0).powf(c.ns);
+                sum += light.intensity_towards(l, dist) * vis * (c.kd * ndl + c.ks * spec);
             } else if !viewer_side && m.kt.max_element() > 0.0 {
                 // Hall's transmitted highlight: the light is on the far side of a transparent
                 // surface. eta = (index on the viewer's side) / (index on the light's side).

@@ -1,6 +1,7 @@
 //! Surface materials: the course notes' coefficients, the classic checker, and optional Fresnel.
 
-use glam::Vec3;
+use super::texture::{Image, TextureRef};
+use glam::{Vec2, Vec3};
 
 /// A 3D checkerboard in world space: cells of `size`, alternating the material's own
 /// `ka`/`kd` with these (Whitted's floor).
@@ -45,6 +46,48 @@ pub struct Material {
     pub unlit: bool,
     /// Whether an MTL library defined it (libraries often hold materials no object uses).
     pub from_library: bool,
+    /// Image maps that multiply the coefficients, and the alpha mask.
+    pub maps: Maps,
+}
+
+/// A material's image maps (MTL `map_Ka`, `map_Kd`, `map_Ks`, `map_Ns`, `map_d`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Maps {
+    /// Multiplies `ka` (sRGB colour).
+    pub ka: Option<TextureRef>,
+    /// Multiplies `kd` (sRGB colour).
+    pub kd: Option<TextureRef>,
+    /// Multiplies `ks` (sRGB colour).
+    pub ks: Option<TextureRef>,
+    /// Multiplies `ns` (linear).
+    pub ns: Option<TextureRef>,
+    /// Where the surface is absent (alpha below [`ALPHA_CUTOFF`]).
+    pub alpha: Option<AlphaMap>,
+}
+
+/// Alpha below this is a hole.
+pub const ALPHA_CUTOFF: f32 = 0.5;
+
+/// An alpha mask: the image's alpha channel (its first channel if it has none), times `scale`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AlphaMap {
+    /// The image.
+    pub texture: TextureRef,
+    /// MTL `d` for illumination models without transparency, else 1.
+    pub scale: f32,
+}
+
+/// The coefficients at a surface point, after the checker and the image maps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Coefficients {
+    /// Ambient reflectance.
+    pub ka: Vec3,
+    /// Diffuse reflectance.
+    pub kd: Vec3,
+    /// Specular reflectance.
+    pub ks: Vec3,
+    /// Highlight exponent.
+    pub ns: f32,
 }
 
 impl Material {
@@ -64,6 +107,7 @@ impl Material {
             fresnel: false,
             unlit: false,
             from_library: false,
+            maps: Maps::default(),
         }
     }
 
@@ -99,6 +143,45 @@ impl Material {
             ));
         }
         Ok(())
+    }
+
+    /// The coefficients at world point `p` with texture coordinates `uv`: the checker's cell,
+    /// then the image maps (`images` is the scene's).
+    pub fn at(&self, p: Vec3, uv: Vec2, images: &[Image]) -> Coefficients {
+        let (mut ka, mut kd) = self.ambient_diffuse_at(p);
+        let (mut ks, mut ns) = (self.ks, self.ns);
+        let m = &self.maps;
+        if m.kd.is_none() && m.ka.is_none() && m.ks.is_none() && m.ns.is_none() {
+            return Coefficients { ka, kd, ks, ns };
+        }
+        let colour = |t: &TextureRef| images[t.image as usize].colour(uv, t.clamp);
+        if let Some(t) = &m.kd {
+            kd *= colour(t);
+        }
+        if let Some(t) = &m.ka {
+            ka *= colour(t);
+        }
+        if let Some(t) = &m.ks {
+            ks *= colour(t);
+        }
+        if let Some(t) = &m.ns {
+            ns = (ns * images[t.image as usize].value(uv, t.clamp, false)).max(1.0);
+        }
+        Coefficients { ka, kd, ks, ns }
+    }
+
+    /// Whether the material has an alpha mask (its surfaces need the alpha test).
+    pub fn has_mask(&self) -> bool {
+        self.maps.alpha.is_some()
+    }
+
+    /// Whether the surface is there at `uv` (not in a hole of the alpha mask).
+    #[inline]
+    pub fn is_solid_at(&self, uv: Vec2, images: &[Image]) -> bool {
+        match &self.maps.alpha {
+            None => true,
+            Some(a) => a.scale * images[a.texture.image as usize].value(uv, a.texture.clamp, true) >= ALPHA_CUTOFF,
+        }
     }
 
     /// The ambient and diffuse reflectance at `p` (the checker's where it applies).

@@ -10,13 +10,15 @@ mod material;
 mod mesh;
 mod mtl;
 pub mod obj;
+mod texture;
 mod toml_scene;
 
 pub use animation::{Animation, CameraKey};
 pub use camera::{Camera, CameraRays};
 pub use light::Light;
-pub use material::{Checker, Material};
+pub use material::{AlphaMap, Checker, Coefficients, Maps, Material, ALPHA_CUTOFF};
 pub use mesh::Mesh;
+pub use texture::{Image, TextureRef, MAX_TEXTURE_SIDE};
 
 use crate::error::{Error, Result};
 use crate::geometry::{Aabb, Plane, Sphere};
@@ -92,6 +94,8 @@ pub struct Scene {
     pub objects: Vec<Object>,
     /// The materials; index 0 is the default grey.
     pub materials: Vec<Material>,
+    /// The images the materials' maps use.
+    pub images: Vec<Image>,
     /// The lights.
     pub lights: Vec<Light>,
     /// The camera; `finish` frames one on the geometry when there is none.
@@ -154,15 +158,21 @@ impl Scene {
     /// A bare OBJ: camera framed on its bounds, two directional lights, default settings.
     pub fn from_obj(path: &Path) -> Result<Scene> {
         let mut materials = vec![Material::default_grey()];
+        let mut images = Vec::new();
         let mut warnings = Vec::new();
-        let objects = obj::load(path, &mut materials, &mut warnings)?
+        let library = obj::Library {
+            materials: &mut materials,
+            images: &mut images,
+            warnings: &mut warnings,
+        };
+        let objects = obj::load(path, library)?
             .into_iter()
             .map(|lm| Object {
                 shape: Shape::Mesh(lm.mesh),
                 material: lm.material.unwrap_or(0),
             })
             .collect();
-        let mut scene = Self::framed(objects, materials)?;
+        let mut scene = Self::framed_with_images(objects, materials, images)?;
         scene.warnings = warnings;
         Ok(scene)
     }
@@ -170,9 +180,14 @@ impl Scene {
     /// Objects with a camera framed on their bounds, two directional lights and default
     /// settings: what a bare mesh gets. `materials[0]` should be the default material.
     pub fn framed(objects: Vec<Object>, materials: Vec<Material>) -> Result<Scene> {
+        Self::framed_with_images(objects, materials, Vec::new())
+    }
+
+    fn framed_with_images(objects: Vec<Object>, materials: Vec<Material>, images: Vec<Image>) -> Result<Scene> {
         let mut scene = Scene {
             objects,
             materials,
+            images,
             ..Default::default()
         };
         scene.settings = RenderSettings::for_bare_mesh();

@@ -21,49 +21,90 @@ use super::Material;
 use glam::Vec3;
 use std::path::Path;
 
+/// A texture statement's meaning.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MapKey {
+    /// `map_Ka`.
+    Ka,
+    /// `map_Kd`.
+    Kd,
+    /// `map_Ks`.
+    Ks,
+    /// `map_Ns`.
+    Ns,
+    /// `map_d`.
+    D,
+    /// Statements outside Whitted's model, skipped with a warning: the key as written.
+    Unsupported(&'static str),
+}
+
+/// A texture statement: which map, the file as written (`\` made `/`), and its options.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MapStatement {
+    /// Which map.
+    pub key: MapKey,
+    /// The file name (may hold spaces).
+    pub file: String,
+    /// `-clamp on`.
+    pub clamp: bool,
+}
+
+/// A material as an MTL library writes it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MtlMaterial {
+    /// `newmtl`.
+    pub name: String,
+    /// `Ka`.
+    pub ka: Option<[f32; 3]>,
+    /// `Kd`.
+    pub kd: Option<[f32; 3]>,
+    /// `Ks`.
+    pub ks: Option<[f32; 3]>,
+    /// `Ke` (read, not used: nothing emits light in Whitted's model).
+    pub ke: Option<[f32; 3]>,
+    /// `Ns`.
+    pub ns: Option<f32>,
+    /// `Ni`.
+    pub ni: Option<f32>,
+    /// `d`.
+    pub d: Option<f32>,
+    /// `Tr` (= 1 − d).
+    pub tr: Option<f32>,
+    /// `Tf`.
+    pub tf: Option<[f32; 3]>,
+    /// `illum`.
+    pub illum: Option<u8>,
+    /// Texture statements, in file order.
+    pub maps: Vec<MapStatement>,
+}
+
+impl MtlMaterial {
+    /// The last statement for map `key`.
+    #[cfg(test)]
+    pub fn map(&self, key: MapKey) -> Option<&MapStatement> {
+        self.maps.iter().rev().find(|m| m.key == key)
+    }
+}
+
 /// Reads an MTL library with the project's own parser (tobj's panics on some lines that real
-/// exporters write, such as a one-value `Kd 0.5`), in the form tobj's OBJ loader takes.
-/// Lenient as MTL readers are: colours of one value are grey and extra values are ignored,
-/// keys without values and unknown keys are skipped, `Tr` counts only without `d`, text that is
-/// not UTF-8 is decoded lossily, and a `newmtl` without a name gets one.
-pub fn load_mtl(path: &Path) -> tobj::MTLLoadResult {
-    let bytes = std::fs::read(path).map_err(|_| tobj::LoadError::OpenFileFailed)?;
-    let (materials, problems) = parse_mtl_checked(&String::from_utf8_lossy(&bytes));
-    // tobj's callback has no room for warnings: they wait here for the OBJ loader.
-    WARNINGS.with(|w| {
-        w.borrow_mut()
-            .extend(problems.into_iter().map(|p| format!("{}: {p}", path.display())))
-    });
-    let index = name_index(&materials);
-    Ok((materials, index))
-}
-
-/// Each material's index by name (a later `newmtl` of the same name wins, as in tobj), in
-/// whichever map type the caller (tobj's loader) wants.
-fn name_index<M: FromIterator<(String, usize)>>(materials: &[tobj::Material]) -> M {
-    materials.iter().enumerate().map(|(k, m)| (m.name.clone(), k)).collect()
-}
-
-thread_local! {
-    static WARNINGS: std::cell::RefCell<Vec<String>> = const { std::cell::RefCell::new(Vec::new()) };
-}
-
-/// The warnings of the libraries [`load_mtl`] read on this thread since the last call.
-pub fn take_warnings() -> Vec<String> {
-    WARNINGS.with(|w| std::mem::take(&mut *w.borrow_mut()))
-}
-
-/// See [`load_mtl`].
-#[cfg(test)]
-pub fn parse_mtl(text: &str) -> (Vec<tobj::Material>, std::collections::HashMap<String, usize>) {
-    let (materials, _) = parse_mtl_checked(text);
-    let index = name_index(&materials);
-    (materials, index)
+/// exporters write, such as a one-value `Kd 0.5`, keeps texture options in the file name and
+/// keeps Windows backslashes). Lenient as MTL readers are: colours of one value are grey and
+/// extra values are ignored, keys without values and unknown keys are skipped, text that is
+/// not UTF-8 is decoded lossily, and a `newmtl` without a name gets one. Also returns what it
+/// skipped, one line per kind of problem, each naming the file and line.
+pub fn load_mtl(path: &Path) -> std::io::Result<(Vec<MtlMaterial>, Vec<String>)> {
+    let bytes = std::fs::read(path)?;
+    let (materials, problems) = parse_mtl(&String::from_utf8_lossy(&bytes));
+    let shown = path.display();
+    Ok((
+        materials,
+        problems.into_iter().map(|p| format!("{shown}: {p}")).collect(),
+    ))
 }
 
 /// The materials of an MTL text, and what it had to skip: one line for each kind of problem, at
 /// its first line.
-fn parse_mtl_checked(text: &str) -> (Vec<tobj::Material>, Vec<String>) {
+pub fn parse_mtl(text: &str) -> (Vec<MtlMaterial>, Vec<String>) {
     let problems: std::cell::RefCell<Vec<(&'static str, String)>> = Default::default();
     let problem = |kind: &'static str, message: String| {
         let mut p = problems.borrow_mut();
@@ -71,7 +112,7 @@ fn parse_mtl_checked(text: &str) -> (Vec<tobj::Material>, Vec<String>) {
             p.push((kind, message));
         }
     };
-    let mut materials: Vec<tobj::Material> = Vec::new();
+    let mut materials: Vec<MtlMaterial> = Vec::new();
     let mut unnamed = 0;
     // `\` at a line's end continues it.
     let joined = text.replace("\\\r\n", " ").replace("\\\n", " ");
@@ -93,7 +134,7 @@ fn parse_mtl_checked(text: &str) -> (Vec<tobj::Material>, Vec<String>) {
             } else {
                 rest.to_string()
             };
-            materials.push(tobj::Material {
+            materials.push(MtlMaterial {
                 name,
                 ..Default::default()
             });
@@ -125,34 +166,53 @@ fn parse_mtl_checked(text: &str) -> (Vec<tobj::Material>, Vec<String>) {
             }
             c
         };
+        let map_key = match key {
+            "map_Ka" => Some(MapKey::Ka),
+            "map_Kd" => Some(MapKey::Kd),
+            "map_Ks" => Some(MapKey::Ks),
+            "map_Ns" => Some(MapKey::Ns),
+            "map_d" => Some(MapKey::D),
+            "map_bump" | "map_Bump" | "bump" => Some(MapKey::Unsupported("bump")),
+            "norm" | "map_norm" => Some(MapKey::Unsupported("norm")),
+            "disp" | "map_disp" => Some(MapKey::Unsupported("disp")),
+            "refl" | "map_refl" => Some(MapKey::Unsupported("refl")),
+            "map_Ke" => Some(MapKey::Unsupported("map_Ke")),
+            _ => None,
+        };
+        if let Some(map_key) = map_key {
+            match texture_statement(rest) {
+                Some((file, clamp)) => m.maps.push(MapStatement {
+                    key: map_key,
+                    file,
+                    clamp,
+                }),
+                None => problem(
+                    "texture",
+                    format!("line {}: {key} without a file name (skipped)", n + 1),
+                ),
+            }
+            continue;
+        }
         match key {
-            "Ka" => m.ambient = rgb(rest).or(m.ambient),
-            "Kd" => m.diffuse = rgb(rest).or(m.diffuse),
-            "Ks" => m.specular = rgb(rest).or(m.specular),
-            "Ke" => m.emissive = rgb(rest).or(m.emissive),
-            "Ns" => m.shininess = number().or(m.shininess),
-            "Ni" => m.optical_density = number().or(m.optical_density),
-            "d" => m.dissolve = number().or(m.dissolve),
-            "illum" => {
-                if let Some(i) = rest.split_whitespace().next().and_then(|w| w.parse::<u8>().ok()) {
-                    m.illumination_model = Some(i);
-                }
-            }
-            "map_Ka" | "map_Kd" | "map_Ks" | "map_Ns" | "map_d" | "map_bump" | "map_Bump" | "bump" | "norm" => {
-                let Some(file) = texture_file(rest) else { continue };
-                let slot = match key {
-                    "map_Ka" => &mut m.ambient_texture,
-                    "map_Kd" => &mut m.diffuse_texture,
-                    "map_Ks" => &mut m.specular_texture,
-                    "map_Ns" => &mut m.shininess_texture,
-                    "map_d" => &mut m.dissolve_texture,
-                    _ => &mut m.normal_texture,
-                };
-                *slot = Some(file);
-            }
-            _ if !rest.is_empty() => {
-                m.unknown_param.insert(key.to_string(), rest.to_string());
-            }
+            "Ka" => m.ka = rgb(rest).or(m.ka),
+            "Kd" => m.kd = rgb(rest).or(m.kd),
+            "Ks" => m.ks = rgb(rest).or(m.ks),
+            "Ke" => m.ke = rgb(rest).or(m.ke),
+            "Tf" => m.tf = rgb(rest).or(m.tf),
+            "Ns" => m.ns = number().or(m.ns),
+            "Ni" => m.ni = number().or(m.ni),
+            "d" => m.d = number().or(m.d),
+            "Tr" => m.tr = number().or(m.tr),
+            "illum" => match rest.split_whitespace().next().and_then(|w| w.parse::<u8>().ok()) {
+                Some(i) => m.illum = Some(i),
+                None => problem(
+                    "illum",
+                    format!(
+                        "line {}: illum needs a model number 0-10, got '{rest}' (skipped)",
+                        n + 1
+                    ),
+                ),
+            },
             _ => {}
         }
     }
@@ -175,10 +235,12 @@ fn colour(rest: &str) -> Option<[f32; 3]> {
     }
 }
 
-/// A texture statement's file: what is left after its options (each with its number of
-/// arguments), with `\` made `/`; the name may hold spaces.
-fn texture_file(rest: &str) -> Option<String> {
+/// A texture statement's file and whether `-clamp on` was given: the file is what is left
+/// after the options (each with its number of arguments), with `\` made `/`; it may hold
+/// spaces.
+fn texture_statement(rest: &str) -> Option<(String, bool)> {
     let mut s = rest;
+    let mut clamp = false;
     loop {
         let (word, after) = split_word(s);
         let takes = match word {
@@ -201,13 +263,16 @@ fn texture_file(rest: &str) -> Option<String> {
             }
             _ => break,
         };
+        if word == "-clamp" {
+            clamp = split_word(after).0.eq_ignore_ascii_case("on");
+        }
         s = after;
         for _ in 0..takes {
             s = split_word(s).1;
         }
     }
     let name = s.trim().replace('\\', "/");
-    (!name.is_empty()).then_some(name)
+    (!name.is_empty()).then_some((name, clamp))
 }
 
 /// The first word of `s` and what follows it.
@@ -217,27 +282,19 @@ fn split_word(s: &str) -> (&str, &str) {
     (&s[..end], &s[end..])
 }
 
-pub fn from_mtl(m: &tobj::Material) -> Material {
-    let kd = m.diffuse.map(Vec3::from).unwrap_or(Vec3::splat(0.7)).max(Vec3::ZERO);
-    let ks = m.specular.map(Vec3::from).unwrap_or(Vec3::ZERO).max(Vec3::ZERO);
-    let ka = m.ambient.map(Vec3::from).unwrap_or(kd).max(Vec3::ZERO);
-    let ns = m.shininess.unwrap_or(1.0).max(1.0);
-    let param = |k: &str| m.unknown_param.get(k).map(String::as_str);
+/// The course notes' coefficients of an MTL material (its maps are bound by the loader, once
+/// the images are decoded). `masked`: the material has an alpha map, which takes `d` for the
+/// illumination models without transparency.
+pub fn from_mtl(m: &MtlMaterial, masked: bool) -> Material {
+    let kd = m.kd.map(Vec3::from).unwrap_or(Vec3::splat(0.7)).max(Vec3::ZERO);
+    let ks = m.ks.map(Vec3::from).unwrap_or(Vec3::ZERO).max(Vec3::ZERO);
+    let ka = m.ka.map(Vec3::from).unwrap_or(kd).max(Vec3::ZERO);
+    let ns = m.ns.unwrap_or(1.0).max(1.0);
     // `Tr` only when there is no `d`.
-    let opacity = m
-        .dissolve
-        .or_else(|| {
-            param("Tr")
-                .and_then(|t| t.trim().parse::<f32>().ok())
-                .map(|tr| 1.0 - tr)
-        })
-        .unwrap_or(1.0)
-        .clamp(0.0, 1.0);
-    let tf = param("Tf")
-        .and_then(colour)
-        .map(|c| Vec3::from(c).clamp(Vec3::ZERO, Vec3::ONE));
+    let opacity = m.d.or(m.tr.map(|tr| 1.0 - tr)).unwrap_or(1.0).clamp(0.0, 1.0);
+    let tf = m.tf.map(|c| Vec3::from(c).clamp(Vec3::ZERO, Vec3::ONE));
     let transmission = tf.unwrap_or(Vec3::splat(1.0 - opacity));
-    let ior = m.optical_density.filter(|n| *n > 0.0).unwrap_or(1.5);
+    let ior = m.ni.filter(|n| *n > 0.0).unwrap_or(1.5);
 
     let mut mat = Material {
         name: m.name.clone(),
@@ -253,8 +310,9 @@ pub fn from_mtl(m: &tobj::Material) -> Material {
         fresnel: false,
         unlit: false,
         from_library: true,
+        maps: Default::default(),
     };
-    let illum = m.illumination_model.unwrap_or(2);
+    let illum = m.illum.unwrap_or(2);
     match illum {
         0 => mat.unlit = true,
         1 => mat.ks = Vec3::ZERO,
@@ -276,7 +334,7 @@ pub fn from_mtl(m: &tobj::Material) -> Material {
         }
         _ => {}
     }
-    if illum <= 3 && opacity < 1.0 {
+    if illum <= 3 && opacity < 1.0 && !masked {
         mat.kt = Vec3::splat(1.0 - opacity);
     }
     if mat.kt.max_element() > 0.0 {
@@ -287,13 +345,23 @@ pub fn from_mtl(m: &tobj::Material) -> Material {
     mat
 }
 
+/// The `d` that multiplies a material's alpha map: its opacity for the illumination models
+/// without transparency (0–3), else 1.
+pub fn alpha_scale(m: &MtlMaterial) -> f32 {
+    if m.illum.unwrap_or(2) <= 3 {
+        m.d.or(m.tr.map(|tr| 1.0 - tr)).unwrap_or(1.0).clamp(0.0, 1.0)
+    } else {
+        1.0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn mtl(text: &str) -> Material {
         let (mats, _) = parse_mtl(text);
-        from_mtl(&mats[0])
+        from_mtl(&mats[0], false)
     }
 
     #[test]
@@ -301,46 +369,54 @@ mod tests {
         let text = "# exported\nnewmtl wood\nNs 96.0\nKa 1.0 1.0 1.0\nKd 0.64 0.5 0.3\nKs 0.5 0.5 0.5\n\
                     Ke 0 0 0\nNi 1.45\nd 1.0\nillum 2\nmap_Kd wood.png\nnewmtl glass\nKd 0 0 0\nNi 1.5\n\
                     d 0.2\nillum 4\nTf 0.9 0.9 1\n";
-        let (ours, our_index) = parse_mtl(text);
-        let (theirs, their_index) = tobj::load_mtl_buf(&mut text.as_bytes()).unwrap();
+        let (ours, _) = parse_mtl(text);
+        let (theirs, _) = tobj::load_mtl_buf(&mut text.as_bytes()).unwrap();
         assert_eq!(ours.len(), theirs.len());
         for (a, b) in ours.iter().zip(&theirs) {
             assert_eq!(
-                (&a.name, a.ambient, a.diffuse, a.specular, a.shininess, a.dissolve),
+                (&a.name, a.ka, a.kd, a.ks, a.ns, a.d),
                 (&b.name, b.ambient, b.diffuse, b.specular, b.shininess, b.dissolve)
             );
-            assert_eq!(
-                (a.optical_density, a.illumination_model),
-                (b.optical_density, b.illumination_model)
-            );
-            assert_eq!(a.diffuse_texture, b.diffuse_texture);
-            assert_eq!(a.unknown_param.get("Tf"), b.unknown_param.get("Tf"));
+            assert_eq!((a.ni, a.illum), (b.optical_density, b.illumination_model));
+            assert_eq!(a.map(MapKey::Kd).map(|m| m.file.clone()), b.diffuse_texture);
+            assert_eq!(a.tf.is_some(), b.unknown_param.contains_key("Tf"));
         }
-        assert_eq!(our_index.get("glass"), their_index.get("glass"));
     }
 
     #[test]
     fn lines_real_exporters_write_never_panic() {
         // Where tobj panics or keeps the wrong text, whitted is lenient and exact.
         let text = "Kd 1 1 1\nnewmtl\nKd 0.5\nKs\nKa 0.1 0.2\nNs abc\nnewmtl four\nKd 0.1 0.2 0.3 0.4\n\
-                    map_Kd -s 1 1 1 -o 0.5 -bm 2 -clamp on tex\\wood grain.png\nTr 0.25\n\x01\x02 junk\n";
-        let (mats, index) = parse_mtl(text);
+                    map_Kd -s 1 1 1 -o 0.5 -bm 2 -clamp on tex\\wood grain.png\nTr 0.25\n\x01\x02 junk\n\
+                    map_d\nbump -bm 0.5 n.png\nillum x\n";
+        let (mats, problems) = parse_mtl(text);
         assert_eq!(mats.len(), 2);
         assert_eq!(mats[0].name, "unnamed 1");
-        assert_eq!(mats[0].diffuse, Some([0.5; 3]), "one value is grey");
-        assert_eq!(mats[0].specular, None, "a key without a value is skipped");
-        assert_eq!(mats[0].ambient, None, "two values are no colour");
-        assert_eq!(mats[0].shininess, None);
-        assert_eq!(mats[1].diffuse, Some([0.1, 0.2, 0.3]), "extra values are ignored");
-        assert_eq!(mats[1].diffuse_texture.as_deref(), Some("tex/wood grain.png"));
-        assert_eq!(index.get("four"), Some(&1));
-        let four = from_mtl(&mats[1]);
+        assert_eq!(mats[0].kd, Some([0.5; 3]), "one value is grey");
+        assert_eq!(mats[0].ks, None, "a key without a value is skipped");
+        assert_eq!(mats[0].ka, None, "two values are no colour");
+        assert_eq!(mats[0].ns, None);
+        assert_eq!(mats[1].kd, Some([0.1, 0.2, 0.3]), "extra values are ignored");
+        let map = mats[1].map(MapKey::Kd).unwrap();
+        assert_eq!((map.file.as_str(), map.clamp), ("tex/wood grain.png", true));
+        assert_eq!(mats[1].map(MapKey::Unsupported("bump")).unwrap().file, "n.png");
+        assert_eq!(mats[1].map(MapKey::D), None);
+        let four = from_mtl(&mats[1], false);
         assert_eq!(four.kt, Vec3::splat(0.25), "Tr without d");
         let both = mtl("newmtl x\nd 1\nTr 0.5\n");
         assert_eq!(both.kt, Vec3::ZERO, "Tr only when there is no d");
+        for want in [
+            "line 2: newmtl without",
+            "line 4: Ks needs",
+            "line 6: Ns needs",
+            "line 12: map_d without",
+            "line 14: illum",
+        ] {
+            assert!(problems.iter().any(|p| p.starts_with(want)), "{want}: {problems:?}");
+        }
         // Not UTF-8: decoded lossily, not dropped.
         let (lossy, _) = parse_mtl(&String::from_utf8_lossy(b"newmtl caf\xe9\nKd 0.2 0.2 0.2\n"));
-        assert_eq!(lossy[0].diffuse, Some([0.2; 3]));
+        assert_eq!(lossy[0].kd, Some([0.2; 3]));
     }
 
     #[test]

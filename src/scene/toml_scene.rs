@@ -258,6 +258,7 @@ fn material(name: &str, m: &MaterialDesc) -> std::result::Result<Material, Strin
         fresnel: m.fresnel.unwrap_or(false),
         unlit: false,
         from_library: false,
+        maps: Default::default(),
     };
     if let Some(c) = &mat.checker {
         if !(c.size > 0.0 && c.size.is_finite()) {
@@ -348,8 +349,12 @@ fn add_object(
                 None => Vec3::ZERO,
             };
             let file = dir.join(path.get_ref());
-            let meshes = obj::load(&file, &mut scene.materials, &mut scene.warnings)
-                .map_err(|e| doc.at(path, format!("{what}: {e}")))?;
+            let library = obj::Library {
+                materials: &mut scene.materials,
+                images: &mut scene.images,
+                warnings: &mut scene.warnings,
+            };
+            let meshes = obj::load(&file, library).map_err(|e| doc.at(path, format!("{what}: {e}")))?;
             for mut lm in meshes {
                 lm.mesh.transform(s, t);
                 scene.objects.push(Object {

@@ -13,7 +13,7 @@ mod parse;
 mod reference;
 mod triangulate;
 
-use super::{Material, Mesh};
+use super::{AlphaMap, Image, Maps, Material, Mesh, TextureRef};
 use crate::error::{Error, Result};
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -67,10 +67,19 @@ pub enum Parser {
     Tobj,
 }
 
-/// Loads every object of an OBJ file. MTL materials are appended to `materials`; problems that
-/// do not stop the render are pushed to `warnings`.
-pub fn load(path: &Path, materials: &mut Vec<Material>, warnings: &mut Vec<String>) -> Result<Vec<LoadedMesh>> {
-    load_with(path, materials, warnings, Parser::Fast)
+/// Where an OBJ's materials, their images and the loader's warnings go.
+pub struct Library<'a> {
+    /// The scene's materials: the OBJ's MTL materials are appended (or shared).
+    pub materials: &'a mut Vec<Material>,
+    /// The scene's images: the maps' files are appended (each file once).
+    pub images: &'a mut Vec<Image>,
+    /// Problems that do not stop the render.
+    pub warnings: &'a mut Vec<String>,
+}
+
+/// Loads every object of an OBJ file, its materials and their images into `library`.
+pub fn load(path: &Path, library: Library) -> Result<Vec<LoadedMesh>> {
+    load_with(path, library, Parser::Fast)
 }
 
 /// Reads and parses an OBJ file with the chosen parser.
@@ -213,16 +222,16 @@ fn parse_fast(path: &Path) -> Result<ObjData> {
 }
 
 /// As [`load`], with a choice of parser.
-pub fn load_with(
-    path: &Path,
-    materials: &mut Vec<Material>,
-    warnings: &mut Vec<String>,
-    parser: Parser,
-) -> Result<Vec<LoadedMesh>> {
+pub fn load_with(path: &Path, library: Library, parser: Parser) -> Result<Vec<LoadedMesh>> {
+    let Library {
+        materials,
+        images,
+        warnings,
+    } = library;
     let data = parse(path, parser)?;
     let shown = path.display();
     warnings.extend(data.warnings.iter().map(|w| format!("{shown}: {w}")));
-    let by_name = load_libraries(path, &data.mtllibs, materials, warnings);
+    let by_name = load_libraries(path, &data.mtllibs, materials, images, warnings);
     let mut unknown: Vec<&str> = Vec::new();
     let mut material_of = Vec::with_capacity(data.models.len());
     for model in &data.models {
@@ -297,59 +306,147 @@ fn library_files(dir: &Path, statement: &str) -> Vec<PathBuf> {
 }
 
 /// Loads the OBJ's material libraries into `materials` (a material already there, from the
-/// same library loaded for another mesh, is shared) and gives each name's scene index (the
+/// same library loaded for another mesh, is shared), decodes the images their maps name into
+/// `images` (each file once, in parallel), and gives each material name's scene index (the
 /// first library to define a name wins).
 fn load_libraries(
     path: &Path,
     mtllibs: &[String],
     materials: &mut Vec<Material>,
+    images: &mut Vec<Image>,
     warnings: &mut Vec<String>,
 ) -> HashMap<String, u32> {
+    use super::mtl::{MapKey, MtlMaterial};
     let dir = path.parent().unwrap_or(Path::new("."));
-    let mut by_name = HashMap::new();
-    let mut textured = 0;
+    let shown = path.display();
+    let mut libraries: Vec<(PathBuf, Vec<MtlMaterial>)> = Vec::new();
     for statement in mtllibs {
         if statement.is_empty() {
-            warnings.push(format!("{}: mtllib without a file name (skipped)", path.display()));
+            warnings.push(format!("{shown}: mtllib without a file name (skipped)"));
             continue;
         }
         for file in library_files(dir, statement) {
-            let Ok((mtls, _)) = super::mtl::load_mtl(&file) else {
-                let why = if file.is_dir() {
-                    "is a folder"
-                } else {
-                    "cannot be opened"
-                };
-                warnings.push(format!(
-                    "{}: material library {} {why}; its materials are the default material",
-                    path.display(),
-                    file.display()
-                ));
-                continue;
-            };
-            warnings.extend(super::mtl::take_warnings());
-            textured += mtls
-                .iter()
-                .filter(|m| m.diffuse_texture.is_some() || m.ambient_texture.is_some())
-                .count();
-            for m in &mtls {
-                let material = super::mtl::from_mtl(m);
-                let k = match materials.iter().position(|e| *e == material) {
-                    Some(k) => k,
-                    None => {
-                        materials.push(material);
-                        materials.len() - 1
-                    }
-                };
-                by_name.entry(m.name.clone()).or_insert(k as u32);
+            match super::mtl::load_mtl(&file) {
+                Ok((mtls, problems)) => {
+                    warnings.extend(problems);
+                    libraries.push((file.parent().unwrap_or(dir).to_path_buf(), mtls));
+                }
+                Err(_) => {
+                    let why = if file.is_dir() {
+                        "is a folder"
+                    } else {
+                        "cannot be opened"
+                    };
+                    warnings.push(format!(
+                        "{shown}: material library {} {why}; its materials are the default material",
+                        file.display()
+                    ));
+                }
             }
         }
     }
-    if textured > 0 {
+    // Every map's file, found as exporters write names; the ones not yet decoded, once each.
+    let mut unsupported: Vec<(&'static str, usize)> = Vec::new();
+    let mut located: HashMap<(usize, usize, usize), PathBuf> = HashMap::new();
+    let mut to_decode: Vec<PathBuf> = Vec::new();
+    for (l, (mtl_dir, mtls)) in libraries.iter().enumerate() {
+        for (k, m) in mtls.iter().enumerate() {
+            for (j, map) in m.maps.iter().enumerate() {
+                if let MapKey::Unsupported(kind) = map.key {
+                    match unsupported.iter_mut().find(|u| u.0 == kind) {
+                        Some(u) => u.1 += 1,
+                        None => unsupported.push((kind, 1)),
+                    }
+                    continue;
+                }
+                match super::texture::find(mtl_dir, &map.file) {
+                    Some(p) => {
+                        if !images.iter().any(|i| i.path == p) && !to_decode.contains(&p) {
+                            to_decode.push(p.clone());
+                        }
+                        located.insert((l, k, j), p);
+                    }
+                    None => warnings.push(format!(
+                        "{shown}: material '{}': texture '{}' not found (looked in {}, ignoring case, and by its base name); the material keeps its constant colour",
+                        m.name,
+                        map.file,
+                        mtl_dir.display()
+                    )),
+                }
+            }
+        }
+    }
+    for (kind, count) in unsupported {
         warnings.push(format!(
-            "{}: texture maps (map_Kd, map_Ka) of {textured} material(s) are not applied; they keep their constant colours",
-            path.display()
+            "{shown}: {kind} maps of {} are not applied: not part of Whitted's model",
+            if count == 1 {
+                "1 material".to_string()
+            } else {
+                format!("{count} materials")
+            }
         ));
+    }
+    let decoded: Vec<(PathBuf, std::result::Result<Image, String>)> = to_decode
+        .into_par_iter()
+        .map(|p| {
+            let r = Image::load(&p);
+            (p, r)
+        })
+        .collect();
+    let mut failed: Vec<PathBuf> = Vec::new();
+    for (p, r) in decoded {
+        match r {
+            Ok(img) => images.push(img),
+            Err(why) => {
+                warnings.push(format!(
+                    "texture {}: {why}; its materials keep their constant colours",
+                    p.display()
+                ));
+                failed.push(p);
+            }
+        }
+    }
+    let mut by_name = HashMap::new();
+    for (l, (_, mtls)) in libraries.iter().enumerate() {
+        for (k, m) in mtls.iter().enumerate() {
+            let texture = |key: MapKey| -> Option<TextureRef> {
+                let j = m.maps.iter().rposition(|s| s.key == key)?;
+                let p = located.get(&(l, k, j))?;
+                let image = images.iter().position(|i| &i.path == p)? as u32;
+                Some(TextureRef {
+                    image,
+                    clamp: m.maps[j].clamp,
+                })
+            };
+            let mut maps = Maps {
+                kd: texture(MapKey::Kd),
+                ka: texture(MapKey::Ka),
+                ks: texture(MapKey::Ks),
+                ns: texture(MapKey::Ns),
+                alpha: None,
+            };
+            // Without map_Ka the ambient term follows map_Kd (as `Ka` follows `Kd`).
+            maps.ka = maps.ka.or(maps.kd);
+            let scale = super::mtl::alpha_scale(m);
+            maps.alpha = match texture(MapKey::D) {
+                Some(t) => Some(AlphaMap { texture: t, scale }),
+                // A colour map whose alpha channel has holes (foliage exported this way).
+                None => maps
+                    .kd
+                    .filter(|t| images[t.image as usize].is_translucent())
+                    .map(|t| AlphaMap { texture: t, scale }),
+            };
+            let mut material = super::mtl::from_mtl(m, maps.alpha.is_some());
+            material.maps = maps;
+            let index = match materials.iter().position(|e| *e == material) {
+                Some(i) => i,
+                None => {
+                    materials.push(material);
+                    materials.len() - 1
+                }
+            };
+            by_name.entry(m.name.clone()).or_insert(index as u32);
+        }
     }
     by_name
 }

@@ -18,7 +18,18 @@ pub fn parse(path: &Path) -> Result<ObjData> {
     let mtllibs = std::cell::RefCell::new(Vec::new());
     let (models, mtl) = tobj::load_obj_buf(&mut { reader }, &options, |mtl_path| {
         mtllibs.borrow_mut().push(mtl_path.to_string_lossy().into_owned());
-        super::super::mtl::load_mtl(&dir.join(mtl_path))
+        // Only the names matter here (the project's MTL parser is the one that counts).
+        let (mtls, _) =
+            super::super::mtl::load_mtl(&dir.join(mtl_path)).map_err(|_| tobj::LoadError::OpenFileFailed)?;
+        let index = mtls.iter().enumerate().map(|(k, m)| (m.name.clone(), k)).collect();
+        let names = mtls
+            .into_iter()
+            .map(|m| tobj::Material {
+                name: m.name,
+                ..Default::default()
+            })
+            .collect();
+        Ok((names, index))
     })
     .map_err(|e| obj_error(path, describe_tobj_error(&e)))?;
     let names: Vec<String> = mtl.map(|m| m.into_iter().map(|m| m.name).collect()).unwrap_or_default();

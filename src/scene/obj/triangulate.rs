@@ -55,26 +55,39 @@ pub fn triangulate(p: &[Vec3], out: &mut Vec<[u32; 3]>) {
     ear_clip(&flat, out);
 }
 
-/// Ear clipping of a counter-clockwise simple polygon (O(n²), polygons in OBJ files are
-/// small). If no ear is found (a self-intersecting polygon), the rest is fanned.
+/// Ear clipping of a counter-clockwise polygon (O(n²); polygons in OBJ files are small).
+/// Corners repeated at the same place (the bridge exporters cut to join a hole to the outline)
+/// do not block an ear. If no ear is found (a self-intersecting polygon), a convex corner is
+/// clipped anyway; with none left, the rest is fanned.
 fn ear_clip(flat: &[Vec2], out: &mut Vec<[u32; 3]>) {
     let mut left: Vec<u32> = (0..flat.len() as u32).collect();
     let cross = |a: Vec2, b: Vec2, c: Vec2| (b - a).perp_dot(c - a);
-    let inside =
-        |q: Vec2, a: Vec2, b: Vec2, c: Vec2| cross(a, b, q) >= 0.0 && cross(b, c, q) >= 0.0 && cross(c, a, q) >= 0.0;
+    let inside = |q: Vec2, a: Vec2, b: Vec2, c: Vec2| {
+        q != a && q != b && q != c && cross(a, b, q) >= 0.0 && cross(b, c, q) >= 0.0 && cross(c, a, q) >= 0.0
+    };
     while left.len() > 3 {
         let m = left.len();
-        let ear = (0..m).find(|&i| {
+        let corner = |i: usize| {
             let (ia, ib, ic) = (left[(i + m - 1) % m], left[i], left[(i + 1) % m]);
-            let (a, b, c) = (flat[ia as usize], flat[ib as usize], flat[ic as usize]);
+            (ia, ib, ic, flat[ia as usize], flat[ib as usize], flat[ic as usize])
+        };
+        let convex = |i: usize| {
+            let (_, _, _, a, b, c) = corner(i);
             cross(a, b, c) > 0.0
-                && left
-                    .iter()
-                    .filter(|&&j| j != ia && j != ib && j != ic)
-                    .all(|&j| !inside(flat[j as usize], a, b, c))
-        });
+        };
+        let ear = (0..m)
+            .find(|&i| {
+                let (ia, ib, ic, a, b, c) = corner(i);
+                convex(i)
+                    && left
+                        .iter()
+                        .filter(|&&j| j != ia && j != ib && j != ic)
+                        .all(|&j| !inside(flat[j as usize], a, b, c))
+            })
+            .or_else(|| (0..m).find(|&i| convex(i)));
         let Some(i) = ear else { break };
-        out.push([left[(i + m - 1) % m], left[i], left[(i + 1) % m]]);
+        let (ia, ib, ic, ..) = corner(i);
+        out.push([ia, ib, ic]);
         left.remove(i);
     }
     out.extend((1..left.len() - 1).map(|k| [left[0], left[k], left[k + 1]]));
