@@ -386,6 +386,9 @@ pub enum Shape {
     BumpySphere,
     /// A displaced terrain split into `--objects` tiles.
     Terrain,
+    /// A textured, cut-out scene's assets: a picket fence, a bush of leaves and a brick crate
+    /// (`cutout.mtl` and PNG textures are written beside the OBJ; `--triangles` does not apply).
+    Cutout,
 }
 
 #[derive(Args, Debug)]

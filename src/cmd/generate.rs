@@ -33,6 +33,17 @@ pub fn run(a: GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
             (tris / 4.0).sqrt().round() as u32,
         )],
         Shape::Terrain => generate::terrain(tris as u64, a.objects.unwrap_or(16)),
+        Shape::Cutout => {
+            if a.mtllib.is_some() || a.material.is_some() {
+                log.warn("--mtllib and --material do not apply to the cutout assets (they have their own cutout.mtl)");
+            }
+            whitted::tools::cutout::write_cutout(&a.output)?;
+            log.stat(format!(
+                "wrote {} with cutout.mtl and its textures beside it",
+                a.output.display()
+            ));
+            return Ok(Exit::Success);
+        }
     };
     for o in &mut objects {
         o.material = a.material.clone();

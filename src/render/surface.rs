@@ -65,11 +65,7 @@ fn outward_shading_normal_and_uv(scene: &Scene, p: Vec3, hit: &Hit) -> (Vec3, Ve
         Shape::Mesh(m) => {
             let [a, b, c] = m.tri(hit.prim_id);
             let w = [1.0 - hit.u - hit.v, hit.u, hit.v];
-            let uv = if m.has_uvs() {
-                m.uv(a) * w[0] + m.uv(b) * w[1] + m.uv(c) * w[2]
-            } else {
-                barycentric
-            };
+            let uv = m.uv_at(hit.prim_id, hit.u, hit.v);
             if !m.has_normals() {
                 return (hit.normal(), uv);
             }

@@ -147,6 +147,17 @@ impl Mesh {
         Vec2::new(self.uvs[i], self.uvs[i + 1])
     }
 
+    /// The texture coordinates at barycentrics `(u, v)` of a triangle: its vertices' `vt`
+    /// interpolated, or `(u, v)` itself when the mesh has none.
+    #[inline]
+    pub fn uv_at(&self, prim: u32, u: f32, v: f32) -> Vec2 {
+        if !self.has_uvs() {
+            return Vec2::new(u, v);
+        }
+        let [a, b, c] = self.tri(prim);
+        self.uv(a) * (1.0 - u - v) + self.uv(b) * u + self.uv(c) * v
+    }
+
     /// Whether the mesh has per-vertex shading normals.
     pub fn has_normals(&self) -> bool {
         !self.normals.is_empty()

@@ -368,4 +368,26 @@ impl Scene {
     pub fn material(&self, geom_id: u32) -> &Material {
         &self.materials[self.objects[geom_id as usize].material as usize]
     }
+
+    /// Whether a geometry's material has an alpha mask, so that its hits need the alpha test
+    /// (both backends test only those; every other surface is solid everywhere).
+    pub fn is_masked(&self, geom_id: u32) -> bool {
+        self.material(geom_id).has_mask()
+    }
+
+    /// The alpha test both backends call for a hit on a masked geometry (barycentrics `u`,
+    /// `v` of triangle `prim_id`): whether the surface is there, not in a hole.
+    #[inline]
+    pub fn is_solid(&self, geom_id: u32, prim_id: u32, u: f32, v: f32) -> bool {
+        let object = &self.objects[geom_id as usize];
+        let material = &self.materials[object.material as usize];
+        if !material.has_mask() {
+            return true;
+        }
+        let uv = match &object.shape {
+            Shape::Mesh(m) => m.uv_at(prim_id, u, v),
+            _ => glam::Vec2::new(u, v),
+        };
+        material.is_solid_at(uv, &self.images)
+    }
 }

@@ -2,5 +2,6 @@
 //! timing them (`bench`) and making test meshes (`generate`).
 
 pub mod bench;
+pub mod cutout;
 pub mod generate;
 pub mod validate;

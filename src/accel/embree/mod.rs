@@ -1,6 +1,7 @@
 //! The Embree 4 backend: safe RAII wrappers over `embree4-sys`. This folder holds all of the
 //! project's `unsafe`, each block with a `SAFETY` note.
 
+mod alpha_filter;
 mod device;
 mod scene;
 mod sys;

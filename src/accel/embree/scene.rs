@@ -1,6 +1,7 @@
 //! An owned, committed Embree scene built from a `scene::Scene`: triangle meshes share the
 //! scene's buffers (no copies), spheres and planes are user geometry.
 
+use super::alpha_filter::{alpha_filter, MaskedGeometry};
 use super::device::Device;
 use super::sys::{
     self, RTCBufferType, RTCBuildQuality, RTCFormat, RTCGeometry, RTCGeometryType, RTCScene, RTCSceneFlags,
@@ -63,6 +64,8 @@ pub struct CommittedScene<'s> {
     // heap address (a Vec<UserGeometry> would move them when it grows). Dropped after `raw`.
     #[allow(clippy::vec_box)]
     _user: Vec<Box<UserGeometry>>,
+    #[allow(clippy::vec_box)]
+    _masked: Vec<Box<MaskedGeometry<'s>>>,
     _shared: PhantomData<&'s Scene>,
 }
 
@@ -94,6 +97,7 @@ impl<'s> CommittedScene<'s> {
         let mut me = CommittedScene {
             raw,
             _user: Vec::new(),
+            _masked: Vec::new(),
             _shared: PhantomData,
         };
         // SAFETY: `raw` is a live scene, not yet committed.
@@ -104,7 +108,16 @@ impl<'s> CommittedScene<'s> {
         for (gid, object) in scene.objects.iter().enumerate() {
             let geom_id = gid as u32;
             let geom = match &object.shape {
-                Shape::Mesh(m) => me.triangle_mesh(device, m, opts)?,
+                Shape::Mesh(m) => {
+                    let geom = me.triangle_mesh(device, m, opts)?;
+                    if scene.is_masked(geom_id) {
+                        me.mask(device, &geom, scene, geom_id, faults)?;
+                    }
+                    // SAFETY: the geometry is live and not yet attached.
+                    unsafe { sys::rtcCommitGeometry(geom.0) };
+                    device.check("triangle mesh")?;
+                    geom
+                }
                 Shape::Sphere(s) => me.user_geometry(device, AnalyticShape::Sphere(*s), geom_id, faults)?,
                 Shape::Plane(p) => me.user_geometry(device, AnalyticShape::Plane(*p), geom_id, faults)?,
             };
@@ -129,6 +142,7 @@ impl<'s> CommittedScene<'s> {
         let mut me = CommittedScene {
             raw,
             _user: Vec::new(),
+            _masked: Vec::new(),
             _shared: PhantomData,
         };
         let geom = me.user_geometry(device, shape, 0, faults)?;
@@ -182,10 +196,35 @@ impl<'s> CommittedScene<'s> {
                 12,
                 mesh.triangle_count(),
             );
-            sys::rtcCommitGeometry(geom.0);
         }
-        device.check("triangle mesh")?;
+        device.check("triangle mesh buffers")?;
         Ok(geom)
+    }
+
+    /// Gives a mesh geometry (not yet committed) the alpha test of its material's mask.
+    fn mask(
+        &mut self,
+        device: &Device,
+        geom: &GeometryHandle,
+        scene: &'s Scene,
+        geom_id: u32,
+        faults: &Arc<FaultSink>,
+    ) -> Result<()> {
+        let data = Box::new(MaskedGeometry {
+            scene,
+            geom_id,
+            faults: Arc::clone(faults),
+        });
+        let user = &*data as *const MaskedGeometry as *mut c_void;
+        self._masked.push(data);
+        // SAFETY: the geometry is live; `user` points into a Box owned by this scene, which
+        // outlives every query; the filters only read it (and `scene`, borrowed for `'s`).
+        unsafe {
+            sys::rtcSetGeometryUserData(geom.0, user);
+            sys::rtcSetGeometryIntersectFilterFunction(geom.0, Some(alpha_filter));
+            sys::rtcSetGeometryOccludedFilterFunction(geom.0, Some(alpha_filter));
+        }
+        device.check("alpha filter")
     }
 
     fn user_geometry(

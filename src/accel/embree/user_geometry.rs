@@ -14,7 +14,7 @@ use std::sync::{Arc, Mutex};
 pub struct FaultSink(Mutex<Option<String>>);
 
 impl FaultSink {
-    fn record(&self, what: &str, payload: Box<dyn std::any::Any + Send>) {
+    pub(super) fn record(&self, what: &str, payload: Box<dyn std::any::Any + Send>) {
         let msg = format!("panic in Embree {what} callback: {}", sys::panic_message(&*payload));
         if let Ok(mut slot) = self.0.lock() {
             slot.get_or_insert(msg);

@@ -15,6 +15,8 @@ pub(crate) trait Leaf: bytemuck::Pod + Send + Sync {
     fn intersect(&self, r: &Self::RayData, ray: &Ray, t_min: f32, t_max: f32) -> LaneHits;
     /// The hit record of lane `lane`, hit at `t` with barycentrics `u`, `v`.
     fn hit(&self, lane: usize, ray: &Ray, t: f32, u: f32, v: f32) -> Hit;
+    /// Lane `lane`'s `[geom_id, prim_id]`.
+    fn ids(&self, lane: usize) -> [u32; 2];
     /// Lanes holding a primitive.
     #[cfg(test)]
     fn occupied(&self) -> usize;

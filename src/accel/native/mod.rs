@@ -51,38 +51,57 @@ impl<L: bytemuck::Pod> WideBvh<L> {
 }
 
 /// The native acceleration structure of a scene.
-pub struct NativeAccel {
+pub struct NativeAccel<'s> {
+    /// Opaque triangles: hits need no test beyond the triangle's.
     triangles: WideBvh<Tri4>,
+    /// Triangles of meshes whose material has an alpha mask: each hit is also put to
+    /// [`Scene::is_solid`], as Embree's filter functions put it (so opaque meshes pay nothing).
+    masked: WideBvh<Tri4>,
     spheres: WideBvh<Sphere4>,
     planes: Vec<(u32, Plane)>,
+    scene: &'s Scene,
 }
 
-impl NativeAccel {
+impl<'s> NativeAccel<'s> {
     /// Builds on the current rayon pool (`ThreadPool::install` limits its threads).
-    pub fn build(scene: &Scene) -> Result<NativeAccel> {
+    pub fn build(scene: &'s Scene) -> Result<NativeAccel<'s>> {
         let mut meshes = Vec::new();
+        let mut masked = Vec::new();
         let mut spheres = Vec::new();
         let mut planes = Vec::new();
         for (gid, o) in scene.objects.iter().enumerate() {
             let geom_id = gid as u32;
             match &o.shape {
+                Shape::Mesh(m) if scene.is_masked(geom_id) => masked.push((geom_id, m)),
                 Shape::Mesh(m) => meshes.push((geom_id, m)),
                 Shape::Sphere(s) => spheres.push((geom_id, *s)),
                 Shape::Plane(p) => planes.push((geom_id, *p)),
             }
         }
         let triangles = TriangleSource::new(meshes);
+        let masked = TriangleSource::new(masked);
         let spheres = SphereSource(spheres);
-        let (triangles, spheres) = rayon::join(|| WideBvh::build(&triangles), || WideBvh::build(&spheres));
+        let ((triangles, masked), spheres) = rayon::join(
+            || rayon::join(|| WideBvh::build(&triangles), || WideBvh::build(&masked)),
+            || WideBvh::build(&spheres),
+        );
         Ok(NativeAccel {
             triangles: triangles?,
+            masked: masked?,
             spheres: spheres?,
             planes,
+            scene,
         })
+    }
+
+    /// The alpha test of a hit on a masked mesh.
+    #[inline]
+    fn solid(&self) -> impl Fn([u32; 2], f32, f32) -> bool + '_ {
+        |[geom_id, prim_id], u, v| self.scene.is_solid(geom_id, prim_id, u, v)
     }
 }
 
-impl Accel for NativeAccel {
+impl Accel for NativeAccel<'_> {
     fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
         let mut best: Option<Hit> = None;
         let mut t_max = t_max;
@@ -99,16 +118,25 @@ impl Accel for NativeAccel {
                 });
             }
         }
-        if self.spheres.is_empty() && self.triangles.is_empty() {
+        if self.spheres.is_empty() && self.triangles.is_empty() && self.masked.is_empty() {
             return best;
         }
-        // One box-test set-up for both trees.
+        // One box-test set-up for every tree.
         let br = BoxRay::new(ray);
         if let Some(h) = self.spheres.closest(&br, ray, t_min, t_max) {
             t_max = h.t;
             best = Some(h);
         }
-        self.triangles.closest(&br, ray, t_min, t_max).or(best)
+        if let Some(h) = self.triangles.closest(&br, ray, t_min, t_max) {
+            t_max = h.t;
+            best = Some(h);
+        }
+        if !self.masked.is_empty() {
+            if let Some(h) = self.masked.closest_where(&br, ray, t_min, t_max, &self.solid()) {
+                best = Some(h);
+            }
+        }
+        best
     }
 
     fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
@@ -119,11 +147,13 @@ impl Accel for NativeAccel {
         {
             return true;
         }
-        if self.spheres.is_empty() && self.triangles.is_empty() {
+        if self.spheres.is_empty() && self.triangles.is_empty() && self.masked.is_empty() {
             return false;
         }
         let br = BoxRay::new(ray);
-        self.spheres.any(&br, ray, t_min, t_max) || self.triangles.any(&br, ray, t_min, t_max)
+        self.spheres.any(&br, ray, t_min, t_max)
+            || self.triangles.any(&br, ray, t_min, t_max)
+            || (!self.masked.is_empty() && self.masked.any_where(&br, ray, t_min, t_max, &self.solid()))
     }
 
     fn backend(&self) -> Backend {
@@ -132,6 +162,7 @@ impl Accel for NativeAccel {
 
     fn memory_bytes(&self) -> usize {
         self.triangles.memory_bytes()
+            + self.masked.memory_bytes()
             + self.spheres.memory_bytes()
             + self.planes.capacity() * std::mem::size_of::<(u32, Plane)>()
     }

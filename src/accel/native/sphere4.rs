@@ -54,6 +54,11 @@ impl Leaf for Sphere4 {
         }
     }
 
+    #[inline]
+    fn ids(&self, lane: usize) -> [u32; 2] {
+        self.ids[lane]
+    }
+
     #[cfg(test)]
     fn occupied(&self) -> usize {
         self.ids.iter().filter(|&&id| id != NO_PRIMITIVE).count()

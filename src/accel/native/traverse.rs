@@ -19,7 +19,21 @@ impl<L: Leaf> WideBvh<L> {
     /// The closest hit with `t` in `(t_min, t_max)`; `br` is the ray's box-test set-up, shared
     /// by the trees a query visits.
     #[inline]
-    pub fn closest(&self, br: &BoxRay, ray: &Ray, t_min: f32, mut t_max: f32) -> Option<Hit> {
+    pub fn closest(&self, br: &BoxRay, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        self.closest_where(br, ray, t_min, t_max, &|_, _, _| true)
+    }
+
+    /// As [`WideBvh::closest`], counting only the hits `accept` (given a lane's
+    /// `[geom_id, prim_id]` and barycentrics) accepts: the alpha test of cut-out surfaces.
+    #[inline]
+    pub fn closest_where<F: Fn([u32; 2], f32, f32) -> bool>(
+        &self,
+        br: &BoxRay,
+        ray: &Ray,
+        t_min: f32,
+        mut t_max: f32,
+        accept: &F,
+    ) -> Option<Hit> {
         if self.nodes.is_empty() {
             return None;
         }
@@ -44,7 +58,7 @@ impl<L: Leaf> WideBvh<L> {
                     while mask != 0 {
                         let lane = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
-                        if hits.t[lane] < t_max {
+                        if hits.t[lane] < t_max && accept(leaves[leaf].ids(lane), hits.u[lane], hits.v[lane]) {
                             t_max = hits.t[lane];
                             best = Some((leaf, lane, hits.u[lane], hits.v[lane]));
                         }
@@ -102,6 +116,20 @@ impl<L: Leaf> WideBvh<L> {
     /// Whether anything is hit with `t` in `(t_min, t_max)` (`br` as for [`WideBvh::closest`]).
     #[inline]
     pub fn any(&self, br: &BoxRay, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+        self.any_where(br, ray, t_min, t_max, &|_, _, _| true)
+    }
+
+    /// As [`WideBvh::any`], counting only the hits `accept` accepts (see
+    /// [`WideBvh::closest_where`]).
+    #[inline]
+    pub fn any_where<F: Fn([u32; 2], f32, f32) -> bool>(
+        &self,
+        br: &BoxRay,
+        ray: &Ray,
+        t_min: f32,
+        t_max: f32,
+        accept: &F,
+    ) -> bool {
         if self.nodes.is_empty() {
             return false;
         }
@@ -114,8 +142,14 @@ impl<L: Leaf> WideBvh<L> {
             if index & LEAF_BIT != 0 {
                 let leaf = &leaves[(index & !LEAF_BIT) as usize];
                 let r = prepared.get_or_insert_with(|| L::prepare(ray));
-                if leaf.intersect(r, ray, t_min, t_max).mask != 0 {
-                    return true;
+                let hits = leaf.intersect(r, ray, t_min, t_max);
+                let mut mask = hits.mask;
+                while mask != 0 {
+                    let lane = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    if accept(leaf.ids(lane), hits.u[lane], hits.v[lane]) {
+                        return true;
+                    }
                 }
                 continue;
             }

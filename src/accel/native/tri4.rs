@@ -74,6 +74,11 @@ impl Leaf for Tri4 {
         }
     }
 
+    #[inline]
+    fn ids(&self, lane: usize) -> [u32; 2] {
+        self.ids[lane]
+    }
+
     #[cfg(test)]
     fn occupied(&self) -> usize {
         (0..4).filter(|&lane| !self.is_empty_lane(lane)).count()
