@@ -440,3 +440,75 @@ fn mtl_lines_that_once_panicked_render_with_their_values() {
         Some("material 'a': texture 'tex/wood grain.png' not found"),
     );
 }
+
+/// A PNG whose header claims `w` x `h` (a valid signature and IHDR, no image data).
+fn png_header(w: u32, h: u32) -> Vec<u8> {
+    fn crc32(bytes: &[u8]) -> u32 {
+        let mut c = !0u32;
+        for &b in bytes {
+            c ^= b as u32;
+            for _ in 0..8 {
+                c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
+            }
+        }
+        !c
+    }
+    let mut ihdr = b"IHDR".to_vec();
+    ihdr.extend(w.to_be_bytes());
+    ihdr.extend(h.to_be_bytes());
+    ihdr.extend([8, 6, 0, 0, 0]); // 8-bit RGBA
+    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+    png.extend(13u32.to_be_bytes());
+    png.extend(&ihdr);
+    png.extend(crc32(&ihdr).to_be_bytes());
+    png
+}
+
+#[test]
+fn broken_textures_render_with_one_warning_naming_the_file() {
+    let d = dir().join("textures");
+    std::fs::create_dir_all(d.join("folder.png")).unwrap();
+    let good = {
+        let mut v = Vec::new();
+        image::DynamicImage::ImageRgb8(image::RgbImage::from_pixel(2, 2, image::Rgb([200, 10, 10])))
+            .write_to(&mut std::io::Cursor::new(&mut v), image::ImageFormat::Png)
+            .unwrap();
+        v
+    };
+    let cases: Vec<(&str, Vec<u8>, Option<&str>)> = vec![
+        ("empty.png", Vec::new(), Some("texture ")),
+        ("truncated.png", good[..good.len() / 2].to_vec(), Some("truncated.png")),
+        (
+            "junk.png",
+            vec![0x13, 0x37, 0, 1, 2, 3, 255, 254],
+            Some("Invalid PNG signature"),
+        ),
+        (
+            "huge.png",
+            png_header(100_000, 100_000),
+            Some("beyond the limit of 16384x16384"),
+        ),
+        ("mislabelled.jpg", good.clone(), None),
+        ("folder.png", Vec::new(), Some("is a folder")),
+        ("missing.png", Vec::new(), Some("texture 'missing.png' not found")),
+    ];
+    for (name, bytes, warning) in cases {
+        if !matches!(name, "folder.png" | "missing.png") {
+            std::fs::write(d.join(name), bytes).unwrap();
+        }
+        std::fs::write(d.join("t.mtl"), format!("newmtl m\nKd 1 1 1\nmap_Kd {name}\n")).unwrap();
+        let obj = d.join(format!("{name}.obj"));
+        std::fs::write(
+            &obj,
+            "mtllib t.mtl\nusemtl m\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n",
+        )
+        .unwrap();
+        accepted(&obj, warning);
+        let o = whitted(&["info", obj.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        match warning {
+            Some(w) => assert_eq!(err.matches(w).count(), 1, "{name}: one warning: {err}"),
+            None => assert!(!err.contains("warning"), "{name}: {err}"),
+        }
+    }
+}

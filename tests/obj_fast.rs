@@ -319,3 +319,63 @@ fn a_ring_cut_open_by_a_bridge_keeps_its_hole() {
         "overlapping triangles: {total} vs {signed}"
     );
 }
+
+/// Lines of OBJ-like tokens in any order: whatever the parser makes of them, it never panics,
+/// and a file it accepts has every index in range.
+fn token_soup() -> impl Strategy<Value = String> {
+    let token = prop::sample::select(vec![
+        "v",
+        "vt",
+        "vn",
+        "f",
+        "o",
+        "g",
+        "s",
+        "usemtl",
+        "mtllib",
+        "l",
+        "p",
+        "#",
+        "\\",
+        "1",
+        "2",
+        "3",
+        "-1",
+        "-4",
+        "0",
+        "0.5",
+        "-2.5e3",
+        "nan",
+        "1/2",
+        "1//1",
+        "-1/-1/-1",
+        "2/3/4/5",
+        "/",
+        "//",
+        "x",
+        "99999999999",
+        "\r",
+        "\t",
+        "\u{feff}",
+    ]);
+    prop::collection::vec(prop::collection::vec(token, 0..8), 0..40)
+        .prop_map(|lines| lines.iter().map(|l| l.join(" ")).collect::<Vec<_>>().join("\n"))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 500, ..ProptestConfig::default() })]
+
+    #[test]
+    fn any_token_soup_is_an_error_or_a_consistent_mesh(text in token_soup()) {
+        let p = dir().join("soup.obj");
+        std::fs::write(&p, &text).unwrap();
+        if let Ok(d) = parse(&p, Parser::Fast) {
+            for m in &d.models {
+                let n = (m.positions.len() / 3) as u32;
+                prop_assert!(m.indices.iter().all(|&i| i < n));
+                prop_assert!(m.uvs.is_empty() || m.uvs.len() / 2 == n as usize);
+                prop_assert!(m.normals.is_empty() || m.normals.len() / 3 == n as usize);
+            }
+        }
+    }
+}

@@ -48,7 +48,7 @@ pub fn run(a: GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
     for o in &mut objects {
         o.material = a.material.clone();
     }
-    generate::write_obj(&a.output, &objects, a.mtllib.as_deref())?;
+    generate::write_obj_with(&a.output, &objects, a.mtllib.as_deref(), a.uvs)?;
     log.stat(format!("wrote {}", a.output.display()));
     Ok(Exit::Success)
 }

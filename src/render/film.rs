@@ -90,7 +90,7 @@ pub enum Aov {
     Depth,
     /// World-space shading normal at the first hit, not flipped towards the viewer; 0 on a miss.
     Normal,
-    /// Diffuse reflectance `kd` at the first hit (after the checker); 0 on a miss.
+    /// Diffuse reflectance `kd` at the first hit (after the checker and `map_Kd`); 0 on a miss.
     Albedo,
 }
 

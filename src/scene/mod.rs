@@ -372,7 +372,10 @@ impl Scene {
     /// Whether a geometry's material has an alpha mask, so that its hits need the alpha test
     /// (both backends test only those; every other surface is solid everywhere).
     pub fn is_masked(&self, geom_id: u32) -> bool {
-        self.material(geom_id).has_mask()
+        let object = &self.objects[geom_id as usize];
+        self.materials
+            .get(object.material as usize)
+            .is_some_and(Material::has_mask)
     }
 
     /// The alpha test both backends call for a hit on a masked geometry (barycentrics `u`,

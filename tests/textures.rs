@@ -1,0 +1,173 @@
+//! Textures and alpha cut-outs: what a map does to shading and AOVs, holes that rays and
+//! shadow rays pass through in both backends (single rays and packets), where alpha comes
+//! from, and the generated cut-out assets staying what the generator makes.
+
+mod common;
+
+use glam::Vec3;
+use std::path::{Path, PathBuf};
+use whitted::accel::{self, Backend};
+use whitted::geometry::Ray;
+use whitted::render::{render, AovSet, RenderOptions};
+use whitted::scene::Scene;
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("whitted-tex-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn png(path: &Path, w: u32, h: u32, channels: u8, texels: &[u8]) {
+    let colour = match channels {
+        1 => image::ExtendedColorType::L8,
+        2 => image::ExtendedColorType::La8,
+        3 => image::ExtendedColorType::Rgb8,
+        _ => image::ExtendedColorType::Rgba8,
+    };
+    image::save_buffer(path, texels, w, h, colour).unwrap();
+}
+
+/// A 2 x 1 quad in z = 0 (facing +z, uv across it) with material `m`, in front of an opaque
+/// 4 x 3 backdrop at z = -1.
+fn quad_scene(d: &Path, mtl: &str) -> Scene {
+    std::fs::write(d.join("q.mtl"), mtl).unwrap();
+    std::fs::write(
+        d.join("q.obj"),
+        "mtllib q.mtl\no quad\nusemtl m\nv 0 0 0\nv 2 0 0\nv 2 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n\
+         f 1/1 2/2 3/3 4/4\no back\nusemtl back\nv -1 -1 -1\nv 3 -1 -1\nv 3 2 -1\nv -1 2 -1\nf 5 6 7 8\n",
+    )
+    .unwrap();
+    let s = Scene::load(&d.join("q.obj")).unwrap();
+    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+    s
+}
+
+/// What the ray straight down -z at (x, y) hits first: the quad (object 0) or the backdrop (1).
+fn first_hit(accel: &dyn accel::Accel, x: f32, y: f32) -> Option<u32> {
+    let ray = Ray::new(Vec3::new(x, y, 5.0), -Vec3::Z);
+    accel.intersect(&ray, 0.0, f32::INFINITY).map(|h| h.geom_id)
+}
+
+#[test]
+fn rays_and_shadow_rays_pass_through_holes_in_both_backends() {
+    let d = dir("holes");
+    // Left half transparent, right half opaque (a grey map_d: its first channel is alpha).
+    png(&d.join("mask.png"), 2, 1, 1, &[0, 255]);
+    let scene = quad_scene(
+        &d,
+        "newmtl m\nKd 1 1 1\nmap_d -clamp on mask.png\nnewmtl back\nKd 0.5 0.5 0.5\n",
+    );
+    assert!(scene.is_masked(0) && !scene.is_masked(1));
+    for b in Backend::available() {
+        let accel = accel::build(&scene, b).unwrap();
+        assert_eq!(first_hit(accel.as_ref(), 0.3, 0.5), Some(1), "{b}: through the hole");
+        assert_eq!(first_hit(accel.as_ref(), 1.7, 0.5), Some(0), "{b}: on the solid half");
+        // Shadow rays: from the backdrop towards +z, through the hole or into the solid half.
+        let up = |x: f32| Ray::new(Vec3::new(x, 0.5, -0.99), Vec3::Z);
+        assert!(
+            !accel.occluded(&up(0.3), 0.0, 10.0),
+            "{b}: a shadow ray through the hole"
+        );
+        assert!(
+            accel.occluded(&up(1.7), 0.0, 10.0),
+            "{b}: a shadow ray into the solid half"
+        );
+        assert!(accel.intersect_shadow(&up(0.3), 0.0, 10.0).is_none(), "{b}");
+        // Packets (Embree's rtcIntersect8 calls the filter with eight lanes).
+        let rays: Vec<Ray> = (0..16)
+            .map(|k| Ray::new(Vec3::new(0.06 + 0.125 * k as f32, 0.5, 5.0), -Vec3::Z))
+            .collect();
+        let mut hits = Vec::new();
+        accel.intersect_coherent(&rays, &mut hits);
+        let ids: Vec<u32> = hits.iter().map(|h| h.as_ref().unwrap().geom_id).collect();
+        let want: Vec<u32> = rays.iter().map(|r| if r.origin.x < 1.0 { 1 } else { 0 }).collect();
+        assert_eq!(ids, want, "{b}: packets");
+    }
+}
+
+#[test]
+fn alpha_comes_from_map_d_or_a_translucent_map_kd_times_d() {
+    let d = dir("sources");
+    png(&d.join("rgba.png"), 2, 1, 4, &[255, 0, 0, 0, 0, 255, 0, 255]);
+    png(&d.join("opaque_rgba.png"), 2, 1, 4, &[255, 0, 0, 255, 0, 255, 0, 255]);
+    let back = "newmtl back\nKd 0.5 0.5 0.5\n";
+    // map_Kd's alpha channel cuts when it is not fully opaque...
+    let s = quad_scene(&d, &format!("newmtl m\nmap_Kd -clamp on rgba.png\n{back}"));
+    assert!(s.is_masked(0));
+    // ...and an alpha channel that is opaque everywhere makes no mask (Embree's fast path).
+    let s = quad_scene(&d, &format!("newmtl m\nmap_Kd opaque_rgba.png\n{back}"));
+    assert!(!s.is_masked(0));
+    // d multiplies the mask for illum models without transparency: 0.4 leaves nothing solid.
+    let s = quad_scene(
+        &d,
+        &format!("newmtl m\nd 0.4\nillum 2\nmap_d -clamp on rgba.png\n{back}"),
+    );
+    for b in Backend::available() {
+        let accel = accel::build(&s, b).unwrap();
+        assert_eq!(first_hit(accel.as_ref(), 1.7, 0.5), Some(1), "{b}");
+    }
+    // Without a mask, d < 1 stays see-through glass-like transparency (kt), not a cut-out.
+    let s = quad_scene(&d, &format!("newmtl m\nd 0.4\nillum 2\n{back}"));
+    assert!(!s.is_masked(0));
+    assert!((s.material(0).kt - Vec3::splat(0.6)).abs().max_element() < 1e-6);
+}
+
+#[test]
+fn map_kd_colours_the_render_and_the_albedo_aov() {
+    let d = dir("albedo");
+    // sRGB 188 is linear 0.5 (to 3 digits); the map multiplies Kd 0.5 0.5 1.
+    png(&d.join("tex.png"), 2, 1, 3, &[188, 188, 188, 0, 0, 0]);
+    let mut scene = quad_scene(
+        &d,
+        "newmtl m\nKd 0.5 0.5 1\nmap_Kd -clamp on tex.png\nnewmtl back\nKd 0.5 0.5 0.5\n",
+    );
+    scene.settings.width = 64;
+    scene.settings.height = 32;
+    scene.settings.samples = 1;
+    scene.camera = Some(whitted::scene::Camera {
+        position: Vec3::new(1.0, 0.5, 4.0),
+        look_at: Vec3::new(1.0, 0.5, 0.0),
+        up: Vec3::Y,
+        fov: 20.0,
+    });
+    let opts = RenderOptions {
+        aovs: AovSet::of(&[whitted::render::Aov::Albedo]),
+        ..Default::default()
+    };
+    let want = 0.5 * ((188.0f32 / 255.0 + 0.055) / 1.055).powf(2.4);
+    for b in Backend::available() {
+        let accel = accel::build(&scene, b).unwrap();
+        let (film, _) = render(&scene, accel.as_ref(), &opts).unwrap();
+        // Pixels at the centres of the quad's two texels (u = 1/4 and 3/4): grey and black.
+        let left = film.aov(20, 16).albedo;
+        let right = film.aov(43, 16).albedo;
+        assert!(
+            (left - Vec3::new(want, want, 2.0 * want)).abs().max_element() < 2e-3,
+            "{b}: {left}"
+        );
+        assert!(right.max_element() < 2e-3, "{b}: {right}");
+        assert!(film.get(43, 16).max_element() < film.get(20, 16).max_element(), "{b}");
+    }
+}
+
+#[test]
+fn the_committed_cutout_assets_are_what_the_generator_makes() {
+    let d = dir("generated");
+    whitted::tools::cutout::write_cutout(&d.join("cutout.obj")).unwrap();
+    let assets = common::repo().join("scenes/assets");
+    for f in [
+        "cutout.obj",
+        "cutout.mtl",
+        "planks.png",
+        "planks_mask.png",
+        "leaf.png",
+        "bricks.png",
+    ] {
+        let made = std::fs::read(d.join(f)).unwrap();
+        let committed = std::fs::read(assets.join(f)).unwrap();
+        assert!(
+            made == committed,
+            "{f} differs from the generator's: run `whitted generate cutout -o scenes/assets/cutout.obj`"
+        );
+    }
+}
