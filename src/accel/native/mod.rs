@@ -27,6 +27,7 @@ use crate::accel::{Accel, Backend};
 use crate::error::Result;
 use crate::geometry::{Hit, Plane, Ray};
 use crate::scene::{Scene, Shape};
+use leaf::{LaneHits, Leaf};
 use node::{BoxRay, Node8};
 use page_buffer::PageBuffer;
 use sphere4::{Sphere4, SphereSource};
@@ -96,8 +97,11 @@ impl<'s> NativeAccel<'s> {
 
     /// The alpha test of a hit on a masked mesh.
     #[inline]
-    fn solid(&self) -> impl Fn([u32; 2], f32, f32) -> bool + '_ {
-        |[geom_id, prim_id], u, v| self.scene.is_solid(geom_id, prim_id, u, v)
+    fn solid(&self) -> impl Fn(&Tri4, &LaneHits, usize) -> bool + '_ {
+        |leaf, hits, lane| {
+            let [geom_id, prim_id] = leaf.ids(lane);
+            self.scene.is_solid(geom_id, prim_id, hits.u[lane], hits.v[lane])
+        }
     }
 }
 

@@ -4,7 +4,7 @@
 //! `build.rs`.
 
 use super::build::STACK_SIZE;
-use super::leaf::Leaf;
+use super::leaf::{LaneHits, Leaf};
 use super::node::{BoxRay, Node8, LEAF_BIT};
 use super::WideBvh;
 use crate::geometry::{Hit, Ray};
@@ -23,10 +23,11 @@ impl<L: Leaf> WideBvh<L> {
         self.closest_where(br, ray, t_min, t_max, &|_, _, _| true)
     }
 
-    /// As [`WideBvh::closest`], counting only the hits `accept` (given a lane's
-    /// `[geom_id, prim_id]` and barycentrics) accepts: the alpha test of cut-out surfaces.
+    /// As [`WideBvh::closest`], counting only the hits `accept` accepts (given the leaf, its
+    /// lane hits and the lane): the alpha test of cut-out surfaces. The opaque trees pass a
+    /// closure that reads nothing, so their traversal is what it was without one.
     #[inline]
-    pub fn closest_where<F: Fn([u32; 2], f32, f32) -> bool>(
+    pub fn closest_where<F: Fn(&L, &LaneHits, usize) -> bool>(
         &self,
         br: &BoxRay,
         ray: &Ray,
@@ -58,7 +59,7 @@ impl<L: Leaf> WideBvh<L> {
                     while mask != 0 {
                         let lane = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
-                        if hits.t[lane] < t_max && accept(leaves[leaf].ids(lane), hits.u[lane], hits.v[lane]) {
+                        if hits.t[lane] < t_max && accept(&leaves[leaf], &hits, lane) {
                             t_max = hits.t[lane];
                             best = Some((leaf, lane, hits.u[lane], hits.v[lane]));
                         }
@@ -122,7 +123,7 @@ impl<L: Leaf> WideBvh<L> {
     /// As [`WideBvh::any`], counting only the hits `accept` accepts (see
     /// [`WideBvh::closest_where`]).
     #[inline]
-    pub fn any_where<F: Fn([u32; 2], f32, f32) -> bool>(
+    pub fn any_where<F: Fn(&L, &LaneHits, usize) -> bool>(
         &self,
         br: &BoxRay,
         ray: &Ray,
@@ -147,7 +148,7 @@ impl<L: Leaf> WideBvh<L> {
                 while mask != 0 {
                     let lane = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
-                    if accept(leaf.ids(lane), hits.u[lane], hits.v[lane]) {
+                    if accept(leaf, &hits, lane) {
                         return true;
                     }
                 }

@@ -1,0 +1,40 @@
+#![allow(missing_docs)] // criterion_group! makes an undocumented public function
+//! Criterion benches of whole OBJ loads (parse, checks, the meshes' arrays) with the project's
+//! parser and with tobj, on generated 1M-triangle files with and without texture coordinates
+//! (`v//vn` and `v/vt/vn` faces). `whitted info FILE --compare-parsers` times any file.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use std::hint::black_box;
+use whitted::scene::obj::{load_with, Library, Parser};
+use whitted::tools::generate::{bumpy_sphere, write_obj_with};
+
+fn load(c: &mut Criterion) {
+    let dir = std::env::temp_dir().join(format!("whitted-bench-obj-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mesh = [bumpy_sphere("sphere", 1.0, 500)];
+    let mut g = c.benchmark_group("obj_load");
+    g.sample_size(10);
+    for (name, uvs) in [("v//vn", false), ("v/vt/vn", true)] {
+        let path = dir.join(format!("sphere-{}.obj", if uvs { "uv" } else { "plain" }));
+        write_obj_with(&path, &mesh, None, uvs).unwrap();
+        g.throughput(Throughput::Bytes(std::fs::metadata(&path).unwrap().len()));
+        for (parser, label) in [(Parser::Fast, "whitted"), (Parser::Tobj, "tobj")] {
+            g.bench_with_input(BenchmarkId::new(label, name), &path, |b, p| {
+                b.iter(|| {
+                    let (mut materials, mut images, mut warnings) = (Vec::new(), Vec::new(), Vec::new());
+                    let library = Library {
+                        materials: &mut materials,
+                        images: &mut images,
+                        warnings: &mut warnings,
+                    };
+                    black_box(load_with(p, library, parser).unwrap().len())
+                })
+            });
+        }
+    }
+    g.finish();
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+criterion_group!(benches, load);
+criterion_main!(benches);
