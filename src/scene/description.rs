@@ -208,5 +208,27 @@ pub struct ObjectDesc {
     pub path: Option<Spanned<String>>,
     pub material: Option<Spanned<String>>,
     pub scale: Option<Spanned<ScaleDesc>>,
+    /// Degrees about X, then Y, then Z (after `scale`, before `translate`).
+    pub rotate: Option<Spanned<Vec3Desc>>,
     pub translate: Option<Spanned<Vec3Desc>>,
+    /// Instead of `scale`/`rotate`/`translate`: a 4x4 row-major matrix or a list of steps.
+    pub transform: Option<Spanned<TransformDesc>>,
+}
+
+/// `transform = [[...], [...], [...], [...]]` (row-major, points as columns) or
+/// `transform = [{ scale = 2 }, { rotate = [0, 90, 0], translate = [1, 0, 0] }]` (applied in
+/// order, each step scale, then rotate, then translate).
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub enum TransformDesc {
+    Matrix([[f32; 4]; 4]),
+    Steps(Vec<StepDesc>),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StepDesc {
+    pub scale: Option<ScaleDesc>,
+    pub rotate: Option<Vec3Desc>,
+    pub translate: Option<Vec3Desc>,
 }

@@ -223,20 +223,28 @@ impl Mesh {
             .reduce(|| Aabb::EMPTY, |a, b| a.union(&b))
     }
 
-    /// Scales then translates every vertex; normals follow the inverse transpose.
-    pub fn transform(&mut self, scale: Vec3, translate: Vec3) {
+    /// Moves every vertex by the affine map `m`; normals follow its inverse transpose, and a
+    /// mirroring map (negative determinant) swaps two indices of each triangle so that the
+    /// winding, and with it the geometric normal, still points outward.
+    pub fn transform(&mut self, m: glam::Affine3A) {
+        if m == glam::Affine3A::IDENTITY {
+            return;
+        }
         let n = self.vertex_count();
-        for v in self.positions[..3 * n].chunks_exact_mut(3) {
-            for k in 0..3 {
-                v[k] = v[k] * scale[k] + translate[k];
+        self.positions[..3 * n].par_chunks_mut(3 * 1024).for_each(|c| {
+            for v in c.chunks_exact_mut(3) {
+                let p = m.transform_point3(Vec3::new(v[0], v[1], v[2]));
+                v.copy_from_slice(&p.to_array());
             }
-        }
-        for nrm in self.normals.chunks_exact_mut(3) {
-            let v = (Vec3::new(nrm[0], nrm[1], nrm[2]) / scale).normalize_or_zero();
-            nrm.copy_from_slice(&v.to_array());
-        }
-        if scale.x * scale.y * scale.z < 0.0 {
-            // A mirroring scale flips the winding; swap two indices to keep normals outward.
+        });
+        let normal_map = glam::Mat3::from(m.matrix3).inverse().transpose();
+        self.normals.par_chunks_mut(3 * 1024).for_each(|c| {
+            for nrm in c.chunks_exact_mut(3) {
+                let v = (normal_map * Vec3::new(nrm[0], nrm[1], nrm[2])).normalize_or_zero();
+                nrm.copy_from_slice(&v.to_array());
+            }
+        });
+        if m.matrix3.determinant() < 0.0 {
             for t in self.indices.chunks_exact_mut(3) {
                 t.swap(1, 2);
             }
@@ -272,7 +280,11 @@ mod tests {
     fn transform_scales_then_translates() {
         let p = vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
         let (mut m, _) = Mesh::new("m", p, vec![], vec![0, 1, 2]).unwrap();
-        m.transform(Vec3::splat(2.0), Vec3::new(0.0, 0.0, 1.0));
+        m.transform(glam::Affine3A::from_scale_rotation_translation(
+            Vec3::splat(2.0),
+            glam::Quat::IDENTITY,
+            Vec3::new(0.0, 0.0, 1.0),
+        ));
         assert_eq!(m.vertex(1), Vec3::new(2.0, 0.0, 1.0));
         assert_eq!(m.geometric_normal(0), Vec3::Z);
     }

@@ -2,12 +2,12 @@
 //! error naming its own key and line.
 
 use super::description::{
-    AnimationDesc, CameraDesc, ColorDesc, Falloff, LightDesc, MaterialDesc, ObjectDesc, SceneDesc,
+    AnimationDesc, CameraDesc, ColorDesc, Falloff, LightDesc, MaterialDesc, ObjectDesc, SceneDesc, TransformDesc,
 };
 use super::{obj, Animation, Camera, CameraKey, Checker, Light, Material, Object, RenderSettings, Scene, Shape};
 use crate::error::{Error, Result};
 use crate::geometry::{Plane, Sphere};
-use glam::Vec3;
+use glam::{Affine3A, Vec3};
 use std::collections::HashMap;
 use std::path::Path;
 use toml::Spanned;
@@ -334,20 +334,7 @@ fn add_object(
             }
             unused(doc, &d.radius, "radius", &what)?;
             let path = needed(doc, &d.path, "path", &what, o)?;
-            let s = match &d.scale {
-                Some(s) => {
-                    let v = s.get_ref().vec();
-                    if !v.is_finite() || v.cmpeq(Vec3::ZERO).any() {
-                        return Err(doc.at(s, format!("mesh scale must be non-zero and finite, got {}", show(v))));
-                    }
-                    v
-                }
-                None => Vec3::ONE,
-            };
-            let t = match &d.translate {
-                Some(t) => doc.finite3(t, "mesh translate")?,
-                None => Vec3::ZERO,
-            };
+            let m = mesh_transform(doc, o)?;
             let file = dir.join(path.get_ref());
             let library = obj::Library {
                 materials: &mut scene.materials,
@@ -356,7 +343,7 @@ fn add_object(
             };
             let meshes = obj::load(&file, library).map_err(|e| doc.at(path, format!("{what}: {e}")))?;
             for mut lm in meshes {
-                lm.mesh.transform(s, t);
+                lm.mesh.transform(m);
                 scene.objects.push(Object {
                     shape: Shape::Mesh(lm.mesh),
                     material: material.or(lm.material).unwrap_or(0),
@@ -371,6 +358,90 @@ fn add_object(
         }
     }
     Ok(())
+}
+
+/// A mesh object's placement: `scale`, `rotate` (degrees about X, then Y, then Z) and
+/// `translate` in that order, or a `transform`; refused if singular or not finite.
+fn mesh_transform(doc: &Doc, o: &Spanned<ObjectDesc>) -> Result<Affine3A> {
+    let d = o.get_ref();
+    let srt = |scale: Vec3, rotate: Vec3, translate: Vec3| {
+        let r = rotate * (std::f32::consts::PI / 180.0);
+        Affine3A::from_translation(translate)
+            * Affine3A::from_rotation_z(r.z)
+            * Affine3A::from_rotation_y(r.y)
+            * Affine3A::from_rotation_x(r.x)
+            * Affine3A::from_scale(scale)
+    };
+    let m = match &d.transform {
+        Some(t) => {
+            for (key, name) in [
+                (d.scale.is_some(), "scale"),
+                (d.rotate.is_some(), "rotate"),
+                (d.translate.is_some(), "translate"),
+            ] {
+                if key {
+                    return Err(doc.at(t, format!("give either transform or {name}, not both")));
+                }
+            }
+            match t.get_ref() {
+                TransformDesc::Matrix(rows) => {
+                    if rows[3] != [0.0, 0.0, 0.0, 1.0] {
+                        return Err(doc.at(
+                            t,
+                            format!(
+                                "transform's last row must be [0, 0, 0, 1] (an affine map), got {:?}",
+                                rows[3]
+                            ),
+                        ));
+                    }
+                    let c = |j: usize| Vec3::new(rows[0][j], rows[1][j], rows[2][j]);
+                    Affine3A::from_cols(c(0).into(), c(1).into(), c(2).into(), c(3).into())
+                }
+                TransformDesc::Steps(steps) => steps.iter().fold(Affine3A::IDENTITY, |m, s| {
+                    let scale = s.scale.map(|s| s.vec()).unwrap_or(Vec3::ONE);
+                    let rotate = s.rotate.map(Vec3::from).unwrap_or(Vec3::ZERO);
+                    let translate = s.translate.map(Vec3::from).unwrap_or(Vec3::ZERO);
+                    srt(scale, rotate, translate) * m
+                }),
+            }
+        }
+        None => {
+            let scale = match &d.scale {
+                Some(s) => {
+                    let v = s.get_ref().vec();
+                    if !v.is_finite() || v.cmpeq(Vec3::ZERO).any() {
+                        return Err(doc.at(s, format!("mesh scale must be non-zero and finite, got {}", show(v))));
+                    }
+                    v
+                }
+                None => Vec3::ONE,
+            };
+            let rotate = match &d.rotate {
+                Some(r) => doc.finite3(r, "mesh rotate")?,
+                None => Vec3::ZERO,
+            };
+            let translate = match &d.translate {
+                Some(t) => doc.finite3(t, "mesh translate")?,
+                None => Vec3::ZERO,
+            };
+            srt(scale, rotate, translate)
+        }
+    };
+    let det = m.matrix3.determinant();
+    let finite = m.matrix3.is_finite() && m.translation.is_finite();
+    if !finite || !det.is_normal() {
+        let what = if !finite {
+            "is not finite"
+        } else {
+            "is singular (it flattens the mesh)"
+        };
+        let message = format!("mesh transform {what}");
+        return Err(match &d.transform {
+            Some(t) => doc.at(t, message),
+            None => doc.at(o, message),
+        });
+    }
+    Ok(m)
 }
 
 fn animation(doc: &Doc, a: &AnimationDesc, scene: &Scene) -> Result<Animation> {
