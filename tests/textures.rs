@@ -171,3 +171,30 @@ fn the_committed_cutout_assets_are_what_the_generator_makes() {
         );
     }
 }
+
+#[test]
+fn real_exports_load_their_textures_and_materials() {
+    let data = common::repo().join("tests/data/assimp");
+    // MilkShape 3D: five JPEG maps named with Windows paths (`.\wal67ar_small.jpg`).
+    let spider = Scene::load(&data.join("spider.obj")).unwrap();
+    assert_eq!(spider.images.len(), 5, "{:?}", spider.warnings);
+    assert!(
+        spider.warnings.iter().all(|w| w.contains("degenerate")),
+        "{:?}",
+        spider.warnings
+    );
+    assert!(spider
+        .objects
+        .iter()
+        .all(|o| spider.materials[o.material as usize].maps.kd.is_some()));
+    // LightWave and a hand-made file: material names with spaces reach their materials.
+    for f in ["space_in_material_name.obj", "box_mat_with_spaces.obj", "regr01.obj"] {
+        let s = Scene::load(&data.join(f)).unwrap();
+        assert!(s.objects.iter().all(|o| o.material != 0), "{f}: {:?}", s.warnings);
+        assert!(
+            !s.warnings.iter().any(|w| w.contains("usemtl")),
+            "{f}: {:?}",
+            s.warnings
+        );
+    }
+}

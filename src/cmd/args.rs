@@ -10,7 +10,7 @@ use whitted::render::Aov;
     name = "whitted",
     version,
     about = "A Whitted/Hall ray tracer with Embree 4 and native BVH backends: renders .toml scenes \
-             and .obj meshes to PNG or EXR"
+             and .obj and .ply meshes to PNG or EXR"
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -25,7 +25,7 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Render a .toml scene or a bare .obj mesh to PNG or EXR.
+    /// Render a .toml scene or a bare .obj or .ply mesh to PNG or EXR.
     Render(RenderArgs),
     /// Write a deterministic generated mesh as OBJ.
     Generate(GenerateArgs),
@@ -45,7 +45,7 @@ pub enum Command {
 
 #[derive(Args, Debug)]
 pub struct PlanArgs {
-    /// A .toml scene or an .obj mesh.
+    /// A .toml scene, or an .obj or .ply mesh.
     pub input: PathBuf,
     /// The job folder to create (it must not hold a job already).
     #[arg(short, long, value_name = "JOB")]
@@ -124,7 +124,7 @@ fn parse_pair(s: &str, names: [&str; 4], max: u32) -> Result<(u32, u32), String>
 
 #[derive(Args, Debug)]
 pub struct InfoArgs {
-    /// A .toml scene or an .obj mesh.
+    /// A .toml scene, or an .obj or .ply mesh.
     pub input: PathBuf,
     /// For an .obj: also time the fast parser against tobj on it (MB/s each).
     #[arg(long)]
@@ -133,7 +133,7 @@ pub struct InfoArgs {
 
 #[derive(Args, Debug)]
 pub struct ValidateArgs {
-    /// A .toml scene or an .obj mesh.
+    /// A .toml scene, or an .obj or .ply mesh.
     pub input: PathBuf,
     /// Primary rays to trace (the image is scaled down to about this many pixels).
     #[arg(long, default_value_t = 100_000, allow_negative_numbers = true, value_parser = clap::builder::RangedI64ValueParser::<u64>::new().range(1..=100_000_000))]
@@ -145,7 +145,7 @@ pub struct ValidateArgs {
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {
-    /// Scenes (.toml), meshes (.obj) or generated inputs by name (sphere-10k, sphere-100k,
+    /// Scenes (.toml), meshes (.obj, .ply) or generated inputs by name (sphere-10k, sphere-100k,
     /// sphere-1m, city-300k); default: the repository's scenes and all the generated inputs.
     pub inputs: Vec<PathBuf>,
     /// Threads for building and tracing (a fair per-core figure with 1).
@@ -257,7 +257,7 @@ impl From<BackendArg> for Backend {
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
-    /// A .toml scene or an .obj mesh (not with --job).
+    /// A .toml scene, or an .obj or .ply mesh (not with --job).
     #[arg(required_unless_present = "job", conflicts_with = "job")]
     pub input: Option<PathBuf>,
     /// Output image, PNG (8-bit sRGB) or EXR (linear float) by its extension [default: the
@@ -396,7 +396,7 @@ pub struct GenerateArgs {
     /// What to generate.
     #[arg(value_enum)]
     pub shape: Shape,
-    /// Output .obj file.
+    /// Output .obj or .ply file (PLY: binary, positions, normals and triangles).
     #[arg(short, long)]
     pub output: PathBuf,
     /// Approximate triangle count (at least 32 are made), up to 200000000.

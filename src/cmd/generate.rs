@@ -10,7 +10,8 @@ use whitted::tools::generate;
 const MIN_TRIANGLES: u64 = 32;
 
 pub fn run(a: GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
-    check_output(&a.output, &["obj"], "output")?;
+    check_output(&a.output, &["obj", "ply"], "output")?;
+    let ply = whitted::scene::lowercase_extension(&a.output).as_deref() == Some("ply");
     if a.triangles < MIN_TRIANGLES {
         log.warn(format!(
             "--triangles {} is below the smallest mesh; generating {MIN_TRIANGLES}",
@@ -33,6 +34,12 @@ pub fn run(a: GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
             (tris / 4.0).sqrt().round() as u32,
         )],
         Shape::Terrain => generate::terrain(tris as u64, a.objects.unwrap_or(16)),
+        Shape::Cutout if ply => {
+            return Err(whitted::error::Error::InvalidInput(
+                "the cutout assets are OBJ and MTL with textures; give -o a .obj path".into(),
+            )
+            .into());
+        }
         Shape::Cutout => {
             if a.mtllib.is_some() || a.material.is_some() {
                 log.warn("--mtllib and --material do not apply to the cutout assets (they have their own cutout.mtl)");
@@ -48,7 +55,24 @@ pub fn run(a: GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
     for o in &mut objects {
         o.material = a.material.clone();
     }
-    generate::write_obj_with(&a.output, &objects, a.mtllib.as_deref(), a.uvs)?;
+    if ply {
+        if a.mtllib.is_some() || a.material.is_some() || a.uvs {
+            log.warn("--mtllib, --material and --uvs are OBJ's; the PLY has positions, normals and faces");
+        }
+        // One PLY mesh: the objects' vertices and triangles in sequence.
+        let (mut p, mut n, mut t) = (Vec::new(), Vec::new(), Vec::new());
+        for o in &objects {
+            let base = p.len() as u32;
+            p.extend(o.positions.iter().map(|v| v.to_array()));
+            if o.normals.len() == o.positions.len() {
+                n.extend(o.normals.iter().map(|v| v.to_array()));
+            }
+            t.extend(o.triangles.iter().map(|tri| tri.map(|i| i + base)));
+        }
+        whitted::scene::ply::write(&a.output, &p, &n, &t)?;
+    } else {
+        generate::write_obj_with(&a.output, &objects, a.mtllib.as_deref(), a.uvs)?;
+    }
     log.stat(format!("wrote {}", a.output.display()));
     Ok(Exit::Success)
 }

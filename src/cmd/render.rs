@@ -112,7 +112,10 @@ pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
 
 /// " (N MB/s)" for an OBJ that took long enough to measure, else nothing.
 pub fn load_rate(input: &std::path::Path, seconds: f64) -> String {
-    let is_obj = whitted::scene::lowercase_extension(input).as_deref() == Some("obj");
+    let is_obj = matches!(
+        whitted::scene::lowercase_extension(input).as_deref(),
+        Some("obj" | "ply")
+    );
     match std::fs::metadata(input) {
         Ok(m) if is_obj && seconds >= 0.01 => format!(" ({:.0} MB/s)", m.len() as f64 / 1e6 / seconds),
         _ => String::new(),

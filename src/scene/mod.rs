@@ -10,8 +10,10 @@ mod material;
 mod mesh;
 mod mtl;
 pub mod obj;
+pub mod ply;
 mod texture;
 mod toml_scene;
+mod triangulate;
 
 pub use animation::{Animation, CameraKey};
 pub use camera::{Camera, CameraRays};
@@ -108,6 +110,17 @@ pub struct Scene {
     pub warnings: Vec<String>,
 }
 
+/// The meshes of an `.obj` (with its materials and their images) or a `.ply` file.
+pub fn load_meshes(path: &Path, library: obj::Library) -> Result<Vec<obj::LoadedMesh>> {
+    if lowercase_extension(path).as_deref() == Some("ply") {
+        return Ok(vec![obj::LoadedMesh {
+            mesh: ply::load(path)?,
+            material: None,
+        }]);
+    }
+    obj::load(path, library)
+}
+
 /// Most samples per pixel accepted.
 pub const MAX_SAMPLES: u32 = 65536;
 /// Deepest recursion accepted (each level is a stack frame of the integrator).
@@ -129,9 +142,9 @@ impl Scene {
     pub fn load(path: &Path) -> Result<Scene> {
         match lowercase_extension(path).as_deref() {
             Some("toml") => Self::from_toml_file(path),
-            Some("obj") => Self::from_obj(path),
+            Some("obj") | Some("ply") => Self::from_obj(path),
             _ => Err(Error::InvalidInput(format!(
-                "{}: unknown input type (expected a .toml scene or an .obj mesh)",
+                "{}: unknown input type (expected a .toml scene, or an .obj or .ply mesh)",
                 path.display()
             ))),
         }
@@ -155,7 +168,8 @@ impl Scene {
         toml_scene::from_toml_str(text, dir)
     }
 
-    /// A bare OBJ: camera framed on its bounds, two directional lights, default settings.
+    /// A bare mesh (OBJ or PLY): camera framed on its bounds, two directional lights, default
+    /// settings.
     pub fn from_obj(path: &Path) -> Result<Scene> {
         let mut materials = vec![Material::default_grey()];
         let mut images = Vec::new();
@@ -165,7 +179,7 @@ impl Scene {
             images: &mut images,
             warnings: &mut warnings,
         };
-        let objects = obj::load(path, library)?
+        let objects = load_meshes(path, library)?
             .into_iter()
             .map(|lm| Object {
                 shape: Shape::Mesh(lm.mesh),

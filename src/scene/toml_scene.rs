@@ -341,7 +341,7 @@ fn add_object(
                 images: &mut scene.images,
                 warnings: &mut scene.warnings,
             };
-            let meshes = obj::load(&file, library).map_err(|e| doc.at(path, format!("{what}: {e}")))?;
+            let meshes = super::load_meshes(&file, library).map_err(|e| doc.at(path, format!("{what}: {e}")))?;
             for mut lm in meshes {
                 lm.mesh.transform(m);
                 scene.objects.push(Object {

@@ -3,9 +3,9 @@
 //! before their chunk), polygons triangulated, and each model's vertices made single-indexed
 //! in first-use order of their (position, texture, normal) triples, in parallel over models.
 
+use super::super::triangulate::triangulate;
 use super::number::{resolve, MISSING};
 use super::parse::{Chunk, Corner, Marker};
-use super::triangulate::triangulate;
 use super::{ObjData, ObjModel};
 use glam::Vec3;
 use rayon::prelude::*;

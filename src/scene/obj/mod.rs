@@ -11,7 +11,6 @@ mod assemble;
 mod number;
 mod parse;
 mod reference;
-mod triangulate;
 
 use super::{AlphaMap, Image, Maps, Material, Mesh, TextureRef};
 use crate::error::{Error, Result};
