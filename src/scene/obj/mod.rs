@@ -160,9 +160,9 @@ fn read_chunks(path: &Path, piece: u64) -> Result<Vec<parse::Chunk>> {
                         .find(|&p| line_starts_at(text, offset, bom as usize, p))
                         .unwrap_or(text.len());
                     let tail = (nominal_end - from) as usize;
-                    let end = if from + got as u64 >= len {
-                        // The file's end: every statement left is this piece's (when one starts
-                        // in its range).
+                    // The file's end (or a short read: the file shrank while being read): every
+                    // statement left is this piece's (when one starts in its range).
+                    let end = if from + got as u64 >= len || got < want {
                         (tail.min(text.len())..=text.len())
                             .find(|&p| p == text.len() || line_starts_at(text, offset, bom as usize, p))
                             .unwrap_or(text.len())
