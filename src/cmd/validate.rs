@@ -37,7 +37,14 @@ pub fn run(a: ValidateArgs, log: &Log) -> anyhow::Result<Exit> {
             f.rays, f.agreement, f.ties, f.precision, f.edges, f.unexplained
         );
     }
-    println!("  render PSNR {:.1} dB", report.psnr_db);
+    if report.psnr_left_out > 0 {
+        println!(
+            "  render PSNR {:.1} dB ({} pixels left out: their primary rays tie)",
+            report.psnr_db, report.psnr_left_out
+        );
+    } else {
+        println!("  render PSNR {:.1} dB", report.psnr_db);
+    }
     for w in &report.worst {
         println!(
             "  worst [{}] {}: origin {} dir {} t_max {} | embree {} | native {}",

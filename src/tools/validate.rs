@@ -72,7 +72,10 @@ pub fn compare_hits(scene: &Scene, ray: &Ray, a: Option<&Hit>, b: Option<&Hit>) 
             Verdict::Precision
         }
         (Some(x), Some(y)) if close(ray, x.t, y.t) => {
-            if x.geom_id == y.geom_id || near_edge(ray, x, scene) || near_edge(ray, y, scene) {
+            // Two primitives at one distance: two objects' coincident surfaces (coplanar faces,
+            // duplicates, a seam between meshes) are a tie, either answer right; within one
+            // mesh, the edge two triangles share, or overlapping triangles.
+            if x.geom_id == y.geom_id && (near_edge(ray, x, scene) || near_edge(ray, y, scene)) {
                 Verdict::Edge
             } else {
                 Verdict::Tie
@@ -348,8 +351,10 @@ pub struct ValidateReport {
     pub input: String,
     /// Results by ray family.
     pub families: std::collections::BTreeMap<String, FamilyReport>,
-    /// PSNR between the two backends' renders, dB.
+    /// PSNR between the two backends' renders, dB, over the pixels whose primary rays do not tie.
     pub psnr_db: f64,
+    /// Pixels left out of the PSNR: their primary rays, traced as the render traces them, tie.
+    pub psnr_left_out: usize,
     /// The worst disagreements (at most ten).
     pub worst: Vec<Worst>,
     /// Whether every threshold is met.
@@ -376,10 +381,27 @@ fn closest_family(
         rays: q.len(),
         ..Default::default()
     };
-    for (ray, t_max) in q {
-        let ha = a.intersect(ray, 0.0, *t_max);
-        let hb = b.intersect(ray, 0.0, *t_max);
+    let hits = q
+        .iter()
+        .map(|(ray, t_max)| (a.intersect(ray, 0.0, *t_max), b.intersect(ray, 0.0, *t_max)));
+    classify_family(scene, name, q, hits, worst, &mut f, |_| {});
+    f
+}
+
+/// Tallies the verdicts of pairs of closest hits into `f` (and the worst into `worst`),
+/// telling `each` every verdict in order.
+fn classify_family(
+    scene: &Scene,
+    name: &str,
+    q: &[(Ray, f32)],
+    hits: impl Iterator<Item = (Option<Hit>, Option<Hit>)>,
+    worst: &mut Vec<Worst>,
+    f: &mut FamilyReport,
+    mut each: impl FnMut(Verdict),
+) {
+    for ((ray, t_max), (ha, hb)) in q.iter().zip(hits) {
         let verdict = compare_hits(scene, ray, ha.as_ref(), hb.as_ref());
+        each(verdict);
         match verdict {
             Verdict::Agree => f.agree += 1,
             Verdict::Tie => f.ties += 1,
@@ -405,7 +427,6 @@ fn closest_family(
         }
     }
     f.agreement = share(f.agree, f.rays - f.ties - f.precision);
-    f
 }
 
 /// Compares any-hit answers; a disagreement is explained when the closest hit of either
@@ -517,8 +538,49 @@ pub fn validate(name: &str, scene: &Scene, a: &dyn Accel, b: &dyn Accel, max_ray
         closest_family(scene, a, b, "random", &random, &mut worst),
     );
 
+    // The render traces its primary rays in rows of a tile at once (`intersect_coherent`:
+    // Embree's packets), where a tie may fall the other way than for a single ray: compare
+    // those rays as the render groups them, and leave the pixels whose packet hits tie (or
+    // graze an edge) out of the render comparison, as the ray families leave ties out.
+    let (w, h) = (small.settings.width, small.settings.height);
+    let cam = small.camera().rays(w, h);
+    let mut rows: Vec<(Ray, f32)> = Vec::with_capacity((w * h) as usize);
+    let mut pixels = Vec::with_capacity((w * h) as usize);
+    let (mut hits_a, mut hits_b) = (Vec::new(), Vec::new());
+    for tile in crate::render::tiles(crate::render::PixelBounds::full(w, h)) {
+        for y in tile.y0..tile.y1 {
+            let row: Vec<Ray> = (tile.x0..tile.x1)
+                .map(|x| cam.ray(x as f32 + 0.5, y as f32 + 0.5))
+                .collect();
+            a.intersect_coherent(&row, &mut hits_a);
+            b.intersect_coherent(&row, &mut hits_b);
+            rows.extend(row.into_iter().map(|r| (r, f32::INFINITY)));
+            pixels.extend((tile.x0..tile.x1).map(|x| (x, y)));
+        }
+    }
+    let mut packets = FamilyReport {
+        rays: rows.len(),
+        ..Default::default()
+    };
+    let mut explained = Vec::with_capacity(rows.len());
+    classify_family(
+        scene,
+        "packets",
+        &rows,
+        hits_a.into_iter().zip(hits_b),
+        &mut worst,
+        &mut packets,
+        |v| explained.push(matches!(v, Verdict::Tie | Verdict::Edge)),
+    );
+    families.insert("packets".to_string(), packets);
+    let mut left_out = std::collections::HashSet::new();
+    for (p, e) in pixels.iter().zip(&explained) {
+        if *e {
+            left_out.insert(*p);
+        }
+    }
     let psnr_db = match (render(&small, a, &opts), render(&small, b, &opts)) {
-        (Ok((fa, _)), Ok((fb, _))) => fa.psnr(&fb).unwrap_or(0.0),
+        (Ok((fa, _)), Ok((fb, _))) => masked_psnr(&fa, &fb, &left_out),
         _ => 0.0,
     };
     worst.sort_by(|x, y| {
@@ -535,7 +597,34 @@ pub fn validate(name: &str, scene: &Scene, a: &dyn Accel, b: &dyn Accel, max_ray
         input: name.into(),
         families,
         psnr_db,
+        psnr_left_out: left_out.len(),
         worst,
         passed,
+    }
+}
+
+/// PSNR of two renders of one size over the pixels not in `left_out`.
+fn masked_psnr(
+    a: &crate::render::Film,
+    b: &crate::render::Film,
+    left_out: &std::collections::HashSet<(u32, u32)>,
+) -> f64 {
+    let (mut se, mut n) = (0.0f64, 0usize);
+    for y in 0..a.height {
+        for x in 0..a.width {
+            if left_out.contains(&(x, y)) {
+                continue;
+            }
+            let d = a.get(x, y).clamp(glam::Vec3::ZERO, glam::Vec3::ONE)
+                - b.get(x, y).clamp(glam::Vec3::ZERO, glam::Vec3::ONE);
+            se += d.length_squared() as f64;
+            n += 1;
+        }
+    }
+    let mse = se / (3.0 * n.max(1) as f64);
+    if mse == 0.0 {
+        f64::INFINITY
+    } else {
+        10.0 * (1.0 / mse).log10()
     }
 }
