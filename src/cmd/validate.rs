@@ -39,7 +39,7 @@ pub fn run(a: ValidateArgs, log: &Log) -> anyhow::Result<Exit> {
     }
     if report.psnr_left_out > 0 {
         println!(
-            "  render PSNR {:.1} dB ({} pixels left out: their primary rays tie)",
+            "  render PSNR {:.1} dB ({} pixels left out: their rays tie, explained as above)",
             report.psnr_db, report.psnr_left_out
         );
     } else {

@@ -351,9 +351,10 @@ pub struct ValidateReport {
     pub input: String,
     /// Results by ray family.
     pub families: std::collections::BTreeMap<String, FamilyReport>,
-    /// PSNR between the two backends' renders, dB, over the pixels whose primary rays do not tie.
+    /// PSNR between the two backends' renders, dB, over the pixels not left out.
     pub psnr_db: f64,
-    /// Pixels left out of the PSNR: their primary rays, traced as the render traces them, tie.
+    /// Pixels left out of the PSNR: their primary rays (traced as the render traces them) tie,
+    /// or their colours differ only through explained disagreements of their shading's rays.
     pub psnr_left_out: usize,
     /// The worst disagreements (at most ten).
     pub worst: Vec<Worst>,
@@ -580,7 +581,25 @@ pub fn validate(name: &str, scene: &Scene, a: &dyn Accel, b: &dyn Accel, max_ray
         }
     }
     let psnr_db = match (render(&small, a, &opts), render(&small, b, &opts)) {
-        (Ok((fa, _)), Ok((fb, _))) => masked_psnr(&fa, &fb, &left_out),
+        (Ok((fa, _)), Ok((fb, _))) => {
+            // A pixel whose colours differ is also left out when every query its shading asks
+            // gets answers that agree or differ only by a tie, a precision case or an edge (a
+            // shadow ray through coincident glass, say), with at least one that does not agree.
+            let mut checked = 0;
+            for y in 0..h {
+                for x in 0..w {
+                    let differ = (fa.get(x, y) - fb.get(x, y)).abs().max_element() > 0.5 / 255.0;
+                    if !differ || left_out.contains(&(x, y)) || checked >= MAX_PIXELS_EXPLAINED {
+                        continue;
+                    }
+                    checked += 1;
+                    if pixel_explained(&small, a, b, &cam.ray(x as f32 + 0.5, y as f32 + 0.5)) {
+                        left_out.insert((x, y));
+                    }
+                }
+            }
+            masked_psnr(&fa, &fb, &left_out)
+        }
         _ => 0.0,
     };
     worst.sort_by(|x, y| {
@@ -601,6 +620,27 @@ pub fn validate(name: &str, scene: &Scene, a: &dyn Accel, b: &dyn Accel, max_ray
         worst,
         passed,
     }
+}
+
+/// Most differing pixels `validate` re-traces to explain.
+const MAX_PIXELS_EXPLAINED: usize = 20_000;
+
+/// Whether the difference at a pixel (its centre ray `ray`) comes only from explained
+/// disagreements: every query either backend's shading of it asks, answered by both backends,
+/// agrees or is a tie, a precision case or an edge. (The colours of a pixel whose every query
+/// agrees exactly cannot differ; where they do, the backends' hits differed within rounding,
+/// and the rays their shading sent from those points, each answered alike by both, differ.)
+fn pixel_explained(scene: &Scene, a: &dyn Accel, b: &dyn Accel, ray: &Ray) -> bool {
+    [a, b].into_iter().all(|shader| {
+        let recorder = Recorder::new(shader);
+        let mut counts = crate::render::RayCounts::default();
+        let _ = crate::render::Whitted::new(scene, &recorder).radiance(ray, 0, glam::Vec3::ONE, &mut counts);
+        let q = recorder.into_queries();
+        let mut scratch = Vec::new();
+        closest_family(scene, a, b, "pixel", &q.closest, &mut scratch).unexplained == 0
+            && closest_family(scene, a, b, "pixel", &q.shadow, &mut scratch).unexplained == 0
+            && any_family(scene, a, b, &q.any, &mut scratch).unexplained == 0
+    })
 }
 
 /// PSNR of two renders of one size over the pixels not in `left_out`.
