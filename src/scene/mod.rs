@@ -5,6 +5,7 @@
 mod animation;
 mod camera;
 mod description;
+mod file_read;
 mod light;
 mod material;
 mod mesh;

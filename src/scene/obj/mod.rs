@@ -12,6 +12,7 @@ mod number;
 mod parse;
 mod reference;
 
+use super::file_read::read_at;
 use super::{AlphaMap, Image, Maps, Material, Mesh, TextureRef};
 use crate::error::{Error, Result};
 use rayon::prelude::*;
@@ -182,28 +183,6 @@ fn read_chunks(path: &Path, piece: u64) -> Result<Vec<parse::Chunk>> {
         })
         .collect::<std::io::Result<Vec<_>>>()
         .map_err(io)
-}
-
-/// Reads at `offset` until `buf` is full or the file ends; the bytes read.
-fn read_at(file: &std::fs::File, buf: &mut [u8], offset: u64) -> std::io::Result<usize> {
-    #[cfg(unix)]
-    use std::os::unix::fs::FileExt;
-    #[cfg(windows)]
-    use std::os::windows::fs::FileExt;
-    let mut n = 0;
-    while n < buf.len() {
-        #[cfg(unix)]
-        let r = file.read_at(&mut buf[n..], offset + n as u64);
-        #[cfg(windows)]
-        let r = file.seek_read(&mut buf[n..], offset + n as u64);
-        match r {
-            Ok(0) => break,
-            Ok(k) => n += k,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(e) => return Err(e),
-        }
-    }
-    Ok(n)
 }
 
 fn parse_fast(path: &Path) -> Result<ObjData> {

@@ -27,28 +27,11 @@ pub fn float_at(s: &[u8], i: &mut usize) -> Option<f32> {
     let neg = s.get(j) == Some(&b'-');
     j += neg as usize;
     let mut m: u64 = 0;
-    let mut n_digits = 0;
-    while let Some(&b) = s.get(j) {
-        let d = b.wrapping_sub(b'0');
-        if d > 9 {
-            break;
-        }
-        m = m.wrapping_mul(10).wrapping_add(d as u64);
-        n_digits += 1;
-        j += 1;
-    }
+    let n_digits = digits(s, &mut j, &mut m);
     let mut frac = 0;
     if s.get(j) == Some(&b'.') {
         j += 1;
-        while let Some(&b) = s.get(j) {
-            let d = b.wrapping_sub(b'0');
-            if d > 9 {
-                break;
-            }
-            m = m.wrapping_mul(10).wrapping_add(d as u64);
-            frac += 1;
-            j += 1;
-        }
+        frac = digits(s, &mut j, &mut m);
     }
     let ends = s.get(j).is_none_or(|&b| super::parse::is_space(b));
     if ends && n_digits + frac > 0 && n_digits + frac <= 15 && frac < POW10.len() {
@@ -66,6 +49,22 @@ pub fn float_at(s: &[u8], i: &mut usize) -> Option<f32> {
     }
     *i = j;
     slow(&s[start..j])
+}
+
+/// Appends the decimal digits at `s[*j]` to `m` (wrapping: callers check the count), advancing
+/// `*j` past them; how many there were.
+#[inline(always)]
+fn digits(s: &[u8], j: &mut usize, m: &mut u64) -> usize {
+    let start = *j;
+    while let Some(&b) = s.get(*j) {
+        let d = b.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        *m = m.wrapping_mul(10).wrapping_add(d as u64);
+        *j += 1;
+    }
+    *j - start
 }
 
 #[cold]

@@ -7,214 +7,32 @@
 //! anything is allocated for it, so a header claiming billions of elements in a small file is
 //! an error, not an allocation.
 
+mod header;
+mod records;
+mod write;
+
+pub use write::write;
+
 use super::triangulate::triangulate;
 use super::Mesh;
 use crate::error::{Error, Result};
+use header::{header, vertex_layout, Element, Format, Property};
+use records::{fixed_records, Fixed};
 use std::path::Path;
 
-/// The longest header read (real ones are a few hundred bytes).
-const MAX_HEADER: usize = 1 << 20;
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Format {
-    Ascii,
-    Little,
-    Big,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Scalar {
-    I8,
-    U8,
-    I16,
-    U16,
-    I32,
-    U32,
-    F32,
-    F64,
-}
-
-impl Scalar {
-    fn parse(name: &str) -> Option<Scalar> {
-        Some(match name {
-            "char" | "int8" => Scalar::I8,
-            "uchar" | "uint8" => Scalar::U8,
-            "short" | "int16" => Scalar::I16,
-            "ushort" | "uint16" => Scalar::U16,
-            "int" | "int32" => Scalar::I32,
-            "uint" | "uint32" => Scalar::U32,
-            "float" | "float32" => Scalar::F32,
-            "double" | "float64" => Scalar::F64,
-            _ => return None,
-        })
-    }
-
-    fn size(self) -> usize {
-        match self {
-            Scalar::I8 | Scalar::U8 => 1,
-            Scalar::I16 | Scalar::U16 => 2,
-            Scalar::I32 | Scalar::U32 | Scalar::F32 => 4,
-            Scalar::F64 => 8,
-        }
-    }
-
-    /// The value at the start of `b` (at least `size` bytes) as f64.
-    #[inline(always)]
-    fn read(self, b: &[u8], big: bool) -> f64 {
-        macro_rules! get {
-            ($t:ty, $n:expr) => {{
-                let a: [u8; $n] = b[..$n].try_into().unwrap_or([0; $n]);
-                (if big {
-                    <$t>::from_be_bytes(a)
-                } else {
-                    <$t>::from_le_bytes(a)
-                }) as f64
-            }};
-        }
-        match self {
-            Scalar::I8 => b[0] as i8 as f64,
-            Scalar::U8 => b[0] as f64,
-            Scalar::I16 => get!(i16, 2),
-            Scalar::U16 => get!(u16, 2),
-            Scalar::I32 => get!(i32, 4),
-            Scalar::U32 => get!(u32, 4),
-            Scalar::F32 => get!(f32, 4),
-            Scalar::F64 => get!(f64, 8),
-        }
-    }
-}
-
-#[derive(Clone, Debug)]
-enum Property {
-    Scalar(String, Scalar),
-    List(String, Scalar, Scalar),
-}
-
-#[derive(Clone, Debug)]
-struct Element {
-    name: String,
-    count: u64,
-    properties: Vec<Property>,
-}
-
-struct Header {
-    format: Format,
-    elements: Vec<Element>,
-    /// Where the body starts.
-    body: usize,
-}
-
-fn bad(path: &Path, message: impl Into<String>) -> Error {
+/// A PLY problem, as the loaders report file problems.
+pub(super) fn bad(path: &Path, message: impl Into<String>) -> Error {
     Error::Obj {
         path: path.into(),
         message: message.into(),
     }
 }
 
-fn header(path: &Path, bytes: &[u8]) -> Result<Header> {
-    let limit = bytes.len().min(MAX_HEADER);
-    let end = (0..limit.saturating_sub(10))
-        .find(|&i| bytes[i..].starts_with(b"end_header") && (i == 0 || bytes[i - 1] == b'\n'))
-        .ok_or_else(|| bad(path, "PLY header has no end_header line (or is not a PLY file)"))?;
-    let mut body = end + b"end_header".len();
-    match bytes.get(body..body + 2) {
-        Some([b'\r', b'\n']) => body += 2,
-        _ if bytes.get(body) == Some(&b'\n') => body += 1,
-        _ => {}
-    }
-    let text = String::from_utf8_lossy(&bytes[..end]);
-    let mut lines = text.lines().enumerate();
-    if lines.next().map(|(_, l)| l.trim()) != Some("ply") {
-        return Err(bad(path, "not a PLY file (its first line is not 'ply')"));
-    }
-    let mut format = None;
-    let mut elements: Vec<Element> = Vec::new();
-    for (k, line) in lines {
-        let n = k + 1;
-        let words: Vec<&str> = line.split_whitespace().collect();
-        match words.as_slice() {
-            [] | ["comment", ..] | ["obj_info", ..] => {}
-            ["format", f, _version] => {
-                format = Some(match *f {
-                    "ascii" => Format::Ascii,
-                    "binary_little_endian" => Format::Little,
-                    "binary_big_endian" => Format::Big,
-                    other => return Err(bad(path, format!("line {n}: unknown PLY format '{other}'"))),
-                })
-            }
-            ["element", name, count] => {
-                let count = count
-                    .parse::<u64>()
-                    .map_err(|_| bad(path, format!("line {n}: element count '{count}' is not a number")))?;
-                elements.push(Element {
-                    name: name.to_string(),
-                    count,
-                    properties: Vec::new(),
-                });
-            }
-            ["property", "list", count_type, index_type, name] => {
-                let (Some(c), Some(i)) = (Scalar::parse(count_type), Scalar::parse(index_type)) else {
-                    return Err(bad(
-                        path,
-                        format!("line {n}: unknown property type in '{}'", line.trim()),
-                    ));
-                };
-                if matches!(c, Scalar::F32 | Scalar::F64) {
-                    return Err(bad(path, format!("line {n}: a list count must be an integer type")));
-                }
-                let e = elements
-                    .last_mut()
-                    .ok_or_else(|| bad(path, format!("line {n}: property before any element")))?;
-                e.properties.push(Property::List(name.to_string(), c, i));
-            }
-            ["property", t, name] => {
-                let t = Scalar::parse(t).ok_or_else(|| bad(path, format!("line {n}: unknown property type '{t}'")))?;
-                let e = elements
-                    .last_mut()
-                    .ok_or_else(|| bad(path, format!("line {n}: property before any element")))?;
-                e.properties.push(Property::Scalar(name.to_string(), t));
-            }
-            _ => {
-                return Err(bad(
-                    path,
-                    format!("line {n}: cannot read PLY header line '{}'", line.trim()),
-                ))
-            }
-        }
-    }
-    let format = format.ok_or_else(|| bad(path, "PLY header has no format line"))?;
-    Ok(Header { format, elements, body })
-}
-
-/// Where each wanted vertex property is in a vertex record.
-#[derive(Default)]
-struct VertexLayout {
-    xyz: [Option<usize>; 3],
-    normal: [Option<usize>; 3],
-    uv: [Option<usize>; 2],
-}
-
-fn vertex_layout(e: &Element) -> VertexLayout {
-    let find = |names: &[&str]| {
-        e.properties
-            .iter()
-            .position(|p| matches!(p, Property::Scalar(n, _) if names.contains(&n.as_str())))
-    };
-    VertexLayout {
-        xyz: [find(&["x"]), find(&["y"]), find(&["z"])],
-        normal: [find(&["nx"]), find(&["ny"]), find(&["nz"])],
-        uv: [
-            find(&["u", "s", "texture_u", "texture_s"]),
-            find(&["v", "t", "texture_v", "texture_t"]),
-        ],
-    }
-}
-
 /// A reader over the body that knows how many bytes are left.
-struct Body<'a> {
-    bytes: &'a [u8],
-    at: usize,
-    big: bool,
+pub(super) struct Body<'a> {
+    pub(super) bytes: &'a [u8],
+    pub(super) at: usize,
+    pub(super) big: bool,
 }
 
 impl Body<'_> {
@@ -229,32 +47,8 @@ pub fn load(path: &Path) -> Result<Mesh> {
     if meta.is_dir() {
         return Err(bad(path, "is a directory, not a PLY file"));
     }
-    let bytes = read_parallel(path)?;
+    let bytes = super::file_read::read_parallel(path)?;
     parse(path, &bytes)
-}
-
-/// The file's bytes, read by all cores at once (reading from the page cache is a copy, which
-/// one core does at half the speed of two).
-fn read_parallel(path: &Path) -> Result<Vec<u8>> {
-    use rayon::prelude::*;
-    let io = |e| Error::io(path, e);
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::FileExt;
-        const PIECE: usize = 8 << 20;
-        let file = std::fs::File::open(path).map_err(io)?;
-        let len = file.metadata().map_err(io)?.len() as usize;
-        let mut buf = vec![0u8; len];
-        buf.par_chunks_mut(PIECE)
-            .enumerate()
-            .try_for_each(|(k, piece)| file.read_exact_at(piece, (k * PIECE) as u64))
-            .map_err(io)?;
-        Ok(buf)
-    }
-    #[cfg(not(unix))]
-    {
-        std::fs::read(path).map_err(io)
-    }
 }
 
 fn parse(path: &Path, bytes: &[u8]) -> Result<Mesh> {
@@ -472,151 +266,6 @@ fn parse(path: &Path, bytes: &[u8]) -> Result<Mesh> {
     }
 }
 
-/// What the fast path for binary elements of fixed-size entries made.
-enum Fixed {
-    /// Positions (with room for the mesh's padding), normals and texture coordinates.
-    Vertices(Vec<f32>, Vec<f32>, Vec<f32>),
-    /// Triangle indices, every one in range.
-    Triangles(Vec<u32>),
-    /// A face (its number) refers to a vertex that does not exist.
-    BadIndex(usize, u64),
-    /// An element whisted does not use, stepped over.
-    Skipped,
-}
-
-/// Binary elements whose entries all have the same size (no lists; or faces that are all
-/// triangles, as most binary PLYs hold) are read in parallel as an array of records, since
-/// nothing in one entry says where the next starts. `None`: the general path reads it (the
-/// count was checked against the bytes left before this is called).
-fn fixed_records(e: &Element, body: &mut Body, face_list: Option<usize>, vertices: Option<u64>) -> Option<Fixed> {
-    use rayon::prelude::*;
-    let big = body.big;
-    let count = e.count as usize;
-    // Offsets of each scalar property in a record, and where a triangle's list sits.
-    let mut offsets = Vec::with_capacity(e.properties.len());
-    let mut size = 0;
-    let mut list_at = None;
-    for (k, p) in e.properties.iter().enumerate() {
-        match p {
-            Property::Scalar(_, t) => {
-                offsets.push(size);
-                size += t.size();
-            }
-            Property::List(_, c, t) if face_list == Some(k) => {
-                offsets.push(size);
-                list_at = Some((size, *c, *t));
-                size += c.size() + 3 * t.size();
-            }
-            Property::List(..) => return None,
-        }
-    }
-    let bytes = body.bytes.get(body.at..body.at + count.checked_mul(size)?)?;
-    let records = || bytes.par_chunks_exact(size.max(1));
-    let result = if e.name == "vertex" {
-        let layout = vertex_layout(e);
-        let types: Vec<Scalar> = e
-            .properties
-            .iter()
-            .map(|p| match p {
-                Property::Scalar(_, t) => *t,
-                Property::List(_, c, _) => *c,
-            })
-            .collect();
-        let (types, offsets) = (&types, &offsets);
-        // The common case, little-endian f32 everywhere, read without the general conversion.
-        let all_f32_le = !big && types.iter().all(|t| *t == Scalar::F32);
-        let gather = |props: &[Option<usize>], pad: usize| -> Vec<f32> {
-            let props: Vec<usize> = props.iter().flatten().copied().collect();
-            let w = props.len();
-            let mut out = vec![0f32; w * count];
-            out.par_chunks_mut(w * 4096)
-                .zip(bytes.par_chunks(size * 4096))
-                .for_each(|(dst, src)| {
-                    for (d, r) in dst.chunks_exact_mut(w).zip(src.chunks_exact(size)) {
-                        for (x, &a) in d.iter_mut().zip(&props) {
-                            let o = offsets[a];
-                            *x = if all_f32_le {
-                                f32::from_le_bytes([r[o], r[o + 1], r[o + 2], r[o + 3]])
-                            } else {
-                                types[a].read(&r[o..], big) as f32
-                            };
-                        }
-                    }
-                });
-            out.reserve_exact(pad);
-            out
-        };
-        let positions = gather(&layout.xyz, 1);
-        let normals = if layout.normal.iter().all(Option::is_some) {
-            gather(&layout.normal, 0)
-        } else {
-            Vec::new()
-        };
-        let uvs = if layout.uv.iter().all(Option::is_some) {
-            gather(&layout.uv, 0)
-        } else {
-            Vec::new()
-        };
-        Fixed::Vertices(positions, normals, uvs)
-    } else if let Some((at, c, t)) = list_at {
-        let nv = vertices?;
-        if !records().all(|r| c.read(&r[at..], big) == 3.0) {
-            return None; // polygons, or a count that is wrong: the general path says which
-        }
-        if matches!(t, Scalar::F32 | Scalar::F64) {
-            return None; // float indices: the general path checks each is whole
-        }
-        let first = at + c.size();
-        // The common case, 32-bit little-endian indices, read without the general conversion.
-        let u32_le = !big && matches!(t, Scalar::I32 | Scalar::U32);
-        let signed = t == Scalar::I32;
-        let index = |r: &[u8], j: usize| -> f64 {
-            if u32_le {
-                let o = first + 4 * j;
-                let x = u32::from_le_bytes([r[o], r[o + 1], r[o + 2], r[o + 3]]);
-                if signed {
-                    x as i32 as f64
-                } else {
-                    x as f64
-                }
-            } else {
-                t.read(&r[first + j * t.size()..], big)
-            }
-        };
-        let in_range = |x: f64| x >= 0.0 && x < nv as f64;
-        let mut out = vec![0u32; 3 * count];
-        let all_in_range = out
-            .par_chunks_mut(3 * 4096)
-            .zip(bytes.par_chunks(size * 4096))
-            .map(|(dst, src)| {
-                let mut ok = true;
-                for (d, r) in dst.chunks_exact_mut(3).zip(src.chunks_exact(size)) {
-                    for (j, x) in d.iter_mut().enumerate() {
-                        let i = index(r, j);
-                        ok &= in_range(i);
-                        *x = i as u32;
-                    }
-                }
-                ok
-            })
-            .reduce(|| true, |a, b| a && b);
-        if !all_in_range {
-            // Rare: find the first offender for the message.
-            let (face, r) = bytes
-                .chunks_exact(size)
-                .enumerate()
-                .find(|(_, r)| !(0..3).all(|j| in_range(index(r, j))))?;
-            let bad = (0..3).map(|j| index(r, j)).find(|&x| !in_range(x)).unwrap_or(0.0);
-            return Some(Fixed::BadIndex(face, bad as u64));
-        }
-        Fixed::Triangles(out)
-    } else {
-        Fixed::Skipped
-    };
-    body.at += count * size;
-    Some(result)
-}
-
 fn truncated(path: &Path, e: &Element, entry: usize) -> Error {
     bad(
         path,
@@ -675,46 +324,6 @@ impl AsciiBody<'_> {
             )),
         }
     }
-}
-
-/// Writes a mesh's positions, normals (if any) and triangles as binary little-endian PLY.
-pub fn write(path: &Path, positions: &[[f32; 3]], normals: &[[f32; 3]], triangles: &[[u32; 3]]) -> Result<()> {
-    use std::io::Write;
-    crate::render::output::atomic_write(path, |tmp| {
-        let f = std::fs::File::create(tmp).map_err(|e| e.to_string())?;
-        let mut w = std::io::BufWriter::new(f);
-        let with_normals = normals.len() == positions.len() && !normals.is_empty();
-        let mut head = format!(
-            "ply\nformat binary_little_endian 1.0\ncomment generated by whitted\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\n",
-            positions.len()
-        );
-        if with_normals {
-            head += "property float nx\nproperty float ny\nproperty float nz\n";
-        }
-        head += &format!(
-            "element face {}\nproperty list uchar uint vertex_indices\nend_header\n",
-            triangles.len()
-        );
-        let io = |e: std::io::Error| e.to_string();
-        w.write_all(head.as_bytes()).map_err(io)?;
-        for (k, p) in positions.iter().enumerate() {
-            for x in p {
-                w.write_all(&x.to_le_bytes()).map_err(io)?;
-            }
-            if with_normals {
-                for x in &normals[k] {
-                    w.write_all(&x.to_le_bytes()).map_err(io)?;
-                }
-            }
-        }
-        for t in triangles {
-            w.write_all(&[3]).map_err(io)?;
-            for i in t {
-                w.write_all(&i.to_le_bytes()).map_err(io)?;
-            }
-        }
-        w.flush().map_err(io)
-    })
 }
 
 #[cfg(test)]
