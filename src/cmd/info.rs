@@ -26,14 +26,24 @@ pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
     }
     let file_bytes = std::fs::metadata(&a.input).map(|m| m.len()).unwrap_or(0);
     let (mut vertices, mut mesh_bytes, mut meshes) = (0u64, 0u64, 0u64);
-    for o in &scene.objects {
-        if let Shape::Mesh(m) = &o.shape {
-            vertices += m.vertex_count() as u64;
-            mesh_bytes += m.memory_bytes() as u64;
-            meshes += 1;
-        }
+    let stored = scene
+        .objects
+        .iter()
+        .filter_map(|o| match &o.shape {
+            Shape::Mesh(m) => Some(m),
+            _ => None,
+        })
+        .chain(scene.prototypes.iter().map(|p| &p.mesh));
+    for m in stored {
+        vertices += m.vertex_count() as u64;
+        mesh_bytes += m.memory_bytes() as u64;
     }
-    let tris = scene.triangle_count() as u64;
+    for o in &scene.objects {
+        meshes += matches!(o.shape, Shape::Mesh(_) | Shape::Instance(_)) as u64;
+    }
+    let instances = scene.count(|s| matches!(s, Shape::Instance(_))) as u64;
+    let tris = scene.unique_triangle_count() as u64;
+    let instance_bytes = instances * whitted::scene::INSTANCE_BYTES;
     let shapes = |f: fn(&Shape) -> bool| scene.count(f) as u64;
     println!("{}", a.input.display());
     println!(
@@ -43,7 +53,16 @@ pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
         count(shapes(|s| matches!(s, Shape::Sphere(_))), "sphere", "spheres"),
         count(shapes(|s| matches!(s, Shape::Plane(_))), "plane", "planes")
     );
-    println!("  triangles  {tris}");
+    if instances > 0 {
+        println!(
+            "  triangles  {} instanced, {tris} stored ({} of {})",
+            scene.triangle_count(),
+            count(instances, "instance", "instances"),
+            count(scene.prototypes.len() as u64, "shared mesh", "shared meshes"),
+        );
+    } else {
+        println!("  triangles  {tris}");
+    }
     println!("  vertices   {vertices}");
     let b = scene.geometry_bounds();
     if !b.is_empty() {
@@ -78,7 +97,10 @@ pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
     let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
     let image = memory::image_bytes(s.width as u64 * s.height as u64, AovSet::NONE);
     let need = |backend: Backend| {
-        mesh_bytes + backend.peak_bytes_per_triangle(tris as usize >= COMPACT_FROM_TRIANGLES) * tris + image
+        mesh_bytes
+            + backend.peak_bytes_per_triangle(tris as usize >= COMPACT_FROM_TRIANGLES) * tris
+            + instance_bytes
+            + image
     };
     let estimates: Vec<String> = Backend::available()
         .into_iter()
@@ -86,7 +108,7 @@ pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
         .collect();
     println!(
         "  memory     scene {:.1} MiB; a {}x{} render needs about {}",
-        mib(mesh_bytes),
+        mib(mesh_bytes + instance_bytes),
         s.width,
         s.height,
         estimates.join(", ")

@@ -150,7 +150,7 @@ impl RenderJob {
         let build = BuildConfig {
             threads: None,
             quality: a.embree_quality.into(),
-            compact: a.embree_compact || scene.triangle_count() >= COMPACT_FROM_TRIANGLES,
+            compact: a.embree_compact || scene.unique_triangle_count() >= COMPACT_FROM_TRIANGLES,
         };
         let aovs = AovSet::of(&a.settings.aov.iter().map(|&x| x.into()).collect::<Vec<_>>());
         let bounds = region(a, s.width, s.height)?;

@@ -2,7 +2,7 @@
 //! read, built in one place from what the backend returned. See docs/ARCHITECTURE.md, "Hits".
 
 use crate::geometry::{Hit, Ray};
-use crate::scene::{Material, Scene, Shape};
+use crate::scene::{Material, Mesh, Scene, Shape};
 use glam::{Vec2, Vec3};
 
 /// A hit point with its shading frame.
@@ -61,16 +61,28 @@ impl<'a> SurfacePoint<'a> {
 /// The outward unit shading normal at `p` and the texture coordinates of the hit.
 fn outward_shading_normal_and_uv(scene: &Scene, p: Vec3, hit: &Hit) -> (Vec3, Vec2) {
     let barycentric = Vec2::new(hit.u, hit.v);
+    let interpolated = |m: &Mesh| {
+        let uv = m.uv_at(hit.prim_id, hit.u, hit.v);
+        if !m.has_normals() {
+            return (None, uv);
+        }
+        let [a, b, c] = m.tri(hit.prim_id);
+        let w = [1.0 - hit.u - hit.v, hit.u, hit.v];
+        (Some(m.normal(a) * w[0] + m.normal(b) * w[1] + m.normal(c) * w[2]), uv)
+    };
+    // The hit's `ng` is in world space already (the backends map instanced normals back).
+    let or_geometric = |n: Option<Vec3>| match n.map(Vec3::normalize_or_zero) {
+        Some(n) if n != Vec3::ZERO => n,
+        _ => hit.normal(),
+    };
     match &scene.objects[hit.geom_id as usize].shape {
         Shape::Mesh(m) => {
-            let [a, b, c] = m.tri(hit.prim_id);
-            let w = [1.0 - hit.u - hit.v, hit.u, hit.v];
-            let uv = m.uv_at(hit.prim_id, hit.u, hit.v);
-            if !m.has_normals() {
-                return (hit.normal(), uv);
-            }
-            let n = (m.normal(a) * w[0] + m.normal(b) * w[1] + m.normal(c) * w[2]).normalize_or_zero();
-            (if n == Vec3::ZERO { hit.normal() } else { n }, uv)
+            let (n, uv) = interpolated(m);
+            (or_geometric(n), uv)
+        }
+        Shape::Instance(i) => {
+            let (n, uv) = interpolated(&scene.prototype(i).mesh);
+            (or_geometric(n.map(|n| i.normal_to_world(n))), uv)
         }
         Shape::Sphere(s) => (s.normal_at(p), barycentric),
         Shape::Plane(_) => (hit.normal(), barycentric),

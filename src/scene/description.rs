@@ -213,6 +213,9 @@ pub struct ObjectDesc {
     pub translate: Option<Spanned<Vec3Desc>>,
     /// Instead of `scale`/`rotate`/`translate`: a 4x4 row-major matrix or a list of steps.
     pub transform: Option<Spanned<TransformDesc>>,
+    /// A placements file: one copy of the mesh per row, each placed after the object's own
+    /// transform (see `scene/placements.rs`).
+    pub instances: Option<Spanned<String>>,
 }
 
 /// `transform = [[...], [...], [...], [...]]` (row-major, points as columns) or

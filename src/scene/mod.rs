@@ -6,11 +6,13 @@ mod animation;
 mod camera;
 mod description;
 mod file_read;
+mod instance;
 mod light;
 mod material;
 mod mesh;
 mod mtl;
 pub mod obj;
+pub mod placements;
 pub mod ply;
 mod texture;
 mod toml_scene;
@@ -18,6 +20,7 @@ mod triangulate;
 
 pub use animation::{Animation, CameraKey};
 pub use camera::{Camera, CameraRays};
+pub use instance::{Instance, Prototype, INSTANCE_BYTES};
 pub use light::Light;
 pub use material::{AlphaMap, Checker, Coefficients, Maps, Material, ALPHA_CUTOFF};
 pub use mesh::Mesh;
@@ -84,6 +87,8 @@ pub struct Object {
 pub enum Shape {
     /// A triangle mesh.
     Mesh(Mesh),
+    /// A placement of a mesh that several objects share (one of `Scene::prototypes`).
+    Instance(Instance),
     /// An analytic sphere.
     Sphere(Sphere),
     /// An infinite plane (clipped to the scene's reach).
@@ -95,6 +100,8 @@ pub enum Shape {
 pub struct Scene {
     /// The geometry; an object's index is its geometry id in both backends.
     pub objects: Vec<Object>,
+    /// The meshes that instance objects share, each loaded once.
+    pub prototypes: Vec<Prototype>,
     /// The materials; index 0 is the default grey.
     pub materials: Vec<Material>,
     /// The images the materials' maps use.
@@ -251,6 +258,7 @@ impl Scene {
         for o in &self.objects {
             match &o.shape {
                 Shape::Mesh(m) => b = b.union(&m.bounds()),
+                Shape::Instance(i) => b = b.union(&self.instance_bounds(i)),
                 Shape::Sphere(s) => b = b.union(&s.bounds()),
                 Shape::Plane(_) => {}
             }
@@ -360,18 +368,50 @@ impl Scene {
         self.camera.unwrap_or_else(|| self.framing_camera(45.0))
     }
 
-    /// Triangles over all meshes.
+    /// Triangles over all meshes, each instance's counted again (what the rays see).
     pub fn triangle_count(&self) -> usize {
         self.objects
             .iter()
-            .map(|o| {
-                if let Shape::Mesh(m) = &o.shape {
-                    m.triangle_count()
-                } else {
-                    0
-                }
+            .map(|o| match &o.shape {
+                Shape::Mesh(m) => m.triangle_count(),
+                Shape::Instance(i) => self.prototype(i).mesh.triangle_count(),
+                _ => 0,
             })
             .sum()
+    }
+
+    /// Triangles stored: plain meshes and each prototype once.
+    pub fn unique_triangle_count(&self) -> usize {
+        let plain: usize = self
+            .objects
+            .iter()
+            .map(|o| match &o.shape {
+                Shape::Mesh(m) => m.triangle_count(),
+                _ => 0,
+            })
+            .sum();
+        plain + self.prototypes.iter().map(|p| p.mesh.triangle_count()).sum::<usize>()
+    }
+
+    /// The prototype an instance places.
+    #[inline]
+    pub fn prototype(&self, instance: &Instance) -> &Prototype {
+        &self.prototypes[instance.prototype as usize]
+    }
+
+    /// The world box of an instance.
+    pub fn instance_bounds(&self, instance: &Instance) -> Aabb {
+        instance.world_bounds(&self.prototype(instance).bounds)
+    }
+
+    /// The mesh whose triangles a geometry's `prim_id`s number: its own, or its prototype's.
+    #[inline]
+    pub fn mesh_of(&self, geom_id: u32) -> Option<&Mesh> {
+        match &self.objects.get(geom_id as usize)?.shape {
+            Shape::Mesh(m) => Some(m),
+            Shape::Instance(i) => Some(&self.prototype(i).mesh),
+            _ => None,
+        }
     }
 
     /// Objects whose shape satisfies `f`.
@@ -402,9 +442,9 @@ impl Scene {
         if !material.has_mask() {
             return true;
         }
-        let uv = match &object.shape {
-            Shape::Mesh(m) => m.uv_at(prim_id, u, v),
-            _ => glam::Vec2::new(u, v),
+        let uv = match self.mesh_of(geom_id) {
+            Some(m) => m.uv_at(prim_id, u, v),
+            None => glam::Vec2::new(u, v),
         };
         material.is_solid_at(uv, &self.images)
     }

@@ -4,12 +4,15 @@
 use super::description::{
     AnimationDesc, CameraDesc, ColorDesc, Falloff, LightDesc, MaterialDesc, ObjectDesc, SceneDesc, TransformDesc,
 };
-use super::{obj, Animation, Camera, CameraKey, Checker, Light, Material, Object, RenderSettings, Scene, Shape};
+use super::{
+    obj, placements, Animation, Camera, CameraKey, Checker, Instance, Light, Material, Object, Prototype,
+    RenderSettings, Scene, Shape,
+};
 use crate::error::{Error, Result};
 use crate::geometry::{Plane, Sphere};
 use glam::{Affine3A, Vec3};
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use toml::Spanned;
 
 /// Parses a scene; mesh paths are relative to `dir`.
@@ -42,8 +45,12 @@ pub(super) fn from_toml_str(text: &str, dir: &Path) -> Result<Scene> {
         by_name.insert(name.clone(), scene.materials.len() as u32);
         scene.materials.push(mat);
     }
+    let mut meshes = SharedMeshes {
+        uses: mesh_uses(&doc, dir, &desc.objects)?,
+        loaded: HashMap::new(),
+    };
     for (k, o) in desc.objects.iter().enumerate() {
-        add_object(&doc, dir, k + 1, o, &by_name, &mut scene)?;
+        add_object(&doc, dir, k + 1, o, &by_name, &mut meshes, &mut scene)?;
     }
     if let Some(a) = &desc.animation {
         scene.animation = Some(animation(&doc, a, &scene)?);
@@ -272,12 +279,57 @@ fn material(name: &str, m: &MaterialDesc) -> std::result::Result<Material, Strin
     Ok(mat)
 }
 
+/// Mesh files by resolved path: how many copies the scene places of each (a file placed more
+/// than once is loaded once and instanced), and the prototypes of those loaded so far with
+/// their file materials.
+struct SharedMeshes {
+    uses: HashMap<PathBuf, usize>,
+    loaded: HashMap<PathBuf, Vec<(u32, Option<u32>)>>,
+}
+
+/// The key two mesh objects share when they name one file.
+fn mesh_key(file: &Path) -> PathBuf {
+    std::fs::canonicalize(file).unwrap_or_else(|_| file.to_path_buf())
+}
+
+/// Counts every mesh file's placements, and refuses a scene whose instances would not fit in
+/// memory before anything is loaded.
+fn mesh_uses(doc: &Doc, dir: &Path, objects: &[Spanned<ObjectDesc>]) -> Result<HashMap<PathBuf, usize>> {
+    let mut uses: HashMap<PathBuf, usize> = HashMap::new();
+    for o in objects {
+        let d = o.get_ref();
+        let Some(path) = d.path.as_ref().filter(|_| d.kind.get_ref() == "mesh") else {
+            continue;
+        };
+        let copies = match &d.instances {
+            Some(csv) => placements::count_rows(&dir.join(csv.get_ref())).map_err(|e| doc.at(csv, e))?,
+            None => 1,
+        };
+        *uses.entry(mesh_key(&dir.join(path.get_ref()))).or_default() += copies;
+    }
+    let instances: usize = uses.values().filter(|&&n| n > 1).sum();
+    let need = instances as u64 * super::instance::INSTANCE_BYTES;
+    if let Some(available) = crate::render::memory::available_bytes() {
+        if need > available {
+            let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
+            return Err(Error::InvalidInput(format!(
+                "the scene places {instances} instances, which would need about {:.1} GiB of memory \
+                 ({:.1} GiB available)",
+                gib(need),
+                gib(available)
+            )));
+        }
+    }
+    Ok(uses)
+}
+
 fn add_object(
     doc: &Doc,
     dir: &Path,
     k: usize,
     o: &Spanned<ObjectDesc>,
     by_name: &HashMap<String, u32>,
+    meshes: &mut SharedMeshes,
     scene: &mut Scene,
 ) -> Result<()> {
     let d = o.get_ref();
@@ -299,6 +351,7 @@ fn add_object(
             }
             unused(doc, &d.path, "path", &what)?;
             unused(doc, &d.scale, "scale", &what)?;
+            unused(doc, &d.instances, "instances", &what)?;
             let center = doc.finite3(needed(doc, &d.center, "center", &what, o)?, "sphere center")?;
             let r = needed(doc, &d.radius, "radius", &what, o)?;
             let radius = *r.get_ref();
@@ -317,6 +370,7 @@ fn add_object(
             unused(doc, &d.radius, "radius", &what)?;
             unused(doc, &d.path, "path", &what)?;
             unused(doc, &d.scale, "scale", &what)?;
+            unused(doc, &d.instances, "instances", &what)?;
             let nk = needed(doc, &d.normal, "normal", &what, o)?;
             let n = doc.finite3(nk, "plane normal")?;
             if n == Vec3::ZERO {
@@ -336,18 +390,52 @@ fn add_object(
             let path = needed(doc, &d.path, "path", &what, o)?;
             let m = mesh_transform(doc, o)?;
             let file = dir.join(path.get_ref());
+            let key = mesh_key(&file);
+            let to_world: Vec<_> = match &d.instances {
+                Some(csv) => placements::read(&dir.join(csv.get_ref()))
+                    .map_err(|e| doc.at(csv, format!("{what}: {e}")))?
+                    .iter()
+                    .map(|p| p.to_world() * m)
+                    .collect(),
+                None => vec![m],
+            };
             let library = obj::Library {
                 materials: &mut scene.materials,
                 images: &mut scene.images,
                 warnings: &mut scene.warnings,
             };
-            let meshes = super::load_meshes(&file, library).map_err(|e| doc.at(path, format!("{what}: {e}")))?;
-            for mut lm in meshes {
-                lm.mesh.transform(m);
-                scene.objects.push(Object {
-                    shape: Shape::Mesh(lm.mesh),
-                    material: material.or(lm.material).unwrap_or(0),
-                });
+            let load = |library| super::load_meshes(&file, library).map_err(|e| doc.at(path, format!("{what}: {e}")));
+            if meshes.uses.get(&key).copied().unwrap_or(1) <= 1 {
+                // Placed once: a plain mesh in world space, with no instance overhead.
+                for mut lm in load(library)? {
+                    lm.mesh.transform(to_world[0]);
+                    scene.objects.push(Object {
+                        shape: Shape::Mesh(lm.mesh),
+                        material: material.or(lm.material).unwrap_or(0),
+                    });
+                }
+                return Ok(());
+            }
+            let parts = match meshes.loaded.get(&key) {
+                Some(parts) => parts.clone(),
+                None => {
+                    let mut parts = Vec::new();
+                    for lm in load(library)? {
+                        parts.push((scene.prototypes.len() as u32, lm.material));
+                        scene.prototypes.push(Prototype::new(lm.mesh));
+                    }
+                    meshes.loaded.insert(key, parts.clone());
+                    parts
+                }
+            };
+            scene.objects.reserve(to_world.len() * parts.len());
+            for placement in to_world {
+                for &(prototype, file_material) in &parts {
+                    scene.objects.push(Object {
+                        shape: Shape::Instance(Instance::new(prototype, placement)),
+                        material: material.or(file_material).unwrap_or(0),
+                    });
+                }
             }
         }
         other => {

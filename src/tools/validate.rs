@@ -58,7 +58,9 @@ fn near_edge(ray: &Ray, h: &Hit, scene: &Scene) -> bool {
         return true;
     }
     match &scene.objects.get(h.geom_id as usize).map(|o| &o.shape) {
-        Some(crate::scene::Shape::Mesh(_)) => h.u.min(h.v).min(1.0 - h.u - h.v) < EDGE_TOLERANCE,
+        Some(crate::scene::Shape::Mesh(_) | crate::scene::Shape::Instance(_)) => {
+            h.u.min(h.v).min(1.0 - h.u - h.v) < EDGE_TOLERANCE
+        }
         _ => false,
     }
 }

@@ -14,7 +14,9 @@ use std::sync::Arc;
 /// changes.
 pub struct MaskedGeometry<'s> {
     pub scene: &'s Scene,
-    pub geom_id: u32,
+    /// The object the geometry is, or `None` for a prototype's geometry, whose hits name their
+    /// object through the instance that was hit.
+    pub geom_id: Option<u32>,
     pub faults: Arc<FaultSink>,
 }
 
@@ -23,6 +25,7 @@ pub struct MaskedGeometry<'s> {
 const HIT_U: usize = 3;
 const HIT_V: usize = 4;
 const PRIM_ID: usize = 5;
+const INST_ID: usize = 7;
 
 /// The filter for both query kinds: the hit stays only where the surface is solid.
 pub(super) unsafe extern "C" fn alpha_filter(args: *const RTCFilterFunctionNArguments) {
@@ -41,7 +44,9 @@ pub(super) unsafe extern "C" fn alpha_filter(args: *const RTCFilterFunctionNArgu
                 }
                 let word = |field: usize| *hit.add(field * n + i);
                 let (u, v) = (f32::from_bits(word(HIT_U)), f32::from_bits(word(HIT_V)));
-                if !geom.scene.is_solid(geom.geom_id, word(PRIM_ID), u, v) {
+                // Under an instance, Embree gives the hit the instance's id (the object's).
+                let object = geom.geom_id.unwrap_or_else(|| word(INST_ID));
+                if !geom.scene.is_solid(object, word(PRIM_ID), u, v) {
                     *a.valid.add(i) = 0;
                 }
             }

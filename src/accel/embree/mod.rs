@@ -16,7 +16,7 @@ pub use user_geometry::{AnalyticShape, FaultSink};
 use crate::accel::{Accel, Backend};
 use crate::error::Result;
 use crate::geometry::{Hit, Ray};
-use crate::scene::Scene;
+use crate::scene::{Scene, Shape};
 use glam::Vec3;
 use std::sync::Arc;
 use sys::{RTCHit, RTCRay, RTCRayHit, INVALID_ID};
@@ -24,6 +24,8 @@ use sys::{RTCHit, RTCRay, RTCRayHit, INVALID_ID};
 /// Embree over a scene. Field order is drop order: the scene before its device.
 pub struct EmbreeAccel<'s> {
     scene: CommittedScene<'s>,
+    /// The scene, whose instances' transforms bring instanced hits' normals to world space.
+    source: &'s Scene,
     device: Device,
     faults: Arc<FaultSink>,
 }
@@ -80,6 +82,7 @@ impl<'s> EmbreeAccel<'s> {
         let committed = CommittedScene::build(&device, scene, &faults, opts)?;
         Ok(EmbreeAccel {
             scene: committed,
+            source: scene,
             device,
             faults,
         })
@@ -91,8 +94,10 @@ impl<'s> EmbreeAccel<'s> {
         let device = Device::new("verbose=0")?;
         let faults = Arc::new(FaultSink::default());
         let committed = CommittedScene::from_shape(&device, AnalyticShape::PanicForTest(sphere), &faults)?;
+        static EMPTY: std::sync::OnceLock<Scene> = std::sync::OnceLock::new();
         Ok(EmbreeAccel {
             scene: committed,
+            source: EMPTY.get_or_init(Scene::default),
             device,
             faults,
         })
@@ -135,6 +140,35 @@ impl<'s> EmbreeAccel<'s> {
 struct Valid8([i32; 8]);
 
 impl EmbreeAccel<'_> {
+    /// A hit from Embree's record. Under an instance, Embree names the instance (the object) in
+    /// `instID` and gives `Ng` in the prototype's space; the hit is reported as the native
+    /// backend reports it, with the object's id and a world-space normal.
+    #[inline]
+    fn hit(&self, t: f32, geom_id: u32, inst_id: u32, prim_id: u32, u: f32, v: f32, ng: Vec3) -> Hit {
+        if inst_id == INVALID_ID {
+            return Hit {
+                t,
+                geom_id,
+                prim_id,
+                u,
+                v,
+                ng,
+            };
+        }
+        let ng = match &self.source.objects[inst_id as usize].shape {
+            Shape::Instance(i) => i.normal_to_world(ng),
+            _ => ng,
+        };
+        Hit {
+            t,
+            geom_id: inst_id,
+            prim_id,
+            u,
+            v,
+            ng,
+        }
+    }
+
     /// Traces up to eight rays as one `rtcIntersect8` packet; lanes past `rays.len()` are off.
     fn packet8(&self, rays: &[Ray], args: &mut sys::RTCIntersectArguments) -> sys::RTCRayHit8 {
         let mut valid = Valid8([0; 8]);
@@ -191,14 +225,15 @@ impl Accel for EmbreeAccel<'_> {
             return None;
         }
         let h = &rh.hit;
-        Some(Hit {
-            t: rh.ray.tfar,
-            geom_id: h.geomID,
-            prim_id: h.primID,
-            u: h.u,
-            v: h.v,
-            ng: Vec3::new(h.Ng_x, h.Ng_y, h.Ng_z),
-        })
+        Some(self.hit(
+            rh.ray.tfar,
+            h.geomID,
+            h.instID[0],
+            h.primID,
+            h.u,
+            h.v,
+            Vec3::new(h.Ng_x, h.Ng_y, h.Ng_z),
+        ))
     }
 
     /// Packets of eight (`rtcIntersect8` with the coherent flag): Embree traces neighbouring
@@ -209,13 +244,16 @@ impl Accel for EmbreeAccel<'_> {
             let rh = self.packet8(p, &mut args);
             let h = &rh.hit;
             out.extend((0..p.len()).map(|i| {
-                (h.geomID[i] != INVALID_ID).then(|| Hit {
-                    t: rh.ray.tfar[i],
-                    geom_id: h.geomID[i],
-                    prim_id: h.primID[i],
-                    u: h.u[i],
-                    v: h.v[i],
-                    ng: Vec3::new(h.Ng_x[i], h.Ng_y[i], h.Ng_z[i]),
+                (h.geomID[i] != INVALID_ID).then(|| {
+                    self.hit(
+                        rh.ray.tfar[i],
+                        h.geomID[i],
+                        h.instID[0][i],
+                        h.primID[i],
+                        h.u[i],
+                        h.v[i],
+                        Vec3::new(h.Ng_x[i], h.Ng_y[i], h.Ng_z[i]),
+                    )
                 })
             }));
         }

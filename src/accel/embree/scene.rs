@@ -1,5 +1,7 @@
 //! An owned, committed Embree scene built from a `scene::Scene`: triangle meshes share the
-//! scene's buffers (no copies), spheres and planes are user geometry.
+//! scene's buffers (no copies), spheres and planes are user geometry, and each prototype of
+//! instanced meshes is a scene of its own, placed by instance geometries
+//! (docs/ARCHITECTURE.md, "Instancing").
 
 use super::alpha_filter::{alpha_filter, MaskedGeometry};
 use super::device::Device;
@@ -66,6 +68,8 @@ pub struct CommittedScene<'s> {
     _user: Vec<Box<UserGeometry>>,
     #[allow(clippy::vec_box)]
     _masked: Vec<Box<MaskedGeometry<'s>>>,
+    /// The prototypes' committed scenes (released after `raw`, whose instances use them).
+    prototypes: Vec<RTCScene>,
     _shared: PhantomData<&'s Scene>,
 }
 
@@ -98,6 +102,7 @@ impl<'s> CommittedScene<'s> {
             raw,
             _user: Vec::new(),
             _masked: Vec::new(),
+            prototypes: Vec::new(),
             _shared: PhantomData,
         };
         // SAFETY: `raw` is a live scene, not yet committed.
@@ -105,19 +110,30 @@ impl<'s> CommittedScene<'s> {
             sys::rtcSetSceneFlags(raw, opts.flags);
             sys::rtcSetSceneBuildQuality(raw, opts.quality);
         }
+        // A prototype takes the alpha test when any of its instances' materials has a mask.
+        let mut masked = vec![false; scene.prototypes.len()];
+        for (gid, object) in scene.objects.iter().enumerate() {
+            if let Shape::Instance(i) = &object.shape {
+                masked[i.prototype as usize] |= scene.is_masked(gid as u32);
+            }
+        }
+        for (prototype, masked) in scene.prototypes.iter().zip(masked) {
+            me.prototype_scene(device, &prototype.mesh, masked, scene, faults, opts)?;
+        }
         for (gid, object) in scene.objects.iter().enumerate() {
             let geom_id = gid as u32;
             let geom = match &object.shape {
                 Shape::Mesh(m) => {
                     let geom = me.triangle_mesh(device, m, opts)?;
                     if scene.is_masked(geom_id) {
-                        me.mask(device, &geom, scene, geom_id, faults)?;
+                        me.mask(device, &geom, scene, Some(geom_id), faults)?;
                     }
                     // SAFETY: the geometry is live and not yet attached.
                     unsafe { sys::rtcCommitGeometry(geom.0) };
                     device.check("triangle mesh")?;
                     geom
                 }
+                Shape::Instance(i) => me.instance(device, me.prototypes[i.prototype as usize], &i.to_world)?,
                 Shape::Sphere(s) => me.user_geometry(device, AnalyticShape::Sphere(*s), geom_id, faults)?,
                 Shape::Plane(p) => me.user_geometry(device, AnalyticShape::Plane(*p), geom_id, faults)?,
             };
@@ -143,6 +159,7 @@ impl<'s> CommittedScene<'s> {
             raw,
             _user: Vec::new(),
             _masked: Vec::new(),
+            prototypes: Vec::new(),
             _shared: PhantomData,
         };
         let geom = me.user_geometry(device, shape, 0, faults)?;
@@ -201,13 +218,91 @@ impl<'s> CommittedScene<'s> {
         Ok(geom)
     }
 
-    /// Gives a mesh geometry (not yet committed) the alpha test of its material's mask.
+    /// Commits a scene holding a prototype's mesh (geometry 0), for instances to place, and
+    /// keeps it in `prototypes`.
+    fn prototype_scene(
+        &mut self,
+        device: &Device,
+        mesh: &'s Mesh,
+        masked: bool,
+        scene: &'s Scene,
+        faults: &Arc<FaultSink>,
+        opts: BuildOptions,
+    ) -> Result<()> {
+        // SAFETY: `device` is live.
+        let raw = unsafe { sys::rtcNewScene(device.raw()) };
+        if raw.is_null() {
+            device.check("rtcNewScene")?;
+            return Err(Error::Embree("rtcNewScene returned null".into()));
+        }
+        // Kept at once, so that it is released (in `drop`) whatever fails below.
+        self.prototypes.push(raw);
+        // SAFETY: `raw` is a live scene, not yet committed.
+        unsafe {
+            sys::rtcSetSceneFlags(raw, opts.flags);
+            sys::rtcSetSceneBuildQuality(raw, opts.quality);
+        }
+        let geom = self.triangle_mesh(device, mesh, opts)?;
+        if masked {
+            self.mask(device, &geom, scene, None, faults)?;
+        }
+        // SAFETY: the geometry is live and not yet attached; `raw` is live.
+        unsafe {
+            sys::rtcCommitGeometry(geom.0);
+            sys::rtcAttachGeometryByID(raw, geom.0, 0);
+        }
+        device.check("prototype mesh")?;
+        // SAFETY: the one geometry is committed and its buffers outlive `'s`.
+        unsafe { sys::rtcCommitScene(raw) };
+        device.check("rtcCommitScene (prototype)")
+    }
+
+    /// An instance geometry placing a committed prototype scene by `to_world`.
+    fn instance(&mut self, device: &Device, prototype: RTCScene, to_world: &glam::Affine3A) -> Result<GeometryHandle> {
+        // SAFETY: `device` is live.
+        let geom = GeometryHandle(unsafe { sys::rtcNewGeometry(device.raw(), RTCGeometryType::INSTANCE) });
+        device.check("rtcNewGeometry(INSTANCE)")?;
+        // Column-major 3x4: the three axes, then the translation.
+        let m = to_world.matrix3;
+        let xfm: [f32; 12] = [
+            m.x_axis.x,
+            m.x_axis.y,
+            m.x_axis.z,
+            m.y_axis.x,
+            m.y_axis.y,
+            m.y_axis.z,
+            m.z_axis.x,
+            m.z_axis.y,
+            m.z_axis.z,
+            to_world.translation.x,
+            to_world.translation.y,
+            to_world.translation.z,
+        ];
+        // SAFETY: the geometry and the prototype scene are live and the scene is committed
+        // (it lives in `prototypes` until after this scene is released); Embree copies the
+        // twelve floats of the transform, read from a live array of that size.
+        unsafe {
+            sys::rtcSetGeometryInstancedScene(geom.0, prototype);
+            sys::rtcSetGeometryTransform(
+                geom.0,
+                0,
+                RTCFormat::FLOAT3X4_COLUMN_MAJOR,
+                xfm.as_ptr() as *const c_void,
+            );
+            sys::rtcCommitGeometry(geom.0);
+        }
+        device.check("instance")?;
+        Ok(geom)
+    }
+
+    /// Gives a mesh geometry (not yet committed) the alpha test of its material's mask
+    /// (`geom_id`: the object it is, `None` for a prototype's).
     fn mask(
         &mut self,
         device: &Device,
         geom: &GeometryHandle,
         scene: &'s Scene,
-        geom_id: u32,
+        geom_id: Option<u32>,
         faults: &Arc<FaultSink>,
     ) -> Result<()> {
         let data = Box::new(MaskedGeometry {
@@ -261,7 +356,13 @@ impl<'s> CommittedScene<'s> {
 
 impl Drop for CommittedScene<'_> {
     fn drop(&mut self) {
-        // SAFETY: we own the scene's reference; it releases its geometries.
-        unsafe { sys::rtcReleaseScene(self.raw) };
+        // SAFETY: we own the scene's reference; it releases its geometries. Then the
+        // prototypes' scenes, which its instances used, each ours to release once.
+        unsafe {
+            sys::rtcReleaseScene(self.raw);
+            for &p in &self.prototypes {
+                sys::rtcReleaseScene(p);
+            }
+        }
     }
 }

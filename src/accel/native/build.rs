@@ -141,7 +141,7 @@ fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize) -> 
     BuildNode::inner(bounds, children)
 }
 
-impl<L: super::leaf::Leaf> WideBvh<L> {
+impl<L: bytemuck::Pod + Send + Sync> WideBvh<L> {
     /// The tree over `prims`; an error when there are more than [`MAX_PRIMITIVES`].
     pub fn build<P: Primitives<Leaf = L>>(prims: &P) -> Result<Self> {
         if prims.len() == 0 {

@@ -41,7 +41,8 @@ impl LaneHits {
 
 /// The primitives a tree is built over, read in place.
 pub(crate) trait Primitives: Sync {
-    type Leaf: Leaf;
+    /// What the tree's leaves hold: a kind of [`Leaf`], or the top level's instances.
+    type Leaf: bytemuck::Pod + Send + Sync;
     fn len(&self) -> usize;
     /// A reference for every primitive.
     fn prim_refs(&self) -> Vec<PrimRef>;

@@ -11,6 +11,7 @@
 //!   `sphere4.rs`: the two kinds; `page_buffer.rs`: the arrays' memory.
 
 mod build;
+mod instances;
 mod leaf;
 mod node;
 mod page_buffer;
@@ -27,6 +28,7 @@ use crate::accel::{Accel, Backend};
 use crate::error::Result;
 use crate::geometry::{Hit, Plane, Ray};
 use crate::scene::{Scene, Shape};
+use instances::InstanceTree;
 use leaf::{LaneHits, Leaf};
 use node::{BoxRay, Node8};
 use page_buffer::PageBuffer;
@@ -60,6 +62,8 @@ pub struct NativeAccel<'s> {
     masked: WideBvh<Tri4>,
     spheres: WideBvh<Sphere4>,
     planes: Vec<(u32, Plane)>,
+    /// Placements of shared meshes: a top level over them, a tree per prototype below.
+    instances: InstanceTree<'s>,
     scene: &'s Scene,
 }
 
@@ -70,11 +74,13 @@ impl<'s> NativeAccel<'s> {
         let mut masked = Vec::new();
         let mut spheres = Vec::new();
         let mut planes = Vec::new();
+        let mut instances = Vec::new();
         for (gid, o) in scene.objects.iter().enumerate() {
             let geom_id = gid as u32;
             match &o.shape {
                 Shape::Mesh(m) if scene.is_masked(geom_id) => masked.push((geom_id, m)),
                 Shape::Mesh(m) => meshes.push((geom_id, m)),
+                Shape::Instance(i) => instances.push((geom_id, i)),
                 Shape::Sphere(s) => spheres.push((geom_id, *s)),
                 Shape::Plane(p) => planes.push((geom_id, *p)),
             }
@@ -82,15 +88,16 @@ impl<'s> NativeAccel<'s> {
         let triangles = TriangleSource::new(meshes);
         let masked = TriangleSource::new(masked);
         let spheres = SphereSource(spheres);
-        let ((triangles, masked), spheres) = rayon::join(
+        let ((triangles, masked), (spheres, instances)) = rayon::join(
             || rayon::join(|| WideBvh::build(&triangles), || WideBvh::build(&masked)),
-            || WideBvh::build(&spheres),
+            || rayon::join(|| WideBvh::build(&spheres), || InstanceTree::build(scene, instances)),
         );
         Ok(NativeAccel {
             triangles: triangles?,
             masked: masked?,
             spheres: spheres?,
             planes,
+            instances: instances?,
             scene,
         })
     }
@@ -122,7 +129,7 @@ impl Accel for NativeAccel<'_> {
                 });
             }
         }
-        if self.spheres.is_empty() && self.triangles.is_empty() && self.masked.is_empty() {
+        if self.spheres.is_empty() && self.triangles.is_empty() && self.masked.is_empty() && self.instances.is_empty() {
             return best;
         }
         // One box-test set-up for every tree.
@@ -137,6 +144,12 @@ impl Accel for NativeAccel<'_> {
         }
         if !self.masked.is_empty() {
             if let Some(h) = self.masked.closest_where(&br, ray, t_min, t_max, &self.solid()) {
+                t_max = h.t;
+                best = Some(h);
+            }
+        }
+        if !self.instances.is_empty() {
+            if let Some(h) = self.instances.closest(&br, ray, t_min, t_max) {
                 best = Some(h);
             }
         }
@@ -151,13 +164,14 @@ impl Accel for NativeAccel<'_> {
         {
             return true;
         }
-        if self.spheres.is_empty() && self.triangles.is_empty() && self.masked.is_empty() {
+        if self.spheres.is_empty() && self.triangles.is_empty() && self.masked.is_empty() && self.instances.is_empty() {
             return false;
         }
         let br = BoxRay::new(ray);
         self.spheres.any(&br, ray, t_min, t_max)
             || self.triangles.any(&br, ray, t_min, t_max)
             || (!self.masked.is_empty() && self.masked.any_where(&br, ray, t_min, t_max, &self.solid()))
+            || (!self.instances.is_empty() && self.instances.any(&br, ray, t_min, t_max))
     }
 
     fn backend(&self) -> Backend {
@@ -169,5 +183,6 @@ impl Accel for NativeAccel<'_> {
             + self.masked.memory_bytes()
             + self.spheres.memory_bytes()
             + self.planes.capacity() * std::mem::size_of::<(u32, Plane)>()
+            + self.instances.memory_bytes()
     }
 }

@@ -1,7 +1,8 @@
 //! Front-to-back traversal: all eight boxes of a node tested at once, the hit children visited
 //! nearest first, subtrees entered beyond the closest hit skipped, and an early exit for
 //! `any`. The stack is a fixed array whose size [`STACK_SIZE`] is proven large enough in
-//! `build.rs`.
+//! `build.rs`. The walks take the leaf test as a closure, so the same loop serves a tree of
+//! primitives and the top level over instances (`instances.rs`).
 
 use super::build::STACK_SIZE;
 use super::leaf::{LaneHits, Leaf};
@@ -10,40 +11,29 @@ use super::WideBvh;
 use crate::geometry::{Hit, Ray};
 use arrayvec::ArrayVec;
 
-impl<L: Leaf> WideBvh<L> {
+impl<L: bytemuck::Pod> WideBvh<L> {
     /// Whether the tree holds nothing (every query misses without a look).
     pub fn is_empty(&self) -> bool {
         self.nodes.is_empty()
     }
 
-    /// The closest hit with `t` in `(t_min, t_max)`; `br` is the ray's box-test set-up, shared
-    /// by the trees a query visits.
-    #[inline]
-    pub fn closest(&self, br: &BoxRay, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
-        self.closest_where(br, ray, t_min, t_max, &|_, _, _| true)
-    }
-
-    /// As [`WideBvh::closest`], counting only the hits `accept` accepts (given the leaf, its
-    /// lane hits and the lane): the alpha test of cut-out surfaces. The opaque trees pass a
-    /// closure that reads nothing, so their traversal is what it was without one.
-    #[inline]
-    pub fn closest_where<F: Fn(&L, &LaneHits, usize) -> bool>(
-        &self,
+    /// Visits the leaves whose boxes the ray enters within `(t_min, t_max)`, nearest box first,
+    /// skipping any entered beyond the closest hit so far: `visit(leaf, t_max)` tests a leaf
+    /// and returns the new `t_max` (smaller when it found a closer hit). Returns the last one.
+    #[inline(always)]
+    pub fn walk_closest<'a, V: FnMut(&'a L, f32) -> f32>(
+        &'a self,
         br: &BoxRay,
-        ray: &Ray,
         t_min: f32,
         mut t_max: f32,
-        accept: &F,
-    ) -> Option<Hit> {
+        mut visit: V,
+    ) -> f32 {
         if self.nodes.is_empty() {
-            return None;
+            return t_max;
         }
-        // The leaf test's set-up waits for the first leaf: many rays reach none.
-        let mut prepared: Option<L::RayData> = None;
         // The arrays as plain slices once, not through `PageBuffer`'s deref at every step.
-        let (nodes, leaves): (&[Node8], &[L]) = (&self.nodes, &self.leaves);
-        let mut best: Option<(usize, usize, f32, f32)> = None; // (leaf, lane, u, v)
-                                                               // Uninitialised storage: zeroing the whole array per ray would cost more than a node.
+        let (nodes, leaves): (&[Node8], &'a [L]) = (&self.nodes, &self.leaves);
+        // Uninitialised storage: zeroing the whole array per ray would cost more than a node.
         let mut stack: ArrayVec<(u32, f32), STACK_SIZE> = ArrayVec::new();
         stack.push((0, t_min));
         while let Some((mut index, entry)) = stack.pop() {
@@ -52,18 +42,7 @@ impl<L: Leaf> WideBvh<L> {
             }
             loop {
                 if index & LEAF_BIT != 0 {
-                    let leaf = (index & !LEAF_BIT) as usize;
-                    let r = prepared.get_or_insert_with(|| L::prepare(ray));
-                    let hits = leaves[leaf].intersect(r, ray, t_min, t_max);
-                    let mut mask = hits.mask;
-                    while mask != 0 {
-                        let lane = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        if hits.t[lane] < t_max && accept(&leaves[leaf], &hits, lane) {
-                            t_max = hits.t[lane];
-                            best = Some((leaf, lane, hits.u[lane], hits.v[lane]));
-                        }
-                    }
+                    t_max = visit(&leaves[(index & !LEAF_BIT) as usize], t_max);
                     break;
                 }
                 let node = &nodes[index as usize];
@@ -111,7 +90,77 @@ impl<L: Leaf> WideBvh<L> {
                 }
             }
         }
-        best.map(|(leaf, lane, u, v)| self.leaves[leaf].hit(lane, ray, t_max, u, v))
+        t_max
+    }
+
+    /// Visits the leaves whose boxes the ray enters within `(t_min, t_max)`, in no particular
+    /// order, until `visit(leaf)` says it found a hit: whether one did.
+    #[inline(always)]
+    pub fn walk_any<'a, V: FnMut(&'a L) -> bool>(&'a self, br: &BoxRay, t_min: f32, t_max: f32, mut visit: V) -> bool {
+        if self.nodes.is_empty() {
+            return false;
+        }
+        let (nodes, leaves): (&[Node8], &'a [L]) = (&self.nodes, &self.leaves);
+        let t_max_far = BoxRay::far_limit(t_max);
+        let mut stack: ArrayVec<u32, STACK_SIZE> = ArrayVec::new();
+        stack.push(0);
+        while let Some(index) = stack.pop() {
+            if index & LEAF_BIT != 0 {
+                if visit(&leaves[(index & !LEAF_BIT) as usize]) {
+                    return true;
+                }
+                continue;
+            }
+            let node = &nodes[index as usize];
+            let (_, mut mask) = br.test(node, t_min, t_max_far);
+            while mask != 0 {
+                let lane = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                stack.push(node.children[lane]);
+            }
+        }
+        false
+    }
+}
+
+impl<L: Leaf> WideBvh<L> {
+    /// The closest hit with `t` in `(t_min, t_max)`; `br` is the ray's box-test set-up, shared
+    /// by the trees a query visits.
+    #[inline]
+    pub fn closest(&self, br: &BoxRay, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        self.closest_where(br, ray, t_min, t_max, &|_, _, _| true)
+    }
+
+    /// As [`WideBvh::closest`], counting only the hits `accept` accepts (given the leaf, its
+    /// lane hits and the lane): the alpha test of cut-out surfaces. The opaque trees pass a
+    /// closure that reads nothing, so their traversal is what it was without one.
+    #[inline]
+    pub fn closest_where<F: Fn(&L, &LaneHits, usize) -> bool>(
+        &self,
+        br: &BoxRay,
+        ray: &Ray,
+        t_min: f32,
+        t_max: f32,
+        accept: &F,
+    ) -> Option<Hit> {
+        // The leaf test's set-up waits for the first leaf: many rays reach none.
+        let mut prepared: Option<L::RayData> = None;
+        let mut best: Option<(&L, usize, f32, f32)> = None; // (leaf, lane, u, v)
+        let t = self.walk_closest(br, t_min, t_max, |leaf, mut t_max| {
+            let r = prepared.get_or_insert_with(|| L::prepare(ray));
+            let hits = leaf.intersect(r, ray, t_min, t_max);
+            let mut mask = hits.mask;
+            while mask != 0 {
+                let lane = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                if hits.t[lane] < t_max && accept(leaf, &hits, lane) {
+                    t_max = hits.t[lane];
+                    best = Some((leaf, lane, hits.u[lane], hits.v[lane]));
+                }
+            }
+            t_max
+        });
+        best.map(|(leaf, lane, u, v)| leaf.hit(lane, ray, t, u, v))
     }
 
     /// Whether anything is hit with `t` in `(t_min, t_max)` (`br` as for [`WideBvh::closest`]).
@@ -131,37 +180,19 @@ impl<L: Leaf> WideBvh<L> {
         t_max: f32,
         accept: &F,
     ) -> bool {
-        if self.nodes.is_empty() {
-            return false;
-        }
         let mut prepared: Option<L::RayData> = None;
-        let (nodes, leaves): (&[Node8], &[L]) = (&self.nodes, &self.leaves);
-        let t_max_far = BoxRay::far_limit(t_max);
-        let mut stack: ArrayVec<u32, STACK_SIZE> = ArrayVec::new();
-        stack.push(0);
-        while let Some(index) = stack.pop() {
-            if index & LEAF_BIT != 0 {
-                let leaf = &leaves[(index & !LEAF_BIT) as usize];
-                let r = prepared.get_or_insert_with(|| L::prepare(ray));
-                let hits = leaf.intersect(r, ray, t_min, t_max);
-                let mut mask = hits.mask;
-                while mask != 0 {
-                    let lane = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    if accept(leaf, &hits, lane) {
-                        return true;
-                    }
-                }
-                continue;
-            }
-            let node = &nodes[index as usize];
-            let (_, mut mask) = br.test(node, t_min, t_max_far);
+        self.walk_any(br, t_min, t_max, |leaf| {
+            let r = prepared.get_or_insert_with(|| L::prepare(ray));
+            let hits = leaf.intersect(r, ray, t_min, t_max);
+            let mut mask = hits.mask;
             while mask != 0 {
                 let lane = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
-                stack.push(node.children[lane]);
+                if accept(leaf, &hits, lane) {
+                    return true;
+                }
             }
-        }
-        false
+            false
+        })
     }
 }

@@ -1,0 +1,189 @@
+//! The native backend's two levels for instanced meshes: a tree over the instances' world boxes
+//! (the top level), and one tree of triangles per prototype (the bottom level), built once and
+//! shared by every instance of it. A ray that reaches an instance's leaf is mapped into the
+//! prototype's space and traced there; the hit comes back with the instance's object id and
+//! its normal in world space, as Embree reports instanced hits (docs/ARCHITECTURE.md,
+//! "Instancing").
+
+use super::leaf::{LaneHits, Leaf, Primitives};
+use super::node::BoxRay;
+use super::prim_ref::PrimRef;
+use super::tri4::Tri4;
+use super::triangles::TriangleSource;
+use super::{WideBvh, LEAF_SIZE};
+use crate::error::Result;
+use crate::geometry::{Aabb, Hit, Ray};
+use crate::scene::{Instance, Scene};
+use glam::{Affine3A, Mat3A};
+use rayon::prelude::*;
+
+/// What a traversal needs of one instance, kept together (one cache line and a half).
+struct Placed {
+    to_object: Affine3A,
+    normal_to_world: Mat3A,
+    /// Its index in `Scene::objects`.
+    object: u32,
+    prototype: u32,
+    /// Whether its material has an alpha mask (its hits then take the alpha test).
+    masked: bool,
+}
+
+/// Up to four instances (indices into `InstanceTree::placed`; `u32::MAX` for none).
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+#[repr(C)]
+pub(crate) struct InstanceLeaf {
+    placed: [u32; LEAF_SIZE],
+}
+
+/// The instances' world boxes, as the top level's primitives.
+struct InstanceBoxes(Vec<Aabb>);
+
+impl Primitives for InstanceBoxes {
+    type Leaf = InstanceLeaf;
+
+    fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    fn prim_refs(&self) -> Vec<PrimRef> {
+        self.0
+            .par_iter()
+            .enumerate()
+            .map(|(i, b)| PrimRef::new(b.min, b.max, 0, i))
+            .collect()
+    }
+
+    fn leaf(&self, refs: &[PrimRef]) -> InstanceLeaf {
+        let mut placed = [u32::MAX; LEAF_SIZE];
+        for (slot, r) in placed.iter_mut().zip(refs) {
+            *slot = r.id().1;
+        }
+        InstanceLeaf { placed }
+    }
+}
+
+/// Every instance of a scene, over the prototypes' shared trees.
+pub(crate) struct InstanceTree<'s> {
+    top: WideBvh<InstanceLeaf>,
+    placed: Vec<Placed>,
+    /// One tree per `Scene::prototypes` entry (empty for one that no instance places).
+    bottoms: Vec<WideBvh<Tri4>>,
+    scene: &'s Scene,
+}
+
+impl<'s> InstanceTree<'s> {
+    /// The two levels over `instances` (each with its object id).
+    pub fn build(scene: &'s Scene, instances: Vec<(u32, &Instance)>) -> Result<Self> {
+        let mut used = vec![false; scene.prototypes.len()];
+        for (_, i) in &instances {
+            used[i.prototype as usize] = true;
+        }
+        let bottoms = scene
+            .prototypes
+            .par_iter()
+            .enumerate()
+            .map(|(k, p)| {
+                let meshes = if used[k] { vec![(k as u32, &p.mesh)] } else { Vec::new() };
+                WideBvh::build(&TriangleSource::new(meshes))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let boxes = InstanceBoxes(instances.par_iter().map(|(_, i)| scene.instance_bounds(i)).collect());
+        let placed = instances
+            .iter()
+            .map(|&(object, i)| Placed {
+                to_object: i.to_object,
+                normal_to_world: i.normal_to_world,
+                object,
+                prototype: i.prototype,
+                masked: scene.is_masked(object),
+            })
+            .collect();
+        Ok(InstanceTree {
+            top: WideBvh::build(&boxes)?,
+            placed,
+            bottoms,
+            scene,
+        })
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.top.is_empty()
+    }
+
+    /// The instances of a top-level leaf.
+    #[inline]
+    fn each<'a>(&'a self, leaf: &InstanceLeaf) -> impl Iterator<Item = &'a Placed> + 'a {
+        let ids = leaf.placed;
+        ids.into_iter()
+            .take_while(|&p| p != u32::MAX)
+            .map(move |p| &self.placed[p as usize])
+    }
+
+    /// The alpha test of a hit on a masked instance.
+    #[inline]
+    fn solid(&self, object: u32) -> impl Fn(&Tri4, &LaneHits, usize) -> bool + '_ {
+        move |leaf, hits, lane| {
+            self.scene
+                .is_solid(object, leaf.ids(lane)[1], hits.u[lane], hits.v[lane])
+        }
+    }
+
+    /// The closest instanced hit with `t` in `(t_min, t_max)`; `br` is the world ray's set-up.
+    pub fn closest(&self, br: &BoxRay, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        let mut best: Option<(&Placed, Hit)> = None;
+        self.top.walk_closest(br, t_min, t_max, |leaf, mut t_max| {
+            for p in self.each(leaf) {
+                let local = object_ray(p, ray);
+                let lbr = BoxRay::new(&local);
+                let bottom = &self.bottoms[p.prototype as usize];
+                let hit = if p.masked {
+                    bottom.closest_where(&lbr, &local, t_min, t_max, &self.solid(p.object))
+                } else {
+                    bottom.closest(&lbr, &local, t_min, t_max)
+                };
+                if let Some(h) = hit {
+                    t_max = h.t;
+                    best = Some((p, h));
+                }
+            }
+            t_max
+        });
+        best.map(|(p, h)| Hit {
+            geom_id: p.object,
+            ng: p.normal_to_world.mul_vec3(h.ng),
+            ..h
+        })
+    }
+
+    /// Whether any instance is hit with `t` in `(t_min, t_max)`.
+    pub fn any(&self, br: &BoxRay, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+        self.top.walk_any(br, t_min, t_max, |leaf| {
+            self.each(leaf).any(|p| {
+                let local = object_ray(p, ray);
+                let lbr = BoxRay::new(&local);
+                let bottom = &self.bottoms[p.prototype as usize];
+                if p.masked {
+                    bottom.any_where(&lbr, &local, t_min, t_max, &self.solid(p.object))
+                } else {
+                    bottom.any(&lbr, &local, t_min, t_max)
+                }
+            })
+        })
+    }
+
+    pub fn memory_bytes(&self) -> usize {
+        self.top.memory_bytes()
+            + self.placed.capacity() * std::mem::size_of::<Placed>()
+            + self.bottoms.iter().map(WideBvh::memory_bytes).sum::<usize>()
+    }
+}
+
+/// The world ray in an instance's object space (the direction mapped, not normalised, so `t`
+/// means the same in both spaces).
+#[inline]
+fn object_ray(p: &Placed, ray: &Ray) -> Ray {
+    Ray::new(
+        p.to_object.transform_point3(ray.origin),
+        p.to_object.transform_vector3(ray.dir),
+    )
+}

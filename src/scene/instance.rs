@@ -1,0 +1,128 @@
+//! Instancing: a mesh loaded once (a [`Prototype`]) and placed many times, each placement an
+//! object of its own with its own transform and material. Both backends trace rays into the
+//! prototype's space and bring the hit back (docs/ARCHITECTURE.md, "Instancing").
+
+use super::Mesh;
+use crate::geometry::{Aabb, Ray};
+use glam::{Affine3A, Mat3A, Vec3};
+
+/// Bytes one instance costs at its peak over the scene and either backend's structure (its
+/// object, its top-level build reference and node share, Embree's instance geometry), as
+/// measured on scenes of 100 000 instances (README, "Instancing"): what a scene's memory
+/// estimate counts per instance.
+pub const INSTANCE_BYTES: u64 = 1024;
+
+/// A mesh that instances share: loaded once, its acceleration structure built once.
+#[derive(Clone, Debug)]
+pub struct Prototype {
+    /// The mesh, in its own (object) space.
+    pub mesh: Mesh,
+    /// The box around its vertices, kept so that placing it costs no pass over them.
+    pub bounds: Aabb,
+}
+
+impl Prototype {
+    /// A prototype of `mesh`.
+    pub fn new(mesh: Mesh) -> Self {
+        let bounds = mesh.bounds();
+        Prototype { mesh, bounds }
+    }
+}
+
+/// One placement of a prototype.
+#[derive(Clone, Copy, Debug)]
+pub struct Instance {
+    /// An index into `Scene::prototypes`.
+    pub prototype: u32,
+    /// Object space to world space.
+    pub to_world: Affine3A,
+    /// World space to object space (the inverse of `to_world`).
+    pub to_object: Affine3A,
+    /// The inverse transpose of `to_world`'s linear part: normals from object to world space.
+    /// It keeps an outward normal outward even under a mirroring map.
+    pub normal_to_world: Mat3A,
+}
+
+impl Instance {
+    /// A placement of prototype `prototype` by `to_world`, which must be invertible (the scene
+    /// file refuses singular maps before they get here).
+    pub fn new(prototype: u32, to_world: Affine3A) -> Self {
+        Instance {
+            prototype,
+            to_world,
+            to_object: to_world.inverse(),
+            normal_to_world: to_world.matrix3.inverse().transpose(),
+        }
+    }
+
+    /// The world ray in object space. The direction is mapped, not normalised, so a hit's `t`
+    /// is the same in both spaces.
+    #[inline]
+    pub fn ray_to_object(&self, ray: &Ray) -> Ray {
+        Ray::new(
+            self.to_object.transform_point3(ray.origin),
+            self.to_object.transform_vector3(ray.dir),
+        )
+    }
+
+    /// An object-space normal (of any length) in world space.
+    #[inline]
+    pub fn normal_to_world(&self, n: Vec3) -> Vec3 {
+        self.normal_to_world * n
+    }
+
+    /// The world box around the object box `b` (its eight corners mapped).
+    pub fn world_bounds(&self, b: &Aabb) -> Aabb {
+        if b.is_empty() {
+            return Aabb::EMPTY;
+        }
+        let mut out = Aabb::EMPTY;
+        for k in 0..8 {
+            let corner = Vec3::new(
+                if k & 1 == 0 { b.min.x } else { b.max.x },
+                if k & 2 == 0 { b.min.y } else { b.max.y },
+                if k & 4 == 0 { b.min.z } else { b.max.z },
+            );
+            out.grow(self.to_world.transform_point3(corner));
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rays_keep_their_parameter_and_normals_stay_outward_under_a_mirror() {
+        let m = Affine3A::from_translation(Vec3::new(1.0, 2.0, 3.0))
+            * Affine3A::from_rotation_y(0.7)
+            * Affine3A::from_scale(Vec3::new(-2.0, 1.0, 0.5));
+        let inst = Instance::new(0, m);
+        let ray = Ray::new(Vec3::new(0.3, -1.0, 4.0), Vec3::new(0.2, 0.9, -0.4));
+        let local = inst.ray_to_object(&ray);
+        for t in [0.0, 1.0, 7.5] {
+            let back = inst.to_world.transform_point3(local.at(t));
+            assert!((back - ray.at(t)).length() < 1e-5);
+        }
+        // An outward normal n at p: p + εn maps to the side the world normal points to.
+        let (p, n) = (Vec3::new(0.5, 0.1, -0.2), Vec3::new(0.3, -0.4, 0.8));
+        let outside = m.transform_point3(p + 1e-3 * n) - m.transform_point3(p);
+        assert!(inst.normal_to_world(n).dot(outside) > 0.0);
+    }
+
+    #[test]
+    fn world_bounds_hold_every_mapped_corner() {
+        let inst = Instance::new(
+            0,
+            Affine3A::from_rotation_z(0.5) * Affine3A::from_scale(Vec3::splat(3.0)),
+        );
+        let b = Aabb::new(Vec3::splat(-1.0), Vec3::ONE);
+        let w = inst.world_bounds(&b);
+        let p = inst.to_world.transform_point3(Vec3::new(1.0, 1.0, -1.0));
+        assert!(p.cmpge(w.min).all() && p.cmple(w.max).all());
+        assert!(Instance::new(0, Affine3A::IDENTITY)
+            .world_bounds(&Aabb::EMPTY)
+            .is_empty());
+    }
+}
