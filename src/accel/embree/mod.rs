@@ -48,9 +48,29 @@ fn rtc_ray(ray: &Ray, t_min: f32, t_max: f32) -> RTCRay {
     }
 }
 
+/// A ray-and-hit record with room after it for `hit.instPrimID`. `embree4-sys` carries
+/// Embree 4.2's headers, where the hit ends with `instID`; Embree 4.3 and later (the library
+/// `scripts/setup.sh` installs is 4.4) built with instance arrays append `instPrimID` (one
+/// word per instance level and lane) and write it on every hit, which without this room would
+/// land on whatever the stack holds next.
+#[repr(C)]
+struct WithInstPrimId<T, const N: usize> {
+    value: T,
+    inst_prim_id: [u32; N],
+}
+
+impl<T, const N: usize> WithInstPrimId<T, N> {
+    fn new(value: T) -> Self {
+        WithInstPrimId {
+            value,
+            inst_prim_id: [INVALID_ID; N],
+        }
+    }
+}
+
 /// A ray with an empty hit record, ready for `rtcIntersect1`.
-fn rtc_rayhit(ray: &Ray, t_min: f32, t_max: f32) -> RTCRayHit {
-    RTCRayHit {
+fn rtc_rayhit(ray: &Ray, t_min: f32, t_max: f32) -> WithInstPrimId<RTCRayHit, 1> {
+    WithInstPrimId::new(RTCRayHit {
         ray: rtc_ray(ray, t_min, t_max),
         hit: RTCHit {
             Ng_x: 0.0,
@@ -62,7 +82,7 @@ fn rtc_rayhit(ray: &Ray, t_min: f32, t_max: f32) -> RTCRayHit {
             geomID: INVALID_ID,
             instID: [INVALID_ID],
         },
-    }
+    })
 }
 
 impl<'s> EmbreeAccel<'s> {
@@ -125,11 +145,12 @@ impl<'s> EmbreeAccel<'s> {
         };
         let mut hits = 0;
         for ray in rays {
-            let mut rh = rtc_rayhit(ray, 0.0, f32::INFINITY);
-            // SAFETY: the scene is committed and alive; `rh` and `args` are valid for the call
-            // (args as rtcInitIntersectArguments would set them, with the chosen flag).
-            unsafe { sys::rtcIntersect1(self.scene.raw(), &mut rh, &mut args) };
-            hits += (rh.hit.geomID != INVALID_ID) as usize;
+            let mut slot = rtc_rayhit(ray, 0.0, f32::INFINITY);
+            // SAFETY: the scene is committed and alive; `slot` and `args` are valid for the call
+            // (args as rtcInitIntersectArguments would set them, with the chosen flag), and
+            // `slot` has room for the fields later Embrees append.
+            unsafe { sys::rtcIntersect1(self.scene.raw(), &mut slot.value, &mut args) };
+            hits += (slot.value.hit.geomID != INVALID_ID) as usize;
         }
         hits
     }
@@ -173,7 +194,8 @@ impl EmbreeAccel<'_> {
     fn packet8(&self, rays: &[Ray], args: &mut sys::RTCIntersectArguments) -> sys::RTCRayHit8 {
         let mut valid = Valid8([0; 8]);
         // SAFETY: RTCRayHit8 is plain old data (floats and integers); all zeroes is a valid value.
-        let mut rh: sys::RTCRayHit8 = unsafe { std::mem::zeroed() };
+        let mut slot: WithInstPrimId<sys::RTCRayHit8, 8> = WithInstPrimId::new(unsafe { std::mem::zeroed() });
+        let rh = &mut slot.value;
         for (i, ray) in rays.iter().enumerate().take(8) {
             valid.0[i] = -1;
             let r = &mut rh.ray;
@@ -186,9 +208,10 @@ impl EmbreeAccel<'_> {
             rh.hit.instID[0][i] = INVALID_ID;
         }
         // SAFETY: the scene is committed and alive; `valid` and `rh` are live, 32-byte aligned
-        // and hold eight lanes; lanes without a ray are masked out.
-        unsafe { sys::rtcIntersect8(valid.0.as_ptr(), self.scene.raw(), &mut rh, args) };
-        rh
+        // and hold eight lanes (with room after them for `instPrimID`); lanes without a ray are
+        // masked out.
+        unsafe { sys::rtcIntersect8(valid.0.as_ptr(), self.scene.raw(), rh, args) };
+        slot.value
     }
 
     fn coherent_args() -> sys::RTCIntersectArguments {
@@ -217,10 +240,12 @@ impl EmbreeAccel<'_> {
 
 impl Accel for EmbreeAccel<'_> {
     fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
-        let mut rh = rtc_rayhit(ray, t_min, t_max);
-        // SAFETY: the scene is committed and alive; `rh` is a properly aligned RTCRayHit;
-        // null arguments select Embree's defaults.
-        unsafe { sys::rtcIntersect1(self.scene.raw(), &mut rh, std::ptr::null_mut()) };
+        let mut slot = rtc_rayhit(ray, t_min, t_max);
+        // SAFETY: the scene is committed and alive; `slot` holds a properly aligned RTCRayHit
+        // with room after it for the fields later Embrees append; null arguments select
+        // Embree's defaults.
+        unsafe { sys::rtcIntersect1(self.scene.raw(), &mut slot.value, std::ptr::null_mut()) };
+        let rh = &slot.value;
         if rh.hit.geomID == INVALID_ID {
             return None;
         }
