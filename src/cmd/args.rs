@@ -389,6 +389,12 @@ pub enum Shape {
     /// A textured, cut-out scene's assets: a picket fence, a bush of leaves and a brick crate
     /// (`cutout.mtl` and PNG textures are written beside the OBJ; `--triangles` does not apply).
     Cutout,
+    /// A small tree for instancing: a trunk and a crown, two materials (its MTL is written
+    /// beside the OBJ; `--triangles` does not apply).
+    Tree,
+    /// A placements file (.csv) for `instances = "..."`: `--count` copies over a square of
+    /// the ground plane, at random turns and scales (`--seed`, `--extent`, `--scale`).
+    Scatter,
 }
 
 #[derive(Args, Debug)]
@@ -396,7 +402,8 @@ pub struct GenerateArgs {
     /// What to generate.
     #[arg(value_enum)]
     pub shape: Shape,
-    /// Output .obj or .ply file (PLY: binary, positions, normals and triangles).
+    /// Output .obj or .ply file (PLY: binary, positions, normals and triangles); .csv for
+    /// scatter.
     #[arg(short, long)]
     pub output: PathBuf,
     /// Approximate triangle count (at least 32 are made), up to 200000000.
@@ -414,4 +421,32 @@ pub struct GenerateArgs {
     /// Objects to split the mesh into (terrain only), 1 to 1024 [default: 16].
     #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub objects: Option<u32>,
+    /// Scatter: how many placements, 1 to 100000000.
+    #[arg(long, default_value_t = 1000, allow_negative_numbers = true, value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(1..=100_000_000))]
+    pub count: usize,
+    /// Scatter: the seed of the placements.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Scatter: half the side of the square of the plane y = 0 (about the origin) covered.
+    #[arg(long, default_value_t = 50.0, allow_negative_numbers = true, value_parser = parse_positive)]
+    pub extent: f32,
+    /// Scatter: the range of uniform scales, MIN-MAX (or one value).
+    #[arg(long, value_name = "MIN-MAX", default_value = "0.7-1.3", value_parser = parse_scale_range)]
+    pub scale: (f32, f32),
+}
+
+fn parse_positive(s: &str) -> Result<f32, String> {
+    match s.trim().parse::<f32>() {
+        Ok(x) if x > 0.0 && x.is_finite() => Ok(x),
+        _ => Err(format!("'{s}' is not a positive finite number")),
+    }
+}
+
+fn parse_scale_range(s: &str) -> Result<(f32, f32), String> {
+    let (a, b) = s.split_once('-').unwrap_or((s, s));
+    let (a, b) = (parse_positive(a)?, parse_positive(b)?);
+    if a > b {
+        return Err(format!("the range {s} runs backwards (MIN-MAX, MIN at most MAX)"));
+    }
+    Ok((a, b))
 }

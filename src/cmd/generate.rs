@@ -4,12 +4,28 @@ use super::args::{GenerateArgs, Shape};
 use super::log::Log;
 use super::paths::check_output;
 use super::Exit;
-use whitted::tools::generate;
+use whitted::tools::{forest, generate};
 
 /// Fewest triangles a generated mesh has.
 const MIN_TRIANGLES: u64 = 32;
 
 pub fn run(a: GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
+    if a.shape == Shape::Scatter {
+        check_output(&a.output, &["csv"], "output")?;
+        let placements = forest::scatter(&forest::Scatter {
+            count: a.count,
+            seed: a.seed,
+            extent: a.extent,
+            scale: a.scale,
+        });
+        forest::write_placements(&a.output, &placements)?;
+        log.stat(format!(
+            "wrote {} placements to {}",
+            placements.len(),
+            a.output.display()
+        ));
+        return Ok(Exit::Success);
+    }
     check_output(&a.output, &["obj", "ply"], "output")?;
     let ply = whitted::scene::lowercase_extension(&a.output).as_deref() == Some("ply");
     if a.triangles < MIN_TRIANGLES {
@@ -34,9 +50,10 @@ pub fn run(a: GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
             (tris / 4.0).sqrt().round() as u32,
         )],
         Shape::Terrain => generate::terrain(tris as u64, a.objects.unwrap_or(16)),
-        Shape::Cutout if ply => {
+        Shape::Scatter => unreachable!("handled above"),
+        Shape::Cutout | Shape::Tree if ply => {
             return Err(whitted::error::Error::InvalidInput(
-                "the cutout assets are OBJ and MTL with textures; give -o a .obj path".into(),
+                "the cutout and tree assets are OBJ with an MTL; give -o a .obj path".into(),
             )
             .into());
         }
@@ -49,6 +66,14 @@ pub fn run(a: GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
                 "wrote {} with cutout.mtl and its textures beside it",
                 a.output.display()
             ));
+            return Ok(Exit::Success);
+        }
+        Shape::Tree => {
+            if a.mtllib.is_some() || a.material.is_some() || a.uvs {
+                log.warn("--mtllib, --material and --uvs do not apply to the tree (it has its own MTL)");
+            }
+            forest::write_tree(&a.output)?;
+            log.stat(format!("wrote {} with its MTL beside it", a.output.display()));
             return Ok(Exit::Success);
         }
     };

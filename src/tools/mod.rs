@@ -3,5 +3,6 @@
 
 pub mod bench;
 pub mod cutout;
+pub mod forest;
 pub mod generate;
 pub mod validate;

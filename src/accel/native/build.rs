@@ -7,7 +7,7 @@ use super::node::{Node8, LEAF_BIT, WIDTH};
 use super::page_buffer::PageBuffer;
 use super::prim_ref::{Extent, PrimRef};
 use super::sah::{split, MAX_SAH_DEPTH};
-use super::{WideBvh, LEAF_SIZE};
+use super::WideBvh;
 use crate::error::{Error, Result};
 use crate::geometry::Aabb;
 use arrayvec::ArrayVec;
@@ -29,11 +29,12 @@ pub const MAX_PRIMITIVES: usize = PrimRef::MAX_INDEX;
 /// and the further splits of a node only shrink its parts, so each child of a node of `n`
 /// primitives at depth `d ≥ MAX_SAH_DEPTH` has at most `⌈n/2⌉`. A node at depth
 /// `MAX_SAH_DEPTH + k` therefore holds at most `⌈N/2^k⌉` of the `N ≤ MAX_PRIMITIVES`
-/// primitives, and it is interior only if that exceeds `LEAF_SIZE`, so `k < log2(N/LEAF_SIZE)`.
-/// Interior depths are thus below `MAX_SAH_DEPTH + ⌈log2(MAX_PRIMITIVES/LEAF_SIZE)⌉`, and this
-/// is the number of interior levels. `a_tree_from_adversarial_input_stays_within_its_depth_bound`
+/// primitives, and it is interior only if that exceeds its tree's leaf size (at least 1: the
+/// top level over instances has one instance to a leaf), so `k < log2(N)`. Interior depths are
+/// thus below `MAX_SAH_DEPTH + ⌈log2(MAX_PRIMITIVES)⌉`, and this is the number of interior
+/// levels. `a_tree_from_adversarial_input_stays_within_its_depth_bound`
 /// in `tests.rs` builds the deepest trees we know how to provoke and checks them against it.
-pub(crate) const MAX_INTERIOR_LEVELS: usize = MAX_SAH_DEPTH + ceil_log2(MAX_PRIMITIVES.div_ceil(LEAF_SIZE));
+pub(crate) const MAX_INTERIOR_LEVELS: usize = MAX_SAH_DEPTH + ceil_log2(MAX_PRIMITIVES);
 
 /// Entries a traversal stack needs. Traversal keeps, for each interior level of the path it is
 /// on, at most the `WIDTH − 1` children it has not visited yet, and momentarily all `WIDTH`
@@ -88,9 +89,9 @@ impl BuildNode {
     }
 }
 
-fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize) -> BuildNode {
+fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize, leaf_size: usize) -> BuildNode {
     let bounds = ext.aabb();
-    if refs.len() <= LEAF_SIZE {
+    if refs.len() <= leaf_size {
         return BuildNode::Leaf {
             bounds,
             start,
@@ -102,13 +103,13 @@ fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize) -> 
     parts.push((0, refs.len(), ext));
     while parts.len() < WIDTH {
         let Some(k) = (0..parts.len())
-            .filter(|&k| parts[k].1 - parts[k].0 > LEAF_SIZE)
+            .filter(|&k| parts[k].1 - parts[k].0 > leaf_size)
             .max_by(|&a, &b| parts[a].2.half_area().total_cmp(&parts[b].2.half_area()))
         else {
             break;
         };
         let (s, e, pext) = parts[k];
-        let (m, l, r) = split(&mut refs[s..e], &pext, depth);
+        let (m, l, r) = split(&mut refs[s..e], &pext, depth, leaf_size);
         parts[k] = (s, s + m, l);
         parts.push((s + m, e, r));
     }
@@ -130,12 +131,12 @@ fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize) -> 
             .into_iter()
             .collect::<Vec<_>>()
             .into_par_iter()
-            .map(|(sl, st, ex)| build_node(sl, st, ex, depth + 1))
+            .map(|(sl, st, ex)| build_node(sl, st, ex, depth + 1, leaf_size))
             .collect()
     } else {
         slices
             .into_iter()
-            .map(|(sl, st, ex)| build_node(sl, st, ex, depth + 1))
+            .map(|(sl, st, ex)| build_node(sl, st, ex, depth + 1, leaf_size))
             .collect()
     };
     BuildNode::inner(bounds, children)
@@ -159,7 +160,7 @@ impl<L: bytemuck::Pod + Send + Sync> WideBvh<L> {
         }
         let mut refs = prims.prim_refs();
         let ext = Extent::of_all(&refs);
-        let root = match build_node(&mut refs, 0, ext, 0) {
+        let root = match build_node(&mut refs, 0, ext, 0, P::LEAF_SIZE) {
             leaf @ BuildNode::Leaf { .. } => BuildNode::inner(leaf.bounds(), vec![leaf]),
             inner => inner,
         };

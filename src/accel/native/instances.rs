@@ -10,7 +10,7 @@ use super::node::BoxRay;
 use super::prim_ref::PrimRef;
 use super::tri4::Tri4;
 use super::triangles::TriangleSource;
-use super::{WideBvh, LEAF_SIZE};
+use super::WideBvh;
 use crate::error::Result;
 use crate::geometry::{Aabb, Hit, Ray};
 use crate::scene::{Instance, Scene};
@@ -28,11 +28,12 @@ struct Placed {
     masked: bool,
 }
 
-/// Up to four instances (indices into `InstanceTree::placed`; `u32::MAX` for none).
+/// One instance (an index into `InstanceTree::placed`): a leaf each, so that every instance's
+/// box is tested in the node test and the instances are visited nearest first.
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 #[repr(C)]
 pub(crate) struct InstanceLeaf {
-    placed: [u32; LEAF_SIZE],
+    placed: u32,
 }
 
 /// The instances' world boxes, as the top level's primitives.
@@ -40,6 +41,7 @@ struct InstanceBoxes(Vec<Aabb>);
 
 impl Primitives for InstanceBoxes {
     type Leaf = InstanceLeaf;
+    const LEAF_SIZE: usize = 1;
 
     fn len(&self) -> usize {
         self.0.len()
@@ -54,11 +56,7 @@ impl Primitives for InstanceBoxes {
     }
 
     fn leaf(&self, refs: &[PrimRef]) -> InstanceLeaf {
-        let mut placed = [u32::MAX; LEAF_SIZE];
-        for (slot, r) in placed.iter_mut().zip(refs) {
-            *slot = r.id().1;
-        }
-        InstanceLeaf { placed }
+        InstanceLeaf { placed: refs[0].id().1 }
     }
 }
 
@@ -110,13 +108,10 @@ impl<'s> InstanceTree<'s> {
         self.top.is_empty()
     }
 
-    /// The instances of a top-level leaf.
+    /// The instance of a top-level leaf.
     #[inline]
-    fn each<'a>(&'a self, leaf: &InstanceLeaf) -> impl Iterator<Item = &'a Placed> + 'a {
-        let ids = leaf.placed;
-        ids.into_iter()
-            .take_while(|&p| p != u32::MAX)
-            .map(move |p| &self.placed[p as usize])
+    fn placed(&self, leaf: &InstanceLeaf) -> &Placed {
+        &self.placed[leaf.placed as usize]
     }
 
     /// The alpha test of a hit on a masked instance.
@@ -131,22 +126,23 @@ impl<'s> InstanceTree<'s> {
     /// The closest instanced hit with `t` in `(t_min, t_max)`; `br` is the world ray's set-up.
     pub fn closest(&self, br: &BoxRay, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
         let mut best: Option<(&Placed, Hit)> = None;
-        self.top.walk_closest(br, t_min, t_max, |leaf, mut t_max| {
-            for p in self.each(leaf) {
-                let local = object_ray(p, ray);
-                let lbr = BoxRay::new(&local);
-                let bottom = &self.bottoms[p.prototype as usize];
-                let hit = if p.masked {
-                    bottom.closest_where(&lbr, &local, t_min, t_max, &self.solid(p.object))
-                } else {
-                    bottom.closest(&lbr, &local, t_min, t_max)
-                };
-                if let Some(h) = hit {
-                    t_max = h.t;
+        self.top.walk_closest(br, t_min, t_max, |leaf, t_max| {
+            let p = self.placed(leaf);
+            let local = object_ray(p, ray);
+            let lbr = BoxRay::new(&local);
+            let bottom = &self.bottoms[p.prototype as usize];
+            let hit = if p.masked {
+                bottom.closest_where(&lbr, &local, t_min, t_max, &self.solid(p.object))
+            } else {
+                bottom.closest(&lbr, &local, t_min, t_max)
+            };
+            match hit {
+                Some(h) => {
                     best = Some((p, h));
+                    h.t
                 }
+                None => t_max,
             }
-            t_max
         });
         best.map(|(p, h)| Hit {
             geom_id: p.object,
@@ -158,16 +154,15 @@ impl<'s> InstanceTree<'s> {
     /// Whether any instance is hit with `t` in `(t_min, t_max)`.
     pub fn any(&self, br: &BoxRay, ray: &Ray, t_min: f32, t_max: f32) -> bool {
         self.top.walk_any(br, t_min, t_max, |leaf| {
-            self.each(leaf).any(|p| {
-                let local = object_ray(p, ray);
-                let lbr = BoxRay::new(&local);
-                let bottom = &self.bottoms[p.prototype as usize];
-                if p.masked {
-                    bottom.any_where(&lbr, &local, t_min, t_max, &self.solid(p.object))
-                } else {
-                    bottom.any(&lbr, &local, t_min, t_max)
-                }
-            })
+            let p = self.placed(leaf);
+            let local = object_ray(p, ray);
+            let lbr = BoxRay::new(&local);
+            let bottom = &self.bottoms[p.prototype as usize];
+            if p.masked {
+                bottom.any_where(&lbr, &local, t_min, t_max, &self.solid(p.object))
+            } else {
+                bottom.any(&lbr, &local, t_min, t_max)
+            }
         })
     }
 

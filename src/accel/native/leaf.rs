@@ -43,10 +43,12 @@ impl LaneHits {
 pub(crate) trait Primitives: Sync {
     /// What the tree's leaves hold: a kind of [`Leaf`], or the top level's instances.
     type Leaf: bytemuck::Pod + Send + Sync;
+    /// The most primitives a leaf holds.
+    const LEAF_SIZE: usize = super::LEAF_SIZE;
     fn len(&self) -> usize;
     /// A reference for every primitive.
     fn prim_refs(&self) -> Vec<PrimRef>;
-    /// The leaf holding these (at most `LEAF_SIZE`, at least one) primitives.
+    /// The leaf holding these (at most [`Primitives::LEAF_SIZE`], at least one) primitives.
     fn leaf(&self, refs: &[PrimRef]) -> Self::Leaf;
 }
 

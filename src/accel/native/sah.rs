@@ -2,7 +2,6 @@
 //! SAH-based Bounding Volume Hierarchies", 2007), and a median split that bounds the depth.
 
 use super::prim_ref::{half_area, Extent, PrimRef, PARALLEL_BINNING};
-use super::LEAF_SIZE;
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
 
@@ -22,15 +21,15 @@ pub(crate) const MAX_SAH_DEPTH: usize = 24;
 
 /// Splits `refs` (extent `ext`) in two in place: the left side's length and both sides'
 /// extents. The left side is never empty and never everything.
-pub(crate) fn split(refs: &mut [PrimRef], ext: &Extent, depth: usize) -> (usize, Extent, Extent) {
+pub(crate) fn split(refs: &mut [PrimRef], ext: &Extent, depth: usize, leaf_size: usize) -> (usize, Extent, Extent) {
     let n = refs.len();
     let sah = if depth >= MAX_SAH_DEPTH {
         None
     } else {
         match n {
-            n if n >= LARGE_NODE => sah_partition::<BINS_LARGE>(refs, ext),
-            n if n >= SMALL_NODE => sah_partition::<BINS>(refs, ext),
-            _ => sah_partition::<BINS_SMALL>(refs, ext),
+            n if n >= LARGE_NODE => sah_partition::<BINS_LARGE>(refs, ext, leaf_size),
+            n if n >= SMALL_NODE => sah_partition::<BINS>(refs, ext, leaf_size),
+            _ => sah_partition::<BINS_SMALL>(refs, ext, leaf_size),
         }
     };
     match sah {
@@ -93,7 +92,11 @@ fn bins_of<const BINS: usize>(c: Vec4, lo: Vec4, scale: Vec4) -> [usize; 3] {
 
 /// The best binned-SAH split of `refs` (centroid box `ext`), partitioned in place: the left
 /// side's length and both sides' extents, or `None` when every centroid coincides.
-fn sah_partition<const BINS: usize>(refs: &mut [PrimRef], ext: &Extent) -> Option<(usize, Extent, Extent)> {
+fn sah_partition<const BINS: usize>(
+    refs: &mut [PrimRef],
+    ext: &Extent,
+    leaf_size: usize,
+) -> Option<(usize, Extent, Extent)> {
     let size = ext.chi - ext.clo;
     let scale = bin_scale::<BINS>(ext);
     let bin_refs = |refs: &[PrimRef]| Bins::<BINS>::of(refs, ext.clo, scale);
@@ -128,9 +131,9 @@ fn sah_partition<const BINS: usize>(refs: &mut [PrimRef], ext: &Extent) -> Optio
             if c == 0 || rc == 0 {
                 continue;
             }
-            // Leaves are tested `LEAF_SIZE` primitives at a time: cost in units of leaves.
-            let cost = half_area(l, h) * (c as usize).div_ceil(LEAF_SIZE) as f32
-                + ra * (rc as usize).div_ceil(LEAF_SIZE) as f32;
+            // Leaves are tested `leaf_size` primitives at a time: cost in units of leaves.
+            let cost = half_area(l, h) * (c as usize).div_ceil(leaf_size) as f32
+                + ra * (rc as usize).div_ceil(leaf_size) as f32;
             if best.is_none_or(|(bc, _, _)| cost < bc) {
                 best = Some((cost, axis, i + 1));
             }

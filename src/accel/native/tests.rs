@@ -70,6 +70,19 @@ fn brute_force(scene: &Scene, ray: &Ray) -> Option<(u32, u32, f32)> {
                     }
                 }
             }
+            Shape::Instance(i) => {
+                // The same test in object space, as both backends make it.
+                let local = i.ray_to_object(ray);
+                let sh = RayShear::new(&local);
+                let m = &scene.prototype(i).mesh;
+                for p in 0..m.triangle_count() as u32 {
+                    let [a, b, c] = m.triangle(p);
+                    let t_max = best.map_or(f32::INFINITY, |b| b.2);
+                    if let Some((t, _, _)) = triangle::intersect(&sh, a, b, c, 0.0, t_max) {
+                        best = Some((g as u32, p, t));
+                    }
+                }
+            }
             Shape::Sphere(s) => {
                 if let Some(t) = s.intersect(ray, 0.0, t_max) {
                     best = Some((g as u32, 0, t));
@@ -109,6 +122,50 @@ fn bvh_matches_brute_force_on_random_soups() {
                 assert!(!bvh.occluded(&ray, 0.0, t * 0.999));
             }
         }
+    }
+}
+
+#[test]
+fn two_levels_match_brute_force_on_instanced_soups() {
+    let mut rng = Lcg(7);
+    for (n, copies) in [(1, 1), (40, 3), (300, 60)] {
+        let mut scene = soup(n, 2, &mut rng);
+        let Shape::Mesh(mesh) = scene.objects.remove(0).shape else {
+            unreachable!()
+        };
+        scene.prototypes.push(crate::scene::Prototype::new(mesh));
+        for _ in 0..copies {
+            // Turned, unevenly scaled, sometimes mirrored, and moved.
+            let mirror = if rng.f() < 0.3 { -1.0 } else { 1.0 };
+            let m = glam::Affine3A::from_translation(rng.v(30.0))
+                * glam::Affine3A::from_axis_angle(rng.v(1.0).normalize_or(Vec3::Y), 6.0 * rng.f())
+                * glam::Affine3A::from_scale(Vec3::new(mirror * (0.3 + rng.f()), 0.3 + rng.f(), 0.3 + rng.f()));
+            scene.objects.push(Object {
+                shape: Shape::Instance(crate::scene::Instance::new(0, m)),
+                material: 0,
+            });
+        }
+        let bvh = NativeAccel::build(&scene).unwrap();
+        let mut hits = 0;
+        for _ in 0..2000 {
+            let ray = Ray::new(rng.v(50.0), rng.v(2.0));
+            let want = brute_force(&scene, &ray);
+            let got = bvh.intersect(&ray, 0.0, f32::INFINITY);
+            match (want, got) {
+                (None, None) => {}
+                (Some((g, p, t)), Some(h)) => {
+                    hits += 1;
+                    assert_eq!((g, p), (h.geom_id, h.prim_id), "n={n}");
+                    assert_eq!(t, h.t);
+                }
+                other => panic!("n={n}: brute force and two levels disagree: {other:?}"),
+            }
+            assert_eq!(bvh.occluded(&ray, 0.0, f32::INFINITY), want.is_some());
+            if let Some((_, _, t)) = want {
+                assert!(!bvh.occluded(&ray, 0.0, t * 0.999));
+            }
+        }
+        assert!(copies < 10 || hits > 50, "n={n}: only {hits} hits");
     }
 }
 
