@@ -12,7 +12,7 @@ use whitted::accel::{self, Backend};
 use whitted::geometry::{Hit, Ray};
 use whitted::render::SurfacePoint;
 use whitted::scene::{Scene, Shape};
-use whitted::tools::validate::{compare_backends, same_t, t_error_bound};
+use whitted::tools::validate::{same_t, t_error_bound};
 
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("whitted-instancing-{}-{name}", std::process::id()));
@@ -189,6 +189,7 @@ fn embree_and_native_agree_on_instances_and_on_rays_grazing_their_boundaries() {
     let d = dir("parity");
     let mesh = torus(&d);
     let scene = placed(&d, mesh, false);
+    use whitted::tools::validate::compare_backends;
     let (e, n) = (
         accel::build(&scene, Backend::Embree).unwrap(),
         accel::build(&scene, Backend::Native).unwrap(),
@@ -332,6 +333,18 @@ fn placements_files_place_copies_and_bad_rows_name_their_line() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("bad.csv line 2: expected 7 values"), "{err}");
     assert!(!d.join("bad.png").exists());
+    // A placements file that is not there, and instances of a mesh that fails to load.
+    for (text, needle) in [
+        (scene_text("missing.csv"), "missing.csv"),
+        (scene_text("p.csv").replace(mesh, "nothing.obj"), "nothing.obj"),
+    ] {
+        std::fs::write(d.join("bad.toml"), text).unwrap();
+        let out = whitted(&["info", d.join("bad.toml").to_str().unwrap()], &[]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(needle) && err.contains("line "), "{err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
 }
 
 #[test]

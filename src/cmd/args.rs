@@ -433,6 +433,16 @@ pub struct GenerateArgs {
     /// Scatter: the range of uniform scales, MIN-MAX (or one value).
     #[arg(long, value_name = "MIN-MAX", default_value = "0.7-1.3", value_parser = parse_scale_range)]
     pub scale: (f32, f32),
+    /// Scatter: leave a circle of this radius about the origin empty (at most 0.9 of --extent).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_non_negative)]
+    pub clearing: f32,
+}
+
+fn parse_non_negative(s: &str) -> Result<f32, String> {
+    match s.trim().parse::<f32>() {
+        Ok(x) if x >= 0.0 && x.is_finite() => Ok(x),
+        _ => Err(format!("'{s}' is not a non-negative finite number")),
+    }
 }
 
 fn parse_positive(s: &str) -> Result<f32, String> {

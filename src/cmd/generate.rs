@@ -17,6 +17,7 @@ pub fn run(a: GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
             seed: a.seed,
             extent: a.extent,
             scale: a.scale,
+            clearing: a.clearing,
         });
         forest::write_placements(&a.output, &placements)?;
         log.stat(format!(

@@ -116,10 +116,12 @@ pub struct Scatter {
     pub extent: f32,
     /// The smallest and largest uniform scale.
     pub scale: (f32, f32),
+    /// The radius of a circle about the origin left empty (0: none).
+    pub clearing: f32,
 }
 
-/// `count` placements over the square: positions uniform, turned about +Y at random, scaled
-/// uniformly between the two scales.
+/// `count` placements over the square: positions uniform (outside the clearing), turned about +Y
+/// at random, scaled uniformly between the two scales.
 pub fn scatter(s: &Scatter) -> Vec<Placement> {
     // SplitMix64: small, seedable, and the same everywhere.
     let mut state = s.seed;
@@ -130,9 +132,16 @@ pub fn scatter(s: &Scatter) -> Vec<Placement> {
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
     };
+    // A clearing wider than the square's inscribed circle would leave too little to sample.
+    let clearing = s.clearing.min(0.9 * s.extent);
     (0..s.count)
         .map(|_| {
-            let (x, z) = ((2.0 * next() - 1.0) * s.extent, (2.0 * next() - 1.0) * s.extent);
+            let (x, z) = loop {
+                let (x, z) = ((2.0 * next() - 1.0) * s.extent, (2.0 * next() - 1.0) * s.extent);
+                if x * x + z * z >= clearing * clearing {
+                    break (x, z);
+                }
+            };
             let turn = (360.0 * next() * 10.0).round() / 10.0;
             let scale = s.scale.0 + (s.scale.1 - s.scale.0) * next();
             // Rounded so the file stays short and reads back to the same floats.
@@ -181,12 +190,14 @@ mod tests {
             seed: 9,
             extent: 20.0,
             scale: (0.5, 1.5),
+            clearing: 5.0,
         };
         let (a, b) = (scatter(&s), scatter(&s));
         assert_eq!(a, b);
         assert_ne!(a, scatter(&Scatter { seed: 10, ..s }));
         for p in &a {
             assert!(p.translate.x.abs() <= 20.0 && p.translate.z.abs() <= 20.0 && p.translate.y == 0.0);
+            assert!(p.translate.length() >= 5.0 - 1e-3, "in the clearing: {p:?}");
             assert!((0.5..=1.5).contains(&p.scale));
             assert!((0.0..=360.0).contains(&p.rotate.y));
         }

@@ -161,32 +161,22 @@ impl<'s> EmbreeAccel<'s> {
 struct Valid8([i32; 8]);
 
 impl EmbreeAccel<'_> {
-    /// A hit from Embree's record. Under an instance, Embree names the instance (the object) in
-    /// `instID` and gives `Ng` in the prototype's space; the hit is reported as the native
-    /// backend reports it, with the object's id and a world-space normal.
+    /// A hit as the native backend reports it. Under an instance (`inst_id` set), Embree names
+    /// the instance (the object) in `instID` and gives `Ng` in the prototype's space: the hit
+    /// takes the object's id and a world-space normal.
     #[inline]
-    fn hit(&self, t: f32, geom_id: u32, inst_id: u32, prim_id: u32, u: f32, v: f32, ng: Vec3) -> Hit {
+    fn in_world(&self, hit: Hit, inst_id: u32) -> Hit {
         if inst_id == INVALID_ID {
-            return Hit {
-                t,
-                geom_id,
-                prim_id,
-                u,
-                v,
-                ng,
-            };
+            return hit;
         }
         let ng = match &self.source.objects[inst_id as usize].shape {
-            Shape::Instance(i) => i.normal_to_world(ng),
-            _ => ng,
+            Shape::Instance(i) => i.normal_to_world(hit.ng),
+            _ => hit.ng,
         };
         Hit {
-            t,
             geom_id: inst_id,
-            prim_id,
-            u,
-            v,
             ng,
+            ..hit
         }
     }
 
@@ -250,15 +240,15 @@ impl Accel for EmbreeAccel<'_> {
             return None;
         }
         let h = &rh.hit;
-        Some(self.hit(
-            rh.ray.tfar,
-            h.geomID,
-            h.instID[0],
-            h.primID,
-            h.u,
-            h.v,
-            Vec3::new(h.Ng_x, h.Ng_y, h.Ng_z),
-        ))
+        let hit = Hit {
+            t: rh.ray.tfar,
+            geom_id: h.geomID,
+            prim_id: h.primID,
+            u: h.u,
+            v: h.v,
+            ng: Vec3::new(h.Ng_x, h.Ng_y, h.Ng_z),
+        };
+        Some(self.in_world(hit, h.instID[0]))
     }
 
     /// Packets of eight (`rtcIntersect8` with the coherent flag): Embree traces neighbouring
@@ -270,15 +260,15 @@ impl Accel for EmbreeAccel<'_> {
             let h = &rh.hit;
             out.extend((0..p.len()).map(|i| {
                 (h.geomID[i] != INVALID_ID).then(|| {
-                    self.hit(
-                        rh.ray.tfar[i],
-                        h.geomID[i],
-                        h.instID[0][i],
-                        h.primID[i],
-                        h.u[i],
-                        h.v[i],
-                        Vec3::new(h.Ng_x[i], h.Ng_y[i], h.Ng_z[i]),
-                    )
+                    let hit = Hit {
+                        t: rh.ray.tfar[i],
+                        geom_id: h.geomID[i],
+                        prim_id: h.primID[i],
+                        u: h.u[i],
+                        v: h.v[i],
+                        ng: Vec3::new(h.Ng_x[i], h.Ng_y[i], h.Ng_z[i]),
+                    };
+                    self.in_world(hit, h.instID[0][i])
                 })
             }));
         }

@@ -267,7 +267,8 @@ fn max_leaf_lanes<L: Leaf>(bvh: &WideBvh<L>) -> usize {
 fn the_stack_bound_covers_the_deepest_tree_the_builder_can_make() {
     // (WIDTH - 1) entries per interior level, plus one.
     assert_eq!(STACK_SIZE, 7 * MAX_INTERIOR_LEVELS + 1);
-    assert_eq!(MAX_INTERIOR_LEVELS, 24 + 28);
+    // 24 SAH levels, then median splits down to leaves of one (the top level over instances).
+    assert_eq!(MAX_INTERIOR_LEVELS, 24 + 30);
 }
 
 /// A mesh of the given triangles (flat positions, three vertices each) and index list.
