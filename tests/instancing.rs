@@ -369,8 +369,11 @@ fn ten_million_instances_are_refused_with_the_memory_they_would_need() {
     );
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
+    let gib = 10_000_100.0 * whitted::scene::INSTANCE_BYTES as f64 / (1u64 << 30) as f64;
     assert!(
-        err.contains("places 10000100 instances, which would need about 9.5 GiB of memory (4.0 GiB available)"),
+        err.contains(&format!(
+            "places 10000100 instances, which would need about {gib:.1} GiB of memory (4.0 GiB available)"
+        )),
         "{err}"
     );
 }

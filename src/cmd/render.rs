@@ -79,9 +79,18 @@ pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         ),
         None => format!("{} spp", job.samples),
     };
+    let instances = shapes(|s| matches!(s, Shape::Instance(_)));
+    let triangles = match instances {
+        0 => count(scene.triangle_count() as u64, "triangle", "triangles"),
+        n => format!(
+            "{} ({} stored, {})",
+            count(scene.triangle_count() as u64, "triangle", "triangles"),
+            scene.unique_triangle_count(),
+            count(n, "instance", "instances")
+        ),
+    };
     log.stat(format!(
-        "{}, {}, {} | {}x{}, {sampling}",
-        count(scene.triangle_count() as u64, "triangle", "triangles"),
+        "{triangles}, {}, {} | {}x{}, {sampling}",
         count(shapes(|s| matches!(s, Shape::Sphere(_))), "sphere", "spheres"),
         count(shapes(|s| matches!(s, Shape::Plane(_))), "plane", "planes"),
         job.width,

@@ -7,10 +7,10 @@ use crate::geometry::{Aabb, Ray};
 use glam::{Affine3A, Mat3A, Vec3};
 
 /// Bytes one instance costs at its peak over the scene and either backend's structure (its
-/// object, its top-level build reference and node share, Embree's instance geometry), as
-/// measured on scenes of 100 000 instances (README, "Instancing"): what a scene's memory
-/// estimate counts per instance.
-pub const INSTANCE_BYTES: u64 = 1024;
+/// object, its top-level build reference and node share, Embree's instance geometry): peak RSS
+/// grew by 622 bytes an instance with Embree and 582 with the native backend over 200 000
+/// instances (README, "Instancing"), and the estimate adds a margin to the larger.
+pub const INSTANCE_BYTES: u64 = 768;
 
 /// A mesh that instances share: loaded once, its acceleration structure built once.
 #[derive(Clone, Debug)]

@@ -270,7 +270,7 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
         .map_err(|e| crate::Error::Render(format!("cannot start bench threads: {e}")))?;
     let scene = &input.scene;
     let reps = opts.reps.max(1);
-    let prims = scene.triangle_count() + scene.count(|s| matches!(s, Shape::Sphere(_)));
+    let prims = scene.unique_triangle_count() + scene.count(|s| matches!(s, Shape::Sphere(_)));
     let reference = accel::build(scene, Backend::Native)?;
     let rays = ray_sets(scene, reference.as_ref(), opts.resolution);
     drop(reference);
