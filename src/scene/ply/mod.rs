@@ -134,6 +134,7 @@ fn parse(path: &Path, bytes: &[u8]) -> Result<Mesh> {
                         normals = n;
                         uvs = t;
                     }
+                    Fixed::Triangles(t) if indices.is_empty() => indices = t,
                     Fixed::Triangles(t) => indices.extend(t),
                     Fixed::BadIndex(face, i) => {
                         return Err(bad(
