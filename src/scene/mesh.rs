@@ -20,6 +20,14 @@ pub struct Mesh {
     indices: Vec<u32>,
 }
 
+/// Whether every value is finite: a fold without an early exit, which vectorises (an early
+/// exit per value does not), over pieces in parallel.
+fn all_finite(values: &[f32]) -> bool {
+    values
+        .par_chunks(1 << 16)
+        .all(|c| c.iter().fold(true, |ok, x| ok & x.is_finite()))
+}
+
 impl Mesh {
     /// A mesh from flat `xyz` positions, flat normals (or none) and flat triangle indices.
     /// Checks that every index is in range and every coordinate finite; drops zero-area
@@ -34,7 +42,7 @@ impl Mesh {
         if !positions.len().is_multiple_of(3) || !indices.len().is_multiple_of(3) || !normals.len().is_multiple_of(3) {
             return Err(format!("mesh '{name}': array lengths are not multiples of 3"));
         }
-        if positions.par_chunks(1 << 16).any(|c| c.iter().any(|x| !x.is_finite())) {
+        if !all_finite(&positions) {
             let i = positions.iter().position(|x| !x.is_finite()).unwrap_or(0);
             return Err(format!(
                 "mesh '{name}': vertex {} has a non-finite coordinate",
@@ -95,11 +103,7 @@ impl Mesh {
             }
             kept
         };
-        if !mesh
-            .normals
-            .par_chunks(1 << 16)
-            .all(|c| c.iter().all(|n| n.is_finite()))
-        {
+        if !all_finite(&mesh.normals) {
             mesh.normals = Vec::new();
         }
         Ok((mesh, before - kept))
