@@ -20,6 +20,12 @@ pub struct Mesh {
     indices: Vec<u32>,
 }
 
+/// Whether a triangle has area: the test by which meshes drop their degenerate triangles.
+#[inline]
+pub(crate) fn has_area(a: Vec3, b: Vec3, c: Vec3) -> bool {
+    (b - a).cross(c - a).length_squared() > 0.0
+}
+
 /// Whether every value is finite: a fold without an early exit, which vectorises (an early
 /// exit per value does not), over pieces in parallel.
 fn all_finite(values: &[f32]) -> bool {
@@ -112,7 +118,22 @@ impl Mesh {
     #[inline]
     fn is_proper_tri(&self, [a, b, c]: [u32; 3]) -> bool {
         let [a, b, c] = [a, b, c].map(|i| self.vertex(i));
-        (b - a).cross(c - a).length_squared() > 0.0
+        has_area(a, b, c)
+    }
+
+    /// A mesh from arrays already known to be what [`Mesh::new`] checks: every position finite,
+    /// every index in range, every triangle with area, the normals finite (or none). The
+    /// positions' capacity should have room for the one float of padding (else it is copied).
+    /// For readers that check while they decode (`ply/streamed.rs`).
+    pub(crate) fn from_checked(name: String, mut positions: Vec<f32>, normals: Vec<f32>, indices: Vec<u32>) -> Self {
+        positions.push(0.0);
+        Mesh {
+            name,
+            positions,
+            normals,
+            uvs: Vec::new(),
+            indices,
+        }
     }
 
     /// Vertex indices of a triangle.

@@ -9,6 +9,7 @@
 
 mod header;
 mod records;
+mod streamed;
 mod write;
 
 pub use write::write;
@@ -46,6 +47,9 @@ pub fn load(path: &Path) -> Result<Mesh> {
     let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
     if meta.is_dir() {
         return Err(bad(path, "is a directory, not a PLY file"));
+    }
+    if let Some(mesh) = streamed::load(path) {
+        return Ok(mesh);
     }
     let bytes = super::file_read::read_parallel(path)?;
     parse(path, &bytes)
@@ -331,8 +335,38 @@ impl AsciiBody<'_> {
 mod tests {
     use super::*;
 
+    /// The file parsed from memory, and loaded from disk (the streamed path where it applies)
+    /// to the same mesh or the same error.
     fn mesh(bytes: &[u8]) -> std::result::Result<Mesh, String> {
-        parse(Path::new("t.ply"), bytes).map_err(|e| e.to_string())
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        static N: AtomicUsize = AtomicUsize::new(0);
+        let path = std::env::temp_dir().join(format!(
+            "whitted-ply-unit-{}-{}.ply",
+            std::process::id(),
+            N.fetch_add(1, Ordering::Relaxed)
+        ));
+        std::fs::write(&path, bytes).unwrap();
+        let parsed = parse(&path, bytes).map_err(|e| e.to_string());
+        let loaded = load(&path).map_err(|e| e.to_string());
+        std::fs::remove_file(&path).unwrap();
+        match (&parsed, &loaded) {
+            (Ok(a), Ok(b)) => {
+                assert_eq!(a.positions_padded(), b.positions_padded());
+                assert_eq!(a.indices_flat(), b.indices_flat());
+                assert_eq!(a.has_normals(), b.has_normals());
+                assert_eq!(a.has_uvs(), b.has_uvs());
+                for i in 0..a.vertex_count() as u32 {
+                    if a.has_normals() {
+                        assert_eq!(a.normal(i), b.normal(i));
+                    }
+                    if a.has_uvs() {
+                        assert_eq!(a.uv(i), b.uv(i));
+                    }
+                }
+            }
+            (a, b) => assert_eq!(a.as_ref().err(), b.as_ref().err()),
+        }
+        parsed
     }
 
     const SQUARE: &str = "ply\nformat ascii 1.0\ncomment a unit square\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nproperty float s\nproperty float t\nelement face 1\nproperty list uchar int vertex_index\nend_header\n0 0 0 0 0\n1 0 0 1 0\n1 1 0 1 1\n0 1 0 0 1\n4 0 1 2 3\n";
@@ -370,6 +404,44 @@ mod tests {
         let (a, b) = (mesh(&build(false)).unwrap(), mesh(&build(true)).unwrap());
         assert_eq!(a.triangle(0), b.triangle(0));
         assert_eq!(a.vertex(1), glam::Vec3::X);
+    }
+
+    #[test]
+    fn the_streamed_path_and_the_general_one_agree() {
+        // Little-endian floats with normals, texture coordinates and an extra property, an
+        // extra element, and faces with another property: the streamed path's kind of file.
+        let head = "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\nproperty float nz\nproperty uchar red\nproperty float u\nproperty float v\nelement face FACES\nproperty list uchar uint vertex_indices\nproperty int flags\nelement edge 1\nproperty int a\nend_header\n";
+        let build = |faces: &[&[u32]]| {
+            let mut b = head.replace("FACES", &faces.len().to_string()).into_bytes();
+            for (k, p) in [[0f32, 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]]
+                .iter()
+                .enumerate()
+            {
+                for x in p.iter().chain(&[0., 0., 1.]) {
+                    b.extend(x.to_le_bytes());
+                }
+                b.push(9);
+                b.extend((k as f32 * 0.25).to_le_bytes());
+                b.extend(0.5f32.to_le_bytes());
+            }
+            for f in faces {
+                b.push(f.len() as u8);
+                for i in *f {
+                    b.extend(i.to_le_bytes());
+                }
+                b.extend(7i32.to_le_bytes());
+            }
+            b.extend(5i32.to_le_bytes());
+            b
+        };
+        let m = mesh(&build(&[&[0, 1, 2], &[0, 2, 3]])).unwrap();
+        assert_eq!((m.triangle_count(), m.has_normals(), m.has_uvs()), (2, true, true));
+        // A degenerate triangle (dropped), a quad, an index out of range: the general path's.
+        assert_eq!(mesh(&build(&[&[0, 1, 2], &[0, 0, 3]])).unwrap().triangle_count(), 1);
+        assert_eq!(mesh(&build(&[&[0, 1, 2, 3]])).unwrap().triangle_count(), 2);
+        assert!(mesh(&build(&[&[0, 1, 9]])).unwrap_err().contains("refers to vertex 9"));
+        let whole = build(&[&[0, 1, 2]]);
+        assert!(mesh(&whole[..whole.len() - 6]).is_err());
     }
 
     #[test]
