@@ -1,7 +1,9 @@
 #![allow(missing_docs)] // criterion_group! makes an undocumented public function
 //! Criterion benches of whole OBJ loads (parse, checks, the meshes' arrays) with the project's
 //! parser and with tobj, on generated 1M-triangle files with and without texture coordinates
-//! (`v//vn` and `v/vt/vn` faces). `whitted info FILE --compare-parsers` times any file.
+//! (`v//vn` and `v/vt/vn` faces), and of binary PLY loads (a generated 10M-triangle file, and a
+//! 1M-triangle one with the `ply-rs` crate for reference). `whitted info FILE --compare-parsers`
+//! times any OBJ file.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::hint::black_box;
@@ -36,5 +38,34 @@ fn load(c: &mut Criterion) {
     let _ = std::fs::remove_dir_all(dir);
 }
 
-criterion_group!(benches, load);
+fn ply(c: &mut Criterion) {
+    let dir = std::env::temp_dir().join(format!("whitted-bench-ply-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut g = c.benchmark_group("ply_load");
+    g.sample_size(10);
+    for (label, n) in [("10M", 1581), ("1M", 500)] {
+        let o = bumpy_sphere("sphere", 1.0, n);
+        let path = dir.join(format!("sphere-{label}.ply"));
+        let p: Vec<[f32; 3]> = o.positions.iter().map(|v| v.to_array()).collect();
+        let nrm: Vec<[f32; 3]> = o.normals.iter().map(|v| v.to_array()).collect();
+        whitted::scene::ply::write(&path, &p, &nrm, &o.triangles).unwrap();
+        g.throughput(Throughput::Bytes(std::fs::metadata(&path).unwrap().len()));
+        g.bench_with_input(BenchmarkId::new("whitted", label), &path, |b, p| {
+            b.iter(|| black_box(whitted::scene::ply::load(p).unwrap().triangle_count()))
+        });
+        if label == "1M" {
+            g.bench_with_input(BenchmarkId::new("ply-rs", label), &path, |b, p| {
+                b.iter(|| {
+                    let mut f = std::io::BufReader::new(std::fs::File::open(p).unwrap());
+                    let parser = ply_rs::parser::Parser::<ply_rs::ply::DefaultElement>::new();
+                    black_box(parser.read_ply(&mut f).unwrap().payload.len())
+                })
+            });
+        }
+    }
+    g.finish();
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+criterion_group!(benches, load, ply);
 criterion_main!(benches);

@@ -121,6 +121,49 @@ fn decode<T: Send + Copy, const W: usize>(
     ok.then_some(())
 }
 
+/// Decodes the vertex element's positions and normals (`normals` empty: none) in one pass piece
+/// by piece: whether every position and every normal is finite.
+fn positions_and_normals(
+    file: &File,
+    e: &Element,
+    start: u64,
+    positions: &mut [[f32; 3]],
+    normals: &mut [[f32; 3]],
+    decode: impl Fn(&[u8]) -> ([f32; 3], [f32; 3]) + Sync,
+) -> Option<(bool, bool)> {
+    let size = record_size(e)?;
+    let pieces = positions.len().div_ceil(PIECE_RECORDS);
+    let normal_pieces: Vec<&mut [[f32; 3]]> = if normals.is_empty() {
+        (0..pieces).map(|_| Default::default()).collect()
+    } else {
+        normals.chunks_mut(PIECE_RECORDS).collect()
+    };
+    let finite = |v: &[f32; 3]| v.iter().fold(true, |ok, x| ok & x.is_finite());
+    positions
+        .par_chunks_mut(PIECE_RECORDS)
+        .zip(normal_pieces)
+        .enumerate()
+        .map_init(Vec::new, |buf: &mut Vec<u8>, (k, (dst, nrm))| {
+            buf.resize(dst.len() * size, 0);
+            let offset = start + (k * PIECE_RECORDS * size) as u64;
+            if read_at(file, buf, offset).ok()? != buf.len() {
+                return None; // the file shrank while being read
+            }
+            let (mut p_ok, mut n_ok) = (true, true);
+            for (j, r) in buf.chunks_exact(size).enumerate() {
+                let (p, n) = decode(r);
+                dst[j] = p;
+                p_ok &= finite(&p);
+                if let Some(slot) = nrm.get_mut(j) {
+                    *slot = n;
+                    n_ok &= finite(&n);
+                }
+            }
+            Some((p_ok, n_ok))
+        })
+        .try_reduce(|| (true, true), |a, b| Some((a.0 && b.0, a.1 && b.1)))
+}
+
 /// Positions (with the mesh's padding), normals (empty when absent or not all finite) and
 /// texture coordinates, or `None` when a property is not a `float` or a position not finite.
 fn vertices(file: &File, e: &Element, start: u64) -> Option<(Vec<f32>, Vec<f32>, Vec<f32>)> {
@@ -142,23 +185,32 @@ fn vertices(file: &File, e: &Element, start: u64) -> Option<(Vec<f32>, Vec<f32>,
     };
     let n = e.count as usize;
     let f = |r: &[u8], o: usize| f32::from_le_bytes([r[o], r[o + 1], r[o + 2], r[o + 3]]);
+    // Three consecutive floats, as writers lay out x y z and nx ny nz: one load of 12 bytes.
+    let f3 = |r: &[u8], [a, b, c]: [usize; 3]| {
+        if cfg!(target_endian = "little") && b == a + 4 && c == a + 8 {
+            bytemuck::pod_read_unaligned::<[f32; 3]>(&r[a..a + 12])
+        } else {
+            [f(r, a), f(r, b), f(r, c)]
+        }
+    };
     // One more entry than needed: the mesh's one float of padding then fits without a copy.
     let mut positions = vec![[0f32; 3]; n + 1];
     positions.truncate(n);
-    decode(file, e, start, &mut positions, |r| {
-        let p = [f(r, x), f(r, y), f(r, z)];
-        (p, p.iter().fold(true, |ok, v| ok & v.is_finite()))
+    let mut normals = vec![[0f32; 3]; if normal.is_some() { n } else { 0 }];
+    let (positions_fine, normals_fine) = positions_and_normals(file, e, start, &mut positions, &mut normals, |r| {
+        let p = f3(r, [x, y, z]);
+        let n = normal.map_or([0.0; 3], |n| f3(r, n));
+        (p, n)
     })?;
-    let mut normals = Vec::new();
-    if let Some([a, b, c]) = normal {
-        let mut out = vec![[0f32; 3]; n];
-        // Non-finite normals drop the mesh's normals (as `Mesh::new` does), not the fast path.
-        if decode(file, e, start, &mut out, |r| ([f(r, a), f(r, b), f(r, c)], true)).is_some()
-            && out.par_iter().all(|v| v.iter().fold(true, |ok, x| ok & x.is_finite()))
-        {
-            normals = bytemuck::allocation::cast_vec(out);
-        }
+    if !positions_fine {
+        return None;
     }
+    // Non-finite normals drop the mesh's normals (as `Mesh::new` does), not the fast path.
+    let normals: Vec<f32> = if normals_fine {
+        bytemuck::allocation::cast_vec(normals)
+    } else {
+        Vec::new()
+    };
     let mut uvs = Vec::new();
     if let Some([u, v]) = uv {
         let mut out = vec![[0f32; 2]; n];
@@ -180,11 +232,15 @@ fn triangles(file: &File, e: &Element, start: u64, positions: &[f32]) -> Option<
     };
     let mut out = vec![[0u32; 3]; e.count as usize];
     decode(file, e, start, &mut out, |r| {
-        let index = |j: usize| {
-            let o = at + 1 + 4 * j;
-            u32::from_le_bytes([r[o], r[o + 1], r[o + 2], r[o + 3]])
+        let tri = if cfg!(target_endian = "little") {
+            bytemuck::pod_read_unaligned::<[u32; 3]>(&r[at + 1..at + 13])
+        } else {
+            let index = |j: usize| {
+                let o = at + 1 + 4 * j;
+                u32::from_le_bytes([r[o], r[o + 1], r[o + 2], r[o + 3]])
+            };
+            [index(0), index(1), index(2)]
         };
-        let tri = [index(0), index(1), index(2)];
         // A signed index below zero reads as one above any vertex count here.
         let fine = r[at] == 3
             && tri.iter().all(|&i| (i as u64) < vertex_count)
