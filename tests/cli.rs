@@ -716,3 +716,19 @@ fn the_camera_can_be_set_from_the_command_line() {
         assert!(!bad.exists());
     }
 }
+
+#[test]
+fn a_closed_stdout_ends_the_command_quietly() {
+    // The pipe's read end is closed before `info` writes its first line.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_whitted"))
+        .args(["info", &default_scene()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = stderr(&out);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(out.status.code(), Some(141), "{err}");
+}

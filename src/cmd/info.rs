@@ -45,8 +45,8 @@ pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
     let tris = scene.unique_triangle_count() as u64;
     let instance_bytes = instances * whitted::scene::INSTANCE_BYTES;
     let shapes = |f: fn(&Shape) -> bool| scene.count(f) as u64;
-    println!("{}", a.input.display());
-    println!(
+    outln!("{}", a.input.display());
+    outln!(
         "  objects    {} ({}, {}, {})",
         scene.objects.len(),
         count(meshes, "mesh", "meshes"),
@@ -54,20 +54,20 @@ pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
         count(shapes(|s| matches!(s, Shape::Plane(_))), "plane", "planes")
     );
     if instances > 0 {
-        println!(
+        outln!(
             "  triangles  {} instanced, {tris} stored ({} of {})",
             scene.triangle_count(),
             count(instances, "instance", "instances"),
             count(scene.prototypes.len() as u64, "shared mesh", "shared meshes"),
         );
     } else {
-        println!("  triangles  {tris}");
+        outln!("  triangles  {tris}");
     }
-    println!("  vertices   {vertices}");
+    outln!("  vertices   {vertices}");
     let b = scene.geometry_bounds();
     if !b.is_empty() {
         let extent = b.extent().max_element();
-        println!(
+        outln!(
             "  bounds     {} .. {}",
             point(b.min.to_array(), extent),
             point(b.max.to_array(), extent)
@@ -86,13 +86,13 @@ pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
             }
         })
         .collect();
-    println!("  materials  {}", names.join(", "));
+    outln!("  materials  {}", names.join(", "));
     let rate = if load_s >= 0.01 {
         format!(" ({:.0} MB/s)", file_bytes as f64 / 1e6 / load_s)
     } else {
         String::new()
     };
-    println!("  loaded in  {load_s:.3} s{rate}");
+    outln!("  loaded in  {load_s:.3} s{rate}");
     let s = &scene.settings;
     let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
     let image = memory::image_bytes(s.width as u64 * s.height as u64, AovSet::NONE);
@@ -106,7 +106,7 @@ pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
         .into_iter()
         .map(|backend| format!("{:.1} MiB with {backend}", mib(need(backend))))
         .collect();
-    println!(
+    outln!(
         "  memory     scene {:.1} MiB; a {}x{} render needs about {}",
         mib(mesh_bytes + instance_bytes),
         s.width,
@@ -162,7 +162,7 @@ fn compare_parsers(input: &std::path::Path, file_bytes: u64) -> anyhow::Result<(
     };
     let (ts, fs) = (spread(&tobj), spread(&fast));
     let (tobj_s, fast_s) = (median(tobj), median(fast));
-    println!(
+    outln!(
         "  parsers    whole load, median of 5: tobj {:.0} MB/s ({ts}), whitted {:.0} MB/s ({fs}): {:.1}x",
         mb / tobj_s,
         mb / fast_s,

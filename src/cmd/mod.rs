@@ -1,6 +1,22 @@
 //! The subcommands: each file turns checked arguments into library calls and prints the
 //! results. Nothing here traces a ray; everything here may print.
 
+/// `println!` for results on stdout, except that a reader gone away (`whitted info x | head -1`)
+/// ends the process quietly with the status a shell gives a process its pipe closed on (128 +
+/// SIGPIPE), where `println!` would panic.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if let Err(e) = writeln!(std::io::stdout().lock(), $($arg)*) {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                std::process::exit(141);
+            }
+            eprintln!("whitted: error: cannot write to stdout: {e}");
+            std::process::exit(1);
+        }
+    }};
+}
+
 pub mod args;
 mod bench;
 mod exit;

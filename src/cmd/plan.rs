@@ -105,7 +105,7 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         count(frames.len() as u64, "frame", "frames"),
         &hash[..12]
     ));
-    println!("{}", manifest.tasks.len());
+    outln!("{}", manifest.tasks.len());
     Ok(Exit::Success)
 }
 

@@ -11,13 +11,13 @@ pub fn run(a: StatusArgs, _log: &Log) -> anyhow::Result<Exit> {
     let (manifest, hash) = Manifest::load(&a.job)?;
     let (done, problems) = survey(&a.job, &manifest.tasks, &hash);
     let missing: Vec<usize> = problems.iter().map(|(k, _)| *k).collect();
-    println!(
+    outln!(
         "{}: {} of {} tasks done",
         a.job.display(),
         done.len(),
         manifest.tasks.len()
     );
-    println!(
+    outln!(
         "  done     {}",
         if done.is_empty() {
             "-".into()
@@ -25,7 +25,7 @@ pub fn run(a: StatusArgs, _log: &Log) -> anyhow::Result<Exit> {
             array_syntax(&done)
         }
     );
-    println!(
+    outln!(
         "  missing  {}",
         if missing.is_empty() {
             "-".into()
@@ -34,7 +34,7 @@ pub fn run(a: StatusArgs, _log: &Log) -> anyhow::Result<Exit> {
         }
     );
     for (k, why) in problems.iter().filter(|(_, why)| why != "missing") {
-        println!("  task {k}: {why}");
+        outln!("  task {k}: {why}");
     }
     Ok(if missing.is_empty() {
         Exit::Success

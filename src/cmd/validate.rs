@@ -30,23 +30,29 @@ pub fn run(a: ValidateArgs, log: &Log) -> anyhow::Result<Exit> {
         let text = serde_json::to_string_pretty(&report).map_err(|e| Error::Render(e.to_string()))?;
         output::atomic_write(path, |tmp| std::fs::write(tmp, text).map_err(|e| e.to_string()))?;
     }
-    println!("{name}: embree vs native");
+    outln!("{name}: embree vs native");
     for (family, f) in &report.families {
-        println!(
+        outln!(
             "  {family:<10} {:>8} rays  agree {:>9.5}  ties {:>5}  precision {:>5}  edges {:>5}  unexplained {:>5}",
-            f.rays, f.agreement, f.ties, f.precision, f.edges, f.unexplained
+            f.rays,
+            f.agreement,
+            f.ties,
+            f.precision,
+            f.edges,
+            f.unexplained
         );
     }
     if report.psnr_left_out > 0 {
-        println!(
+        outln!(
             "  render PSNR {:.1} dB ({} pixels left out: their rays tie, explained as above)",
-            report.psnr_db, report.psnr_left_out
+            report.psnr_db,
+            report.psnr_left_out
         );
     } else {
-        println!("  render PSNR {:.1} dB", report.psnr_db);
+        outln!("  render PSNR {:.1} dB", report.psnr_db);
     }
     for w in &report.worst {
-        println!(
+        outln!(
             "  worst [{}] {}: origin {} dir {} t_max {} | embree {} | native {}",
             w.family,
             w.verdict,
@@ -57,7 +63,7 @@ pub fn run(a: ValidateArgs, log: &Log) -> anyhow::Result<Exit> {
             w.b
         );
     }
-    println!(
+    outln!(
         "  {} (thresholds: agreement >= {} of the rays that are not ties or precision cases, and no unexplained\n     disagreement, per family; PSNR >= {} dB)",
         if report.passed { "PASS" } else { "FAIL" },
         validate::MIN_AGREEMENT,
