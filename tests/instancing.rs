@@ -403,3 +403,41 @@ fn info_counts_instanced_and_stored_triangles() {
         "{text}"
     );
 }
+
+#[test]
+fn the_forest_assets_are_what_the_generators_make() {
+    // scenes/forest.toml's header names the commands; the committed files must be their output.
+    let d = dir("assets");
+    let run = |args: &[&str]| {
+        let out = whitted(args, &[]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    };
+    let tree = d.join("tree.obj");
+    let csv = d.join("forest.csv");
+    run(&["generate", "tree", "-o", tree.to_str().unwrap()]);
+    run(&[
+        "generate",
+        "scatter",
+        "--count",
+        "2500",
+        "--seed",
+        "7",
+        "--extent",
+        "40",
+        "--scale",
+        "0.6-1.4",
+        "--clearing",
+        "9",
+        "-o",
+        csv.to_str().unwrap(),
+    ]);
+    let assets = common::repo().join("scenes/assets");
+    for name in ["tree.obj", "tree.mtl", "forest.csv"] {
+        let made = std::fs::read(d.join(name)).unwrap();
+        let committed = std::fs::read(assets.join(name)).unwrap();
+        assert!(
+            made == committed,
+            "scenes/assets/{name} differs from what the generator makes"
+        );
+    }
+}
