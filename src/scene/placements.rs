@@ -121,29 +121,25 @@ pub fn read(path: &Path) -> Result<Vec<Placement>> {
 mod tests {
     use super::*;
 
-    fn file(text: &str) -> (tempfile_path::TempPath, std::path::PathBuf) {
-        tempfile_path::write(text)
+    /// A placements file under the system's temporary folder, removed on drop.
+    struct TempFile(std::path::PathBuf);
+
+    impl Drop for TempFile {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_file(&self.0);
+        }
     }
 
-    /// A file under the system's temporary folder, removed on drop.
-    mod tempfile_path {
-        pub struct TempPath(pub std::path::PathBuf);
-        impl Drop for TempPath {
-            fn drop(&mut self) {
-                let _ = std::fs::remove_file(&self.0);
-            }
-        }
-        pub fn write(text: &str) -> (TempPath, std::path::PathBuf) {
-            use std::sync::atomic::{AtomicUsize, Ordering};
-            static N: AtomicUsize = AtomicUsize::new(0);
-            let p = std::env::temp_dir().join(format!(
-                "whitted-placements-{}-{}.csv",
-                std::process::id(),
-                N.fetch_add(1, Ordering::Relaxed)
-            ));
-            std::fs::write(&p, text).unwrap();
-            (TempPath(p.clone()), p)
-        }
+    fn file(text: &str) -> (TempFile, std::path::PathBuf) {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        static N: AtomicUsize = AtomicUsize::new(0);
+        let p = std::env::temp_dir().join(format!(
+            "whitted-placements-{}-{}.csv",
+            std::process::id(),
+            N.fetch_add(1, Ordering::Relaxed)
+        ));
+        std::fs::write(&p, text).unwrap();
+        (TempFile(p.clone()), p)
     }
 
     #[test]

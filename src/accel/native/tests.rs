@@ -54,6 +54,17 @@ fn soup(n: usize, spheres: usize, rng: &mut Lcg) -> Scene {
     scene
 }
 
+/// Keeps in `best` the closest of its hit and mesh `m`'s (geometry `g`) under the sheared ray.
+fn every_triangle(g: u32, m: &Mesh, sh: &RayShear, best: &mut Option<(u32, u32, f32)>) {
+    for p in 0..m.triangle_count() as u32 {
+        let [a, b, c] = m.triangle(p);
+        let t_max = best.map_or(f32::INFINITY, |b| b.2);
+        if let Some((t, _, _)) = triangle::intersect(sh, a, b, c, 0.0, t_max) {
+            *best = Some((g, p, t));
+        }
+    }
+}
+
 /// The closest hit by testing every primitive: the ground truth for the BVH.
 fn brute_force(scene: &Scene, ray: &Ray) -> Option<(u32, u32, f32)> {
     let sh = RayShear::new(ray);
@@ -61,27 +72,11 @@ fn brute_force(scene: &Scene, ray: &Ray) -> Option<(u32, u32, f32)> {
     for (g, o) in scene.objects.iter().enumerate() {
         let t_max = best.map_or(f32::INFINITY, |b| b.2);
         match &o.shape {
-            Shape::Mesh(m) => {
-                for p in 0..m.triangle_count() as u32 {
-                    let [a, b, c] = m.triangle(p);
-                    let t_max = best.map_or(f32::INFINITY, |b| b.2);
-                    if let Some((t, _, _)) = triangle::intersect(&sh, a, b, c, 0.0, t_max) {
-                        best = Some((g as u32, p, t));
-                    }
-                }
-            }
+            Shape::Mesh(m) => every_triangle(g as u32, m, &sh, &mut best),
+            // The same test in object space, as both backends make it.
             Shape::Instance(i) => {
-                // The same test in object space, as both backends make it.
-                let local = i.ray_to_object(ray);
-                let sh = RayShear::new(&local);
-                let m = &scene.prototype(i).mesh;
-                for p in 0..m.triangle_count() as u32 {
-                    let [a, b, c] = m.triangle(p);
-                    let t_max = best.map_or(f32::INFINITY, |b| b.2);
-                    if let Some((t, _, _)) = triangle::intersect(&sh, a, b, c, 0.0, t_max) {
-                        best = Some((g as u32, p, t));
-                    }
-                }
+                let sh = RayShear::new(&i.ray_to_object(ray));
+                every_triangle(g as u32, &scene.prototype(i).mesh, &sh, &mut best);
             }
             Shape::Sphere(s) => {
                 if let Some(t) = s.intersect(ray, 0.0, t_max) {

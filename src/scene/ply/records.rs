@@ -63,15 +63,6 @@ pub(super) fn fixed_records(
         // The common case, little-endian f32 everywhere, read without the general conversion.
         let all_f32_le = !big && types.iter().all(|t| *t == Scalar::F32);
         let gather = |props: &[Option<usize>], pad: usize| -> Vec<f32> {
-            if all_f32_le {
-                match *props {
-                    [Some(a), Some(b), Some(c)] => {
-                        return gather_f32_le(bytes, size, [a, b, c].map(|p| offsets[p]), pad)
-                    }
-                    [Some(a), Some(b)] => return gather_f32_le(bytes, size, [a, b].map(|p| offsets[p]), pad),
-                    _ => {}
-                }
-            }
             let props: Vec<usize> = props.iter().flatten().copied().collect();
             let w = props.len();
             let mut out = vec![0f32; w * count];
@@ -115,12 +106,6 @@ pub(super) fn fixed_records(
         let first = at + c.size();
         // The common case, 32-bit little-endian indices, read without the general conversion.
         let u32_le = !big && matches!(t, Scalar::I32 | Scalar::U32);
-        if u32_le && matches!(c, Scalar::U8 | Scalar::I8) {
-            if let Some(out) = triangles_u32_le(bytes, size, at, nv, t == Scalar::I32) {
-                body.at += count * size;
-                return Some(Fixed::Triangles(out));
-            }
-        }
         let signed = t == Scalar::I32;
         let index = |r: &[u8], j: usize| -> f64 {
             if u32_le {
@@ -167,51 +152,4 @@ pub(super) fn fixed_records(
     };
     body.at += count * size;
     Some(result)
-}
-
-/// The properties at byte offsets `offsets` of each `size`-byte record, little-endian `f32`s, as
-/// a flat array with room for `pad` more values. One pass, written in place (no zeroing first).
-fn gather_f32_le<const W: usize>(bytes: &[u8], size: usize, offsets: [usize; W], pad: usize) -> Vec<f32> {
-    use rayon::prelude::*;
-    let count = bytes.len() / size;
-    let mut out: Vec<[f32; W]> = Vec::with_capacity(count + pad.div_ceil(W));
-    out.par_extend(
-        bytes
-            .par_chunks_exact(size)
-            .map(|r| offsets.map(|o| f32::from_le_bytes([r[o], r[o + 1], r[o + 2], r[o + 3]]))),
-    );
-    // Same alignment, and the length and capacity are whole numbers of f32s.
-    bytemuck::allocation::cast_vec(out)
-}
-
-/// Faces of a one-byte count (at byte `at`) and three 32-bit little-endian indices after it,
-/// read in one pass that also checks each count is 3 and each index below `vertices`; `None`
-/// when one is not (the slower paths then find which and say so).
-fn triangles_u32_le(bytes: &[u8], size: usize, at: usize, vertices: u64, signed: bool) -> Option<Vec<u32>> {
-    use rayon::prelude::*;
-    use std::sync::atomic::{AtomicBool, Ordering};
-    let bad = AtomicBool::new(false);
-    let count = bytes.len() / size;
-    // A signed index below zero reads as one above every 32-bit vertex count.
-    let limit = if signed {
-        vertices.min(i32::MAX as u64 + 1)
-    } else {
-        vertices
-    };
-    let mut out: Vec<[u32; 3]> = Vec::with_capacity(count);
-    out.par_extend(bytes.par_chunks_exact(size).map(|r| {
-        let i = |j: usize| {
-            let o = at + 1 + 4 * j;
-            u32::from_le_bytes([r[o], r[o + 1], r[o + 2], r[o + 3]])
-        };
-        let tri = [i(0), i(1), i(2)];
-        if r[at] != 3 || tri.iter().any(|&i| i as u64 >= limit) {
-            bad.store(true, Ordering::Relaxed);
-        }
-        tri
-    }));
-    if bad.load(Ordering::Relaxed) {
-        return None;
-    }
-    Some(bytemuck::allocation::cast_vec(out))
 }

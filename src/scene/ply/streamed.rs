@@ -58,36 +58,44 @@ pub(super) fn load(path: &Path) -> Option<Mesh> {
     }
 }
 
-/// The size of an entry: its scalars, and a triangle's count and three indices.
-fn record_size(e: &Element) -> Option<usize> {
-    e.properties
-        .iter()
-        .map(|p| match p {
-            Property::Scalar(_, t) => Some(t.size()),
-            Property::List(n, Scalar::U8 | Scalar::I8, Scalar::I32 | Scalar::U32)
-                if e.name == "face" && (n == "vertex_indices" || n == "vertex_index") =>
-            {
-                Some(1 + 3 * 4)
-            }
-            Property::List(..) => None,
-        })
-        .sum()
+/// A property's size in an entry: a scalar's, or a triangle's count and three indices (the only
+/// list this path reads); `None` for any other list.
+fn property_size(e: &Element, p: &Property) -> Option<usize> {
+    match p {
+        Property::Scalar(_, t) => Some(t.size()),
+        Property::List(n, Scalar::U8 | Scalar::I8, Scalar::I32 | Scalar::U32)
+            if e.name == "face" && (n == "vertex_indices" || n == "vertex_index") =>
+        {
+            Some(1 + 3 * 4)
+        }
+        Property::List(..) => None,
+    }
 }
 
-/// Byte offsets of properties in an entry.
+/// The size of an entry.
+fn record_size(e: &Element) -> Option<usize> {
+    e.properties.iter().map(|p| property_size(e, p)).sum()
+}
+
+/// Byte offsets of properties in an entry (only asked of elements `record_size` accepted).
 fn offsets(e: &Element) -> Vec<usize> {
     let mut at = 0;
     e.properties
         .iter()
         .map(|p| {
             let o = at;
-            at += match p {
-                Property::Scalar(_, t) => t.size(),
-                Property::List(..) => 1 + 3 * 4,
-            };
+            at += property_size(e, p).unwrap_or(0);
             o
         })
         .collect()
+}
+
+/// Reads piece `k` of an element starting at `start` (`records` entries of `size` bytes) into
+/// `buf`; `None` when the file ends early (it shrank while being read).
+fn read_piece(file: &File, buf: &mut Vec<u8>, start: u64, k: usize, records: usize, size: usize) -> Option<()> {
+    buf.resize(records * size, 0);
+    let offset = start + (k * PIECE_RECORDS * size) as u64;
+    (read_at(file, buf, offset).ok()? == buf.len()).then_some(())
 }
 
 /// Decodes an element's entries piece by piece into `out` (`W` values an entry), `decode`
@@ -104,11 +112,7 @@ fn decode<T: Send + Copy, const W: usize>(
         .par_chunks_mut(PIECE_RECORDS)
         .enumerate()
         .map_init(Vec::new, |buf: &mut Vec<u8>, (k, dst)| {
-            buf.resize(dst.len() * size, 0);
-            let offset = start + (k * PIECE_RECORDS * size) as u64;
-            if read_at(file, buf, offset).ok()? != buf.len() {
-                return None; // the file shrank while being read
-            }
+            read_piece(file, buf, start, k, dst.len(), size)?;
             let mut ok = true;
             for (d, r) in dst.iter_mut().zip(buf.chunks_exact(size)) {
                 let (v, fine) = decode(r);
@@ -144,11 +148,7 @@ fn positions_and_normals(
         .zip(normal_pieces)
         .enumerate()
         .map_init(Vec::new, |buf: &mut Vec<u8>, (k, (dst, nrm))| {
-            buf.resize(dst.len() * size, 0);
-            let offset = start + (k * PIECE_RECORDS * size) as u64;
-            if read_at(file, buf, offset).ok()? != buf.len() {
-                return None; // the file shrank while being read
-            }
+            read_piece(file, buf, start, k, dst.len(), size)?;
             let (mut p_ok, mut n_ok) = (true, true);
             for (j, r) in buf.chunks_exact(size).enumerate() {
                 let (p, n) = decode(r);
