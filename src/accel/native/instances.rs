@@ -17,6 +17,9 @@ use crate::scene::{Instance, Scene};
 use glam::{Affine3A, Mat3A};
 use rayon::prelude::*;
 
+/// Corner mappings the instances' world boxes may take in all (see `InstanceTree::build`).
+const COVER_BUDGET: usize = 1 << 24;
+
 /// What a traversal needs of one instance, kept together (one cache line and a half).
 struct Placed {
     to_object: Affine3A,
@@ -72,20 +75,42 @@ pub(crate) struct InstanceTree<'s> {
 impl<'s> InstanceTree<'s> {
     /// The two levels over `instances` (each with its object id).
     pub fn build(scene: &'s Scene, instances: Vec<(u32, &Instance)>) -> Result<Self> {
-        let mut used = vec![false; scene.prototypes.len()];
+        let mut placements = vec![0usize; scene.prototypes.len()];
         for (_, i) in &instances {
-            used[i.prototype as usize] = true;
+            placements[i.prototype as usize] += 1;
         }
         let bottoms = scene
             .prototypes
             .par_iter()
             .enumerate()
             .map(|(k, p)| {
-                let meshes = if used[k] { vec![(k as u32, &p.mesh)] } else { Vec::new() };
+                let meshes = if placements[k] > 0 {
+                    vec![(k as u32, &p.mesh)]
+                } else {
+                    Vec::new()
+                };
                 WideBvh::build(&TriangleSource::new(meshes))
             })
             .collect::<Result<Vec<_>>>()?;
-        let boxes = InstanceBoxes(instances.par_iter().map(|(_, i)| scene.instance_bounds(i)).collect());
+        // Each instance's world box from its prototype's tree's upper boxes mapped, as many of
+        // them as keep the work near `COVER_BUDGET` corner mappings for the whole scene.
+        let covers: Vec<Vec<Aabb>> = bottoms
+            .par_iter()
+            .zip(&placements)
+            .map(|(tree, &n)| match COVER_BUDGET / n.max(1) / 8 {
+                0..8 => Vec::new(),
+                limit => tree.covering_boxes(limit.min(512)),
+            })
+            .collect();
+        let boxes = InstanceBoxes(
+            instances
+                .par_iter()
+                .map(|(_, i)| match &covers[i.prototype as usize][..] {
+                    [] => scene.instance_bounds(i),
+                    cover => cover.iter().fold(Aabb::EMPTY, |b, c| b.union(&i.world_bounds(c))),
+                })
+                .collect(),
+        );
         let placed = instances
             .iter()
             .map(|&(object, i)| Placed {

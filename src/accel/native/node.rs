@@ -38,6 +38,19 @@ impl Node8 {
         }
         self.children[lane] = index;
     }
+
+    /// The box and index of a used child slot (`None` for an empty one).
+    pub fn child(&self, lane: usize) -> Option<(Aabb, u32)> {
+        let (half, l) = (lane / 4, lane % 4);
+        let index = self.children[lane];
+        (index != EMPTY).then(|| {
+            let b = |plane: usize| self.bounds[plane][half][l];
+            (
+                Aabb::new(Vec3::new(b(0), b(1), b(2)), Vec3::new(b(3), b(4), b(5))),
+                index,
+            )
+        })
+    }
 }
 
 /// The per-ray constants of the box test: which of min/max is the near plane per axis.

@@ -5,7 +5,7 @@ use super::leaf::Leaf;
 use super::node::{EMPTY, LEAF_BIT};
 use super::*;
 use crate::geometry::triangle::{self, RayShear};
-use crate::geometry::Sphere;
+use crate::geometry::{Aabb, Sphere};
 use crate::scene::{Mesh, Object};
 use glam::Vec3;
 
@@ -162,6 +162,37 @@ fn two_levels_match_brute_force_on_instanced_soups() {
         }
         assert!(copies < 10 || hits > 50, "n={n}: only {hits} hits");
     }
+}
+
+#[test]
+fn covering_boxes_hold_every_vertex_and_fit_their_limit() {
+    let mut rng = Lcg(11);
+    let scene = soup(5000, 0, &mut rng);
+    let Shape::Mesh(mesh) = &scene.objects[0].shape else {
+        unreachable!()
+    };
+    let bvh = WideBvh::build(&TriangleSource::new(vec![(0, mesh)])).unwrap();
+    for limit in [1, 8, 64, 512] {
+        let cover = bvh.covering_boxes(limit);
+        assert!(
+            !cover.is_empty() && cover.len() <= limit.max(8),
+            "limit {limit}: {} boxes",
+            cover.len()
+        );
+        for p in (0..mesh.vertex_count() as u32).map(|i| mesh.vertex(i)) {
+            assert!(
+                cover.iter().any(|b| b.contains(p)),
+                "limit {limit}: {p} is outside every box"
+            );
+        }
+    }
+    // More boxes cover less: a turned instance's world box from them is tighter.
+    let turned = crate::scene::Instance::new(0, glam::Affine3A::from_rotation_y(0.7));
+    let union = |cover: &[Aabb]| cover.iter().fold(Aabb::EMPTY, |b, c| b.union(&turned.world_bounds(c)));
+    let (coarse, fine) = (union(&bvh.covering_boxes(8)), union(&bvh.covering_boxes(512)));
+    assert!(fine.area() < coarse.area(), "{fine:?} is not inside {coarse:?}");
+    let empty: WideBvh<Tri4> = WideBvh::build(&TriangleSource::new(vec![])).unwrap();
+    assert!(empty.covering_boxes(8).is_empty());
 }
 
 #[test]

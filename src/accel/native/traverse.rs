@@ -6,15 +6,41 @@
 
 use super::build::STACK_SIZE;
 use super::leaf::{LaneHits, Leaf};
-use super::node::{BoxRay, Node8, LEAF_BIT};
+use super::node::{BoxRay, Node8, LEAF_BIT, WIDTH};
 use super::WideBvh;
-use crate::geometry::{Hit, Ray};
+use crate::geometry::{Aabb, Hit, Ray};
 use arrayvec::ArrayVec;
 
 impl<L: bytemuck::Pod> WideBvh<L> {
     /// Whether the tree holds nothing (every query misses without a look).
     pub fn is_empty(&self) -> bool {
         self.nodes.is_empty()
+    }
+
+    /// Boxes that together hold everything in the tree, at most `limit` of them (at least the
+    /// root's children): the tree's levels are opened breadth first while they fit, so the
+    /// boxes are as many and as tight as `limit` allows. A mapped instance's world box is the
+    /// union of these mapped, much tighter than the mapped box of the whole prototype.
+    pub fn covering_boxes(&self, limit: usize) -> Vec<Aabb> {
+        let Some(root) = self.nodes.first() else {
+            return Vec::new();
+        };
+        let mut level: Vec<(Aabb, u32)> = (0..WIDTH).filter_map(|lane| root.child(lane)).collect();
+        loop {
+            let mut next = Vec::new();
+            for &(b, index) in &level {
+                if index & LEAF_BIT != 0 {
+                    next.push((b, index));
+                } else {
+                    let node = &self.nodes[index as usize];
+                    next.extend((0..WIDTH).filter_map(|lane| node.child(lane)));
+                }
+            }
+            if next.len() > limit || next.len() == level.len() {
+                return level.into_iter().map(|(b, _)| b).collect();
+            }
+            level = next;
+        }
     }
 
     /// Visits the leaves whose boxes the ray enters within `(t_min, t_max)`, nearest box first,
