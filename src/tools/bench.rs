@@ -44,6 +44,9 @@ pub struct BackendFigures {
     pub build_ms: f64,
     /// Closest-hit throughput of the primary rays, millions per second.
     pub primary_mrays: f64,
+    /// Closest-hit throughput of the primary rays traced a row of the image at a time through
+    /// `intersect_coherent` (packets where the backend has them), as the renderer traces them.
+    pub coherent_primary_mrays: f64,
     /// Closest-hit throughput of the incoherent rays, millions per second.
     pub incoherent_mrays: f64,
     /// Any-hit throughput of the shadow rays, millions per second.
@@ -222,6 +225,7 @@ fn time_queries<Q: Sync>(
     acc: &dyn Accel,
     queries: &[Q],
     pool: &rayon::ThreadPool,
+    per_task: usize,
     hit: impl Fn(&Q) -> bool + Sync,
 ) -> f64 {
     let t = Instant::now();
@@ -231,7 +235,7 @@ fn time_queries<Q: Sync>(
     } else {
         pool.install(|| {
             queries
-                .par_chunks(4096)
+                .par_chunks(per_task)
                 .map(|chunk| {
                     acc.prepare_thread();
                     chunk.iter().filter(|q| black_box(hit(q))).count()
@@ -244,11 +248,23 @@ fn time_queries<Q: Sync>(
 }
 
 fn time_closest(acc: &dyn Accel, rays: &[Ray], pool: &rayon::ThreadPool) -> f64 {
-    time_queries(acc, rays, pool, |r| acc.intersect(r, 0.0, f32::INFINITY).is_some())
+    time_queries(acc, rays, pool, 4096, |r| {
+        acc.intersect(r, 0.0, f32::INFINITY).is_some()
+    })
+}
+
+/// Rays in rows of `row` (the image's width), each row one `intersect_coherent` call.
+fn time_coherent(acc: &dyn Accel, rays: &[Ray], row: usize, pool: &rayon::ThreadPool) -> f64 {
+    let rows: Vec<&[Ray]> = rays.chunks(row.max(1)).collect();
+    time_queries(acc, &rows, pool, (4096 / row.max(1)).max(1), |row| {
+        let mut hits = Vec::with_capacity(row.len());
+        acc.intersect_coherent(row, &mut hits);
+        hits.iter().any(Option::is_some)
+    })
 }
 
 fn time_occluded(acc: &dyn Accel, rays: &[(Ray, f32)], pool: &rayon::ThreadPool) -> f64 {
-    time_queries(acc, rays, pool, |(r, d)| acc.occluded(r, 0.0, *d))
+    time_queries(acc, rays, pool, 4096, |(r, d)| acc.occluded(r, 0.0, *d))
 }
 
 /// Seconds one backend takes for one kind of ray.
@@ -309,14 +325,16 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
 
     // Tracing: the repetitions of the backends interleaved, so that the load of this shared
     // machine, which drifts over seconds, weighs on both alike.
-    let mut times = vec![[Vec::new(), Vec::new(), Vec::new()]; built.len()];
+    let mut times = vec![[Vec::new(), Vec::new(), Vec::new(), Vec::new()]; built.len()];
+    let row = opts.resolution.map_or(scene.settings.width, |(w, _)| w) as usize;
     #[cfg(feature = "embree")]
     let mut raw_times: [Vec<f64>; 4] = Default::default();
     for _ in 0..reps {
         // Each kind of ray by both backends back to back: the pairs compared are measured
         // within a fraction of a second of each other.
-        let kinds: [&Measure; 3] = [
+        let kinds: [&Measure; 4] = [
             &|acc| time_closest(acc, &rays.primary, &pool),
+            &|acc| time_coherent(acc, &rays.primary, row, &pool),
             &|acc| time_closest(acc, &rays.incoherent, &pool),
             &|acc| time_occluded(acc, &rays.shadow, &pool),
         ];
@@ -346,11 +364,12 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
 
     let mut backends = BTreeMap::new();
     let mut answers = Vec::new();
-    for ((backend, acc, build_t), [prim, inco, shad]) in built.iter().zip(times) {
+    for ((backend, acc, build_t), [prim, coherent, inco, shad]) in built.iter().zip(times) {
         #[allow(unused_mut)]
         let mut figures = BackendFigures {
             build_ms: build_t * 1e3,
             primary_mrays: mrays(rays.primary.len(), median(prim)),
+            coherent_primary_mrays: mrays(rays.primary.len(), median(coherent)),
             incoherent_mrays: mrays(rays.incoherent.len(), median(inco)),
             shadow_mrays: mrays(rays.shadow.len(), median(shad)),
             bytes_per_prim: acc.memory_bytes() as f64 / prims.max(1) as f64,
@@ -418,21 +437,22 @@ fn ratio(native: f64, embree: f64) -> String {
 pub fn to_table(reports: &[InputReport]) -> String {
     let mut out = String::new();
     out += &format!(
-        "{:<14} {:>9} {:>7} | {:>10} {:>10} {:>10} {:>9} | {:>8}\n",
-        "input", "triangles", "backend", "primary", "incoherent", "shadow", "build ms", "B/prim"
+        "{:<14} {:>9} {:>7} | {:>10} {:>10} {:>10} {:>10} {:>9} | {:>8}\n",
+        "input", "triangles", "backend", "primary", "coherent", "incoherent", "shadow", "build ms", "B/prim"
     );
     out += &format!(
-        "{:<14} {:>9} {:>7} | {:>10} {:>10} {:>10} {:>9} | {:>8}\n",
-        "", "", "", "Mrays/s", "Mrays/s", "Mrays/s", "", ""
+        "{:<14} {:>9} {:>7} | {:>10} {:>10} {:>10} {:>10} {:>9} | {:>8}\n",
+        "", "", "", "Mrays/s", "Mrays/s", "Mrays/s", "Mrays/s", "", ""
     );
     for r in reports {
         for (name, f) in &r.backends {
             out += &format!(
-                "{:<14} {:>9} {:>7} | {:>10.2} {:>10.2} {:>10.2} {:>9.1} | {:>8.1}\n",
+                "{:<14} {:>9} {:>7} | {:>10.2} {:>10.2} {:>10.2} {:>10.2} {:>9.1} | {:>8.1}\n",
                 r.name,
                 r.triangles,
                 name,
                 f.primary_mrays,
+                f.coherent_primary_mrays,
                 f.incoherent_mrays,
                 f.shadow_mrays,
                 f.build_ms,
@@ -441,11 +461,12 @@ pub fn to_table(reports: &[InputReport]) -> String {
         }
         if let (Some(e), Some(n)) = (r.backends.get("embree"), r.backends.get("native")) {
             out += &format!(
-                "{:<14} {:>9} {:>7} | {:>9}x {:>9}x {:>9}x {:>8}x | {:>7}x   agreement {:.4}\n",
+                "{:<14} {:>9} {:>7} | {:>9}x {:>9}x {:>9}x {:>9}x {:>8}x | {:>7}x   agreement {:.4}\n",
                 "",
                 "",
                 "e/n",
                 ratio(e.primary_mrays, n.primary_mrays),
+                ratio(e.coherent_primary_mrays, n.coherent_primary_mrays),
                 ratio(e.incoherent_mrays, n.incoherent_mrays),
                 ratio(e.shadow_mrays, n.shadow_mrays),
                 ratio(n.build_ms, e.build_ms),
@@ -460,9 +481,10 @@ pub fn to_table(reports: &[InputReport]) -> String {
                 e.raw_coherent_primary_mrays,
             ) {
                 out += &format!(
-                    "{:<14} {:>9} {:>7} | {:>10.2} {:>10.2} {:>10} (bare rtcIntersect1; wrapper at {:.0}% / {:.0}%; coherent flag {:.2}; rtcIntersect8 {:.2})\n",
+                    "{:<14} {:>9} {:>7} | {:>10.2} {:>10.2} {:>10.2} {:>10} (bare rtcIntersect1; wrapper at {:.0}% / {:.0}%; coherent flag {:.2}; rtcIntersect8 {:.2})\n",
                     "", "", "raw",
                     rp,
+                    e.packet8_primary_mrays.unwrap_or(0.0),
                     ri,
                     "",
                     100.0 * e.primary_mrays / rp,
@@ -479,8 +501,9 @@ pub fn to_table(reports: &[InputReport]) -> String {
 /// A grouped bar chart per ray kind (SVG): one group per input, one bar per backend.
 pub fn to_svg(reports: &[InputReport]) -> String {
     type Metric = fn(&BackendFigures) -> f64;
-    let kinds: [(&str, Metric); 3] = [
+    let kinds: [(&str, Metric); 4] = [
         ("primary", |f| f.primary_mrays),
+        ("coherent primary", |f| f.coherent_primary_mrays),
         ("incoherent", |f| f.incoherent_mrays),
         ("shadow", |f| f.shadow_mrays),
     ];

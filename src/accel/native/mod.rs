@@ -14,6 +14,7 @@ mod build;
 mod instances;
 mod leaf;
 mod node;
+mod packet;
 mod page_buffer;
 mod prim_ref;
 mod sah;
@@ -31,6 +32,7 @@ use crate::scene::{Scene, Shape};
 use instances::InstanceTree;
 use leaf::{LaneHits, Leaf};
 use node::{BoxRay, Node8};
+use packet::{Packet, PACKET};
 use page_buffer::PageBuffer;
 use sphere4::{Sphere4, SphereSource};
 use tri4::Tri4;
@@ -112,14 +114,14 @@ impl<'s> NativeAccel<'s> {
     }
 }
 
-impl Accel for NativeAccel<'_> {
-    fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
-        let mut best: Option<Hit> = None;
-        let mut t_max = t_max;
+impl NativeAccel<'_> {
+    /// The closest plane hit, narrowing `t_max`.
+    #[inline]
+    fn closest_plane(&self, ray: &Ray, t_min: f32, t_max: &mut f32, best: &mut Option<Hit>) {
         for (geom_id, p) in &self.planes {
-            if let Some(t) = p.intersect(ray, t_min, t_max) {
-                t_max = t;
-                best = Some(Hit {
+            if let Some(t) = p.intersect(ray, t_min, *t_max) {
+                *t_max = t;
+                *best = Some(Hit {
                     t,
                     geom_id: *geom_id,
                     prim_id: 0,
@@ -129,6 +131,31 @@ impl Accel for NativeAccel<'_> {
                 });
             }
         }
+    }
+
+    /// The closest hit among the masked meshes and the instances, narrowing `t_max`.
+    #[inline]
+    fn closest_masked_or_instanced(&self, br: &BoxRay, ray: &Ray, t_min: f32, t_max: &mut f32, best: &mut Option<Hit>) {
+        if !self.masked.is_empty() {
+            if let Some(h) = self.masked.closest_where(br, ray, t_min, *t_max, &self.solid()) {
+                *t_max = h.t;
+                *best = Some(h);
+            }
+        }
+        if !self.instances.is_empty() {
+            if let Some(h) = self.instances.closest(br, ray, t_min, *t_max) {
+                *t_max = h.t;
+                *best = Some(h);
+            }
+        }
+    }
+}
+
+impl Accel for NativeAccel<'_> {
+    fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        let mut best: Option<Hit> = None;
+        let mut t_max = t_max;
+        self.closest_plane(ray, t_min, &mut t_max, &mut best);
         if self.spheres.is_empty() && self.triangles.is_empty() && self.masked.is_empty() && self.instances.is_empty() {
             return best;
         }
@@ -142,18 +169,34 @@ impl Accel for NativeAccel<'_> {
             t_max = h.t;
             best = Some(h);
         }
-        if !self.masked.is_empty() {
-            if let Some(h) = self.masked.closest_where(&br, ray, t_min, t_max, &self.solid()) {
-                t_max = h.t;
-                best = Some(h);
-            }
-        }
-        if !self.instances.is_empty() {
-            if let Some(h) = self.instances.closest(&br, ray, t_min, t_max) {
-                best = Some(h);
-            }
-        }
+        self.closest_masked_or_instanced(&br, ray, t_min, &mut t_max, &mut best);
         best
+    }
+
+    /// Packets of eight neighbouring rays through the trees of spheres and opaque triangles
+    /// (`packet.rs`), each ray then on its own through the masked meshes and the instances;
+    /// rays whose directions' signs differ within a packet go singly.
+    fn intersect_coherent(&self, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
+        for chunk in rays.chunks(PACKET) {
+            let Some(packet) = Packet::new(chunk) else {
+                out.extend(chunk.iter().map(|r| self.intersect(r, 0.0, f32::INFINITY)));
+                continue;
+            };
+            let mut t_max = [f32::INFINITY; PACKET];
+            let mut best: [Option<Hit>; PACKET] = [None; PACKET];
+            for (r, ray) in chunk.iter().enumerate() {
+                self.closest_plane(ray, 0.0, &mut t_max[r], &mut best[r]);
+            }
+            self.spheres.closest_packet(&packet, 0.0, &mut t_max, &mut best);
+            self.triangles.closest_packet(&packet, 0.0, &mut t_max, &mut best);
+            if !self.masked.is_empty() || !self.instances.is_empty() {
+                for (r, ray) in chunk.iter().enumerate() {
+                    let br = BoxRay::new(ray);
+                    self.closest_masked_or_instanced(&br, ray, 0.0, &mut t_max[r], &mut best[r]);
+                }
+            }
+            out.extend_from_slice(&best[..chunk.len()]);
+        }
     }
 
     fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {

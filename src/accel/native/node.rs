@@ -41,22 +41,23 @@ impl Node8 {
 
     /// The box and index of a used child slot (`None` for an empty one).
     pub fn child(&self, lane: usize) -> Option<(Aabb, u32)> {
-        let (half, l) = (lane / 4, lane % 4);
         let index = self.children[lane];
-        (index != EMPTY).then(|| {
-            let b = |plane: usize| self.bounds[plane][half][l];
-            (
-                Aabb::new(Vec3::new(b(0), b(1), b(2)), Vec3::new(b(3), b(4), b(5))),
-                index,
-            )
-        })
+        (index != EMPTY).then(|| (self.child_box(lane), index))
+    }
+
+    /// The box of a child slot (inverted for an empty one).
+    #[inline(always)]
+    pub fn child_box(&self, lane: usize) -> Aabb {
+        let (half, l) = (lane / 4, lane % 4);
+        let b = |plane: usize| self.bounds[plane][half][l];
+        Aabb::new(Vec3::new(b(0), b(1), b(2)), Vec3::new(b(3), b(4), b(5)))
     }
 }
 
 /// The per-ray constants of the box test: which of min/max is the near plane per axis.
 pub(crate) struct BoxRay {
-    near: [usize; 3],
-    far: [usize; 3],
+    pub near: [usize; 3],
+    pub far: [usize; 3],
     inv: [Vec4; 3],
     /// `inv` widened by [`FAR_SLACK`], for the far planes: the slack then costs no
     /// multiplication in the test, where it would lengthen every node's dependency chain.
@@ -71,7 +72,7 @@ const FAR_SLACK: f32 = 1.0 + 2.0 * gamma(5);
 impl BoxRay {
     #[inline]
     pub fn new(ray: &Ray) -> Self {
-        let inv = Aabb::inv_dir(ray.dir);
+        let (inv, wide) = Self::reciprocals(ray.dir);
         let mut near = [0; 3];
         let mut far = [0; 3];
         for a in 0..3 {
@@ -81,8 +82,6 @@ impl BoxRay {
             far[a] = if neg { a } else { 3 + a };
         }
         let o = ray.origin;
-        // Kept finite: an infinite reciprocal would make 0·∞ = NaN on a box face.
-        let wide = (inv * FAR_SLACK).clamp(Vec3::splat(-f32::MAX), Vec3::splat(f32::MAX));
         BoxRay {
             near,
             far,
@@ -90,6 +89,15 @@ impl BoxRay {
             inv_far: [Vec4::splat(wide.x), Vec4::splat(wide.y), Vec4::splat(wide.z)],
             org: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
         }
+    }
+
+    /// The reciprocal direction for the near planes, and widened by [`FAR_SLACK`] for the far.
+    #[inline(always)]
+    pub fn reciprocals(dir: Vec3) -> (Vec3, Vec3) {
+        let inv = Aabb::inv_dir(dir);
+        // Kept finite: an infinite reciprocal would make 0·∞ = NaN on a box face.
+        let wide = (inv * FAR_SLACK).clamp(Vec3::splat(-f32::MAX), Vec3::splat(f32::MAX));
+        (inv, wide)
     }
 
     /// The far limit to pass to [`BoxRay::test`] for a query up to `t_max`.

@@ -196,6 +196,58 @@ fn covering_boxes_hold_every_vertex_and_fit_their_limit() {
 }
 
 #[test]
+fn packets_answer_as_single_rays() {
+    let mut rng = Lcg(5);
+    for (n, spheres, instanced) in [(2000, 0, false), (500, 20, false), (300, 5, true)] {
+        let mut scene = soup(n, spheres, &mut rng);
+        scene.objects.push(Object {
+            shape: Shape::Plane(Plane::new(Vec3::Y, Vec3::new(0.0, -20.0, 0.0))),
+            material: 0,
+        });
+        if instanced {
+            let Shape::Mesh(mesh) = &scene.objects[0].shape else {
+                unreachable!()
+            };
+            scene.prototypes.push(crate::scene::Prototype::new(mesh.clone()));
+            scene.objects.push(Object {
+                shape: Shape::Instance(crate::scene::Instance::new(
+                    0,
+                    glam::Affine3A::from_translation(Vec3::new(3.0, 1.0, 0.5)),
+                )),
+                material: 0,
+            });
+        }
+        let bvh = NativeAccel::build(&scene).unwrap();
+        let (mut hits, mut packets) = (0, 0);
+        for _ in 0..300 {
+            // A pinhole camera's row of pixels, a scattered packet, and mixed signs.
+            let eye = rng.v(40.0);
+            let centre = (rng.v(8.0) - eye).normalize();
+            let (side, up) = centre.any_orthonormal_pair();
+            let spread = 0.002 + 0.05 * rng.f();
+            let mut rays: Vec<Ray> = (0..19)
+                .map(|k| Ray::new(eye, centre + side * (k as f32 * spread) + up * (rng.f() * spread)))
+                .collect();
+            rays.extend((0..13).map(|_| Ray::new(rng.v(40.0), rng.v(1.0))));
+            let mut got = Vec::new();
+            bvh.intersect_coherent(&rays, &mut got);
+            assert_eq!(got.len(), rays.len());
+            packets += rays
+                .chunks(packet::PACKET)
+                .filter(|c| packet::Packet::new(c).is_some())
+                .count();
+            for (ray, got) in rays.iter().zip(&got) {
+                let want = bvh.intersect(ray, 0.0, f32::INFINITY);
+                let key = |h: &Option<Hit>| h.map(|h| (h.geom_id, h.prim_id, h.t.to_bits(), h.u.to_bits()));
+                assert_eq!(key(got), key(&want), "{ray:?}");
+                hits += want.is_some() as usize;
+            }
+        }
+        assert!(hits > 1000 && packets > 500, "{hits} hits, {packets} packets");
+    }
+}
+
+#[test]
 fn empty_scene_has_no_hits() {
     let scene = Scene::default();
     let bvh = NativeAccel::build(&scene).unwrap();

@@ -1,0 +1,225 @@
+//! Packets of up to eight coherent rays (neighbouring primary rays) traced through one tree
+//! together: a node's eight boxes are tested once for the whole packet, with interval bounds
+//! over its rays (Wald et al., "Interactive Rendering with Coherent Ray Tracing", 2001; the
+//! interval test of Boulos et al., "Packet-based Whitted and Distribution Ray Tracing", 2007),
+//! and a leaf's box is then tested for each ray (in SIMD lanes over the rays) before each ray
+//! that enters it tests the leaf's primitives with its own single-ray test.
+//!
+//! Why the answers are the single-ray ones: the interval bounds are computed with the same
+//! roundings as each ray's own box test, from the packet's extreme origin and reciprocal
+//! direction, and rounding is monotone, so the packet's entry bound is at most, and its exit
+//! bound at least, what any of its rays computes; a node one ray would enter, the packet
+//! enters. A leaf's rays are those whose own box test (the single-ray test, lane by lane)
+//! passes, and each tests the leaf with its own `t_max`. Only the order leaves are visited in
+//! differs, which decides only between hits at exactly the same `t` (docs/ARCHITECTURE.md,
+//! "Coherent packets").
+
+use super::build::STACK_SIZE;
+use super::leaf::Leaf;
+use super::node::{BoxRay, Node8, LEAF_BIT, WIDTH};
+use super::WideBvh;
+use crate::geometry::{Aabb, Hit, Ray};
+use arrayvec::ArrayVec;
+use glam::{Vec3, Vec4};
+
+/// Rays in a packet.
+pub(crate) const PACKET: usize = 8;
+
+/// The packet's rays in lanes (two halves of four), and the interval bounds over them.
+pub(crate) struct Packet<'r> {
+    rays: &'r [Ray],
+    /// Which of min/max is the near plane per axis: the same for every ray of a packet.
+    near: [usize; 3],
+    far: [usize; 3],
+    /// Per ray, in lanes: origin, reciprocal direction and its widened form (as `BoxRay`).
+    org: [[Vec4; 2]; 3],
+    inv: [[Vec4; 2]; 3],
+    inv_far: [[Vec4; 2]; 3],
+    /// Per axis, splat: the origin coordinate that gives the smallest entry distance to the
+    /// near plane (the largest for a positive direction, the smallest for a negative), and the
+    /// one that gives the largest exit distance from the far plane.
+    org_near: [Vec4; 3],
+    org_far: [Vec4; 3],
+    /// Per axis, splat: the least and greatest reciprocal (and widened reciprocal) over the rays.
+    inv_lo: [Vec4; 3],
+    inv_hi: [Vec4; 3],
+    inv_far_lo: [Vec4; 3],
+    inv_far_hi: [Vec4; 3],
+}
+
+impl<'r> Packet<'r> {
+    /// The packet of `rays` (one to [`PACKET`]), or `None` when their directions' signs differ
+    /// on some axis (they then enter boxes through different planes: trace them singly).
+    pub fn new(rays: &'r [Ray]) -> Option<Self> {
+        debug_assert!(!rays.is_empty() && rays.len() <= PACKET);
+        let first = BoxRay::new(&rays[0]);
+        let (near, far) = (first.near, first.far);
+        let mut org = [[Vec4::ZERO; 2]; 3];
+        // Unused lanes copy the first ray, so that the interval bounds need no masking.
+        let mut inv = [[Vec4::ZERO; 2]; 3];
+        let mut inv_far = [[Vec4::ZERO; 2]; 3];
+        let (mut o_lo, mut o_hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        let (mut i_lo, mut i_hi) = (o_lo, o_hi);
+        let (mut f_lo, mut f_hi) = (o_lo, o_hi);
+        for lane in 0..PACKET {
+            let ray = rays.get(lane).unwrap_or(&rays[0]);
+            let (i, f) = BoxRay::reciprocals(ray.dir);
+            for a in 0..3 {
+                if (i[a].is_sign_negative()) != (near[a] != a) {
+                    return None;
+                }
+                org[a][lane / 4][lane % 4] = ray.origin[a];
+                inv[a][lane / 4][lane % 4] = i[a];
+                inv_far[a][lane / 4][lane % 4] = f[a];
+            }
+            (o_lo, o_hi) = (o_lo.min(ray.origin), o_hi.max(ray.origin));
+            (i_lo, i_hi) = (i_lo.min(i), i_hi.max(i));
+            (f_lo, f_hi) = (f_lo.min(f), f_hi.max(f));
+        }
+        let splat = |v: Vec3| [Vec4::splat(v.x), Vec4::splat(v.y), Vec4::splat(v.z)];
+        let pick = |pos: Vec3, neg: Vec3| {
+            Vec3::from_array(std::array::from_fn(|a| if near[a] == a { pos[a] } else { neg[a] }))
+        };
+        Some(Packet {
+            rays,
+            near,
+            far,
+            org,
+            inv,
+            inv_far,
+            org_near: splat(pick(o_hi, o_lo)),
+            org_far: splat(pick(o_lo, o_hi)),
+            inv_lo: splat(i_lo),
+            inv_hi: splat(i_hi),
+            inv_far_lo: splat(f_lo),
+            inv_far_hi: splat(f_hi),
+        })
+    }
+
+    /// A lower bound of every ray's entry distance into each of the eight children, and the
+    /// mask of those some ray may enter within `[t_min, t_max_far]`.
+    #[inline(always)]
+    fn test(&self, n: &Node8, t_min: f32, t_max_far: f32) -> ([f32; WIDTH], u32) {
+        let b = &n.bounds;
+        let half = |h: usize| {
+            // `(b − o)·inv` over an interval of `inv`: the product is monotone in `inv` for a
+            // fixed `b − o`, so its extremes are at the interval's ends.
+            let tn = |a: usize| {
+                let d = b[self.near[a]][h] - self.org_near[a];
+                (d * self.inv_lo[a]).min(d * self.inv_hi[a])
+            };
+            let tf = |a: usize| {
+                let d = b[self.far[a]][h] - self.org_far[a];
+                (d * self.inv_far_lo[a]).max(d * self.inv_far_hi[a])
+            };
+            let near = tn(0).max(tn(1)).max(tn(2).max(Vec4::splat(t_min)));
+            let far = tf(0).min(tf(1)).min(tf(2).min(Vec4::splat(t_max_far)));
+            (near, near.cmple(far).bitmask())
+        };
+        let (n0, m0) = half(0);
+        let (n1, m1) = half(1);
+        let mut dist = [0.0; WIDTH];
+        n0.write_to_slice(&mut dist[..4]);
+        n1.write_to_slice(&mut dist[4..]);
+        (dist, m0 | m1 << 4)
+    }
+
+    /// The rays (a mask over lanes) whose own box test enters `b` within `t_min` and their
+    /// far limits: [`BoxRay::test`]'s arithmetic, lane by lane over the rays.
+    #[inline(always)]
+    fn rays_entering(&self, b: &Aabb, t_min: f32, t_max_far: &[Vec4; 2]) -> u32 {
+        let planes = [b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z];
+        let half = |h: usize| {
+            let tn = |a: usize| (Vec4::splat(planes[self.near[a]]) - self.org[a][h]) * self.inv[a][h];
+            let tf = |a: usize| (Vec4::splat(planes[self.far[a]]) - self.org[a][h]) * self.inv_far[a][h];
+            let near = tn(0).max(tn(1)).max(tn(2).max(Vec4::splat(t_min)));
+            let far = tf(0).min(tf(1)).min(tf(2).min(t_max_far[h]));
+            near.cmple(far).bitmask()
+        };
+        (half(0) | half(1) << 4) & ((1 << self.rays.len()) - 1)
+    }
+}
+
+/// Pushes onto a traversal stack (entries of node or leaf, entry bound, rays).
+type Stack = ArrayVec<(u32, f32, u32), STACK_SIZE>;
+
+impl<L: Leaf> WideBvh<L> {
+    /// The closest hit of each of the packet's rays with `t` in `(t_min, best[r].t)` (or
+    /// `(t_min, t_max[r])` where `best[r]` is `None`), written into `best`.
+    pub fn closest_packet(&self, p: &Packet, t_min: f32, t_max: &mut [f32; PACKET], best: &mut [Option<Hit>; PACKET]) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let n = p.rays.len();
+        let (nodes, leaves): (&[Node8], &[L]) = (&self.nodes, &self.leaves);
+        let mut prepared: [Option<L::RayData>; PACKET] = Default::default();
+        let mut found: [Option<(&L, usize, f32, f32)>; PACKET] = [None; PACKET];
+        let far_limits = |t_max: &[f32; PACKET]| {
+            let f = t_max.map(BoxRay::far_limit);
+            [Vec4::from_slice(&f[..4]), Vec4::from_slice(&f[4..])]
+        };
+        let widest = |t_max: &[f32; PACKET]| t_max[..n].iter().fold(f32::NEG_INFINITY, |a, &b| a.max(b));
+        let all = (1u32 << n) - 1;
+        let mut stack: Stack = ArrayVec::new();
+        stack.push((0, t_min, all));
+        let mut t_far = widest(t_max);
+        while let Some((index, entry, rays)) = stack.pop() {
+            if entry > t_far {
+                continue; // every ray's closest hit so far is nearer than the box
+            }
+            if index & LEAF_BIT != 0 {
+                let leaf = &leaves[(index & !LEAF_BIT) as usize];
+                let mut rays = rays;
+                while rays != 0 {
+                    let r = rays.trailing_zeros() as usize;
+                    rays &= rays - 1;
+                    let ray = &p.rays[r];
+                    let data = prepared[r].get_or_insert_with(|| L::prepare(ray));
+                    let hits = leaf.intersect(data, ray, t_min, t_max[r]);
+                    let mut mask = hits.mask;
+                    while mask != 0 {
+                        let lane = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        if hits.t[lane] < t_max[r] {
+                            t_max[r] = hits.t[lane];
+                            found[r] = Some((leaf, lane, hits.u[lane], hits.v[lane]));
+                        }
+                    }
+                }
+                t_far = widest(t_max);
+                continue;
+            }
+            let node = &nodes[index as usize];
+            let (dist, mut mask) = p.test(node, t_min, BoxRay::far_limit(t_far));
+            // Leaves are filtered ray by ray now, nodes carry the packet on.
+            let base = stack.len();
+            let limits = far_limits(t_max);
+            while mask != 0 {
+                let lane = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let child = node.children[lane];
+                let rays = if child & LEAF_BIT != 0 {
+                    p.rays_entering(&node.child_box(lane), t_min, &limits)
+                } else {
+                    all
+                };
+                if rays == 0 {
+                    continue;
+                }
+                stack.push((child, dist[lane], rays));
+                // Insertion into the new entries, kept farthest first.
+                let new = &mut stack[base..];
+                let mut j = new.len() - 1;
+                while j > 0 && new[j - 1].1 < new[j].1 {
+                    new.swap(j - 1, j);
+                    j -= 1;
+                }
+            }
+        }
+        for r in 0..n {
+            if let Some((leaf, lane, u, v)) = found[r] {
+                best[r] = Some(leaf.hit(lane, &p.rays[r], t_max[r], u, v));
+            }
+        }
+    }
+}
