@@ -304,6 +304,18 @@ fn statistics_report_rays_by_kind() {
 }
 
 #[test]
+fn validate_holds_on_a_real_3ds_max_export_with_coincident_faces() {
+    // regr01.obj (assimp's test models, written by 3ds Max) has duplicated coplanar faces and
+    // walls the shadow rays start on: its ties and hits at the origin are explained, not faults.
+    if whitted::accel::Backend::available().len() < 2 {
+        return;
+    }
+    let o = whitted(&["validate", "tests/data/assimp/regr01.obj", "--rays", "20000"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && out.contains("PASS"), "{out}");
+}
+
+#[test]
 fn validate_passes_on_the_default_scene_and_writes_json() {
     if whitted::accel::Backend::available().len() < 2 {
         return;

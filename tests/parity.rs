@@ -246,3 +246,34 @@ fn validate_explains_coplanar_faces_and_still_catches_a_real_fault() {
     );
     assert!(report.families["primary"].unexplained > 0);
 }
+
+#[test]
+fn a_hit_at_the_origin_against_one_beyond_it_is_a_precision_case() {
+    use whitted::geometry::Hit;
+    use whitted::tools::validate::{compare_hits, Verdict};
+    // A ray that starts on the quad: one backend counts the quad at t = 0, the other the
+    // surface beyond. Hits at different distances both away from the origin stay a mismatch.
+    let scene = obj_scene("origin", "v -2 -2 0\nv 2 -2 0\nv 2 2 0\nf 1 2 3\n", "[0.5, 0.4, 3]");
+    let ray = Ray::new(Vec3::new(1.0, -0.5, 0.0), Vec3::new(0.0, 0.0, 1.0));
+    let hit = |t: f32| Hit {
+        t,
+        geom_id: 0,
+        prim_id: 0,
+        u: 0.3,
+        v: 0.3,
+        ng: Vec3::Z,
+    };
+    let other = |t: f32| Hit { geom_id: 1, ..hit(t) };
+    assert_eq!(
+        compare_hits(&scene, &ray, Some(&hit(0.0)), Some(&other(5.0))),
+        Verdict::Precision
+    );
+    assert_eq!(
+        compare_hits(&scene, &ray, Some(&other(5.0)), Some(&hit(1e-7))),
+        Verdict::Precision
+    );
+    assert_eq!(
+        compare_hits(&scene, &ray, Some(&hit(0.5)), Some(&other(5.0))),
+        Verdict::Mismatch
+    );
+}

@@ -84,8 +84,13 @@ pub fn compare_hits(scene: &Scene, ray: &Ray, a: Option<&Hit>, b: Option<&Hit>) 
             }
         }
         (Some(x), Some(y)) => {
-            // Different distances: one went through a crack or past a silhouette the other hit.
-            if near_edge(ray, x, scene) || near_edge(ray, y, scene) {
+            // Different distances: one stopped at a surface the ray starts on (a hit within
+            // rounding of the origin, which one backend counts and the other skips), or went
+            // through a crack or past a silhouette the other hit.
+            let nearer = x.t.min(y.t);
+            if nearer <= t_error_bound(ray, nearer) {
+                Verdict::Precision
+            } else if near_edge(ray, x, scene) || near_edge(ray, y, scene) {
                 Verdict::Edge
             } else {
                 Verdict::Mismatch
