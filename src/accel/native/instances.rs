@@ -7,6 +7,7 @@
 
 use super::leaf::{LaneHits, Leaf, Primitives};
 use super::node::BoxRay;
+use super::packet::{Packet, PACKET};
 use super::prim_ref::PrimRef;
 use super::tri4::Tri4;
 use super::triangles::TriangleSource;
@@ -174,6 +175,61 @@ impl<'s> InstanceTree<'s> {
             ng: p.normal_to_world.mul_vec3(h.ng),
             ..h
         })
+    }
+
+    /// The closest instanced hit of each of the packet's rays with `t` in `(t_min, t_max[r])`,
+    /// narrowing `t_max[r]` and setting `best[r]` where one is found. The top level is walked
+    /// by the packet; at an instance, the rays that enter its box are mapped into its space and
+    /// go on as a packet of their own (ray by ray when the map turned their directions' signs
+    /// apart, or the instance is masked).
+    pub fn closest_packet(&self, p: &Packet, t_min: f32, t_max: &mut [f32; PACKET], best: &mut [Option<Hit>; PACKET]) {
+        self.top.walk_packet(p, t_min, t_max, |leaf, mut rays, t_max| {
+            let placed = self.placed(leaf);
+            let bottom = &self.bottoms[placed.prototype as usize];
+            // The entering rays, compacted: `local[i]` is ray `which[i]` in object space.
+            let mut local = [p.rays[0]; PACKET];
+            let mut which = [0; PACKET];
+            let mut k = 0;
+            while rays != 0 {
+                let r = rays.trailing_zeros() as usize;
+                rays &= rays - 1;
+                (local[k], which[k]) = (object_ray(placed, &p.rays[r]), r);
+                k += 1;
+            }
+            let mut local_t = [f32::INFINITY; PACKET];
+            let mut local_best: [Option<Hit>; PACKET] = [None; PACKET];
+            for i in 0..k {
+                local_t[i] = t_max[which[i]];
+            }
+            match Packet::new(&local[..k]) {
+                Some(lp) if !placed.masked => {
+                    bottom.closest_packet(&lp, t_min, &mut local_t, &mut local_best, &|_, _, _| true)
+                }
+                _ => {
+                    for i in 0..k {
+                        let lbr = BoxRay::new(&local[i]);
+                        let hit = if placed.masked {
+                            bottom.closest_where(&lbr, &local[i], t_min, local_t[i], &self.solid(placed.object))
+                        } else {
+                            bottom.closest(&lbr, &local[i], t_min, local_t[i])
+                        };
+                        if let Some(h) = hit {
+                            (local_t[i], local_best[i]) = (h.t, Some(h));
+                        }
+                    }
+                }
+            }
+            for i in 0..k {
+                if let Some(h) = local_best[i] {
+                    t_max[which[i]] = h.t;
+                    best[which[i]] = Some(Hit {
+                        geom_id: placed.object,
+                        ng: placed.normal_to_world.mul_vec3(h.ng),
+                        ..h
+                    });
+                }
+            }
+        });
     }
 
     /// Whether any instance is hit with `t` in `(t_min, t_max)`.

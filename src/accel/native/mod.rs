@@ -132,23 +132,6 @@ impl NativeAccel<'_> {
             }
         }
     }
-
-    /// The closest hit among the masked meshes and the instances, narrowing `t_max`.
-    #[inline]
-    fn closest_masked_or_instanced(&self, br: &BoxRay, ray: &Ray, t_min: f32, t_max: &mut f32, best: &mut Option<Hit>) {
-        if !self.masked.is_empty() {
-            if let Some(h) = self.masked.closest_where(br, ray, t_min, *t_max, &self.solid()) {
-                *t_max = h.t;
-                *best = Some(h);
-            }
-        }
-        if !self.instances.is_empty() {
-            if let Some(h) = self.instances.closest(br, ray, t_min, *t_max) {
-                *t_max = h.t;
-                *best = Some(h);
-            }
-        }
-    }
 }
 
 impl Accel for NativeAccel<'_> {
@@ -169,7 +152,17 @@ impl Accel for NativeAccel<'_> {
             t_max = h.t;
             best = Some(h);
         }
-        self.closest_masked_or_instanced(&br, ray, t_min, &mut t_max, &mut best);
+        if !self.masked.is_empty() {
+            if let Some(h) = self.masked.closest_where(&br, ray, t_min, t_max, &self.solid()) {
+                t_max = h.t;
+                best = Some(h);
+            }
+        }
+        if !self.instances.is_empty() {
+            if let Some(h) = self.instances.closest(&br, ray, t_min, t_max) {
+                best = Some(h);
+            }
+        }
         best
     }
 
@@ -187,13 +180,16 @@ impl Accel for NativeAccel<'_> {
             for (r, ray) in chunk.iter().enumerate() {
                 self.closest_plane(ray, 0.0, &mut t_max[r], &mut best[r]);
             }
-            self.spheres.closest_packet(&packet, 0.0, &mut t_max, &mut best);
-            self.triangles.closest_packet(&packet, 0.0, &mut t_max, &mut best);
-            if !self.masked.is_empty() || !self.instances.is_empty() {
-                for (r, ray) in chunk.iter().enumerate() {
-                    let br = BoxRay::new(ray);
-                    self.closest_masked_or_instanced(&br, ray, 0.0, &mut t_max[r], &mut best[r]);
-                }
+            self.spheres
+                .closest_packet(&packet, 0.0, &mut t_max, &mut best, &|_, _, _| true);
+            self.triangles
+                .closest_packet(&packet, 0.0, &mut t_max, &mut best, &|_, _, _| true);
+            if !self.masked.is_empty() {
+                self.masked
+                    .closest_packet(&packet, 0.0, &mut t_max, &mut best, &self.solid());
+            }
+            if !self.instances.is_empty() {
+                self.instances.closest_packet(&packet, 0.0, &mut t_max, &mut best);
             }
             out.extend_from_slice(&best[..chunk.len()]);
         }

@@ -15,7 +15,7 @@
 //! "Coherent packets").
 
 use super::build::STACK_SIZE;
-use super::leaf::Leaf;
+use super::leaf::{LaneHits, Leaf};
 use super::node::{BoxRay, Node8, LEAF_BIT, WIDTH};
 use super::WideBvh;
 use crate::geometry::{Aabb, Hit, Ray};
@@ -27,7 +27,7 @@ pub(crate) const PACKET: usize = 8;
 
 /// The packet's rays in lanes (two halves of four), and the interval bounds over them.
 pub(crate) struct Packet<'r> {
-    rays: &'r [Ray],
+    pub rays: &'r [Ray],
     /// Which of min/max is the near plane per axis: the same for every ray of a packet.
     near: [usize; 3],
     far: [usize; 3],
@@ -143,17 +143,24 @@ impl<'r> Packet<'r> {
 /// Pushes onto a traversal stack (entries of node or leaf, entry bound, rays).
 type Stack = ArrayVec<(u32, f32, u32), STACK_SIZE>;
 
-impl<L: Leaf> WideBvh<L> {
-    /// The closest hit of each of the packet's rays with `t` in `(t_min, best[r].t)` (or
-    /// `(t_min, t_max[r])` where `best[r]` is `None`), written into `best`.
-    pub fn closest_packet(&self, p: &Packet, t_min: f32, t_max: &mut [f32; PACKET], best: &mut [Option<Hit>; PACKET]) {
+impl<L: bytemuck::Pod> WideBvh<L> {
+    /// Visits the leaves some of the packet's rays enter within `(t_min, t_max[r])`, nearest
+    /// box first, skipping those every ray's closest hit so far is nearer than:
+    /// `visit(leaf, rays, t_max)` tests a leaf for the rays in the mask `rays` (each of which
+    /// entered its box by its own box test) and narrows their `t_max`.
+    #[inline(always)]
+    pub fn walk_packet<'a>(
+        &'a self,
+        p: &Packet,
+        t_min: f32,
+        t_max: &mut [f32; PACKET],
+        mut visit: impl FnMut(&'a L, u32, &mut [f32; PACKET]),
+    ) {
         if self.nodes.is_empty() {
             return;
         }
         let n = p.rays.len();
-        let (nodes, leaves): (&[Node8], &[L]) = (&self.nodes, &self.leaves);
-        let mut prepared: [Option<L::RayData>; PACKET] = Default::default();
-        let mut found: [Option<(&L, usize, f32, f32)>; PACKET] = [None; PACKET];
+        let (nodes, leaves): (&[Node8], &'a [L]) = (&self.nodes, &self.leaves);
         let far_limits = |t_max: &[f32; PACKET]| {
             let f = t_max.map(BoxRay::far_limit);
             [Vec4::from_slice(&f[..4]), Vec4::from_slice(&f[4..])]
@@ -168,24 +175,7 @@ impl<L: Leaf> WideBvh<L> {
                 continue; // every ray's closest hit so far is nearer than the box
             }
             if index & LEAF_BIT != 0 {
-                let leaf = &leaves[(index & !LEAF_BIT) as usize];
-                let mut rays = rays;
-                while rays != 0 {
-                    let r = rays.trailing_zeros() as usize;
-                    rays &= rays - 1;
-                    let ray = &p.rays[r];
-                    let data = prepared[r].get_or_insert_with(|| L::prepare(ray));
-                    let hits = leaf.intersect(data, ray, t_min, t_max[r]);
-                    let mut mask = hits.mask;
-                    while mask != 0 {
-                        let lane = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        if hits.t[lane] < t_max[r] {
-                            t_max[r] = hits.t[lane];
-                            found[r] = Some((leaf, lane, hits.u[lane], hits.v[lane]));
-                        }
-                    }
-                }
+                visit(&leaves[(index & !LEAF_BIT) as usize], rays, t_max);
                 t_far = widest(t_max);
                 continue;
             }
@@ -216,8 +206,44 @@ impl<L: Leaf> WideBvh<L> {
                 }
             }
         }
-        for r in 0..n {
-            if let Some((leaf, lane, u, v)) = found[r] {
+    }
+}
+
+impl<L: Leaf> WideBvh<L> {
+    /// The closest hit of each of the packet's rays with `t` in `(t_min, t_max[r])`, counting
+    /// only the hits `accept` accepts (as [`WideBvh::closest_where`]): where one is found,
+    /// `t_max[r]` becomes its `t` and `best[r]` the hit.
+    #[inline]
+    pub fn closest_packet<F: Fn(&L, &LaneHits, usize) -> bool>(
+        &self,
+        p: &Packet,
+        t_min: f32,
+        t_max: &mut [f32; PACKET],
+        best: &mut [Option<Hit>; PACKET],
+        accept: &F,
+    ) {
+        let mut prepared: [Option<L::RayData>; PACKET] = Default::default();
+        let mut found: [Option<(&L, usize, f32, f32)>; PACKET] = [None; PACKET];
+        self.walk_packet(p, t_min, t_max, |leaf, mut rays, t_max| {
+            while rays != 0 {
+                let r = rays.trailing_zeros() as usize;
+                rays &= rays - 1;
+                let ray = &p.rays[r];
+                let data = prepared[r].get_or_insert_with(|| L::prepare(ray));
+                let hits = leaf.intersect(data, ray, t_min, t_max[r]);
+                let mut mask = hits.mask;
+                while mask != 0 {
+                    let lane = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    if hits.t[lane] < t_max[r] && accept(leaf, &hits, lane) {
+                        t_max[r] = hits.t[lane];
+                        found[r] = Some((leaf, lane, hits.u[lane], hits.v[lane]));
+                    }
+                }
+            }
+        });
+        for (r, f) in found.iter().enumerate() {
+            if let Some((leaf, lane, u, v)) = *f {
                 best[r] = Some(leaf.hit(lane, &p.rays[r], t_max[r], u, v));
             }
         }

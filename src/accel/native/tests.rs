@@ -209,13 +209,19 @@ fn packets_answer_as_single_rays() {
                 unreachable!()
             };
             scene.prototypes.push(crate::scene::Prototype::new(mesh.clone()));
-            scene.objects.push(Object {
-                shape: Shape::Instance(crate::scene::Instance::new(
-                    0,
-                    glam::Affine3A::from_translation(Vec3::new(3.0, 1.0, 0.5)),
-                )),
-                material: 0,
-            });
+            // Moved, turned (directions' signs change, so some packets go on ray by ray) and
+            // mirrored placements.
+            for m in [
+                glam::Affine3A::from_translation(Vec3::new(3.0, 1.0, 0.5)),
+                glam::Affine3A::from_translation(Vec3::new(-6.0, 2.0, 1.0)) * glam::Affine3A::from_rotation_y(2.0),
+                glam::Affine3A::from_translation(Vec3::new(1.0, -7.0, 4.0))
+                    * glam::Affine3A::from_scale(Vec3::new(-1.0, 0.7, 1.3)),
+            ] {
+                scene.objects.push(Object {
+                    shape: Shape::Instance(crate::scene::Instance::new(0, m)),
+                    material: 0,
+                });
+            }
         }
         let bvh = NativeAccel::build(&scene).unwrap();
         let (mut hits, mut packets) = (0, 0);
