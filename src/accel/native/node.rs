@@ -67,7 +67,7 @@ pub(crate) struct BoxRay {
 
 /// [`SLAB_SLACK`] folded into the reciprocal direction: the far distance then takes two more
 /// roundings (of the widened reciprocal and of the widening), so it is `1 + 2γ(5)`.
-const FAR_SLACK: f32 = 1.0 + 2.0 * gamma(5);
+pub(crate) const FAR_SLACK: f32 = 1.0 + 2.0 * gamma(5);
 
 impl BoxRay {
     #[inline]

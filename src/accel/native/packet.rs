@@ -16,11 +16,11 @@
 
 use super::build::STACK_SIZE;
 use super::leaf::{LaneHits, Leaf};
-use super::node::{BoxRay, Node8, LEAF_BIT, WIDTH};
+use super::node::{BoxRay, Node8, FAR_SLACK, LEAF_BIT, WIDTH};
 use super::WideBvh;
 use crate::geometry::{Aabb, Hit, Ray};
 use arrayvec::ArrayVec;
-use glam::{Vec3, Vec4};
+use glam::Vec4;
 
 /// Rays in a packet.
 pub(crate) const PACKET: usize = 8;
@@ -52,34 +52,34 @@ impl<'r> Packet<'r> {
     /// on some axis (they then enter boxes through different planes: trace them singly).
     pub fn new(rays: &'r [Ray]) -> Option<Self> {
         debug_assert!(!rays.is_empty() && rays.len() <= PACKET);
-        let first = BoxRay::new(&rays[0]);
-        let (near, far) = (first.near, first.far);
+        // Origins and directions in lanes; unused lanes copy the first ray, so that the
+        // interval bounds need no masking.
         let mut org = [[Vec4::ZERO; 2]; 3];
-        // Unused lanes copy the first ray, so that the interval bounds need no masking.
-        let mut inv = [[Vec4::ZERO; 2]; 3];
-        let mut inv_far = [[Vec4::ZERO; 2]; 3];
-        let (mut o_lo, mut o_hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-        let (mut i_lo, mut i_hi) = (o_lo, o_hi);
-        let (mut f_lo, mut f_hi) = (o_lo, o_hi);
+        let mut dir = [[Vec4::ZERO; 2]; 3];
         for lane in 0..PACKET {
             let ray = rays.get(lane).unwrap_or(&rays[0]);
-            let (i, f) = BoxRay::reciprocals(ray.dir);
             for a in 0..3 {
-                if (i[a].is_sign_negative()) != (near[a] != a) {
-                    return None;
-                }
                 org[a][lane / 4][lane % 4] = ray.origin[a];
-                inv[a][lane / 4][lane % 4] = i[a];
-                inv_far[a][lane / 4][lane % 4] = f[a];
+                dir[a][lane / 4][lane % 4] = ray.dir[a];
             }
-            (o_lo, o_hi) = (o_lo.min(ray.origin), o_hi.max(ray.origin));
-            (i_lo, i_hi) = (i_lo.min(i), i_hi.max(i));
-            (f_lo, f_hi) = (f_lo.min(f), f_hi.max(f));
         }
-        let splat = |v: Vec3| [Vec4::splat(v.x), Vec4::splat(v.y), Vec4::splat(v.z)];
-        let pick = |pos: Vec3, neg: Vec3| {
-            Vec3::from_array(std::array::from_fn(|a| if near[a] == a { pos[a] } else { neg[a] }))
-        };
+        // Which plane is near: `BoxRay::new`'s choice, by the sign bit (the reciprocal's sign
+        // is the direction's, -0.0 included), which every ray must share.
+        let (mut near, mut far) = ([0; 3], [0; 3]);
+        for a in 0..3 {
+            let negative = dir[a][0].is_negative_bitmask() | dir[a][1].is_negative_bitmask() << 4;
+            match negative {
+                0 => (near[a], far[a]) = (a, 3 + a),
+                0xff => (near[a], far[a]) = (3 + a, a),
+                _ => return None,
+            }
+        }
+        // The reciprocals as `BoxRay::reciprocals` computes them, four lanes at a time.
+        let limit = |v: Vec4| v.clamp(Vec4::splat(-f32::MAX), Vec4::splat(f32::MAX));
+        let inv = dir.map(|d| d.map(|d| limit(d.recip())));
+        let inv_far = inv.map(|i| i.map(|i| limit(i * FAR_SLACK)));
+        let lo = |v: [Vec4; 2]| Vec4::splat(v[0].min(v[1]).min_element());
+        let hi = |v: [Vec4; 2]| Vec4::splat(v[0].max(v[1]).max_element());
         Some(Packet {
             rays,
             near,
@@ -87,12 +87,13 @@ impl<'r> Packet<'r> {
             org,
             inv,
             inv_far,
-            org_near: splat(pick(o_hi, o_lo)),
-            org_far: splat(pick(o_lo, o_hi)),
-            inv_lo: splat(i_lo),
-            inv_hi: splat(i_hi),
-            inv_far_lo: splat(f_lo),
-            inv_far_hi: splat(f_hi),
+            // The origin coordinate giving the smallest entry and the largest exit distance.
+            org_near: std::array::from_fn(|a| if near[a] == a { hi(org[a]) } else { lo(org[a]) }),
+            org_far: std::array::from_fn(|a| if near[a] == a { lo(org[a]) } else { hi(org[a]) }),
+            inv_lo: inv.map(lo),
+            inv_hi: inv.map(hi),
+            inv_far_lo: inv_far.map(lo),
+            inv_far_hi: inv_far.map(hi),
         })
     }
 
@@ -100,28 +101,29 @@ impl<'r> Packet<'r> {
     /// mask of those some ray may enter within `[t_min, t_max_far]`.
     #[inline(always)]
     fn test(&self, n: &Node8, t_min: f32, t_max_far: f32) -> ([f32; WIDTH], u32) {
-        let b = &n.bounds;
-        let half = |h: usize| {
-            // `(b − o)·inv` over an interval of `inv`: the product is monotone in `inv` for a
-            // fixed `b − o`, so its extremes are at the interval's ends.
-            let tn = |a: usize| {
-                let d = b[self.near[a]][h] - self.org_near[a];
-                (d * self.inv_lo[a]).min(d * self.inv_hi[a])
-            };
-            let tf = |a: usize| {
-                let d = b[self.far[a]][h] - self.org_far[a];
-                (d * self.inv_far_lo[a]).max(d * self.inv_far_hi[a])
-            };
-            let near = tn(0).max(tn(1)).max(tn(2).max(Vec4::splat(t_min)));
-            let far = tf(0).min(tf(1)).min(tf(2).min(Vec4::splat(t_max_far)));
-            (near, near.cmple(far).bitmask())
-        };
-        let (n0, m0) = half(0);
-        let (n1, m1) = half(1);
+        let (n0, m0) = self.test_half(n, 0, t_min, t_max_far);
+        let (n1, m1) = self.test_half(n, 1, t_min, t_max_far);
         let mut dist = [0.0; WIDTH];
         n0.write_to_slice(&mut dist[..4]);
         n1.write_to_slice(&mut dist[4..]);
         (dist, m0 | m1 << 4)
+    }
+
+    /// [`Packet::test`] on the children of one half of the node's lanes (a method, not a
+    /// closure: the compiler kept the closure out of line).
+    #[inline(always)]
+    fn test_half(&self, n: &Node8, h: usize, t_min: f32, t_max_far: f32) -> (Vec4, u32) {
+        let b = &n.bounds;
+        let (mut near, mut far) = (Vec4::splat(t_min), Vec4::splat(t_max_far));
+        for a in 0..3 {
+            // `(b − o)·inv` over an interval of `inv`: the product is monotone in `inv` for a
+            // fixed `b − o`, so its extremes are at the interval's ends.
+            let d = b[self.near[a]][h] - self.org_near[a];
+            near = near.max((d * self.inv_lo[a]).min(d * self.inv_hi[a]));
+            let d = b[self.far[a]][h] - self.org_far[a];
+            far = far.min((d * self.inv_far_lo[a]).max(d * self.inv_far_hi[a]));
+        }
+        (near, near.cmple(far).bitmask())
     }
 
     /// The rays (a mask over lanes) whose own box test enters `b` within `t_min` and their
