@@ -14,6 +14,8 @@ mod mtl;
 pub mod obj;
 pub mod placements;
 pub mod ply;
+#[cfg(test)]
+mod temp_file;
 mod texture;
 mod toml_scene;
 mod triangulate;

@@ -121,25 +121,13 @@ pub fn read(path: &Path) -> Result<Vec<Placement>> {
 mod tests {
     use super::*;
 
+    use crate::scene::temp_file::TempFile;
+
     /// A placements file under the system's temporary folder, removed on drop.
-    struct TempFile(std::path::PathBuf);
-
-    impl Drop for TempFile {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_file(&self.0);
-        }
-    }
-
     fn file(text: &str) -> (TempFile, std::path::PathBuf) {
-        use std::sync::atomic::{AtomicUsize, Ordering};
-        static N: AtomicUsize = AtomicUsize::new(0);
-        let p = std::env::temp_dir().join(format!(
-            "whitted-placements-{}-{}.csv",
-            std::process::id(),
-            N.fetch_add(1, Ordering::Relaxed)
-        ));
-        std::fs::write(&p, text).unwrap();
-        (TempFile(p.clone()), p)
+        let t = TempFile::new("placements", "csv", text.as_bytes());
+        let p = t.path().to_path_buf();
+        (t, p)
     }
 
     #[test]

@@ -181,7 +181,7 @@ impl<'s> InstanceTree<'s> {
     /// narrowing `t_max[r]` and setting `best[r]` where one is found. The top level is walked
     /// by the packet; at an instance, the rays that enter its box are mapped into its space and
     /// go on as a packet of their own (ray by ray when the map turned their directions' signs
-    /// apart, or the instance is masked).
+    /// apart).
     pub fn closest_packet(&self, p: &Packet, t_min: f32, t_max: &mut [f32; PACKET], best: &mut [Option<Hit>; PACKET]) {
         self.top.walk_packet(p, t_min, t_max, |leaf, mut rays, t_max| {
             let placed = self.placed(leaf);
@@ -189,35 +189,27 @@ impl<'s> InstanceTree<'s> {
             // The entering rays, compacted: `local[i]` is ray `which[i]` in object space.
             let mut local = [p.rays[0]; PACKET];
             let mut which = [0; PACKET];
+            let mut local_t = [f32::INFINITY; PACKET];
             let mut k = 0;
             while rays != 0 {
                 let r = rays.trailing_zeros() as usize;
                 rays &= rays - 1;
-                (local[k], which[k]) = (object_ray(placed, &p.rays[r]), r);
+                (local[k], which[k], local_t[k]) = (object_ray(placed, &p.rays[r]), r, t_max[r]);
                 k += 1;
             }
-            let mut local_t = [f32::INFINITY; PACKET];
             let mut local_best: [Option<Hit>; PACKET] = [None; PACKET];
-            for i in 0..k {
-                local_t[i] = t_max[which[i]];
-            }
-            match Packet::new(&local[..k]) {
-                Some(lp) if !placed.masked => {
-                    bottom.closest_packet(&lp, t_min, &mut local_t, &mut local_best, &|_, _, _| true)
-                }
-                _ => {
-                    for i in 0..k {
-                        let lbr = BoxRay::new(&local[i]);
-                        let hit = if placed.masked {
-                            bottom.closest_where(&lbr, &local[i], t_min, local_t[i], &self.solid(placed.object))
-                        } else {
-                            bottom.closest(&lbr, &local[i], t_min, local_t[i])
-                        };
-                        if let Some(h) = hit {
-                            (local_t[i], local_best[i]) = (h.t, Some(h));
-                        }
-                    }
-                }
+            let local = &local[..k];
+            if placed.masked {
+                closest_local(
+                    bottom,
+                    local,
+                    t_min,
+                    &mut local_t,
+                    &mut local_best,
+                    &self.solid(placed.object),
+                );
+            } else {
+                closest_local(bottom, local, t_min, &mut local_t, &mut local_best, &|_, _, _| true);
             }
             for i in 0..k {
                 if let Some(h) = local_best[i] {
@@ -251,6 +243,29 @@ impl<'s> InstanceTree<'s> {
         self.top.memory_bytes()
             + self.placed.capacity() * std::mem::size_of::<Placed>()
             + self.bottoms.iter().map(WideBvh::memory_bytes).sum::<usize>()
+    }
+}
+
+/// The closest hits of rays in a prototype's space (`t_max` and `best` as for
+/// [`WideBvh::closest_packet`]): as a packet, or ray by ray when their directions' signs differ.
+#[inline]
+fn closest_local<F: Fn(&Tri4, &LaneHits, usize) -> bool>(
+    bottom: &WideBvh<Tri4>,
+    rays: &[Ray],
+    t_min: f32,
+    t_max: &mut [f32; PACKET],
+    best: &mut [Option<Hit>; PACKET],
+    accept: &F,
+) {
+    match Packet::new(rays) {
+        Some(packet) => bottom.closest_packet(&packet, t_min, t_max, best, accept),
+        None => {
+            for (r, ray) in rays.iter().enumerate() {
+                if let Some(h) = bottom.closest_where(&BoxRay::new(ray), ray, t_min, t_max[r], accept) {
+                    (t_max[r], best[r]) = (h.t, Some(h));
+                }
+            }
+        }
     }
 }
 

@@ -166,9 +166,8 @@ impl Accel for NativeAccel<'_> {
         best
     }
 
-    /// Packets of eight neighbouring rays through the trees of spheres and opaque triangles
-    /// (`packet.rs`), each ray then on its own through the masked meshes and the instances;
-    /// rays whose directions' signs differ within a packet go singly.
+    /// Packets of eight neighbouring rays (`packet.rs`) through every tree, the planes ray by
+    /// ray; a packet whose directions' signs differ goes ray by ray.
     fn intersect_coherent(&self, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
         for chunk in rays.chunks(PACKET) {
             let Some(packet) = Packet::new(chunk) else {

@@ -56,8 +56,8 @@ impl Node8 {
 
 /// The per-ray constants of the box test: which of min/max is the near plane per axis.
 pub(crate) struct BoxRay {
-    pub near: [usize; 3],
-    pub far: [usize; 3],
+    near: [usize; 3],
+    far: [usize; 3],
     inv: [Vec4; 3],
     /// `inv` widened by [`FAR_SLACK`], for the far planes: the slack then costs no
     /// multiplication in the test, where it would lengthen every node's dependency chain.
@@ -72,7 +72,7 @@ pub(crate) const FAR_SLACK: f32 = 1.0 + 2.0 * gamma(5);
 impl BoxRay {
     #[inline]
     pub fn new(ray: &Ray) -> Self {
-        let (inv, wide) = Self::reciprocals(ray.dir);
+        let inv = Aabb::inv_dir(ray.dir);
         let mut near = [0; 3];
         let mut far = [0; 3];
         for a in 0..3 {
@@ -82,6 +82,8 @@ impl BoxRay {
             far[a] = if neg { a } else { 3 + a };
         }
         let o = ray.origin;
+        // Kept finite: an infinite reciprocal would make 0·∞ = NaN on a box face.
+        let wide = (inv * FAR_SLACK).clamp(Vec3::splat(-f32::MAX), Vec3::splat(f32::MAX));
         BoxRay {
             near,
             far,
@@ -89,15 +91,6 @@ impl BoxRay {
             inv_far: [Vec4::splat(wide.x), Vec4::splat(wide.y), Vec4::splat(wide.z)],
             org: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
         }
-    }
-
-    /// The reciprocal direction for the near planes, and widened by [`FAR_SLACK`] for the far.
-    #[inline(always)]
-    pub fn reciprocals(dir: Vec3) -> (Vec3, Vec3) {
-        let inv = Aabb::inv_dir(dir);
-        // Kept finite: an infinite reciprocal would make 0·∞ = NaN on a box face.
-        let wide = (inv * FAR_SLACK).clamp(Vec3::splat(-f32::MAX), Vec3::splat(f32::MAX));
-        (inv, wide)
     }
 
     /// The far limit to pass to [`BoxRay::test`] for a query up to `t_max`.

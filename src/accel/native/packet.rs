@@ -74,7 +74,8 @@ impl<'r> Packet<'r> {
                 _ => return None,
             }
         }
-        // The reciprocals as `BoxRay::reciprocals` computes them, four lanes at a time.
+        // The reciprocals as `BoxRay::new` computes them (`Aabb::inv_dir`, then widened by
+        // `FAR_SLACK`, both kept finite), four lanes at a time.
         let limit = |v: Vec4| v.clamp(Vec4::splat(-f32::MAX), Vec4::splat(f32::MAX));
         let inv = dir.map(|d| d.map(|d| limit(d.recip())));
         let inv_far = inv.map(|i| i.map(|i| limit(i * FAR_SLACK)));
@@ -185,13 +186,14 @@ impl<L: bytemuck::Pod> WideBvh<L> {
             let (dist, mut mask) = p.test(node, t_min, BoxRay::far_limit(t_far));
             // Leaves are filtered ray by ray now, nodes carry the packet on.
             let base = stack.len();
-            let limits = far_limits(t_max);
+            let mut limits = None;
             while mask != 0 {
                 let lane = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 let child = node.children[lane];
                 let rays = if child & LEAF_BIT != 0 {
-                    p.rays_entering(&node.child_box(lane), t_min, &limits)
+                    let limits = limits.get_or_insert_with(|| far_limits(t_max));
+                    p.rays_entering(&node.child_box(lane), t_min, limits)
                 } else {
                     all
                 };

@@ -338,17 +338,10 @@ mod tests {
     /// The file parsed from memory, and loaded from disk (the streamed path where it applies)
     /// to the same mesh or the same error.
     fn mesh(bytes: &[u8]) -> std::result::Result<Mesh, String> {
-        use std::sync::atomic::{AtomicUsize, Ordering};
-        static N: AtomicUsize = AtomicUsize::new(0);
-        let path = std::env::temp_dir().join(format!(
-            "whitted-ply-unit-{}-{}.ply",
-            std::process::id(),
-            N.fetch_add(1, Ordering::Relaxed)
-        ));
-        std::fs::write(&path, bytes).unwrap();
-        let parsed = parse(&path, bytes).map_err(|e| e.to_string());
-        let loaded = load(&path).map_err(|e| e.to_string());
-        std::fs::remove_file(&path).unwrap();
+        let file = crate::scene::temp_file::TempFile::new("ply-unit", "ply", bytes);
+        let parsed = parse(file.path(), bytes).map_err(|e| e.to_string());
+        let loaded = load(file.path()).map_err(|e| e.to_string());
+        drop(file);
         match (&parsed, &loaded) {
             (Ok(a), Ok(b)) => {
                 assert_eq!(a.positions_padded(), b.positions_padded());
