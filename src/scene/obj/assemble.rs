@@ -5,7 +5,7 @@
 
 use super::super::triangulate::triangulate;
 use super::number::{resolve, MISSING};
-use super::parse::{Chunk, Corner, Marker};
+use super::parse::{Attr, Chunk, Corner, Marker, Triangles};
 use super::{ObjData, ObjModel};
 use glam::Vec3;
 use rayon::prelude::*;
@@ -41,16 +41,14 @@ struct Counts {
     n: usize,
 }
 
-/// Joins the chunks' arrays into one, copying in parallel.
-fn concat(parts: Vec<Vec<f32>>, extra: usize) -> Vec<f32> {
-    let total: usize = parts.iter().map(Vec::len).sum();
-    if parts.len() == 1 && extra == 0 {
-        return parts.into_iter().next().unwrap_or_default();
-    }
-    let mut out = vec![0f32; total + extra];
+/// Joins the chunks' arrays into one, copying in parallel, with room for `spare` more.
+fn concat<T: Copy + Default + Send + Sync>(parts: &[&[T]], spare: usize) -> Vec<T> {
+    let total: usize = parts.iter().map(|p| p.len()).sum();
+    let mut out = Vec::with_capacity(total + spare);
+    out.resize(total, T::default());
     let mut slices = Vec::with_capacity(parts.len());
     let mut rest = &mut out[..];
-    for p in &parts {
+    for p in parts {
         let (head, tail) = rest.split_at_mut(p.len());
         slices.push(head);
         rest = tail;
@@ -60,6 +58,14 @@ fn concat(parts: Vec<Vec<f32>>, extra: usize) -> Vec<f32> {
         .zip(parts.par_iter())
         .for_each(|(dst, src)| dst.copy_from_slice(src));
     out
+}
+
+/// [`concat`] of owned parts, freeing them (a single part is taken as it is when it has the room).
+fn join<T: Copy + Default + Send + Sync>(parts: Vec<Vec<T>>, spare: usize) -> Vec<T> {
+    if parts.len() == 1 && parts[0].capacity() - parts[0].len() >= spare {
+        return parts.into_iter().next().unwrap_or_default();
+    }
+    concat(&parts.iter().map(Vec::as_slice).collect::<Vec<_>>(), spare)
 }
 
 /// The models of a file parsed as `chunks` (in file order).
@@ -177,9 +183,10 @@ pub fn assemble(chunks: Vec<Chunk>) -> Result<ObjData, Problem> {
         parts.2.push(c.nrm);
         faces.push((c.tris, c.polys, c.poly_corners));
     }
+    // (A float of room after the positions, for the mesh's padding when they are moved.)
     let (pos, (uv, nrm)) = rayon::join(
-        || concat(parts.0, 0),
-        || rayon::join(|| concat(parts.1, 0), || concat(parts.2, 0)),
+        || join(parts.0, 1),
+        || rayon::join(|| join(parts.1, 0), || join(parts.2, 0)),
     );
     let all = Elements {
         pos: &pos,
@@ -189,11 +196,35 @@ pub fn assemble(chunks: Vec<Chunk>) -> Result<ObjData, Problem> {
         bases: &bases,
         faces: &faces,
     };
-    let exported: Vec<(ObjModel, Option<String>)> = plans
-        .into_par_iter()
-        .map(|p| export(p, &all))
-        .collect::<Option<_>>()
-        .ok_or(Problem::IndexOutOfRange)?;
+    let whole = match plans.as_slice() {
+        [plan] => whole_file_indices(plan, &all)?,
+        _ => None,
+    };
+    let exported: Vec<(ObjModel, Option<String>)> = match whole {
+        Some(w) => {
+            let plan = plans.pop().expect("one plan");
+            let keep = |mut a: Vec<f32>, yes: bool, len: usize| {
+                a.truncate(if yes { len } else { 0 });
+                a
+            };
+            vec![(
+                ObjModel {
+                    name: plan.name,
+                    material: plan.material,
+                    positions: pos,
+                    normals: keep(nrm, w.normals, 3 * total.v),
+                    uvs: keep(uv, w.uvs, 2 * total.v),
+                    indices: w.indices,
+                },
+                None,
+            )]
+        }
+        None => plans
+            .into_par_iter()
+            .map(|p| export(p, &all))
+            .collect::<Option<_>>()
+            .ok_or(Problem::IndexOutOfRange)?,
+    };
     let mut models = Vec::with_capacity(exported.len());
     for (m, w) in exported {
         warnings.extend(w);
@@ -206,7 +237,7 @@ pub fn assemble(chunks: Vec<Chunk>) -> Result<ObjData, Problem> {
     })
 }
 
-type Faces = (Vec<[Corner; 3]>, Vec<super::parse::Poly>, Vec<Corner>);
+type Faces = (Triangles, Vec<super::parse::Poly>, Vec<Corner>);
 
 struct Elements<'a> {
     pos: &'a [f32],
@@ -257,11 +288,11 @@ impl Elements<'_> {
         let base = self.bases[s.chunk];
         let (tris, polys, corners) = &self.faces[s.chunk];
         let triangles = |range: Range<usize>, f: &mut F| -> Option<()> {
-            for t in &tris[range] {
+            for k in range {
                 f([
-                    self.resolve(t[0], base)?,
-                    self.resolve(t[1], base)?,
-                    self.resolve(t[2], base)?,
+                    self.resolve(tris.corner(3 * k), base)?,
+                    self.resolve(tris.corner(3 * k + 1), base)?,
+                    self.resolve(tris.corner(3 * k + 2), base)?,
                 ]);
             }
             Some(())
@@ -388,6 +419,73 @@ impl Stats {
             aligned: self.aligned && o.aligned,
         }
     }
+}
+
+/// The whole file's single model, when its vertices are the file's positions as they are:
+/// every triangle's corners written with absolute indices, texture and normal indices absent
+/// or equal to the position's (the same for every corner), and every position used (most
+/// generated and scanned meshes). Then the indices are the file's and the element arrays are
+/// taken as they are, with no pass per corner but the checks. `None`: the general path.
+struct Whole {
+    indices: Vec<u32>,
+    uvs: bool,
+    normals: bool,
+}
+
+fn whole_file_indices(plan: &Plan, all: &Elements) -> Result<Option<Whole>, Problem> {
+    use std::sync::atomic::{AtomicBool, Ordering::Relaxed};
+    let segments: Vec<(&Triangles, Range<usize>)> = plan
+        .segments
+        .iter()
+        .filter(|s| !s.tris.is_empty() || !s.polys.is_empty())
+        .map(|s| (&all.faces[s.chunk].0, s.tris.clone()))
+        .collect();
+    let plain = |a: &Attr| matches!(a, Attr::Missing | Attr::Same);
+    let fast = plan.segments.iter().all(|s| s.polys.is_empty())
+        && segments.iter().all(|(t, _)| !t.relative && plain(&t.t) && plain(&t.n));
+    let Some((first, _)) = segments.first() else {
+        return Ok(None);
+    };
+    let (t, n) = (&first.t, &first.n);
+    if !fast || segments.iter().any(|(s, _)| s.t != *t || s.n != *n) {
+        return Ok(None);
+    }
+    let (uvs, normals) = (*t == Attr::Same, *n == Attr::Same);
+    let total = all.total;
+    // Every index must name an element: a position, and its texture coordinate and normal.
+    let mut limit = total.v;
+    if uvs {
+        limit = limit.min(total.t);
+    }
+    if normals {
+        limit = limit.min(total.n);
+    }
+    let used: Vec<AtomicBool> = (0..total.v).into_par_iter().map(|_| AtomicBool::new(false)).collect();
+    let in_range = segments.par_iter().all(|(tris, range)| {
+        tris.v[3 * range.start..3 * range.end].iter().all(|&v| {
+            let ok = (v as usize) < limit;
+            if ok {
+                used[v as usize].store(true, Relaxed);
+            }
+            ok
+        })
+    });
+    if !in_range {
+        return Err(Problem::IndexOutOfRange);
+    }
+    if !used.par_iter().all(|u| u.load(Relaxed)) {
+        return Ok(None);
+    }
+    drop(used);
+    let parts: Vec<&[u32]> = segments
+        .iter()
+        .map(|(tris, range)| &tris.v[3 * range.start..3 * range.end])
+        .collect();
+    Ok(Some(Whole {
+        indices: concat(&parts, 0),
+        uvs,
+        normals,
+    }))
 }
 
 /// One model's single-indexed arrays, and a warning if some of its faces lacked normals.

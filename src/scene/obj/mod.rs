@@ -494,4 +494,45 @@ mod tests {
         }
         std::fs::remove_dir_all(dir).unwrap();
     }
+
+    /// Files whose corners repeat the position index take the whole-file path (the file's
+    /// arrays as they are); with one unused vertex more they take the general one. Both must
+    /// give the same model, split into pieces anywhere.
+    #[test]
+    fn the_whole_file_path_gives_the_general_paths_model() {
+        let dir = std::env::temp_dir().join(format!("whitted-whole-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut body = String::new();
+        for k in 0..6 {
+            body += &format!("v {k} {} 0\nvn 0 0 1\nvt 0.{k} 0.5\n", k * k);
+        }
+        body += "vn 1 0 0\nvt 1 1\n"; // one more normal and texture coordinate than positions
+        for form in ["{}", "{}//{}", "{}/{}/{}", "{}/{}"] {
+            let corner = |i: usize| form.replace("{}", &i.to_string());
+            let mut faces = String::new();
+            for t in [[1, 2, 3], [2, 4, 3], [4, 5, 6], [6, 5, 1]] {
+                faces += &format!("f {} {} {}\n", corner(t[0]), corner(t[1]), corner(t[2]));
+            }
+            let read = |text: &str, piece: u64| {
+                let path = dir.join("w.obj");
+                std::fs::write(&path, text).unwrap();
+                match assemble::assemble(read_chunks(&path, piece).unwrap()) {
+                    Ok(d) => d.models,
+                    Err(_) => panic!("{form}: does not parse"),
+                }
+            };
+            let whole = format!("{body}{faces}");
+            let general = read(&format!("{whole}v 9 9 9\n"), 1 << 20);
+            assert_eq!(general.len(), 1);
+            assert_eq!(general[0].positions.len(), 18, "{form}");
+            assert_eq!(
+                general[0].normals.is_empty(),
+                !form.contains("//") && form.matches('/').count() < 2
+            );
+            for piece in 1..whole.len() as u64 + 2 {
+                assert_eq!(read(&whole, piece), general, "{form}, pieces of {piece} bytes");
+            }
+        }
+        std::fs::remove_dir_all(dir).unwrap();
+    }
 }

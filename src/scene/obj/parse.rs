@@ -2,7 +2,7 @@
 //! changes. Chunks are parsed in parallel and merged in file order by `assemble`; relative
 //! indices stay relative to the chunk until then (see `number::RELATIVE`).
 
-use super::number::{float_at, index_at, MISSING};
+use super::number::{float_at, index_at, MISSING, RELATIVE};
 
 /// A face corner: stored position, texture-coordinate and normal indices (`MISSING` if absent).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -48,13 +48,98 @@ pub struct Skipped {
     pub first_line: usize,
 }
 
+/// The texture or normal indices of a chunk's triangle corners, stored only when they say
+/// something the position indices do not: most files give every corner the same form, and
+/// many (generated and scanned meshes) give a position, its texture coordinate and its normal
+/// the same number. A third of the memory the parse writes for such files.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum Attr {
+    /// No corner so far has this attribute.
+    #[default]
+    Missing,
+    /// Every corner's index equals its position index (both absolute).
+    Same,
+    /// Each corner's own (`MISSING` where a corner has none).
+    Own(Vec<u32>),
+}
+
+impl Attr {
+    /// Adds a triangle's three indices `a`, whose position indices are `v`, after the chunk's
+    /// earlier position indices `before`.
+    #[inline(always)]
+    fn push(&mut self, a: [u32; 3], v: [u32; 3], before: &[u32]) {
+        let same = a == v && (v[0] | v[1] | v[2]) & RELATIVE == 0;
+        match self {
+            Attr::Missing if a == [MISSING; 3] => {}
+            Attr::Missing if same && before.is_empty() => *self = Attr::Same,
+            Attr::Same if same => {}
+            Attr::Own(own) => own.extend_from_slice(&a),
+            _ => {
+                let mut own = match self {
+                    Attr::Same => before.to_vec(),
+                    _ => vec![MISSING; before.len()],
+                };
+                own.extend_from_slice(&a);
+                *self = Attr::Own(own);
+            }
+        }
+    }
+
+    /// The index of corner `k` (of the chunk's triangles), whose position index is `v`.
+    #[inline(always)]
+    pub fn get(&self, k: usize, v: u32) -> u32 {
+        match self {
+            Attr::Missing => MISSING,
+            Attr::Same => v,
+            Attr::Own(own) => own[k],
+        }
+    }
+}
+
+/// A chunk's triangles: position indices, three per triangle, and the corners' other indices.
+#[derive(Default)]
+pub struct Triangles {
+    pub v: Vec<u32>,
+    pub t: Attr,
+    pub n: Attr,
+    /// Whether some position index is relative (negative in the file).
+    pub relative: bool,
+}
+
+impl Triangles {
+    /// How many.
+    pub fn len(&self) -> usize {
+        self.v.len() / 3
+    }
+
+    /// Corner `k`.
+    #[inline(always)]
+    pub fn corner(&self, k: usize) -> Corner {
+        let v = self.v[k];
+        Corner {
+            v,
+            t: self.t.get(k, v),
+            n: self.n.get(k, v),
+        }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, tri: [Corner; 3]) {
+        let v = tri.map(|c| c.v);
+        self.relative |= (v[0] | v[1] | v[2]) & RELATIVE != 0;
+        self.t.push(tri.map(|c| c.t), v, &self.v);
+        self.n.push(tri.map(|c| c.n), v, &self.v);
+        self.v.extend_from_slice(&v);
+    }
+}
+
 /// What a chunk holds. Line numbers are the chunk's own (1-based).
 #[derive(Default)]
 pub struct Chunk {
     pub pos: Vec<f32>,
     pub uv: Vec<f32>,
     pub nrm: Vec<f32>,
-    pub tris: Vec<[Corner; 3]>,
+    pub tris: Triangles,
     pub polys: Vec<Poly>,
     pub poly_corners: Vec<Corner>,
     pub marks: Vec<Mark>,
@@ -72,6 +157,12 @@ pub struct Chunk {
 #[inline(always)]
 pub fn is_space(b: u8) -> bool {
     b == b' ' || (b'\t'..=b'\r').contains(&b)
+}
+
+/// Whitespace within a line (not its end).
+#[inline(always)]
+fn is_blank(b: u8) -> bool {
+    is_space(b) && b != b'\n'
 }
 
 /// The next whitespace-separated word of `s`, advancing `s` past it.
@@ -155,6 +246,32 @@ impl Chunk {
         Ok(out)
     }
 
+    /// Up to `N` numbers from `s[*i]` to the line's end (any more are ignored, as
+    /// [`Chunk::floats`] ignores them), and `*i` past the line; `None` (`*i` unchanged) when
+    /// fewer than `need` are there or one is not a number: the general path reads the line.
+    #[inline(always)]
+    fn floats_at<const N: usize>(s: &[u8], i: &mut usize, need: usize) -> Option<[f32; N]> {
+        let mut j = *i;
+        let mut out = [0f32; N];
+        for (k, x) in out.iter_mut().enumerate() {
+            while j < s.len() && is_blank(s[j]) {
+                j += 1;
+            }
+            if j == s.len() || s[j] == b'\n' {
+                if k < need {
+                    return None;
+                }
+                break;
+            }
+            *x = float_at(s, &mut j)?;
+        }
+        *i = match s.get(j) {
+            Some(b'\n') => j + 1,
+            _ => memchr::memchr(b'\n', &s[j..]).map_or(s.len(), |e| j + e + 1),
+        };
+        Some(out)
+    }
+
     /// The corner at `s[*i]` (`v`, `v/t`, `v//n` or `v/t/n`), advancing `*i` past it.
     #[inline(always)]
     fn corner_at(&self, s: &[u8], i: &mut usize) -> Result<Corner, String> {
@@ -182,19 +299,20 @@ impl Chunk {
         Ok(Corner { v, t, n })
     }
 
-    fn face(&mut self, rest: &[u8], line: usize) -> Result<(), String> {
+    /// A face's corners from `s[*i]` to the line's end (or the text's), leaving `*i` there.
+    #[inline(always)]
+    fn face_at(&mut self, s: &[u8], i: &mut usize, line: usize) -> Result<(), String> {
         // Triangles (most faces) straight into the array; polygons through the scratch list.
         let mut tri = [Corner { v: 0, t: 0, n: 0 }; 3];
         let mut k = 0;
-        let mut i = 0;
         loop {
-            while i < rest.len() && is_space(rest[i]) {
-                i += 1;
+            while *i < s.len() && is_blank(s[*i]) {
+                *i += 1;
             }
-            if i == rest.len() {
+            if *i == s.len() || s[*i] == b'\n' {
                 break;
             }
-            let c = self.corner_at(rest, &mut i)?;
+            let c = self.corner_at(s, i)?;
             if k < 3 {
                 tri[k] = c;
             } else {
@@ -241,7 +359,7 @@ impl Chunk {
         // The common statements, written at the line's start, without splitting off a word.
         let space_at = |i: usize| line.get(i).is_some_and(|&b| is_space(b));
         match line.first() {
-            Some(b'f') if space_at(1) => return self.face(&line[2..], number),
+            Some(b'f') if space_at(1) => return self.face_at(&line[2..], &mut 0, number),
             Some(b'v') if space_at(1) => {
                 let p: [f32; 3] = Self::floats(&line[2..], 3, "v")?;
                 self.pos.extend_from_slice(&p);
@@ -267,7 +385,7 @@ impl Chunk {
                 let n: [f32; 3] = Self::floats(rest, 3, "vn")?;
                 self.nrm.extend_from_slice(&n);
             }
-            b"f" => self.face(rest, number)?,
+            b"f" => self.face_at(rest, &mut 0, number)?,
             b"s" => {}
             b"o" | b"g" => {
                 let name = text(rest);
@@ -286,6 +404,53 @@ impl Chunk {
     }
 }
 
+impl Chunk {
+    /// The statement at `s[*at]`, a line of text without continuations, leaving `*at` past its
+    /// end. `v`, `vn`, `vt` and `f` lines are read in place; others (and any line those
+    /// readers refuse, to report it) go through [`Chunk::statement`].
+    #[inline(always)]
+    fn plain_statement(&mut self, s: &[u8], at: &mut usize, number: usize) -> Result<(), String> {
+        let b = |k: usize| s.get(*at + k).copied().unwrap_or(b'\n');
+        match (b(0), b(1)) {
+            (b'v', b1) if is_blank(b1) => {
+                let mut i = *at + 2;
+                if let Some(p) = Self::floats_at::<3>(s, &mut i, 3) {
+                    self.pos.extend_from_slice(&p);
+                    *at = i;
+                    return Ok(());
+                }
+            }
+            (b'v', b'n') if is_blank(b(2)) => {
+                let mut i = *at + 3;
+                if let Some(n) = Self::floats_at::<3>(s, &mut i, 3) {
+                    self.nrm.extend_from_slice(&n);
+                    *at = i;
+                    return Ok(());
+                }
+            }
+            (b'v', b't') if is_blank(b(2)) => {
+                let mut i = *at + 3;
+                if let Some(t) = Self::floats_at::<2>(s, &mut i, 1) {
+                    self.uv.extend_from_slice(&t);
+                    *at = i;
+                    return Ok(());
+                }
+            }
+            (b'f', b1) if is_blank(b1) => {
+                let mut i = *at + 2;
+                self.face_at(s, &mut i, number)?;
+                *at = i + 1;
+                return Ok(());
+            }
+            _ => {}
+        }
+        let end = memchr::memchr(b'\n', &s[*at..]).map_or(s.len(), |e| *at + e);
+        let line = strip_cr(&s[*at..end]);
+        *at = end + 1;
+        self.statement(line, number)
+    }
+}
+
 fn strip_cr(line: &[u8]) -> &[u8] {
     line.strip_suffix(b"\r").unwrap_or(line)
 }
@@ -294,7 +459,7 @@ fn strip_cr(line: &[u8]) -> &[u8] {
 pub fn parse_chunk(text: &[u8]) -> Chunk {
     let mut c = Chunk::default();
     // Rough sizes for a typical mesh file (a face line is ~20-80 bytes), to grow less.
-    c.tris.reserve(text.len() / 48);
+    c.tris.v.reserve(text.len() / 16);
     c.pos.reserve(text.len() / 24);
     let mut at = 0;
     let mut line_no = 0;
@@ -306,6 +471,20 @@ pub fn parse_chunk(text: &[u8]) -> Chunk {
         *at = end + 1;
         line
     };
+    if memchr::memchr(b'\\', text).is_none() {
+        // No continuations: the common statements are read straight from the text, each
+        // number parser stopping at the line's end, without finding the end first.
+        while at < text.len() {
+            if let Err(e) = c.plain_statement(text, &mut at, line_no + 1) {
+                c.error = Some((line_no + 1, e));
+                line_no += 1;
+                break;
+            }
+            line_no += 1;
+        }
+        c.lines = line_no;
+        return c;
+    }
     while at < text.len() {
         let mut line = next_line(&mut at, &mut line_no);
         let first = line_no;
@@ -345,14 +524,33 @@ mod tests {
         assert!(c.error.is_none(), "{:?}", c.error);
         assert_eq!(c.pos, [1.0, 2.0, 3.0]);
         assert_eq!(c.tris.len(), 1);
+        assert_eq!(c.tris.t, Attr::Missing);
         assert_eq!(c.lines, 4);
+    }
+
+    #[test]
+    fn corner_indices_are_stored_only_where_they_differ() {
+        let c = parse_chunk(b"f 1//1 2//2 3//3\nf 4//4 5//5 6//6\n");
+        assert_eq!((&c.tris.t, &c.tris.n), (&Attr::Missing, &Attr::Same));
+        // A corner that differs stores every corner's own from then on, earlier ones included.
+        let c = parse_chunk(b"f 1//1 2//2 3//3\nf 4//4 5//9 6//6\nf 1 2 3\n");
+        assert_eq!(c.tris.n, Attr::Own(vec![0, 1, 2, 3, 8, 5, MISSING, MISSING, MISSING]));
+        let c = parse_chunk(b"f 1 2 3\nf 1/1 2/2 3/3\n");
+        assert_eq!(c.tris.t, Attr::Own(vec![MISSING, MISSING, MISSING, 0, 1, 2]));
+        // Relative indices are never "the same": they resolve against different counts.
+        let c = parse_chunk(b"v 0 0 0\nvn 0 0 1\nf -1//-1 -1//-1 -1//-1\n");
+        assert!(c.tris.relative);
+        assert!(matches!(c.tris.n, Attr::Own(_)));
+        for k in 0..3 {
+            assert_eq!(c.tris.corner(k).n, c.tris.n.get(k, 0));
+        }
     }
 
     #[test]
     fn corner_forms_and_errors() {
         let c = parse_chunk(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2//1 -1/1\n");
         assert!(c.error.is_none());
-        let [a, b, d] = c.tris[0];
+        let [a, b, d] = [0, 1, 2].map(|k| c.tris.corner(k));
         assert_eq!((a.v, a.t, a.n), (0, 0, 0));
         assert_eq!((b.t, b.n), (MISSING, 0));
         assert_eq!(d.n, MISSING);
