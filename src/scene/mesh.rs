@@ -68,19 +68,26 @@ impl Mesh {
             uvs: Vec::new(),
             indices,
         };
-        // One parallel pass: every index in range (else `OUT`), and which triangles have area.
+        // One parallel pass, in blocks: every index in range (else `OUT`), and which triangles
+        // have area.
         const OUT: u8 = 2;
-        let status: Vec<u8> = mesh
-            .indices
-            .par_chunks_exact(3)
-            .map(|t| {
-                if t.iter().any(|&i| i as u64 >= n) {
-                    OUT
-                } else {
-                    u8::from(mesh.is_proper_tri([t[0], t[1], t[2]]))
+        const BLOCK: usize = 4096;
+        let mut status = vec![0u8; mesh.indices.len() / 3];
+        status
+            .par_chunks_mut(BLOCK)
+            .zip(mesh.indices.par_chunks(3 * BLOCK))
+            .for_each(|(status, tris)| {
+                let p = &mesh.positions;
+                for (s, t) in status.iter_mut().zip(tris.chunks_exact(3)) {
+                    let (a, b, c) = (t[0] as usize, t[1] as usize, t[2] as usize);
+                    *s = if a.max(b).max(c) as u64 >= n {
+                        OUT
+                    } else {
+                        let v = |i: usize| Vec3::new(p[3 * i], p[3 * i + 1], p[3 * i + 2]);
+                        u8::from(has_area(v(a), v(b), v(c)))
+                    };
                 }
-            })
-            .collect();
+            });
         if let Some(t) = memchr::memchr(OUT, &status) {
             let bad = mesh.tri(t as u32).into_iter().find(|&i| i as u64 >= n).unwrap_or(0);
             return Err(format!(
@@ -113,12 +120,6 @@ impl Mesh {
             mesh.normals = Vec::new();
         }
         Ok((mesh, before - kept))
-    }
-
-    #[inline]
-    fn is_proper_tri(&self, [a, b, c]: [u32; 3]) -> bool {
-        let [a, b, c] = [a, b, c].map(|i| self.vertex(i));
-        has_area(a, b, c)
     }
 
     /// A mesh from arrays already known to be what [`Mesh::new`] checks: every position finite,

@@ -206,6 +206,15 @@ mod tests {
             let mid = (f32::from_bits(0x3f80_0000 + m) as f64 + f32::from_bits(0x3f80_0001 + m) as f64) / 2.0;
             cases.push(format!("{mid:.15}"));
         }
+        // Decimals of fifteen digits (the fast path's most) next to f32 midpoints, where any
+        // shortcut in the quotient (a product with a rounded reciprocal, say) rounds wrongly.
+        for _ in 0..200_000 {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let f = f32::from_bits(0x3a80_0000 + ((x >> 33) as u32 % 0x0e00_0000));
+            let mid = (f as f64 + f32::from_bits(f.to_bits() + 1) as f64) / 2.0;
+            let int_digits = (mid.abs().log10().floor() as i32 + 1).max(1);
+            cases.push(format!("{mid:.*}", (15 - int_digits).max(0) as usize));
+        }
         for c in cases {
             let want = c.parse::<f32>().ok().map(f32::to_bits);
             assert_eq!(float(c.as_bytes()).map(f32::to_bits), want, "{c}");
