@@ -109,6 +109,26 @@ fn the_whole_grammar_parses_as_tobj_reads_it() {
             "groups.obj",
             format!("{quad}o a\nf 1 2 3\ng b c\nf 1 3 4\ng\nf 2 3 4\n"),
         ),
+        // One texture coordinate per position (not of its number), in one model and in two,
+        // every position used or not; and a seam (a position with two).
+        (
+            "per_position.obj",
+            format!("{quad}{uvs}vn 0 0 1\nf 1/4/1 2/3/1 3/2/1\nf 1/4/1 3/2/1 4/1/1\n"),
+        ),
+        (
+            "per_position_unused.obj",
+            format!("{quad}{uvs}v 7 7 7\nf 1/4 2/3 3/2\nf 1/4 3/2 4/1\n"),
+        ),
+        (
+            "per_position_models.obj",
+            format!("{quad}{uvs}o a\nf 1/4 2/3 3/2\no b\nf 1/4 3/2 4/1\n"),
+        ),
+        ("seam.obj", format!("{quad}{uvs}f 1/4 2/3 3/2\nf 1/1 3/2 4/1\n")),
+        (
+            "seam_models.obj",
+            format!("{quad}{uvs}o a\nf 1/4 2/3 3/2\nf 1/1 3/2 4/1\no b\nf 2/1 3/3 4/1\n"),
+        ),
+        ("aligned.obj", format!("{quad}{uvs}f 1/1 2/2 3/3\nf 1/1 3/3 4/4\n")),
     ] {
         let p = write(name, &text);
         same_as_tobj(&p).unwrap_or_else(|e| panic!("{name}: {e}"));

@@ -4,7 +4,7 @@
 //! in first-use order of their (position, texture, normal) triples, in parallel over models.
 
 use super::super::triangulate::triangulate;
-use super::number::{resolve, MISSING};
+use super::number::{resolve, MISSING, RELATIVE};
 use super::parse::{Attr, Chunk, Corner, Marker, Triangles};
 use super::{ObjData, ObjModel};
 use glam::Vec3;
@@ -203,17 +203,22 @@ pub fn assemble(chunks: Vec<Chunk>) -> Result<ObjData, Problem> {
     let exported: Vec<(ObjModel, Option<String>)> = match whole {
         Some(w) => {
             let plan = plans.pop().expect("one plan");
-            let keep = |mut a: Vec<f32>, yes: bool, len: usize| {
-                a.truncate(if yes { len } else { 0 });
-                a
+            let take = |mut a: Vec<f32>, how: Take, width: usize| match how {
+                Take::Not => Vec::new(),
+                Take::AsItIs => {
+                    a.truncate(width * total.v);
+                    a
+                }
+                Take::Gather(numbers) => gather(&a, &numbers, width, false),
             };
+            let (normals, uvs) = rayon::join(|| take(nrm, w.normals, 3), || take(uv, w.uvs, 2));
             vec![(
                 ObjModel {
                     name: plan.name,
                     material: plan.material,
                     positions: pos,
-                    normals: keep(nrm, w.normals, 3 * total.v),
-                    uvs: keep(uv, w.uvs, 2 * total.v),
+                    normals,
+                    uvs,
                     indices: w.indices,
                 },
                 None,
@@ -422,69 +427,115 @@ impl Stats {
 }
 
 /// The whole file's single model, when its vertices are the file's positions as they are:
-/// every triangle's corners written with absolute indices, texture and normal indices absent
-/// or equal to the position's (the same for every corner), and every position used (most
-/// generated and scanned meshes). Then the indices are the file's and the element arrays are
-/// taken as they are, with no pass per corner but the checks. `None`: the general path.
+/// every triangle's corners written with absolute indices, each position used and with one
+/// texture coordinate and one normal (or none, the same for every corner). Most generated and
+/// scanned meshes are written this way. Then the indices are the file's, the positions are
+/// taken as they are, and so are the texture coordinates and normals where each corner repeats
+/// its position's number; where not, they are gathered by the numbers recorded per position.
+/// `None`: the general path.
 struct Whole {
     indices: Vec<u32>,
-    uvs: bool,
-    normals: bool,
+    uvs: Take,
+    normals: Take,
+}
+
+/// How the whole-file model gets an attribute.
+enum Take {
+    /// It has none.
+    Not,
+    /// The file's array, as far as the positions go.
+    AsItIs,
+    /// The file's elements of these numbers, one per position.
+    Gather(Vec<u32>),
 }
 
 fn whole_file_indices(plan: &Plan, all: &Elements) -> Result<Option<Whole>, Problem> {
-    use std::sync::atomic::{AtomicBool, Ordering::Relaxed};
+    use std::sync::atomic::{AtomicBool, AtomicU32, Ordering::Relaxed};
     let segments: Vec<(&Triangles, Range<usize>)> = plan
         .segments
         .iter()
         .filter(|s| !s.tris.is_empty() || !s.polys.is_empty())
         .map(|s| (&all.faces[s.chunk].0, s.tris.clone()))
         .collect();
-    let plain = |a: &Attr| matches!(a, Attr::Missing | Attr::Same);
-    let fast = plan.segments.iter().all(|s| s.polys.is_empty())
-        && segments.iter().all(|(t, _)| !t.relative && plain(&t.t) && plain(&t.n));
-    let Some((first, _)) = segments.first() else {
+    if segments.is_empty()
+        || plan.segments.iter().any(|s| !s.polys.is_empty())
+        || segments.iter().any(|(t, _)| t.relative)
+    {
+        return Ok(None);
+    }
+    // Every corner has the attribute or none has; whether any chunk stores its own numbers.
+    let kind = |get: fn(&Triangles) -> &Attr| -> Option<(bool, bool)> {
+        let missing = segments.iter().filter(|(t, _)| *get(t) == Attr::Missing).count();
+        let own = segments.iter().any(|(t, _)| matches!(get(t), Attr::Own(_)));
+        match missing {
+            0 => Some((true, own)),
+            m if m == segments.len() => Some((false, false)),
+            _ => None,
+        }
+    };
+    let (Some((has_t, own_t)), Some((has_n, own_n))) = (kind(|t| &t.t), kind(|t| &t.n)) else {
         return Ok(None);
     };
-    let (t, n) = (&first.t, &first.n);
-    if !fast || segments.iter().any(|(s, _)| s.t != *t || s.n != *n) {
-        return Ok(None);
-    }
-    let (uvs, normals) = (*t == Attr::Same, *n == Attr::Same);
     let total = all.total;
-    // Every index must name an element: a position, and its texture coordinate and normal.
-    let mut limit = total.v;
-    if uvs {
-        limit = limit.min(total.t);
-    }
-    if normals {
-        limit = limit.min(total.n);
-    }
     let used: Vec<AtomicBool> = (0..total.v).into_par_iter().map(|_| AtomicBool::new(false)).collect();
-    let in_range = segments.par_iter().all(|(tris, range)| {
-        tris.v[3 * range.start..3 * range.end].iter().all(|&v| {
-            let ok = (v as usize) < limit;
-            if ok {
-                used[v as usize].store(true, Relaxed);
+    let map = |own: bool| own.then(|| (0..total.v).into_par_iter().map(|_| AtomicU32::new(MISSING)).collect());
+    let (tmap, nmap): (Option<Vec<AtomicU32>>, Option<Vec<AtomicU32>>) = (map(own_t), map(own_n));
+    let (out_of_range, general) = (AtomicBool::new(false), AtomicBool::new(false));
+    // Records that position `v` has element `e` of `count`; false when it already had another
+    // (or `e` is relative or missing: the general path resolves those).
+    let record = |m: &[AtomicU32], v: usize, e: u32, count: usize| {
+        if e & RELATIVE != 0 {
+            general.store(true, Relaxed);
+        } else if e as usize >= count {
+            out_of_range.store(true, Relaxed);
+        } else if m[v].load(Relaxed) != e {
+            if let Err(other) = m[v].compare_exchange(MISSING, e, Relaxed, Relaxed) {
+                if other != e {
+                    general.store(true, Relaxed);
+                }
             }
-            ok
-        })
+        }
+    };
+    segments.par_iter().for_each(|(tris, range)| {
+        for k in 3 * range.start..3 * range.end {
+            if k % 4096 == 0 && general.load(Relaxed) {
+                return;
+            }
+            let v = tris.v[k] as usize;
+            if v >= total.v {
+                out_of_range.store(true, Relaxed);
+                return;
+            }
+            used[v].store(true, Relaxed);
+            for (m, a, count) in [(&tmap, &tris.t, total.t), (&nmap, &tris.n, total.n)] {
+                match (m, a) {
+                    (Some(m), a) => record(m, v, a.get(k, v as u32), count),
+                    (None, Attr::Same) if v >= count => out_of_range.store(true, Relaxed),
+                    _ => {}
+                }
+            }
+        }
     });
-    if !in_range {
+    if out_of_range.load(Relaxed) {
         return Err(Problem::IndexOutOfRange);
     }
-    if !used.par_iter().all(|u| u.load(Relaxed)) {
+    if general.load(Relaxed) || !used.par_iter().all(|u| u.load(Relaxed)) {
         return Ok(None);
     }
     drop(used);
+    let take = |has: bool, map: Option<Vec<AtomicU32>>| match (has, map) {
+        (false, _) => Take::Not,
+        (true, None) => Take::AsItIs,
+        (true, Some(m)) => Take::Gather(m.into_par_iter().map(AtomicU32::into_inner).collect()),
+    };
     let parts: Vec<&[u32]> = segments
         .iter()
         .map(|(tris, range)| &tris.v[3 * range.start..3 * range.end])
         .collect();
     Ok(Some(Whole {
         indices: concat(&parts, 0),
-        uvs,
-        normals,
+        uvs: take(has_t, tmap),
+        normals: take(has_n, nmap),
     }))
 }
 
@@ -506,14 +557,18 @@ fn export(plan: Plan, all: &Elements) -> Option<(ObjModel, Option<String>)> {
             plan.name
         )
     });
-    // Aligned corners (each position has one texture coordinate and normal, as most
-    // generated and scanned meshes write them) need no dedupe: the model's vertices are the
-    // positions it uses, in file order, found and copied in parallel.
+    // When each position the model uses has one texture coordinate and one normal (as
+    // generated and scanned meshes write them), no dedupe is needed: the model's vertices are
+    // those positions, in file order, found and copied in parallel.
     let clean = (total.all_t || total.no_t) && (total.all_n || total.no_n);
-    let (positions, normals, uvs, indices) = if total.aligned && clean {
-        export_aligned(&plan, all, &stats, total)
+    let single = if clean {
+        export_per_position(&plan, all, &stats, total)
     } else {
-        export_deduped(&plan, all, total)?
+        None
+    };
+    let (positions, normals, uvs, indices) = match single {
+        Some(arrays) => arrays,
+        None => export_deduped(&plan, all, total)?,
     };
     Some((
         ObjModel {
@@ -546,18 +601,50 @@ fn gather(src: &[f32], used: &[u32], width: usize, pad: bool) -> Vec<f32> {
     out
 }
 
-fn export_aligned(plan: &Plan, all: &Elements, stats: &[Stats], total: Stats) -> Arrays {
-    use std::sync::atomic::{AtomicBool, Ordering::Relaxed};
+/// The model's arrays when each position it uses has a single texture coordinate and a single
+/// normal (or none), its vertices being those positions in file order; `None` when some
+/// position has two (seams: the general path dedupes the triples).
+fn export_per_position(plan: &Plan, all: &Elements, stats: &[Stats], total: Stats) -> Option<Arrays> {
+    use std::sync::atomic::{AtomicBool, AtomicU32, Ordering::Relaxed};
     let lo = total.lo;
     let range = (total.hi - lo) as usize + 1;
     let used: Vec<AtomicBool> = (0..range).into_par_iter().map(|_| AtomicBool::new(false)).collect();
+    // Each position's texture coordinate and normal, unless they are its own number.
+    let map = |present: bool| {
+        (present && !total.aligned).then(|| (0..range).into_par_iter().map(|_| AtomicU32::new(MISSING)).collect())
+    };
+    let (tmap, nmap): (Option<Vec<AtomicU32>>, Option<Vec<AtomicU32>>) = (map(total.all_t), map(total.all_n));
+    let two = AtomicBool::new(false);
+    let record = |m: &[AtomicU32], k: usize, value: u32| {
+        let one = m[k].load(Relaxed) == value
+            || match m[k].compare_exchange(MISSING, value, Relaxed, Relaxed) {
+                Ok(_) => true,
+                Err(other) => other == value,
+            };
+        if !one {
+            two.store(true, Relaxed);
+        }
+    };
     plan.segments.par_iter().for_each(|s| {
         let _ = all.for_each_triangle_in(s, &mut |t| {
+            if two.load(Relaxed) {
+                return;
+            }
             for c in t {
-                used[(c.v - lo) as usize].store(true, Relaxed);
+                let k = (c.v - lo) as usize;
+                used[k].store(true, Relaxed);
+                if let Some(m) = &tmap {
+                    record(m, k, c.t);
+                }
+                if let Some(m) = &nmap {
+                    record(m, k, c.n);
+                }
             }
         });
     });
+    if two.load(Relaxed) {
+        return None;
+    }
     let mut remap = vec![MISSING; range];
     let mut list = Vec::with_capacity(range);
     for (k, u) in used.iter().enumerate() {
@@ -584,20 +671,27 @@ fn export_aligned(plan: &Plan, all: &Elements, stats: &[Stats], total: Stats) ->
             }
         });
     });
+    // The elements of the listed positions: their own numbers, or the ones recorded.
+    let elements = |m: &Option<Vec<AtomicU32>>| -> Vec<u32> {
+        match m {
+            None => list.clone(),
+            Some(m) => list.par_iter().map(|&v| m[(v - lo) as usize].load(Relaxed)).collect(),
+        }
+    };
     let (positions, (normals, uvs)) = rayon::join(
         || gather(all.pos, &list, 3, true),
         || {
             rayon::join(
                 || {
                     if total.all_n {
-                        gather(all.nrm, &list, 3, false)
+                        gather(all.nrm, &elements(&nmap), 3, false)
                     } else {
                         Vec::new()
                     }
                 },
                 || {
                     if total.all_t {
-                        gather(all.uv, &list, 2, false)
+                        gather(all.uv, &elements(&tmap), 2, false)
                     } else {
                         Vec::new()
                     }
@@ -605,7 +699,7 @@ fn export_aligned(plan: &Plan, all: &Elements, stats: &[Stats], total: Stats) ->
             )
         },
     );
-    (positions, normals, uvs, indices)
+    Some((positions, normals, uvs, indices))
 }
 
 /// Vertices keyed by their (position, texture, normal) triples, in first-use order.

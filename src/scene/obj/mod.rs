@@ -495,9 +495,10 @@ mod tests {
         std::fs::remove_dir_all(dir).unwrap();
     }
 
-    /// Files whose corners repeat the position index take the whole-file path (the file's
-    /// arrays as they are); with one unused vertex more they take the general one. Both must
-    /// give the same model, split into pieces anywhere.
+    /// Files whose corners give each position one texture coordinate and normal take the
+    /// whole-file path (the file's arrays as they are, or gathered per position); with one
+    /// unused vertex more they take the per-model one. Both must give the same model, split
+    /// into pieces anywhere.
     #[test]
     fn the_whole_file_path_gives_the_general_paths_model() {
         let dir = std::env::temp_dir().join(format!("whitted-whole-{}", std::process::id()));
@@ -507,8 +508,9 @@ mod tests {
             body += &format!("v {k} {} 0\nvn 0 0 1\nvt 0.{k} 0.5\n", k * k);
         }
         body += "vn 1 0 0\nvt 1 1\n"; // one more normal and texture coordinate than positions
-        for form in ["{}", "{}//{}", "{}/{}/{}", "{}/{}"] {
-            let corner = |i: usize| form.replace("{}", &i.to_string());
+                                      // `m` is a texture coordinate of the position's own (not its number).
+        for form in ["{}", "{}//{}", "{}/{}/{}", "{}/{}", "{}/m/{}", "{}/m"] {
+            let corner = |i: usize| form.replace("{}", &i.to_string()).replace('m', &(8 - i).to_string());
             let mut faces = String::new();
             for t in [[1, 2, 3], [2, 4, 3], [4, 5, 6], [6, 5, 1]] {
                 faces += &format!("f {} {} {}\n", corner(t[0]), corner(t[1]), corner(t[2]));
