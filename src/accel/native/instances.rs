@@ -183,45 +183,47 @@ impl<'s> InstanceTree<'s> {
     /// go on as a packet of their own (ray by ray when the map turned their directions' signs
     /// apart).
     pub fn closest_packet(&self, p: &Packet, t_min: f32, t_max: &mut [f32; PACKET], best: &mut [Option<Hit>; PACKET]) {
-        self.top.walk_packet(p, t_min, t_max, |leaf, mut rays, t_max| {
-            let placed = self.placed(leaf);
-            let bottom = &self.bottoms[placed.prototype as usize];
-            // The entering rays, compacted: `local[i]` is ray `which[i]` in object space.
-            let mut local = [p.rays[0]; PACKET];
-            let mut which = [0; PACKET];
-            let mut local_t = [f32::INFINITY; PACKET];
-            let mut k = 0;
-            while rays != 0 {
-                let r = rays.trailing_zeros() as usize;
-                rays &= rays - 1;
-                (local[k], which[k], local_t[k]) = (object_ray(placed, &p.rays[r]), r, t_max[r]);
-                k += 1;
-            }
-            let mut local_best: [Option<Hit>; PACKET] = [None; PACKET];
-            let local = &local[..k];
-            if placed.masked {
-                closest_local(
-                    bottom,
-                    local,
-                    t_min,
-                    &mut local_t,
-                    &mut local_best,
-                    &self.solid(placed.object),
-                );
-            } else {
-                closest_local(bottom, local, t_min, &mut local_t, &mut local_best, &|_, _, _| true);
-            }
-            for i in 0..k {
-                if let Some(h) = local_best[i] {
-                    t_max[which[i]] = h.t;
-                    best[which[i]] = Some(Hit {
-                        geom_id: placed.object,
-                        ng: placed.normal_to_world.mul_vec3(h.ng),
-                        ..h
-                    });
+        // (The top level over the instances is walked by the packet to the end.)
+        self.top
+            .walk_packet(p, t_min, t_max, usize::MAX, |leaf, mut rays, t_max| {
+                let placed = self.placed(leaf);
+                let bottom = &self.bottoms[placed.prototype as usize];
+                // The entering rays, compacted: `local[i]` is ray `which[i]` in object space.
+                let mut local = [p.rays[0]; PACKET];
+                let mut which = [0; PACKET];
+                let mut local_t = [f32::INFINITY; PACKET];
+                let mut k = 0;
+                while rays != 0 {
+                    let r = rays.trailing_zeros() as usize;
+                    rays &= rays - 1;
+                    (local[k], which[k], local_t[k]) = (object_ray(placed, &p.rays[r]), r, t_max[r]);
+                    k += 1;
                 }
-            }
-        });
+                let mut local_best: [Option<Hit>; PACKET] = [None; PACKET];
+                let local = &local[..k];
+                if placed.masked {
+                    closest_local(
+                        bottom,
+                        local,
+                        t_min,
+                        &mut local_t,
+                        &mut local_best,
+                        &self.solid(placed.object),
+                    );
+                } else {
+                    closest_local(bottom, local, t_min, &mut local_t, &mut local_best, &|_, _, _| true);
+                }
+                for i in 0..k {
+                    if let Some(h) = local_best[i] {
+                        t_max[which[i]] = h.t;
+                        best[which[i]] = Some(Hit {
+                            geom_id: placed.object,
+                            ng: placed.normal_to_world.mul_vec3(h.ng),
+                            ..h
+                        });
+                    }
+                }
+            });
     }
 
     /// Whether any instance is hit with `t` in `(t_min, t_max)`.

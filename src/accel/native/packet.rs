@@ -151,17 +151,22 @@ impl<L: bytemuck::Pod> WideBvh<L> {
     /// box first, skipping those every ray's closest hit so far is nearer than:
     /// `visit(leaf, rays, t_max)` tests a leaf for the rays in the mask `rays` (each of which
     /// entered its box by its own box test) and narrows their `t_max`.
+    /// Gives up (returns false, the rays' `t_max` as narrowed so far) after `budget` interior
+    /// nodes: the interval test of rays that diverge (a packet spanning many small triangles)
+    /// enters nodes that few of its rays enter, and single rays are faster from there.
     #[inline(always)]
     pub fn walk_packet<'a>(
         &'a self,
         p: &Packet,
         t_min: f32,
         t_max: &mut [f32; PACKET],
+        budget: usize,
         mut visit: impl FnMut(&'a L, u32, &mut [f32; PACKET]),
-    ) {
+    ) -> bool {
         if self.nodes.is_empty() {
-            return;
+            return true;
         }
+        let mut nodes_left = budget;
         let n = p.rays.len();
         let (nodes, leaves): (&[Node8], &'a [L]) = (&self.nodes, &self.leaves);
         let far_limits = |t_max: &[f32; PACKET]| {
@@ -182,6 +187,10 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                 t_far = widest(t_max);
                 continue;
             }
+            if nodes_left == 0 {
+                return false;
+            }
+            nodes_left -= 1;
             let node = &nodes[index as usize];
             let (dist, mut mask) = p.test(node, t_min, BoxRay::far_limit(t_far));
             // Leaves are filtered ray by ray now, nodes carry the packet on.
@@ -210,6 +219,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                 }
             }
         }
+        true
     }
 }
 
@@ -228,7 +238,7 @@ impl<L: Leaf> WideBvh<L> {
     ) {
         let mut prepared: [Option<L::RayData>; PACKET] = Default::default();
         let mut found: [Option<(&L, usize, f32, f32)>; PACKET] = [None; PACKET];
-        self.walk_packet(p, t_min, t_max, |leaf, mut rays, t_max| {
+        let complete = self.walk_packet(p, t_min, t_max, PACKET_NODE_BUDGET, |leaf, mut rays, t_max| {
             while rays != 0 {
                 let r = rays.trailing_zeros() as usize;
                 rays &= rays - 1;
@@ -251,5 +261,20 @@ impl<L: Leaf> WideBvh<L> {
                 best[r] = Some(leaf.hit(lane, &p.rays[r], t_max[r], u, v));
             }
         }
+        if !complete {
+            // Each ray on its own, below the closest hit the packet found it.
+            for (r, ray) in p.rays.iter().enumerate() {
+                if let Some(h) = self.closest_where(&BoxRay::new(ray), ray, t_min, t_max[r], accept) {
+                    (t_max[r], best[r]) = (h.t, Some(h));
+                }
+            }
+        }
     }
 }
+
+/// Interior nodes a packet visits before its rays go on one by one (see
+/// [`WideBvh::walk_packet`]). Measured with `whitted bench` (coherent over single-ray primary
+/// rays, native): at the inputs' own resolutions 16 lost up to a third of the packets' gain
+/// and 32 none against no limit; at 64x48, where eight neighbouring pixels span many
+/// triangles of the 10M mesh, no limit was 60x slower than single rays, 32 about 1.5x.
+pub const PACKET_NODE_BUDGET: usize = 32;

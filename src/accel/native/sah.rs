@@ -140,21 +140,89 @@ fn sah_partition<const BINS: usize>(
         }
     }
     let (_, axis, boundary) = best?;
-    // Branch-free Lomuto partition: every element is swapped with the first right-hand one,
-    // which is harmless when it belongs on the right too, and the boundary advances when it
-    // belongs on the left. (The side is a coin toss to the branch predictor.)
     let (lo, scale) = (ext.clo[axis], scale[axis]);
-    let mut store = 0;
-    for i in 0..refs.len() {
-        let r = refs[i];
-        let is_left = bin::<BINS>(r.centroid2()[axis], lo, scale) < boundary;
-        refs[i] = refs[store];
-        refs[store] = r;
-        store += is_left as usize;
-    }
+    let store = partition(refs, |r| bin::<BINS>(r.centroid2()[axis], lo, scale) < boundary);
     debug_assert_eq!(store, count[axis][..boundary].iter().sum::<u32>() as usize);
     let (l, r) = refs.split_at(store);
     Some((store, Extent::of_all(l), Extent::of_all(r)))
+}
+
+/// Reorders `refs` so that those `is_left` come first; how many they are. Large sets are
+/// partitioned on all threads: blocks of a fixed size (the result does not depend on the
+/// number of threads) each in place, then the right-hand references of the blocks that end up
+/// on the left swap places with the left-hand ones of the blocks on the right, run by run.
+fn partition(refs: &mut [PrimRef], is_left: impl Fn(&PrimRef) -> bool + Sync) -> usize {
+    const BLOCK: usize = PARALLEL_BINNING / 4;
+    if refs.len() < PARALLEL_BINNING {
+        return partition_block(refs, &is_left);
+    }
+    let lefts: Vec<usize> = refs
+        .par_chunks_mut(BLOCK)
+        .map(|b| partition_block(b, &is_left))
+        .collect();
+    let total: usize = lefts.iter().sum();
+    // Misplaced runs: right-hand references below `total`, left-hand ones from it on.
+    let (mut low_runs, mut high_runs) = (Vec::new(), Vec::new());
+    for (k, &l) in lefts.iter().enumerate() {
+        let (s, e) = (k * BLOCK, ((k + 1) * BLOCK).min(refs.len()));
+        let m = s + l;
+        if m < total {
+            low_runs.push((m, e.min(total)));
+        }
+        if m > total {
+            high_runs.push((s.max(total), m));
+        }
+    }
+    // Equal-length pieces of the two lists, paired in order, as disjoint slices.
+    let (low, high) = refs.split_at_mut(total);
+    let (mut low, mut high) = ((low, 0), (high, total));
+    let mut pairs = Vec::with_capacity(low_runs.len() + high_runs.len());
+    let (mut i, mut j) = (0, 0);
+    let (mut a, mut b) = (low_runs.first().copied(), high_runs.first().copied());
+    while let (Some((a0, a1)), Some((b0, b1))) = (a, b) {
+        let len = (a1 - a0).min(b1 - b0);
+        pairs.push((carve(&mut low, a0, len), carve(&mut high, b0, len)));
+        a = if a0 + len == a1 {
+            i += 1;
+            low_runs.get(i).copied()
+        } else {
+            Some((a0 + len, a1))
+        };
+        b = if b0 + len == b1 {
+            j += 1;
+            high_runs.get(j).copied()
+        } else {
+            Some((b0 + len, b1))
+        };
+    }
+    debug_assert!(a.is_none() && b.is_none(), "as many misplaced on each side");
+    pairs.into_par_iter().for_each(|(x, y)| x.swap_with_slice(y));
+    total
+}
+
+/// The piece `start..start + len` of `rest`, a slice beginning at `rest.1` that keeps what
+/// follows the piece.
+fn carve<'a>(rest: &mut (&'a mut [PrimRef], usize), start: usize, len: usize) -> &'a mut [PrimRef] {
+    let (_, tail) = std::mem::take(&mut rest.0).split_at_mut(start - rest.1);
+    let (piece, tail) = tail.split_at_mut(len);
+    *rest = (tail, start + len);
+    piece
+}
+
+/// [`partition`] on this thread: a branch-free Lomuto partition. Every element is swapped with
+/// the first right-hand one, which is harmless when it belongs on the right too, and the
+/// boundary advances when it belongs on the left. (The side is a coin toss to the branch
+/// predictor.)
+fn partition_block(refs: &mut [PrimRef], is_left: &impl Fn(&PrimRef) -> bool) -> usize {
+    let mut store = 0;
+    for i in 0..refs.len() {
+        let r = refs[i];
+        let left = is_left(&r);
+        refs[i] = refs[store];
+        refs[store] = r;
+        store += left as usize;
+    }
+    store
 }
 
 /// Per axis and bin: the bounds and number of the references whose centroids fall in it.
@@ -195,5 +263,46 @@ impl<const BINS: usize> Bins<BINS> {
             }
         }
         self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    /// The parallel partition puts exactly the left-hand references first, each once, for
+    /// sizes around its block size and for every share of left-hand ones.
+    #[test]
+    fn the_parallel_partition_keeps_every_reference_on_its_side() {
+        const BLOCK: usize = PARALLEL_BINNING / 4;
+        for (n, share) in [
+            (PARALLEL_BINNING, 0.5),
+            (PARALLEL_BINNING + 17, 0.03),
+            (3 * BLOCK + 5 + PARALLEL_BINNING, 0.97),
+            (PARALLEL_BINNING + 1, 0.0),
+            (PARALLEL_BINNING + 2, 1.0),
+            (1000, 0.4),
+        ] {
+            let mut x: u64 = n as u64;
+            let mut refs: Vec<PrimRef> = (0..n)
+                .map(|k| {
+                    x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    let c = (x >> 40) as f32 / (1u64 << 24) as f32;
+                    PrimRef::new(Vec3::splat(c), Vec3::splat(c), 0, k)
+                })
+                .collect();
+            let is_left = |r: &PrimRef| r.lo.x < share;
+            let want = refs.iter().filter(|r| is_left(r)).count();
+            let got = partition(&mut refs, is_left);
+            assert_eq!(got, want, "{n} references, {share} left");
+            assert!(refs[..got].iter().all(is_left) && !refs[got..].iter().any(is_left));
+            let mut ids: Vec<u32> = refs.iter().map(|r| r.id().1).collect();
+            ids.sort_unstable();
+            assert!(
+                ids.iter().enumerate().all(|(k, &i)| i as usize == k),
+                "each reference once"
+            );
+        }
     }
 }

@@ -254,6 +254,57 @@ fn packets_answer_as_single_rays() {
 }
 
 #[test]
+fn packets_over_their_node_budget_finish_ray_by_ray() {
+    let mut rng = Lcg(9);
+    let scene = soup(20000, 0, &mut rng);
+    let bvh = NativeAccel::build(&scene).unwrap();
+    let (mut over, mut within) = (0, 0);
+    for _ in 0..200 {
+        // Eight rays from one eye, fanned out from a narrow beam to a wide one.
+        let eye = rng.v(40.0);
+        let centre = (rng.v(2.0) - eye).normalize();
+        let (side, up) = centre.any_orthonormal_pair();
+        let spread = 0.3 * rng.f().powi(4);
+        let rays: Vec<Ray> = (0..packet::PACKET)
+            .map(|k| {
+                Ray::new(
+                    eye,
+                    centre + side * ((k as f32 - 3.5) * spread) + up * (rng.f() * spread),
+                )
+            })
+            .collect();
+        let Some(p) = packet::Packet::new(&rays) else {
+            continue;
+        };
+        // Walked with each ray's closest hit known (as a walk that found them first would be).
+        let mut t_max = [f32::INFINITY; packet::PACKET];
+        for (t, ray) in t_max.iter_mut().zip(&rays) {
+            if let Some(h) = bvh.intersect(ray, 0.0, f32::INFINITY) {
+                *t = h.t;
+            }
+        }
+        match bvh
+            .triangles
+            .walk_packet(&p, 0.0, &mut t_max, packet::PACKET_NODE_BUDGET, |_, _, _| {})
+        {
+            true => within += 1,
+            false => over += 1,
+        }
+        let mut got = Vec::new();
+        bvh.intersect_coherent(&rays, &mut got);
+        for (ray, got) in rays.iter().zip(&got) {
+            let want = bvh.intersect(ray, 0.0, f32::INFINITY);
+            let key = |h: &Option<Hit>| h.map(|h| (h.geom_id, h.prim_id, h.t.to_bits(), h.u.to_bits()));
+            assert_eq!(key(got), key(&want), "{ray:?}");
+        }
+    }
+    assert!(
+        over > 20 && within > 20,
+        "{over} packets over the budget, {within} within"
+    );
+}
+
+#[test]
 fn empty_scene_has_no_hits() {
     let scene = Scene::default();
     let bvh = NativeAccel::build(&scene).unwrap();
