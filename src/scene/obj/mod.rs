@@ -11,6 +11,7 @@ mod assemble;
 mod number;
 mod parse;
 mod reference;
+mod single_index;
 
 use super::file_read::read_at;
 use super::{AlphaMap, Image, Maps, Material, Mesh, TextureRef};
