@@ -375,6 +375,13 @@ fn bench_writes_the_documented_json_and_svg() {
                 "{b} {key}"
             );
         }
+        let f = &input["backends"][b.name()];
+        let (median, range) = (f["build_ms"].as_f64().unwrap(), &f["build_ms_range"]);
+        let (fastest, slowest) = (range[0].as_f64().unwrap(), range[1].as_f64().unwrap());
+        assert!(
+            fastest <= median && median <= slowest,
+            "{b} build {fastest} {median} {slowest}"
+        );
     }
     assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
 }

@@ -37,11 +37,16 @@ pub struct RaySets {
     pub shadow: Vec<(Ray, f32)>,
 }
 
+/// A backend's structure with its build times: the median, and the fastest and slowest.
+type Built<'a> = (Backend, Box<dyn Accel + 'a>, f64, (f64, f64));
+
 #[derive(Clone, Debug, Default, Serialize)]
 /// One backend's figures on one input.
 pub struct BackendFigures {
-    /// Build time, milliseconds.
+    /// Build time, milliseconds (the median of the repetitions).
     pub build_ms: f64,
+    /// The fastest and slowest of the repetitions' builds, milliseconds.
+    pub build_ms_range: (f64, f64),
     /// Closest-hit throughput of the primary rays, millions per second.
     pub primary_mrays: f64,
     /// Closest-hit throughput of the primary rays traced a row of the image at a time through
@@ -291,24 +296,35 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
     let rays = ray_sets(scene, reference.as_ref(), opts.resolution);
     drop(reference);
 
-    // Builds first, native before any Embree (TBB) thread exists, each structure freed
-    // before the next build is timed.
+    // Builds first, the backends' repetitions alternating (the machine's load drifts), native
+    // first in each round, each structure freed before the next build is timed, and a pause
+    // before each for the other backend's worker threads to go idle.
     let all: Vec<Ray> = rays.primary.iter().chain(&rays.incoherent).copied().collect();
     let mut order = Backend::available();
     order.sort_by_key(|b| *b != Backend::Native);
-    let mut built = Vec::new();
-    for backend in order {
-        let mut build_times = Vec::new();
-        let mut acc = None;
-        for _ in 0..reps {
-            drop(acc.take());
+    let mut structures: Vec<Option<Box<dyn Accel>>> = order.iter().map(|_| None).collect();
+    let mut build_times = vec![Vec::new(); order.len()];
+    for _ in 0..reps {
+        for (k, &backend) in order.iter().enumerate() {
+            drop(structures[k].take());
+            std::thread::sleep(std::time::Duration::from_millis(20));
             let t = Instant::now();
             let a = pool.install(|| accel::build_with_threads(scene, backend, Some(opts.threads)))?;
-            build_times.push(t.elapsed().as_secs_f64());
-            acc = Some(a);
+            build_times[k].push(t.elapsed().as_secs_f64());
+            structures[k] = Some(a);
         }
-        built.push((backend, acc.expect("reps >= 1"), median(build_times)));
     }
+    let built: Vec<Built> = order
+        .into_iter()
+        .zip(structures)
+        .zip(build_times)
+        .map(|((backend, acc), times)| {
+            let spread = times
+                .iter()
+                .fold((f64::MAX, 0f64), |(lo, hi), &t| (lo.min(t), hi.max(t)));
+            (backend, acc.expect("reps >= 1"), median(times), spread)
+        })
+        .collect();
     // Embree traced without the wrapper: the same scene built the same way.
     #[cfg(feature = "embree")]
     let raw = if opts.threads == 1 && built.iter().any(|b| b.0 == Backend::Embree) {
@@ -339,7 +355,7 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
             &|acc| time_occluded(acc, &rays.shadow, &pool),
         ];
         for (kind, measure) in kinds.iter().enumerate() {
-            for (k, (_, acc, _)) in built.iter().enumerate() {
+            for (k, (_, acc, _, _)) in built.iter().enumerate() {
                 if opts.threads > 1 {
                     // Let the other backend's worker threads go idle first.
                     std::thread::sleep(std::time::Duration::from_millis(20));
@@ -364,10 +380,11 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
 
     let mut backends = BTreeMap::new();
     let mut answers = Vec::new();
-    for ((backend, acc, build_t), [prim, coherent, inco, shad]) in built.iter().zip(times) {
+    for ((backend, acc, build_t, (fastest, slowest)), [prim, coherent, inco, shad]) in built.iter().zip(times) {
         #[allow(unused_mut)]
         let mut figures = BackendFigures {
             build_ms: build_t * 1e3,
+            build_ms_range: (fastest * 1e3, slowest * 1e3),
             primary_mrays: mrays(rays.primary.len(), median(prim)),
             coherent_primary_mrays: mrays(rays.primary.len(), median(coherent)),
             incoherent_mrays: mrays(rays.incoherent.len(), median(inco)),
