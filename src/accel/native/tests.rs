@@ -195,6 +195,11 @@ fn covering_boxes_hold_every_vertex_and_fit_their_limit() {
     assert!(empty.covering_boxes(8).is_empty());
 }
 
+/// A hit's identity and its `t` and `u` bit for bit: what packets and single rays must share.
+fn hit_key(h: &Option<Hit>) -> Option<(u32, u32, u32, u32)> {
+    h.map(|h| (h.geom_id, h.prim_id, h.t.to_bits(), h.u.to_bits()))
+}
+
 #[test]
 fn packets_answer_as_single_rays() {
     let mut rng = Lcg(5);
@@ -244,8 +249,7 @@ fn packets_answer_as_single_rays() {
                 .count();
             for (ray, got) in rays.iter().zip(&got) {
                 let want = bvh.intersect(ray, 0.0, f32::INFINITY);
-                let key = |h: &Option<Hit>| h.map(|h| (h.geom_id, h.prim_id, h.t.to_bits(), h.u.to_bits()));
-                assert_eq!(key(got), key(&want), "{ray:?}");
+                assert_eq!(hit_key(got), hit_key(&want), "{ray:?}");
                 hits += want.is_some() as usize;
             }
         }
@@ -294,8 +298,7 @@ fn packets_over_their_node_budget_finish_ray_by_ray() {
         bvh.intersect_coherent(&rays, &mut got);
         for (ray, got) in rays.iter().zip(&got) {
             let want = bvh.intersect(ray, 0.0, f32::INFINITY);
-            let key = |h: &Option<Hit>| h.map(|h| (h.geom_id, h.prim_id, h.t.to_bits(), h.u.to_bits()));
-            assert_eq!(key(got), key(&want), "{ray:?}");
+            assert_eq!(hit_key(got), hit_key(&want), "{ray:?}");
         }
     }
     assert!(

@@ -10,6 +10,7 @@ use super::ObjModel;
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::ops::Range;
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering::Relaxed};
 
 /// Where each distinct corner went in the model's vertex arrays.
 enum VertexMap {
@@ -131,8 +132,23 @@ pub(super) enum Take {
     Gather(Vec<u32>),
 }
 
+/// One slot per position for the number of its texture coordinate or normal, none yet.
+fn unrecorded(n: usize) -> Vec<AtomicU32> {
+    (0..n).into_par_iter().map(|_| AtomicU32::new(MISSING)).collect()
+}
+
+/// Records `value` in `slot` unless it holds another already (the first writer wins); whether
+/// it holds `value` now.
+#[inline(always)]
+fn record_once(slot: &AtomicU32, value: u32) -> bool {
+    slot.load(Relaxed) == value
+        || match slot.compare_exchange(MISSING, value, Relaxed, Relaxed) {
+            Ok(_) => true,
+            Err(other) => other == value,
+        }
+}
+
 pub(super) fn whole_file_indices(plan: &Plan, all: &Elements) -> Result<Option<Whole>, Problem> {
-    use std::sync::atomic::{AtomicBool, AtomicU32, Ordering::Relaxed};
     let segments: Vec<(&Triangles, Range<usize>)> = plan
         .segments
         .iter()
@@ -160,8 +176,7 @@ pub(super) fn whole_file_indices(plan: &Plan, all: &Elements) -> Result<Option<W
     };
     let total = all.total;
     let used: Vec<AtomicBool> = (0..total.v).into_par_iter().map(|_| AtomicBool::new(false)).collect();
-    let map = |own: bool| own.then(|| (0..total.v).into_par_iter().map(|_| AtomicU32::new(MISSING)).collect());
-    let (tmap, nmap): (Option<Vec<AtomicU32>>, Option<Vec<AtomicU32>>) = (map(own_t), map(own_n));
+    let (tmap, nmap) = (own_t.then(|| unrecorded(total.v)), own_n.then(|| unrecorded(total.v)));
     let (out_of_range, general) = (AtomicBool::new(false), AtomicBool::new(false));
     // Records that position `v` has element `e` of `count`; false when it already had another
     // (or `e` is relative or missing: the general path resolves those).
@@ -170,12 +185,8 @@ pub(super) fn whole_file_indices(plan: &Plan, all: &Elements) -> Result<Option<W
             general.store(true, Relaxed);
         } else if e as usize >= count {
             out_of_range.store(true, Relaxed);
-        } else if m[v].load(Relaxed) != e {
-            if let Err(other) = m[v].compare_exchange(MISSING, e, Relaxed, Relaxed) {
-                if other != e {
-                    general.store(true, Relaxed);
-                }
-            }
+        } else if !record_once(&m[v], e) {
+            general.store(true, Relaxed);
         }
     };
     segments.par_iter().for_each(|(tris, range)| {
@@ -287,23 +298,15 @@ pub(super) fn gather(src: &[f32], used: &[u32], width: usize, pad: bool) -> Vec<
 /// normal (or none), its vertices being those positions in file order; `None` when some
 /// position has two (seams: the general path dedupes the triples).
 fn export_per_position(plan: &Plan, all: &Elements, stats: &[Stats], total: Stats) -> Option<Arrays> {
-    use std::sync::atomic::{AtomicBool, AtomicU32, Ordering::Relaxed};
     let lo = total.lo;
     let range = (total.hi - lo) as usize + 1;
     let used: Vec<AtomicBool> = (0..range).into_par_iter().map(|_| AtomicBool::new(false)).collect();
     // Each position's texture coordinate and normal, unless they are its own number.
-    let map = |present: bool| {
-        (present && !total.aligned).then(|| (0..range).into_par_iter().map(|_| AtomicU32::new(MISSING)).collect())
-    };
-    let (tmap, nmap): (Option<Vec<AtomicU32>>, Option<Vec<AtomicU32>>) = (map(total.all_t), map(total.all_n));
+    let map = |present: bool| (present && !total.aligned).then(|| unrecorded(range));
+    let (tmap, nmap) = (map(total.all_t), map(total.all_n));
     let two = AtomicBool::new(false);
     let record = |m: &[AtomicU32], k: usize, value: u32| {
-        let one = m[k].load(Relaxed) == value
-            || match m[k].compare_exchange(MISSING, value, Relaxed, Relaxed) {
-                Ok(_) => true,
-                Err(other) => other == value,
-            };
-        if !one {
+        if !record_once(&m[k], value) {
             two.store(true, Relaxed);
         }
     };
