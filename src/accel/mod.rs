@@ -33,6 +33,11 @@ pub trait Accel: Send + Sync {
     fn backend(&self) -> Backend;
     /// Bytes held by the acceleration structure itself (not the scene's meshes).
     fn memory_bytes(&self) -> usize;
+    /// The instruction set the backend's own queries chose at run time (the native backend's
+    /// `Isa`; Embree chooses its own and does not say).
+    fn instruction_set(&self) -> Option<&'static str> {
+        None
+    }
     /// Called once on each thread before it traces (Embree wants FTZ/DAZ set).
     fn prepare_thread(&self) {}
     /// A fault caught during tracing (e.g. a panic inside an FFI callback), reported once.

@@ -48,10 +48,11 @@ pub fn run(a: BenchArgs, log: &Log) -> anyhow::Result<Exit> {
         resolution: a.resolution,
     };
     log.stat(format!(
-        "bench: {}, {}, median of {}",
+        "bench: {}, {}, median of {}; native queries in {}",
         count(inputs.len() as u64, "input", "inputs"),
         count(opts.threads as u64, "thread", "threads"),
-        count(opts.reps as u64, "run", "runs")
+        count(opts.reps as u64, "run", "runs"),
+        whitted::accel::native::Isa::detect().name()
     ));
     let mut reports = Vec::new();
     for input in &inputs {

@@ -97,9 +97,13 @@ pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         job.height,
     ));
     log.stat(format!(
-        "load {load_s:.3} s{} | {} build {:.1} ms ({:.1} MiB) | render {:.3} s | write {write_s:.3} s",
+        "load {load_s:.3} s{} | {}{} build {:.1} ms ({:.1} MiB) | render {:.3} s | write {write_s:.3} s",
         load_rate(&input, load_s),
         job.backend,
+        accel
+            .instruction_set()
+            .map(|isa| format!(" ({isa})"))
+            .unwrap_or_default(),
         build_s * 1e3,
         accel.memory_bytes() as f64 / (1 << 20) as f64,
         stats.seconds,

@@ -9,6 +9,7 @@ use super::leaf::{LaneHits, Leaf, Primitives};
 use super::node::BoxRay;
 use super::packet::{Packet, PACKET};
 use super::prim_ref::PrimRef;
+use super::simd::Compilation;
 use super::tri4::Tri4;
 use super::triangles::TriangleSource;
 use super::WideBvh;
@@ -150,26 +151,33 @@ impl<'s> InstanceTree<'s> {
     }
 
     /// The closest instanced hit with `t` in `(t_min, t_max)`; `br` is the world ray's set-up.
-    pub fn closest(&self, br: &BoxRay, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+    #[inline(always)]
+    pub fn closest<C: Compilation>(&self, br: &BoxRay<C>, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
         let mut best: Option<(&Placed, Hit)> = None;
-        self.top.walk_closest(br, t_min, t_max, |leaf, t_max| {
-            let p = self.placed(leaf);
-            let local = object_ray(p, ray);
-            let lbr = BoxRay::new(&local);
-            let bottom = &self.bottoms[p.prototype as usize];
-            let hit = if p.masked {
-                bottom.closest_where(&lbr, &local, t_min, t_max, &self.solid(p.object))
-            } else {
-                bottom.closest(&lbr, &local, t_min, t_max)
-            };
-            match hit {
-                Some(h) => {
-                    best = Some((p, h));
-                    h.t
+        self.top.walk_closest(
+            br,
+            t_min,
+            t_max,
+            #[inline(always)]
+            |leaf, t_max| {
+                let p = self.placed(leaf);
+                let local = object_ray(p, ray);
+                let lbr = BoxRay::<C>::new(&local);
+                let bottom = &self.bottoms[p.prototype as usize];
+                let hit = if p.masked {
+                    bottom.closest_where(&lbr, &local, t_min, t_max, &self.solid(p.object))
+                } else {
+                    bottom.closest(&lbr, &local, t_min, t_max)
+                };
+                match hit {
+                    Some(h) => {
+                        best = Some((p, h));
+                        h.t
+                    }
+                    None => t_max,
                 }
-                None => t_max,
-            }
-        });
+            },
+        );
         best.map(|(p, h)| Hit {
             geom_id: p.object,
             ng: p.normal_to_world.mul_vec3(h.ng),
@@ -182,10 +190,22 @@ impl<'s> InstanceTree<'s> {
     /// by the packet; at an instance, the rays that enter its box are mapped into its space and
     /// go on as a packet of their own (ray by ray when the map turned their directions' signs
     /// apart).
-    pub fn closest_packet(&self, p: &Packet, t_min: f32, t_max: &mut [f32; PACKET], best: &mut [Option<Hit>; PACKET]) {
+    #[inline(always)]
+    pub fn closest_packet<C: Compilation>(
+        &self,
+        p: &Packet<C>,
+        t_min: f32,
+        t_max: &mut [f32; PACKET],
+        best: &mut [Option<Hit>; PACKET],
+    ) {
         // (The top level over the instances is walked by the packet to the end.)
-        self.top
-            .walk_packet(p, t_min, t_max, usize::MAX, |leaf, mut rays, t_max| {
+        self.top.walk_packet(
+            p,
+            t_min,
+            t_max,
+            usize::MAX,
+            #[inline(always)]
+            |leaf, mut rays, t_max| {
                 let placed = self.placed(leaf);
                 let bottom = &self.bottoms[placed.prototype as usize];
                 // The entering rays, compacted: `local[i]` is ray `which[i]` in object space.
@@ -202,7 +222,7 @@ impl<'s> InstanceTree<'s> {
                 let mut local_best: [Option<Hit>; PACKET] = [None; PACKET];
                 let local = &local[..k];
                 if placed.masked {
-                    closest_local(
+                    closest_local::<C, _>(
                         bottom,
                         local,
                         t_min,
@@ -211,7 +231,7 @@ impl<'s> InstanceTree<'s> {
                         &self.solid(placed.object),
                     );
                 } else {
-                    closest_local(bottom, local, t_min, &mut local_t, &mut local_best, &|_, _, _| true);
+                    closest_local::<C, _>(bottom, local, t_min, &mut local_t, &mut local_best, &|_, _, _| true);
                 }
                 for i in 0..k {
                     if let Some(h) = local_best[i] {
@@ -223,22 +243,30 @@ impl<'s> InstanceTree<'s> {
                         });
                     }
                 }
-            });
+            },
+        );
     }
 
     /// Whether any instance is hit with `t` in `(t_min, t_max)`.
-    pub fn any(&self, br: &BoxRay, ray: &Ray, t_min: f32, t_max: f32) -> bool {
-        self.top.walk_any(br, t_min, t_max, |leaf| {
-            let p = self.placed(leaf);
-            let local = object_ray(p, ray);
-            let lbr = BoxRay::new(&local);
-            let bottom = &self.bottoms[p.prototype as usize];
-            if p.masked {
-                bottom.any_where(&lbr, &local, t_min, t_max, &self.solid(p.object))
-            } else {
-                bottom.any(&lbr, &local, t_min, t_max)
-            }
-        })
+    #[inline(always)]
+    pub fn any<C: Compilation>(&self, br: &BoxRay<C>, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+        self.top.walk_any(
+            br,
+            t_min,
+            t_max,
+            #[inline(always)]
+            |leaf| {
+                let p = self.placed(leaf);
+                let local = object_ray(p, ray);
+                let lbr = BoxRay::<C>::new(&local);
+                let bottom = &self.bottoms[p.prototype as usize];
+                if p.masked {
+                    bottom.any_where(&lbr, &local, t_min, t_max, &self.solid(p.object))
+                } else {
+                    bottom.any(&lbr, &local, t_min, t_max)
+                }
+            },
+        )
     }
 
     pub fn memory_bytes(&self) -> usize {
@@ -250,8 +278,8 @@ impl<'s> InstanceTree<'s> {
 
 /// The closest hits of rays in a prototype's space (`t_max` and `best` as for
 /// [`WideBvh::closest_packet`]): as a packet, or ray by ray when their directions' signs differ.
-#[inline]
-fn closest_local<F: Fn(&Tri4, &LaneHits, usize) -> bool>(
+#[inline(always)]
+fn closest_local<C: Compilation, F: Fn(&Tri4, &LaneHits, usize) -> bool>(
     bottom: &WideBvh<Tri4>,
     rays: &[Ray],
     t_min: f32,
@@ -259,11 +287,11 @@ fn closest_local<F: Fn(&Tri4, &LaneHits, usize) -> bool>(
     best: &mut [Option<Hit>; PACKET],
     accept: &F,
 ) {
-    match Packet::new(rays) {
+    match Packet::<C>::new(rays) {
         Some(packet) => bottom.closest_packet(&packet, t_min, t_max, best, accept),
         None => {
             for (r, ray) in rays.iter().enumerate() {
-                if let Some(h) = bottom.closest_where(&BoxRay::new(ray), ray, t_min, t_max[r], accept) {
+                if let Some(h) = bottom.closest_where(&BoxRay::<C>::new(ray), ray, t_min, t_max[r], accept) {
                     (t_max[r], best[r]) = (h.t, Some(h));
                 }
             }
@@ -273,7 +301,7 @@ fn closest_local<F: Fn(&Tri4, &LaneHits, usize) -> bool>(
 
 /// The world ray in an instance's object space (the direction mapped, not normalised, so `t`
 /// means the same in both spaces).
-#[inline]
+#[inline(always)]
 fn object_ray(p: &Placed, ray: &Ray) -> Ray {
     Ray::new(
         p.to_object.transform_point3(ray.origin),

@@ -18,6 +18,7 @@ mod packet;
 mod page_buffer;
 mod prim_ref;
 mod sah;
+mod simd;
 mod sphere4;
 #[cfg(test)]
 mod tests;
@@ -34,6 +35,8 @@ use leaf::{LaneHits, Leaf};
 use node::{BoxRay, Node8};
 use packet::{Packet, PACKET};
 use page_buffer::PageBuffer;
+use simd::Compilation;
+pub use simd::Isa;
 use sphere4::{Sphere4, SphereSource};
 use tri4::Tri4;
 use triangles::TriangleSource;
@@ -67,6 +70,8 @@ pub struct NativeAccel<'s> {
     /// Placements of shared meshes: a top level over them, a tree per prototype below.
     instances: InstanceTree<'s>,
     scene: &'s Scene,
+    /// What the queries are compiled for (`simd.rs`).
+    isa: Isa,
 }
 
 impl<'s> NativeAccel<'s> {
@@ -101,7 +106,13 @@ impl<'s> NativeAccel<'s> {
             planes,
             instances: instances?,
             scene,
+            isa: Isa::detect(),
         })
+    }
+
+    /// The same structure queried with another instruction set (one of [`Isa::available`]).
+    pub fn with_isa(self, isa: Isa) -> Self {
+        NativeAccel { isa, ..self }
     }
 
     /// The alpha test of a hit on a masked mesh.
@@ -134,8 +145,15 @@ impl NativeAccel<'_> {
     }
 }
 
-impl Accel for NativeAccel<'_> {
-    fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+impl NativeAccel<'_> {
+    /// The instruction set the queries run with.
+    pub fn isa(&self) -> Isa {
+        self.isa
+    }
+
+    /// [`Accel::intersect`], inlined into each of `simd.rs`'s compilations.
+    #[inline(always)]
+    fn closest_hit<C: Compilation>(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
         let mut best: Option<Hit> = None;
         let mut t_max = t_max;
         self.closest_plane(ray, t_min, &mut t_max, &mut best);
@@ -143,7 +161,7 @@ impl Accel for NativeAccel<'_> {
             return best;
         }
         // One box-test set-up for every tree.
-        let br = BoxRay::new(ray);
+        let br = BoxRay::<C>::new(ray);
         if let Some(h) = self.spheres.closest(&br, ray, t_min, t_max) {
             t_max = h.t;
             best = Some(h);
@@ -168,10 +186,11 @@ impl Accel for NativeAccel<'_> {
 
     /// Packets of eight neighbouring rays (`packet.rs`) through every tree, the planes ray by
     /// ray; a packet whose directions' signs differ goes ray by ray.
-    fn intersect_coherent(&self, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
+    #[inline(always)]
+    fn closest_hits_coherent<C: Compilation>(&self, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
         for chunk in rays.chunks(PACKET) {
-            let Some(packet) = Packet::new(chunk) else {
-                out.extend(chunk.iter().map(|r| self.intersect(r, 0.0, f32::INFINITY)));
+            let Some(packet) = Packet::<C>::new(chunk) else {
+                out.extend(chunk.iter().map(|r| self.closest_hit::<C>(r, 0.0, f32::INFINITY)));
                 continue;
             };
             let mut t_max = [f32::INFINITY; PACKET];
@@ -194,7 +213,9 @@ impl Accel for NativeAccel<'_> {
         }
     }
 
-    fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+    /// [`Accel::occluded`], inlined into each of `simd.rs`'s compilations.
+    #[inline(always)]
+    fn any_hit<C: Compilation>(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
         if self
             .planes
             .iter()
@@ -205,15 +226,33 @@ impl Accel for NativeAccel<'_> {
         if self.spheres.is_empty() && self.triangles.is_empty() && self.masked.is_empty() && self.instances.is_empty() {
             return false;
         }
-        let br = BoxRay::new(ray);
+        let br = BoxRay::<C>::new(ray);
         self.spheres.any(&br, ray, t_min, t_max)
             || self.triangles.any(&br, ray, t_min, t_max)
             || (!self.masked.is_empty() && self.masked.any_where(&br, ray, t_min, t_max, &self.solid()))
             || (!self.instances.is_empty() && self.instances.any(&br, ray, t_min, t_max))
     }
+}
+
+impl Accel for NativeAccel<'_> {
+    fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        simd::intersect(self, ray, t_min, t_max)
+    }
+
+    fn intersect_coherent(&self, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
+        simd::intersect_coherent(self, rays, out)
+    }
+
+    fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+        simd::occluded(self, ray, t_min, t_max)
+    }
 
     fn backend(&self) -> Backend {
         Backend::Native
+    }
+
+    fn instruction_set(&self) -> Option<&'static str> {
+        Some(self.isa.name())
     }
 
     fn memory_bytes(&self) -> usize {

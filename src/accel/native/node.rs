@@ -1,7 +1,9 @@
 //! The interior node: eight children's boxes in SIMD lanes, and the ray-box test on all eight.
 
+use super::simd::Compilation;
 use crate::geometry::{gamma, Aabb, Ray, SLAB_SLACK};
 use glam::{Vec3, Vec4};
+use std::marker::PhantomData;
 
 /// Children per node.
 pub(crate) const WIDTH: usize = 8;
@@ -54,22 +56,53 @@ impl Node8 {
     }
 }
 
-/// The per-ray constants of the box test: which of min/max is the near plane per axis.
-pub(crate) struct BoxRay {
+/// The per-ray constants of the box test: which of min/max is the near plane per axis, and the
+/// origin and reciprocals splatted over the eight lanes. The test is written lane by lane over
+/// arrays so that the compiler vectorises it for the target it compiles for: two SSE halves by
+/// default, one AVX2 register in the clones `simd.rs` dispatches to.
+pub(crate) struct BoxRay<C> {
     near: [usize; 3],
     far: [usize; 3],
-    inv: [Vec4; 3],
+    inv: [[f32; WIDTH]; 3],
     /// `inv` widened by [`FAR_SLACK`], for the far planes: the slack then costs no
     /// multiplication in the test, where it would lengthen every node's dependency chain.
-    inv_far: [Vec4; 3],
-    org: [Vec4; 3],
+    inv_far: [[f32; WIDTH]; 3],
+    org: [[f32; WIDTH]; 3],
+    /// Which compilation of the queries uses it (`simd.rs`).
+    compiled: PhantomData<C>,
+}
+
+/// The far limit to pass to [`BoxRay::test`] for a query up to `t_max`.
+#[inline(always)]
+pub(crate) fn far_limit(t_max: f32) -> f32 {
+    t_max * SLAB_SLACK
 }
 
 /// [`SLAB_SLACK`] folded into the reciprocal direction: the far distance then takes two more
 /// roundings (of the widened reciprocal and of the widening), so it is `1 + 2γ(5)`.
 pub(crate) const FAR_SLACK: f32 = 1.0 + 2.0 * gamma(5);
 
-impl BoxRay {
+/// `maxps`'s semantics (the second operand where either is NaN), which the compiler emits for it.
+#[inline(always)]
+fn max(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// `minps`'s semantics, as [`max`].
+#[inline(always)]
+fn min(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+impl<C: Compilation> BoxRay<C> {
     #[inline]
     pub fn new(ray: &Ray) -> Self {
         let inv = Aabb::inv_dir(ray.dir);
@@ -84,39 +117,38 @@ impl BoxRay {
         let o = ray.origin;
         // Kept finite: an infinite reciprocal would make 0·∞ = NaN on a box face.
         let wide = (inv * FAR_SLACK).clamp(Vec3::splat(-f32::MAX), Vec3::splat(f32::MAX));
+        let lanes = |v: Vec3| [[v.x; WIDTH], [v.y; WIDTH], [v.z; WIDTH]];
         BoxRay {
             near,
             far,
-            inv: [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)],
-            inv_far: [Vec4::splat(wide.x), Vec4::splat(wide.y), Vec4::splat(wide.z)],
-            org: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
+            inv: lanes(inv),
+            inv_far: lanes(wide),
+            org: lanes(o),
+            compiled: PhantomData,
         }
     }
 
-    /// The far limit to pass to [`BoxRay::test`] for a query up to `t_max`.
-    #[inline(always)]
-    pub fn far_limit(t_max: f32) -> f32 {
-        t_max * SLAB_SLACK
-    }
-
     /// Entry distances of the eight children and the mask of those the ray enters in
-    /// `[t_min, t_max_far]` (`t_max_far` from [`BoxRay::far_limit`]). `(b − o)·inv` rather
+    /// `[t_min, t_max_far]` (`t_max_far` from [`far_limit`]). `(b − o)·inv` rather
     /// than `b·inv − o·inv`: the latter cancels and breaks the error bound.
     #[inline(always)]
     pub fn test(&self, n: &Node8, t_min: f32, t_max_far: f32) -> ([f32; WIDTH], u32) {
-        let b = &n.bounds;
-        let half = |h: usize| {
-            let tn = |a: usize| (b[self.near[a]][h] - self.org[a]) * self.inv[a];
-            let tf = |a: usize| (b[self.far[a]][h] - self.org[a]) * self.inv_far[a];
-            let near = tn(0).max(tn(1)).max(tn(2).max(Vec4::splat(t_min)));
-            let far = tf(0).min(tf(1)).min(tf(2).min(Vec4::splat(t_max_far)));
-            (near, near.cmple(far).bitmask())
-        };
-        let (n0, m0) = half(0);
-        let (n1, m1) = half(1);
+        let b: &[[f32; WIDTH]; 6] = bytemuck::cast_ref(&n.bounds);
+        // `min(5)` tells the compiler the planes are in range: no bounds check per node.
+        let [n0, n1, n2] = self.near.map(|p| &b[p.min(5)]);
+        let [f0, f1, f2] = self.far.map(|p| &b[p.min(5)]);
+        let (o, inv, inv_far) = (&self.org, &self.inv, &self.inv_far);
         let mut dist = [0.0; WIDTH];
-        n0.write_to_slice(&mut dist[..4]);
-        n1.write_to_slice(&mut dist[4..]);
-        (dist, m0 | m1 << 4)
+        let mut enters = [false; WIDTH];
+        for i in 0..WIDTH {
+            let tn = |p: &[f32; WIDTH], a: usize| (p[i] - o[a][i]) * inv[a][i];
+            let tf = |p: &[f32; WIDTH], a: usize| (p[i] - o[a][i]) * inv_far[a][i];
+            let near = max(max(tn(n0, 0), tn(n1, 1)), max(tn(n2, 2), t_min));
+            let far = min(min(tf(f0, 0), tf(f1, 1)), min(tf(f2, 2), t_max_far));
+            dist[i] = near;
+            enters[i] = near <= far;
+        }
+        let mask = enters.iter().enumerate().fold(0, |m, (i, &e)| m | (e as u32) << i);
+        (dist, mask)
     }
 }

@@ -16,18 +16,22 @@
 
 use super::build::STACK_SIZE;
 use super::leaf::{LaneHits, Leaf};
-use super::node::{BoxRay, Node8, FAR_SLACK, LEAF_BIT, WIDTH};
+use super::node::{far_limit, BoxRay, Node8, FAR_SLACK, LEAF_BIT, WIDTH};
+use super::simd::Compilation;
 use super::WideBvh;
 use crate::geometry::{Aabb, Hit, Ray};
 use arrayvec::ArrayVec;
 use glam::Vec4;
+use std::marker::PhantomData;
 
 /// Rays in a packet.
 pub(crate) const PACKET: usize = 8;
 
 /// The packet's rays in lanes (two halves of four), and the interval bounds over them.
-pub(crate) struct Packet<'r> {
+pub(crate) struct Packet<'r, C> {
     pub rays: &'r [Ray],
+    /// Which compilation of the queries uses it (`simd.rs`).
+    compiled: PhantomData<C>,
     /// Which of min/max is the near plane per axis: the same for every ray of a packet.
     near: [usize; 3],
     far: [usize; 3],
@@ -47,7 +51,7 @@ pub(crate) struct Packet<'r> {
     inv_far_hi: [Vec4; 3],
 }
 
-impl<'r> Packet<'r> {
+impl<'r, C: Compilation> Packet<'r, C> {
     /// The packet of `rays` (one to [`PACKET`]), or `None` when their directions' signs differ
     /// on some axis (they then enter boxes through different planes: trace them singly).
     pub fn new(rays: &'r [Ray]) -> Option<Self> {
@@ -83,6 +87,7 @@ impl<'r> Packet<'r> {
         let hi = |v: [Vec4; 2]| Vec4::splat(v[0].max(v[1]).max_element());
         Some(Packet {
             rays,
+            compiled: PhantomData,
             near,
             far,
             org,
@@ -155,9 +160,9 @@ impl<L: bytemuck::Pod> WideBvh<L> {
     /// nodes: the interval test of rays that diverge (a packet spanning many small triangles)
     /// enters nodes that few of its rays enter, and single rays are faster from there.
     #[inline(always)]
-    pub fn walk_packet<'a>(
+    pub fn walk_packet<'a, C: Compilation>(
         &'a self,
-        p: &Packet,
+        p: &Packet<C>,
         t_min: f32,
         t_max: &mut [f32; PACKET],
         budget: usize,
@@ -170,7 +175,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         let n = p.rays.len();
         let (nodes, leaves): (&[Node8], &'a [L]) = (&self.nodes, &self.leaves);
         let far_limits = |t_max: &[f32; PACKET]| {
-            let f = t_max.map(BoxRay::far_limit);
+            let f = t_max.map(far_limit);
             [Vec4::from_slice(&f[..4]), Vec4::from_slice(&f[4..])]
         };
         let widest = |t_max: &[f32; PACKET]| t_max[..n].iter().fold(f32::NEG_INFINITY, |a, &b| a.max(b));
@@ -192,7 +197,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
             }
             nodes_left -= 1;
             let node = &nodes[index as usize];
-            let (dist, mut mask) = p.test(node, t_min, BoxRay::far_limit(t_far));
+            let (dist, mut mask) = p.test(node, t_min, far_limit(t_far));
             // Leaves are filtered ray by ray now, nodes carry the packet on.
             let base = stack.len();
             let mut limits = None;
@@ -227,10 +232,10 @@ impl<L: Leaf> WideBvh<L> {
     /// The closest hit of each of the packet's rays with `t` in `(t_min, t_max[r])`, counting
     /// only the hits `accept` accepts (as [`WideBvh::closest_where`]): where one is found,
     /// `t_max[r]` becomes its `t` and `best[r]` the hit.
-    #[inline]
-    pub fn closest_packet<F: Fn(&L, &LaneHits, usize) -> bool>(
+    #[inline(always)]
+    pub fn closest_packet<C: Compilation, F: Fn(&L, &LaneHits, usize) -> bool>(
         &self,
-        p: &Packet,
+        p: &Packet<C>,
         t_min: f32,
         t_max: &mut [f32; PACKET],
         best: &mut [Option<Hit>; PACKET],
@@ -238,24 +243,31 @@ impl<L: Leaf> WideBvh<L> {
     ) {
         let mut prepared: [Option<L::RayData>; PACKET] = Default::default();
         let mut found: [Option<(&L, usize, f32, f32)>; PACKET] = [None; PACKET];
-        let complete = self.walk_packet(p, t_min, t_max, PACKET_NODE_BUDGET, |leaf, mut rays, t_max| {
-            while rays != 0 {
-                let r = rays.trailing_zeros() as usize;
-                rays &= rays - 1;
-                let ray = &p.rays[r];
-                let data = prepared[r].get_or_insert_with(|| L::prepare(ray));
-                let hits = leaf.intersect(data, ray, t_min, t_max[r]);
-                let mut mask = hits.mask;
-                while mask != 0 {
-                    let lane = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    if hits.t[lane] < t_max[r] && accept(leaf, &hits, lane) {
-                        t_max[r] = hits.t[lane];
-                        found[r] = Some((leaf, lane, hits.u[lane], hits.v[lane]));
+        let complete = self.walk_packet(
+            p,
+            t_min,
+            t_max,
+            PACKET_NODE_BUDGET,
+            #[inline(always)]
+            |leaf, mut rays, t_max| {
+                while rays != 0 {
+                    let r = rays.trailing_zeros() as usize;
+                    rays &= rays - 1;
+                    let ray = &p.rays[r];
+                    let data = prepared[r].get_or_insert_with(|| L::prepare(ray));
+                    let hits = leaf.intersect(data, ray, t_min, t_max[r]);
+                    let mut mask = hits.mask;
+                    while mask != 0 {
+                        let lane = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        if hits.t[lane] < t_max[r] && accept(leaf, &hits, lane) {
+                            t_max[r] = hits.t[lane];
+                            found[r] = Some((leaf, lane, hits.u[lane], hits.v[lane]));
+                        }
                     }
                 }
-            }
-        });
+            },
+        );
         for (r, f) in found.iter().enumerate() {
             if let Some((leaf, lane, u, v)) = *f {
                 best[r] = Some(leaf.hit(lane, &p.rays[r], t_max[r], u, v));
@@ -264,7 +276,7 @@ impl<L: Leaf> WideBvh<L> {
         if !complete {
             // Each ray on its own, below the closest hit the packet found it.
             for (r, ray) in p.rays.iter().enumerate() {
-                if let Some(h) = self.closest_where(&BoxRay::new(ray), ray, t_min, t_max[r], accept) {
+                if let Some(h) = self.closest_where(&BoxRay::<C>::new(ray), ray, t_min, t_max[r], accept) {
                     (t_max[r], best[r]) = (h.t, Some(h));
                 }
             }

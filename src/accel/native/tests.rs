@@ -245,7 +245,7 @@ fn packets_answer_as_single_rays() {
             assert_eq!(got.len(), rays.len());
             packets += rays
                 .chunks(packet::PACKET)
-                .filter(|c| packet::Packet::new(c).is_some())
+                .filter(|c| packet::Packet::<simd::Baseline>::new(c).is_some())
                 .count();
             for (ray, got) in rays.iter().zip(&got) {
                 let want = bvh.intersect(ray, 0.0, f32::INFINITY);
@@ -254,6 +254,63 @@ fn packets_answer_as_single_rays() {
             }
         }
         assert!(hits > 1000 && packets > 500, "{hits} hits, {packets} packets");
+    }
+}
+
+#[test]
+fn every_instruction_set_answers_alike() {
+    let available = Isa::available();
+    assert_eq!(available[0], Isa::baseline());
+    let mut rng = Lcg(19);
+    let mut scene = soup(3000, 30, &mut rng);
+    scene.objects.push(Object {
+        shape: Shape::Plane(Plane::new(Vec3::Y, Vec3::new(0.0, -20.0, 0.0))),
+        material: 0,
+    });
+    let Shape::Mesh(mesh) = &scene.objects[0].shape else {
+        unreachable!()
+    };
+    scene.prototypes.push(crate::scene::Prototype::new(mesh.clone()));
+    scene.objects.push(Object {
+        shape: Shape::Instance(crate::scene::Instance::new(
+            0,
+            glam::Affine3A::from_translation(Vec3::new(-6.0, 2.0, 1.0)) * glam::Affine3A::from_rotation_y(2.0),
+        )),
+        material: 0,
+    });
+    let eye = Vec3::new(0.0, 3.0, 40.0);
+    let mut rays: Vec<Ray> = (0..4096)
+        .map(|k| {
+            let (x, y) = ((k % 64) as f32 / 64.0 - 0.5, (k / 64) as f32 / 64.0 - 0.5);
+            Ray::new(eye, Vec3::new(x, y, -1.0))
+        })
+        .collect();
+    rays.extend((0..4096).map(|_| Ray::new(rng.v(40.0), rng.v(1.0))));
+    // Everything a query returns, bit for bit.
+    let key =
+        |h: &Option<Hit>| hit_key(h).map(|k| (k, h.unwrap().v.to_bits(), h.unwrap().ng.to_array().map(f32::to_bits)));
+    let answers = |isa: Isa| {
+        let bvh = NativeAccel::build(&scene).unwrap().with_isa(isa);
+        assert_eq!(bvh.instruction_set(), Some(isa.name()));
+        let single: Vec<_> = rays
+            .iter()
+            .map(|r| key(&bvh.intersect(r, 0.0, f32::INFINITY)))
+            .collect();
+        let mut coherent = Vec::new();
+        bvh.intersect_coherent(&rays, &mut coherent);
+        let coherent: Vec<_> = coherent.iter().map(key).collect();
+        let occluded: Vec<_> = rays.iter().map(|r| bvh.occluded(r, 0.0, 60.0)).collect();
+        (single, coherent, occluded)
+    };
+    let want = answers(Isa::baseline());
+    let hits = want.0.iter().filter(|h| h.is_some()).count();
+    let occluded = want.2.iter().filter(|&&o| o).count();
+    assert!(
+        hits > 2000 && occluded > 1000 && occluded < rays.len() - 1000,
+        "{hits} hits, {occluded} occluded"
+    );
+    for isa in available {
+        assert!(answers(isa) == want, "{} answers unlike the baseline", isa.name());
     }
 }
 
@@ -277,7 +334,7 @@ fn packets_over_their_node_budget_finish_ray_by_ray() {
                 )
             })
             .collect();
-        let Some(p) = packet::Packet::new(&rays) else {
+        let Some(p) = packet::Packet::<simd::Baseline>::new(&rays) else {
             continue;
         };
         // Walked with each ray's closest hit known (as a walk that found them first would be).

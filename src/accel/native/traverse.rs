@@ -6,7 +6,8 @@
 
 use super::build::STACK_SIZE;
 use super::leaf::{LaneHits, Leaf};
-use super::node::{BoxRay, Node8, LEAF_BIT, WIDTH};
+use super::node::{far_limit, BoxRay, Node8, LEAF_BIT, WIDTH};
+use super::simd::Compilation;
 use super::WideBvh;
 use crate::geometry::{Aabb, Hit, Ray};
 use arrayvec::ArrayVec;
@@ -47,9 +48,9 @@ impl<L: bytemuck::Pod> WideBvh<L> {
     /// skipping any entered beyond the closest hit so far: `visit(leaf, t_max)` tests a leaf
     /// and returns the new `t_max` (smaller when it found a closer hit). Returns the last one.
     #[inline(always)]
-    pub fn walk_closest<'a, V: FnMut(&'a L, f32) -> f32>(
+    pub fn walk_closest<'a, C: Compilation, V: FnMut(&'a L, f32) -> f32>(
         &'a self,
-        br: &BoxRay,
+        br: &BoxRay<C>,
         t_min: f32,
         mut t_max: f32,
         mut visit: V,
@@ -72,7 +73,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                     break;
                 }
                 let node = &nodes[index as usize];
-                let (dist, mut mask) = br.test(node, t_min, BoxRay::far_limit(t_max));
+                let (dist, mut mask) = br.test(node, t_min, far_limit(t_max));
                 if mask == 0 {
                     break;
                 }
@@ -122,12 +123,18 @@ impl<L: bytemuck::Pod> WideBvh<L> {
     /// Visits the leaves whose boxes the ray enters within `(t_min, t_max)`, in no particular
     /// order, until `visit(leaf)` says it found a hit: whether one did.
     #[inline(always)]
-    pub fn walk_any<'a, V: FnMut(&'a L) -> bool>(&'a self, br: &BoxRay, t_min: f32, t_max: f32, mut visit: V) -> bool {
+    pub fn walk_any<'a, C: Compilation, V: FnMut(&'a L) -> bool>(
+        &'a self,
+        br: &BoxRay<C>,
+        t_min: f32,
+        t_max: f32,
+        mut visit: V,
+    ) -> bool {
         if self.nodes.is_empty() {
             return false;
         }
         let (nodes, leaves): (&[Node8], &'a [L]) = (&self.nodes, &self.leaves);
-        let t_max_far = BoxRay::far_limit(t_max);
+        let t_max_far = far_limit(t_max);
         let mut stack: ArrayVec<u32, STACK_SIZE> = ArrayVec::new();
         stack.push(0);
         while let Some(index) = stack.pop() {
@@ -152,18 +159,18 @@ impl<L: bytemuck::Pod> WideBvh<L> {
 impl<L: Leaf> WideBvh<L> {
     /// The closest hit with `t` in `(t_min, t_max)`; `br` is the ray's box-test set-up, shared
     /// by the trees a query visits.
-    #[inline]
-    pub fn closest(&self, br: &BoxRay, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+    #[inline(always)]
+    pub fn closest<C: Compilation>(&self, br: &BoxRay<C>, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
         self.closest_where(br, ray, t_min, t_max, &|_, _, _| true)
     }
 
     /// As [`WideBvh::closest`], counting only the hits `accept` accepts (given the leaf, its
     /// lane hits and the lane): the alpha test of cut-out surfaces. The opaque trees pass a
     /// closure that reads nothing, so their traversal is what it was without one.
-    #[inline]
-    pub fn closest_where<F: Fn(&L, &LaneHits, usize) -> bool>(
+    #[inline(always)]
+    pub fn closest_where<C: Compilation, F: Fn(&L, &LaneHits, usize) -> bool>(
         &self,
-        br: &BoxRay,
+        br: &BoxRay<C>,
         ray: &Ray,
         t_min: f32,
         t_max: f32,
@@ -172,53 +179,65 @@ impl<L: Leaf> WideBvh<L> {
         // The leaf test's set-up waits for the first leaf: many rays reach none.
         let mut prepared: Option<L::RayData> = None;
         let mut best: Option<(&L, usize, f32, f32)> = None; // (leaf, lane, u, v)
-        let t = self.walk_closest(br, t_min, t_max, |leaf, mut t_max| {
-            let r = prepared.get_or_insert_with(|| L::prepare(ray));
-            let hits = leaf.intersect(r, ray, t_min, t_max);
-            let mut mask = hits.mask;
-            while mask != 0 {
-                let lane = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                if hits.t[lane] < t_max && accept(leaf, &hits, lane) {
-                    t_max = hits.t[lane];
-                    best = Some((leaf, lane, hits.u[lane], hits.v[lane]));
+        let t = self.walk_closest(
+            br,
+            t_min,
+            t_max,
+            #[inline(always)]
+            |leaf, mut t_max| {
+                let r = prepared.get_or_insert_with(|| L::prepare(ray));
+                let hits = leaf.intersect(r, ray, t_min, t_max);
+                let mut mask = hits.mask;
+                while mask != 0 {
+                    let lane = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    if hits.t[lane] < t_max && accept(leaf, &hits, lane) {
+                        t_max = hits.t[lane];
+                        best = Some((leaf, lane, hits.u[lane], hits.v[lane]));
+                    }
                 }
-            }
-            t_max
-        });
+                t_max
+            },
+        );
         best.map(|(leaf, lane, u, v)| leaf.hit(lane, ray, t, u, v))
     }
 
     /// Whether anything is hit with `t` in `(t_min, t_max)` (`br` as for [`WideBvh::closest`]).
-    #[inline]
-    pub fn any(&self, br: &BoxRay, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+    #[inline(always)]
+    pub fn any<C: Compilation>(&self, br: &BoxRay<C>, ray: &Ray, t_min: f32, t_max: f32) -> bool {
         self.any_where(br, ray, t_min, t_max, &|_, _, _| true)
     }
 
     /// As [`WideBvh::any`], counting only the hits `accept` accepts (see
     /// [`WideBvh::closest_where`]).
-    #[inline]
-    pub fn any_where<F: Fn(&L, &LaneHits, usize) -> bool>(
+    #[inline(always)]
+    pub fn any_where<C: Compilation, F: Fn(&L, &LaneHits, usize) -> bool>(
         &self,
-        br: &BoxRay,
+        br: &BoxRay<C>,
         ray: &Ray,
         t_min: f32,
         t_max: f32,
         accept: &F,
     ) -> bool {
         let mut prepared: Option<L::RayData> = None;
-        self.walk_any(br, t_min, t_max, |leaf| {
-            let r = prepared.get_or_insert_with(|| L::prepare(ray));
-            let hits = leaf.intersect(r, ray, t_min, t_max);
-            let mut mask = hits.mask;
-            while mask != 0 {
-                let lane = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                if accept(leaf, &hits, lane) {
-                    return true;
+        self.walk_any(
+            br,
+            t_min,
+            t_max,
+            #[inline(always)]
+            |leaf| {
+                let r = prepared.get_or_insert_with(|| L::prepare(ray));
+                let hits = leaf.intersect(r, ray, t_min, t_max);
+                let mut mask = hits.mask;
+                while mask != 0 {
+                    let lane = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    if accept(leaf, &hits, lane) {
+                        return true;
+                    }
                 }
-            }
-            false
-        })
+                false
+            },
+        )
     }
 }

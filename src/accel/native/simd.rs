@@ -1,0 +1,157 @@
+//! The instruction set the native queries run with, chosen once at run time. The traversal and
+//! the leaf tests are compiled three times: for the baseline target (SSE2 on x86-64) and, on
+//! x86-64, for AVX2 with FMA and for AVX-512 (F, VL, BW, DQ). The box test of `node.rs` then
+//! fills one 256-bit register per plane instead of two halves, and AVX-512's 32 registers hold
+//! the ray's constants without spilling them. The arithmetic is the same operation for operation
+//! (no fused multiply-adds are formed: Rust never contracts), so every compilation answers bit
+//! for bit alike, which `tests.rs` checks. This module is the one exception to the crate's
+//! `unsafe_code` lint outside `accel/embree/` (see docs/ARCHITECTURE.md): calling a function
+//! compiled for AVX2 or AVX-512 is sound only on a CPU that has it.
+#![allow(unsafe_code)]
+
+use super::NativeAccel;
+use crate::geometry::{Hit, Ray};
+
+/// The instruction set a [`NativeAccel`] queries with. Only [`Isa::detect`] and
+/// [`Isa::available`] choose an extension, and only one this CPU has: that is the invariant the
+/// dispatch's `unsafe` calls rely on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Isa(Kind);
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    Baseline,
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+}
+
+impl Isa {
+    /// The best set this CPU runs; `WHITTED_NATIVE_ISA` (`baseline`, `avx2`) asks for a lesser
+    /// one, for comparisons (a set the CPU lacks is not chosen).
+    pub fn detect() -> Isa {
+        let available = Isa::available();
+        let wanted = std::env::var("WHITTED_NATIVE_ISA").ok();
+        wanted
+            .and_then(|name| available.iter().copied().find(|isa| isa.name() == name))
+            .unwrap_or(available[available.len() - 1])
+    }
+
+    /// The set every CPU of the target runs.
+    pub fn baseline() -> Isa {
+        Isa(Kind::Baseline)
+    }
+
+    /// Every set this CPU runs, the baseline first and the best last.
+    pub fn available() -> Vec<Isa> {
+        let mut sets = vec![Isa::baseline()];
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::is_x86_feature_detected as has;
+            if has!("avx2") && has!("fma") {
+                sets.push(Isa(Kind::Avx2));
+                if has!("avx512f") && has!("avx512vl") && has!("avx512bw") && has!("avx512dq") {
+                    sets.push(Isa(Kind::Avx512));
+                }
+            }
+        }
+        sets
+    }
+
+    /// Its name, for `--verbose` output and `WHITTED_NATIVE_ISA`.
+    pub fn name(self) -> &'static str {
+        match self.0 {
+            Kind::Baseline => "baseline",
+            #[cfg(target_arch = "x86_64")]
+            Kind::Avx2 => "avx2",
+            #[cfg(target_arch = "x86_64")]
+            Kind::Avx512 => "avx512",
+        }
+    }
+}
+
+/// Names the compilation a query belongs to. The queries are generic over it only so that each
+/// compilation gets its own copy of every function and closure they call: shared, the copy
+/// would be compiled once, for the baseline, and called out of line from the others.
+pub(crate) trait Compilation: 'static {}
+
+/// The baseline compilation.
+pub(crate) struct Baseline;
+impl Compilation for Baseline {}
+
+/// Dispatches a query to the compilation `$acc.isa` names: `$query::<C>` with its arguments.
+macro_rules! dispatch {
+    ($acc:expr, $query:ident($($arg:expr),*)) => {
+        match $acc.isa.0 {
+            Kind::Baseline => $acc.$query::<Baseline>($($arg),*),
+            // SAFETY: `Kind::Avx2` comes only from `Isa::available`, on a CPU with AVX2 and FMA.
+            #[cfg(target_arch = "x86_64")]
+            Kind::Avx2 => unsafe { avx2::$query($acc, $($arg),*) },
+            // SAFETY: `Kind::Avx512` comes only from `Isa::available`, on a CPU with AVX2, FMA
+            // and AVX-512 F, VL, BW and DQ.
+            #[cfg(target_arch = "x86_64")]
+            Kind::Avx512 => unsafe { avx512::$query($acc, $($arg),*) },
+        }
+    };
+}
+
+/// [`NativeAccel::closest_hit`] compiled for `acc.isa`.
+#[inline]
+pub(super) fn intersect(acc: &NativeAccel, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+    dispatch!(acc, closest_hit(ray, t_min, t_max))
+}
+
+/// [`NativeAccel::any_hit`] compiled for `acc.isa`.
+#[inline]
+pub(super) fn occluded(acc: &NativeAccel, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+    dispatch!(acc, any_hit(ray, t_min, t_max))
+}
+
+/// [`NativeAccel::closest_hits_coherent`] compiled for `acc.isa`.
+#[inline]
+pub(super) fn intersect_coherent(acc: &NativeAccel, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
+    dispatch!(acc, closest_hits_coherent(rays, out))
+}
+
+/// A module of the queries compiled with `$features` enabled, under the marker `$marker`: the
+/// bodies are the baseline's, inlined.
+macro_rules! compiled {
+    ($module:ident, $marker:ident, $features:literal, $doc:literal) => {
+        #[doc = $doc]
+        #[cfg(target_arch = "x86_64")]
+        pub(crate) struct $marker;
+        #[cfg(target_arch = "x86_64")]
+        impl Compilation for $marker {}
+
+        #[cfg(target_arch = "x86_64")]
+        mod $module {
+            use super::$marker;
+            use crate::accel::native::NativeAccel;
+            use crate::geometry::{Hit, Ray};
+
+            #[target_feature(enable = $features)]
+            pub(super) fn closest_hit(acc: &NativeAccel, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+                acc.closest_hit::<$marker>(ray, t_min, t_max)
+            }
+
+            #[target_feature(enable = $features)]
+            pub(super) fn any_hit(acc: &NativeAccel, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+                acc.any_hit::<$marker>(ray, t_min, t_max)
+            }
+
+            #[target_feature(enable = $features)]
+            pub(super) fn closest_hits_coherent(acc: &NativeAccel, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
+                acc.closest_hits_coherent::<$marker>(rays, out)
+            }
+        }
+    };
+}
+
+compiled!(avx2, Avx2, "avx2,fma", "The AVX2 and FMA compilation.");
+compiled!(
+    avx512,
+    Avx512,
+    "avx2,fma,avx512f,avx512vl,avx512bw,avx512dq",
+    "The AVX-512 compilation."
+);
