@@ -139,16 +139,13 @@ impl<C: Compilation> BoxRay<C> {
         let [f0, f1, f2] = self.far.map(|p| &b[p.min(5)]);
         let (o, inv, inv_far) = (&self.org, &self.inv, &self.inv_far);
         let mut dist = [0.0; WIDTH];
-        let mut enters = [false; WIDTH];
+        let mut exit = [0.0; WIDTH];
         for i in 0..WIDTH {
             let tn = |p: &[f32; WIDTH], a: usize| (p[i] - o[a][i]) * inv[a][i];
             let tf = |p: &[f32; WIDTH], a: usize| (p[i] - o[a][i]) * inv_far[a][i];
-            let near = max(max(tn(n0, 0), tn(n1, 1)), max(tn(n2, 2), t_min));
-            let far = min(min(tf(f0, 0), tf(f1, 1)), min(tf(f2, 2), t_max_far));
-            dist[i] = near;
-            enters[i] = near <= far;
+            dist[i] = max(max(tn(n0, 0), tn(n1, 1)), max(tn(n2, 2), t_min));
+            exit[i] = min(min(tf(f0, 0), tf(f1, 1)), min(tf(f2, 2), t_max_far));
         }
-        let mask = enters.iter().enumerate().fold(0, |m, (i, &e)| m | (e as u32) << i);
-        (dist, mask)
+        (dist, C::enters(&dist, &exit))
     }
 }

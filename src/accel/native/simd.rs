@@ -9,8 +9,10 @@
 //! compiled for AVX2 or AVX-512 is sound only on a CPU that has it.
 #![allow(unsafe_code)]
 
+use super::node::WIDTH;
 use super::NativeAccel;
 use crate::geometry::{Hit, Ray};
+use glam::Vec4;
 
 /// The instruction set a [`NativeAccel`] queries with. Only [`Isa::detect`] and
 /// [`Isa::available`] choose an extension, and only one this CPU has: that is the invariant the
@@ -74,11 +76,24 @@ impl Isa {
 /// Names the compilation a query belongs to. The queries are generic over it only so that each
 /// compilation gets its own copy of every function and closure they call: shared, the copy
 /// would be compiled once, for the baseline, and called out of line from the others.
-pub(crate) trait Compilation: 'static {}
+/// It also carries the few operations the compiler does not find on its own.
+pub(crate) trait Compilation: 'static {
+    /// The mask of lanes with `near <= far` (not where either is NaN).
+    fn enters(near: &[f32; WIDTH], far: &[f32; WIDTH]) -> u32;
+}
 
 /// The baseline compilation.
 pub(crate) struct Baseline;
-impl Compilation for Baseline {}
+impl Compilation for Baseline {
+    #[inline(always)]
+    fn enters(near: &[f32; WIDTH], far: &[f32; WIDTH]) -> u32 {
+        let half = |h: usize| {
+            let lanes = |v: &[f32; WIDTH]| Vec4::from_slice(&v[4 * h..4 * h + 4]);
+            lanes(near).cmple(lanes(far)).bitmask()
+        };
+        half(0) | half(1) << 4
+    }
+}
 
 /// Dispatches a query to the compilation `$acc.isa` names: `$query::<C>` with its arguments.
 macro_rules! dispatch {
@@ -115,14 +130,22 @@ pub(super) fn intersect_coherent(acc: &NativeAccel, rays: &[Ray], out: &mut Vec<
 }
 
 /// A module of the queries compiled with `$features` enabled, under the marker `$marker`: the
-/// bodies are the baseline's, inlined.
+/// bodies are the baseline's, inlined. The marker is private to this module, so only the
+/// functions below, which run only where `Isa::available` found the features, run its code.
 macro_rules! compiled {
-    ($module:ident, $marker:ident, $features:literal, $doc:literal) => {
+    ($module:ident, $marker:ident, $features:literal, $doc:literal, $enters:path) => {
         #[doc = $doc]
         #[cfg(target_arch = "x86_64")]
-        pub(crate) struct $marker;
+        struct $marker;
         #[cfg(target_arch = "x86_64")]
-        impl Compilation for $marker {}
+        impl Compilation for $marker {
+            #[inline(always)]
+            fn enters(near: &[f32; WIDTH], far: &[f32; WIDTH]) -> u32 {
+                // SAFETY: the marker's code runs only inside its module's functions (above), and
+                // those only on a CPU with `$features`.
+                unsafe { $enters(near, far) }
+            }
+        }
 
         #[cfg(target_arch = "x86_64")]
         mod $module {
@@ -148,10 +171,40 @@ macro_rules! compiled {
     };
 }
 
-compiled!(avx2, Avx2, "avx2,fma", "The AVX2 and FMA compilation.");
+compiled!(
+    avx2,
+    Avx2,
+    "avx2,fma",
+    "The AVX2 and FMA compilation.",
+    x86::enters_avx2
+);
 compiled!(
     avx512,
     Avx512,
     "avx2,fma,avx512f,avx512vl,avx512bw,avx512dq",
-    "The AVX-512 compilation."
+    "The AVX-512 compilation.",
+    x86::enters_avx512
 );
+
+/// The operations written with intrinsics, one per compilation.
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::WIDTH;
+    use std::arch::x86_64::{__m256, _mm256_cmp_ps, _mm256_cmp_ps_mask, _mm256_movemask_ps, _CMP_LE_OQ};
+
+    /// One compare and `vmovmskps` (the halves' `bitmask`s compile to five instructions).
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    pub(super) fn enters_avx2(near: &[f32; WIDTH], far: &[f32; WIDTH]) -> u32 {
+        let (n, f): (__m256, __m256) = (bytemuck::cast(*near), bytemuck::cast(*far));
+        _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(n, f)) as u32
+    }
+
+    /// One compare into a mask register.
+    #[target_feature(enable = "avx512f,avx512vl")]
+    #[inline]
+    pub(super) fn enters_avx512(near: &[f32; WIDTH], far: &[f32; WIDTH]) -> u32 {
+        let (n, f): (__m256, __m256) = (bytemuck::cast(*near), bytemuck::cast(*far));
+        _mm256_cmp_ps_mask::<_CMP_LE_OQ>(n, f) as u32
+    }
+}
