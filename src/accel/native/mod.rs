@@ -190,7 +190,11 @@ impl NativeAccel<'_> {
     fn closest_hits_coherent<C: Compilation>(&self, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
         for chunk in rays.chunks(PACKET) {
             let Some(packet) = Packet::<C>::new(chunk) else {
-                out.extend(chunk.iter().map(|r| self.closest_hit::<C>(r, 0.0, f32::INFINITY)));
+                // A loop, not a closure: the closure would be compiled out of line, for the
+                // baseline (see `simd.rs`).
+                for ray in chunk {
+                    out.push(self.closest_hit::<C>(ray, 0.0, f32::INFINITY));
+                }
                 continue;
             };
             let mut t_max = [f32::INFINITY; PACKET];

@@ -84,7 +84,7 @@ pub(crate) const FAR_SLACK: f32 = 1.0 + 2.0 * gamma(5);
 
 /// `maxps`'s semantics (the second operand where either is NaN), which the compiler emits for it.
 #[inline(always)]
-fn max(a: f32, b: f32) -> f32 {
+pub(crate) fn max(a: f32, b: f32) -> f32 {
     if a > b {
         a
     } else {
@@ -94,7 +94,7 @@ fn max(a: f32, b: f32) -> f32 {
 
 /// `minps`'s semantics, as [`max`].
 #[inline(always)]
-fn min(a: f32, b: f32) -> f32 {
+pub(crate) fn min(a: f32, b: f32) -> f32 {
     if a < b {
         a
     } else {
@@ -103,7 +103,7 @@ fn min(a: f32, b: f32) -> f32 {
 }
 
 impl<C: Compilation> BoxRay<C> {
-    #[inline]
+    #[inline(always)]
     pub fn new(ray: &Ray) -> Self {
         let inv = Aabb::inv_dir(ray.dir);
         let mut near = [0; 3];

@@ -16,18 +16,18 @@
 
 use super::build::STACK_SIZE;
 use super::leaf::{LaneHits, Leaf};
-use super::node::{far_limit, BoxRay, Node8, FAR_SLACK, LEAF_BIT, WIDTH};
+use super::node::{far_limit, max, min, BoxRay, Node8, FAR_SLACK, LEAF_BIT, WIDTH};
 use super::simd::Compilation;
 use super::WideBvh;
 use crate::geometry::{Aabb, Hit, Ray};
 use arrayvec::ArrayVec;
-use glam::Vec4;
 use std::marker::PhantomData;
 
 /// Rays in a packet.
 pub(crate) const PACKET: usize = 8;
 
-/// The packet's rays in lanes (two halves of four), and the interval bounds over them.
+/// The packet's rays in lanes, and the interval bounds over them. As in `node.rs`, the lanes
+/// are arrays the compiler vectorises to each compilation's width.
 pub(crate) struct Packet<'r, C> {
     pub rays: &'r [Ray],
     /// Which compilation of the queries uses it (`simd.rs`).
@@ -36,55 +36,83 @@ pub(crate) struct Packet<'r, C> {
     near: [usize; 3],
     far: [usize; 3],
     /// Per ray, in lanes: origin, reciprocal direction and its widened form (as `BoxRay`).
-    org: [[Vec4; 2]; 3],
-    inv: [[Vec4; 2]; 3],
-    inv_far: [[Vec4; 2]; 3],
-    /// Per axis, splat: the origin coordinate that gives the smallest entry distance to the
-    /// near plane (the largest for a positive direction, the smallest for a negative), and the
-    /// one that gives the largest exit distance from the far plane.
-    org_near: [Vec4; 3],
-    org_far: [Vec4; 3],
-    /// Per axis, splat: the least and greatest reciprocal (and widened reciprocal) over the rays.
-    inv_lo: [Vec4; 3],
-    inv_hi: [Vec4; 3],
-    inv_far_lo: [Vec4; 3],
-    inv_far_hi: [Vec4; 3],
+    org: [[f32; PACKET]; 3],
+    inv: [[f32; PACKET]; 3],
+    inv_far: [[f32; PACKET]; 3],
+    /// Per axis: the origin coordinate that gives the smallest entry distance to the near plane
+    /// (the largest for a positive direction, the smallest for a negative), and the one that
+    /// gives the largest exit distance from the far plane.
+    org_near: [f32; 3],
+    org_far: [f32; 3],
+    /// Per axis: the least and greatest reciprocal (and widened reciprocal) over the rays.
+    inv_lo: [f32; 3],
+    inv_hi: [f32; 3],
+    inv_far_lo: [f32; 3],
+    inv_far_hi: [f32; 3],
 }
 
 impl<'r, C: Compilation> Packet<'r, C> {
     /// The packet of `rays` (one to [`PACKET`]), or `None` when their directions' signs differ
     /// on some axis (they then enter boxes through different planes: trace them singly).
+    /// Inlined, so that each compilation vectorises it to its own width.
+    #[inline(always)]
     pub fn new(rays: &'r [Ray]) -> Option<Self> {
         debug_assert!(!rays.is_empty() && rays.len() <= PACKET);
         // Origins and directions in lanes; unused lanes copy the first ray, so that the
         // interval bounds need no masking.
-        let mut org = [[Vec4::ZERO; 2]; 3];
-        let mut dir = [[Vec4::ZERO; 2]; 3];
+        let mut org = [[0.0; PACKET]; 3];
+        let mut dir = [[0.0; PACKET]; 3];
         for lane in 0..PACKET {
             let ray = rays.get(lane).unwrap_or(&rays[0]);
             for a in 0..3 {
-                org[a][lane / 4][lane % 4] = ray.origin[a];
-                dir[a][lane / 4][lane % 4] = ray.dir[a];
+                org[a][lane] = ray.origin[a];
+                dir[a][lane] = ray.dir[a];
             }
         }
         // Which plane is near: `BoxRay::new`'s choice, by the sign bit (the reciprocal's sign
         // is the direction's, -0.0 included), which every ray must share.
         let (mut near, mut far) = ([0; 3], [0; 3]);
         for a in 0..3 {
-            let negative = dir[a][0].is_negative_bitmask() | dir[a][1].is_negative_bitmask() << 4;
+            let negative = dir[a].iter().filter(|d| d.is_sign_negative()).count();
             match negative {
                 0 => (near[a], far[a]) = (a, 3 + a),
-                0xff => (near[a], far[a]) = (3 + a, a),
+                PACKET => (near[a], far[a]) = (3 + a, a),
                 _ => return None,
             }
         }
         // The reciprocals as `BoxRay::new` computes them (`Aabb::inv_dir`, then widened by
-        // `FAR_SLACK`, both kept finite), four lanes at a time.
-        let limit = |v: Vec4| v.clamp(Vec4::splat(-f32::MAX), Vec4::splat(f32::MAX));
-        let inv = dir.map(|d| d.map(|d| limit(d.recip())));
-        let inv_far = inv.map(|i| i.map(|i| limit(i * FAR_SLACK)));
-        let lo = |v: [Vec4; 2]| Vec4::splat(v[0].min(v[1]).min_element());
-        let hi = |v: [Vec4; 2]| Vec4::splat(v[0].max(v[1]).max_element());
+        // `FAR_SLACK`, both kept finite), and their least and greatest over the rays. Loops,
+        // not `array::map`, which is compiled out of line and so for the baseline only.
+        // (`min` and `max` as `minps` and `maxps`: the values are finite, and `f32::min`'s NaN
+        // handling would cost instructions.)
+        let limit = |v: f32| max(min(v, f32::MAX), -f32::MAX);
+        let (mut inv, mut inv_far) = ([[0.0; PACKET]; 3], [[0.0; PACKET]; 3]);
+        let (mut inv_lo, mut inv_hi, mut inv_far_lo, mut inv_far_hi) = ([0.0; 3], [0.0; 3], [0.0; 3], [0.0; 3]);
+        let (mut org_lo, mut org_hi) = ([0.0; 3], [0.0; 3]);
+        let range = |v: &[f32; PACKET]| {
+            let (mut lo, mut hi) = (v[0], v[0]);
+            for &x in &v[1..] {
+                (lo, hi) = (min(lo, x), max(hi, x));
+            }
+            (lo, hi)
+        };
+        for a in 0..3 {
+            for lane in 0..PACKET {
+                inv[a][lane] = limit(1.0 / dir[a][lane]);
+                inv_far[a][lane] = limit(inv[a][lane] * FAR_SLACK);
+            }
+            // Each axis's extremes reduced in registers, then stored once.
+            (inv_lo[a], inv_hi[a]) = range(&inv[a]);
+            (inv_far_lo[a], inv_far_hi[a]) = range(&inv_far[a]);
+            (org_lo[a], org_hi[a]) = range(&org[a]);
+        }
+        // The origin coordinate giving the smallest entry and the largest exit distance.
+        let (mut org_near, mut org_far) = (org_lo, org_hi);
+        for a in 0..3 {
+            if near[a] == a {
+                (org_near[a], org_far[a]) = (org_hi[a], org_lo[a]);
+            }
+        }
         Some(Packet {
             rays,
             compiled: PhantomData,
@@ -93,13 +121,12 @@ impl<'r, C: Compilation> Packet<'r, C> {
             org,
             inv,
             inv_far,
-            // The origin coordinate giving the smallest entry and the largest exit distance.
-            org_near: std::array::from_fn(|a| if near[a] == a { hi(org[a]) } else { lo(org[a]) }),
-            org_far: std::array::from_fn(|a| if near[a] == a { lo(org[a]) } else { hi(org[a]) }),
-            inv_lo: inv.map(lo),
-            inv_hi: inv.map(hi),
-            inv_far_lo: inv_far.map(lo),
-            inv_far_hi: inv_far.map(hi),
+            org_near,
+            org_far,
+            inv_lo,
+            inv_hi,
+            inv_far_lo,
+            inv_far_hi,
         })
     }
 
@@ -107,45 +134,72 @@ impl<'r, C: Compilation> Packet<'r, C> {
     /// mask of those some ray may enter within `[t_min, t_max_far]`.
     #[inline(always)]
     fn test(&self, n: &Node8, t_min: f32, t_max_far: f32) -> ([f32; WIDTH], u32) {
-        let (n0, m0) = self.test_half(n, 0, t_min, t_max_far);
-        let (n1, m1) = self.test_half(n, 1, t_min, t_max_far);
+        let b: &[[f32; WIDTH]; 6] = bytemuck::cast_ref(&n.bounds);
+        // `min(5)`: no bounds check per node (as in `BoxRay::test`).
+        let plane = |p: usize| &b[p.min(5)];
+        let pn = [plane(self.near[0]), plane(self.near[1]), plane(self.near[2])];
+        let pf = [plane(self.far[0]), plane(self.far[1]), plane(self.far[2])];
         let mut dist = [0.0; WIDTH];
-        n0.write_to_slice(&mut dist[..4]);
-        n1.write_to_slice(&mut dist[4..]);
-        (dist, m0 | m1 << 4)
-    }
-
-    /// [`Packet::test`] on the children of one half of the node's lanes (a method, not a
-    /// closure: the compiler kept the closure out of line).
-    #[inline(always)]
-    fn test_half(&self, n: &Node8, h: usize, t_min: f32, t_max_far: f32) -> (Vec4, u32) {
-        let b = &n.bounds;
-        let (mut near, mut far) = (Vec4::splat(t_min), Vec4::splat(t_max_far));
-        for a in 0..3 {
-            // `(b − o)·inv` over an interval of `inv`: the product is monotone in `inv` for a
-            // fixed `b − o`, so its extremes are at the interval's ends.
-            let d = b[self.near[a]][h] - self.org_near[a];
-            near = near.max((d * self.inv_lo[a]).min(d * self.inv_hi[a]));
-            let d = b[self.far[a]][h] - self.org_far[a];
-            far = far.min((d * self.inv_far_lo[a]).max(d * self.inv_far_hi[a]));
+        let mut exit = [0.0; WIDTH];
+        for i in 0..WIDTH {
+            let (mut near, mut far) = (t_min, t_max_far);
+            for a in 0..3 {
+                // `(b − o)·inv` over an interval of `inv`: the product is monotone in `inv` for
+                // a fixed `b − o`, so its extremes are at the interval's ends.
+                let d = pn[a][i] - self.org_near[a];
+                near = max(near, min(d * self.inv_lo[a], d * self.inv_hi[a]));
+                let d = pf[a][i] - self.org_far[a];
+                far = min(far, max(d * self.inv_far_lo[a], d * self.inv_far_hi[a]));
+            }
+            dist[i] = near;
+            exit[i] = far;
         }
-        (near, near.cmple(far).bitmask())
+        (dist, C::enters(&dist, &exit))
     }
 
     /// The rays (a mask over lanes) whose own box test enters `b` within `t_min` and their
     /// far limits: [`BoxRay::test`]'s arithmetic, lane by lane over the rays.
     #[inline(always)]
-    fn rays_entering(&self, b: &Aabb, t_min: f32, t_max_far: &[Vec4; 2]) -> u32 {
+    fn rays_entering(&self, b: &Aabb, t_min: f32, t_max_far: &[f32; PACKET]) -> u32 {
         let planes = [b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z];
-        let half = |h: usize| {
-            let tn = |a: usize| (Vec4::splat(planes[self.near[a]]) - self.org[a][h]) * self.inv[a][h];
-            let tf = |a: usize| (Vec4::splat(planes[self.far[a]]) - self.org[a][h]) * self.inv_far[a][h];
-            let near = tn(0).max(tn(1)).max(tn(2).max(Vec4::splat(t_min)));
-            let far = tf(0).min(tf(1)).min(tf(2).min(t_max_far[h]));
-            near.cmple(far).bitmask()
-        };
-        (half(0) | half(1) << 4) & ((1 << self.rays.len()) - 1)
+        let plane = |p: usize| planes[p.min(5)];
+        let pn = [plane(self.near[0]), plane(self.near[1]), plane(self.near[2])];
+        let pf = [plane(self.far[0]), plane(self.far[1]), plane(self.far[2])];
+        let (o, inv, inv_far) = (&self.org, &self.inv, &self.inv_far);
+        let mut near = [0.0; PACKET];
+        let mut far = [0.0; PACKET];
+        for r in 0..PACKET {
+            let tn = |a: usize| (pn[a] - o[a][r]) * inv[a][r];
+            let tf = |a: usize| (pf[a] - o[a][r]) * inv_far[a][r];
+            near[r] = max(max(tn(0), tn(1)), max(tn(2), t_min));
+            far[r] = min(min(tf(0), tf(1)), min(tf(2), t_max_far[r]));
+        }
+        C::enters(&near, &far) & ((1 << self.rays.len()) - 1)
     }
+}
+
+/// The largest of the first `n` rays' `t_max`. (Functions rather than closures and
+/// `array::map`, which the compiler keeps out of line, where they lose the compilation's
+/// instruction set.)
+#[inline(always)]
+fn widest(t_max: &[f32; PACKET], n: usize) -> f32 {
+    let mut widest = f32::NEG_INFINITY;
+    for (r, &t) in t_max.iter().enumerate() {
+        if r < n {
+            widest = max(widest, t);
+        }
+    }
+    widest
+}
+
+/// The far limits of each ray's `t_max`.
+#[inline(always)]
+fn far_limits(t_max: &[f32; PACKET]) -> [f32; PACKET] {
+    let mut limits = [0.0; PACKET];
+    for (limit, &t) in limits.iter_mut().zip(t_max) {
+        *limit = far_limit(t);
+    }
+    limits
 }
 
 /// Pushes onto a traversal stack (entries of node or leaf, entry bound, rays).
@@ -174,22 +228,17 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         let mut nodes_left = budget;
         let n = p.rays.len();
         let (nodes, leaves): (&[Node8], &'a [L]) = (&self.nodes, &self.leaves);
-        let far_limits = |t_max: &[f32; PACKET]| {
-            let f = t_max.map(far_limit);
-            [Vec4::from_slice(&f[..4]), Vec4::from_slice(&f[4..])]
-        };
-        let widest = |t_max: &[f32; PACKET]| t_max[..n].iter().fold(f32::NEG_INFINITY, |a, &b| a.max(b));
         let all = (1u32 << n) - 1;
         let mut stack: Stack = ArrayVec::new();
         stack.push((0, t_min, all));
-        let mut t_far = widest(t_max);
+        let mut t_far = widest(t_max, n);
         while let Some((index, entry, rays)) = stack.pop() {
             if entry > t_far {
                 continue; // every ray's closest hit so far is nearer than the box
             }
             if index & LEAF_BIT != 0 {
                 visit(&leaves[(index & !LEAF_BIT) as usize], rays, t_max);
-                t_far = widest(t_max);
+                t_far = widest(t_max, n);
                 continue;
             }
             if nodes_left == 0 {

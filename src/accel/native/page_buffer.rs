@@ -74,6 +74,7 @@ impl<T: Pod> PageBuffer<T> {
 
 impl<T: Pod> std::ops::Deref for PageBuffer<T> {
     type Target = [T];
+    #[inline(always)]
     fn deref(&self) -> &[T] {
         match &self.storage {
             Storage::Mapped(m) => bytemuck::cast_slice(&m[..self.len * std::mem::size_of::<T>()]),
