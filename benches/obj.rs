@@ -51,7 +51,7 @@ fn ply(c: &mut Criterion) {
         whitted::scene::ply::write(&path, &p, &nrm, &o.triangles).unwrap();
         g.throughput(Throughput::Bytes(std::fs::metadata(&path).unwrap().len()));
         g.bench_with_input(BenchmarkId::new("whitted", label), &path, |b, p| {
-            b.iter(|| black_box(whitted::scene::ply::load(p).unwrap().triangle_count()))
+            b.iter(|| black_box(whitted::scene::ply::load(p, &mut Vec::new()).unwrap().triangle_count()))
         });
         if label == "1M" {
             g.bench_with_input(BenchmarkId::new("ply-rs", label), &path, |b, p| {

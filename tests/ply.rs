@@ -68,7 +68,7 @@ fn real_files_read_as_ply_rs_reads_them() {
         "greg_turk_example1_ok_ascii.ply",
     ] {
         let path = common::repo().join("tests/data/ply-rs").join(f);
-        let mesh = ply::load(&path).unwrap_or_else(|e| panic!("{f}: {e}"));
+        let mesh = ply::load(&path, &mut Vec::new()).unwrap_or_else(|e| panic!("{f}: {e}"));
         let (v, faces) = reference(&path);
         assert_eq!(mesh.vertex_count(), v.len(), "{f}");
         for (i, p) in v.iter().enumerate() {
@@ -98,7 +98,7 @@ fn generated_ply_and_obj_are_the_same_mesh_and_ply_rs_agrees() {
         let o = whitted(&["generate", "torus", "--triangles", "5000", "-o", p.to_str().unwrap()]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
-    let from_ply = ply::load(&ply_path).unwrap();
+    let from_ply = ply::load(&ply_path, &mut Vec::new()).unwrap();
     let obj = Scene::load(&obj_path).unwrap();
     let Shape::Mesh(from_obj) = &obj.objects[0].shape else {
         panic!()
@@ -149,6 +149,46 @@ fn ply_renders_bare_and_in_scenes() {
         (m.vertex(0) - glam::Vec3::new(1.0, 1.0, 0.0)).length() < 1e-6,
         "{}",
         m.vertex(0)
+    );
+}
+
+#[test]
+fn a_header_line_ply_does_not_define_is_skipped_with_a_warning() {
+    // Blender 2.47's exporter wrote its banner as a bare header line (assimp's Wuson.ply).
+    let path = common::repo().join("tests/data/assimp/Wuson.ply");
+    let mut warnings = Vec::new();
+    let mesh = ply::load(&path, &mut warnings).unwrap();
+    assert_eq!((mesh.vertex_count(), mesh.triangle_count()), (11184, 3732));
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(
+        warnings[0].contains("line 3: skipped a header line PLY does not define ('Created by Blender3D 247"),
+        "{warnings:?}"
+    );
+    let out = dir().join("wuson.png");
+    let o = whitted(&[
+        "render",
+        path.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--width",
+        "64",
+        "--height",
+        "48",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && out.exists(), "{err}");
+    assert!(err.contains("skipped a header line"), "{err}");
+    // A PLY keyword with the wrong words is still refused, as before.
+    let bad = dir().join("bad_property.ply");
+    std::fs::write(
+        &bad,
+        "ply\nformat ascii 1.0\nelement vertex 1\nproperty float\nend_header\n0\n",
+    )
+    .unwrap();
+    let e = ply::load(&bad, &mut Vec::new()).unwrap_err().to_string();
+    assert!(
+        e.contains("line 4: cannot read PLY header line 'property float'"),
+        "{e}"
     );
 }
 

@@ -124,7 +124,7 @@ pub struct Scene {
 pub fn load_meshes(path: &Path, library: obj::Library) -> Result<Vec<obj::LoadedMesh>> {
     if lowercase_extension(path).as_deref() == Some("ply") {
         return Ok(vec![obj::LoadedMesh {
-            mesh: ply::load(path)?,
+            mesh: ply::load(path, library.warnings)?,
             material: None,
         }]);
     }

@@ -95,6 +95,8 @@ pub(super) struct Header {
     pub(super) elements: Vec<Element>,
     /// Where the body starts.
     pub(super) body: usize,
+    /// Warnings about header lines skipped.
+    pub(super) skipped: Vec<String>,
 }
 
 pub(super) fn header(path: &Path, bytes: &[u8]) -> Result<Header> {
@@ -115,6 +117,7 @@ pub(super) fn header(path: &Path, bytes: &[u8]) -> Result<Header> {
     }
     let mut format = None;
     let mut elements: Vec<Element> = Vec::new();
+    let mut skipped = Vec::new();
     for (k, line) in lines {
         let n = k + 1;
         let words: Vec<&str> = line.split_whitespace().collect();
@@ -160,6 +163,14 @@ pub(super) fn header(path: &Path, bytes: &[u8]) -> Result<Header> {
                     .ok_or_else(|| bad(path, format!("line {n}: property before any element")))?;
                 e.properties.push(Property::Scalar(name.to_string(), t));
             }
+            // A line that is no PLY statement at all: Blender 2.4's exporter wrote its banner
+            // without `comment`. Readers such as assimp's skip it; so does this one, saying so.
+            [first, ..] if !["format", "element", "property"].contains(first) => {
+                skipped.push(format!(
+                    "line {n}: skipped a header line PLY does not define ('{}')",
+                    line.trim()
+                ));
+            }
             _ => {
                 return Err(bad(
                     path,
@@ -169,7 +180,12 @@ pub(super) fn header(path: &Path, bytes: &[u8]) -> Result<Header> {
         }
     }
     let format = format.ok_or_else(|| bad(path, "PLY header has no format line"))?;
-    Ok(Header { format, elements, body })
+    Ok(Header {
+        format,
+        elements,
+        body,
+        skipped,
+    })
 }
 
 /// Where each wanted vertex property is in a vertex record.

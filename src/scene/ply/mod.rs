@@ -42,20 +42,25 @@ impl Body<'_> {
     }
 }
 
-/// The mesh of a PLY file.
-pub fn load(path: &Path) -> Result<Mesh> {
+/// The mesh of a PLY file; what the user should hear about it goes to `warnings`.
+pub fn load(path: &Path, warnings: &mut Vec<String>) -> Result<Mesh> {
     let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
     if meta.is_dir() {
         return Err(bad(path, "is a directory, not a PLY file"));
     }
-    if let Some(mesh) = streamed::load(path) {
+    let shown = path.display();
+    if let Some((mesh, skipped)) = streamed::load(path) {
+        warnings.extend(skipped.into_iter().map(|w| format!("{shown}: {w}")));
         return Ok(mesh);
     }
     let bytes = super::file_read::read_parallel(path)?;
-    parse(path, &bytes)
+    let (mesh, skipped) = parse(path, &bytes)?;
+    warnings.extend(skipped.into_iter().map(|w| format!("{shown}: {w}")));
+    Ok(mesh)
 }
 
-fn parse(path: &Path, bytes: &[u8]) -> Result<Mesh> {
+/// The mesh and the header's warnings.
+fn parse(path: &Path, bytes: &[u8]) -> Result<(Mesh, Vec<String>)> {
     let h = header(path, bytes)?;
     let mut positions: Vec<f32> = Vec::new();
     let mut normals: Vec<f32> = Vec::new();
@@ -264,11 +269,12 @@ fn parse(path: &Path, bytes: &[u8]) -> Result<Mesh> {
     if mesh.triangle_count() == 0 {
         return Err(bad(path, "no faces to render"));
     }
-    if uvs.is_empty() {
-        Ok(mesh)
+    let mesh = if uvs.is_empty() {
+        mesh
     } else {
-        mesh.with_uvs(uvs).map_err(|m| bad(path, m))
-    }
+        mesh.with_uvs(uvs).map_err(|m| bad(path, m))?
+    };
+    Ok((mesh, h.skipped))
 }
 
 fn truncated(path: &Path, e: &Element, entry: usize) -> Error {
@@ -339,8 +345,8 @@ mod tests {
     /// to the same mesh or the same error.
     fn mesh(bytes: &[u8]) -> std::result::Result<Mesh, String> {
         let file = crate::scene::temp_file::TempFile::new("ply-unit", "ply", bytes);
-        let parsed = parse(file.path(), bytes).map_err(|e| e.to_string());
-        let loaded = load(file.path()).map_err(|e| e.to_string());
+        let parsed = parse(file.path(), bytes).map(|(m, _)| m).map_err(|e| e.to_string());
+        let loaded = load(file.path(), &mut Vec::new()).map_err(|e| e.to_string());
         drop(file);
         match (&parsed, &loaded) {
             (Ok(a), Ok(b)) => {

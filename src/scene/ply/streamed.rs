@@ -17,8 +17,9 @@ use std::path::Path;
 /// Records per piece: a few hundred KiB, so a piece stays in cache while it is decoded.
 const PIECE_RECORDS: usize = 1 << 14;
 
-/// The mesh, if the file is of the kind this path reads and everything in it is right.
-pub(super) fn load(path: &Path) -> Option<Mesh> {
+/// The mesh and the header's warnings, if the file is of the kind this path reads and
+/// everything in it is right.
+pub(super) fn load(path: &Path) -> Option<(Mesh, Vec<String>)> {
     let file = File::open(path).ok()?;
     let len = file.metadata().ok()?.len();
     let mut prefix = vec![0u8; (len as usize).min(MAX_HEADER)];
@@ -51,11 +52,8 @@ pub(super) fn load(path: &Path) -> Option<Mesh> {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
     let mesh = Mesh::from_checked(name, positions, normals, indices);
-    if uvs.is_empty() {
-        Some(mesh)
-    } else {
-        mesh.with_uvs(uvs).ok()
-    }
+    let mesh = if uvs.is_empty() { mesh } else { mesh.with_uvs(uvs).ok()? };
+    Some((mesh, h.skipped))
 }
 
 /// A property's size in an entry: a scalar's, or a triangle's count and three indices (the only
