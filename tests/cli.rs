@@ -307,10 +307,13 @@ fn statistics_report_rays_by_kind() {
 fn validate_holds_on_a_real_3ds_max_export_with_coincident_faces() {
     // regr01.obj (assimp's test models, written by 3ds Max) has duplicated coplanar faces and
     // walls the shadow rays start on: its ties and hits at the origin are explained, not faults.
+    // At the default ray count, some shadow rays cross one of its surfaces at a low angle, where
+    // the two tests' distances differ by more than the plain rounding bound (about 1.3 times it):
+    // the bound widens with the angle for hits on the same surface.
     if whitted::accel::Backend::available().len() < 2 {
         return;
     }
-    let o = whitted(&["validate", "tests/data/assimp/regr01.obj", "--rays", "20000"]);
+    let o = whitted(&["validate", "tests/data/assimp/regr01.obj"]);
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success() && out.contains("PASS"), "{out}");
 }

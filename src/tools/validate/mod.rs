@@ -57,6 +57,16 @@ fn close(ray: &Ray, a: f32, b: f32) -> bool {
     same_t(a, b) || (a - b).abs() <= t_error_bound(ray, a.max(b))
 }
 
+/// As [`close`], for two hits on the same surface with normal `n`: a rounding error across the
+/// surface moves the hit along the ray by that error over the cosine of the angle between them,
+/// so the bound widens as the ray grazes it (to at most `1 / GRAZING_COS` times, below which
+/// a hit is an edge case anyway). Shadow rays across one surface of a 3ds Max export
+/// (`tests/data/assimp/regr01.obj`) differed by 1.3-1.4 times the plain bound.
+fn close_on_surface(ray: &Ray, h: &Hit, a: f32, b: f32) -> bool {
+    let cos = (h.normal().dot(ray.dir) / ray.dir.length()).abs();
+    same_t(a, b) || (a - b).abs() <= t_error_bound(ray, a.max(b)) / cos.max(GRAZING_COS)
+}
+
 fn near_edge(ray: &Ray, h: &Hit, scene: &Scene) -> bool {
     let cos = (h.normal().dot(ray.dir) / ray.dir.length()).abs();
     if cos < GRAZING_COS {
@@ -75,7 +85,9 @@ pub fn compare_hits(scene: &Scene, ray: &Ray, a: Option<&Hit>, b: Option<&Hit>) 
     match (a, b) {
         (None, None) => Verdict::Agree,
         (Some(x), Some(y)) if x.geom_id == y.geom_id && x.prim_id == y.prim_id && same_t(x.t, y.t) => Verdict::Agree,
-        (Some(x), Some(y)) if x.geom_id == y.geom_id && x.prim_id == y.prim_id && close(ray, x.t, y.t) => {
+        (Some(x), Some(y))
+            if x.geom_id == y.geom_id && x.prim_id == y.prim_id && close_on_surface(ray, x, x.t, y.t) =>
+        {
             Verdict::Precision
         }
         (Some(x), Some(y)) if close(ray, x.t, y.t) => {
