@@ -146,11 +146,6 @@ impl NativeAccel<'_> {
 }
 
 impl NativeAccel<'_> {
-    /// The instruction set the queries run with.
-    pub fn isa(&self) -> Isa {
-        self.isa
-    }
-
     /// [`Accel::intersect`], inlined into each of `simd.rs`'s compilations.
     #[inline(always)]
     fn closest_hit<C: Compilation>(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {

@@ -134,9 +134,11 @@ impl<C: Compilation> BoxRay<C> {
     #[inline(always)]
     pub fn test(&self, n: &Node8, t_min: f32, t_max_far: f32) -> ([f32; WIDTH], u32) {
         let b: &[[f32; WIDTH]; 6] = bytemuck::cast_ref(&n.bounds);
-        // `min(5)` tells the compiler the planes are in range: no bounds check per node.
-        let [n0, n1, n2] = self.near.map(|p| &b[p.min(5)]);
-        let [f0, f1, f2] = self.far.map(|p| &b[p.min(5)]);
+        // `min(5)` tells the compiler the planes are in range: no bounds check per node. (No
+        // `array::map`, which may be compiled out of line, for the baseline: see `simd.rs`.)
+        let plane = |p: usize| &b[p.min(5)];
+        let [n0, n1, n2] = [plane(self.near[0]), plane(self.near[1]), plane(self.near[2])];
+        let [f0, f1, f2] = [plane(self.far[0]), plane(self.far[1]), plane(self.far[2])];
         let (o, inv, inv_far) = (&self.org, &self.inv, &self.inv_far);
         let mut dist = [0.0; WIDTH];
         let mut exit = [0.0; WIDTH];

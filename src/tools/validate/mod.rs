@@ -63,13 +63,16 @@ fn close(ray: &Ray, a: f32, b: f32) -> bool {
 /// a hit is an edge case anyway). Shadow rays across one surface of a 3ds Max export
 /// (`tests/data/assimp/regr01.obj`) differed by 1.3-1.4 times the plain bound.
 fn close_on_surface(ray: &Ray, h: &Hit, a: f32, b: f32) -> bool {
-    let cos = (h.normal().dot(ray.dir) / ray.dir.length()).abs();
-    same_t(a, b) || (a - b).abs() <= t_error_bound(ray, a.max(b)) / cos.max(GRAZING_COS)
+    same_t(a, b) || (a - b).abs() <= t_error_bound(ray, a.max(b)) / cosine(ray, h).max(GRAZING_COS)
+}
+
+/// `|cos|` of the angle between the ray and the surface's normal at the hit.
+fn cosine(ray: &Ray, h: &Hit) -> f32 {
+    (h.normal().dot(ray.dir) / ray.dir.length()).abs()
 }
 
 fn near_edge(ray: &Ray, h: &Hit, scene: &Scene) -> bool {
-    let cos = (h.normal().dot(ray.dir) / ray.dir.length()).abs();
-    if cos < GRAZING_COS {
+    if cosine(ray, h) < GRAZING_COS {
         return true;
     }
     match &scene.objects.get(h.geom_id as usize).map(|o| &o.shape) {
