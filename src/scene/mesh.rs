@@ -99,15 +99,20 @@ impl Mesh {
         let kept = if memchr::memchr(0, &status).is_none() {
             before
         } else {
-            let first = memchr::memchr(0, &status).unwrap_or(before);
-            let mut kept = first;
+            // Runs of kept triangles moved down whole (a few zero-area ones in millions, as at
+            // a sphere's poles, make a few moves, not a pass deciding triangle by triangle).
             let idx = &mut mesh.indices;
-            for t in first..before {
-                if status[t] == 1 {
-                    (idx[3 * kept], idx[3 * kept + 1], idx[3 * kept + 2]) =
-                        (idx[3 * t], idx[3 * t + 1], idx[3 * t + 2]);
-                    kept += 1;
+            let (mut kept, mut t) = (0, 0);
+            while t < before {
+                while t < before && status[t] == 0 {
+                    t += 1;
                 }
+                let end = memchr::memchr(0, &status[t..]).map_or(before, |k| t + k);
+                if kept != t {
+                    idx.copy_within(3 * t..3 * end, 3 * kept);
+                }
+                kept += end - t;
+                t = end;
             }
             mesh.indices.truncate(3 * kept);
             // Give the memory back only when it is worth a copy.
@@ -300,6 +305,43 @@ mod tests {
         assert_eq!((m.triangle_count(), dropped), (1, 2));
         assert_eq!(m.vertex_count(), 4);
         assert_eq!(m.positions_padded().len(), 13);
+    }
+
+    #[test]
+    fn zero_area_faces_anywhere_leave_the_others_in_order() {
+        // Positions 0-2 make a triangle with area; 3 repeats 0, so any face using 0 and 3 is flat.
+        let p = vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+        let (good, flat) = ([0, 1, 2], [0, 3, 1]);
+        for pattern in [
+            0b1u32,
+            0b1000_0000,
+            0b1100_0011,
+            0b0101_0101,
+            0b1111_1110,
+            0b1111_1111,
+            0,
+        ] {
+            let mut indices = Vec::new();
+            let mut want = Vec::new();
+            for k in 0..8u32 {
+                if pattern >> k & 1 == 1 {
+                    indices.extend(flat);
+                } else {
+                    // Each kept face a different rotation of the good one, to see the order.
+                    let r = (k % 3) as usize;
+                    let face = [good[r], good[(r + 1) % 3], good[(r + 2) % 3]];
+                    indices.extend(face);
+                    want.extend(face);
+                }
+            }
+            match Mesh::new("m", p.clone(), vec![], indices) {
+                Ok((m, dropped)) => {
+                    assert_eq!(m.indices, want, "{pattern:08b}");
+                    assert_eq!(dropped, pattern.count_ones() as usize);
+                }
+                Err(e) => panic!("{pattern:08b}: {e}"),
+            }
+        }
     }
 
     #[test]

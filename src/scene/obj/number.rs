@@ -1,10 +1,10 @@
 //! The numbers of an OBJ line: floats exactly as `str::parse::<f32>` reads them (correctly
 //! rounded), fast for the plain decimals exporters write, and face indices.
 
-/// Exact powers of ten in f64 (10^22 is the last one a 53-bit mantissa holds).
-const POW10: [f64; 23] = [
-    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20,
-    1e21, 1e22,
+/// 10^-k in f64, each correctly rounded (from the exact decimal literal).
+const NEG_POW10: [f64; 23] = [
+    1e0, 1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12, 1e-13, 1e-14, 1e-15, 1e-16, 1e-17,
+    1e-18, 1e-19, 1e-20, 1e-21, 1e-22,
 ];
 
 /// A float, bit for bit what `str::parse::<f32>` gives. See [`float_at`].
@@ -16,10 +16,12 @@ fn float(tok: &[u8]) -> Option<f32> {
 }
 
 /// The float starting at `s[*i]` and running to the next whitespace (or the end), advancing
-/// `*i` past it. Plain decimals (`-12.345678`) whose digits fit 2^53 take Clinger's fast path,
-/// in one pass: mantissa and power of ten are exact in f64, so their quotient is correctly
-/// rounded to f64; rounding that to f32 is correct unless the f64 lands exactly halfway
-/// between two f32s (then, and for anything else, the full parser decides).
+/// `*i` past it. Plain decimals (`-12.345678`) whose digits fit 2^53 take a fast path in one
+/// pass: the mantissa is exact in f64 and its product with 10^-k (rounded) is within two f64
+/// units in the last place of the exact quotient, so rounding the product to f32 is correct
+/// unless it lands within those two units of a halfway point between two f32s (then, and for
+/// anything else, the full parser decides). A product, not Clinger's quotient: a division's
+/// latency was a fifth of the parse.
 #[inline(always)]
 pub fn float_at(s: &[u8], i: &mut usize) -> Option<f32> {
     let start = *i;
@@ -34,11 +36,12 @@ pub fn float_at(s: &[u8], i: &mut usize) -> Option<f32> {
         frac = digits(s, &mut j, &mut m);
     }
     let ends = s.get(j).is_none_or(|&b| super::parse::is_space(b));
-    if ends && n_digits + frac > 0 && n_digits + frac <= 15 && frac < POW10.len() {
+    if ends && n_digits + frac > 0 && n_digits + frac <= 15 && frac < NEG_POW10.len() {
         // (m < 2^50 here: the signed conversion is one instruction, the unsigned one several.)
-        let q = m as i64 as f64 / POW10[frac];
-        // Halfway between two f32s: the 29 bits below an f32's mantissa are 1 and then zeros.
-        if q.to_bits() & ((1u64 << 29) - 1) != 1 << 28 {
+        let q = m as i64 as f64 * NEG_POW10[frac];
+        // The 29 bits below an f32's mantissa: 1 and then zeros is halfway between two f32s.
+        let below = q.to_bits() & ((1u64 << 29) - 1);
+        if below.abs_diff(1 << 28) > 2 {
             *i = j;
             let f = q as f32;
             return Some(if neg { -f } else { f });
@@ -52,10 +55,19 @@ pub fn float_at(s: &[u8], i: &mut usize) -> Option<f32> {
 }
 
 /// Appends the decimal digits at `s[*j]` to `m` (wrapping: callers check the count), advancing
-/// `*j` past them; how many there were.
+/// `*j` past them; how many there were. Eight bytes at a time where eight are left (most
+/// numbers in an OBJ file are one word's worth of digits: a branch per number, not per digit).
 #[inline(always)]
 fn digits(s: &[u8], j: &mut usize, m: &mut u64) -> usize {
     let start = *j;
+    while let Some(word) = s.get(*j..).and_then(|r| r.first_chunk::<8>()) {
+        let (n, value) = leading_digits(u64::from_le_bytes(*word));
+        *m = m.wrapping_mul(POW10_U64[n]).wrapping_add(value);
+        *j += n;
+        if n < 8 {
+            return *j - start;
+        }
+    }
     while let Some(&b) = s.get(*j) {
         let d = b.wrapping_sub(b'0');
         if d > 9 {
@@ -65,6 +77,33 @@ fn digits(s: &[u8], j: &mut usize, m: &mut u64) -> usize {
         *j += 1;
     }
     *j - start
+}
+
+/// 10^n for the eight-digit steps.
+const POW10_U64: [u64; 9] = [1, 10, 100, 1_000, 10_000, 100_000, 1_000_000, 10_000_000, 100_000_000];
+
+/// How many of the eight bytes of `word` (the first in its lowest byte) are decimal digits
+/// before the first that is not, and their value (SWAR: Lemire's eight-digit conversion,
+/// as in fast_float). A byte's test and conversion borrow and carry only into the bytes after
+/// it, so the first non-digit and the digits before it are read correctly whatever follows.
+#[inline(always)]
+fn leading_digits(word: u64) -> (usize, u64) {
+    const ONES: u64 = 0x0101_0101_0101_0101;
+    let d = word.wrapping_sub(b'0' as u64 * ONES);
+    // A byte's high bit: the byte is not a digit (d >= 10, or it borrowed: d >= 0x80).
+    let not_digit = (d.wrapping_add(0x76 * ONES) | d) & (0x80 * ONES);
+    let n = (not_digit.trailing_zeros() / 8) as usize;
+    if n == 0 {
+        return (0, 0);
+    }
+    // The digits to the top bytes (what follows falls off), leading zeros below them.
+    let v = d << (8 * (8 - n));
+    let v = v.wrapping_mul(10).wrapping_add(v >> 8);
+    let mask = 0x0000_00FF_0000_00FF;
+    let v = ((v & mask).wrapping_mul(100 + (1_000_000 << 32)))
+        .wrapping_add(((v >> 16) & mask).wrapping_mul(1 + (10_000 << 32)))
+        >> 32;
+    (n, v)
 }
 
 #[cold]
@@ -107,16 +146,8 @@ pub fn index_at(s: &[u8], i: &mut usize, count: usize) -> Result<u32, &'static s
     j = j.wrapping_add(1);
     let first = j;
     let mut x: u64 = 0;
-    while let Some(&b) = s.get(j) {
-        let d = b.wrapping_sub(b'0');
-        if d > 9 {
-            break;
-        }
-        x = x * 10 + d as u64;
-        j += 1;
-        if j - first > 10 {
-            return Err("is out of range");
-        }
+    if digits(s, &mut j, &mut x) > 10 {
+        return Err("is out of range");
     }
     if j == first {
         return Err("is not an index");
@@ -207,7 +238,8 @@ mod tests {
             cases.push(format!("{mid:.15}"));
         }
         // Decimals of fifteen digits (the fast path's most) next to f32 midpoints, where any
-        // shortcut in the quotient (a product with a rounded reciprocal, say) rounds wrongly.
+        // shortcut in the quotient rounds wrongly (a product with a rounded reciprocal does, unless
+        // it stays clear of the midpoints by its error).
         for _ in 0..200_000 {
             x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             let f = f32::from_bits(0x3a80_0000 + ((x >> 33) as u32 % 0x0e00_0000));
@@ -218,6 +250,28 @@ mod tests {
         for c in cases {
             let want = c.parse::<f32>().ok().map(f32::to_bits);
             assert_eq!(float(c.as_bytes()).map(f32::to_bits), want, "{c}");
+        }
+    }
+
+    #[test]
+    fn eight_digit_steps_read_what_a_byte_loop_reads() {
+        let mut x: u64 = 7;
+        let alphabet = b"0123456789/ .-\n\r\t+e\xff\x00:";
+        for round in 0..300_000 {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            // Mostly digits, with a non-digit somewhere (or none).
+            let mut word = [0u8; 8];
+            for (k, b) in word.iter_mut().enumerate() {
+                let r = (x >> (8 * k)) as u8;
+                *b = if round % 3 == 0 || r % 4 != 0 {
+                    b'0' + r % 10
+                } else {
+                    alphabet[(r / 4) as usize % alphabet.len()]
+                };
+            }
+            let n = word.iter().position(|b| !b.is_ascii_digit()).unwrap_or(8);
+            let value = word[..n].iter().fold(0u64, |v, &b| v * 10 + (b - b'0') as u64);
+            assert_eq!(leading_digits(u64::from_le_bytes(word)), (n, value), "{word:?}");
         }
     }
 
