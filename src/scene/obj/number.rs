@@ -263,7 +263,7 @@ mod tests {
             let mut word = [0u8; 8];
             for (k, b) in word.iter_mut().enumerate() {
                 let r = (x >> (8 * k)) as u8;
-                *b = if round % 3 == 0 || r % 4 != 0 {
+                *b = if round % 3 == 0 || !r.is_multiple_of(4) {
                     b'0' + r % 10
                 } else {
                     alphabet[(r / 4) as usize % alphabet.len()]
