@@ -131,6 +131,20 @@ fn index(tok: &[u8], count: usize) -> Result<u32, &'static str> {
     Ok(x)
 }
 
+/// The common face index: one to seven digits without a sign, not 0, with eight bytes to read
+/// at `s[*i]`, as a 0-based index, advancing `*i` past it; `None` (`*i` unchanged) for anything
+/// else, which [`index_at`] reads (or refuses) instead.
+#[inline(always)]
+pub fn plain_index_at(s: &[u8], i: &mut usize) -> Option<u32> {
+    let word = s.get(*i..)?.first_chunk::<8>()?;
+    let (n, x) = leading_digits(u64::from_le_bytes(*word));
+    if n == 0 || n == 8 || x == 0 {
+        return None;
+    }
+    *i += n;
+    Some(x as u32 - 1)
+}
+
 /// The index starting at `s[*i]` (digits with an optional sign), advancing `*i` past it.
 #[inline(always)]
 pub fn index_at(s: &[u8], i: &mut usize, count: usize) -> Result<u32, &'static str> {

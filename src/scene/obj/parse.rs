@@ -2,7 +2,7 @@
 //! changes. Chunks are parsed in parallel and merged in file order by `assemble`; relative
 //! indices stay relative to the chunk until then (see `number::RELATIVE`).
 
-use super::number::{float_at, index_at, MISSING, RELATIVE};
+use super::number::{float_at, index_at, plain_index_at, MISSING, RELATIVE};
 
 /// A face corner: stored position, texture-coordinate and normal indices (`MISSING` if absent).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -272,9 +272,41 @@ impl Chunk {
         Some(out)
     }
 
+    /// The corner at `s[*i]` when its indices are plain (see [`plain_index_at`]), advancing
+    /// `*i` past it; `None` (`*i` unchanged) when not: [`Chunk::corner_at`] reads it instead.
+    #[inline(always)]
+    fn plain_corner_at(s: &[u8], i: &mut usize) -> Option<Corner> {
+        let mut j = *i;
+        let v = plain_index_at(s, &mut j)?;
+        let (mut t, mut n) = (MISSING, MISSING);
+        if s.get(j) == Some(&b'/') {
+            j += 1;
+            if s.get(j) != Some(&b'/') {
+                t = plain_index_at(s, &mut j)?;
+            }
+            if s.get(j) == Some(&b'/') {
+                j += 1;
+                n = plain_index_at(s, &mut j)?;
+            }
+        }
+        if s.get(j).is_some_and(|&b| !is_space(b)) {
+            return None;
+        }
+        *i = j;
+        Some(Corner { v, t, n })
+    }
+
     /// The corner at `s[*i]` (`v`, `v/t`, `v//n` or `v/t/n`), advancing `*i` past it.
     #[inline(always)]
     fn corner_at(&self, s: &[u8], i: &mut usize) -> Result<Corner, String> {
+        match Self::plain_corner_at(s, i) {
+            Some(c) => Ok(c),
+            None => self.any_corner_at(s, i),
+        }
+    }
+
+    /// [`Chunk::corner_at`] for any corner, refusing what is not one.
+    fn any_corner_at(&self, s: &[u8], i: &mut usize) -> Result<Corner, String> {
         let start = *i;
         let bad = |why: &str| format!("face corner '{}' {why}", shown(word_at(s, start)));
         let v = index_at(s, i, self.pos.len() / 3).map_err(bad)?;
@@ -543,6 +575,63 @@ mod tests {
         assert!(matches!(c.tris.n, Attr::Own(_)));
         for k in 0..3 {
             assert_eq!(c.tris.corner(k).n, c.tris.n.get(k, 0));
+        }
+    }
+
+    #[test]
+    fn plain_corners_read_as_any_corner_reads_them() {
+        let mut c = parse_chunk(b"v 0 0 0\nvt 0 0\nvn 0 0 1\n");
+        c.pos.resize(30, 0.0);
+        let parts = [
+            "1",
+            "7",
+            "42",
+            "0",
+            "-1",
+            "+3",
+            "1234567",
+            "12345678",
+            "123456789",
+            "",
+            "x",
+            "9a",
+        ];
+        let ends = [" ", "\n", "/", "//", "\r", "", "        "];
+        let mut x: u64 = 3;
+        for _ in 0..20_000 {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let pick = |k: u32, n: usize| (x >> (8 * k)) as usize % n;
+            let form = pick(0, 4);
+            let mut corner = parts[pick(1, parts.len())].to_string();
+            if form > 0 {
+                corner.push('/');
+                if form != 2 {
+                    corner.push_str(parts[pick(2, parts.len())]);
+                }
+            }
+            if form >= 2 {
+                corner.push('/');
+                corner.push_str(parts[pick(3, parts.len())]);
+            }
+            corner.push_str(ends[pick(4, ends.len())]);
+            let s = corner.as_bytes();
+            let (mut i, mut j) = (0, 0);
+            if let Some(plain) = Chunk::plain_corner_at(s, &mut i) {
+                assert_eq!(c.any_corner_at(s, &mut j), Ok(plain), "{corner:?}");
+                assert_eq!(i, j, "{corner:?}");
+            }
+        }
+        // The common forms do take the plain path (with eight bytes to read at each index).
+        for corner in [
+            "12//12 \nf 1 2",
+            "1/2/3\n\n\n\n\n\n\n",
+            "7       ",
+            "1234567/1/1        ",
+        ] {
+            assert!(
+                Chunk::plain_corner_at(corner.as_bytes(), &mut 0).is_some(),
+                "{corner:?}"
+            );
         }
     }
 
