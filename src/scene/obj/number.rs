@@ -10,9 +10,21 @@ const NEG_POW10: [f64; 23] = [
 /// A float, bit for bit what `str::parse::<f32>` gives. See [`float_at`].
 #[cfg(test)]
 fn float(tok: &[u8]) -> Option<f32> {
-    let mut i = 0;
-    let x = float_at(tok, &mut i)?;
-    (i == tok.len()).then_some(x)
+    let read = |s: &[u8]| {
+        let mut i = 0;
+        let x = float_at(s, &mut i)?;
+        (i == tok.len()).then_some(x)
+    };
+    // At the text's end, and followed by a line (where the eight-byte steps can read).
+    let padded = [tok, b" \n v 1 2 3\n"].concat();
+    let (x, y) = (read(tok), read(&padded));
+    assert_eq!(
+        x.map(f32::to_bits),
+        y.map(f32::to_bits),
+        "{}",
+        String::from_utf8_lossy(tok)
+    );
+    x
 }
 
 /// The float starting at `s[*i]` and running to the next whitespace (or the end), advancing
