@@ -44,8 +44,10 @@ pub(super) struct Counts {
 /// Joins the chunks' arrays into one, copying in parallel, with room for `spare` more.
 pub(super) fn concat<T: Copy + Default + Send + Sync>(parts: &[&[T]], spare: usize) -> Vec<T> {
     let total: usize = parts.iter().map(|p| p.len()).sum();
-    let mut out = Vec::with_capacity(total + spare);
-    out.resize(total, T::default());
+    // (Zeros from the allocator's fresh pages, not written here: the copies below fault the
+    // pages in, on all cores, rather than one thread zeroing them first.)
+    let mut out = vec![T::default(); total + spare];
+    out.truncate(total);
     let mut slices = Vec::with_capacity(parts.len());
     let mut rest = &mut out[..];
     for p in parts {

@@ -133,6 +133,21 @@ impl Triangles {
     }
 }
 
+/// Puts a face's corner `k`: the first three in `tri`, all of them in `scratch` once there are
+/// more (a polygon).
+#[inline(always)]
+fn place(tri: &mut [Corner; 3], scratch: &mut Vec<Corner>, k: usize, c: Corner) {
+    if k < 3 {
+        tri[k] = c;
+    } else {
+        if k == 3 {
+            scratch.clear();
+            scratch.extend_from_slice(tri);
+        }
+        scratch.push(c);
+    }
+}
+
 /// What a chunk holds. Line numbers are the chunk's own (1-based).
 #[derive(Default)]
 pub struct Chunk {
@@ -273,7 +288,7 @@ impl Chunk {
     }
 
     /// The corner at `s[*i]` when its indices are plain (see [`plain_index_at`]), advancing
-    /// `*i` past it; `None` (`*i` unchanged) when not: [`Chunk::corner_at`] reads it instead.
+    /// `*i` past it; `None` (`*i` unchanged) when not: [`Chunk::any_corner_at`] reads it instead.
     #[inline(always)]
     fn plain_corner_at(s: &[u8], i: &mut usize) -> Option<Corner> {
         let mut j = *i;
@@ -296,16 +311,8 @@ impl Chunk {
         Some(Corner { v, t, n })
     }
 
-    /// The corner at `s[*i]` (`v`, `v/t`, `v//n` or `v/t/n`), advancing `*i` past it.
-    #[inline(always)]
-    fn corner_at(&self, s: &[u8], i: &mut usize) -> Result<Corner, String> {
-        match Self::plain_corner_at(s, i) {
-            Some(c) => Ok(c),
-            None => self.any_corner_at(s, i),
-        }
-    }
-
-    /// [`Chunk::corner_at`] for any corner, refusing what is not one.
+    /// The corner at `s[*i]` (`v`, `v/t`, `v//n` or `v/t/n`), advancing `*i` past it, or why it
+    /// is not one.
     fn any_corner_at(&self, s: &[u8], i: &mut usize) -> Result<Corner, String> {
         let start = *i;
         let bad = |why: &str| format!("face corner '{}' {why}", shown(word_at(s, start)));
@@ -344,15 +351,15 @@ impl Chunk {
             if *i == s.len() || s[*i] == b'\n' {
                 break;
             }
-            let c = self.corner_at(s, i)?;
-            if k < 3 {
-                tri[k] = c;
-            } else {
-                if k == 3 {
-                    self.scratch.clear();
-                    self.scratch.extend_from_slice(&tri);
+            // The plain corner placed on its own path: merged with the general reader's result
+            // (returned in memory), its three indices were stored one by one and loaded back
+            // as one, a store-forwarding stall that took a sixth of the parse.
+            match Self::plain_corner_at(s, i) {
+                Some(c) => place(&mut tri, &mut self.scratch, k, c),
+                None => {
+                    let c = self.any_corner_at(s, i)?;
+                    place(&mut tri, &mut self.scratch, k, c);
                 }
-                self.scratch.push(c);
             }
             k += 1;
         }

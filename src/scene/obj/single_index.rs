@@ -281,8 +281,9 @@ type Arrays = (Vec<f32>, Vec<f32>, Vec<f32>, Vec<u32>);
 /// Gathers `width` floats per used vertex from `src` (a spare float of room at the end when
 /// `pad`, for the mesh's padding).
 pub(super) fn gather(src: &[f32], used: &[u32], width: usize, pad: bool) -> Vec<f32> {
-    let mut out = Vec::with_capacity(width * used.len() + pad as usize);
-    out.resize(width * used.len(), 0.0);
+    // (Fresh zero pages, faulted in by the parallel copies; see `concat`.)
+    let mut out = vec![0.0; width * used.len() + pad as usize];
+    out.truncate(width * used.len());
     out.par_chunks_mut(width * 1024)
         .zip(used.par_chunks(1024))
         .for_each(|(dst, vs)| {
