@@ -96,31 +96,24 @@ impl Mesh {
             ));
         }
         let before = mesh.triangle_count();
-        let kept = if memchr::memchr(0, &status).is_none() {
-            before
-        } else {
-            // Runs of kept triangles moved down whole (a few zero-area ones in millions, as at
-            // a sphere's poles, make a few moves, not a pass deciding triangle by triangle).
-            let idx = &mut mesh.indices;
-            let (mut kept, mut t) = (0, 0);
-            while t < before {
-                while t < before && status[t] == 0 {
-                    t += 1;
-                }
-                let end = memchr::memchr(0, &status[t..]).map_or(before, |k| t + k);
-                if kept != t {
-                    idx.copy_within(3 * t..3 * end, 3 * kept);
-                }
-                kept += end - t;
-                t = end;
+        // Runs of kept triangles moved down whole (a few zero-area ones in millions, as at a
+        // sphere's poles, make a few moves, not a pass deciding triangle by triangle).
+        let idx = &mut mesh.indices;
+        let (mut kept, mut t) = (0, 0);
+        while t < before {
+            t = memchr::memchr(1, &status[t..]).map_or(before, |k| t + k);
+            let end = memchr::memchr(0, &status[t..]).map_or(before, |k| t + k);
+            if kept != t {
+                idx.copy_within(3 * t..3 * end, 3 * kept);
             }
-            mesh.indices.truncate(3 * kept);
-            // Give the memory back only when it is worth a copy.
-            if kept < before - before / 16 {
-                mesh.indices.shrink_to_fit();
-            }
-            kept
-        };
+            kept += end - t;
+            t = end;
+        }
+        mesh.indices.truncate(3 * kept);
+        // Give the memory back only when it is worth a copy.
+        if kept < before - before / 16 {
+            mesh.indices.shrink_to_fit();
+        }
         if !all_finite(&mesh.normals) {
             mesh.normals = Vec::new();
         }

@@ -5,8 +5,9 @@
 
 use super::super::triangulate::triangulate;
 use super::number::{resolve, MISSING};
-use super::parse::{Chunk, Corner, Marker, Triangles};
+use super::parse::{Chunk, Marker};
 use super::single_index::{export, gather, whole_file_indices, Take};
+use super::triangles::{Corner, Triangles};
 use super::{ObjData, ObjModel};
 use glam::Vec3;
 use rayon::prelude::*;

@@ -12,6 +12,7 @@ mod number;
 mod parse;
 mod reference;
 mod single_index;
+mod triangles;
 
 use super::file_read::read_at;
 use super::{AlphaMap, Image, Maps, Material, Mesh, TextureRef};

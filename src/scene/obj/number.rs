@@ -32,8 +32,8 @@ fn float(tok: &[u8]) -> Option<f32> {
 /// pass: the mantissa is exact in f64 and its product with 10^-k (rounded) is within two f64
 /// units in the last place of the exact quotient, so rounding the product to f32 is correct
 /// unless it lands within those two units of a halfway point between two f32s (then, and for
-/// anything else, the full parser decides). A product, not Clinger's quotient: a division's
-/// latency was a fifth of the parse.
+/// anything else, the full parser decides). A product, not Clinger's quotient, which put a
+/// division's latency on every number.
 #[inline(always)]
 pub fn float_at(s: &[u8], i: &mut usize) -> Option<f32> {
     let start = *i;

@@ -2,18 +2,8 @@
 //! changes. Chunks are parsed in parallel and merged in file order by `assemble`; relative
 //! indices stay relative to the chunk until then (see `number::RELATIVE`).
 
-use super::number::{float_at, index_at, plain_index_at, MISSING, RELATIVE};
-
-/// A face corner: stored position, texture-coordinate and normal indices (`MISSING` if absent).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Corner {
-    /// Position.
-    pub v: u32,
-    /// Texture coordinate.
-    pub t: u32,
-    /// Normal.
-    pub n: u32,
-}
+use super::number::{float_at, index_at, plain_index_at, MISSING};
+use super::triangles::{Corner, Triangles};
 
 /// A statement that changes the model being built.
 pub enum Marker {
@@ -46,91 +36,6 @@ pub struct Skipped {
     pub keyword: String,
     pub count: usize,
     pub first_line: usize,
-}
-
-/// The texture or normal indices of a chunk's triangle corners, stored only when they say
-/// something the position indices do not: most files give every corner the same form, and
-/// many (generated and scanned meshes) give a position, its texture coordinate and its normal
-/// the same number. A third of the memory the parse writes for such files.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub enum Attr {
-    /// No corner so far has this attribute.
-    #[default]
-    Missing,
-    /// Every corner's index equals its position index (both absolute).
-    Same,
-    /// Each corner's own (`MISSING` where a corner has none).
-    Own(Vec<u32>),
-}
-
-impl Attr {
-    /// Adds a triangle's three indices `a`, whose position indices are `v`, after the chunk's
-    /// earlier position indices `before`.
-    #[inline(always)]
-    fn push(&mut self, a: [u32; 3], v: [u32; 3], before: &[u32]) {
-        let same = a == v && (v[0] | v[1] | v[2]) & RELATIVE == 0;
-        match self {
-            Attr::Missing if a == [MISSING; 3] => {}
-            Attr::Missing if same && before.is_empty() => *self = Attr::Same,
-            Attr::Same if same => {}
-            Attr::Own(own) => own.extend_from_slice(&a),
-            _ => {
-                let mut own = match self {
-                    Attr::Same => before.to_vec(),
-                    _ => vec![MISSING; before.len()],
-                };
-                own.extend_from_slice(&a);
-                *self = Attr::Own(own);
-            }
-        }
-    }
-
-    /// The index of corner `k` (of the chunk's triangles), whose position index is `v`.
-    #[inline(always)]
-    pub fn get(&self, k: usize, v: u32) -> u32 {
-        match self {
-            Attr::Missing => MISSING,
-            Attr::Same => v,
-            Attr::Own(own) => own[k],
-        }
-    }
-}
-
-/// A chunk's triangles: position indices, three per triangle, and the corners' other indices.
-#[derive(Default)]
-pub struct Triangles {
-    pub v: Vec<u32>,
-    pub t: Attr,
-    pub n: Attr,
-    /// Whether some position index is relative (negative in the file).
-    pub relative: bool,
-}
-
-impl Triangles {
-    /// How many.
-    pub fn len(&self) -> usize {
-        self.v.len() / 3
-    }
-
-    /// Corner `k`.
-    #[inline(always)]
-    pub fn corner(&self, k: usize) -> Corner {
-        let v = self.v[k];
-        Corner {
-            v,
-            t: self.t.get(k, v),
-            n: self.n.get(k, v),
-        }
-    }
-
-    #[inline(always)]
-    fn push(&mut self, tri: [Corner; 3]) {
-        let v = tri.map(|c| c.v);
-        self.relative |= (v[0] | v[1] | v[2]) & RELATIVE != 0;
-        self.t.push(tri.map(|c| c.t), v, &self.v);
-        self.n.push(tri.map(|c| c.n), v, &self.v);
-        self.v.extend_from_slice(&v);
-    }
 }
 
 /// Puts a face's corner `k`: the first three in `tri`, all of them in `scratch` once there are
@@ -353,7 +258,7 @@ impl Chunk {
             }
             // The plain corner placed on its own path: merged with the general reader's result
             // (returned in memory), its three indices were stored one by one and loaded back
-            // as one, a store-forwarding stall that took a sixth of the parse.
+            // as one, a store-forwarding stall (docs/ARCHITECTURE.md, "OBJ loading").
             match Self::plain_corner_at(s, i) {
                 Some(c) => place(&mut tri, &mut self.scratch, k, c),
                 None => {
@@ -556,6 +461,7 @@ pub fn parse_chunk(text: &[u8]) -> Chunk {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::obj::triangles::Attr;
 
     #[test]
     fn continuations_join() {

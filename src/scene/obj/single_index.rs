@@ -5,7 +5,7 @@
 
 use super::assemble::{concat, Elements, Plan, Problem, Resolved};
 use super::number::{MISSING, RELATIVE};
-use super::parse::{Attr, Triangles};
+use super::triangles::{Attr, Triangles};
 use super::ObjModel;
 use rayon::prelude::*;
 use std::collections::HashMap;
