@@ -14,9 +14,7 @@ fn whitted(args: &[&str]) -> Output {
 }
 
 fn dir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("whitted-bad-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("bad-input")
 }
 
 fn write(name: &str, bytes: &[u8]) -> PathBuf {

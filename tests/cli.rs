@@ -14,9 +14,7 @@ fn whitted(args: &[&str]) -> Output {
 }
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("whitted-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    common::scratch("cli").join(name)
 }
 
 fn stderr(o: &Output) -> String {
@@ -207,11 +205,8 @@ fn absurd_settings_are_refused() {
         &out,
         "threads",
     );
-    assert_bad_input(
-        &["render", &default_scene(), "-o", "/tmp/x.bmp"],
-        Path::new("/tmp/x.bmp"),
-        ".png",
-    );
+    let bmp = tmp("x.bmp");
+    assert_bad_input(&["render", &default_scene(), "-o", bmp.to_str().unwrap()], &bmp, ".png");
 }
 
 #[test]

@@ -30,20 +30,9 @@ fn ok(o: Output) -> Output {
     o
 }
 
-/// A path in this test run's scratch folder: named by the process and its start time, since
-/// process ids recur and a folder left by an earlier run with the same id held its outputs (a
-/// merge that must write nothing then found its output already there).
+/// A path in this test run's scratch folder (fresh for each run: see `common::scratch`).
 fn tmp(name: &str) -> PathBuf {
-    static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
-    let dir = DIR.get_or_init(|| {
-        let started = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.as_nanos());
-        let dir = std::env::temp_dir().join(format!("whitted-farm-{}-{started}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
-    });
-    dir.join(name)
+    common::scratch("farm").join(name)
 }
 
 fn s(p: &Path) -> &str {

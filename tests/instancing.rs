@@ -15,7 +15,7 @@ use whitted::scene::{Scene, Shape};
 use whitted::tools::validate::{same_t, t_error_bound};
 
 fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("whitted-instancing-{}-{name}", std::process::id()));
+    let d = common::scratch("instancing").join(name);
     std::fs::create_dir_all(&d).unwrap();
     d
 }

@@ -9,9 +9,7 @@ use std::path::{Path, PathBuf};
 use whitted::scene::obj::{parse, ObjData, ObjModel, Parser};
 
 fn dir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("whitted-fastobj-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("obj-fast")
 }
 
 /// A model's triangles as corner attribute bits (independent of vertex numbering).

@@ -195,8 +195,7 @@ fn both_backends_render_the_same_picture() {
 
 /// A scene over an OBJ written from `obj`, seen from `eye` looking at the origin.
 fn obj_scene(name: &str, obj: &str, eye: &str) -> Scene {
-    let dir = std::env::temp_dir().join(format!("whitted-parity-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch("parity");
     std::fs::write(dir.join(format!("{name}.obj")), obj).unwrap();
     let toml = format!(
         "[camera]\nposition = {eye}\nlook_at = [0, 0, 0]\n[render]\nwidth = 64\nheight = 48\n\

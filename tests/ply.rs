@@ -14,9 +14,7 @@ fn whitted(args: &[&str]) -> std::process::Output {
 }
 
 fn dir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("whitted-ply-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("ply")
 }
 
 fn number(p: &Property) -> f64 {

@@ -18,9 +18,7 @@ fn whitted(args: &[&str]) -> std::process::Output {
 }
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("whitted-regions-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    common::scratch("regions").join(name)
 }
 
 /// An EXR's display size, data window origin and size, and its channels by name.

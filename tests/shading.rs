@@ -240,8 +240,7 @@ fn refract64(i: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
 
 #[test]
 fn glass_slab_displaces_a_line_by_snells_offset() {
-    let dir = std::env::temp_dir().join(format!("whitted-slab-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::scratch("shading");
     let angle = 30f32.to_radians();
     let thickness = 2.0f32;
     std::fs::write(
@@ -598,7 +597,7 @@ fn exr_depth_and_normal_channels_match_the_analytic_sphere() {
                 ..Default::default()
             },
         );
-        let path = std::env::temp_dir().join(format!("whitted-aov-{}-{b}.exr", std::process::id()));
+        let path = common::scratch("shading").join(format!("aov-{b}.exr"));
         whitted::render::output::write_exr(&path, &film, 0.0, false).unwrap();
         let img = exr::prelude::read_all_flat_layers_from_file(&path).unwrap();
         let layer = &img.layer_data[0];

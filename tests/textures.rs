@@ -12,7 +12,7 @@ use whitted::render::{render, AovSet, RenderOptions};
 use whitted::scene::Scene;
 
 fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("whitted-tex-{}-{name}", std::process::id()));
+    let d = common::scratch("textures").join(name);
     std::fs::create_dir_all(&d).unwrap();
     d
 }

@@ -2,13 +2,15 @@
 //! `translate` in that order, or a `transform` (a matrix, or steps); normals by the inverse
 //! transpose; singular or non-finite transforms refused with the key's line.
 
+mod common;
+
 use glam::Vec3;
 use whitted::scene::{Scene, Shape};
 
 fn scene_with(placement: &str) -> Result<Scene, String> {
     static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
     let k = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let d = std::env::temp_dir().join(format!("whitted-transforms-{}-{k}", std::process::id()));
+    let d = common::scratch("transforms").join(k.to_string());
     std::fs::create_dir_all(&d).unwrap();
     // One triangle with vertex normals along +z, at x = 1.
     std::fs::write(

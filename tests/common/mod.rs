@@ -74,3 +74,53 @@ pub fn exr_channel_bits(
     v.sort();
     v
 }
+
+/// This test run's scratch folder for `kind` (created once per process), under Cargo's
+/// `target/tmp`. It is named by the process id and its start time, since ids recur and a folder
+/// an earlier run left under the same id would hold that run's outputs (tests that check an
+/// output was *not* written would then find one). Folders of this kind left by processes that
+/// are no longer running are removed when it is made.
+pub fn scratch(kind: &str) -> PathBuf {
+    use std::collections::HashMap;
+    use std::sync::{Mutex, OnceLock};
+    static DIRS: OnceLock<Mutex<HashMap<String, PathBuf>>> = OnceLock::new();
+    let mut dirs = DIRS.get_or_init(Default::default).lock().unwrap();
+    dirs.entry(kind.to_string())
+        .or_insert_with(|| {
+            let root = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+            remove_abandoned(&root, kind);
+            let started = std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_nanos());
+            let dir = root.join(format!("{kind}-{}-{started}", std::process::id()));
+            std::fs::create_dir_all(&dir).unwrap();
+            dir
+        })
+        .clone()
+}
+
+/// Removes `root/kind-<pid>-<start>` folders whose process is gone.
+fn remove_abandoned(root: &std::path::Path, kind: &str) {
+    // Without /proc (not Linux) liveness is unknown: leave everything.
+    let Ok(entries) = std::fs::read_dir(root) else {
+        return;
+    };
+    if !std::path::Path::new("/proc/self").exists() {
+        return;
+    }
+    let prefix = format!("{kind}-");
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(pid) = name
+            .strip_prefix(&prefix)
+            .and_then(|rest| rest.split_once('-'))
+            .and_then(|(pid, _)| pid.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        let alive = std::path::Path::new("/proc").join(pid.to_string()).exists();
+        if pid != std::process::id() && !alive {
+            let _ = std::fs::remove_dir_all(e.path());
+        }
+    }
+}
