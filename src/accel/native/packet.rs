@@ -18,6 +18,7 @@ use super::build::STACK_SIZE;
 use super::leaf::{LaneHits, Leaf};
 use super::node::{far_limit, max, min, BoxRay, Node8, FAR_SLACK, LEAF_BIT, WIDTH};
 use super::simd::Compilation;
+use super::traverse::prefetch_child;
 use super::WideBvh;
 use crate::geometry::{Aabb, Hit, Ray};
 use arrayvec::ArrayVec;
@@ -263,6 +264,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                 if rays == 0 {
                     continue;
                 }
+                prefetch_child(nodes, leaves, child);
                 stack.push((child, dist[lane], rays));
                 // Insertion into the new entries, kept farthest first.
                 let new = &mut stack[base..];

@@ -208,3 +208,23 @@ mod x86 {
         _mm256_cmp_ps_mask::<_CMP_LE_OQ>(n, f) as u32
     }
 }
+
+/// Asks the CPU to start bringing the cache lines holding `*p` into its caches: a hint, which
+/// changes no result.
+#[inline(always)]
+pub(crate) fn prefetch<T>(p: &T) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let start = (p as *const T).cast::<i8>();
+        let lines = ((start as usize % 64) + std::mem::size_of::<T>()).div_ceil(64);
+        for k in 0..lines {
+            // SAFETY: a prefetch never faults, whatever the address, and changes nothing the
+            // program can observe; SSE (which has it) is part of x86-64's baseline.
+            unsafe {
+                std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(start.wrapping_add(64 * k))
+            };
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}

@@ -7,7 +7,7 @@
 use super::build::STACK_SIZE;
 use super::leaf::{LaneHits, Leaf};
 use super::node::{far_limit, BoxRay, Node8, LEAF_BIT, WIDTH};
-use super::simd::Compilation;
+use super::simd::{prefetch, Compilation};
 use super::WideBvh;
 use crate::geometry::{Aabb, Hit, Ray};
 use arrayvec::ArrayVec;
@@ -85,6 +85,14 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                     continue;
                 }
                 let second = mask.trailing_zeros() as usize;
+                // Every hit child but the first is prefetched: most are pushed and visited later,
+                // and their loads would otherwise miss the cache then.
+                let mut rest = mask;
+                while rest != 0 {
+                    let lane = rest.trailing_zeros() as usize;
+                    rest &= rest - 1;
+                    prefetch_child(nodes, leaves, node.children[lane]);
+                }
                 if mask & (mask - 1) == 0 {
                     // Two children, the commonest case after one: no sorting.
                     let (a, b) = (
@@ -149,10 +157,23 @@ impl<L: bytemuck::Pod> WideBvh<L> {
             while mask != 0 {
                 let lane = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
+                prefetch_child(nodes, leaves, node.children[lane]);
                 stack.push(node.children[lane]);
             }
         }
         false
+    }
+}
+
+/// Prefetches a child's node or leaf.
+#[inline(always)]
+pub(crate) fn prefetch_child<L>(nodes: &[Node8], leaves: &[L], index: u32) {
+    if index & LEAF_BIT != 0 {
+        if let Some(l) = leaves.get((index & !LEAF_BIT) as usize) {
+            prefetch(l);
+        }
+    } else if let Some(n) = nodes.get(index as usize) {
+        prefetch(n);
     }
 }
 
