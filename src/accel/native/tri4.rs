@@ -130,9 +130,14 @@ pub(crate) fn intersect4(r: &ShearedRay, tri: &Tri4, t_min: f32, t_max: f32) -> 
     let w = bx * ay - by * ax;
     let zero = Vec4::ZERO;
     let any_zero = u.cmpeq(zero) | v.cmpeq(zero) | w.cmpeq(zero);
-    // Most packets miss on the edge signs alone: skip the depth and the division then.
-    let mixed = (u.cmplt(zero) | v.cmplt(zero) | w.cmplt(zero)) & (u.cmpgt(zero) | v.cmpgt(zero) | w.cmpgt(zero));
-    if !(any_zero | !mixed).any() {
+    // Most leaves are missed on the edge signs alone: skip the depth and the division then. A
+    // lane may hit only where the signs agree (negative or positive, not both: an unused
+    // lane's NaNs are neither) or where one is an exact zero.
+    let (neg, pos) = (
+        u.cmplt(zero) | v.cmplt(zero) | w.cmplt(zero),
+        u.cmpgt(zero) | v.cmpgt(zero) | w.cmpgt(zero),
+    );
+    if !(any_zero | (neg ^ pos)).any() {
         return (BVec4A::FALSE, zero, zero, zero);
     }
     let mut result = finish(r, u, v, w, a_z, b_z, c_z, t_min, t_max);
@@ -184,4 +189,70 @@ fn finish(
     let t = t_scaled * inv_det;
     let hit = !(neg & pos) & det.cmpne(zero) & t.cmpgt(Vec4::splat(t_min)) & t.cmplt(Vec4::splat(t_max));
     (hit, t, v * inv_det, w * inv_det)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every lane answers as the scalar test, in leaves of one to four triangles (the unused
+    /// lanes' NaNs must neither keep nor stop the early exit), for rays through the triangles'
+    /// vertices and edges (exact zero edge functions), their insides, and past them.
+    #[test]
+    fn each_lane_answers_as_the_scalar_test() {
+        let mut x: u64 = 3;
+        let mut f = || {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (x >> 40) as f32 / (1u64 << 24) as f32
+        };
+        // Small whole coordinates: rays through vertices and edge midpoints give exact zeros.
+        let grid = |u: f32| (u * 8.0).floor() - 4.0;
+        let (mut hits, mut on_edges) = (0, 0);
+        for round in 0..20_000 {
+            let n = 1 + round % 4;
+            let tris: Vec<[Vec3; 3]> = (0..n)
+                .map(|_| [(); 3].map(|_| Vec3::new(grid(f()), grid(f()), grid(f()))))
+                .collect();
+            let leaf = Tri4::new(&tris, [[0, 0]; 4]);
+            let [a, b, c] = tris[(round / 4) % n];
+            let mode = round % 5;
+            let target = match mode {
+                0 => a,
+                1 => (a + b) * 0.5,
+                2 => (a + b + c) / 3.0,
+                3 => a + (b - a) * f() * 0.5 + (c - a) * f() * 0.5,
+                _ => Vec3::new(grid(f()), grid(f()), grid(f())),
+            };
+            let origin = Vec3::new(grid(f()), grid(f()), grid(f())) * 3.0;
+            if (target - origin).length() < 1e-3 {
+                continue;
+            }
+            let ray = Ray::new(origin, target - origin);
+            let shear = RayShear::new(&ray);
+            let got = leaf.intersect(&ShearedRay::new(shear), &ray, 0.0, f32::INFINITY);
+            for (lane, [p, q, s]) in tris.iter().enumerate() {
+                let want = triangle::intersect(&shear, *p, *q, *s, 0.0, f32::INFINITY);
+                assert_eq!(
+                    got.mask & (1 << lane) != 0,
+                    want.is_some(),
+                    "round {round}, lane {lane}"
+                );
+                if let Some((t, u, v)) = want {
+                    let bits = |x: f32| x.to_bits();
+                    assert_eq!(
+                        (bits(got.t[lane]), bits(got.u[lane]), bits(got.v[lane])),
+                        (bits(t), bits(u), bits(v)),
+                        "round {round}, lane {lane}"
+                    );
+                    hits += 1;
+                    on_edges += (mode < 2) as usize;
+                }
+            }
+            assert_eq!(got.mask >> n, 0, "an unused lane hit");
+        }
+        assert!(
+            hits > 5_000 && on_edges > 2_000,
+            "{hits} hits, {on_edges} through vertices or edges"
+        );
+    }
 }
