@@ -3,7 +3,6 @@
 
 use super::prim_ref::PrimRef;
 use crate::geometry::{Hit, Ray};
-use glam::Vec4;
 
 /// Up to `LEAF_SIZE` primitives stored together and tested at once.
 pub(crate) trait Leaf: bytemuck::Pod + Send + Sync {
@@ -22,20 +21,21 @@ pub(crate) trait Leaf: bytemuck::Pod + Send + Sync {
     fn occupied(&self) -> usize;
 }
 
-/// Which lanes of a leaf a ray hits, and where.
+/// Which lanes of a leaf a ray hits, and where. Arrays, not `Vec4`s: glam indexes a `Vec4`
+/// lane by a `match`, which compiles to a jump table, an indirect branch per hit read.
 pub(crate) struct LaneHits {
     pub mask: u32,
-    pub t: Vec4,
-    pub u: Vec4,
-    pub v: Vec4,
+    pub t: [f32; 4],
+    pub u: [f32; 4],
+    pub v: [f32; 4],
 }
 
 impl LaneHits {
     pub const NONE: LaneHits = LaneHits {
         mask: 0,
-        t: Vec4::ZERO,
-        u: Vec4::ZERO,
-        v: Vec4::ZERO,
+        t: [0.0; 4],
+        u: [0.0; 4],
+        v: [0.0; 4],
     };
 }
 

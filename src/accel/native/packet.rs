@@ -90,13 +90,7 @@ impl<'r, C: Compilation> Packet<'r, C> {
         let (mut inv, mut inv_far) = ([[0.0; PACKET]; 3], [[0.0; PACKET]; 3]);
         let (mut inv_lo, mut inv_hi, mut inv_far_lo, mut inv_far_hi) = ([0.0; 3], [0.0; 3], [0.0; 3], [0.0; 3]);
         let (mut org_lo, mut org_hi) = ([0.0; 3], [0.0; 3]);
-        let range = |v: &[f32; PACKET]| {
-            let (mut lo, mut hi) = (v[0], v[0]);
-            for &x in &v[1..] {
-                (lo, hi) = (min(lo, x), max(hi, x));
-            }
-            (lo, hi)
-        };
+        let range = |v: &[f32; PACKET]| (least(v), greatest(v));
         for a in 0..3 {
             for lane in 0..PACKET {
                 inv[a][lane] = limit(1.0 / dir[a][lane]);
@@ -184,13 +178,32 @@ impl<'r, C: Compilation> Packet<'r, C> {
 /// instruction set.)
 #[inline(always)]
 fn widest(t_max: &[f32; PACKET], n: usize) -> f32 {
-    let mut widest = f32::NEG_INFINITY;
-    for (r, &t) in t_max.iter().enumerate() {
-        if r < n {
-            widest = max(widest, t);
-        }
+    let mut used = [f32::NEG_INFINITY; PACKET];
+    for (r, (u, &t)) in used.iter_mut().zip(t_max).enumerate() {
+        *u = if r < n { t } else { f32::NEG_INFINITY };
     }
-    widest
+    greatest(&used)
+}
+
+/// The greatest of eight values, halving: three steps of dependent `maxps`, where a running
+/// maximum would be seven of `maxss`. (The values are not NaN, so the order does not matter.)
+#[inline(always)]
+fn greatest(v: &[f32; PACKET]) -> f32 {
+    let mut h = [0.0; 4];
+    for i in 0..4 {
+        h[i] = max(v[i], v[i + 4]);
+    }
+    max(max(h[0], h[2]), max(h[1], h[3]))
+}
+
+/// The least of eight values (as [`greatest`]).
+#[inline(always)]
+fn least(v: &[f32; PACKET]) -> f32 {
+    let mut h = [0.0; 4];
+    for i in 0..4 {
+        h[i] = min(v[i], v[i + 4]);
+    }
+    min(min(h[0], h[2]), min(h[1], h[3]))
 }
 
 /// The far limits of each ray's `t_max`.

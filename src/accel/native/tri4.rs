@@ -32,12 +32,18 @@ impl Tri4 {
         Tri4 { v, ids }
     }
 
+    /// The coordinates as arrays: glam indexes a `Vec4`'s lanes by a `match`, a jump table.
+    fn lanes(&self) -> &[[[f32; 4]; 3]; 3] {
+        bytemuck::cast_ref(&self.v)
+    }
+
     fn is_empty_lane(&self, lane: usize) -> bool {
-        self.v[0][0][lane].is_nan()
+        self.lanes()[0][0][lane].is_nan()
     }
 
     pub fn vertices(&self, lane: usize) -> [Vec3; 3] {
-        let get = |k: usize| Vec3::new(self.v[k][0][lane], self.v[k][1][lane], self.v[k][2][lane]);
+        let v = self.lanes();
+        let get = |k: usize| Vec3::new(v[k][0][lane], v[k][1][lane], v[k][2][lane]);
         [get(0), get(1), get(2)]
     }
 }
@@ -55,9 +61,9 @@ impl Leaf for Tri4 {
         let (hit, t, u, v) = intersect4(r, self, t_min, t_max);
         LaneHits {
             mask: hit.bitmask(),
-            t,
-            u,
-            v,
+            t: t.to_array(),
+            u: u.to_array(),
+            v: v.to_array(),
         }
     }
 
