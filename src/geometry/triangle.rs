@@ -27,6 +27,9 @@ impl RayShear {
         ([self.kx, self.ky, self.kz], [self.sx, self.sy, self.sz])
     }
 
+    /// (Inlined always: the native queries' compilations for AVX2 and AVX-512 call it per ray,
+    /// and a copy kept out of line would be the baseline's.)
+    #[inline(always)]
     pub fn new(ray: &Ray) -> Self {
         let d = ray.dir;
         let a = d.abs();

@@ -32,11 +32,18 @@ impl Node8 {
         }
     }
 
+    /// The planes as arrays, `[plane][lane]`: glam indexes a `Vec4`'s lanes by a `match`,
+    /// which compiles to a jump table.
+    fn planes(&self) -> &[[f32; WIDTH]; 6] {
+        bytemuck::cast_ref(&self.bounds)
+    }
+
     pub fn set_child(&mut self, lane: usize, bounds: Aabb, index: u32) {
-        let (half, l) = (lane / 4, lane % 4);
+        let planes: &mut [[f32; WIDTH]; 6] = bytemuck::cast_mut(&mut self.bounds);
+        let (lo, hi) = (bounds.min.to_array(), bounds.max.to_array());
         for axis in 0..3 {
-            self.bounds[axis][half][l] = bounds.min[axis];
-            self.bounds[3 + axis][half][l] = bounds.max[axis];
+            planes[axis][lane] = lo[axis];
+            planes[3 + axis][lane] = hi[axis];
         }
         self.children[lane] = index;
     }
@@ -50,8 +57,7 @@ impl Node8 {
     /// The box of a child slot (inverted for an empty one).
     #[inline(always)]
     pub fn child_box(&self, lane: usize) -> Aabb {
-        let (half, l) = (lane / 4, lane % 4);
-        let b = |plane: usize| self.bounds[plane][half][l];
+        let b = |plane: usize| self.planes()[plane][lane];
         Aabb::new(Vec3::new(b(0), b(1), b(2)), Vec3::new(b(3), b(4), b(5)))
     }
 }

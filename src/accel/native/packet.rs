@@ -263,14 +263,15 @@ impl<L: bytemuck::Pod> WideBvh<L> {
             let (dist, mut mask) = p.test(node, t_min, far_limit(t_far));
             // Leaves are filtered ray by ray now, nodes carry the packet on.
             let base = stack.len();
-            let mut limits = None;
+            // (Eagerly: one multiplication, where `Option::get_or_insert_with` was compiled out
+            // of line, for the baseline: see `simd.rs`.)
+            let limits = far_limits(t_max);
             while mask != 0 {
                 let lane = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 let child = node.children[lane];
                 let rays = if child & LEAF_BIT != 0 {
-                    let limits = limits.get_or_insert_with(|| far_limits(t_max));
-                    p.rays_entering(&node.child_box(lane), t_min, limits)
+                    p.rays_entering(&node.child_box(lane), t_min, &limits)
                 } else {
                     all
                 };
@@ -318,7 +319,12 @@ impl<L: Leaf> WideBvh<L> {
                     let r = rays.trailing_zeros() as usize;
                     rays &= rays - 1;
                     let ray = &p.rays[r];
-                    let data = prepared[r].get_or_insert_with(|| L::prepare(ray));
+                    // (Not `get_or_insert_with`, which the compiler kept out of line, compiled
+                    // for the baseline: see `simd.rs`.)
+                    if prepared[r].is_none() {
+                        prepared[r] = Some(L::prepare(ray));
+                    }
+                    let Some(data) = &prepared[r] else { continue };
                     let hits = leaf.intersect(data, ray, t_min, t_max[r]);
                     let mut mask = hits.mask;
                     while mask != 0 {

@@ -206,7 +206,13 @@ impl<L: Leaf> WideBvh<L> {
             t_max,
             #[inline(always)]
             |leaf, mut t_max| {
-                let r = prepared.get_or_insert_with(|| L::prepare(ray));
+                // (Not `get_or_insert_with`, which may be kept out of line: see `simd.rs`.)
+                if prepared.is_none() {
+                    prepared = Some(L::prepare(ray));
+                }
+                let Some(r) = &prepared else {
+                    return t_max;
+                };
                 let hits = leaf.intersect(r, ray, t_min, t_max);
                 let mut mask = hits.mask;
                 while mask != 0 {
@@ -247,7 +253,13 @@ impl<L: Leaf> WideBvh<L> {
             t_max,
             #[inline(always)]
             |leaf| {
-                let r = prepared.get_or_insert_with(|| L::prepare(ray));
+                // (Not `get_or_insert_with`, which may be kept out of line: see `simd.rs`.)
+                if prepared.is_none() {
+                    prepared = Some(L::prepare(ray));
+                }
+                let Some(r) = &prepared else {
+                    return false;
+                };
                 let hits = leaf.intersect(r, ray, t_min, t_max);
                 let mut mask = hits.mask;
                 while mask != 0 {

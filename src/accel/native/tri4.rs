@@ -51,7 +51,7 @@ impl Tri4 {
 impl Leaf for Tri4 {
     type RayData = ShearedRay;
 
-    #[inline]
+    #[inline(always)]
     fn prepare(ray: &Ray) -> ShearedRay {
         ShearedRay::new(RayShear::new(ray))
     }
@@ -102,7 +102,7 @@ pub(crate) struct ShearedRay {
 }
 
 impl ShearedRay {
-    #[inline]
+    #[inline(always)]
     pub fn new(shear: RayShear) -> Self {
         let o = shear.origin;
         let (k, s) = shear.parts();
