@@ -71,21 +71,27 @@ impl Instance {
         self.normal_to_world * n
     }
 
-    /// The world box around the object box `b` (its eight corners mapped).
+    /// The world box around the object box `b`: the box of its eight corners mapped, but
+    /// computed as Arvo's sum of per-axis extremes ("Transforming Axis-Aligned Bounding Boxes",
+    /// Graphics Gems, 1990), a third of the work. It is the corners' box bit for bit: the
+    /// corner with the least (greatest) coordinate takes the least (greatest) product in each
+    /// column, rounded sums are monotone in their terms, and the sums are formed in
+    /// `transform_point3`'s order (`corner_bounds` in the tests).
     pub fn world_bounds(&self, b: &Aabb) -> Aabb {
         if b.is_empty() {
             return Aabb::EMPTY;
         }
-        let mut out = Aabb::EMPTY;
-        for k in 0..8 {
-            let corner = Vec3::new(
-                if k & 1 == 0 { b.min.x } else { b.max.x },
-                if k & 2 == 0 { b.min.y } else { b.max.y },
-                if k & 4 == 0 { b.min.z } else { b.max.z },
-            );
-            out.grow(self.to_world.transform_point3(corner));
-        }
-        out
+        let m = &self.to_world.matrix3;
+        let (lo, hi) = (b.min, b.max);
+        let column = |axis: glam::Vec3A, l: f32, h: f32| {
+            let (a, c) = (axis * l, axis * h);
+            (a.min(c), a.max(c))
+        };
+        let (x0, x1) = column(m.x_axis, lo.x, hi.x);
+        let (y0, y1) = column(m.y_axis, lo.y, hi.y);
+        let (z0, z1) = column(m.z_axis, lo.z, hi.z);
+        let t = self.to_world.translation;
+        Aabb::new((x0 + y0 + z0 + t).into(), (x1 + y1 + z1 + t).into())
     }
 }
 
@@ -109,6 +115,61 @@ mod tests {
         let (p, n) = (Vec3::new(0.5, 0.1, -0.2), Vec3::new(0.3, -0.4, 0.8));
         let outside = m.transform_point3(p + 1e-3 * n) - m.transform_point3(p);
         assert!(inst.normal_to_world(n).dot(outside) > 0.0);
+    }
+
+    /// The box of `b`'s eight corners mapped by `i`.
+    fn corner_bounds(i: &Instance, b: &Aabb) -> Aabb {
+        let mut out = Aabb::EMPTY;
+        for k in 0..8 {
+            let corner = Vec3::new(
+                if k & 1 == 0 { b.min.x } else { b.max.x },
+                if k & 2 == 0 { b.min.y } else { b.max.y },
+                if k & 4 == 0 { b.min.z } else { b.max.z },
+            );
+            out.grow(i.to_world.transform_point3(corner));
+        }
+        out
+    }
+
+    #[test]
+    fn world_bounds_are_the_mapped_corners_box_bit_for_bit() {
+        let mut x: u64 = 5;
+        let mut f = |lo: f32, hi: f32| {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            lo + (hi - lo) * ((x >> 40) as f32 / (1u64 << 24) as f32)
+        };
+        for round in 0..20_000 {
+            let m = Affine3A::from_translation(Vec3::new(f(-50.0, 50.0), f(-50.0, 50.0), f(-5e3, 5e3)))
+                * Affine3A::from_axis_angle(Vec3::new(f(-1.0, 1.0), f(-1.0, 1.0), 0.5).normalize(), f(-7.0, 7.0))
+                * Affine3A::from_scale(Vec3::new(f(-3.0, 3.0), f(0.1, 2.0), f(-1.0, 1.0)))
+                * if round % 3 == 0 {
+                    Affine3A::from_rotation_x(f(-3.0, 3.0))
+                } else {
+                    Affine3A::IDENTITY
+                };
+            // Maps with zero entries too (products of ±0), and boxes about the origin.
+            let m = match round % 7 {
+                0 => Affine3A::IDENTITY,
+                1 => Affine3A::from_scale(Vec3::new(-2.0, 1.0, 0.5)),
+                2 => Affine3A::from_translation(Vec3::new(0.0, -1.0, 2.0)) * Affine3A::from_rotation_z(1.0),
+                _ => m,
+            };
+            let inst = Instance::new(0, m);
+            let (a, c) = (
+                Vec3::new(f(-9.0, 9.0), f(-9.0, 9.0), f(-9.0, 9.0)),
+                Vec3::new(f(-9.0, 9.0), f(-9.0, 9.0), f(-9.0, 9.0)),
+            );
+            // Flat boxes too (a zero extent along an axis).
+            let hi = if round % 5 == 0 { Vec3::new(a.x, c.y, c.z) } else { c };
+            let b = Aabb::new(a.min(hi), a.max(hi));
+            let (got, want) = (inst.world_bounds(&b), corner_bounds(&inst, &b));
+            let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+            assert_eq!(
+                (bits(got.min), bits(got.max)),
+                (bits(want.min), bits(want.max)),
+                "round {round}"
+            );
+        }
     }
 
     #[test]
