@@ -10,7 +10,7 @@ use rayon::prelude::*;
 /// small integers would be denormals, and every min/max on them would take a microcode assist
 /// on threads without DAZ. Flattening then reads each primitive straight from its part,
 /// without a lookup that would be one more cache miss per primitive.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, bytemuck::Zeroable)]
 pub(crate) struct PrimRef {
     pub lo: Vec4,
     pub hi: Vec4,

@@ -33,7 +33,10 @@ impl Primitives for TriangleSource<'_> {
     /// Built on all threads, in chunks of a mesh each.
     fn prim_refs(&self) -> Vec<PrimRef> {
         const CHUNK: usize = 1 << 16;
-        let mut refs = vec![PrimRef::new(Vec3::ZERO, Vec3::ZERO, 0, 0); self.len];
+        // Fresh zero pages (calloc), written by the parallel jobs below: `vec![x; n]` of a
+        // non-zero `x` would first fill them all on this thread (10M triangles: 250 ms of a
+        // two-thread build that takes 2.8 s).
+        let mut refs: Vec<PrimRef> = bytemuck::zeroed_vec(self.len);
         let mut jobs = Vec::new();
         let mut rest = &mut refs[..];
         for (k, (_, mesh)) in self.meshes.iter().enumerate() {
