@@ -4,7 +4,7 @@
 
 use super::Mesh;
 use crate::geometry::{Aabb, Ray};
-use glam::{Affine3A, Mat3A, Vec3};
+use glam::{Affine3A, Mat3A, Vec3, Vec3A};
 
 /// Bytes one instance costs at its peak over the scene and either backend's structure (its
 /// object, its top-level build reference and node share, Embree's instance geometry): peak RSS
@@ -83,7 +83,7 @@ impl Instance {
         }
         let m = &self.to_world.matrix3;
         let (lo, hi) = (b.min, b.max);
-        let column = |axis: glam::Vec3A, l: f32, h: f32| {
+        let column = |axis: Vec3A, l: f32, h: f32| {
             let (a, c) = (axis * l, axis * h);
             (a.min(c), a.max(c))
         };

@@ -21,6 +21,17 @@ pub(crate) trait Leaf: bytemuck::Pod + Send + Sync {
     fn occupied(&self) -> usize;
 }
 
+/// The ray's set-up for leaves of kind `L`, made at the first leaf it reaches (many rays reach
+/// none). Not `Option::get_or_insert_with`, which the compiler kept out of line, compiled for
+/// the baseline (see `simd.rs`).
+#[inline(always)]
+pub(crate) fn prepared<'a, L: Leaf>(slot: &'a mut Option<L::RayData>, ray: &Ray) -> &'a L::RayData {
+    match slot {
+        Some(data) => data,
+        None => slot.insert(L::prepare(ray)),
+    }
+}
+
 /// Which lanes of a leaf a ray hits, and where. Arrays, not `Vec4`s: glam indexes a `Vec4`
 /// lane by a `match`, which compiles to a jump table, an indirect branch per hit read.
 pub(crate) struct LaneHits {

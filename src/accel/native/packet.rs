@@ -15,7 +15,7 @@
 //! "Coherent packets").
 
 use super::build::STACK_SIZE;
-use super::leaf::{LaneHits, Leaf};
+use super::leaf::{prepared, LaneHits, Leaf};
 use super::node::{far_limit, max, min, BoxRay, Node8, FAR_SLACK, LEAF_BIT, WIDTH};
 use super::simd::Compilation;
 use super::traverse::prefetch_child;
@@ -185,25 +185,28 @@ fn widest(t_max: &[f32; PACKET], n: usize) -> f32 {
     greatest(&used)
 }
 
-/// The greatest of eight values, halving: three steps of dependent `maxps`, where a running
-/// maximum would be seven of `maxss`. (The values are not NaN, so the order does not matter.)
+/// Eight values reduced by `op` (`min` or `max`), halving: three steps of dependent vector
+/// operations, where a running reduction would be seven scalar ones. (The values are not NaN,
+/// so the order does not matter.)
 #[inline(always)]
-fn greatest(v: &[f32; PACKET]) -> f32 {
+fn halving(v: &[f32; PACKET], op: fn(f32, f32) -> f32) -> f32 {
     let mut h = [0.0; 4];
     for i in 0..4 {
-        h[i] = max(v[i], v[i + 4]);
+        h[i] = op(v[i], v[i + 4]);
     }
-    max(max(h[0], h[2]), max(h[1], h[3]))
+    op(op(h[0], h[2]), op(h[1], h[3]))
 }
 
-/// The least of eight values (as [`greatest`]).
+/// The greatest of eight values.
+#[inline(always)]
+fn greatest(v: &[f32; PACKET]) -> f32 {
+    halving(v, max)
+}
+
+/// The least of eight values.
 #[inline(always)]
 fn least(v: &[f32; PACKET]) -> f32 {
-    let mut h = [0.0; 4];
-    for i in 0..4 {
-        h[i] = min(v[i], v[i + 4]);
-    }
-    min(min(h[0], h[2]), min(h[1], h[3]))
+    halving(v, min)
 }
 
 /// The far limits of each ray's `t_max`.
@@ -306,7 +309,7 @@ impl<L: Leaf> WideBvh<L> {
         best: &mut [Option<Hit>; PACKET],
         accept: &F,
     ) {
-        let mut prepared: [Option<L::RayData>; PACKET] = Default::default();
+        let mut prepared_data: [Option<L::RayData>; PACKET] = Default::default();
         let mut found: [Option<(&L, usize, f32, f32)>; PACKET] = [None; PACKET];
         let complete = self.walk_packet(
             p,
@@ -319,12 +322,7 @@ impl<L: Leaf> WideBvh<L> {
                     let r = rays.trailing_zeros() as usize;
                     rays &= rays - 1;
                     let ray = &p.rays[r];
-                    // (Not `get_or_insert_with`, which the compiler kept out of line, compiled
-                    // for the baseline: see `simd.rs`.)
-                    if prepared[r].is_none() {
-                        prepared[r] = Some(L::prepare(ray));
-                    }
-                    let Some(data) = &prepared[r] else { continue };
+                    let data = prepared::<L>(&mut prepared_data[r], ray);
                     let hits = leaf.intersect(data, ray, t_min, t_max[r]);
                     let mut mask = hits.mask;
                     while mask != 0 {

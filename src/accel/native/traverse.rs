@@ -5,7 +5,7 @@
 //! primitives and the top level over instances (`instances.rs`).
 
 use super::build::STACK_SIZE;
-use super::leaf::{LaneHits, Leaf};
+use super::leaf::{prepared, LaneHits, Leaf};
 use super::node::{far_limit, BoxRay, Node8, LEAF_BIT, WIDTH};
 use super::simd::{prefetch, Compilation};
 use super::WideBvh;
@@ -198,7 +198,7 @@ impl<L: Leaf> WideBvh<L> {
         accept: &F,
     ) -> Option<Hit> {
         // The leaf test's set-up waits for the first leaf: many rays reach none.
-        let mut prepared: Option<L::RayData> = None;
+        let mut prepared_data: Option<L::RayData> = None;
         let mut best: Option<(&L, usize, f32, f32)> = None; // (leaf, lane, u, v)
         let t = self.walk_closest(
             br,
@@ -206,13 +206,7 @@ impl<L: Leaf> WideBvh<L> {
             t_max,
             #[inline(always)]
             |leaf, mut t_max| {
-                // (Not `get_or_insert_with`, which may be kept out of line: see `simd.rs`.)
-                if prepared.is_none() {
-                    prepared = Some(L::prepare(ray));
-                }
-                let Some(r) = &prepared else {
-                    return t_max;
-                };
+                let r = prepared::<L>(&mut prepared_data, ray);
                 let hits = leaf.intersect(r, ray, t_min, t_max);
                 let mut mask = hits.mask;
                 while mask != 0 {
@@ -246,20 +240,14 @@ impl<L: Leaf> WideBvh<L> {
         t_max: f32,
         accept: &F,
     ) -> bool {
-        let mut prepared: Option<L::RayData> = None;
+        let mut prepared_data: Option<L::RayData> = None;
         self.walk_any(
             br,
             t_min,
             t_max,
             #[inline(always)]
             |leaf| {
-                // (Not `get_or_insert_with`, which may be kept out of line: see `simd.rs`.)
-                if prepared.is_none() {
-                    prepared = Some(L::prepare(ray));
-                }
-                let Some(r) = &prepared else {
-                    return false;
-                };
+                let r = prepared::<L>(&mut prepared_data, ray);
                 let hits = leaf.intersect(r, ray, t_min, t_max);
                 let mut mask = hits.mask;
                 while mask != 0 {
