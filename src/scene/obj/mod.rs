@@ -114,15 +114,18 @@ fn line_starts_at(text: &[u8], offset: usize, origin: usize, p: usize) -> bool {
     before(1) == Some(b'\n') && before(2) != Some(b'\\') && !(before(2) == Some(b'\r') && before(3) == Some(b'\\'))
 }
 
-/// Bytes each parallel task reads and parses (enough to make a task's set-up cheap, few
-/// enough that pieces parsed in parallel stay in cache).
+/// Bytes each parallel task parses (enough to make a task's set-up cheap).
 const PIECE: u64 = 4 << 20;
 
+/// Bytes a task reads at a time: the copy out of the page cache lands in the core's own cache,
+/// and the parse reads it there (docs/ARCHITECTURE.md, "OBJ loading").
+const WINDOW: usize = 256 << 10;
+
 /// Reads and parses the file in pieces on all cores, each task reading its own piece (reading
-/// from the page cache is a copy, which one core does at half the speed of two; and a piece
-/// parsed as soon as it is read is still in cache). A piece holds the statements that start in
-/// its nominal range, reading on past its end to finish the last one.
-fn read_chunks(path: &Path, piece: u64) -> Result<Vec<parse::Chunk>> {
+/// from the page cache is a copy, which one core does at half the speed of two). A piece holds
+/// the statements that start in its nominal range, reading on past its end to finish the last
+/// one.
+fn read_chunks(path: &Path, piece: u64, window: usize) -> Result<Vec<parse::Chunk>> {
     use std::cell::RefCell;
     let io = |e| Error::io(path, e);
     let file = std::fs::File::open(path).map_err(io)?;
@@ -143,52 +146,82 @@ fn read_chunks(path: &Path, piece: u64) -> Result<Vec<parse::Chunk>> {
     (0..pieces)
         .into_par_iter()
         .map(|k| {
-            BUF.with(|buf| -> std::io::Result<parse::Chunk> {
-                let mut buf = buf.borrow_mut();
-                // Three bytes before the piece, to see whether a line starts at its first byte.
-                let nominal_start = (k * piece).max(bom);
-                let nominal_end = ((k + 1) * piece).min(len);
-                if nominal_start >= nominal_end {
-                    return Ok(parse::Chunk::default());
-                }
-                let from = nominal_start.saturating_sub(3).max(bom);
-                let mut want = (nominal_end - from) as usize + (64 << 10);
-                loop {
-                    buf.resize(want, 0);
-                    let got = read_at(&file, &mut buf[..], from)?;
-                    let text = &buf[..got];
-                    let offset = from as usize;
-                    let lead = (nominal_start - from) as usize;
-                    let start = (lead..=text.len())
-                        .find(|&p| line_starts_at(text, offset, bom as usize, p))
-                        .unwrap_or(text.len());
-                    let tail = (nominal_end - from) as usize;
-                    // The file's end (or a short read: the file shrank while being read): every
-                    // statement left is this piece's (when one starts in its range).
-                    let end = if from + got as u64 >= len || got < want {
-                        (tail.min(text.len())..=text.len())
-                            .find(|&p| p == text.len() || line_starts_at(text, offset, bom as usize, p))
-                            .unwrap_or(text.len())
-                    } else {
-                        match (tail..text.len()).find(|&p| line_starts_at(text, offset, bom as usize, p)) {
-                            Some(e) => e,
-                            None => {
-                                want *= 2; // a long last statement: read further
-                                continue;
-                            }
-                        }
-                    };
-                    let start = start.min(end);
-                    return Ok(parse::parse_chunk(&text[start..end]));
-                }
-            })
+            let nominal = (k * piece).max(bom)..((k + 1) * piece).min(len);
+            BUF.with(|buf| read_piece(&file, len, bom, nominal, window, &mut buf.borrow_mut()))
         })
         .collect::<std::io::Result<Vec<_>>>()
         .map_err(io)
 }
 
+/// The statements that start in the file range `nominal` (of a file of `len` bytes whose text
+/// begins at `bom`), read `window` bytes at a time into `buf`, each window parsed up to its
+/// last line start before the next is read.
+fn read_piece(
+    file: &std::fs::File,
+    len: u64,
+    bom: u64,
+    nominal: std::ops::Range<u64>,
+    window: usize,
+    buf: &mut Vec<u8>,
+) -> std::io::Result<parse::Chunk> {
+    if nominal.is_empty() {
+        return Ok(parse::Chunk::default());
+    }
+    let mut chunk = parse::Chunk::for_bytes((nominal.end - nominal.start) as usize);
+    // `buf[..filled]` is the file from offset `base`, starting three bytes before the piece
+    // (to see whether a line starts at its first byte); its statements from `cursor` on are
+    // not parsed yet.
+    let mut base = nominal.start.saturating_sub(3).max(bom);
+    let mut filled = 0;
+    let mut cursor = None;
+    let mut size = window.max(1);
+    loop {
+        if buf.len() < size {
+            buf.resize(size, 0);
+        }
+        filled += read_at(file, &mut buf[filled..size], base + filled as u64)?;
+        // The file's end (or a short read: the file shrank while being read): every statement
+        // left is this piece's.
+        let eof = filled < size || base + filled as u64 >= len;
+        let text = &buf[..filled];
+        let starts = |p: usize| line_starts_at(text, base as usize, bom as usize, p);
+        let first = match cursor {
+            Some(c) => c,
+            None => match ((nominal.start - base) as usize..=filled).find(|&p| starts(p)) {
+                Some(p) => p,
+                None if eof => return Ok(chunk),
+                None => {
+                    size *= 2; // the statement before the piece's first is long: read further
+                    continue;
+                }
+            },
+        };
+        cursor = Some(first);
+        let tail = (nominal.end - base) as usize;
+        let end = (first.max(tail)..=filled).find(|&p| starts(p));
+        if let Some(end) = end.or(eof.then_some(filled)) {
+            chunk.parse(&text[first..end.max(first)]);
+            return Ok(chunk);
+        }
+        match (first + 1..=filled).rev().find(|&p| starts(p)) {
+            Some(last) => {
+                chunk.parse(&text[first..last]);
+                if chunk.error.is_some() {
+                    return Ok(chunk);
+                }
+                let keep = last.saturating_sub(3);
+                buf.copy_within(keep..filled, 0);
+                base += keep as u64;
+                filled -= keep;
+                cursor = Some(last - keep);
+            }
+            None => size *= 2, // a statement longer than the window
+        }
+    }
+}
+
 fn parse_fast(path: &Path) -> Result<ObjData> {
-    let chunks = read_chunks(path, PIECE)?;
+    let chunks = read_chunks(path, PIECE, WINDOW)?;
     assemble::assemble(chunks).map_err(|p| match p {
         assemble::Problem::Line(line, message) => obj_error(path, format!("line {line}: {message}")),
         assemble::Problem::IndexOutOfRange => {
@@ -483,7 +516,7 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("p.obj");
         std::fs::write(&path, text).unwrap();
-        let whole = match assemble::assemble(read_chunks(&path, 1 << 20).unwrap()) {
+        let whole = match assemble::assemble(read_chunks(&path, 1 << 20, 1 << 20).unwrap()) {
             Ok(d) => d,
             Err(assemble::Problem::Line(l, m)) => panic!("line {l}: {m}"),
             Err(_) => panic!("index out of range"),
@@ -491,8 +524,15 @@ mod tests {
         assert_eq!(whole.models.len(), 2);
         assert_eq!(whole.models[0].indices.len(), 3);
         for piece in 1..text.len() as u64 + 2 {
-            let data = assemble::assemble(read_chunks(&path, piece).unwrap()).ok().unwrap();
-            assert_eq!(data.models, whole.models, "pieces of {piece} bytes");
+            for window in [1, 2, 3, 4, 5, 8, 13, 32, 1 << 20] {
+                let data = assemble::assemble(read_chunks(&path, piece, window).unwrap())
+                    .ok()
+                    .unwrap();
+                assert_eq!(
+                    data.models, whole.models,
+                    "pieces of {piece} bytes, windows of {window}"
+                );
+            }
         }
         std::fs::remove_dir_all(dir).unwrap();
     }
@@ -517,16 +557,16 @@ mod tests {
             for t in [[1, 2, 3], [2, 4, 3], [4, 5, 6], [6, 5, 1]] {
                 faces += &format!("f {} {} {}\n", corner(t[0]), corner(t[1]), corner(t[2]));
             }
-            let read = |text: &str, piece: u64| {
+            let read = |text: &str, piece: u64, window: usize| {
                 let path = dir.join("w.obj");
                 std::fs::write(&path, text).unwrap();
-                match assemble::assemble(read_chunks(&path, piece).unwrap()) {
+                match assemble::assemble(read_chunks(&path, piece, window).unwrap()) {
                     Ok(d) => d.models,
                     Err(_) => panic!("{form}: does not parse"),
                 }
             };
             let whole = format!("{body}{faces}");
-            let general = read(&format!("{whole}v 9 9 9\n"), 1 << 20);
+            let general = read(&format!("{whole}v 9 9 9\n"), 1 << 20, 1 << 20);
             assert_eq!(general.len(), 1);
             assert_eq!(general[0].positions.len(), 18, "{form}");
             assert_eq!(
@@ -534,7 +574,8 @@ mod tests {
                 !form.contains("//") && form.matches('/').count() < 2
             );
             for piece in 1..whole.len() as u64 + 2 {
-                assert_eq!(read(&whole, piece), general, "{form}, pieces of {piece} bytes");
+                let window = [7, 40, 1 << 20][piece as usize % 3];
+                assert_eq!(read(&whole, piece, window), general, "{form}, pieces of {piece} bytes");
             }
         }
         std::fs::remove_dir_all(dir).unwrap();

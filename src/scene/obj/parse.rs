@@ -400,62 +400,81 @@ fn strip_cr(line: &[u8]) -> &[u8] {
 }
 
 /// Parses whole lines. A problem that stops the load ends the chunk with `error` set.
+#[cfg(test)]
 pub fn parse_chunk(text: &[u8]) -> Chunk {
-    let mut c = Chunk::default();
-    // Rough sizes for a typical mesh file (a face line is ~20-80 bytes), to grow less.
-    c.tris.v.reserve(text.len() / 16);
-    c.pos.reserve(text.len() / 24);
-    let mut at = 0;
-    let mut line_no = 0;
-    let mut joined = Vec::new();
-    let next_line = |at: &mut usize, line_no: &mut usize| {
-        let end = memchr::memchr(b'\n', &text[*at..]).map_or(text.len(), |i| *at + i);
-        *line_no += 1;
-        let line = strip_cr(&text[*at..end]);
-        *at = end + 1;
-        line
-    };
-    if memchr::memchr(b'\\', text).is_none() {
-        // No continuations: the common statements are read straight from the text, each
-        // number parser stopping at the line's end, without finding the end first.
-        while at < text.len() {
-            if let Err(e) = c.plain_statement(text, &mut at, line_no + 1) {
-                c.error = Some((line_no + 1, e));
-                line_no += 1;
-                break;
-            }
-            line_no += 1;
-        }
-        c.lines = line_no;
-        return c;
+    let mut c = Chunk::for_bytes(text.len());
+    c.parse(text);
+    c
+}
+
+impl Chunk {
+    /// An empty chunk with room for what `bytes` of a typical mesh file hold (a face line is
+    /// ~20-80 bytes, a vertex line ~25-40), to grow less.
+    pub fn for_bytes(bytes: usize) -> Chunk {
+        let mut c = Chunk::default();
+        c.tris.v.reserve(bytes / 16);
+        c.pos.reserve(bytes / 24);
+        c
     }
-    while at < text.len() {
-        let mut line = next_line(&mut at, &mut line_no);
-        let first = line_no;
-        if let Some(head) = line.strip_suffix(b"\\") {
-            // `\` at the end continues the statement on the next line.
-            joined.clear();
-            joined.extend_from_slice(head);
+
+    /// Parses whole lines that follow the chunk's earlier ones (a chunk is read in windows
+    /// that end at line starts). After a problem that stops the load (`error` set), nothing.
+    pub fn parse(&mut self, text: &[u8]) {
+        if self.error.is_some() {
+            return;
+        }
+        let c = self;
+        let mut at = 0;
+        let mut line_no = c.lines;
+        let mut joined = Vec::new();
+        let next_line = |at: &mut usize, line_no: &mut usize| {
+            let end = memchr::memchr(b'\n', &text[*at..]).map_or(text.len(), |i| *at + i);
+            *line_no += 1;
+            let line = strip_cr(&text[*at..end]);
+            *at = end + 1;
+            line
+        };
+        if memchr::memchr(b'\\', text).is_none() {
+            // No continuations: the common statements are read straight from the text, each
+            // number parser stopping at the line's end, without finding the end first.
             while at < text.len() {
-                joined.push(b' ');
-                let next = next_line(&mut at, &mut line_no);
-                match next.strip_suffix(b"\\") {
-                    Some(h) => joined.extend_from_slice(h),
-                    None => {
-                        joined.extend_from_slice(next);
-                        break;
+                if let Err(e) = c.plain_statement(text, &mut at, line_no + 1) {
+                    c.error = Some((line_no + 1, e));
+                    line_no += 1;
+                    break;
+                }
+                line_no += 1;
+            }
+            c.lines = line_no;
+            return;
+        }
+        while at < text.len() {
+            let mut line = next_line(&mut at, &mut line_no);
+            let first = line_no;
+            if let Some(head) = line.strip_suffix(b"\\") {
+                // `\` at the end continues the statement on the next line.
+                joined.clear();
+                joined.extend_from_slice(head);
+                while at < text.len() {
+                    joined.push(b' ');
+                    let next = next_line(&mut at, &mut line_no);
+                    match next.strip_suffix(b"\\") {
+                        Some(h) => joined.extend_from_slice(h),
+                        None => {
+                            joined.extend_from_slice(next);
+                            break;
+                        }
                     }
                 }
+                line = &joined;
             }
-            line = &joined;
+            if let Err(e) = c.statement(line, first) {
+                c.error = Some((first, e));
+                break;
+            }
         }
-        if let Err(e) = c.statement(line, first) {
-            c.error = Some((first, e));
-            break;
-        }
+        c.lines = line_no;
     }
-    c.lines = line_no;
-    c
 }
 
 #[cfg(test)]
