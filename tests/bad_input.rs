@@ -510,3 +510,23 @@ fn broken_textures_render_with_one_warning_naming_the_file() {
         }
     }
 }
+
+/// Faces of tens of thousands of corners on one line (a disc exported as one n-gon, a star of
+/// concave corners) render, rather than stalling in a triangulation that is cubic in the corners.
+#[test]
+fn polygons_of_many_corners_render() {
+    for (name, n, inner) in [("disc.obj", 100_000, 1.0), ("star.obj", 60_000, 0.999)] {
+        let mut text = String::new();
+        for k in 0..n {
+            let a = k as f64 * std::f64::consts::TAU / n as f64;
+            let r = if k % 2 == 0 { 1.0 } else { inner };
+            text += &format!("v {:.7} {:.7} 0\n", r * a.cos(), r * a.sin());
+        }
+        text += "f";
+        for k in 1..=n {
+            text += &format!(" {k}");
+        }
+        text += "\n";
+        accepted(&write(name, text.as_bytes()), None);
+    }
+}

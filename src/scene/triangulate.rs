@@ -48,49 +48,182 @@ pub fn triangulate(p: &[Vec3], out: &mut Vec<[u32; 3]>) {
             }
         })
         .collect();
-    let turn = |a: Vec2, b: Vec2, c: Vec2| (b - a).perp_dot(c - b);
+    // Convex up to rounding: a turn counts as a right turn only beyond the error of its cross
+    // product (a few units of f32 rounding of the coordinates' magnitude, times the edges'
+    // lengths). Many-sided polygons (the caps of cylinders, discs) have turns far below that
+    // error, which gives their signs at random.
+    let scale = flat.iter().fold(0f32, |m, q| m.max(q.abs().max_element()));
+    let tolerance = 8.0 * f32::EPSILON * scale;
+    let turn = |a: Vec2, b: Vec2, c: Vec2| {
+        let (u, v) = (b - a, c - b);
+        u.perp_dot(v) + tolerance * (u.length() + v.length())
+    };
     if (0..n).all(|i| turn(flat[i], flat[(i + 1) % n], flat[(i + 2) % n]) >= 0.0) {
         return fan(out);
     }
-    ear_clip(&flat, out);
+    ear_clip(&flat, tolerance, out);
 }
 
-/// Ear clipping of a counter-clockwise polygon (O(n²); polygons in OBJ files are small).
-/// Corners repeated at the same place (the bridge exporters cut to join a hole to the outline)
-/// do not block an ear. If no ear is found (a self-intersecting polygon), a convex corner is
-/// clipped anyway; with none left, the rest is fanned.
-fn ear_clip(flat: &[Vec2], out: &mut Vec<[u32; 3]>) {
-    let mut left: Vec<u32> = (0..flat.len() as u32).collect();
+/// Containment tests the ear clipping may make before it fans what is left of a polygon (a few
+/// seconds' work): ear clipping is quadratic in the worst case, and a polygon of hundreds of
+/// thousands of concave corners must not stall the load.
+const EAR_CLIP_BUDGET: u64 = 1 << 28;
+
+/// Ear clipping of a counter-clockwise polygon. The corners left are a ring (`prev`/`next`),
+/// the search for the next ear goes on from the last one, and only corners that are not
+/// strictly convex can lie inside an ear (Meisters' two-ears theorem; Eberly, "Triangulation by
+/// ear clipping"), so each candidate is tested against those alone: about n·r tests for r such
+/// corners, where testing every corner against every corner was n³. Corners repeated at the
+/// same place (the bridge exporters cut to join a hole to the outline) do not block an ear. If
+/// no ear is found (a self-intersecting polygon), a convex corner is clipped anyway; with none
+/// left, or past [`EAR_CLIP_BUDGET`], the rest is fanned.
+fn ear_clip(flat: &[Vec2], tolerance: f32, out: &mut Vec<[u32; 3]>) {
+    let n = flat.len();
+    let mut prev: Vec<usize> = (0..n).map(|i| (i + n - 1) % n).collect();
+    let mut next: Vec<usize> = (0..n).map(|i| (i + 1) % n).collect();
     let cross = |a: Vec2, b: Vec2, c: Vec2| (b - a).perp_dot(c - a);
     let inside = |q: Vec2, a: Vec2, b: Vec2, c: Vec2| {
         q != a && q != b && q != c && cross(a, b, q) >= 0.0 && cross(b, c, q) >= 0.0 && cross(c, a, q) >= 0.0
     };
-    while left.len() > 3 {
-        let m = left.len();
-        let corner = |i: usize| {
-            let (ia, ib, ic) = (left[(i + m - 1) % m], left[i], left[(i + 1) % m]);
-            (ia, ib, ic, flat[ia as usize], flat[ib as usize], flat[ic as usize])
-        };
-        let convex = |i: usize| {
-            let (_, _, _, a, b, c) = corner(i);
-            cross(a, b, c) > 0.0
-        };
-        let ear = (0..m)
-            .find(|&i| {
-                let (ia, ib, ic, a, b, c) = corner(i);
-                convex(i)
-                    && left
-                        .iter()
-                        .filter(|&&j| j != ia && j != ib && j != ic)
-                        .all(|&j| !inside(flat[j as usize], a, b, c))
+    let convex = |i: usize, prev: &[usize], next: &[usize]| cross(flat[prev[i]], flat[i], flat[next[i]]) > 0.0;
+    // Concave beyond rounding (see `triangulate`): only these can block an ear. Corners whose
+    // turn is within rounding of straight are neither ear tips nor in the way.
+    let concave = |i: usize, prev: &[usize], next: &[usize]| {
+        let (a, b, c) = (flat[prev[i]], flat[i], flat[next[i]]);
+        cross(a, b, c) + tolerance * ((b - a).length() + (c - b).length()) < 0.0
+    };
+    // The corners that are not strictly convex, flagged, and filed in a grid over the polygon
+    // (an ear is tested against those in the cells its box covers; entries of corners turned
+    // convex stay behind, skipped by their flag).
+    let mut is_concave: Vec<bool> = (0..n).map(|i| concave(i, &prev, &next)).collect();
+    let mut concave_left = is_concave.iter().filter(|&&c| c).count();
+    let mut grid = Grid::new(flat, (0..n).filter(|&i| is_concave[i]));
+    let mut budget = EAR_CLIP_BUDGET;
+    let (mut left, mut i, mut misses) = (n, 0, 0);
+    // With no concave corner left, what is left is convex: the fan below.
+    while left > 3 && concave_left > 0 {
+        let (a, c) = (prev[i], next[i]);
+        let tip = convex(i, &prev, &next);
+        if !is_concave[i] && concave(i, &prev, &next) {
+            // (Only a self-intersecting polygon turns a convex corner concave.)
+            is_concave[i] = true;
+            concave_left += 1;
+            grid.insert(flat, i);
+        }
+        let ear = tip && {
+            let (pa, pb, pc) = (flat[a], flat[i], flat[c]);
+            !grid.any_in(pa.min(pb).min(pc), pa.max(pb).max(pc), &mut budget, |j| {
+                is_concave[j] && j != a && j != c && inside(flat[j], pa, pb, pc)
             })
-            .or_else(|| (0..m).find(|&i| convex(i)));
-        let Some(i) = ear else { break };
-        let (ia, ib, ic, ..) = corner(i);
-        out.push([ia, ib, ic]);
-        left.remove(i);
+        };
+        if budget == 0 {
+            break;
+        }
+        let clip = if ear {
+            Some(i)
+        } else {
+            misses += 1;
+            if misses < left {
+                i = c;
+                continue;
+            }
+            // A whole turn without an ear: the first convex corner, if any.
+            let mut k = i;
+            (0..left).find_map(|_| {
+                let found = convex(k, &prev, &next).then_some(k);
+                k = next[k];
+                found
+            })
+        };
+        let Some(b) = clip else { break };
+        let (a, c) = (prev[b], next[b]);
+        out.push([a as u32, b as u32, c as u32]);
+        next[a] = c;
+        prev[c] = a;
+        left -= 1;
+        // Clipping changes the turn only at the two neighbours; a corner once convex stays so.
+        for j in [a, c] {
+            if is_concave[j] && !concave(j, &prev, &next) {
+                is_concave[j] = false;
+                concave_left -= 1;
+            }
+        }
+        (i, misses) = (c, 0);
     }
-    out.extend((1..left.len() - 1).map(|k| [left[0], left[k], left[k + 1]]));
+    // What is left, fanned from any corner of the ring.
+    let mut ring = Vec::with_capacity(left);
+    let mut k = i;
+    for _ in 0..left {
+        ring.push(k as u32);
+        k = next[k];
+    }
+    out.extend((1..ring.len().saturating_sub(1)).map(|k| [ring[0], ring[k], ring[k + 1]]));
+}
+
+/// Corner numbers filed by position in a uniform grid of about one cell per corner.
+struct Grid {
+    lo: Vec2,
+    /// Cells per unit of length, along each axis.
+    scale: Vec2,
+    size: [usize; 2],
+    cells: Vec<Vec<usize>>,
+}
+
+impl Grid {
+    fn new(flat: &[Vec2], corners: impl Iterator<Item = usize> + Clone) -> Grid {
+        let (lo, hi) = corners
+            .clone()
+            .fold((Vec2::INFINITY, Vec2::NEG_INFINITY), |(lo, hi), i| {
+                (lo.min(flat[i]), hi.max(flat[i]))
+            });
+        let count = corners.clone().count().clamp(1, 1 << 20) as f32;
+        let extent = (hi - lo).max(Vec2::splat(f32::MIN_POSITIVE));
+        // Square cells, about `count` of them.
+        let side = (extent.x * extent.y / count).sqrt().max(extent.max_element() / count);
+        let size = [
+            ((extent.x / side).ceil() as usize).clamp(1, 1 << 10),
+            ((extent.y / side).ceil() as usize).clamp(1, 1 << 10),
+        ];
+        let mut grid = Grid {
+            lo: if lo.is_finite() { lo } else { Vec2::ZERO },
+            scale: Vec2::new(size[0] as f32, size[1] as f32) / extent,
+            size,
+            cells: vec![Vec::new(); size[0] * size[1]],
+        };
+        for i in corners {
+            grid.insert(flat, i);
+        }
+        grid
+    }
+
+    /// The cell coordinates of `p`, clamped to the grid.
+    fn cell(&self, p: Vec2) -> [usize; 2] {
+        let c = ((p - self.lo) * self.scale).max(Vec2::ZERO);
+        [
+            (c.x as usize).min(self.size[0] - 1),
+            (c.y as usize).min(self.size[1] - 1),
+        ]
+    }
+
+    fn insert(&mut self, flat: &[Vec2], i: usize) {
+        let [x, y] = self.cell(flat[i]);
+        self.cells[y * self.size[0] + x].push(i);
+    }
+
+    /// Whether `test` holds for a corner filed in the cells the box `lo..hi` covers; each
+    /// corner and cell looked at is taken from `budget`.
+    fn any_in(&self, lo: Vec2, hi: Vec2, budget: &mut u64, mut test: impl FnMut(usize) -> bool) -> bool {
+        let ([x0, y0], [x1, y1]) = (self.cell(lo), self.cell(hi));
+        for y in y0..=y1 {
+            for cell in &self.cells[y * self.size[0] + x0..=y * self.size[0] + x1] {
+                *budget = budget.saturating_sub(cell.len() as u64 + 1);
+                if cell.iter().any(|&j| test(j)) {
+                    return true;
+                }
+            }
+        }
+        false
+    }
 }
 
 #[cfg(test)]
@@ -146,5 +279,53 @@ mod tests {
             })
             .sum();
         assert!((a - 3.0).abs() < 1e-6);
+    }
+
+    /// Polygons of many corners take a moment, not the quadratic (or cubic) time of testing
+    /// every corner against every other: a disc of 200,000 corners, whose turns are below
+    /// f32's rounding (a fan), and a star of 40,000 concave corners (ear clipping), both
+    /// covering their areas with triangles wound as they are.
+    #[test]
+    fn many_sided_polygons_are_triangulated_quickly() {
+        let disc: Vec<Vec3> = (0..200_000)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / 200_000.0;
+                Vec3::new(a.cos() as f32, a.sin() as f32, 0.0)
+            })
+            .collect();
+        let star: Vec<Vec3> = (0..80_000)
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / 80_000.0;
+                let r = if k % 2 == 0 { 1.0 } else { 0.999 };
+                Vec3::new((r * a.cos()) as f32, (r * a.sin()) as f32, 0.0)
+            })
+            .collect();
+        for poly in [disc, star] {
+            // The shoelace formula's area.
+            let n = poly.len();
+            let want: f64 = (0..n)
+                .map(|k| {
+                    let (a, b) = (poly[k].as_dvec3(), poly[(k + 1) % n].as_dvec3());
+                    (a.x * b.y - a.y * b.x) / 2.0
+                })
+                .sum();
+            let mut t = Vec::new();
+            triangulate(&poly, &mut t);
+            assert_eq!(t.len(), n - 2);
+            let areas: Vec<f64> = t
+                .iter()
+                .map(|t| {
+                    let [a, b, c] = t.map(|i| poly[i as usize].as_dvec3());
+                    (b - a).cross(c - a).z / 2.0
+                })
+                .collect();
+            // Wound as the polygon, up to the disc's f32 rounding (its corners are off the
+            // circle by more than the circle bulges between them); a fan over the star's
+            // notches would wind some backwards by up to 1e-4.
+            let least = areas.iter().copied().fold(f64::MAX, f64::min);
+            assert!(least > -1e-9, "{n} corners: a triangle of area {least}");
+            let got: f64 = areas.iter().sum();
+            assert!((got - want).abs() < 1e-4, "{n} corners: area {got}, want {want}");
+        }
     }
 }

@@ -537,6 +537,42 @@ mod tests {
         std::fs::remove_dir_all(dir).unwrap();
     }
 
+    /// A statement longer than a window (and than a piece) is read whole, by reading further:
+    /// a polygon of 200,000 corners on one line, between ordinary lines, with the default
+    /// window and piece and with smaller ones.
+    #[test]
+    fn a_statement_longer_than_a_window_is_read_whole() {
+        let dir = std::env::temp_dir().join(format!("whitted-long-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let n = 200_000;
+        let mut text = String::from("# a regular polygon\n");
+        for k in 0..n {
+            let a = k as f64 * std::f64::consts::TAU / n as f64;
+            text += &format!("v {:.9} {:.9} 0\n", a.cos(), a.sin());
+        }
+        text += "f";
+        for k in 1..=n {
+            text += &format!(" {k}");
+        }
+        text += "\nv 0 0 1\nf 1 2 -1\n";
+        assert!(text.len() > 2 * WINDOW);
+        let path = dir.join("long.obj");
+        std::fs::write(&path, &text).unwrap();
+        for (piece, window) in [(PIECE, WINDOW), (1 << 20, 64 << 10), (300_000, 4 << 10)] {
+            let data = assemble::assemble(read_chunks(&path, piece, window).unwrap())
+                .ok()
+                .unwrap();
+            assert_eq!(data.models.len(), 1);
+            // The polygon's n - 2 triangles and the last face's one.
+            assert_eq!(
+                data.models[0].indices.len(),
+                3 * (n - 1),
+                "pieces of {piece}, windows of {window}"
+            );
+        }
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
     /// Files whose corners give each position one texture coordinate and normal take the
     /// whole-file path (the file's arrays as they are, or gathered per position); with one
     /// unused vertex more they take the per-model one. Both must give the same model, split
