@@ -509,6 +509,15 @@ fn bad_face_line(text: &[u8]) -> Option<String> {
 mod tests {
     use super::*;
 
+    /// The models of the file at `path`, read in pieces and windows of these sizes.
+    fn models(path: &Path, piece: u64, window: usize) -> Vec<ObjModel> {
+        match assemble::assemble(read_chunks(path, piece, window).unwrap()) {
+            Ok(d) => d.models,
+            Err(assemble::Problem::Line(l, m)) => panic!("line {l}: {m}"),
+            Err(_) => panic!("index out of range"),
+        }
+    }
+
     #[test]
     fn pieces_of_any_size_parse_as_one() {
         let text = "\u{feff}v 0 0 0\r\nv 1 \\\n 0 0\nv 0 1 0\\\r\n\nvt 0 0\no a b\nf 1/1 2/1 \\\n\\\n 3/1\n# c\\\nf 1 2 3\ng\nf -3 -2 -1";
@@ -516,22 +525,13 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("p.obj");
         std::fs::write(&path, text).unwrap();
-        let whole = match assemble::assemble(read_chunks(&path, 1 << 20, 1 << 20).unwrap()) {
-            Ok(d) => d,
-            Err(assemble::Problem::Line(l, m)) => panic!("line {l}: {m}"),
-            Err(_) => panic!("index out of range"),
-        };
-        assert_eq!(whole.models.len(), 2);
-        assert_eq!(whole.models[0].indices.len(), 3);
+        let whole = models(&path, 1 << 20, 1 << 20);
+        assert_eq!(whole.len(), 2);
+        assert_eq!(whole[0].indices.len(), 3);
         for piece in 1..text.len() as u64 + 2 {
             for window in [1, 2, 3, 4, 5, 8, 13, 32, 1 << 20] {
-                let data = assemble::assemble(read_chunks(&path, piece, window).unwrap())
-                    .ok()
-                    .unwrap();
-                assert_eq!(
-                    data.models, whole.models,
-                    "pieces of {piece} bytes, windows of {window}"
-                );
+                let got = models(&path, piece, window);
+                assert_eq!(got, whole, "pieces of {piece} bytes, windows of {window}");
             }
         }
         std::fs::remove_dir_all(dir).unwrap();
@@ -559,13 +559,11 @@ mod tests {
         let path = dir.join("long.obj");
         std::fs::write(&path, &text).unwrap();
         for (piece, window) in [(PIECE, WINDOW), (1 << 20, 64 << 10), (300_000, 4 << 10)] {
-            let data = assemble::assemble(read_chunks(&path, piece, window).unwrap())
-                .ok()
-                .unwrap();
-            assert_eq!(data.models.len(), 1);
+            let got = models(&path, piece, window);
+            assert_eq!(got.len(), 1);
             // The polygon's n - 2 triangles and the last face's one.
             assert_eq!(
-                data.models[0].indices.len(),
+                got[0].indices.len(),
                 3 * (n - 1),
                 "pieces of {piece}, windows of {window}"
             );
@@ -596,10 +594,7 @@ mod tests {
             let read = |text: &str, piece: u64, window: usize| {
                 let path = dir.join("w.obj");
                 std::fs::write(&path, text).unwrap();
-                match assemble::assemble(read_chunks(&path, piece, window).unwrap()) {
-                    Ok(d) => d.models,
-                    Err(_) => panic!("{form}: does not parse"),
-                }
+                models(&path, piece, window)
             };
             let whole = format!("{body}{faces}");
             let general = read(&format!("{whole}v 9 9 9\n"), 1 << 20, 1 << 20);
