@@ -48,20 +48,21 @@ pub fn triangulate(p: &[Vec3], out: &mut Vec<[u32; 3]>) {
             }
         })
         .collect();
-    // Convex up to rounding: a turn counts as a right turn only beyond the error of its cross
-    // product (a few units of f32 rounding of the coordinates' magnitude, times the edges'
-    // lengths). Many-sided polygons (the caps of cylinders, discs) have turns far below that
-    // error, which gives their signs at random.
     let scale = flat.iter().fold(0f32, |m, q| m.max(q.abs().max_element()));
     let tolerance = 8.0 * f32::EPSILON * scale;
-    let turn = |a: Vec2, b: Vec2, c: Vec2| {
-        let (u, v) = (b - a, c - b);
-        u.perp_dot(v) + tolerance * (u.length() + v.length())
-    };
-    if (0..n).all(|i| turn(flat[i], flat[(i + 1) % n], flat[(i + 2) % n]) >= 0.0) {
+    if (0..n).all(|i| !right_turn(flat[i], flat[(i + 1) % n], flat[(i + 2) % n], tolerance)) {
         return fan(out);
     }
     ear_clip(&flat, tolerance, out);
+}
+
+/// Whether the path `a`, `b`, `c` turns right (clockwise) by more than the rounding error of its
+/// cross product: `tolerance` (a few units of f32 rounding of the coordinates' magnitude) times
+/// the edges' lengths. Many-sided polygons (the caps of cylinders, discs) have turns far below
+/// that error, which gives their signs at random; they count as convex.
+fn right_turn(a: Vec2, b: Vec2, c: Vec2, tolerance: f32) -> bool {
+    let (u, v) = (b - a, c - b);
+    u.perp_dot(v) + tolerance * (u.length() + v.length()) < 0.0
 }
 
 /// Containment tests the ear clipping may make before it fans what is left of a polygon (a few
@@ -70,10 +71,10 @@ pub fn triangulate(p: &[Vec3], out: &mut Vec<[u32; 3]>) {
 const EAR_CLIP_BUDGET: u64 = 1 << 28;
 
 /// Ear clipping of a counter-clockwise polygon. The corners left are a ring (`prev`/`next`),
-/// the search for the next ear goes on from the last one, and only corners that are not
-/// strictly convex can lie inside an ear (Meisters' two-ears theorem; Eberly, "Triangulation by
-/// ear clipping"), so each candidate is tested against those alone: about n·r tests for r such
-/// corners, where testing every corner against every corner was n³. Corners repeated at the
+/// the search for the next ear goes on from the last one, and only concave corners can lie
+/// inside an ear (Eberly, "Triangulation by ear clipping"), so each candidate is tested against
+/// those near it alone (concave beyond rounding, see [`right_turn`], filed in a grid), where
+/// testing every corner against every other was n³. Corners repeated at the
 /// same place (the bridge exporters cut to join a hole to the outline) do not block an ear. If
 /// no ear is found (a self-intersecting polygon), a convex corner is clipped anyway; with none
 /// left, or past [`EAR_CLIP_BUDGET`], the rest is fanned.
@@ -86,15 +87,13 @@ fn ear_clip(flat: &[Vec2], tolerance: f32, out: &mut Vec<[u32; 3]>) {
         q != a && q != b && q != c && cross(a, b, q) >= 0.0 && cross(b, c, q) >= 0.0 && cross(c, a, q) >= 0.0
     };
     let convex = |i: usize, prev: &[usize], next: &[usize]| cross(flat[prev[i]], flat[i], flat[next[i]]) > 0.0;
-    // Concave beyond rounding (see `triangulate`): only these can block an ear. Corners whose
-    // turn is within rounding of straight are neither ear tips nor in the way.
-    let concave = |i: usize, prev: &[usize], next: &[usize]| {
-        let (a, b, c) = (flat[prev[i]], flat[i], flat[next[i]]);
-        cross(a, b, c) + tolerance * ((b - a).length() + (c - b).length()) < 0.0
-    };
-    // The corners that are not strictly convex, flagged, and filed in a grid over the polygon
-    // (an ear is tested against those in the cells its box covers; entries of corners turned
-    // convex stay behind, skipped by their flag).
+    // Concave beyond rounding: only these can block an ear. Corners whose turn is within
+    // rounding of straight are neither ear tips nor in the way.
+    let concave =
+        |i: usize, prev: &[usize], next: &[usize]| right_turn(flat[prev[i]], flat[i], flat[next[i]], tolerance);
+    // The concave corners, flagged, and filed in a grid over the polygon (an ear is tested
+    // against those in the cells its box covers; entries of corners turned convex stay behind,
+    // skipped by their flag).
     let mut is_concave: Vec<bool> = (0..n).map(|i| concave(i, &prev, &next)).collect();
     let mut concave_left = is_concave.iter().filter(|&&c| c).count();
     let mut grid = Grid::new(flat, (0..n).filter(|&i| is_concave[i]));
