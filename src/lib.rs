@@ -5,6 +5,7 @@ pub mod accel;
 pub mod error;
 pub mod geometry;
 pub mod job;
+pub mod page_buffer;
 pub mod render;
 pub mod scene;
 pub mod tools;

@@ -1,6 +1,7 @@
 //! Triangle meshes, stored the way Embree shares them (no copies).
 
 use crate::geometry::{triangle, Aabb};
+use crate::page_buffer::PageBuffer;
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
@@ -12,12 +13,12 @@ use rayon::prelude::*;
 pub struct Mesh {
     /// The object's name in its file.
     pub name: String,
-    positions: Vec<f32>,
+    positions: PageBuffer<f32>,
     /// Per-vertex shading normals, flat `xyz` (same indexing as positions), or empty.
-    normals: Vec<f32>,
+    normals: PageBuffer<f32>,
     /// Per-vertex texture coordinates, flat `uv` (same indexing as positions), or empty.
-    uvs: Vec<f32>,
-    indices: Vec<u32>,
+    uvs: PageBuffer<f32>,
+    indices: PageBuffer<u32>,
 }
 
 /// Whether a triangle has area: the test by which meshes drop their degenerate triangles.
@@ -34,17 +35,24 @@ fn all_finite(values: &[f32]) -> bool {
         .all(|c| c.iter().fold(true, |ok, x| ok & x.is_finite()))
 }
 
+#[inline(always)]
+fn vertex_of(positions: &[f32], i: u32) -> Vec3 {
+    let i = i as usize * 3;
+    Vec3::new(positions[i], positions[i + 1], positions[i + 2])
+}
+
 impl Mesh {
     /// A mesh from flat `xyz` positions, flat normals (or none) and flat triangle indices.
     /// Checks that every index is in range and every coordinate finite; drops zero-area
     /// triangles (compacting in place) and returns how many it dropped.
     pub fn new(
         name: impl Into<String>,
-        mut positions: Vec<f32>,
-        normals: Vec<f32>,
-        indices: Vec<u32>,
+        positions: impl Into<PageBuffer<f32>>,
+        normals: impl Into<PageBuffer<f32>>,
+        indices: impl Into<PageBuffer<u32>>,
     ) -> Result<(Self, usize), String> {
         let name = name.into();
+        let (mut positions, normals, indices) = (positions.into(), normals.into(), indices.into());
         if !positions.len().is_multiple_of(3) || !indices.len().is_multiple_of(3) || !normals.len().is_multiple_of(3) {
             return Err(format!("mesh '{name}': array lengths are not multiples of 3"));
         }
@@ -65,7 +73,7 @@ impl Mesh {
             name,
             positions,
             normals,
-            uvs: Vec::new(),
+            uvs: PageBuffer::default(),
             indices,
         };
         // One parallel pass, in blocks: every index in range (else `OUT`), and which triangles
@@ -77,7 +85,7 @@ impl Mesh {
             .par_chunks_mut(BLOCK)
             .zip(mesh.indices.par_chunks(3 * BLOCK))
             .for_each(|(status, tris)| {
-                let p = &mesh.positions;
+                let p: &[f32] = &mesh.positions;
                 for (s, t) in status.iter_mut().zip(tris.chunks_exact(3)) {
                     let (a, b, c) = (t[0] as usize, t[1] as usize, t[2] as usize);
                     *s = if a.max(b).max(c) as u64 >= n {
@@ -115,7 +123,7 @@ impl Mesh {
             mesh.indices.shrink_to_fit();
         }
         if !all_finite(&mesh.normals) {
-            mesh.normals = Vec::new();
+            mesh.normals = PageBuffer::default();
         }
         Ok((mesh, before - kept))
     }
@@ -124,26 +132,28 @@ impl Mesh {
     /// every index in range, every triangle with area, the normals finite (or none). The
     /// positions' capacity should have room for the one float of padding (else it is copied).
     /// For readers that check while they decode (`ply/streamed.rs`).
-    pub(crate) fn from_checked(name: String, mut positions: Vec<f32>, normals: Vec<f32>, indices: Vec<u32>) -> Self {
+    pub(crate) fn from_checked(name: String, positions: Vec<f32>, normals: Vec<f32>, indices: Vec<u32>) -> Self {
+        let mut positions = PageBuffer::from(positions);
         positions.push(0.0);
         Mesh {
             name,
             positions,
-            normals,
-            uvs: Vec::new(),
-            indices,
+            normals: normals.into(),
+            uvs: PageBuffer::default(),
+            indices: indices.into(),
         }
     }
 
     /// Vertex indices of a triangle.
     #[inline]
     pub fn tri(&self, prim: u32) -> [u32; 3] {
-        let i = 3 * prim as usize;
-        [self.indices[i], self.indices[i + 1], self.indices[i + 2]]
+        let (idx, i): (&[u32], _) = (&self.indices, 3 * prim as usize);
+        [idx[i], idx[i + 1], idx[i + 2]]
     }
 
     /// The mesh with per-vertex texture coordinates (flat `uv`, one pair per vertex).
-    pub fn with_uvs(mut self, uvs: Vec<f32>) -> Result<Self, String> {
+    pub fn with_uvs(mut self, uvs: impl Into<PageBuffer<f32>>) -> Result<Self, String> {
+        let uvs = uvs.into();
         if uvs.len() != 2 * self.vertex_count() {
             return Err(format!(
                 "mesh '{}': {} texture coordinates for {} vertices",
@@ -167,8 +177,8 @@ impl Mesh {
     /// The texture coordinates of a vertex.
     #[inline]
     pub fn uv(&self, i: u32) -> Vec2 {
-        let i = 2 * i as usize;
-        Vec2::new(self.uvs[i], self.uvs[i + 1])
+        let (uvs, i): (&[f32], _) = (&self.uvs, 2 * i as usize);
+        Vec2::new(uvs[i], uvs[i + 1])
     }
 
     /// The texture coordinates at barycentrics `(u, v)` of a triangle: its vertices' `vt`
@@ -190,8 +200,7 @@ impl Mesh {
     /// The (unnormalised, as the file gave it) shading normal of a vertex.
     #[inline]
     pub fn normal(&self, i: u32) -> Vec3 {
-        let i = 3 * i as usize;
-        Vec3::new(self.normals[i], self.normals[i + 1], self.normals[i + 2])
+        vertex_of(&self.normals, i)
     }
 
     /// The flat index array (for sharing with Embree).
@@ -212,15 +221,16 @@ impl Mesh {
     #[inline]
     /// The position of a vertex.
     pub fn vertex(&self, i: u32) -> Vec3 {
-        let i = i as usize * 3;
-        Vec3::new(self.positions[i], self.positions[i + 1], self.positions[i + 2])
+        vertex_of(&self.positions, i)
     }
 
     #[inline]
     /// The three corners of a triangle.
     pub fn triangle(&self, prim: u32) -> [Vec3; 3] {
-        let [a, b, c] = self.tri(prim);
-        [self.vertex(a), self.vertex(b), self.vertex(c)]
+        // (Each array borrowed as a slice once: a `PageBuffer` index goes through its `Deref`.)
+        let (p, idx): (&[f32], &[u32]) = (&self.positions, &self.indices);
+        let i = 3 * prim as usize;
+        [idx[i], idx[i + 1], idx[i + 2]].map(|v| vertex_of(p, v))
     }
 
     /// Unit geometric normal of a triangle, Embree's winding convention.
@@ -277,7 +287,10 @@ impl Mesh {
 
     /// Bytes held by the mesh's arrays.
     pub fn memory_bytes(&self) -> usize {
-        (self.positions.capacity() + self.normals.capacity() + self.uvs.capacity() + self.indices.capacity()) * 4
+        self.positions.memory_bytes()
+            + self.normals.memory_bytes()
+            + self.uvs.memory_bytes()
+            + self.indices.memory_bytes()
     }
 }
 

@@ -187,7 +187,7 @@ impl ObjObject {
         } else {
             Vec::new()
         };
-        let indices = self.triangles.iter().flatten().copied().collect();
+        let indices: Vec<u32> = self.triangles.iter().flatten().copied().collect();
         crate::scene::Mesh::new(self.name, flat, normals, indices)
             .expect("generated meshes are well-formed")
             .0

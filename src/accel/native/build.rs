@@ -4,12 +4,12 @@
 
 use super::leaf::Primitives;
 use super::node::{Node8, LEAF_BIT, WIDTH};
-use super::page_buffer::PageBuffer;
 use super::prim_ref::{Extent, PrimRef};
 use super::sah::{split, MAX_SAH_DEPTH};
 use super::WideBvh;
 use crate::error::{Error, Result};
 use crate::geometry::Aabb;
+use crate::page_buffer::PageBuffer;
 use arrayvec::ArrayVec;
 use rayon::prelude::*;
 

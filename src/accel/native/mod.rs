@@ -8,14 +8,13 @@
 //!   `build.rs`: the top-down build, the layout, and the proof of the stack bound;
 //! - `node.rs`: the node layout and its box test; `traverse.rs`: closest and any-hit queries;
 //! - `leaf.rs`: the traits a kind of primitive implements; `triangles.rs`, `tri4.rs`,
-//!   `sphere4.rs`: the two kinds; `page_buffer.rs`: the arrays' memory.
+//!   `sphere4.rs`: the two kinds. The arrays live in `crate::page_buffer`'s huge pages.
 
 mod build;
 mod instances;
 mod leaf;
 mod node;
 mod packet;
-mod page_buffer;
 mod prim_ref;
 mod sah;
 mod simd;
@@ -29,12 +28,12 @@ mod triangles;
 use crate::accel::{Accel, Backend};
 use crate::error::Result;
 use crate::geometry::{Hit, Plane, Ray};
+use crate::page_buffer::PageBuffer;
 use crate::scene::{Scene, Shape};
 use instances::InstanceTree;
 use leaf::{LaneHits, Leaf};
 use node::{BoxRay, Node8};
 use packet::{Packet, PACKET};
-use page_buffer::PageBuffer;
 use simd::Compilation;
 pub use simd::Isa;
 use sphere4::{Sphere4, SphereSource};

@@ -9,6 +9,8 @@ use super::parse::{Chunk, Marker};
 use super::single_index::{export, gather, whole_file_indices, Take};
 use super::triangles::{Corner, Triangles};
 use super::{ObjData, ObjModel};
+use crate::page_buffer::PageBuffer;
+use bytemuck::Pod;
 use glam::Vec3;
 use rayon::prelude::*;
 use std::ops::Range;
@@ -43,12 +45,11 @@ pub(super) struct Counts {
 }
 
 /// Joins the chunks' arrays into one, copying in parallel, with room for `spare` more.
-pub(super) fn concat<T: Copy + Default + Send + Sync>(parts: &[&[T]], spare: usize) -> Vec<T> {
+pub(super) fn concat<T: Pod + Send + Sync>(parts: &[&[T]], spare: usize) -> PageBuffer<T> {
     let total: usize = parts.iter().map(|p| p.len()).sum();
-    // (Zeros from the allocator's fresh pages, not written here: the copies below fault the
-    // pages in, on all cores, rather than one thread zeroing them first.)
-    let mut out = vec![T::default(); total + spare];
-    out.truncate(total);
+    // (Zeros from fresh pages, not written here: the copies below fault the pages in, on all
+    // cores, rather than one thread zeroing them first.)
+    let mut out = PageBuffer::zeroed_with_room(total, spare);
     let mut slices = Vec::with_capacity(parts.len());
     let mut rest = &mut out[..];
     for p in parts {
@@ -64,9 +65,9 @@ pub(super) fn concat<T: Copy + Default + Send + Sync>(parts: &[&[T]], spare: usi
 }
 
 /// [`concat`] of owned parts, freeing them (a single part is taken as it is when it has the room).
-fn join<T: Copy + Default + Send + Sync>(parts: Vec<Vec<T>>, spare: usize) -> Vec<T> {
+fn join<T: Pod + Send + Sync>(parts: Vec<Vec<T>>, spare: usize) -> PageBuffer<T> {
     if parts.len() == 1 && parts[0].capacity() - parts[0].len() >= spare {
-        return parts.into_iter().next().unwrap_or_default();
+        return parts.into_iter().next().unwrap_or_default().into();
     }
     concat(&parts.iter().map(Vec::as_slice).collect::<Vec<_>>(), spare)
 }
@@ -206,8 +207,8 @@ pub fn assemble(chunks: Vec<Chunk>) -> Result<ObjData, Problem> {
     let exported: Vec<(ObjModel, Option<String>)> = match whole {
         Some(w) => {
             let plan = plans.pop().expect("one plan");
-            let take = |mut a: Vec<f32>, how: Take, width: usize| match how {
-                Take::Not => Vec::new(),
+            let take = |mut a: PageBuffer<f32>, how: Take, width: usize| match how {
+                Take::Not => PageBuffer::default(),
                 Take::AsItIs => {
                     a.truncate(width * total.v);
                     a

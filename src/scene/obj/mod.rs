@@ -17,6 +17,7 @@ mod triangles;
 
 use super::{AlphaMap, Image, Maps, Material, Mesh, TextureRef};
 use crate::error::{Error, Result};
+use crate::page_buffer::PageBuffer;
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -31,13 +32,13 @@ pub struct ObjModel {
     /// The `usemtl` name in force.
     pub material: Option<String>,
     /// Flat `xyz`.
-    pub positions: Vec<f32>,
+    pub positions: PageBuffer<f32>,
     /// Flat `xyz`, or empty.
-    pub normals: Vec<f32>,
+    pub normals: PageBuffer<f32>,
     /// Flat `uv`, or empty.
-    pub uvs: Vec<f32>,
+    pub uvs: PageBuffer<f32>,
     /// Triangles, three vertex numbers each.
-    pub indices: Vec<u32>,
+    pub indices: PageBuffer<u32>,
 }
 
 /// A parsed OBJ file.

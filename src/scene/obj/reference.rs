@@ -3,6 +3,7 @@
 
 use super::{obj_error, ObjData, ObjModel};
 use crate::error::{Error, Result};
+use crate::page_buffer::PageBuffer;
 use std::path::Path;
 
 /// The OBJ as tobj reads it, its MTL libraries read by the project's MTL parser.
@@ -42,18 +43,18 @@ pub fn parse(path: &Path) -> Result<ObjData> {
                 name: m.name,
                 material: mesh.material_id.and_then(|i| names.get(i).cloned()),
                 normals: if mesh.normals.len() == 3 * n {
-                    mesh.normals
+                    mesh.normals.into()
                 } else {
-                    Vec::new()
+                    PageBuffer::default()
                 },
                 // (tobj gives partial arrays when only some faces have them.)
                 uvs: if mesh.texcoords.len() == 2 * n {
-                    mesh.texcoords
+                    mesh.texcoords.into()
                 } else {
-                    Vec::new()
+                    PageBuffer::default()
                 },
-                positions: mesh.positions,
-                indices: mesh.indices,
+                positions: mesh.positions.into(),
+                indices: mesh.indices.into(),
             }
         })
         .filter(|m| !m.indices.is_empty())

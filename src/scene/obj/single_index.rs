@@ -3,10 +3,11 @@
 //! for such a model, and otherwise the (position, texture, normal) triples deduped in first-use
 //! order (see docs/ARCHITECTURE.md, "OBJ loading").
 
-use super::assemble::{concat, Elements, Plan, Problem, Resolved};
+use super::assemble::{Elements, Plan, Problem, Resolved};
 use super::number::{MISSING, RELATIVE};
 use super::triangles::{Attr, Triangles};
 use super::ObjModel;
+use crate::page_buffer::PageBuffer;
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::ops::Range;
@@ -117,7 +118,7 @@ impl Stats {
 /// its position's number; where not, they are gathered by the numbers recorded per position.
 /// `None`: the general path.
 pub(super) struct Whole {
-    pub indices: Vec<u32>,
+    pub indices: PageBuffer<u32>,
     pub uvs: Take,
     pub normals: Take,
 }
@@ -175,8 +176,10 @@ pub(super) fn whole_file_indices(plan: &Plan, all: &Elements) -> Result<Option<W
         return Ok(None);
     };
     let total = all.total;
-    let used: Vec<AtomicBool> = (0..total.v).into_par_iter().map(|_| AtomicBool::new(false)).collect();
     let (tmap, nmap) = (own_t.then(|| unrecorded(total.v)), own_n.then(|| unrecorded(total.v)));
+    // Whether each position is used: a recorded number says so where there is a map.
+    let used: Option<Vec<AtomicBool>> = (tmap.is_none() && nmap.is_none())
+        .then(|| (0..total.v).into_par_iter().map(|_| AtomicBool::new(false)).collect());
     let (out_of_range, general) = (AtomicBool::new(false), AtomicBool::new(false));
     // Records that position `v` has element `e` of `count`; false when it already had another
     // (or `e` is relative or missing: the general path resolves those).
@@ -189,17 +192,30 @@ pub(super) fn whole_file_indices(plan: &Plan, all: &Elements) -> Result<Option<W
             general.store(true, Relaxed);
         }
     };
-    segments.par_iter().for_each(|(tris, range)| {
-        for k in 3 * range.start..3 * range.end {
-            if k % 4096 == 0 && general.load(Relaxed) {
+    // The indices are the file's: copied out in the same pass (each segment to its place).
+    let mut indices = PageBuffer::zeroed(segments.iter().map(|(_, r)| 3 * r.len()).sum());
+    let mut outs = Vec::with_capacity(segments.len());
+    let mut rest = &mut indices[..];
+    for (_, range) in &segments {
+        let (head, tail) = rest.split_at_mut(3 * range.len());
+        outs.push(head);
+        rest = tail;
+    }
+    segments.par_iter().zip(outs).for_each(|((tris, range), out)| {
+        let first = 3 * range.start;
+        for (j, (&v, o)) in tris.v[first..3 * range.end].iter().zip(out).enumerate() {
+            if j % 4096 == 0 && general.load(Relaxed) {
                 return;
             }
-            let v = tris.v[k] as usize;
+            *o = v;
+            let (k, v) = (first + j, v as usize);
             if v >= total.v {
                 out_of_range.store(true, Relaxed);
                 return;
             }
-            used[v].store(true, Relaxed);
+            if let Some(used) = &used {
+                used[v].store(true, Relaxed);
+            }
             for (m, a, count) in [(&tmap, &tris.t, total.t), (&nmap, &tris.n, total.n)] {
                 match (m, a) {
                     (Some(m), a) => record(m, v, a.get(k, v as u32), count),
@@ -212,7 +228,12 @@ pub(super) fn whole_file_indices(plan: &Plan, all: &Elements) -> Result<Option<W
     if out_of_range.load(Relaxed) {
         return Err(Problem::IndexOutOfRange);
     }
-    if general.load(Relaxed) || !used.par_iter().all(|u| u.load(Relaxed)) {
+    let all_used = match (&used, tmap.as_ref().or(nmap.as_ref())) {
+        (Some(used), _) => used.par_iter().all(|u| u.load(Relaxed)),
+        (None, Some(m)) => m.par_iter().all(|e| e.load(Relaxed) != MISSING),
+        (None, None) => false,
+    };
+    if general.load(Relaxed) || !all_used {
         return Ok(None);
     }
     drop(used);
@@ -221,12 +242,8 @@ pub(super) fn whole_file_indices(plan: &Plan, all: &Elements) -> Result<Option<W
         (true, None) => Take::AsItIs,
         (true, Some(m)) => Take::Gather(m.into_par_iter().map(AtomicU32::into_inner).collect()),
     };
-    let parts: Vec<&[u32]> = segments
-        .iter()
-        .map(|(tris, range)| &tris.v[3 * range.start..3 * range.end])
-        .collect();
     Ok(Some(Whole {
-        indices: concat(&parts, 0),
+        indices,
         uvs: take(has_t, tmap),
         normals: take(has_n, nmap),
     }))
@@ -276,14 +293,13 @@ pub(super) fn export(plan: Plan, all: &Elements) -> Option<(ObjModel, Option<Str
     ))
 }
 
-type Arrays = (Vec<f32>, Vec<f32>, Vec<f32>, Vec<u32>);
+type Arrays = (PageBuffer<f32>, PageBuffer<f32>, PageBuffer<f32>, PageBuffer<u32>);
 
 /// Gathers `width` floats per used vertex from `src` (a spare float of room at the end when
 /// `pad`, for the mesh's padding).
-pub(super) fn gather(src: &[f32], used: &[u32], width: usize, pad: bool) -> Vec<f32> {
+pub(super) fn gather(src: &[f32], used: &[u32], width: usize, pad: bool) -> PageBuffer<f32> {
     // (Fresh zero pages, faulted in by the parallel copies; see `concat`.)
-    let mut out = vec![0.0; width * used.len() + pad as usize];
-    out.truncate(width * used.len());
+    let mut out = PageBuffer::zeroed_with_room(width * used.len(), pad as usize);
     out.par_chunks_mut(width * 1024)
         .zip(used.par_chunks(1024))
         .for_each(|(dst, vs)| {
@@ -340,7 +356,7 @@ fn export_per_position(plan: &Plan, all: &Elements, stats: &[Stats], total: Stat
         }
     }
     drop(used);
-    let mut indices = vec![0u32; 3 * total.triangles];
+    let mut indices = PageBuffer::zeroed(3 * total.triangles);
     let mut parts = Vec::with_capacity(stats.len());
     let mut rest = &mut indices[..];
     for st in stats {
@@ -372,14 +388,14 @@ fn export_per_position(plan: &Plan, all: &Elements, stats: &[Stats], total: Stat
                     if total.all_n {
                         gather(all.nrm, &elements(&nmap), 3, false)
                     } else {
-                        Vec::new()
+                        PageBuffer::default()
                     }
                 },
                 || {
                     if total.all_t {
                         gather(all.uv, &elements(&tmap), 2, false)
                     } else {
-                        Vec::new()
+                        PageBuffer::default()
                     }
                 },
             )
@@ -432,5 +448,5 @@ fn export_deduped(plan: &Plan, all: &Elements, total: Stats) -> Option<Arrays> {
             indices.push(vertex);
         }
     })?;
-    Some((positions, normals, uvs, indices))
+    Some((positions.into(), normals.into(), uvs.into(), indices.into()))
 }
