@@ -313,6 +313,45 @@ mod tests {
         assert_eq!(m.positions_padded().len(), 13);
     }
 
+    /// A mesh made from arrays in huge-page mappings (as the OBJ loader makes them) checks,
+    /// compacts and pads them as it does vectors.
+    #[test]
+    fn mapped_arrays_make_the_same_mesh_as_vectors() {
+        let n = 1 << 16; // vertices: 768 KiB of positions, 1.5 MiB of indices, both mapped
+        let positions: Vec<f32> = (0..3 * n).map(|i| ((i * 7919) % 1000) as f32).collect();
+        let mut indices: Vec<u32> = (0..2 * n as u32)
+            .flat_map(|t| [t % n as u32, (t + 1) % n as u32, (t * 3 + 5) % n as u32])
+            .collect();
+        // Every seventh triangle flat (a repeated corner), so the compaction moves runs.
+        for t in (0..indices.len() / 3).step_by(7) {
+            indices[3 * t + 1] = indices[3 * t];
+        }
+        let mapped = |v: &[f32], room: usize| {
+            let mut b = PageBuffer::zeroed_with_room(v.len(), room);
+            b.copy_from_slice(v);
+            b
+        };
+        let mut mapped_indices = PageBuffer::<u32>::zeroed(indices.len());
+        mapped_indices.copy_from_slice(&indices);
+        assert!(mapped_indices.is_mapped());
+        let (want, want_dropped) = Mesh::new("v", positions.clone(), positions.clone(), indices).unwrap();
+        for room in [0, 1] {
+            let (got, dropped) = Mesh::new(
+                "m",
+                mapped(&positions, room),
+                mapped(&positions, 0),
+                mapped_indices.clone(),
+            )
+            .unwrap();
+            assert_eq!(dropped, want_dropped);
+            assert_eq!(got.positions_padded(), want.positions_padded());
+            assert_eq!(got.indices_flat(), want.indices_flat());
+            assert_eq!(got.triangle(5), want.triangle(5));
+            assert_eq!(got.normal(77), want.normal(77));
+            assert!(got.memory_bytes() >= 4 * (3 * n + got.indices_flat().len()));
+        }
+    }
+
     #[test]
     fn zero_area_faces_anywhere_leave_the_others_in_order() {
         // Positions 0-2 make a triangle with area; 3 repeats 0, so any face using 0 and 3 is flat.
