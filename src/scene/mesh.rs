@@ -29,7 +29,7 @@ pub(crate) fn has_area(a: Vec3, b: Vec3, c: Vec3) -> bool {
 
 /// Whether every value is finite: a fold without an early exit, which vectorises (an early
 /// exit per value does not), over pieces in parallel.
-fn all_finite(values: &[f32]) -> bool {
+pub(crate) fn all_finite(values: &[f32]) -> bool {
     values
         .par_chunks(1 << 16)
         .all(|c| c.iter().fold(true, |ok, x| ok & x.is_finite()))
@@ -162,7 +162,7 @@ impl Mesh {
                 self.vertex_count()
             ));
         }
-        if uvs.iter().any(|x| !x.is_finite()) {
+        if !all_finite(&uvs) {
             return Err(format!("mesh '{}': a texture coordinate is not finite", self.name));
         }
         self.uvs = uvs;

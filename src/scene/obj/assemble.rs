@@ -234,6 +234,9 @@ pub fn assemble(chunks: Vec<Chunk>) -> Result<ObjData, Problem> {
             .collect::<Option<_>>()
             .ok_or(Problem::IndexOutOfRange)?,
     };
+    // The chunks' faces (a quarter of a gigabyte for 10M triangles, in hundreds of arrays)
+    // are unmapped by an idle worker while the caller goes on to check the meshes.
+    rayon::spawn(move || drop(faces));
     let mut models = Vec::with_capacity(exported.len());
     for (m, w) in exported {
         warnings.extend(w);

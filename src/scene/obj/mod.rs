@@ -155,7 +155,7 @@ pub fn load_with(path: &Path, library: Library, parser: Parser) -> Result<Vec<Lo
             let (mut mesh, dropped) = Mesh::new(m.name, m.positions, m.normals, m.indices).map_err(bad)?;
             let mut warning = None;
             if !m.uvs.is_empty() {
-                if m.uvs.par_iter().all(|x| x.is_finite()) {
+                if super::mesh::all_finite(&m.uvs) {
                     mesh = mesh.with_uvs(m.uvs).map_err(bad)?;
                 } else {
                     warning = Some(format!(
