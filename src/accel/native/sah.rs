@@ -242,16 +242,36 @@ impl<const BINS: usize> Bins<BINS> {
     }
 
     fn of(refs: &[PrimRef], clo: Vec4, scale: Vec4) -> Self {
+        // Two sets of bins, for alternate references, merged at the end: consecutive
+        // references (neighbours in space after the splits above) often fall in the same
+        // bins, and with one set each update would wait on the last one's store.
+        if refs.len() >= 128 {
+            let (mut even, mut odd) = (Self::empty(), Self::empty());
+            let mut pairs = refs.chunks_exact(2);
+            for p in &mut pairs {
+                even.add(&p[0], clo, scale);
+                odd.add(&p[1], clo, scale);
+            }
+            for r in pairs.remainder() {
+                even.add(r, clo, scale);
+            }
+            return even.merge(&odd);
+        }
         let mut bins = Self::empty();
         for r in refs {
-            let b = bins_of::<BINS>(r.centroid2(), clo, scale);
-            for (axis, &k) in b.iter().enumerate() {
-                bins.lo[axis][k] = bins.lo[axis][k].min(r.lo);
-                bins.hi[axis][k] = bins.hi[axis][k].max(r.hi);
-                bins.count[axis][k] += 1;
-            }
+            bins.add(r, clo, scale);
         }
         bins
+    }
+
+    #[inline(always)]
+    fn add(&mut self, r: &PrimRef, clo: Vec4, scale: Vec4) {
+        let b = bins_of::<BINS>(r.centroid2(), clo, scale);
+        for (axis, &k) in b.iter().enumerate() {
+            self.lo[axis][k] = self.lo[axis][k].min(r.lo);
+            self.hi[axis][k] = self.hi[axis][k].max(r.hi);
+            self.count[axis][k] += 1;
+        }
     }
 
     fn merge(mut self, o: &Self) -> Self {
