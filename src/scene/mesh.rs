@@ -230,7 +230,8 @@ impl Mesh {
         // (Each array borrowed as a slice once: a `PageBuffer` index goes through its `Deref`.)
         let (p, idx): (&[f32], &[u32]) = (&self.positions, &self.indices);
         let i = 3 * prim as usize;
-        [idx[i], idx[i + 1], idx[i + 2]].map(|v| vertex_of(p, v))
+        // (No `array::map`: it may be compiled out of line, and this is in the build's loops.)
+        [vertex_of(p, idx[i]), vertex_of(p, idx[i + 1]), vertex_of(p, idx[i + 2])]
     }
 
     /// Unit geometric normal of a triangle, Embree's winding convention.
