@@ -109,7 +109,9 @@ fn sah_partition<const BINS: usize>(
     } else {
         bin_refs(refs)
     };
-    let mut best: Option<(f32, usize, usize)> = None;
+    // The cheapest split so far (cost, axis, boundary bin), chosen without branches: which
+    // boundary beats the best so far is a coin toss to the branch predictor.
+    let mut best = (f32::INFINITY, 0, 0);
     for axis in 0..3 {
         if size[axis] <= 0.0 {
             continue;
@@ -128,18 +130,17 @@ fn sah_partition<const BINS: usize>(
             h = h.max(hi[axis][i]);
             c += count[axis][i];
             let (ra, rc) = right[i + 1];
-            if c == 0 || rc == 0 {
-                continue;
-            }
             // Leaves are tested `leaf_size` primitives at a time: cost in units of leaves.
             let cost = half_area(l, h) * (c as usize).div_ceil(leaf_size) as f32
                 + ra * (rc as usize).div_ceil(leaf_size) as f32;
-            if best.is_none_or(|(bc, _, _)| cost < bc) {
-                best = Some((cost, axis, i + 1));
-            }
+            let better = c > 0 && rc > 0 && cost < best.0;
+            best = std::hint::select_unpredictable(better, (cost, axis, i + 1), best);
         }
     }
-    let (_, axis, boundary) = best?;
+    let (cost, axis, boundary) = best;
+    if cost == f32::INFINITY {
+        return None;
+    }
     let (lo, scale) = (ext.clo[axis], scale[axis]);
     let store = partition(refs, |r| bin::<BINS>(r.centroid2()[axis], lo, scale) < boundary);
     debug_assert_eq!(store, count[axis][..boundary].iter().sum::<u32>() as usize);
