@@ -111,7 +111,8 @@ fn sah_partition<const BINS: usize>(
     };
     // The cheapest split so far (cost, axis, boundary bin), chosen without branches: which
     // boundary beats the best so far is a coin toss to the branch predictor.
-    let mut best = (f32::INFINITY, 0, 0);
+    // (`found`, not an infinite cost, marks the first: a huge node's costs can overflow.)
+    let (mut best, mut found) = ((f32::INFINITY, 0, 0), false);
     for axis in 0..3 {
         if size[axis] <= 0.0 {
             continue;
@@ -133,14 +134,16 @@ fn sah_partition<const BINS: usize>(
             // Leaves are tested `leaf_size` primitives at a time: cost in units of leaves.
             let cost = half_area(l, h) * (c as usize).div_ceil(leaf_size) as f32
                 + ra * (rc as usize).div_ceil(leaf_size) as f32;
-            let better = c > 0 && rc > 0 && cost < best.0;
+            let valid = c > 0 && rc > 0;
+            let better = valid && (!found || cost < best.0);
             best = std::hint::select_unpredictable(better, (cost, axis, i + 1), best);
+            found |= valid;
         }
     }
-    let (cost, axis, boundary) = best;
-    if cost == f32::INFINITY {
+    if !found {
         return None;
     }
+    let (_, axis, boundary) = best;
     let (lo, scale) = (ext.clo[axis], scale[axis]);
     let store = partition(refs, |r| bin::<BINS>(r.centroid2()[axis], lo, scale) < boundary);
     debug_assert_eq!(store, count[axis][..boundary].iter().sum::<u32>() as usize);
