@@ -116,23 +116,22 @@ impl<T: Pod> PageBuffer<T> {
         }
         match &mut self.storage {
             Storage::Heap(v) => v.reserve_exact(additional),
-            Storage::Mapped(_) => {
-                let mut bigger = Self::zeroed_with_room(self.len, additional);
-                bigger.copy_from_slice(self);
-                *self = bigger;
-            }
+            Storage::Mapped(_) => *self = self.copy_with_room(additional),
         }
+    }
+
+    /// The elements in a new array, with room for `spare` more.
+    fn copy_with_room(&self, spare: usize) -> Self {
+        let mut copy = Self::zeroed_with_room(self.len, spare);
+        copy.copy_from_slice(self);
+        copy
     }
 
     /// Gives back the memory past the length, when that is more than a page of it.
     pub fn shrink_to_fit(&mut self) {
         match &mut self.storage {
             Storage::Heap(v) => v.shrink_to_fit(),
-            Storage::Mapped(m) if m.len() - self.len * size_of::<T>() > 4096 => {
-                let mut exact = Self::zeroed(self.len);
-                exact.copy_from_slice(self);
-                *self = exact;
-            }
+            Storage::Mapped(m) if m.len() - self.len * size_of::<T>() > 4096 => *self = self.copy_with_room(0),
             Storage::Mapped(_) => {}
         }
     }
@@ -184,9 +183,7 @@ impl<T: Pod> Default for PageBuffer<T> {
 
 impl<T: Pod> Clone for PageBuffer<T> {
     fn clone(&self) -> Self {
-        let mut copy = Self::zeroed_with_room(self.len, self.capacity() - self.len);
-        copy.copy_from_slice(self);
-        copy
+        self.copy_with_room(self.capacity() - self.len)
     }
 }
 

@@ -152,8 +152,17 @@ impl Mesh {
     }
 
     /// The mesh with per-vertex texture coordinates (flat `uv`, one pair per vertex).
-    pub fn with_uvs(mut self, uvs: impl Into<PageBuffer<f32>>) -> Result<Self, String> {
+    pub fn with_uvs(self, uvs: impl Into<PageBuffer<f32>>) -> Result<Self, String> {
         let uvs = uvs.into();
+        if !all_finite(&uvs) {
+            return Err(format!("mesh '{}': a texture coordinate is not finite", self.name));
+        }
+        self.with_finite_uvs(uvs)
+    }
+
+    /// [`Mesh::with_uvs`] for texture coordinates the caller has found finite (the OBJ loader,
+    /// which warns and drops them otherwise): only their count is checked.
+    pub(crate) fn with_finite_uvs(mut self, uvs: PageBuffer<f32>) -> Result<Self, String> {
         if uvs.len() != 2 * self.vertex_count() {
             return Err(format!(
                 "mesh '{}': {} texture coordinates for {} vertices",
@@ -161,9 +170,6 @@ impl Mesh {
                 uvs.len() / 2,
                 self.vertex_count()
             ));
-        }
-        if !all_finite(&uvs) {
-            return Err(format!("mesh '{}': a texture coordinate is not finite", self.name));
         }
         self.uvs = uvs;
         Ok(self)

@@ -156,7 +156,7 @@ pub fn load_with(path: &Path, library: Library, parser: Parser) -> Result<Vec<Lo
             let mut warning = None;
             if !m.uvs.is_empty() {
                 if super::mesh::all_finite(&m.uvs) {
-                    mesh = mesh.with_uvs(m.uvs).map_err(bad)?;
+                    mesh = mesh.with_finite_uvs(m.uvs).map_err(bad)?;
                 } else {
                     warning = Some(format!(
                         "{shown}: object '{}' has a texture coordinate that is not a number; its vt are ignored",
