@@ -3,7 +3,7 @@
 //! then laid out depth first into the node and leaf arrays, subtrees in parallel too.
 
 use super::leaf::Primitives;
-use super::node::{Node8, LEAF_BIT, WIDTH};
+use super::node::{leaf_child, Node8, MAX_BLOCKS, WIDTH};
 use super::prim_ref::{Extent, PrimRef};
 use super::sah::{split, MAX_SAH_DEPTH};
 use super::WideBvh;
@@ -47,10 +47,12 @@ const fn ceil_log2(n: usize) -> usize {
 
 /// A node of the tree while it is built; leaves are ranges of the sorted references.
 enum BuildNode {
+    /// `count` references from `start`, in `blocks` leaf blocks.
     Leaf {
         bounds: Aabb,
         start: usize,
         count: usize,
+        blocks: usize,
     },
     Inner {
         bounds: Aabb,
@@ -71,7 +73,7 @@ impl BuildNode {
     /// Inner nodes and leaves in this subtree.
     fn counts(&self) -> (usize, usize) {
         match self {
-            BuildNode::Leaf { .. } => (0, 1),
+            BuildNode::Leaf { blocks, .. } => (0, *blocks),
             BuildNode::Inner { counts, .. } => *counts,
         }
     }
@@ -89,27 +91,55 @@ impl BuildNode {
     }
 }
 
-fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize, leaf_size: usize) -> BuildNode {
+/// The SAH's costs of visiting a node and of testing one leaf block, relative to each other.
+/// Embree's builders weigh them equally; here a node visit counted twice a block traced
+/// 2-5% faster on the spheres and the city (and lone blocks traced best when leaves hold at
+/// most two: see `MAX_LEAF_BLOCKS`).
+const NODE_COST: f32 = 2.0;
+const BLOCK_COST: f32 = 1.0;
+
+/// How leaves are made: blocks of `size` primitives, at most `max_blocks` to a leaf.
+#[derive(Clone, Copy)]
+struct LeafShape {
+    size: usize,
+    max_blocks: usize,
+}
+
+fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize, shape: LeafShape) -> BuildNode {
     let bounds = ext.aabb();
-    if refs.len() <= leaf_size {
-        return BuildNode::Leaf {
-            bounds,
-            start,
-            count: refs.len(),
-        };
+    let n = refs.len();
+    let leaf = BuildNode::Leaf {
+        bounds,
+        start,
+        count: n,
+        blocks: n.div_ceil(shape.size),
+    };
+    if n <= shape.size {
+        return leaf;
+    }
+    let (m, l, r, cost) = split(refs, &ext, depth, shape.size);
+    // A leaf of several blocks where splitting would save less than a node visit costs: the
+    // primitives overlap too much for a split to separate them (Wald 2007's termination).
+    if let Some(cost) = cost {
+        let area = ext.half_area();
+        let leaf_cost = BLOCK_COST * area * n.div_ceil(shape.size) as f32;
+        if n <= shape.size * shape.max_blocks && leaf_cost <= NODE_COST * area + BLOCK_COST * cost {
+            return leaf;
+        }
     }
     // Up to eight parts: keep splitting the part with the largest area that can still be split.
     let mut parts: ArrayVec<(usize, usize, Extent), WIDTH> = ArrayVec::new();
-    parts.push((0, refs.len(), ext));
+    parts.push((0, m, l));
+    parts.push((m, n, r));
     while parts.len() < WIDTH {
         let Some(k) = (0..parts.len())
-            .filter(|&k| parts[k].1 - parts[k].0 > leaf_size)
+            .filter(|&k| parts[k].1 - parts[k].0 > shape.size)
             .max_by(|&a, &b| parts[a].2.half_area().total_cmp(&parts[b].2.half_area()))
         else {
             break;
         };
         let (s, e, pext) = parts[k];
-        let (m, l, r) = split(&mut refs[s..e], &pext, depth, leaf_size);
+        let (m, l, r, _) = split(&mut refs[s..e], &pext, depth, shape.size);
         parts[k] = (s, s + m, l);
         parts.push((s + m, e, r));
     }
@@ -131,12 +161,12 @@ fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize, lea
             .into_iter()
             .collect::<Vec<_>>()
             .into_par_iter()
-            .map(|(sl, st, ex)| build_node(sl, st, ex, depth + 1, leaf_size))
+            .map(|(sl, st, ex)| build_node(sl, st, ex, depth + 1, shape))
             .collect()
     } else {
         slices
             .into_iter()
-            .map(|(sl, st, ex)| build_node(sl, st, ex, depth + 1, leaf_size))
+            .map(|(sl, st, ex)| build_node(sl, st, ex, depth + 1, shape))
             .collect()
     };
     BuildNode::inner(bounds, children)
@@ -160,11 +190,22 @@ impl<L: bytemuck::Pod + Send + Sync> WideBvh<L> {
         }
         let mut refs = prims.prim_refs();
         let ext = Extent::of_all(&refs);
-        let root = match build_node(&mut refs, 0, ext, 0, P::LEAF_SIZE) {
+        let shape = LeafShape {
+            size: P::LEAF_SIZE,
+            max_blocks: P::MAX_LEAF_BLOCKS,
+        };
+        let root = match build_node(&mut refs, 0, ext, 0, shape) {
             leaf @ BuildNode::Leaf { .. } => BuildNode::inner(leaf.bounds(), vec![leaf]),
             inner => inner,
         };
         let (inner, leaves) = root.counts();
+        if leaves > MAX_BLOCKS {
+            return Err(Error::InvalidInput(format!(
+                "{} primitives of one kind make more leaves than the native BVH holds ({MAX_BLOCKS}); \
+                 try --backend embree",
+                prims.len()
+            )));
+        }
         let mut bvh = WideBvh {
             nodes: PageBuffer::zeroed(inner),
             leaves: PageBuffer::zeroed(leaves),
@@ -213,9 +254,14 @@ fn flatten<P: Primitives>(node: &BuildNode, out: Flat<P::Leaf>, refs: &[PrimRef]
         let (my_leaves, rest) = std::mem::take(&mut leaves).split_at_mut(child_leaves);
         leaves = rest;
         let index = match child {
-            BuildNode::Leaf { start, count, .. } => {
-                my_leaves[0] = prims.leaf(&refs[*start..start + count]);
-                LEAF_BIT | leaf_at as u32
+            BuildNode::Leaf {
+                start, count, blocks, ..
+            } => {
+                let refs = refs[*start..start + count].chunks(P::LEAF_SIZE);
+                for (block, refs) in my_leaves.iter_mut().zip(refs) {
+                    *block = prims.leaf(refs);
+                }
+                leaf_child(leaf_at, *blocks)
             }
             BuildNode::Inner { .. } => {
                 subtrees.push((

@@ -47,6 +47,7 @@ struct InstanceBoxes(Vec<Aabb>);
 impl Primitives for InstanceBoxes {
     type Leaf = InstanceLeaf;
     const LEAF_SIZE: usize = 1;
+    const MAX_LEAF_BLOCKS: usize = 1;
 
     fn len(&self) -> usize {
         self.0.len()

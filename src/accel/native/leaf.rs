@@ -54,12 +54,14 @@ impl LaneHits {
 pub(crate) trait Primitives: Sync {
     /// What the tree's leaves hold: a kind of [`Leaf`], or the top level's instances.
     type Leaf: bytemuck::Pod + Send + Sync;
-    /// The most primitives a leaf holds.
+    /// The most primitives a leaf's block holds.
     const LEAF_SIZE: usize = super::LEAF_SIZE;
+    /// The most blocks in one leaf; how many a leaf gets is chosen by SAH (`build.rs`).
+    const MAX_LEAF_BLOCKS: usize = super::node::MAX_LEAF_BLOCKS;
     fn len(&self) -> usize;
     /// A reference for every primitive.
     fn prim_refs(&self) -> Vec<PrimRef>;
-    /// The leaf holding these (at most [`Primitives::LEAF_SIZE`], at least one) primitives.
+    /// The leaf block holding these (at most [`Primitives::LEAF_SIZE`], at least one) primitives.
     fn leaf(&self, refs: &[PrimRef]) -> Self::Leaf;
 }
 

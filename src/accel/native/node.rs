@@ -11,8 +11,32 @@ pub(crate) const WIDTH: usize = 8;
 pub(crate) const LEAF_BIT: u32 = 1 << 31;
 /// An unused child slot.
 pub(crate) const EMPTY: u32 = u32::MAX;
+/// The most blocks (of `LEAF_SIZE` primitives) in one leaf. Larger leaves (up to eight
+/// blocks, as Embree allows seven) traced single rays no faster and coherent packets up to
+/// 16% slower (the city's): a packet tests each block for every ray that enters the leaf.
+pub(crate) const MAX_LEAF_BLOCKS: usize = 2;
+/// A leaf child's index holds its first block and, from this bit up to [`LEAF_BIT`], its
+/// blocks less one: the traversal knows how many to test without reading them first (Embree
+/// encodes them so too).
+const BLOCKS_SHIFT: u32 = 31 - (usize::BITS - (MAX_LEAF_BLOCKS - 1).leading_zeros());
+/// The most blocks one tree holds: the indices a leaf child can carry.
+pub(crate) const MAX_BLOCKS: usize = 1 << BLOCKS_SHIFT;
 
-/// Eight children's boxes, one per lane, and their indices (a node, `LEAF_BIT | leaf`, or `EMPTY`).
+/// A leaf child's index: `blocks` (1 to [`MAX_LEAF_BLOCKS`]) blocks from `first`.
+pub(crate) fn leaf_child(first: usize, blocks: usize) -> u32 {
+    debug_assert!(first < MAX_BLOCKS && (1..=MAX_LEAF_BLOCKS).contains(&blocks));
+    LEAF_BIT | ((blocks as u32 - 1) << BLOCKS_SHIFT) | first as u32
+}
+
+/// The blocks of a leaf child's index, as a range of the leaf array.
+#[inline(always)]
+pub(crate) fn leaf_blocks(index: u32) -> std::ops::Range<usize> {
+    let first = (index & (MAX_BLOCKS as u32 - 1)) as usize;
+    let blocks = ((index & !LEAF_BIT) >> BLOCKS_SHIFT) as usize + 1;
+    first..first + blocks
+}
+
+/// Eight children's boxes, one per lane, and their indices (a node, a [`leaf_child`], or `EMPTY`).
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 #[repr(C, align(32))]
 pub(crate) struct Node8 {

@@ -16,7 +16,7 @@
 
 use super::build::STACK_SIZE;
 use super::leaf::{prepared, LaneHits, Leaf};
-use super::node::{far_limit, max, min, BoxRay, Node8, FAR_SLACK, LEAF_BIT, WIDTH};
+use super::node::{far_limit, leaf_blocks, max, min, BoxRay, Node8, FAR_SLACK, LEAF_BIT, WIDTH};
 use super::simd::Compilation;
 use super::traverse::prefetch_child;
 use super::WideBvh;
@@ -254,7 +254,9 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                 continue; // every ray's closest hit so far is nearer than the box
             }
             if index & LEAF_BIT != 0 {
-                visit(&leaves[(index & !LEAF_BIT) as usize], rays, t_max);
+                for leaf in &leaves[leaf_blocks(index)] {
+                    visit(leaf, rays, t_max);
+                }
                 t_far = widest(t_max, n);
                 continue;
             }

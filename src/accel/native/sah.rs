@@ -7,21 +7,28 @@ use rayon::prelude::*;
 
 /// SAH bins: many where a split decides the fate of many primitives, few in the small nodes
 /// at the bottom, which are most of the nodes and where clearing and sweeping the bins
-/// would cost more than binning the primitives.
+/// would cost more than binning the primitives. Embree grows its bins with the node (4 +
+/// n/20, up to 32 from 560 primitives); 32 bins from 512 primitives instead of from 16384
+/// made the city's tree trace 3-5% faster at no measurable cost in build time (the bins
+/// are few against the primitives there).
 const BINS_LARGE: usize = 32;
 const BINS: usize = 16;
 const BINS_SMALL: usize = 8;
 /// Node sizes (primitives) from which the larger bin counts are used.
-const LARGE_NODE: usize = 1 << 14;
+const LARGE_NODE: usize = 512;
 const SMALL_NODE: usize = 64;
 
 /// From this node depth on, splits are median splits by count, which halve every part: see
 /// `MAX_TREE_DEPTH` in `build.rs` for the bound this gives.
 pub(crate) const MAX_SAH_DEPTH: usize = 24;
 
-/// Splits `refs` (extent `ext`) in two in place: the left side's length and both sides'
-/// extents. The left side is never empty and never everything.
-pub(crate) fn split(refs: &mut [PrimRef], ext: &Extent, depth: usize, leaf_size: usize) -> (usize, Extent, Extent) {
+/// A split of a node's references: the left side's length, both sides' extents, and the SAH
+/// cost of the two sides (`None` for a median split, which is not chosen by cost).
+pub(crate) type Split = (usize, Extent, Extent, Option<f32>);
+
+/// Splits `refs` (extent `ext`) in two in place. The left side is never empty and never
+/// everything. The cost is the sides' half areas weighted by their leaves of `leaf_size`.
+pub(crate) fn split(refs: &mut [PrimRef], ext: &Extent, depth: usize, leaf_size: usize) -> Split {
     let n = refs.len();
     let sah = if depth >= MAX_SAH_DEPTH {
         None
@@ -33,8 +40,11 @@ pub(crate) fn split(refs: &mut [PrimRef], ext: &Extent, depth: usize, leaf_size:
         }
     };
     match sah {
-        Some((m, l, r)) if m > 0 && m < n => (m, l, r),
-        _ => median_partition(refs, ext),
+        Some((m, l, r, cost)) if m > 0 && m < n => (m, l, r, Some(cost)),
+        _ => {
+            let (m, l, r) = median_partition(refs, ext);
+            (m, l, r, None)
+        }
     }
 }
 
@@ -91,12 +101,13 @@ fn bins_of<const BINS: usize>(c: Vec4, lo: Vec4, scale: Vec4) -> [usize; 3] {
 }
 
 /// The best binned-SAH split of `refs` (centroid box `ext`), partitioned in place: the left
-/// side's length and both sides' extents, or `None` when every centroid coincides.
+/// side's length, both sides' extents and the split's cost, or `None` when every centroid
+/// coincides.
 fn sah_partition<const BINS: usize>(
     refs: &mut [PrimRef],
     ext: &Extent,
     leaf_size: usize,
-) -> Option<(usize, Extent, Extent)> {
+) -> Option<(usize, Extent, Extent, f32)> {
     let size = ext.chi - ext.clo;
     let scale = bin_scale::<BINS>(ext);
     let bin_refs = |refs: &[PrimRef]| Bins::<BINS>::of(refs, ext.clo, scale);
@@ -143,12 +154,12 @@ fn sah_partition<const BINS: usize>(
     if !found {
         return None;
     }
-    let (_, axis, boundary) = best;
+    let (cost, axis, boundary) = best;
     let (lo, scale) = (ext.clo[axis], scale[axis]);
     let store = partition(refs, |r| bin::<BINS>(r.centroid2()[axis], lo, scale) < boundary);
     debug_assert_eq!(store, count[axis][..boundary].iter().sum::<u32>() as usize);
     let (l, r) = refs.split_at(store);
-    Some((store, Extent::of_all(l), Extent::of_all(r)))
+    Some((store, Extent::of_all(l), Extent::of_all(r), cost))
 }
 
 /// Reorders `refs` so that those `is_left` come first; how many they are. Large sets are

@@ -2,7 +2,7 @@
 
 use super::build::{MAX_INTERIOR_LEVELS, STACK_SIZE};
 use super::leaf::Leaf;
-use super::node::{EMPTY, LEAF_BIT};
+use super::node::{leaf_blocks, leaf_child, EMPTY, LEAF_BIT, MAX_BLOCKS, MAX_LEAF_BLOCKS};
 use super::*;
 use crate::geometry::triangle::{self, RayShear};
 use crate::geometry::{Aabb, Sphere};
@@ -99,6 +99,11 @@ fn bvh_matches_brute_force_on_random_soups() {
     for (n, spheres) in [(1, 0), (7, 2), (300, 5), (5000, 20)] {
         let scene = soup(n, spheres, &mut rng);
         let bvh = NativeAccel::build(&scene).unwrap();
+        if n == 5000 {
+            // The soup's triangles overlap: some leaves hold two blocks, so both kinds are tested.
+            let blocks = leaf_block_counts(&bvh.triangles);
+            assert!(blocks.contains(&1) && blocks.contains(&MAX_LEAF_BLOCKS), "{blocks:?}");
+        }
         for _ in 0..2000 {
             let ray = Ray::new(rng.v(24.0), rng.v(2.0));
             let want = brute_force(&scene, &ray);
@@ -451,6 +456,27 @@ fn interior_levels<L: Leaf>(bvh: &WideBvh<L>) -> usize {
         0
     } else {
         below(bvh, 0)
+    }
+}
+
+/// The number of blocks of each leaf in the tree.
+fn leaf_block_counts<L: Leaf>(bvh: &WideBvh<L>) -> Vec<usize> {
+    let leaves = bvh
+        .nodes
+        .iter()
+        .flat_map(|n| n.children)
+        .filter(|&c| c != EMPTY && c & LEAF_BIT != 0);
+    leaves.map(|c| leaf_blocks(c).len()).collect()
+}
+
+#[test]
+fn a_leaf_child_index_gives_back_its_blocks() {
+    for first in [0, 1, 12_345, MAX_BLOCKS - MAX_LEAF_BLOCKS] {
+        for blocks in 1..=MAX_LEAF_BLOCKS {
+            let index = leaf_child(first, blocks);
+            assert!(index & LEAF_BIT != 0 && index != EMPTY);
+            assert_eq!(leaf_blocks(index), first..first + blocks);
+        }
     }
 }
 

@@ -6,7 +6,7 @@
 
 use super::build::STACK_SIZE;
 use super::leaf::{prepared, LaneHits, Leaf};
-use super::node::{far_limit, BoxRay, Node8, LEAF_BIT, WIDTH};
+use super::node::{far_limit, leaf_blocks, BoxRay, Node8, LEAF_BIT, WIDTH};
 use super::simd::{prefetch, Compilation};
 use super::WideBvh;
 use crate::geometry::{Aabb, Hit, Ray};
@@ -69,7 +69,9 @@ impl<L: bytemuck::Pod> WideBvh<L> {
             }
             loop {
                 if index & LEAF_BIT != 0 {
-                    t_max = visit(&leaves[(index & !LEAF_BIT) as usize], t_max);
+                    for leaf in &leaves[leaf_blocks(index)] {
+                        t_max = visit(leaf, t_max);
+                    }
                     break;
                 }
                 let node = &nodes[index as usize];
@@ -147,7 +149,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         stack.push(0);
         while let Some(index) = stack.pop() {
             if index & LEAF_BIT != 0 {
-                if visit(&leaves[(index & !LEAF_BIT) as usize]) {
+                if leaves[leaf_blocks(index)].iter().any(&mut visit) {
                     return true;
                 }
                 continue;
@@ -165,11 +167,11 @@ impl<L: bytemuck::Pod> WideBvh<L> {
     }
 }
 
-/// Prefetches a child's node or leaf.
+/// Prefetches a child's node or its leaf's first block.
 #[inline(always)]
 pub(crate) fn prefetch_child<L>(nodes: &[Node8], leaves: &[L], index: u32) {
     if index & LEAF_BIT != 0 {
-        if let Some(l) = leaves.get((index & !LEAF_BIT) as usize) {
+        if let Some(l) = leaves.get(leaf_blocks(index).start) {
             prefetch(l);
         }
     } else if let Some(n) = nodes.get(index as usize) {
