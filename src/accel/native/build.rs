@@ -91,13 +91,6 @@ impl BuildNode {
     }
 }
 
-/// The SAH's costs of visiting a node and of testing one leaf block, relative to each other.
-/// Embree's builders weigh them equally; here a node visit counted twice a block traced
-/// 2-5% faster on the spheres and the city (and lone blocks traced best when leaves hold at
-/// most two: see `MAX_LEAF_BLOCKS`).
-const NODE_COST: f32 = 2.0;
-const BLOCK_COST: f32 = 1.0;
-
 /// How leaves are made: blocks of `size` primitives, at most `max_blocks` to a leaf.
 #[derive(Clone, Copy)]
 struct LeafShape {
@@ -114,23 +107,14 @@ fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize, sha
         count: n,
         blocks: n.div_ceil(shape.size),
     };
-    if n <= shape.size {
+    // A node's parts that fill no more than `max_blocks` are its children's leaves; a node
+    // reached with so few is one leaf (see `MAX_LEAF_BLOCKS`).
+    if n <= shape.size * shape.max_blocks {
         return leaf;
-    }
-    let (m, l, r, cost) = split(refs, &ext, depth, shape.size);
-    // A leaf of several blocks where splitting would save less than a node visit costs: the
-    // primitives overlap too much for a split to separate them (Wald 2007's termination).
-    if let Some(cost) = cost {
-        let area = ext.half_area();
-        let leaf_cost = BLOCK_COST * area * n.div_ceil(shape.size) as f32;
-        if n <= shape.size * shape.max_blocks && leaf_cost <= NODE_COST * area + BLOCK_COST * cost {
-            return leaf;
-        }
     }
     // Up to eight parts: keep splitting the part with the largest area that can still be split.
     let mut parts: ArrayVec<(usize, usize, Extent), WIDTH> = ArrayVec::new();
-    parts.push((0, m, l));
-    parts.push((m, n, r));
+    parts.push((0, n, ext));
     while parts.len() < WIDTH {
         let Some(k) = (0..parts.len())
             .filter(|&k| parts[k].1 - parts[k].0 > shape.size)
@@ -139,7 +123,7 @@ fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize, sha
             break;
         };
         let (s, e, pext) = parts[k];
-        let (m, l, r, _) = split(&mut refs[s..e], &pext, depth, shape.size);
+        let (m, l, r) = split(&mut refs[s..e], &pext, depth, shape.size);
         parts[k] = (s, s + m, l);
         parts.push((s + m, e, r));
     }

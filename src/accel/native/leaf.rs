@@ -56,7 +56,7 @@ pub(crate) trait Primitives: Sync {
     type Leaf: bytemuck::Pod + Send + Sync;
     /// The most primitives a leaf's block holds.
     const LEAF_SIZE: usize = super::LEAF_SIZE;
-    /// The most blocks in one leaf; how many a leaf gets is chosen by SAH (`build.rs`).
+    /// The most blocks in one leaf (see `node::MAX_LEAF_BLOCKS`).
     const MAX_LEAF_BLOCKS: usize = super::node::MAX_LEAF_BLOCKS;
     fn len(&self) -> usize;
     /// A reference for every primitive.

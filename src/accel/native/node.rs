@@ -11,9 +11,15 @@ pub(crate) const WIDTH: usize = 8;
 pub(crate) const LEAF_BIT: u32 = 1 << 31;
 /// An unused child slot.
 pub(crate) const EMPTY: u32 = u32::MAX;
-/// The most blocks (of `LEAF_SIZE` primitives) in one leaf. Larger leaves (up to eight
-/// blocks, as Embree allows seven) traced single rays no faster and coherent packets up to
-/// 16% slower (the city's): a packet tests each block for every ray that enters the leaf.
+/// The most blocks (of `LEAF_SIZE` primitives) in one leaf. The builder splits a node's
+/// parts into blocks while the node has child slots left; a node it reaches with at most two
+/// blocks' worth becomes one leaf instead of a node of tiny leaves. Measured against one-block
+/// leaves (medians of alternating rounds on the same rays): 2-8% faster on the 1M sphere's
+/// coherent and incoherent rays, within noise on the city's. Leaf sizes chosen by SAH (node
+/// visits weighted 1 to 3 block tests, up to two, three or eight blocks, as Embree's builders
+/// do with up to seven) traced no faster than this rule, and leaves of up to eight blocks
+/// traced the city's coherent packets 16% slower: a packet tests each block for every ray
+/// that enters the leaf.
 pub(crate) const MAX_LEAF_BLOCKS: usize = 2;
 /// A leaf child's index holds its first block and, from this bit up to [`LEAF_BIT`], its
 /// blocks less one: the traversal knows how many to test without reading them first (Embree

@@ -22,13 +22,9 @@ const SMALL_NODE: usize = 64;
 /// `MAX_TREE_DEPTH` in `build.rs` for the bound this gives.
 pub(crate) const MAX_SAH_DEPTH: usize = 24;
 
-/// A split of a node's references: the left side's length, both sides' extents, and the SAH
-/// cost of the two sides (`None` for a median split, which is not chosen by cost).
-pub(crate) type Split = (usize, Extent, Extent, Option<f32>);
-
-/// Splits `refs` (extent `ext`) in two in place. The left side is never empty and never
-/// everything. The cost is the sides' half areas weighted by their leaves of `leaf_size`.
-pub(crate) fn split(refs: &mut [PrimRef], ext: &Extent, depth: usize, leaf_size: usize) -> Split {
+/// Splits `refs` (extent `ext`) in two in place: the left side's length and both sides'
+/// extents. The left side is never empty and never everything.
+pub(crate) fn split(refs: &mut [PrimRef], ext: &Extent, depth: usize, leaf_size: usize) -> (usize, Extent, Extent) {
     let n = refs.len();
     let sah = if depth >= MAX_SAH_DEPTH {
         None
@@ -40,11 +36,8 @@ pub(crate) fn split(refs: &mut [PrimRef], ext: &Extent, depth: usize, leaf_size:
         }
     };
     match sah {
-        Some((m, l, r, cost)) if m > 0 && m < n => (m, l, r, Some(cost)),
-        _ => {
-            let (m, l, r) = median_partition(refs, ext);
-            (m, l, r, None)
-        }
+        Some((m, l, r)) if m > 0 && m < n => (m, l, r),
+        _ => median_partition(refs, ext),
     }
 }
 
@@ -101,13 +94,12 @@ fn bins_of<const BINS: usize>(c: Vec4, lo: Vec4, scale: Vec4) -> [usize; 3] {
 }
 
 /// The best binned-SAH split of `refs` (centroid box `ext`), partitioned in place: the left
-/// side's length, both sides' extents and the split's cost, or `None` when every centroid
-/// coincides.
+/// side's length and both sides' extents, or `None` when every centroid coincides.
 fn sah_partition<const BINS: usize>(
     refs: &mut [PrimRef],
     ext: &Extent,
     leaf_size: usize,
-) -> Option<(usize, Extent, Extent, f32)> {
+) -> Option<(usize, Extent, Extent)> {
     let size = ext.chi - ext.clo;
     let scale = bin_scale::<BINS>(ext);
     let bin_refs = |refs: &[PrimRef]| Bins::<BINS>::of(refs, ext.clo, scale);
@@ -154,12 +146,12 @@ fn sah_partition<const BINS: usize>(
     if !found {
         return None;
     }
-    let (cost, axis, boundary) = best;
+    let (_, axis, boundary) = best;
     let (lo, scale) = (ext.clo[axis], scale[axis]);
     let store = partition(refs, |r| bin::<BINS>(r.centroid2()[axis], lo, scale) < boundary);
     debug_assert_eq!(store, count[axis][..boundary].iter().sum::<u32>() as usize);
     let (l, r) = refs.split_at(store);
-    Some((store, Extent::of_all(l), Extent::of_all(r), cost))
+    Some((store, Extent::of_all(l), Extent::of_all(r)))
 }
 
 /// Reorders `refs` so that those `is_left` come first; how many they are. Large sets are
