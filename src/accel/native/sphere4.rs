@@ -28,6 +28,9 @@ impl Leaf for Sphere4 {
 
     fn prepare(_ray: &Ray) {}
 
+    // Inlined always, as the triangle leaf's test is: otherwise it stays one out-of-line copy
+    // compiled for the baseline, called from every compilation's traversal (`simd.rs`).
+    #[inline(always)]
     fn intersect(&self, _: &(), ray: &Ray, t_min: f32, t_max: f32) -> LaneHits {
         let mut hits = LaneHits::NONE;
         for lane in 0..LEAF_SIZE {
