@@ -381,6 +381,14 @@ fn bench_writes_the_documented_json_and_svg() {
             "{b} build {fastest} {median} {slowest}"
         );
     }
+    if whitted::accel::Backend::available().len() == 2 {
+        // Per-repetition time ratios of the two backends, with their range.
+        for kind in ["primary", "coherent_primary", "incoherent", "shadow"] {
+            let r = &input["time_ratios"][kind];
+            let [min, median, max] = ["min", "median", "max"].map(|k| r[k].as_f64().unwrap_or(f64::NAN));
+            assert!(0.0 < min && min <= median && median <= max, "{kind}: {r}");
+        }
+    }
     assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
 }
 

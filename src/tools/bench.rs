@@ -84,8 +84,50 @@ pub struct InputReport {
     pub backends: BTreeMap<String, BackendFigures>,
     /// Share of primary and incoherent rays with the same closest hit in both backends.
     pub agreement: f64,
+    /// With both backends: native's time over Embree's for each kind of ray, repetition by
+    /// repetition (the two measured back to back), as the median and the range of the
+    /// repetitions. Steadier than the ratio of the medians on a shared machine, whose load
+    /// drifts between repetitions.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_ratios: Option<TimeRatios>,
     /// How many rays of each kind were traced.
     pub rays: RayCounts,
+}
+
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+/// Native's time over Embree's per kind of ray (see [`InputReport::time_ratios`]).
+pub struct TimeRatios {
+    /// Primary rays one at a time.
+    pub primary: RatioSpread,
+    /// Primary rays a row at a time (`intersect_coherent`).
+    pub coherent_primary: RatioSpread,
+    /// Incoherent rays.
+    pub incoherent: RatioSpread,
+    /// Shadow rays.
+    pub shadow: RatioSpread,
+}
+
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+/// The median of per-repetition ratios, and the least and greatest of them.
+pub struct RatioSpread {
+    /// The median ratio.
+    pub median: f64,
+    /// The least.
+    pub min: f64,
+    /// The greatest.
+    pub max: f64,
+}
+
+impl RatioSpread {
+    /// The spread of `native[i] / embree[i]` over the repetitions.
+    fn of(native: &[f64], embree: &[f64]) -> RatioSpread {
+        let r: Vec<f64> = native.iter().zip(embree).map(|(n, e)| n / e).collect();
+        RatioSpread {
+            median: median(r.clone()),
+            min: r.iter().copied().fold(f64::INFINITY, f64::min),
+            max: r.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, Default, Serialize)]
@@ -345,9 +387,10 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
     let row = opts.resolution.map_or(scene.settings.width, |(w, _)| w) as usize;
     #[cfg(feature = "embree")]
     let mut raw_times: [Vec<f64>; 4] = Default::default();
-    for _ in 0..reps {
+    for rep in 0..reps {
         // Each kind of ray by both backends back to back: the pairs compared are measured
-        // within a fraction of a second of each other.
+        // within a fraction of a second of each other, in turns first and second (whichever
+        // goes second finds the caches holding the other's structure, not the rays).
         let kinds: [&Measure; 4] = [
             &|acc| time_closest(acc, &rays.primary, &pool),
             &|acc| time_coherent(acc, &rays.primary, row, &pool),
@@ -355,7 +398,13 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
             &|acc| time_occluded(acc, &rays.shadow, &pool),
         ];
         for (kind, measure) in kinds.iter().enumerate() {
-            for (k, (_, acc, _, _)) in built.iter().enumerate() {
+            let order: Vec<usize> = if rep % 2 == 0 {
+                (0..built.len()).collect()
+            } else {
+                (0..built.len()).rev().collect()
+            };
+            for k in order {
+                let acc = &built[k].1;
                 if opts.threads > 1 {
                     // Let the other backend's worker threads go idle first.
                     std::thread::sleep(std::time::Duration::from_millis(20));
@@ -378,6 +427,19 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
         }
     }
 
+    let position = |b: Backend| built.iter().position(|x| x.0 == b);
+    let time_ratios = match (position(Backend::Native), position(Backend::Embree)) {
+        (Some(n), Some(e)) => {
+            let kind = |k: usize| RatioSpread::of(&times[n][k], &times[e][k]);
+            Some(TimeRatios {
+                primary: kind(0),
+                coherent_primary: kind(1),
+                incoherent: kind(2),
+                shadow: kind(3),
+            })
+        }
+        _ => None,
+    };
     let mut backends = BTreeMap::new();
     let mut answers = Vec::new();
     for ((backend, acc, build_t, (fastest, slowest)), [prim, coherent, inco, shad]) in built.iter().zip(times) {
@@ -424,6 +486,7 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
         triangles: scene.triangle_count(),
         backends,
         agreement,
+        time_ratios,
         rays: RayCounts {
             primary: rays.primary.len(),
             incoherent: rays.incoherent.len(),
@@ -450,7 +513,8 @@ fn ratio(native: f64, embree: f64) -> String {
 }
 
 /// The stdout table. For throughput the ratio is Embree/native (how many times slower
-/// native is); for build time and memory it is native/Embree (how many times more).
+/// native is: the median of the repetitions' time ratios, whose range the next line gives);
+/// for build time and memory it is native/Embree (how many times more).
 pub fn to_table(reports: &[InputReport]) -> String {
     let mut out = String::new();
     out += &format!(
@@ -476,7 +540,23 @@ pub fn to_table(reports: &[InputReport]) -> String {
                 f.bytes_per_prim
             );
         }
-        if let (Some(e), Some(n)) = (r.backends.get("embree"), r.backends.get("native")) {
+        if let Some(t) = &r.time_ratios {
+            let build = match (r.backends.get("embree"), r.backends.get("native")) {
+                (Some(e), Some(n)) => (ratio(n.build_ms, e.build_ms), ratio(n.bytes_per_prim, e.bytes_per_prim)),
+                _ => ("-".into(), "-".into()),
+            };
+            let kinds = [t.primary, t.coherent_primary, t.incoherent, t.shadow];
+            let [p, c, i, s] = kinds.map(|k| format!("{:.2}", k.median));
+            out += &format!(
+                "{:<14} {:>9} {:>7} | {p:>9}x {c:>9}x {i:>9}x {s:>9}x {:>8}x | {:>7}x   agreement {:.4}\n",
+                "", "", "e/n", build.0, build.1, r.agreement
+            );
+            let [p, c, i, s] = kinds.map(|k| format!("{:.2}-{:.2}", k.min, k.max));
+            out += &format!(
+                "{:<14} {:>9} {:>7} | {p:>10} {c:>10} {i:>10} {s:>10}\n",
+                "", "", "range"
+            );
+        } else if let (Some(e), Some(n)) = (r.backends.get("embree"), r.backends.get("native")) {
             out += &format!(
                 "{:<14} {:>9} {:>7} | {:>9}x {:>9}x {:>9}x {:>9}x {:>8}x | {:>7}x   agreement {:.4}\n",
                 "",
