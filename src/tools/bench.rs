@@ -390,7 +390,7 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
     for rep in 0..reps {
         // Each kind of ray by both backends back to back: the pairs compared are measured
         // within a fraction of a second of each other, in turns first and second (whichever
-        // goes second finds the caches holding the other's structure, not the rays).
+        // goes second finds the rays they share in the caches).
         let kinds: [&Measure; 4] = [
             &|acc| time_closest(acc, &rays.primary, &pool),
             &|acc| time_coherent(acc, &rays.primary, row, &pool),
@@ -540,11 +540,9 @@ pub fn to_table(reports: &[InputReport]) -> String {
                 f.bytes_per_prim
             );
         }
-        if let Some(t) = &r.time_ratios {
-            let build = match (r.backends.get("embree"), r.backends.get("native")) {
-                (Some(e), Some(n)) => (ratio(n.build_ms, e.build_ms), ratio(n.bytes_per_prim, e.bytes_per_prim)),
-                _ => ("-".into(), "-".into()),
-            };
+        // (The ratios exist exactly when both backends ran.)
+        if let (Some(t), Some(e), Some(n)) = (&r.time_ratios, r.backends.get("embree"), r.backends.get("native")) {
+            let build = (ratio(n.build_ms, e.build_ms), ratio(n.bytes_per_prim, e.bytes_per_prim));
             let kinds = [t.primary, t.coherent_primary, t.incoherent, t.shadow];
             let [p, c, i, s] = kinds.map(|k| format!("{:.2}", k.median));
             out += &format!(
@@ -555,20 +553,6 @@ pub fn to_table(reports: &[InputReport]) -> String {
             out += &format!(
                 "{:<14} {:>9} {:>7} | {p:>10} {c:>10} {i:>10} {s:>10}\n",
                 "", "", "range"
-            );
-        } else if let (Some(e), Some(n)) = (r.backends.get("embree"), r.backends.get("native")) {
-            out += &format!(
-                "{:<14} {:>9} {:>7} | {:>9}x {:>9}x {:>9}x {:>9}x {:>8}x | {:>7}x   agreement {:.4}\n",
-                "",
-                "",
-                "e/n",
-                ratio(e.primary_mrays, n.primary_mrays),
-                ratio(e.coherent_primary_mrays, n.coherent_primary_mrays),
-                ratio(e.incoherent_mrays, n.incoherent_mrays),
-                ratio(e.shadow_mrays, n.shadow_mrays),
-                ratio(n.build_ms, e.build_ms),
-                ratio(n.bytes_per_prim, e.bytes_per_prim),
-                r.agreement
             );
         }
         if let Some(e) = r.backends.get("embree") {

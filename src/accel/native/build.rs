@@ -107,8 +107,9 @@ fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize, sha
         count: n,
         blocks: n.div_ceil(shape.size),
     };
-    // A node's parts that fill no more than `max_blocks` are its children's leaves; a node
-    // reached with so few is one leaf (see `MAX_LEAF_BLOCKS`).
+    // A node reached with at most `max_blocks` blocks' worth is one leaf (see
+    // `MAX_LEAF_BLOCKS`); a larger one still splits its parts down to single blocks while it
+    // has child slots to fill.
     if n <= shape.size * shape.max_blocks {
         return leaf;
     }
@@ -185,7 +186,7 @@ impl<L: bytemuck::Pod + Send + Sync> WideBvh<L> {
         let (inner, leaves) = root.counts();
         if leaves > MAX_BLOCKS {
             return Err(Error::InvalidInput(format!(
-                "{} primitives of one kind make more leaves than the native BVH holds ({MAX_BLOCKS}); \
+                "{} primitives of one kind make more leaf blocks than the native BVH holds ({MAX_BLOCKS}); \
                  try --backend embree",
                 prims.len()
             )));

@@ -16,7 +16,7 @@ pub(crate) const EMPTY: u32 = u32::MAX;
 /// blocks' worth becomes one leaf instead of a node of tiny leaves. Measured against one-block
 /// leaves (medians of alternating rounds on the same rays): 2-8% faster on the 1M sphere's
 /// coherent and incoherent rays, within noise on the city's. Leaf sizes chosen by SAH (node
-/// visits weighted 1 to 3 block tests, up to two, three or eight blocks, as Embree's builders
+/// visits weighted as 1 to 4 block tests, up to two, three or eight blocks, as Embree's builders
 /// do with up to seven) traced no faster than this rule, and leaves of up to eight blocks
 /// traced the city's coherent packets 16% slower: a packet tests each block for every ray
 /// that enters the leaf.
