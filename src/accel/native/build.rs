@@ -101,17 +101,16 @@ struct LeafShape {
 fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize, shape: LeafShape) -> BuildNode {
     let bounds = ext.aabb();
     let n = refs.len();
-    let leaf = BuildNode::Leaf {
-        bounds,
-        start,
-        count: n,
-        blocks: n.div_ceil(shape.size),
-    };
     // A node reached with at most `max_blocks` blocks' worth is one leaf (see
     // `MAX_LEAF_BLOCKS`); a larger one still splits its parts down to single blocks while it
     // has child slots to fill.
     if n <= shape.size * shape.max_blocks {
-        return leaf;
+        return BuildNode::Leaf {
+            bounds,
+            start,
+            count: n,
+            blocks: n.div_ceil(shape.size),
+        };
     }
     // Up to eight parts: keep splitting the part with the largest area that can still be split.
     let mut parts: ArrayVec<(usize, usize, Extent), WIDTH> = ArrayVec::new();
