@@ -2,7 +2,8 @@
 //! `binary_little_endian` and `binary_big_endian`; vertex `x y z` (any numeric type), optional
 //! `nx ny nz`, texture coordinates under their common names (`u v`, `s t`, `texture_u
 //! texture_v`, `texture_s texture_t`); faces as a list property (`vertex_indices` or
-//! `vertex_index`, any count and index types), polygons triangulated as OBJ's are. Other
+//! `vertex_index`, any count and index types), polygons triangulated as OBJ's are, or as
+//! triangle strips (a `tristrips` element, as Cyberware's scanner software wrote). Other
 //! elements and properties are skipped. Every count is checked against the bytes left before
 //! anything is allocated for it, so a header claiming billions of elements in a small file is
 //! an error, not an allocation.
@@ -82,7 +83,10 @@ fn parse(path: &Path, bytes: &[u8]) -> Result<(Mesh, Vec<String>)> {
     let mut tris = Vec::new();
     for e in &h.elements {
         let is_vertex = e.name == "vertex";
-        let face_list = (e.name == "face")
+        // Triangle strips (Cyberware's and the Stanford repository's scans): one list of
+        // vertex indices per entry, -1 starting a new strip.
+        let strips = e.name == "tristrips";
+        let face_list = (e.name == "face" || strips)
             .then(|| {
                 e.properties
                     .iter()
@@ -135,7 +139,7 @@ fn parse(path: &Path, bytes: &[u8]) -> Result<(Mesh, Vec<String>)> {
                 uvs.reserve_exact(2 * count);
             }
         }
-        if h.format != Format::Ascii {
+        if h.format != Format::Ascii && !strips {
             if let Some(done) = fixed_records(e, &mut body, face_list, vertices) {
                 match done {
                     Fixed::Vertices(p, n, t) => {
@@ -224,6 +228,20 @@ fn parse(path: &Path, bytes: &[u8]) -> Result<(Mesh, Vec<String>)> {
                 if has_uvs {
                     uvs.extend(layout.uv.iter().flatten().map(|&a| values[a] as f32));
                 }
+            } else if face_list.is_some() && strips {
+                let nv = vertices.ok_or_else(|| bad(path, "triangle strips come before any vertex element"))?;
+                if let Some(&i) = polygon
+                    .iter()
+                    .find(|&&i| !(i == -1.0 || (i >= 0.0 && i < nv as f64 && i.fract() == 0.0)))
+                {
+                    return Err(bad(
+                        path,
+                        format!("triangle strip {entry} refers to vertex {i}, but the file has {nv} vertices"),
+                    ));
+                }
+                for strip in polygon.split(|&i| i == -1.0) {
+                    strip_triangles(strip, &mut indices);
+                }
             } else if face_list.is_some() {
                 let nv = vertices.ok_or_else(|| bad(path, "faces come before any vertex element"))?;
                 if polygon.len() < 3 {
@@ -275,6 +293,21 @@ fn parse(path: &Path, bytes: &[u8]) -> Result<(Mesh, Vec<String>)> {
         mesh.with_uvs(uvs).map_err(|m| bad(path, m))?
     };
     Ok((mesh, h.skipped))
+}
+
+/// The triangles of one strip: each index after the first two makes a triangle with the two
+/// before it, every other one turned round so that all keep the first one's winding. A
+/// triangle that repeats an index (strips use them to turn corners) has no area and is
+/// dropped with the other degenerate faces.
+fn strip_triangles(strip: &[f64], indices: &mut Vec<u32>) {
+    for (j, w) in strip.windows(3).enumerate() {
+        let [a, b, c] = [w[0] as u32, w[1] as u32, w[2] as u32];
+        if j % 2 == 0 {
+            indices.extend([a, b, c]);
+        } else {
+            indices.extend([b, a, c]);
+        }
+    }
 }
 
 fn truncated(path: &Path, e: &Element, entry: usize) -> Error {
@@ -376,6 +409,58 @@ mod tests {
         assert_eq!(m.triangle_count(), 2);
         assert!(m.has_uvs());
         assert_eq!(m.uv(2), glam::Vec2::new(1.0, 1.0));
+    }
+
+    /// Triangle strips as Cyberware's software wrote them (the Stanford repository's Igea):
+    /// every triangle of a strip wound as its first, `-1` starting a new strip, the triangles
+    /// that turn corners on a repeated index dropped; ascii and binary alike.
+    #[test]
+    fn triangle_strips_keep_their_winding_and_restart_at_minus_one() {
+        let head = "ply\nformat FORMAT 1.0\nelement vertex 6\nproperty float x\nproperty float y\nproperty float z\nelement tristrips 1\nproperty list int int vertex_indices\nend_header\n";
+        let xy = [
+            (0.0f32, 0.0f32),
+            (0.0, 1.0),
+            (1.0, 0.0),
+            (1.0, 1.0),
+            (2.0, 0.0),
+            (2.0, 1.0),
+        ];
+        let strip: [i32; 11] = [0, 1, 2, 3, 4, 5, -1, 3, 5, 4, 4];
+        let ascii = {
+            let mut t = head.replace("FORMAT", "ascii");
+            for (x, y) in xy {
+                t += &format!("{x} {y} 0\n");
+            }
+            t += &format!("{} {}\n", strip.len(), strip.map(|i| i.to_string()).join(" "));
+            t.into_bytes()
+        };
+        let binary = {
+            let mut b = head.replace("FORMAT", "binary_little_endian").into_bytes();
+            for (x, y) in xy {
+                for c in [x, y, 0.0] {
+                    b.extend(c.to_le_bytes());
+                }
+            }
+            b.extend((strip.len() as i32).to_le_bytes());
+            for i in strip {
+                b.extend(i.to_le_bytes());
+            }
+            b
+        };
+        let (a, b) = (mesh(&ascii).unwrap(), mesh(&binary).unwrap());
+        assert_eq!(a.indices_flat(), b.indices_flat());
+        // 0-5 is four triangles; after the restart, 3 5 4 is one and 5 4 4 none.
+        assert_eq!(a.indices_flat(), [0, 1, 2, 2, 1, 3, 2, 3, 4, 4, 3, 5, 3, 5, 4]);
+        for t in 0..a.triangle_count() as u32 {
+            let [p, q, r] = a.triangle(t);
+            assert!((q - p).cross(r - p).z < 0.0, "triangle {t} is wound the other way");
+        }
+        let bad = String::from_utf8(ascii.clone()).unwrap().replace(" -1 ", " 6 ");
+        assert!(mesh(bad.as_bytes())
+            .unwrap_err()
+            .contains("triangle strip 0 refers to vertex 6"));
+        let bad = String::from_utf8(ascii).unwrap().replace(" -1 ", " -2 ");
+        assert!(mesh(bad.as_bytes()).unwrap_err().contains("refers to vertex -2"));
     }
 
     #[test]
