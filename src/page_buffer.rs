@@ -6,8 +6,8 @@
 //! of array gain from them:
 //! - the BVH's nodes and leaves: traversal touches them all over tens of megabytes, and with
 //!   4 KiB pages nearly every such load also misses the TLB and walks the page table, which a
-//!   2 MiB page avoids (Embree asks for its BVH memory, so the native BVH has to as well for a
-//!   fair comparison);
+//!   2 MiB page avoids (Embree's BVH here is in `malloc`ed memory on 4 KiB pages, and given huge
+//!   pages traced no faster: docs/ARCHITECTURE.md, "Memory");
 //! - a mesh's positions, normals, texture coordinates and indices: hundreds of megabytes written
 //!   once as a file loads, where faulting them in 4 KiB at a time is a tenth of the load.
 //!
