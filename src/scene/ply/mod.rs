@@ -230,10 +230,7 @@ fn parse(path: &Path, bytes: &[u8]) -> Result<(Mesh, Vec<String>)> {
                 }
             } else if face_list.is_some() && strips {
                 let nv = vertices.ok_or_else(|| bad(path, "triangle strips come before any vertex element"))?;
-                if let Some(&i) = polygon
-                    .iter()
-                    .find(|&&i| !(i == -1.0 || (i >= 0.0 && i < nv as f64 && i.fract() == 0.0)))
-                {
+                if let Some(i) = bad_index(&polygon, nv, true) {
                     return Err(bad(
                         path,
                         format!("triangle strip {entry} refers to vertex {i}, but the file has {nv} vertices"),
@@ -250,10 +247,7 @@ fn parse(path: &Path, bytes: &[u8]) -> Result<(Mesh, Vec<String>)> {
                         format!("face {entry} has {} vertices; a face needs at least 3", polygon.len()),
                     ));
                 }
-                if let Some(&i) = polygon
-                    .iter()
-                    .find(|&&i| !(i >= 0.0 && i < nv as f64 && i.fract() == 0.0))
-                {
+                if let Some(i) = bad_index(&polygon, nv, false) {
                     return Err(bad(
                         path,
                         format!("face {entry} refers to vertex {i}, but the file has {nv} vertices"),
@@ -293,6 +287,13 @@ fn parse(path: &Path, bytes: &[u8]) -> Result<(Mesh, Vec<String>)> {
         mesh.with_uvs(uvs).map_err(|m| bad(path, m))?
     };
     Ok((mesh, h.skipped))
+}
+
+/// The first of `list`'s values that is no vertex index of `vertices` (nor, where `restarts`,
+/// the strips' `-1`).
+fn bad_index(list: &[f64], vertices: u64, restarts: bool) -> Option<f64> {
+    let valid = |i: f64| (i >= 0.0 && i < vertices as f64 && i.fract() == 0.0) || (restarts && i == -1.0);
+    list.iter().copied().find(|&i| !valid(i))
 }
 
 /// The triangles of one strip: each index after the first two makes a triangle with the two
