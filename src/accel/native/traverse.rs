@@ -107,6 +107,38 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                     index = std::hint::select_unpredictable(swap, b.0, a.0);
                     continue;
                 }
+                // Three or four children (common where boxes overlap, as instances' do): sorted
+                // by a network of branch-free exchanges, as Embree sorts them, where the
+                // insertion below branches on every comparison (the forest's rays 5-9% faster,
+                // the city's incoherent ones 2-3%).
+                let third_mask = mask & (mask - 1);
+                let entry = |lane: u32| (node.children[lane as usize], dist[lane as usize]);
+                let (mut e0, mut e1) = (entry(first as u32), entry(second as u32));
+                let mut e2 = entry(third_mask.trailing_zeros());
+                let fourth_mask = third_mask & (third_mask - 1);
+                if fourth_mask == 0 {
+                    order(&mut e0, &mut e1);
+                    order(&mut e1, &mut e2);
+                    order(&mut e0, &mut e1);
+                    stack.push(e0);
+                    stack.push(e1);
+                    index = e2.0;
+                    continue;
+                }
+                if fourth_mask & (fourth_mask - 1) == 0 {
+                    let mut e3 = entry(fourth_mask.trailing_zeros());
+                    order(&mut e0, &mut e1);
+                    order(&mut e2, &mut e3);
+                    order(&mut e0, &mut e2);
+                    order(&mut e1, &mut e3);
+                    order(&mut e1, &mut e2);
+                    stack.push(e0);
+                    stack.push(e1);
+                    stack.push(e2);
+                    index = e3.0;
+                    continue;
+                }
+                // Five or more: pushed and sorted by insertion.
                 let base = stack.len();
                 stack.push((node.children[first], dist[first]));
                 while mask != 0 {
@@ -149,8 +181,12 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         stack.push(0);
         while let Some(index) = stack.pop() {
             if index & LEAF_BIT != 0 {
-                if leaves[leaf_blocks(index)].iter().any(&mut visit) {
-                    return true;
+                // A loop, not `Iterator::any(&mut visit)`: the `&mut` closure's call was compiled
+                // out of line, for the baseline (see `simd.rs`), with the whole instance walk in it.
+                for leaf in &leaves[leaf_blocks(index)] {
+                    if visit(leaf) {
+                        return true;
+                    }
                 }
                 continue;
             }
@@ -263,4 +299,14 @@ impl<L: Leaf> WideBvh<L> {
             },
         )
     }
+}
+
+/// Puts the farther of two stack entries first, without a branch (which is nearer is a coin
+/// toss to the branch predictor).
+#[inline(always)]
+fn order(a: &mut (u32, f32), b: &mut (u32, f32)) {
+    let swap = b.1 > a.1;
+    let (x, y) = (*a, *b);
+    *a = std::hint::select_unpredictable(swap, y, x);
+    *b = std::hint::select_unpredictable(swap, x, y);
 }
