@@ -16,33 +16,68 @@ use super::WideBvh;
 use crate::error::Result;
 use crate::geometry::{Aabb, Hit, Ray};
 use crate::scene::{Instance, Scene};
-use glam::{Affine3A, Mat3A};
+use glam::{Affine3A, Mat3A, Vec3, Vec3A, Vec4};
 use rayon::prelude::*;
 
 /// Corner mappings the instances' world boxes may take in all (see `InstanceTree::build`).
 const COVER_BUDGET: usize = 1 << 24;
 
-/// What a traversal needs of one instance, kept together (one cache line and a half).
-struct Placed {
-    to_object: Affine3A,
-    normal_to_world: Mat3A,
-    /// Its index in `Scene::objects`.
-    object: u32,
-    prototype: u32,
-    /// Whether its material has an alpha mask (its hits then take the alpha test).
-    masked: bool,
-}
-
-/// One instance (an index into `InstanceTree::placed`): a leaf each, so that every instance's
-/// box is tested in the node test and the instances are visited nearest first.
+/// One instance, the top level's leaf: what a traversal needs of it, in the leaf array
+/// itself, so that reaching an instance costs one load (prefetched with the node's other hit
+/// children) rather than a leaf's index and then the record it names. Plain `Vec4`s, which
+/// are `Pod`, as the leaf array needs; two cache lines.
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 #[repr(C)]
 pub(crate) struct InstanceLeaf {
-    placed: u32,
+    /// The world-to-object map's columns (the last its translation); `w` lanes unused.
+    to_object: [Vec4; 4],
+    /// The object-to-world map of normals, by columns.
+    normal_to_world: [Vec4; 3],
+    /// Its index in `Scene::objects`.
+    object: u32,
+    prototype: u32,
+    /// Whether its material has an alpha mask (its hits then take the alpha test): 0 or 1.
+    masked: u32,
+    unused: u32,
+}
+
+impl InstanceLeaf {
+    fn new(object: u32, i: &Instance, masked: bool) -> Self {
+        let m = i.to_object;
+        let n = i.normal_to_world;
+        InstanceLeaf {
+            to_object: [m.x_axis, m.y_axis, m.z_axis, m.translation].map(|c| c.extend(0.0)),
+            normal_to_world: [n.x_axis, n.y_axis, n.z_axis].map(|c| c.extend(0.0)),
+            object,
+            prototype: i.prototype,
+            masked: masked as u32,
+            unused: 0,
+        }
+    }
+
+    #[inline(always)]
+    fn object_map(&self) -> Affine3A {
+        let c = |k: usize| Vec3A::from_vec4(self.to_object[k]);
+        Affine3A::from_cols(c(0), c(1), c(2), c(3))
+    }
+
+    #[inline(always)]
+    fn normal_to_world(&self, ng: Vec3) -> Vec3 {
+        let c = |k: usize| Vec3A::from_vec4(self.normal_to_world[k]);
+        Vec3::from(Mat3A::from_cols(c(0), c(1), c(2)).mul_vec3a(ng.into()))
+    }
+
+    #[inline(always)]
+    fn masked(&self) -> bool {
+        self.masked != 0
+    }
 }
 
 /// The instances' world boxes, as the top level's primitives.
-struct InstanceBoxes(Vec<Aabb>);
+struct InstanceBoxes {
+    boxes: Vec<Aabb>,
+    leaves: Vec<InstanceLeaf>,
+}
 
 impl Primitives for InstanceBoxes {
     type Leaf = InstanceLeaf;
@@ -50,11 +85,11 @@ impl Primitives for InstanceBoxes {
     const MAX_LEAF_BLOCKS: usize = 1;
 
     fn len(&self) -> usize {
-        self.0.len()
+        self.boxes.len()
     }
 
     fn prim_refs(&self) -> Vec<PrimRef> {
-        self.0
+        self.boxes
             .par_iter()
             .enumerate()
             .map(|(i, b)| PrimRef::new(b.min, b.max, 0, i))
@@ -62,14 +97,13 @@ impl Primitives for InstanceBoxes {
     }
 
     fn leaf(&self, refs: &[PrimRef]) -> InstanceLeaf {
-        InstanceLeaf { placed: refs[0].id().1 }
+        self.leaves[refs[0].id().1 as usize]
     }
 }
 
 /// Every instance of a scene, over the prototypes' shared trees.
 pub(crate) struct InstanceTree<'s> {
     top: WideBvh<InstanceLeaf>,
-    placed: Vec<Placed>,
     /// One tree per `Scene::prototypes` entry (empty for one that no instance places).
     bottoms: Vec<WideBvh<Tri4>>,
     scene: &'s Scene,
@@ -105,28 +139,21 @@ impl<'s> InstanceTree<'s> {
                 limit => tree.covering_boxes(limit.min(512)),
             })
             .collect();
-        let boxes = InstanceBoxes(
-            instances
+        let boxes = InstanceBoxes {
+            boxes: instances
                 .par_iter()
                 .map(|(_, i)| match &covers[i.prototype as usize][..] {
                     [] => scene.instance_bounds(i),
                     cover => cover.iter().fold(Aabb::EMPTY, |b, c| b.union(&i.world_bounds(c))),
                 })
                 .collect(),
-        );
-        let placed = instances
-            .iter()
-            .map(|&(object, i)| Placed {
-                to_object: i.to_object,
-                normal_to_world: i.normal_to_world,
-                object,
-                prototype: i.prototype,
-                masked: scene.is_masked(object),
-            })
-            .collect();
+            leaves: instances
+                .iter()
+                .map(|&(object, i)| InstanceLeaf::new(object, i, scene.is_masked(object)))
+                .collect(),
+        };
         Ok(InstanceTree {
             top: WideBvh::build(&boxes)?,
-            placed,
             bottoms,
             scene,
         })
@@ -134,12 +161,6 @@ impl<'s> InstanceTree<'s> {
 
     pub fn is_empty(&self) -> bool {
         self.top.is_empty()
-    }
-
-    /// The instance of a top-level leaf.
-    #[inline]
-    fn placed(&self, leaf: &InstanceLeaf) -> &Placed {
-        &self.placed[leaf.placed as usize]
     }
 
     /// The alpha test of a hit on a masked instance.
@@ -154,18 +175,18 @@ impl<'s> InstanceTree<'s> {
     /// The closest instanced hit with `t` in `(t_min, t_max)`; `br` is the world ray's set-up.
     #[inline(always)]
     pub fn closest<C: Compilation>(&self, br: &BoxRay<C>, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
-        let mut best: Option<(&Placed, Hit)> = None;
+        let mut best: Option<(&InstanceLeaf, Hit)> = None;
         self.top.walk_closest(
             br,
             t_min,
             t_max,
             #[inline(always)]
             |leaf, t_max| {
-                let p = self.placed(leaf);
+                let p = leaf;
                 let local = object_ray(p, ray);
                 let lbr = BoxRay::<C>::new(&local);
                 let bottom = &self.bottoms[p.prototype as usize];
-                let hit = if p.masked {
+                let hit = if p.masked() {
                     bottom.closest_where(&lbr, &local, t_min, t_max, &self.solid(p.object))
                 } else {
                     bottom.closest(&lbr, &local, t_min, t_max)
@@ -181,7 +202,7 @@ impl<'s> InstanceTree<'s> {
         );
         best.map(|(p, h)| Hit {
             geom_id: p.object,
-            ng: p.normal_to_world.mul_vec3(h.ng),
+            ng: p.normal_to_world(h.ng),
             ..h
         })
     }
@@ -207,7 +228,7 @@ impl<'s> InstanceTree<'s> {
             usize::MAX,
             #[inline(always)]
             |leaf, mut rays, t_max| {
-                let placed = self.placed(leaf);
+                let placed = leaf;
                 let bottom = &self.bottoms[placed.prototype as usize];
                 // The entering rays, compacted: `local[i]` is ray `which[i]` in object space.
                 let mut local = [p.rays[0]; PACKET];
@@ -222,7 +243,7 @@ impl<'s> InstanceTree<'s> {
                 }
                 let mut local_best: [Option<Hit>; PACKET] = [None; PACKET];
                 let local = &local[..k];
-                if placed.masked {
+                if placed.masked() {
                     closest_local::<C, _>(
                         bottom,
                         local,
@@ -239,7 +260,7 @@ impl<'s> InstanceTree<'s> {
                         t_max[which[i]] = h.t;
                         best[which[i]] = Some(Hit {
                             geom_id: placed.object,
-                            ng: placed.normal_to_world.mul_vec3(h.ng),
+                            ng: placed.normal_to_world(h.ng),
                             ..h
                         });
                     }
@@ -257,11 +278,11 @@ impl<'s> InstanceTree<'s> {
             t_max,
             #[inline(always)]
             |leaf| {
-                let p = self.placed(leaf);
+                let p = leaf;
                 let local = object_ray(p, ray);
                 let lbr = BoxRay::<C>::new(&local);
                 let bottom = &self.bottoms[p.prototype as usize];
-                if p.masked {
+                if p.masked() {
                     bottom.any_where(&lbr, &local, t_min, t_max, &self.solid(p.object))
                 } else {
                     bottom.any(&lbr, &local, t_min, t_max)
@@ -271,9 +292,7 @@ impl<'s> InstanceTree<'s> {
     }
 
     pub fn memory_bytes(&self) -> usize {
-        self.top.memory_bytes()
-            + self.placed.capacity() * std::mem::size_of::<Placed>()
-            + self.bottoms.iter().map(WideBvh::memory_bytes).sum::<usize>()
+        self.top.memory_bytes() + self.bottoms.iter().map(WideBvh::memory_bytes).sum::<usize>()
     }
 }
 
@@ -303,9 +322,9 @@ fn closest_local<C: Compilation, F: Fn(&Tri4, &LaneHits, usize) -> bool>(
 /// The world ray in an instance's object space (the direction mapped, not normalised, so `t`
 /// means the same in both spaces).
 #[inline(always)]
-fn object_ray(p: &Placed, ray: &Ray) -> Ray {
+fn object_ray(p: &InstanceLeaf, ray: &Ray) -> Ray {
     Ray::new(
-        p.to_object.transform_point3(ray.origin),
-        p.to_object.transform_vector3(ray.dir),
+        p.object_map().transform_point3(ray.origin),
+        p.object_map().transform_vector3(ray.dir),
     )
 }
