@@ -2,7 +2,7 @@
 
 use super::simd::Compilation;
 use crate::geometry::{gamma, Aabb, Ray, SLAB_SLACK};
-use glam::{Vec3, Vec4};
+use glam::Vec3;
 use std::marker::PhantomData;
 
 /// Children per node.
@@ -43,37 +43,42 @@ pub(crate) fn leaf_blocks(index: u32) -> std::ops::Range<usize> {
 }
 
 /// Eight children's boxes, one per lane, and their indices (a node, a [`leaf_child`], or `EMPTY`).
+/// The indices sit between the lower and the upper planes: a node is three and a half cache
+/// lines, so wherever it starts, the line holding them also holds planes, which the box test
+/// loads at once. (After the planes, they had a line to themselves in every other node, whose
+/// load waited for the box test's result; the city traced 1-2% faster this way.)
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 #[repr(C, align(32))]
 pub(crate) struct Node8 {
-    /// `bounds[plane][half]`, planes `[min_x, min_y, min_z, max_x, max_y, max_z]`, the halves
-    /// holding lanes 0–3 and 4–7.
-    pub bounds: [[Vec4; 2]; 6],
+    /// `lower[axis][lane]`: the children's minimum planes.
+    lower: [[f32; WIDTH]; 3],
     pub children: [u32; WIDTH],
+    /// `upper[axis][lane]`: the children's maximum planes.
+    upper: [[f32; WIDTH]; 3],
 }
 
 impl Node8 {
     /// A node without children: empty lanes get inverted boxes, which no ray enters.
     pub fn empty() -> Node8 {
-        let (inf, ninf) = ([Vec4::splat(f32::INFINITY); 2], [Vec4::splat(f32::NEG_INFINITY); 2]);
         Node8 {
-            bounds: [inf, inf, inf, ninf, ninf, ninf],
+            lower: [[f32::INFINITY; WIDTH]; 3],
             children: [EMPTY; WIDTH],
+            upper: [[f32::NEG_INFINITY; WIDTH]; 3],
         }
     }
 
-    /// The planes as arrays, `[plane][lane]`: glam indexes a `Vec4`'s lanes by a `match`,
-    /// which compiles to a jump table.
-    fn planes(&self) -> &[[f32; WIDTH]; 6] {
-        bytemuck::cast_ref(&self.bounds)
+    /// The node as seven rows of eight lanes: the three lower planes, the children's indices,
+    /// the three upper planes. The box tests index it by [`row`].
+    #[inline(always)]
+    pub fn rows(&self) -> &[[f32; WIDTH]; 7] {
+        bytemuck::cast_ref(self)
     }
 
     pub fn set_child(&mut self, lane: usize, bounds: Aabb, index: u32) {
-        let planes: &mut [[f32; WIDTH]; 6] = bytemuck::cast_mut(&mut self.bounds);
         let (lo, hi) = (bounds.min.to_array(), bounds.max.to_array());
         for axis in 0..3 {
-            planes[axis][lane] = lo[axis];
-            planes[3 + axis][lane] = hi[axis];
+            self.lower[axis][lane] = lo[axis];
+            self.upper[axis][lane] = hi[axis];
         }
         self.children[lane] = index;
     }
@@ -87,8 +92,11 @@ impl Node8 {
     /// The box of a child slot (inverted for an empty one).
     #[inline(always)]
     pub fn child_box(&self, lane: usize) -> Aabb {
-        let b = |plane: usize| self.planes()[plane][lane];
-        Aabb::new(Vec3::new(b(0), b(1), b(2)), Vec3::new(b(3), b(4), b(5)))
+        let (lo, hi) = (&self.lower, &self.upper);
+        Aabb::new(
+            Vec3::new(lo[0][lane], lo[1][lane], lo[2][lane]),
+            Vec3::new(hi[0][lane], hi[1][lane], hi[2][lane]),
+        )
     }
 }
 
@@ -97,6 +105,7 @@ impl Node8 {
 /// arrays so that the compiler vectorises it for the target it compiles for: two SSE halves by
 /// default, one AVX2 register in the clones `simd.rs` dispatches to.
 pub(crate) struct BoxRay<C> {
+    /// The near and far planes' rows in a node ([`Node8::rows`]), per axis.
     near: [usize; 3],
     far: [usize; 3],
     inv: [[f32; WIDTH]; 3],
@@ -106,6 +115,11 @@ pub(crate) struct BoxRay<C> {
     org: [[f32; WIDTH]; 3],
     /// Which compilation of the queries uses it (`simd.rs`).
     compiled: PhantomData<C>,
+}
+
+/// The row of [`Node8::rows`] holding plane `p` of `[min_x, min_y, min_z, max_x, max_y, max_z]`.
+pub(crate) fn row(p: usize) -> usize {
+    p + p / 3
 }
 
 /// The far limit to pass to [`BoxRay::test`] for a query up to `t_max`.
@@ -147,8 +161,8 @@ impl<C: Compilation> BoxRay<C> {
         for a in 0..3 {
             // Negative (or -0.0) directions enter through the max plane.
             let neg = inv[a].is_sign_negative();
-            near[a] = if neg { 3 + a } else { a };
-            far[a] = if neg { a } else { 3 + a };
+            near[a] = row(if neg { 3 + a } else { a });
+            far[a] = row(if neg { a } else { 3 + a });
         }
         let o = ray.origin;
         // Kept finite: an infinite reciprocal would make 0·∞ = NaN on a box face.
@@ -169,10 +183,10 @@ impl<C: Compilation> BoxRay<C> {
     /// than `b·inv − o·inv`: the latter cancels and breaks the error bound.
     #[inline(always)]
     pub fn test(&self, n: &Node8, t_min: f32, t_max_far: f32) -> ([f32; WIDTH], u32) {
-        let b: &[[f32; WIDTH]; 6] = bytemuck::cast_ref(&n.bounds);
-        // `min(5)` tells the compiler the planes are in range: no bounds check per node. (No
+        // `min(6)` tells the compiler the rows are in range: no bounds check per node. (No
         // `array::map`, which may be compiled out of line, for the baseline: see `simd.rs`.)
-        let plane = |p: usize| &b[p.min(5)];
+        let rows = n.rows();
+        let plane = |r: usize| &rows[r.min(6)];
         let [n0, n1, n2] = [plane(self.near[0]), plane(self.near[1]), plane(self.near[2])];
         let [f0, f1, f2] = [plane(self.far[0]), plane(self.far[1]), plane(self.far[2])];
         let (o, inv, inv_far) = (&self.org, &self.inv, &self.inv_far);

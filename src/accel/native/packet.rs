@@ -16,7 +16,7 @@
 
 use super::build::STACK_SIZE;
 use super::leaf::{prepared, LaneHits, Leaf};
-use super::node::{far_limit, leaf_blocks, max, min, BoxRay, Node8, FAR_SLACK, LEAF_BIT, WIDTH};
+use super::node::{far_limit, leaf_blocks, max, min, row, BoxRay, Node8, FAR_SLACK, LEAF_BIT, WIDTH};
 use super::simd::Compilation;
 use super::traverse::prefetch_child;
 use super::WideBvh;
@@ -33,7 +33,8 @@ pub(crate) struct Packet<'r, C> {
     pub rays: &'r [Ray],
     /// Which compilation of the queries uses it (`simd.rs`).
     compiled: PhantomData<C>,
-    /// Which of min/max is the near plane per axis: the same for every ray of a packet.
+    /// Which of min/max is the near plane per axis, the same for every ray of a packet: its row
+    /// in a node (`Node8::rows`).
     near: [usize; 3],
     far: [usize; 3],
     /// Per ray, in lanes: origin, reciprocal direction and its widened form (as `BoxRay`).
@@ -108,6 +109,10 @@ impl<'r, C: Compilation> Packet<'r, C> {
                 (org_near[a], org_far[a]) = (org_hi[a], org_lo[a]);
             }
         }
+        // From here on, the planes' rows in a node (`Node8::rows`).
+        for a in 0..3 {
+            (near[a], far[a]) = (row(near[a]), row(far[a]));
+        }
         Some(Packet {
             rays,
             compiled: PhantomData,
@@ -129,9 +134,9 @@ impl<'r, C: Compilation> Packet<'r, C> {
     /// mask of those some ray may enter within `[t_min, t_max_far]`.
     #[inline(always)]
     fn test(&self, n: &Node8, t_min: f32, t_max_far: f32) -> ([f32; WIDTH], u32) {
-        let b: &[[f32; WIDTH]; 6] = bytemuck::cast_ref(&n.bounds);
-        // `min(5)`: no bounds check per node (as in `BoxRay::test`).
-        let plane = |p: usize| &b[p.min(5)];
+        // `min(6)`: no bounds check per node (as in `BoxRay::test`).
+        let rows = n.rows();
+        let plane = |r: usize| &rows[r.min(6)];
         let pn = [plane(self.near[0]), plane(self.near[1]), plane(self.near[2])];
         let pf = [plane(self.far[0]), plane(self.far[1]), plane(self.far[2])];
         let mut dist = [0.0; WIDTH];
@@ -156,8 +161,9 @@ impl<'r, C: Compilation> Packet<'r, C> {
     /// far limits: [`BoxRay::test`]'s arithmetic, lane by lane over the rays.
     #[inline(always)]
     fn rays_entering(&self, b: &Aabb, t_min: f32, t_max_far: &[f32; PACKET]) -> u32 {
-        let planes = [b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z];
-        let plane = |p: usize| planes[p.min(5)];
+        // Laid out as a node's rows (the fourth unused), which `near` and `far` index.
+        let planes = [b.min.x, b.min.y, b.min.z, 0.0, b.max.x, b.max.y, b.max.z];
+        let plane = |r: usize| planes[r.min(6)];
         let pn = [plane(self.near[0]), plane(self.near[1]), plane(self.near[2])];
         let pf = [plane(self.far[0]), plane(self.far[1]), plane(self.far[2])];
         let (o, inv, inv_far) = (&self.org, &self.inv, &self.inv_far);
