@@ -7,7 +7,7 @@
 
 use super::leaf::{LaneHits, Leaf, Primitives};
 use super::node::BoxRay;
-use super::packet::{Packet, PACKET};
+use super::packet::{Packet, Stack, PACKET};
 use super::prim_ref::PrimRef;
 use super::simd::Compilation;
 use super::tri4::Tri4;
@@ -221,11 +221,13 @@ impl<'s> InstanceTree<'s> {
         best: &mut [Option<Hit>; PACKET],
     ) {
         // (The top level over the instances is walked by the packet to the end.)
+        let mut stack = Stack::new();
         self.top.walk_packet(
             p,
             t_min,
             t_max,
             usize::MAX,
+            &mut stack,
             #[inline(always)]
             |leaf, mut rays, t_max| {
                 let placed = leaf;

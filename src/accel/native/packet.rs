@@ -225,17 +225,18 @@ fn far_limits(t_max: &[f32; PACKET]) -> [f32; PACKET] {
     limits
 }
 
-/// Pushes onto a traversal stack (entries of node or leaf, entry bound, rays).
-type Stack = ArrayVec<(u32, f32, u32), STACK_SIZE>;
+/// A packet's traversal stack: entries of node or leaf, entry bound, rays.
+pub(crate) type Stack = ArrayVec<(u32, f32, u32), STACK_SIZE>;
 
 impl<L: bytemuck::Pod> WideBvh<L> {
     /// Visits the leaves some of the packet's rays enter within `(t_min, t_max[r])`, nearest
     /// box first, skipping those every ray's closest hit so far is nearer than:
     /// `visit(leaf, rays, t_max)` tests a leaf for the rays in the mask `rays` (each of which
     /// entered its box by its own box test) and narrows their `t_max`.
-    /// Gives up (returns false, the rays' `t_max` as narrowed so far) after `budget` interior
-    /// nodes: the interval test of rays that diverge (a packet spanning many small triangles)
-    /// enters nodes that few of its rays enter, and single rays are faster from there.
+    /// Gives up after `budget` interior nodes (returns false, the rays' `t_max` as narrowed so
+    /// far, and in `stack` what is left to visit): the interval test of rays that diverge (a
+    /// packet spanning many small triangles) enters nodes that few of its rays enter, and single
+    /// rays are faster from there.
     #[inline(always)]
     pub fn walk_packet<'a, C: Compilation>(
         &'a self,
@@ -243,8 +244,10 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         t_min: f32,
         t_max: &mut [f32; PACKET],
         budget: usize,
+        stack: &mut Stack,
         mut visit: impl FnMut(&'a L, u32, &mut [f32; PACKET]),
     ) -> bool {
+        stack.clear();
         if self.nodes.is_empty() {
             return true;
         }
@@ -252,7 +255,6 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         let n = p.rays.len();
         let (nodes, leaves): (&[Node8], &'a [L]) = (&self.nodes, &self.leaves);
         let all = (1u32 << n) - 1;
-        let mut stack: Stack = ArrayVec::new();
         stack.push((0, t_min, all));
         let mut t_far = widest(t_max, n);
         while let Some((index, entry, rays)) = stack.pop() {
@@ -267,6 +269,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                 continue;
             }
             if nodes_left == 0 {
+                stack.push((index, entry, rays));
                 return false;
             }
             nodes_left -= 1;
@@ -319,11 +322,13 @@ impl<L: Leaf> WideBvh<L> {
     ) {
         let mut prepared_data: [Option<L::RayData>; PACKET] = Default::default();
         let mut found: [Option<(&L, usize, f32, f32)>; PACKET] = [None; PACKET];
+        let mut stack = Stack::new();
         let complete = self.walk_packet(
             p,
             t_min,
             t_max,
             PACKET_NODE_BUDGET,
+            &mut stack,
             #[inline(always)]
             |leaf, mut rays, t_max| {
                 while rays != 0 {
@@ -350,9 +355,18 @@ impl<L: Leaf> WideBvh<L> {
             }
         }
         if !complete {
-            // Each ray on its own, below the closest hit the packet found it.
+            // Each ray on its own from where the packet stopped: the entries left that it is
+            // in, in the same order, below the closest hit the packet found it.
+            let mut start: ArrayVec<(u32, f32), STACK_SIZE> = ArrayVec::new();
             for (r, ray) in p.rays.iter().enumerate() {
-                if let Some(h) = self.closest_where(&BoxRay::<C>::new(ray), ray, t_min, t_max[r], accept) {
+                start.clear();
+                for &(index, entry, rays) in &stack {
+                    if rays & (1 << r) != 0 {
+                        start.push((index, entry));
+                    }
+                }
+                let br = BoxRay::<C>::new(ray);
+                if let Some(h) = self.closest_where_from(&br, ray, &start, t_min, t_max[r], accept) {
                     (t_max[r], best[r]) = (h.t, Some(h));
                 }
             }

@@ -320,7 +320,7 @@ fn every_instruction_set_answers_alike() {
 }
 
 #[test]
-fn packets_over_their_node_budget_finish_ray_by_ray() {
+fn packets_over_their_node_budget_finish_ray_by_ray_from_where_they_stopped() {
     let mut rng = Lcg(9);
     let scene = soup(20000, 0, &mut rng);
     let bvh = NativeAccel::build(&scene).unwrap();
@@ -349,10 +349,14 @@ fn packets_over_their_node_budget_finish_ray_by_ray() {
                 *t = h.t;
             }
         }
-        match bvh
-            .triangles
-            .walk_packet(&p, 0.0, &mut t_max, packet::PACKET_NODE_BUDGET, |_, _, _| {})
-        {
+        match bvh.triangles.walk_packet(
+            &p,
+            0.0,
+            &mut t_max,
+            packet::PACKET_NODE_BUDGET,
+            &mut packet::Stack::new(),
+            |_, _, _| {},
+        ) {
             true => within += 1,
             false => over += 1,
         }

@@ -52,6 +52,21 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         &'a self,
         br: &BoxRay<C>,
         t_min: f32,
+        t_max: f32,
+        visit: V,
+    ) -> f32 {
+        self.walk_closest_from(br, &[(0, t_min)], t_min, t_max, visit)
+    }
+
+    /// As [`WideBvh::walk_closest`], from the entries `start` (children's indices and entry
+    /// bounds, the nearest last, as a traversal's stack holds them) rather than the root: a
+    /// packet's rays go on alone from where the packet stopped (`packet.rs`).
+    #[inline(always)]
+    pub fn walk_closest_from<'a, C: Compilation, V: FnMut(&'a L, f32) -> f32>(
+        &'a self,
+        br: &BoxRay<C>,
+        start: &[(u32, f32)],
+        t_min: f32,
         mut t_max: f32,
         mut visit: V,
     ) -> f32 {
@@ -62,7 +77,9 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         let (nodes, leaves): (&[Node8], &'a [L]) = (&self.nodes, &self.leaves);
         // Uninitialised storage: zeroing the whole array per ray would cost more than a node.
         let mut stack: ArrayVec<(u32, f32), STACK_SIZE> = ArrayVec::new();
-        stack.push((0, t_min));
+        for &entry in start {
+            stack.push(entry);
+        }
         while let Some((mut index, entry)) = stack.pop() {
             if entry > t_max {
                 continue; // entered beyond the closest hit found since it was pushed
@@ -235,11 +252,27 @@ impl<L: Leaf> WideBvh<L> {
         t_max: f32,
         accept: &F,
     ) -> Option<Hit> {
+        self.closest_where_from(br, ray, &[(0, t_min)], t_min, t_max, accept)
+    }
+
+    /// As [`WideBvh::closest_where`], from the entries `start` (see
+    /// [`WideBvh::walk_closest_from`]).
+    #[inline(always)]
+    pub fn closest_where_from<C: Compilation, F: Fn(&L, &LaneHits, usize) -> bool>(
+        &self,
+        br: &BoxRay<C>,
+        ray: &Ray,
+        start: &[(u32, f32)],
+        t_min: f32,
+        t_max: f32,
+        accept: &F,
+    ) -> Option<Hit> {
         // The leaf test's set-up waits for the first leaf: many rays reach none.
         let mut prepared_data: Option<L::RayData> = None;
         let mut best: Option<(&L, usize, f32, f32)> = None; // (leaf, lane, u, v)
-        let t = self.walk_closest(
+        let t = self.walk_closest_from(
             br,
+            start,
             t_min,
             t_max,
             #[inline(always)]
