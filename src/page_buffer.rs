@@ -86,6 +86,19 @@ impl<T: Pod> PageBuffer<T> {
         self.capacity() * size_of::<T>()
     }
 
+    /// Elements in use. (Inherent, not the slice's: the queries ask per ray, and making the
+    /// slice checks the mapping's bounds and alignment.)
+    #[inline(always)]
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether there are no elements (see [`PageBuffer::len`]).
+    #[inline(always)]
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
     /// Shortens the array to `len` elements (no effect if it is shorter).
     pub fn truncate(&mut self, len: usize) {
         if let Storage::Heap(v) = &mut self.storage {

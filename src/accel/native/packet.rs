@@ -18,7 +18,7 @@ use super::build::STACK_SIZE;
 use super::leaf::{prepared, LaneHits, Leaf};
 use super::node::{far_limit, leaf_blocks, max, min, row, BoxRay, Node8, FAR_SLACK, LEAF_BIT, WIDTH};
 use super::simd::Compilation;
-use super::traverse::prefetch_child;
+use super::traverse::{self, prefetch_child};
 use super::WideBvh;
 use crate::geometry::{Aabb, Hit, Ray};
 use arrayvec::ArrayVec;
@@ -357,16 +357,25 @@ impl<L: Leaf> WideBvh<L> {
         if !complete {
             // Each ray on its own from where the packet stopped: the entries left that it is
             // in, in the same order, below the closest hit the packet found it.
-            let mut start: ArrayVec<(u32, f32), STACK_SIZE> = ArrayVec::new();
             for (r, ray) in p.rays.iter().enumerate() {
-                start.clear();
-                for &(index, entry, rays) in &stack {
-                    if rays & (1 << r) != 0 {
-                        start.push((index, entry));
-                    }
-                }
                 let br = BoxRay::<C>::new(ray);
-                if let Some(h) = self.closest_where_from(&br, ray, &start, t_min, t_max[r], accept) {
+                let stack = &stack;
+                let hit = self.closest_where_from(
+                    &br,
+                    ray,
+                    #[inline(always)]
+                    |own: &mut traverse::Stack| {
+                        for &(index, entry, rays) in stack {
+                            if rays & (1 << r) != 0 {
+                                own.push((index, entry));
+                            }
+                        }
+                    },
+                    t_min,
+                    t_max[r],
+                    accept,
+                );
+                if let Some(h) = hit {
                     (t_max[r], best[r]) = (h.t, Some(h));
                 }
             }

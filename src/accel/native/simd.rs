@@ -210,19 +210,26 @@ mod x86 {
 }
 
 /// Asks the CPU to start bringing the cache lines holding `*p` into its caches: a hint, which
-/// changes no result.
+/// changes no result, and never faults, so `p` may point anywhere. A fixed number of lines, so
+/// the prefetches are straight-line code: one per 64 bytes from the start and one at the last
+/// byte, which between them reach every line the value spans, however it is aligned (counting
+/// the lines from the address took a chain of compares and branches per child).
 #[inline(always)]
-pub(crate) fn prefetch<T>(p: &T) {
+pub(crate) fn prefetch<T>(p: *const T) {
     #[cfg(target_arch = "x86_64")]
     {
-        let start = (p as *const T).cast::<i8>();
-        let lines = ((start as usize % 64) + std::mem::size_of::<T>()).div_ceil(64);
-        for k in 0..lines {
+        let start = p.cast::<i8>();
+        let size = std::mem::size_of::<T>();
+        let hint = |a: *const i8| {
             // SAFETY: a prefetch never faults, whatever the address, and changes nothing the
             // program can observe; SSE (which has it) is part of x86-64's baseline.
-            unsafe {
-                std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(start.wrapping_add(64 * k))
-            };
+            unsafe { std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(a) }
+        };
+        for k in 0..size.div_ceil(64) {
+            hint(start.wrapping_add(64 * k));
+        }
+        if size % 64 != 0 {
+            hint(start.wrapping_add(size - 1));
         }
     }
     #[cfg(not(target_arch = "x86_64"))]

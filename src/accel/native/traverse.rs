@@ -12,6 +12,9 @@ use super::WideBvh;
 use crate::geometry::{Aabb, Hit, Ray};
 use arrayvec::ArrayVec;
 
+/// A single ray's traversal stack: entries of node or leaf and entry distance.
+pub(crate) type Stack = ArrayVec<(u32, f32), STACK_SIZE>;
+
 impl<L: bytemuck::Pod> WideBvh<L> {
     /// Whether the tree holds nothing (every query misses without a look).
     pub fn is_empty(&self) -> bool {
@@ -55,17 +58,25 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         t_max: f32,
         visit: V,
     ) -> f32 {
-        self.walk_closest_from(br, &[(0, t_min)], t_min, t_max, visit)
+        self.walk_closest_from(
+            br,
+            #[inline(always)]
+            |stack| stack.push((0, t_min)),
+            t_min,
+            t_max,
+            visit,
+        )
     }
 
-    /// As [`WideBvh::walk_closest`], from the entries `start` (children's indices and entry
-    /// bounds, the nearest last, as a traversal's stack holds them) rather than the root: a
-    /// packet's rays go on alone from where the packet stopped (`packet.rs`).
+    /// As [`WideBvh::walk_closest`], from the entries `start` puts on the empty stack
+    /// (children's indices and entry bounds, the nearest last) rather than the root: a packet's
+    /// rays go on alone from where the packet stopped (`packet.rs`). (A closure, not a slice of
+    /// entries, so that the root's walk pushes its one entry as it always did.)
     #[inline(always)]
-    pub fn walk_closest_from<'a, C: Compilation, V: FnMut(&'a L, f32) -> f32>(
+    pub fn walk_closest_from<'a, C: Compilation, S: FnOnce(&mut Stack), V: FnMut(&'a L, f32) -> f32>(
         &'a self,
         br: &BoxRay<C>,
-        start: &[(u32, f32)],
+        start: S,
         t_min: f32,
         mut t_max: f32,
         mut visit: V,
@@ -76,10 +87,8 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         // The arrays as plain slices once, not through `PageBuffer`'s deref at every step.
         let (nodes, leaves): (&[Node8], &'a [L]) = (&self.nodes, &self.leaves);
         // Uninitialised storage: zeroing the whole array per ray would cost more than a node.
-        let mut stack: ArrayVec<(u32, f32), STACK_SIZE> = ArrayVec::new();
-        for &entry in start {
-            stack.push(entry);
-        }
+        let mut stack: Stack = ArrayVec::new();
+        start(&mut stack);
         while let Some((mut index, entry)) = stack.pop() {
             if entry > t_max {
                 continue; // entered beyond the closest hit found since it was pushed
@@ -220,15 +229,14 @@ impl<L: bytemuck::Pod> WideBvh<L> {
     }
 }
 
-/// Prefetches a child's node or its leaf's first block.
+/// Prefetches a child's node or its leaf's first block (by address: a prefetch needs no bounds
+/// check, as it never faults).
 #[inline(always)]
 pub(crate) fn prefetch_child<L>(nodes: &[Node8], leaves: &[L], index: u32) {
     if index & LEAF_BIT != 0 {
-        if let Some(l) = leaves.get(leaf_blocks(index).start) {
-            prefetch(l);
-        }
-    } else if let Some(n) = nodes.get(index as usize) {
-        prefetch(n);
+        prefetch(leaves.as_ptr().wrapping_add(leaf_blocks(index).start));
+    } else {
+        prefetch(nodes.as_ptr().wrapping_add(index as usize));
     }
 }
 
@@ -252,17 +260,25 @@ impl<L: Leaf> WideBvh<L> {
         t_max: f32,
         accept: &F,
     ) -> Option<Hit> {
-        self.closest_where_from(br, ray, &[(0, t_min)], t_min, t_max, accept)
+        self.closest_where_from(
+            br,
+            ray,
+            #[inline(always)]
+            |stack| stack.push((0, t_min)),
+            t_min,
+            t_max,
+            accept,
+        )
     }
 
     /// As [`WideBvh::closest_where`], from the entries `start` (see
     /// [`WideBvh::walk_closest_from`]).
     #[inline(always)]
-    pub fn closest_where_from<C: Compilation, F: Fn(&L, &LaneHits, usize) -> bool>(
+    pub fn closest_where_from<C: Compilation, S: FnOnce(&mut Stack), F: Fn(&L, &LaneHits, usize) -> bool>(
         &self,
         br: &BoxRay<C>,
         ray: &Ray,
-        start: &[(u32, f32)],
+        start: S,
         t_min: f32,
         t_max: f32,
         accept: &F,
