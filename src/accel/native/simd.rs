@@ -99,7 +99,7 @@ impl Compilation for Baseline {
 macro_rules! dispatch {
     ($acc:expr, $query:ident($($arg:expr),*)) => {
         match $acc.isa.0 {
-            Kind::Baseline => $acc.$query::<Baseline>($($arg),*),
+            Kind::Baseline => baseline::$query($acc, $($arg),*),
             // SAFETY: `Kind::Avx2` comes only from `Isa::available`, on a CPU with AVX2 and FMA.
             #[cfg(target_arch = "x86_64")]
             Kind::Avx2 => unsafe { avx2::$query($acc, $($arg),*) },
@@ -109,6 +109,30 @@ macro_rules! dispatch {
             Kind::Avx512 => unsafe { avx512::$query($acc, $($arg),*) },
         }
     };
+}
+
+/// The baseline compilation's queries, out of line: inlined into the dispatch, their stack
+/// frame of several kilobytes (and its stack probe) was set up on every query, whichever
+/// compilation then answered it.
+mod baseline {
+    use super::Baseline;
+    use crate::accel::native::NativeAccel;
+    use crate::geometry::{Hit, Ray};
+
+    #[inline(never)]
+    pub(super) fn closest_hit(acc: &NativeAccel, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        acc.closest_hit::<Baseline>(ray, t_min, t_max)
+    }
+
+    #[inline(never)]
+    pub(super) fn any_hit(acc: &NativeAccel, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+        acc.any_hit::<Baseline>(ray, t_min, t_max)
+    }
+
+    #[inline(never)]
+    pub(super) fn closest_hits_coherent(acc: &NativeAccel, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
+        acc.closest_hits_coherent::<Baseline>(rays, out)
+    }
 }
 
 /// [`NativeAccel::closest_hit`] compiled for `acc.isa`.
