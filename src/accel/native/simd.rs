@@ -252,7 +252,7 @@ pub(crate) fn prefetch<T>(p: *const T) {
         for k in 0..size.div_ceil(64) {
             hint(start.wrapping_add(64 * k));
         }
-        if size % 64 != 0 {
+        if !size.is_multiple_of(64) {
             hint(start.wrapping_add(size - 1));
         }
     }
