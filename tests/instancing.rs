@@ -441,3 +441,41 @@ fn the_forest_assets_are_what_the_generators_make() {
         );
     }
 }
+
+/// Native packets through the forest's 5,000 instances (mapped into each instance's space in
+/// lanes, eight rays at once) answer as single rays do: the same `t`, bit for bit, and the same
+/// primitive except where two are hit at exactly that `t`.
+#[test]
+fn native_packets_through_instances_answer_as_single_rays() {
+    let scene = Scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/forest.toml")).unwrap();
+    let a = accel::build(&scene, Backend::Native).unwrap();
+    let (w, h) = (200, 112);
+    let cam = scene.camera().rays(w, h);
+    let (mut instanced, mut other_prim) = (0, 0);
+    for y in 0..h {
+        let row: Vec<Ray> = (0..w).map(|x| cam.ray(x as f32 + 0.5, y as f32 + 0.5)).collect();
+        let mut packets = Vec::new();
+        a.intersect_coherent(&row, &mut packets);
+        for (ray, got) in row.iter().zip(&packets) {
+            let want = a.intersect(ray, 0.0, f32::INFINITY);
+            assert_eq!(got.map(|h| h.t.to_bits()), want.map(|h| h.t.to_bits()), "{ray:?}");
+            if let (Some(g), Some(s)) = (got, want) {
+                instanced += matches!(scene.objects[s.geom_id as usize].shape, Shape::Instance(_)) as usize;
+                if (g.geom_id, g.prim_id) != (s.geom_id, s.prim_id) {
+                    other_prim += 1;
+                } else {
+                    assert_eq!(
+                        g.ng.to_array().map(f32::to_bits),
+                        s.ng.to_array().map(f32::to_bits),
+                        "{ray:?}"
+                    );
+                }
+            }
+        }
+    }
+    assert!(instanced > (w * h / 6) as usize, "only {instanced} rays hit instances");
+    assert!(
+        other_prim <= (w * h / 1000) as usize,
+        "{other_prim} rays hit another primitive at the same t"
+    );
+}

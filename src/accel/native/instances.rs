@@ -67,6 +67,23 @@ impl InstanceLeaf {
         Vec3::from(Mat3A::from_cols(c(0), c(1), c(2)).mul_vec3a(ng.into()))
     }
 
+    /// A packet's rays in object space, in lanes: `object_ray`'s arithmetic in the same order
+    /// (glam's `transform_point3` and `transform_vector3`), so each lane is its ray's map bit for
+    /// bit, computed for the eight at once rather than ray by ray and gathered again.
+    #[inline(always)]
+    fn map_lanes<C: Compilation>(&self, p: &Packet<C>) -> Lanes {
+        let m: [[f32; 4]; 4] = bytemuck::cast(self.to_object);
+        let (mut org, mut dir) = ([[0.0; PACKET]; 3], [[0.0; PACKET]; 3]);
+        for a in 0..3 {
+            for i in 0..PACKET {
+                let (o, d) = (&p.org, &p.dir);
+                org[a][i] = m[0][a] * o[0][i] + m[1][a] * o[1][i] + m[2][a] * o[2][i] + m[3][a];
+                dir[a][i] = m[0][a] * d[0][i] + m[1][a] * d[1][i] + m[2][a] * d[2][i];
+            }
+        }
+        (org, dir)
+    }
+
     #[inline(always)]
     fn masked(&self) -> bool {
         self.masked != 0
@@ -229,38 +246,40 @@ impl<'s> InstanceTree<'s> {
             usize::MAX,
             &mut stack,
             #[inline(always)]
-            |leaf, mut rays, t_max| {
+            |leaf, rays, t_max| {
                 let placed = leaf;
                 let bottom = &self.bottoms[placed.prototype as usize];
-                // The entering rays, compacted: `local[i]` is ray `which[i]` in object space.
+                // The packet's rays in the instance's space (the entering ones in use), and the
+                // same `t_max`: the directions are not renormalised, so `t` is the same.
                 let mut local = [p.rays[0]; PACKET];
-                let mut which = [0; PACKET];
-                let mut local_t = [f32::INFINITY; PACKET];
-                let mut k = 0;
-                while rays != 0 {
-                    let r = rays.trailing_zeros() as usize;
-                    rays &= rays - 1;
-                    (local[k], which[k], local_t[k]) = (object_ray(placed, &p.rays[r]), r, t_max[r]);
-                    k += 1;
+                let (org, dir) = placed.map_lanes(p);
+                let n = p.rays.len();
+                for (r, ray) in local[..n].iter_mut().enumerate() {
+                    *ray = Ray::new(
+                        Vec3::new(org[0][r], org[1][r], org[2][r]),
+                        Vec3::new(dir[0][r], dir[1][r], dir[2][r]),
+                    );
                 }
+                let local = &local[..n];
                 let mut local_best: [Option<Hit>; PACKET] = [None; PACKET];
-                let local = &local[..k];
                 if placed.masked() {
+                    let solid = self.solid(placed.object);
+                    closest_local::<C, _>(bottom, local, rays, (org, dir), t_min, t_max, &mut local_best, &solid);
+                } else {
                     closest_local::<C, _>(
                         bottom,
                         local,
+                        rays,
+                        (org, dir),
                         t_min,
-                        &mut local_t,
+                        t_max,
                         &mut local_best,
-                        &self.solid(placed.object),
+                        &|_, _, _| true,
                     );
-                } else {
-                    closest_local::<C, _>(bottom, local, t_min, &mut local_t, &mut local_best, &|_, _, _| true);
                 }
-                for i in 0..k {
-                    if let Some(h) = local_best[i] {
-                        t_max[which[i]] = h.t;
-                        best[which[i]] = Some(Hit {
+                for (r, h) in local_best.iter().enumerate() {
+                    if let Some(h) = *h {
+                        best[r] = Some(Hit {
                             geom_id: placed.object,
                             ng: placed.normal_to_world(h.ng),
                             ..h
@@ -298,21 +317,28 @@ impl<'s> InstanceTree<'s> {
     }
 }
 
-/// The closest hits of rays in a prototype's space (`t_max` and `best` as for
-/// [`WideBvh::closest_packet`]): as a packet, or ray by ray when their directions' signs differ.
+/// The closest hits of the rays `active` of `rays`, in a prototype's space and also given in
+/// lanes (`t_max` and `best` as for [`WideBvh::closest_packet`]): as a packet, or ray by ray
+/// when their directions' signs differ.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn closest_local<C: Compilation, F: Fn(&Tri4, &LaneHits, usize) -> bool>(
     bottom: &WideBvh<Tri4>,
     rays: &[Ray],
+    active: u32,
+    (org, dir): Lanes,
     t_min: f32,
     t_max: &mut [f32; PACKET],
     best: &mut [Option<Hit>; PACKET],
     accept: &F,
 ) {
-    match Packet::<C>::new(rays) {
+    match Packet::<C>::from_lanes(rays, active, org, dir) {
         Some(packet) => bottom.closest_packet(&packet, t_min, t_max, best, accept),
         None => {
             for (r, ray) in rays.iter().enumerate() {
+                if active >> r & 1 == 0 {
+                    continue;
+                }
                 if let Some(h) = bottom.closest_where(&BoxRay::<C>::new(ray), ray, t_min, t_max[r], accept) {
                     (t_max[r], best[r]) = (h.t, Some(h));
                 }
@@ -320,6 +346,9 @@ fn closest_local<C: Compilation, F: Fn(&Tri4, &LaneHits, usize) -> bool>(
         }
     }
 }
+
+/// Origins and directions of a packet's rays in lanes, `[axis][lane]`.
+type Lanes = ([[f32; PACKET]; 3], [[f32; PACKET]; 3]);
 
 /// The world ray in an instance's object space (the direction mapped, not normalised, so `t`
 /// means the same in both spaces).

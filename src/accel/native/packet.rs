@@ -31,14 +31,19 @@ pub(crate) const PACKET: usize = 8;
 /// are arrays the compiler vectorises to each compilation's width.
 pub(crate) struct Packet<'r, C> {
     pub rays: &'r [Ray],
+    /// The rays in use (a mask over lanes): all of `rays`, or at an instance those that
+    /// entered its box. The others' lanes copy a ray in use, so that the bounds need no mask.
+    pub active: u32,
     /// Which compilation of the queries uses it (`simd.rs`).
     compiled: PhantomData<C>,
     /// Which of min/max is the near plane per axis, the same for every ray of a packet: its row
     /// in a node (`Node8::rows`).
     near: [usize; 3],
     far: [usize; 3],
-    /// Per ray, in lanes: origin, reciprocal direction and its widened form (as `BoxRay`).
-    org: [[f32; PACKET]; 3],
+    /// Per ray, in lanes: origin, direction, reciprocal direction and its widened form (as
+    /// `BoxRay`).
+    pub org: [[f32; PACKET]; 3],
+    pub dir: [[f32; PACKET]; 3],
     inv: [[f32; PACKET]; 3],
     inv_far: [[f32; PACKET]; 3],
     /// Per axis: the origin coordinate that gives the smallest entry distance to the near plane
@@ -69,6 +74,29 @@ impl<'r, C: Compilation> Packet<'r, C> {
             for a in 0..3 {
                 org[a][lane] = ray.origin[a];
                 dir[a][lane] = ray.dir[a];
+            }
+        }
+        Self::from_lanes(rays, (1 << rays.len()) - 1, org, dir)
+    }
+
+    /// The packet of the rays `active` of `rays` (its bit set for each in use, at least one),
+    /// given in lanes (`org[axis][lane]`), as [`Packet::new`].
+    #[inline(always)]
+    pub fn from_lanes(
+        rays: &'r [Ray],
+        active: u32,
+        mut org: [[f32; PACKET]; 3],
+        mut dir: [[f32; PACKET]; 3],
+    ) -> Option<Self> {
+        debug_assert!(active != 0 && active >> rays.len() == 0);
+        // The lanes not in use copy the first in use.
+        let first = active.trailing_zeros() as usize;
+        for a in 0..3 {
+            let (o, d) = (org[a][first], dir[a][first]);
+            for lane in 0..PACKET {
+                let used = active >> lane & 1 != 0;
+                org[a][lane] = if used { org[a][lane] } else { o };
+                dir[a][lane] = if used { dir[a][lane] } else { d };
             }
         }
         // Which plane is near: `BoxRay::new`'s choice, by the sign bit (the reciprocal's sign
@@ -115,10 +143,12 @@ impl<'r, C: Compilation> Packet<'r, C> {
         }
         Some(Packet {
             rays,
+            active,
             compiled: PhantomData,
             near,
             far,
             org,
+            dir,
             inv,
             inv_far,
             org_near,
@@ -175,18 +205,18 @@ impl<'r, C: Compilation> Packet<'r, C> {
             near[r] = max(max(tn(0), tn(1)), max(tn(2), t_min));
             far[r] = min(min(tf(0), tf(1)), min(tf(2), t_max_far[r]));
         }
-        C::enters(&near, &far) & ((1 << self.rays.len()) - 1)
+        C::enters(&near, &far) & self.active
     }
 }
 
-/// The largest of the first `n` rays' `t_max`. (Functions rather than closures and
+/// The largest `t_max` of the rays in `active`. (Functions rather than closures and
 /// `array::map`, which the compiler keeps out of line, where they lose the compilation's
 /// instruction set.)
 #[inline(always)]
-fn widest(t_max: &[f32; PACKET], n: usize) -> f32 {
+fn widest(t_max: &[f32; PACKET], active: u32) -> f32 {
     let mut used = [f32::NEG_INFINITY; PACKET];
     for (r, (u, &t)) in used.iter_mut().zip(t_max).enumerate() {
-        *u = if r < n { t } else { f32::NEG_INFINITY };
+        *u = if active >> r & 1 != 0 { t } else { f32::NEG_INFINITY };
     }
     greatest(&used)
 }
@@ -252,11 +282,10 @@ impl<L: bytemuck::Pod> WideBvh<L> {
             return true;
         }
         let mut nodes_left = budget;
-        let n = p.rays.len();
         let (nodes, leaves): (&[Node8], &'a [L]) = (&self.nodes, &self.leaves);
-        let all = (1u32 << n) - 1;
+        let all = p.active;
         stack.push((0, t_min, all));
-        let mut t_far = widest(t_max, n);
+        let mut t_far = widest(t_max, all);
         while let Some((index, entry, rays)) = stack.pop() {
             if entry > t_far {
                 continue; // every ray's closest hit so far is nearer than the box
@@ -265,7 +294,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                 for leaf in &leaves[leaf_blocks(index)] {
                     visit(leaf, rays, t_max);
                 }
-                t_far = widest(t_max, n);
+                t_far = widest(t_max, all);
                 continue;
             }
             if nodes_left == 0 {
@@ -358,6 +387,9 @@ impl<L: Leaf> WideBvh<L> {
             // Each ray on its own from where the packet stopped: the entries left that it is
             // in, in the same order, below the closest hit the packet found it.
             for (r, ray) in p.rays.iter().enumerate() {
+                if p.active >> r & 1 == 0 {
+                    continue;
+                }
                 let br = BoxRay::<C>::new(ray);
                 let stack = &stack;
                 let hit = self.closest_where_from(
