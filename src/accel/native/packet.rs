@@ -76,7 +76,7 @@ impl<'r, C: Compilation> Packet<'r, C> {
                 dir[a][lane] = ray.dir[a];
             }
         }
-        Self::from_lanes(rays, (1 << rays.len()) - 1, org, dir)
+        Self::filled(rays, (1 << rays.len()) - 1, org, dir)
     }
 
     /// The packet of the rays `active` of `rays` (its bit set for each in use, at least one),
@@ -99,6 +99,12 @@ impl<'r, C: Compilation> Packet<'r, C> {
                 dir[a][lane] = if used { dir[a][lane] } else { d };
             }
         }
+        Self::filled(rays, active, org, dir)
+    }
+
+    /// As [`Packet::from_lanes`], where the lanes not in `active` already copy one that is.
+    #[inline(always)]
+    fn filled(rays: &'r [Ray], active: u32, org: [[f32; PACKET]; 3], dir: [[f32; PACKET]; 3]) -> Option<Self> {
         // Which plane is near: `BoxRay::new`'s choice, by the sign bit (the reciprocal's sign
         // is the direction's, -0.0 included), which every ray must share.
         let (mut near, mut far) = ([0; 3], [0; 3]);
