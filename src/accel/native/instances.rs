@@ -7,7 +7,7 @@
 
 use super::leaf::{LaneHits, Leaf, Primitives};
 use super::node::BoxRay;
-use super::packet::{Packet, Stack, PACKET};
+use super::packet::{Packet, PacketStack, PACKET};
 use super::prim_ref::PrimRef;
 use super::simd::Compilation;
 use super::tri4::Tri4;
@@ -198,8 +198,7 @@ impl<'s> InstanceTree<'s> {
             t_min,
             t_max,
             #[inline(always)]
-            |leaf, t_max| {
-                let p = leaf;
+            |p, t_max| {
                 let local = object_ray(p, ray);
                 let lbr = BoxRay::<C>::new(&local);
                 let bottom = &self.bottoms[p.prototype as usize];
@@ -238,7 +237,7 @@ impl<'s> InstanceTree<'s> {
         best: &mut [Option<Hit>; PACKET],
     ) {
         // (The top level over the instances is walked by the packet to the end.)
-        let mut stack = Stack::new();
+        let mut stack = PacketStack::new();
         self.top.walk_packet(
             p,
             t_min,
@@ -246,8 +245,7 @@ impl<'s> InstanceTree<'s> {
             usize::MAX,
             &mut stack,
             #[inline(always)]
-            |leaf, rays, t_max| {
-                let placed = leaf;
+            |placed, rays, t_max| {
                 let bottom = &self.bottoms[placed.prototype as usize];
                 // The packet's rays in the instance's space (the entering ones in use), and the
                 // same `t_max`: the directions are not renormalised, so `t` is the same.
@@ -298,8 +296,7 @@ impl<'s> InstanceTree<'s> {
             t_min,
             t_max,
             #[inline(always)]
-            |leaf| {
-                let p = leaf;
+            |p| {
                 let local = object_ray(p, ray);
                 let lbr = BoxRay::<C>::new(&local);
                 let bottom = &self.bottoms[p.prototype as usize];
@@ -354,8 +351,6 @@ type Lanes = ([[f32; PACKET]; 3], [[f32; PACKET]; 3]);
 /// means the same in both spaces).
 #[inline(always)]
 fn object_ray(p: &InstanceLeaf, ray: &Ray) -> Ray {
-    Ray::new(
-        p.object_map().transform_point3(ray.origin),
-        p.object_map().transform_vector3(ray.dir),
-    )
+    let map = p.object_map();
+    Ray::new(map.transform_point3(ray.origin), map.transform_vector3(ray.dir))
 }

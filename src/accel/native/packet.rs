@@ -262,7 +262,7 @@ fn far_limits(t_max: &[f32; PACKET]) -> [f32; PACKET] {
 }
 
 /// A packet's traversal stack: entries of node or leaf, entry bound, rays.
-pub(crate) type Stack = ArrayVec<(u32, f32, u32), STACK_SIZE>;
+pub(crate) type PacketStack = ArrayVec<(u32, f32, u32), STACK_SIZE>;
 
 impl<L: bytemuck::Pod> WideBvh<L> {
     /// Visits the leaves some of the packet's rays enter within `(t_min, t_max[r])`, nearest
@@ -280,7 +280,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         t_min: f32,
         t_max: &mut [f32; PACKET],
         budget: usize,
-        stack: &mut Stack,
+        stack: &mut PacketStack,
         mut visit: impl FnMut(&'a L, u32, &mut [f32; PACKET]),
     ) -> bool {
         stack.clear();
@@ -357,7 +357,7 @@ impl<L: Leaf> WideBvh<L> {
     ) {
         let mut prepared_data: [Option<L::RayData>; PACKET] = Default::default();
         let mut found: [Option<(&L, usize, f32, f32)>; PACKET] = [None; PACKET];
-        let mut stack = Stack::new();
+        let mut stack = PacketStack::new();
         let complete = self.walk_packet(
             p,
             t_min,

@@ -354,7 +354,7 @@ fn packets_over_their_node_budget_finish_ray_by_ray_from_where_they_stopped() {
             0.0,
             &mut t_max,
             packet::PACKET_NODE_BUDGET,
-            &mut packet::Stack::new(),
+            &mut packet::PacketStack::new(),
             |_, _, _| {},
         ) {
             true => within += 1,
