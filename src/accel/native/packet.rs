@@ -40,22 +40,18 @@ pub(crate) struct Packet<'r, C> {
     /// in a node (`Node8::rows`).
     near: [usize; 3],
     far: [usize; 3],
-    /// Per ray, in lanes: origin, direction, reciprocal direction and its widened form (as
-    /// `BoxRay`).
+    /// Per ray, in lanes: origin, direction and reciprocal direction (as `BoxRay`).
     pub org: [[f32; PACKET]; 3],
     pub dir: [[f32; PACKET]; 3],
     inv: [[f32; PACKET]; 3],
-    inv_far: [[f32; PACKET]; 3],
     /// Per axis: the origin coordinate that gives the smallest entry distance to the near plane
     /// (the largest for a positive direction, the smallest for a negative), and the one that
     /// gives the largest exit distance from the far plane.
     org_near: [f32; 3],
     org_far: [f32; 3],
-    /// Per axis: the least and greatest reciprocal (and widened reciprocal) over the rays.
+    /// Per axis: the least and greatest reciprocal over the rays.
     inv_lo: [f32; 3],
     inv_hi: [f32; 3],
-    inv_far_lo: [f32; 3],
-    inv_far_hi: [f32; 3],
 }
 
 impl<'r, C: Compilation> Packet<'r, C> {
@@ -116,24 +112,21 @@ impl<'r, C: Compilation> Packet<'r, C> {
                 _ => return None,
             }
         }
-        // The reciprocals as `BoxRay::new` computes them (`Aabb::inv_dir`, then widened by
-        // `FAR_SLACK`, both kept finite), and their least and greatest over the rays. Loops,
-        // not `array::map`, which is compiled out of line and so for the baseline only.
-        // (`min` and `max` as `minps` and `maxps`: the values are finite, and `f32::min`'s NaN
-        // handling would cost instructions.)
+        // The reciprocals as `BoxRay::new` computes them (`Aabb::inv_dir`, kept finite), and
+        // their least and greatest over the rays. Loops, not `array::map`, which is compiled
+        // out of line and so for the baseline only. (`min` and `max` as `minps` and `maxps`:
+        // the values are finite, and `f32::min`'s NaN handling would cost instructions.)
         let limit = |v: f32| max(min(v, f32::MAX), -f32::MAX);
-        let (mut inv, mut inv_far) = ([[0.0; PACKET]; 3], [[0.0; PACKET]; 3]);
-        let (mut inv_lo, mut inv_hi, mut inv_far_lo, mut inv_far_hi) = ([0.0; 3], [0.0; 3], [0.0; 3], [0.0; 3]);
+        let mut inv = [[0.0; PACKET]; 3];
+        let (mut inv_lo, mut inv_hi) = ([0.0; 3], [0.0; 3]);
         let (mut org_lo, mut org_hi) = ([0.0; 3], [0.0; 3]);
         let range = |v: &[f32; PACKET]| (least(v), greatest(v));
         for a in 0..3 {
             for lane in 0..PACKET {
                 inv[a][lane] = limit(1.0 / dir[a][lane]);
-                inv_far[a][lane] = limit(inv[a][lane] * FAR_SLACK);
             }
             // Each axis's extremes reduced in registers, then stored once.
             (inv_lo[a], inv_hi[a]) = range(&inv[a]);
-            (inv_far_lo[a], inv_far_hi[a]) = range(&inv_far[a]);
             (org_lo[a], org_hi[a]) = range(&org[a]);
         }
         // The origin coordinate giving the smallest entry and the largest exit distance.
@@ -156,13 +149,10 @@ impl<'r, C: Compilation> Packet<'r, C> {
             org,
             dir,
             inv,
-            inv_far,
             org_near,
             org_far,
             inv_lo,
             inv_hi,
-            inv_far_lo,
-            inv_far_hi,
         })
     }
 
@@ -178,17 +168,18 @@ impl<'r, C: Compilation> Packet<'r, C> {
         let mut dist = [0.0; WIDTH];
         let mut exit = [0.0; WIDTH];
         for i in 0..WIDTH {
-            let (mut near, mut far) = (t_min, t_max_far);
+            let (mut near, mut far) = (t_min, f32::INFINITY);
             for a in 0..3 {
                 // `(b − o)·inv` over an interval of `inv`: the product is monotone in `inv` for
                 // a fixed `b − o`, so its extremes are at the interval's ends.
                 let d = pn[a][i] - self.org_near[a];
                 near = max(near, min(d * self.inv_lo[a], d * self.inv_hi[a]));
                 let d = pf[a][i] - self.org_far[a];
-                far = min(far, max(d * self.inv_far_lo[a], d * self.inv_far_hi[a]));
+                far = min(far, max(d * self.inv_lo[a], d * self.inv_hi[a]));
             }
             dist[i] = near;
-            exit[i] = far;
+            // Widened as `BoxRay::test` widens it, after the same roundings.
+            exit[i] = min(far * FAR_SLACK, t_max_far);
         }
         (dist, C::enters(&dist, &exit))
     }
@@ -202,14 +193,16 @@ impl<'r, C: Compilation> Packet<'r, C> {
         let plane = |r: usize| planes[r.min(6)];
         let pn = [plane(self.near[0]), plane(self.near[1]), plane(self.near[2])];
         let pf = [plane(self.far[0]), plane(self.far[1]), plane(self.far[2])];
-        let (o, inv, inv_far) = (&self.org, &self.inv, &self.inv_far);
+        let (o, inv) = (&self.org, &self.inv);
         let mut near = [0.0; PACKET];
         let mut far = [0.0; PACKET];
         for r in 0..PACKET {
+            // The near plane's distance is the lesser of an axis's two, the far one's the
+            // greater: `BoxRay::test`'s values exactly.
             let tn = |a: usize| (pn[a] - o[a][r]) * inv[a][r];
-            let tf = |a: usize| (pf[a] - o[a][r]) * inv_far[a][r];
+            let tf = |a: usize| (pf[a] - o[a][r]) * inv[a][r];
             near[r] = max(max(tn(0), tn(1)), max(tn(2), t_min));
-            far[r] = min(min(tf(0), tf(1)), min(tf(2), t_max_far[r]));
+            far[r] = min(min(min(tf(0), tf(1)), tf(2)) * FAR_SLACK, t_max_far[r]);
         }
         C::enters(&near, &far) & self.active
     }
