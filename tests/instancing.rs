@@ -136,7 +136,42 @@ fn a_file_placed_more_than_once_is_loaded_once_and_a_single_placement_stays_a_me
 fn instances_answer_as_copies_placed_the_same_way_in_both_backends() {
     let d = dir("copies");
     let mesh = torus(&d);
-    let (shared, copies) = (placed(&d, mesh, false), placed(&d, mesh, true));
+    answers_as_copies(&d, mesh);
+}
+
+/// A file of several parts (each its own material, so its own object and prototype) placed
+/// many times: the native backend traces each placement's parts as one instance, and its hits
+/// must still name each part's own object.
+#[test]
+fn a_file_of_several_parts_placed_many_times_answers_as_copies_in_both_backends() {
+    let d = dir("parts");
+    let torus = std::fs::read_to_string(d.join(torus(&d))).unwrap();
+    std::fs::write(
+        d.join("parts.mtl"),
+        "newmtl a\nKd 0.8 0.8 0.8\nnewmtl b\nKd 0.2 0.4 0.9\n",
+    )
+    .unwrap();
+    // The torus, then a quad through its hole and a triangle across it, in another material.
+    let extra = "usemtl b\nv -1.5 -0.2 -1.5\nv 1.5 -0.2 -1.5\nv 1.5 0.2 1.5\nv -1.5 0.2 1.5\nf -4 -3 -2 -1\n\
+                 v -2 0.5 0\nv 2 0.5 0\nv 0 0.5 2\nf -3 -2 -1\n";
+    std::fs::write(
+        d.join("parts.obj"),
+        format!("mtllib parts.mtl\nusemtl a\n{torus}\n{extra}"),
+    )
+    .unwrap();
+    let scene = placed(&d, "parts.obj", false);
+    let parts = scene
+        .objects
+        .iter()
+        .filter(|o| matches!(o.shape, Shape::Instance(_)))
+        .count();
+    assert_eq!(parts, 2 * PLACEMENTS.len(), "two parts per placement");
+    answers_as_copies(&d, "parts.obj");
+}
+
+/// `mesh` placed as `PLACEMENTS`, shared and as copies, answers alike in each backend.
+fn answers_as_copies(d: &Path, mesh: &str) {
+    let (shared, copies) = (placed(d, mesh, false), placed(d, mesh, true));
     let rays = rays_at(&shared, 20_000, 7);
     for backend in Backend::available() {
         let (a, b) = (

@@ -1,9 +1,10 @@
 //! The native backend's two levels for instanced meshes: a tree over the instances' world boxes
 //! (the top level), and one tree of triangles per prototype (the bottom level), built once and
-//! shared by every instance of it. A ray that reaches an instance's leaf is mapped into the
-//! prototype's space and traced there; the hit comes back with the instance's object id and
-//! its normal in world space, as Embree reports instanced hits (docs/ARCHITECTURE.md,
-//! "Instancing").
+//! shared by every instance of it. The parts of a file placed together (consecutive objects
+//! under one map) are one instance of one tree over all their triangles. A ray that reaches an
+//! instance's leaf is mapped into the prototype's space and traced there; the hit comes back
+//! with its part's object id and its normal in world space, as Embree reports instanced hits
+//! (docs/ARCHITECTURE.md, "Instancing").
 
 use super::leaf::{LaneHits, Leaf, Primitives};
 use super::node::BoxRay;
@@ -33,23 +34,24 @@ pub(crate) struct InstanceLeaf {
     to_object: [Vec4; 4],
     /// The object-to-world map of normals, by columns.
     normal_to_world: [Vec4; 3],
-    /// Its index in `Scene::objects`.
+    /// Its first part's index in `Scene::objects`.
     object: u32,
-    prototype: u32,
-    /// Whether its material has an alpha mask (its hits then take the alpha test): 0 or 1.
+    /// Its tree in `InstanceTree::bottoms`.
+    bottom: u32,
+    /// Whether a part's material has an alpha mask (its hits then take the alpha test): 0 or 1.
     masked: u32,
     unused: u32,
 }
 
 impl InstanceLeaf {
-    fn new(object: u32, i: &Instance, masked: bool) -> Self {
+    fn new(object: u32, i: &Instance, bottom: u32, masked: bool) -> Self {
         let m = i.to_object;
         let n = i.normal_to_world;
         InstanceLeaf {
             to_object: [m.x_axis, m.y_axis, m.z_axis, m.translation].map(|c| c.extend(0.0)),
             normal_to_world: [n.x_axis, n.y_axis, n.z_axis].map(|c| c.extend(0.0)),
             object,
-            prototype: i.prototype,
+            bottom,
             masked: masked as u32,
             unused: 0,
         }
@@ -121,52 +123,106 @@ impl Primitives for InstanceBoxes {
 /// Every instance of a scene, over the prototypes' shared trees.
 pub(crate) struct InstanceTree<'s> {
     top: WideBvh<InstanceLeaf>,
-    /// One tree per `Scene::prototypes` entry (empty for one that no instance places).
+    /// One tree per kind of [`Placement`]: its prototypes' triangles, each part's numbered by
+    /// its place in the placement (the hit's object is the leaf's first plus that number).
     bottoms: Vec<WideBvh<Tri4>>,
     scene: &'s Scene,
 }
 
-impl<'s> InstanceTree<'s> {
-    /// The two levels over `instances` (each with its object id).
-    pub fn build(scene: &'s Scene, instances: Vec<(u32, &Instance)>) -> Result<Self> {
-        let mut placements = vec![0usize; scene.prototypes.len()];
-        for (_, i) in &instances {
-            placements[i.prototype as usize] += 1;
+/// Instances of consecutive objects under one map: the parts of one mesh file placed once (a
+/// tree's trunk and crown), each a prototype of its own in the scene. The native backend traces
+/// them as one instance of a tree over all their triangles, so that a ray is mapped and walks a
+/// tree once per placement, not once per part (the forest has half as many instances so).
+struct Placement<'a> {
+    /// The first part's object; the others follow it.
+    object: u32,
+    instance: &'a Instance,
+    /// The parts' prototypes, in their objects' order.
+    prototypes: Vec<u32>,
+}
+
+/// `instances` (object ids ascending) as placements: an instance joins the one before when its
+/// object follows that one's last, its map is the same and its prototype is not already in it.
+fn placements<'a>(instances: &[(u32, &'a Instance)]) -> Vec<Placement<'a>> {
+    let mut out: Vec<Placement<'a>> = Vec::new();
+    for &(object, i) in instances {
+        if let Some(last) = out.last_mut() {
+            let next = last.object + last.prototypes.len() as u32;
+            if object == next && i.to_world == last.instance.to_world && !last.prototypes.contains(&i.prototype) {
+                last.prototypes.push(i.prototype);
+                continue;
+            }
         }
-        let bottoms = scene
-            .prototypes
+        out.push(Placement {
+            object,
+            instance: i,
+            prototypes: vec![i.prototype],
+        });
+    }
+    out
+}
+
+impl<'s> InstanceTree<'s> {
+    /// The two levels over `instances` (each with its object id, ascending).
+    pub fn build(scene: &'s Scene, instances: Vec<(u32, &Instance)>) -> Result<Self> {
+        let placements = placements(&instances);
+        // One bottom tree per distinct list of prototypes, and how many placements use it.
+        let mut kinds: Vec<&[u32]> = Vec::new();
+        let mut kind_of = std::collections::HashMap::new();
+        let mut uses: Vec<usize> = Vec::new();
+        let bottom_of: Vec<u32> = placements
+            .iter()
+            .map(|p| {
+                let k = *kind_of.entry(&p.prototypes[..]).or_insert_with(|| {
+                    kinds.push(&p.prototypes);
+                    uses.push(0);
+                    kinds.len() - 1
+                });
+                uses[k] += 1;
+                k as u32
+            })
+            .collect();
+        let bottoms = kinds
             .par_iter()
-            .enumerate()
-            .map(|(k, p)| {
-                let meshes = if placements[k] > 0 {
-                    vec![(k as u32, &p.mesh)]
-                } else {
-                    Vec::new()
-                };
+            .map(|parts| {
+                let meshes = parts
+                    .iter()
+                    .enumerate()
+                    .map(|(j, &k)| (j as u32, &scene.prototypes[k as usize].mesh))
+                    .collect();
                 WideBvh::build(&TriangleSource::new(meshes))
             })
             .collect::<Result<Vec<_>>>()?;
-        // Each instance's world box from its prototype's tree's upper boxes mapped, as many of
-        // them as keep the work near `COVER_BUDGET` corner mappings for the whole scene.
+        // Each instance's world box from its tree's upper boxes mapped, as many of them as keep
+        // the work near `COVER_BUDGET` corner mappings for the whole scene.
         let covers: Vec<Vec<Aabb>> = bottoms
             .par_iter()
-            .zip(&placements)
+            .zip(&uses)
             .map(|(tree, &n)| match COVER_BUDGET / n.max(1) / 8 {
                 0..8 => Vec::new(),
                 limit => tree.covering_boxes(limit.min(512)),
             })
             .collect();
         let boxes = InstanceBoxes {
-            boxes: instances
+            boxes: placements
                 .par_iter()
-                .map(|(_, i)| match &covers[i.prototype as usize][..] {
-                    [] => scene.instance_bounds(i),
-                    cover => cover.iter().fold(Aabb::EMPTY, |b, c| b.union(&i.world_bounds(c))),
+                .zip(&bottom_of)
+                .map(|(p, &k)| match &covers[k as usize][..] {
+                    [] => p.prototypes.iter().fold(Aabb::EMPTY, |b, &q| {
+                        b.union(&p.instance.world_bounds(&scene.prototypes[q as usize].bounds))
+                    }),
+                    cover => cover
+                        .iter()
+                        .fold(Aabb::EMPTY, |b, c| b.union(&p.instance.world_bounds(c))),
                 })
                 .collect(),
-            leaves: instances
+            leaves: placements
                 .iter()
-                .map(|&(object, i)| InstanceLeaf::new(object, i, scene.is_masked(object)))
+                .zip(&bottom_of)
+                .map(|(p, &k)| {
+                    let masked = (0..p.prototypes.len() as u32).any(|j| scene.is_masked(p.object + j));
+                    InstanceLeaf::new(p.object, p.instance, k, masked)
+                })
                 .collect(),
         };
         Ok(InstanceTree {
@@ -180,12 +236,12 @@ impl<'s> InstanceTree<'s> {
         self.top.is_empty()
     }
 
-    /// The alpha test of a hit on a masked instance.
+    /// The alpha test of a hit on a masked instance (whose first part is `object`).
     #[inline]
     fn solid(&self, object: u32) -> impl Fn(&Tri4, &LaneHits, usize) -> bool + '_ {
         move |leaf, hits, lane| {
-            self.scene
-                .is_solid(object, leaf.ids(lane)[1], hits.u[lane], hits.v[lane])
+            let [part, prim_id] = leaf.ids(lane);
+            self.scene.is_solid(object + part, prim_id, hits.u[lane], hits.v[lane])
         }
     }
 
@@ -201,7 +257,7 @@ impl<'s> InstanceTree<'s> {
             |p, t_max| {
                 let local = object_ray(p, ray);
                 let lbr = BoxRay::<C>::new(&local);
-                let bottom = &self.bottoms[p.prototype as usize];
+                let bottom = &self.bottoms[p.bottom as usize];
                 let hit = if p.masked() {
                     bottom.closest_where(&lbr, &local, t_min, t_max, &self.solid(p.object))
                 } else {
@@ -217,7 +273,7 @@ impl<'s> InstanceTree<'s> {
             },
         );
         best.map(|(p, h)| Hit {
-            geom_id: p.object,
+            geom_id: p.object + h.geom_id,
             ng: p.normal_to_world(h.ng),
             ..h
         })
@@ -246,7 +302,7 @@ impl<'s> InstanceTree<'s> {
             &mut stack,
             #[inline(always)]
             |placed, rays, t_max| {
-                let bottom = &self.bottoms[placed.prototype as usize];
+                let bottom = &self.bottoms[placed.bottom as usize];
                 // The packet's rays in the instance's space (the entering ones in use), and the
                 // same `t_max`: the directions are not renormalised, so `t` is the same.
                 let mut local = [p.rays[0]; PACKET];
@@ -278,7 +334,7 @@ impl<'s> InstanceTree<'s> {
                 for (r, h) in local_best.iter().enumerate() {
                     if let Some(h) = *h {
                         best[r] = Some(Hit {
-                            geom_id: placed.object,
+                            geom_id: placed.object + h.geom_id,
                             ng: placed.normal_to_world(h.ng),
                             ..h
                         });
@@ -299,7 +355,7 @@ impl<'s> InstanceTree<'s> {
             |p| {
                 let local = object_ray(p, ray);
                 let lbr = BoxRay::<C>::new(&local);
-                let bottom = &self.bottoms[p.prototype as usize];
+                let bottom = &self.bottoms[p.bottom as usize];
                 if p.masked() {
                     bottom.any_where(&lbr, &local, t_min, t_max, &self.solid(p.object))
                 } else {
