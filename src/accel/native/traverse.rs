@@ -205,24 +205,36 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         let t_max_far = far_limit(t_max);
         let mut stack: ArrayVec<u32, STACK_SIZE> = ArrayVec::new();
         stack.push(0);
-        while let Some(index) = stack.pop() {
-            if index & LEAF_BIT != 0 {
-                // A loop, not `Iterator::any(&mut visit)`: the `&mut` closure's call was compiled
-                // out of line, for the baseline (see `simd.rs`), with the whole instance walk in it.
-                for leaf in &leaves[leaf_blocks(index)] {
-                    if visit(leaf) {
-                        return true;
+        while let Some(mut index) = stack.pop() {
+            loop {
+                if index & LEAF_BIT != 0 {
+                    // A loop, not `Iterator::any(&mut visit)`: the `&mut` closure's call was
+                    // compiled out of line, for the baseline (see `simd.rs`), with the whole
+                    // instance walk in it.
+                    for leaf in &leaves[leaf_blocks(index)] {
+                        if visit(leaf) {
+                            return true;
+                        }
                     }
+                    break;
                 }
-                continue;
-            }
-            let node = &nodes[index as usize];
-            let (_, mut mask) = br.test(node, t_min, t_max_far);
-            while mask != 0 {
-                let lane = mask.trailing_zeros() as usize;
+                let node = &nodes[index as usize];
+                let (_, mut mask) = br.test(node, t_min, t_max_far);
+                if mask == 0 {
+                    break;
+                }
+                // On with the first hit child, without a trip through the stack (a store and a
+                // reload on the way to the next node); the others are pushed and prefetched.
+                // (Shadow rays 4-5% faster than pushing them all and popping the last.)
+                let first = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
-                prefetch_child(nodes, leaves, node.children[lane]);
-                stack.push(node.children[lane]);
+                while mask != 0 {
+                    let lane = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    prefetch_child(nodes, leaves, node.children[lane]);
+                    stack.push(node.children[lane]);
+                }
+                index = node.children[first];
             }
         }
         false
