@@ -285,50 +285,62 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         let all = p.active;
         stack.push((0, t_min, all));
         let mut t_far = widest(t_max, all);
-        while let Some((index, entry, rays)) = stack.pop() {
+        while let Some((mut index, entry, rays)) = stack.pop() {
             if entry > t_far {
                 continue; // every ray's closest hit so far is nearer than the box
             }
-            if index & LEAF_BIT != 0 {
-                for leaf in &leaves[leaf_blocks(index)] {
-                    visit(leaf, rays, t_max);
+            loop {
+                if index & LEAF_BIT != 0 {
+                    for leaf in &leaves[leaf_blocks(index)] {
+                        visit(leaf, rays, t_max);
+                    }
+                    t_far = widest(t_max, all);
+                    break;
                 }
-                t_far = widest(t_max, all);
-                continue;
-            }
-            if nodes_left == 0 {
-                stack.push((index, entry, rays));
-                return false;
-            }
-            nodes_left -= 1;
-            let node = &nodes[index as usize];
-            let (dist, mut mask) = p.test(node, t_min, far_limit(t_far));
-            // Leaves are filtered ray by ray now, nodes carry the packet on.
-            let base = stack.len();
-            // (Eagerly: one multiplication, where `Option::get_or_insert_with` was compiled out
-            // of line, for the baseline: see `simd.rs`.)
-            let limits = far_limits(t_max);
-            while mask != 0 {
-                let lane = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                let child = node.children[lane];
-                let rays = if child & LEAF_BIT != 0 {
-                    p.rays_entering(&node.child_box(lane), t_min, &limits)
-                } else {
-                    all
-                };
-                if rays == 0 {
-                    continue;
+                if nodes_left == 0 {
+                    stack.push((index, entry, rays));
+                    return false;
                 }
-                prefetch_child(nodes, leaves, child);
-                stack.push((child, dist[lane], rays));
-                // Insertion into the new entries, kept farthest first.
-                let new = &mut stack[base..];
-                let mut j = new.len() - 1;
-                while j > 0 && new[j - 1].1 < new[j].1 {
-                    new.swap(j - 1, j);
-                    j -= 1;
+                nodes_left -= 1;
+                let node = &nodes[index as usize];
+                let (dist, mut mask) = p.test(node, t_min, far_limit(t_far));
+                if mask != 0 && mask & (mask - 1) == 0 {
+                    // One hit child, a node: on with it, without a push and a pop (the forest's
+                    // packets 4-5% faster, the city's 1-3%, in-process A/B).
+                    let child = node.children[mask.trailing_zeros() as usize];
+                    if child & LEAF_BIT == 0 {
+                        index = child;
+                        continue;
+                    }
                 }
+                // Leaves are filtered ray by ray now, nodes carry the packet on.
+                let base = stack.len();
+                // (Eagerly: one multiplication, where `Option::get_or_insert_with` was compiled out
+                // of line, for the baseline: see `simd.rs`.)
+                let limits = far_limits(t_max);
+                while mask != 0 {
+                    let lane = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let child = node.children[lane];
+                    let rays = if child & LEAF_BIT != 0 {
+                        p.rays_entering(&node.child_box(lane), t_min, &limits)
+                    } else {
+                        all
+                    };
+                    if rays == 0 {
+                        continue;
+                    }
+                    prefetch_child(nodes, leaves, child);
+                    stack.push((child, dist[lane], rays));
+                    // Insertion into the new entries, kept farthest first.
+                    let new = &mut stack[base..];
+                    let mut j = new.len() - 1;
+                    while j > 0 && new[j - 1].1 < new[j].1 {
+                        new.swap(j - 1, j);
+                        j -= 1;
+                    }
+                }
+                break;
             }
         }
         true
