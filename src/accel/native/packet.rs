@@ -87,12 +87,19 @@ impl<'r, C: Compilation> Packet<'r, C> {
         debug_assert!(active != 0 && active >> rays.len() == 0);
         // The lanes not in use copy the first in use.
         let first = active.trailing_zeros() as usize;
+        // Blended by bits, each lane's bit of `active` as a mask of all ones or all zeros (a
+        // select per lane on the bit was 4-5% of the forest's packet time in perf; this way
+        // its packets are 2-3% faster, in-process A/B).
+        let mut keep = [0u32; PACKET];
+        for (lane, k) in keep.iter_mut().enumerate() {
+            *k = (active >> lane & 1).wrapping_neg();
+        }
         for a in 0..3 {
-            let (o, d) = (org[a][first], dir[a][first]);
+            let (o, d) = (org[a][first].to_bits(), dir[a][first].to_bits());
             for lane in 0..PACKET {
-                let used = active >> lane & 1 != 0;
-                org[a][lane] = if used { org[a][lane] } else { o };
-                dir[a][lane] = if used { dir[a][lane] } else { d };
+                let k = keep[lane];
+                org[a][lane] = f32::from_bits(org[a][lane].to_bits() & k | o & !k);
+                dir[a][lane] = f32::from_bits(dir[a][lane].to_bits() & k | d & !k);
             }
         }
         Self::filled(rays, active, org, dir)
