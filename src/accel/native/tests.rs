@@ -9,16 +9,17 @@ use crate::geometry::{Aabb, Sphere};
 use crate::scene::{Mesh, Object};
 use glam::Vec3;
 
-struct Lcg(u64);
+/// A small deterministic generator for the native tests (here and in `node.rs`).
+pub(super) struct Lcg(pub u64);
 impl Lcg {
-    fn f(&mut self) -> f32 {
+    pub fn f(&mut self) -> f32 {
         self.0 = self
             .0
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
         (self.0 >> 40) as f32 / (1u64 << 24) as f32
     }
-    fn v(&mut self, s: f32) -> Vec3 {
+    pub fn v(&mut self, s: f32) -> Vec3 {
         Vec3::new(self.f() - 0.5, self.f() - 0.5, self.f() - 0.5) * s
     }
 }
@@ -573,97 +574,4 @@ fn a_tree_from_adversarial_input_stays_within_its_depth_bound() {
         }
     }
     assert!(deepest > 20, "the inputs should make deep trees, got {deepest} levels");
-}
-
-/// The slab test of one box in f64, with a zero direction component handled exactly: whether
-/// the ray's points with `t` in `[t_min, t_max]` meet the box, by how much it misses, and
-/// where it enters.
-fn reference_slab(b: &Aabb, ray: &Ray, t_min: f64, t_max: f64) -> (bool, f64, f64) {
-    let (mut near, mut far) = (t_min, t_max);
-    for a in 0..3 {
-        let (o, d) = (ray.origin[a] as f64, ray.dir[a] as f64);
-        let (lo, hi) = (b.min[a] as f64, b.max[a] as f64);
-        if d == 0.0 {
-            if o < lo || o > hi {
-                return (false, f64::INFINITY, f64::INFINITY);
-            }
-            continue;
-        }
-        let (t0, t1) = ((lo - o) / d, (hi - o) / d);
-        near = near.max(t0.min(t1));
-        far = far.min(t0.max(t1));
-    }
-    (near <= far, near - far, near)
-}
-
-#[test]
-fn the_box_test_enters_every_box_a_ray_meets_and_never_an_empty_slot() {
-    use super::node::{far_limit, BoxRay, Node8, WIDTH};
-    use super::simd::Baseline;
-    let mut rng = Lcg(17);
-    let mut checked = (0, 0);
-    for round in 0..20_000 {
-        // Seven boxes (one slot left empty), some of them flat, some touching the origin's planes.
-        let mut node = Node8::empty();
-        let origin = rng.v(4.0);
-        let mut boxes = Vec::new();
-        for lane in 0..WIDTH - 1 {
-            let c = if lane % 3 == 0 { origin + rng.v(0.5) } else { rng.v(4.0) };
-            let mut e = rng.v(2.0).abs();
-            if lane == 2 {
-                e.y = 0.0;
-            }
-            let mut b = Aabb::new(c - e, c + e);
-            if lane == 4 {
-                (b.min.x, b.max.x) = (origin.x, origin.x + e.x); // the ray starts on a face
-            }
-            node.set_child(lane, b, lane as u32);
-            boxes.push(b);
-        }
-        // Directions with zero components (of both signs), at a corner or along an edge of a
-        // box (where only the far distance's slack keeps it entered), and general ones.
-        let mut dir = rng.v(2.0);
-        let corner = |b: &Aabb, k: u32| {
-            Vec3::new(
-                if k & 1 != 0 { b.max.x } else { b.min.x },
-                if k & 2 != 0 { b.max.y } else { b.min.y },
-                if k & 4 != 0 { b.max.z } else { b.min.z },
-            )
-        };
-        match round % 5 {
-            0 => dir.x = 0.0,
-            1 => (dir.y, dir.z) = (-0.0, 0.0),
-            2 => dir = corner(&boxes[1], round as u32 / 5 % 8) - origin,
-            3 => dir = corner(&boxes[5], round as u32 / 5 % 8).lerp(corner(&boxes[5], 7), 0.5) - origin,
-            _ => {}
-        }
-        if dir == Vec3::ZERO {
-            continue;
-        }
-        let ray = Ray::new(origin, dir);
-        let t_max = if round % 2 == 0 {
-            f32::INFINITY
-        } else {
-            1.0 + 4.0 * rng.f()
-        };
-        let (dist, mask) = BoxRay::<Baseline>::new(&ray).test(&node, 0.0, far_limit(t_max));
-        assert_eq!(mask >> (WIDTH - 1), 0, "the empty slot was entered: {ray:?}");
-        for (lane, b) in boxes.iter().enumerate() {
-            let (meets, miss, entry) = reference_slab(b, &ray, 0.0, t_max as f64);
-            let entered = mask >> lane & 1 != 0;
-            if meets {
-                assert!(entered, "culled a box it meets: {b:?} {ray:?} t_max {t_max}");
-                checked.0 += 1;
-            } else if miss > 1e-3 {
-                assert!(!entered, "entered a box it misses by {miss}: {b:?} {ray:?}");
-                checked.1 += 1;
-            }
-            if meets {
-                // The entry distance (which orders the visits) is the exact one, rounded.
-                let err = (dist[lane] as f64 - entry).abs();
-                assert!(err <= 1e-5 * entry.abs().max(1.0), "entry {} for {entry}", dist[lane]);
-            }
-        }
-    }
-    assert!(checked.0 > 10_000 && checked.1 > 10_000, "{checked:?}");
 }

@@ -89,6 +89,8 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         // Uninitialised storage: zeroing the whole array per ray would cost more than a node.
         let mut stack: Stack = ArrayVec::new();
         start(&mut stack);
+        // Recomputed only when a leaf narrows `t_max`, not at every node.
+        let mut t_max_far = far_limit(t_max);
         while let Some((mut index, entry)) = stack.pop() {
             if entry > t_max {
                 continue; // entered beyond the closest hit found since it was pushed
@@ -98,10 +100,11 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                     for leaf in &leaves[leaf_blocks(index)] {
                         t_max = visit(leaf, t_max);
                     }
+                    t_max_far = far_limit(t_max);
                     break;
                 }
                 let node = &nodes[index as usize];
-                let (dist, mut mask) = br.test(node, t_min, far_limit(t_max));
+                let (dist, mut mask) = br.test(node, t_min, t_max_far);
                 if mask == 0 {
                     break;
                 }
