@@ -105,17 +105,28 @@ fn sah_partition<const BINS: usize>(
     let bin_refs = |refs: &[PrimRef]| Bins::<BINS>::of(refs, ext.clo, scale);
     // The largest nodes, near the root, are binned on all threads: until the root's children
     // exist there is nothing else for the other threads to do.
-    let Bins { lo, hi, count } = if refs.len() >= PARALLEL_BINNING {
+    let bins = if refs.len() >= PARALLEL_BINNING {
         refs.par_chunks(PARALLEL_BINNING / 4)
             .map(bin_refs)
-            .reduce(Bins::empty, |a, b| a.merge(&b))
+            .reduce(Bins::empty, |mut a, b| {
+                a.merge(&b);
+                a
+            })
     } else {
         bin_refs(refs)
     };
+    // Borrowed, not moved out: the bins are kilobytes, and each move was a copy.
+    let (lo, hi, count) = (&bins.lo, &bins.hi, &bins.count);
     // The cheapest split so far (cost, axis, boundary bin), chosen without branches: which
     // boundary beats the best so far is a coin toss to the branch predictor.
     // (`found`, not an infinite cost, marks the first: a huge node's costs can overflow.)
     let (mut best, mut found) = ((f32::INFINITY, 0, 0), false);
+    // Leaves are tested `leaf_size` primitives at a time, so costs count leaf blocks: a count
+    // rounded up to whole blocks by a shift (a division per bin was a tenth of the sweep), and
+    // converted from `i32`, which is one instruction (from `usize`, several).
+    debug_assert!(leaf_size.is_power_of_two());
+    let (round, shift) = (leaf_size as u32 - 1, leaf_size.trailing_zeros());
+    let blocks = |count: u32| ((count + round) >> shift) as i32 as f32;
     for axis in 0..3 {
         if size[axis] <= 0.0 {
             continue;
@@ -134,9 +145,7 @@ fn sah_partition<const BINS: usize>(
             h = h.max(hi[axis][i]);
             c += count[axis][i];
             let (ra, rc) = right[i + 1];
-            // Leaves are tested `leaf_size` primitives at a time: cost in units of leaves.
-            let cost = half_area(l, h) * (c as usize).div_ceil(leaf_size) as f32
-                + ra * (rc as usize).div_ceil(leaf_size) as f32;
+            let cost = half_area(l, h) * blocks(c) + ra * blocks(rc);
             let valid = c > 0 && rc > 0;
             let better = valid && (!found || cost < best.0);
             best = std::hint::select_unpredictable(better, (cost, axis, i + 1), best);
@@ -262,7 +271,8 @@ impl<const BINS: usize> Bins<BINS> {
             for r in pairs.remainder() {
                 even.add(r, clo, scale);
             }
-            return even.merge(&odd);
+            even.merge(&odd);
+            return even;
         }
         let mut bins = Self::empty();
         for r in refs {
@@ -281,7 +291,7 @@ impl<const BINS: usize> Bins<BINS> {
         }
     }
 
-    fn merge(mut self, o: &Self) -> Self {
+    fn merge(&mut self, o: &Self) {
         for axis in 0..3 {
             for k in 0..BINS {
                 self.lo[axis][k] = self.lo[axis][k].min(o.lo[axis][k]);
@@ -289,7 +299,6 @@ impl<const BINS: usize> Bins<BINS> {
                 self.count[axis][k] += o.count[axis][k];
             }
         }
-        self
     }
 }
 
