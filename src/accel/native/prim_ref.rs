@@ -51,8 +51,14 @@ pub(crate) struct Extent {
     pub chi: Vec4,
 }
 
-/// Sets from this many references are measured (and binned) on all threads.
-pub(crate) const PARALLEL_BINNING: usize = 1 << 17;
+/// Sets from this many references are measured (and binned, and partitioned) on all threads,
+/// in chunks of [`BINNING_CHUNK`]. Not fewer: the root's later splits on the city, of 70k-130k
+/// references, on one thread kept the other idle (from 2^17, two-thread builds were 1-3%
+/// slower, the city and the 1M sphere, in-process A/B).
+pub(crate) const PARALLEL_BINNING: usize = 1 << 16;
+/// The references a thread measures, bins or partitions at a time; a fixed size, so that no
+/// result depends on the number of threads.
+pub(crate) const BINNING_CHUNK: usize = 1 << 15;
 
 impl Extent {
     pub const EMPTY: Extent = Extent {
@@ -83,7 +89,7 @@ impl Extent {
     /// [`Extent::of`], on all threads for large sets.
     pub fn of_all(refs: &[PrimRef]) -> Extent {
         if refs.len() >= PARALLEL_BINNING {
-            refs.par_chunks(PARALLEL_BINNING / 4)
+            refs.par_chunks(BINNING_CHUNK)
                 .map(Extent::of)
                 .reduce(|| Extent::EMPTY, |a, b| a.union(&b))
         } else {

@@ -1,7 +1,7 @@
 //! Choosing where to split a node: binned SAH over all three axes (Wald, "On fast Construction of
 //! SAH-based Bounding Volume Hierarchies", 2007), and a median split that bounds the depth.
 
-use super::prim_ref::{half_area, Extent, PrimRef, PARALLEL_BINNING};
+use super::prim_ref::{half_area, Extent, PrimRef, BINNING_CHUNK, PARALLEL_BINNING};
 use glam::{Vec3, Vec4};
 use rayon::prelude::*;
 
@@ -106,7 +106,7 @@ fn sah_partition<const BINS: usize>(
     // The largest nodes, near the root, are binned on all threads: until the root's children
     // exist there is nothing else for the other threads to do.
     let bins = if refs.len() >= PARALLEL_BINNING {
-        refs.par_chunks(PARALLEL_BINNING / 4)
+        refs.par_chunks(BINNING_CHUNK)
             .map(bin_refs)
             .reduce(Bins::empty, |mut a, b| {
                 a.merge(&b);
@@ -168,7 +168,7 @@ fn sah_partition<const BINS: usize>(
 /// number of threads) each in place, then the right-hand references of the blocks that end up
 /// on the left swap places with the left-hand ones of the blocks on the right, run by run.
 fn partition(refs: &mut [PrimRef], is_left: impl Fn(&PrimRef) -> bool + Sync) -> usize {
-    const BLOCK: usize = PARALLEL_BINNING / 4;
+    const BLOCK: usize = BINNING_CHUNK;
     if refs.len() < PARALLEL_BINNING {
         return partition_block(refs, &is_left);
     }
@@ -311,7 +311,7 @@ mod tests {
     /// sizes around its block size and for every share of left-hand ones.
     #[test]
     fn the_parallel_partition_keeps_every_reference_on_its_side() {
-        const BLOCK: usize = PARALLEL_BINNING / 4;
+        const BLOCK: usize = BINNING_CHUNK;
         for (n, share) in [
             (PARALLEL_BINNING, 0.5),
             (PARALLEL_BINNING + 17, 0.03),
