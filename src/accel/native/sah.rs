@@ -10,10 +10,12 @@ use rayon::prelude::*;
 /// would cost more than binning the primitives. Embree grows its bins with the node (4 +
 /// n/20, up to 32 from 560 primitives); 32 bins from 512 primitives instead of from 16384
 /// made the city's tree trace 3-5% faster at no measurable cost in build time (the bins
-/// are few against the primitives there).
+/// are few against the primitives there). Below 64 primitives, 4 bins (as Embree's 4 + n/20)
+/// rather than 8 built the city, the spheres and the forest 5-8% faster, and the trees traced
+/// as fast (0.99-1.01x, every kind of ray, in-process A/B).
 const BINS_LARGE: usize = 32;
 const BINS: usize = 16;
-const BINS_SMALL: usize = 8;
+const BINS_SMALL: usize = 4;
 /// Node sizes (primitives) from which the larger bin counts are used.
 const LARGE_NODE: usize = 512;
 const SMALL_NODE: usize = 64;
