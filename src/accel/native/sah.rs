@@ -12,7 +12,8 @@ use rayon::prelude::*;
 /// made the city's tree trace 3-5% faster at no measurable cost in build time (the bins
 /// are few against the primitives there). Below 64 primitives, 4 bins (as Embree's 4 + n/20)
 /// rather than 8 built the city, the spheres and the forest 5-8% faster, and the trees traced
-/// as fast (0.99-1.01x, every kind of ray, in-process A/B).
+/// as fast (0.99-1.01x, every kind of ray, in-process A/B); the spheres' blocks are less full,
+/// their trees 5% larger (60-62 bytes a triangle, Embree's 65-67), the city's the same.
 const BINS_LARGE: usize = 32;
 const BINS: usize = 16;
 const BINS_SMALL: usize = 4;
