@@ -277,3 +277,29 @@ fn flatten<P: Primitives>(node: &BuildNode, out: Flat<P::Leaf>, refs: &[PrimRef]
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::triangles::TriangleSource;
+    use super::*;
+    use crate::tools::generate::bumpy_sphere;
+
+    /// The tree is the same, byte for byte, whatever the number of threads: a mesh large enough
+    /// that its root is binned and partitioned in parallel chunks (`PARALLEL_BINNING`) and its
+    /// subtrees built and laid out on several threads.
+    #[test]
+    fn the_tree_does_not_depend_on_the_number_of_threads() {
+        let mesh = bumpy_sphere("s", 1.0, 158).into_mesh();
+        assert!(mesh.triangle_count() > 1 << 16);
+        let bytes = |threads: usize| -> (Vec<u8>, Vec<u8>) {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let b = pool.install(|| WideBvh::build(&TriangleSource::new(vec![(0, &mesh)])).unwrap());
+            let (nodes, leaves): (&[u8], &[u8]) = (bytemuck::cast_slice(&b.nodes), bytemuck::cast_slice(&b.leaves));
+            (nodes.to_vec(), leaves.to_vec())
+        };
+        let one = bytes(1);
+        for threads in [2, 3] {
+            assert!(bytes(threads) == one, "{threads} threads built another tree");
+        }
+    }
+}
