@@ -52,9 +52,9 @@ pub(crate) struct Extent {
 }
 
 /// Sets from this many references are measured (and binned, and partitioned) on all threads,
-/// in chunks of [`BINNING_CHUNK`]. Not fewer: the root's later splits on the city, of 70k-130k
-/// references, on one thread kept the other idle (from 2^17, two-thread builds were 1-3%
-/// slower, the city and the 1M sphere, in-process A/B).
+/// in chunks of [`BINNING_CHUNK`]. As low as 2^16 because the root's later splits (70k-130k
+/// references on the city) binned on one thread left the others idle: from 2^17, two-thread
+/// builds of the city and the 1M sphere were 1-3% slower (in-process A/B).
 pub(crate) const PARALLEL_BINNING: usize = 1 << 16;
 /// The references a thread measures, bins or partitions at a time; a fixed size, so that no
 /// result depends on the number of threads.
