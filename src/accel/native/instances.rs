@@ -303,33 +303,17 @@ impl<'s> InstanceTree<'s> {
             #[inline(always)]
             |placed, rays, t_max| {
                 let bottom = &self.bottoms[placed.bottom as usize];
-                // The packet's rays in the instance's space (the entering ones in use), and the
-                // same `t_max`: the directions are not renormalised, so `t` is the same.
-                let mut local = [p.rays[0]; PACKET];
-                let (org, dir) = placed.map_lanes(p);
-                let n = p.rays.len();
-                for (r, ray) in local[..n].iter_mut().enumerate() {
-                    *ray = Ray::new(
-                        Vec3::new(org[0][r], org[1][r], org[2][r]),
-                        Vec3::new(dir[0][r], dir[1][r], dir[2][r]),
-                    );
-                }
-                let local = &local[..n];
+                // The packet's rays in the instance's space, in lanes (the entering ones in
+                // use), and the same `t_max`: the directions are not renormalised, so `t` is
+                // the same.
+                let lanes = placed.map_lanes(p);
+                let n = p.len;
                 let mut local_best: [Option<Hit>; PACKET] = [None; PACKET];
                 if placed.masked() {
                     let solid = self.solid(placed.object);
-                    closest_local::<C, _>(bottom, local, rays, (org, dir), t_min, t_max, &mut local_best, &solid);
+                    closest_local::<C, _>(bottom, n, rays, lanes, t_min, t_max, &mut local_best, &solid);
                 } else {
-                    closest_local::<C, _>(
-                        bottom,
-                        local,
-                        rays,
-                        (org, dir),
-                        t_min,
-                        t_max,
-                        &mut local_best,
-                        &|_, _, _| true,
-                    );
+                    closest_local::<C, _>(bottom, n, rays, lanes, t_min, t_max, &mut local_best, &|_, _, _| true);
                 }
                 for (r, h) in local_best.iter().enumerate() {
                     if let Some(h) = *h {
@@ -370,14 +354,14 @@ impl<'s> InstanceTree<'s> {
     }
 }
 
-/// The closest hits of the rays `active` of `rays`, in a prototype's space and also given in
-/// lanes (`t_max` and `best` as for [`WideBvh::closest_packet`]): as a packet, or ray by ray
-/// when their directions' signs differ.
+/// The closest hits of the rays `active` of `len`, in a prototype's space, given in lanes
+/// (`t_max` and `best` as for [`WideBvh::closest_packet`]): as a packet, or ray by ray when
+/// their directions' signs differ.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn closest_local<C: Compilation, F: Fn(&Tri4, &LaneHits, usize) -> bool>(
     bottom: &WideBvh<Tri4>,
-    rays: &[Ray],
+    len: usize,
     active: u32,
     (org, dir): Lanes,
     t_min: f32,
@@ -385,13 +369,17 @@ fn closest_local<C: Compilation, F: Fn(&Tri4, &LaneHits, usize) -> bool>(
     best: &mut [Option<Hit>; PACKET],
     accept: &F,
 ) {
-    match Packet::<C>::from_lanes(rays, active, org, dir) {
+    match Packet::<C>::from_lanes(len, active, org, dir) {
         Some(packet) => bottom.closest_packet(&packet, t_min, t_max, best, accept),
         None => {
-            for (r, ray) in rays.iter().enumerate() {
+            for r in 0..len {
                 if active >> r & 1 == 0 {
                     continue;
                 }
+                let ray = &Ray::new(
+                    Vec3::new(org[0][r], org[1][r], org[2][r]),
+                    Vec3::new(dir[0][r], dir[1][r], dir[2][r]),
+                );
                 if let Some(h) = bottom.closest_where(&BoxRay::<C>::new(ray), ray, t_min, t_max[r], accept) {
                     (t_max[r], best[r]) = (h.t, Some(h));
                 }

@@ -22,6 +22,7 @@ use super::traverse::{self, prefetch_child};
 use super::WideBvh;
 use crate::geometry::{Aabb, Hit, Ray};
 use arrayvec::ArrayVec;
+use glam::Vec3;
 use std::marker::PhantomData;
 
 /// Rays in a packet.
@@ -29,9 +30,10 @@ pub(crate) const PACKET: usize = 8;
 
 /// The packet's rays in lanes, and the interval bounds over them. As in `node.rs`, the lanes
 /// are arrays the compiler vectorises to each compilation's width.
-pub(crate) struct Packet<'r, C> {
-    pub rays: &'r [Ray],
-    /// The rays in use (a mask over lanes): all of `rays`, or at an instance those that
+pub(crate) struct Packet<C> {
+    /// How many rays the packet holds (its first lanes).
+    pub len: usize,
+    /// The rays in use (a mask over lanes): all `len`, or at an instance those that
     /// entered its box. The others' lanes copy a ray in use, so that the bounds need no mask.
     pub active: u32,
     /// Which compilation of the queries uses it (`simd.rs`).
@@ -54,12 +56,12 @@ pub(crate) struct Packet<'r, C> {
     inv_hi: [f32; 3],
 }
 
-impl<'r, C: Compilation> Packet<'r, C> {
+impl<C: Compilation> Packet<C> {
     /// The packet of `rays` (one to [`PACKET`]), or `None` when their directions' signs differ
     /// on some axis (they then enter boxes through different planes: trace them singly).
     /// Inlined, so that each compilation vectorises it to its own width.
     #[inline(always)]
-    pub fn new(rays: &'r [Ray]) -> Option<Self> {
+    pub fn new(rays: &[Ray]) -> Option<Self> {
         debug_assert!(!rays.is_empty() && rays.len() <= PACKET);
         // Origins and directions in lanes; unused lanes copy the first ray, so that the
         // interval bounds need no masking.
@@ -72,19 +74,19 @@ impl<'r, C: Compilation> Packet<'r, C> {
                 dir[a][lane] = ray.dir[a];
             }
         }
-        Self::filled(rays, (1 << rays.len()) - 1, org, dir)
+        Self::filled(rays.len(), (1 << rays.len()) - 1, org, dir)
     }
 
-    /// The packet of the rays `active` of `rays` (its bit set for each in use, at least one),
-    /// given in lanes (`org[axis][lane]`), as [`Packet::new`].
+    /// The packet of the rays `active` of `len` rays (its bit set for each in use, at least
+    /// one), given in lanes (`org[axis][lane]`), as [`Packet::new`].
     #[inline(always)]
     pub fn from_lanes(
-        rays: &'r [Ray],
+        len: usize,
         active: u32,
         mut org: [[f32; PACKET]; 3],
         mut dir: [[f32; PACKET]; 3],
     ) -> Option<Self> {
-        debug_assert!(active != 0 && active >> rays.len() == 0);
+        debug_assert!(active != 0 && active >> len == 0);
         // The lanes not in use copy the first in use.
         let first = active.trailing_zeros() as usize;
         // Blended by bits, each lane's bit of `active` as a mask of all ones or all zeros (a
@@ -102,12 +104,12 @@ impl<'r, C: Compilation> Packet<'r, C> {
                 dir[a][lane] = f32::from_bits(dir[a][lane].to_bits() & k | d & !k);
             }
         }
-        Self::filled(rays, active, org, dir)
+        Self::filled(len, active, org, dir)
     }
 
     /// As [`Packet::from_lanes`], where the lanes not in `active` already copy one that is.
     #[inline(always)]
-    fn filled(rays: &'r [Ray], active: u32, org: [[f32; PACKET]; 3], dir: [[f32; PACKET]; 3]) -> Option<Self> {
+    fn filled(len: usize, active: u32, org: [[f32; PACKET]; 3], dir: [[f32; PACKET]; 3]) -> Option<Self> {
         // Which plane is near: `BoxRay::new`'s choice, by the sign bit (the reciprocal's sign
         // is the direction's, -0.0 included), which every ray must share.
         let (mut near, mut far) = ([0; 3], [0; 3]);
@@ -148,7 +150,7 @@ impl<'r, C: Compilation> Packet<'r, C> {
             (near[a], far[a]) = (row(near[a]), row(far[a]));
         }
         Some(Packet {
-            rays,
+            len,
             active,
             compiled: PhantomData,
             near,
@@ -161,6 +163,18 @@ impl<'r, C: Compilation> Packet<'r, C> {
             inv_lo,
             inv_hi,
         })
+    }
+
+    /// Ray `r`, from its lanes: the packet's rays need no copy of their own, and an instance's
+    /// rays, mapped in lanes, are never gathered into `Ray`s (that cost the forest's packets
+    /// 6%, in-process A/B); a triangle leaf reads the ray only to prepare its test.
+    #[inline(always)]
+    pub fn ray(&self, r: usize) -> Ray {
+        let (o, d) = (&self.org, &self.dir);
+        Ray::new(
+            Vec3::new(o[0][r], o[1][r], o[2][r]),
+            Vec3::new(d[0][r], d[1][r], d[2][r]),
+        )
     }
 
     /// A lower bound of every ray's entry distance into each of the eight children, and the
@@ -381,9 +395,9 @@ impl<L: Leaf> WideBvh<L> {
                 while rays != 0 {
                     let r = rays.trailing_zeros() as usize;
                     rays &= rays - 1;
-                    let ray = &p.rays[r];
-                    let data = prepared::<L>(&mut prepared_data[r], ray);
-                    let hits = leaf.intersect(data, ray, t_min, t_max[r]);
+                    let ray = p.ray(r);
+                    let data = prepared::<L>(&mut prepared_data[r], &ray);
+                    let hits = leaf.intersect(data, &ray, t_min, t_max[r]);
                     let mut mask = hits.mask;
                     while mask != 0 {
                         let lane = mask.trailing_zeros() as usize;
@@ -398,16 +412,17 @@ impl<L: Leaf> WideBvh<L> {
         );
         for (r, f) in found.iter().enumerate() {
             if let Some((leaf, lane, u, v)) = *f {
-                best[r] = Some(leaf.hit(lane, &p.rays[r], t_max[r], u, v));
+                best[r] = Some(leaf.hit(lane, &p.ray(r), t_max[r], u, v));
             }
         }
         if !complete {
             // Each ray on its own from where the packet stopped: the entries left that it is
             // in, in the same order, below the closest hit the packet found it.
-            for (r, ray) in p.rays.iter().enumerate() {
+            for r in 0..p.len {
                 if p.active >> r & 1 == 0 {
                     continue;
                 }
+                let ray = &p.ray(r);
                 let br = BoxRay::<C>::new(ray);
                 let stack = &stack;
                 let hit = self.closest_where_from(
