@@ -87,6 +87,11 @@ impl<C: Compilation> Packet<C> {
         mut dir: [[f32; PACKET]; 3],
     ) -> Option<Self> {
         debug_assert!(active != 0 && active >> len == 0);
+        if active == (1 << len) - 1 {
+            // Every ray in use, and the lanes past `len` already copy the first (`new`): no
+            // blend (the forest's packets 0.95x the time, in-process A/B).
+            return Self::filled(len, active, org, dir);
+        }
         // The lanes not in use copy the first in use.
         let first = active.trailing_zeros() as usize;
         // Blended by bits, each lane's bit of `active` as a mask of all ones or all zeros (a
@@ -113,11 +118,16 @@ impl<C: Compilation> Packet<C> {
         // Which plane is near: `BoxRay::new`'s choice, by the sign bit (the reciprocal's sign
         // is the direction's, -0.0 included), which every ray must share.
         let (mut near, mut far) = ([0; 3], [0; 3]);
+        // The sign bits' AND and OR over the lanes (rather than a count of the negative ones:
+        // the city's packets 0.98x the time, in-process A/B).
         for a in 0..3 {
-            let negative = dir[a].iter().filter(|d| d.is_sign_negative()).count();
-            match negative {
-                0 => (near[a], far[a]) = (a, 3 + a),
-                PACKET => (near[a], far[a]) = (3 + a, a),
+            let (mut all, mut any) = (u32::MAX, 0);
+            for d in &dir[a] {
+                (all, any) = (all & d.to_bits(), any | d.to_bits());
+            }
+            match (any >> 31, all >> 31) {
+                (0, _) => (near[a], far[a]) = (a, 3 + a),
+                (_, 1) => (near[a], far[a]) = (3 + a, a),
                 _ => return None,
             }
         }
