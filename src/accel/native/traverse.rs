@@ -116,9 +116,11 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                     continue;
                 }
                 let second = mask.trailing_zeros() as usize;
-                // Every hit child but the first is prefetched: most are pushed and visited later,
-                // and their loads would otherwise miss the cache then.
-                let mut rest = mask;
+                // Every hit child is prefetched: most are pushed and visited later, and their
+                // loads would otherwise miss the cache then; the one visited next (known only
+                // once they are ordered) arrives while they are (incoherent rays 2-4% faster
+                // than without the first hit child's prefetch, in one process).
+                let mut rest = mask | 1 << first;
                 while rest != 0 {
                     let lane = rest.trailing_zeros() as usize;
                     rest &= rest - 1;
@@ -228,9 +230,14 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                 }
                 // On with the first hit child, without a trip through the stack (a store and a
                 // reload on the way to the next node); the others are pushed and prefetched.
-                // (Shadow rays 4-5% faster than pushing them all and popping the last.)
+                // (Shadow rays 4-5% faster than pushing them all and popping the last.) Where
+                // there are others, the first is prefetched before they are pushed (the large
+                // meshes' shadow rays 2% faster).
                 let first = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
+                if mask != 0 {
+                    prefetch_child(nodes, leaves, node.children[first]);
+                }
                 while mask != 0 {
                     let lane = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
