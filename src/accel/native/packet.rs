@@ -116,18 +116,15 @@ impl<C: Compilation> Packet<C> {
     #[inline(always)]
     fn filled(len: usize, active: u32, org: [[f32; PACKET]; 3], dir: [[f32; PACKET]; 3]) -> Option<Self> {
         // Which plane is near: `BoxRay::new`'s choice, by the sign bit (the reciprocal's sign
-        // is the direction's, -0.0 included), which every ray must share.
+        // is the direction's, -0.0 included), which every ray must share: one `movmskps` per
+        // axis (the sign bits' AND and OR over the lanes were reduced in scalar registers:
+        // packets 0.94-0.97x the time with the mask, in one process).
+        const NEGATIVE: u32 = (1 << PACKET) - 1;
         let (mut near, mut far) = ([0; 3], [0; 3]);
-        // The sign bits' AND and OR over the lanes (rather than a count of the negative ones:
-        // the city's packets 0.98x the time, in-process A/B).
         for a in 0..3 {
-            let (mut all, mut any) = (u32::MAX, 0);
-            for d in &dir[a] {
-                (all, any) = (all & d.to_bits(), any | d.to_bits());
-            }
-            match (any >> 31, all >> 31) {
-                (0, _) => (near[a], far[a]) = (a, 3 + a),
-                (_, 1) => (near[a], far[a]) = (3 + a, a),
+            match C::signs(&dir[a]) {
+                0 => (near[a], far[a]) = (a, 3 + a),
+                NEGATIVE => (near[a], far[a]) = (3 + a, a),
                 _ => return None,
             }
         }

@@ -80,6 +80,8 @@ impl Isa {
 pub(crate) trait Compilation: 'static {
     /// The mask of lanes with `near <= far` (not where either is NaN).
     fn enters(near: &[f32; WIDTH], far: &[f32; WIDTH]) -> u32;
+    /// The mask of lanes whose sign bit is set (`-0.0` and NaNs with it included).
+    fn signs(v: &[f32; WIDTH]) -> u32;
 }
 
 /// The baseline compilation.
@@ -91,6 +93,12 @@ impl Compilation for Baseline {
             let lanes = |v: &[f32; WIDTH]| Vec4::from_slice(&v[4 * h..4 * h + 4]);
             lanes(near).cmple(lanes(far)).bitmask()
         };
+        half(0) | half(1) << 4
+    }
+
+    #[inline(always)]
+    fn signs(v: &[f32; WIDTH]) -> u32 {
+        let half = |h: usize| Vec4::from_slice(&v[4 * h..4 * h + 4]).is_negative_bitmask();
         half(0) | half(1) << 4
     }
 }
@@ -169,6 +177,12 @@ macro_rules! compiled {
                 // those only on a CPU with `$features`.
                 unsafe { $enters(near, far) }
             }
+
+            #[inline(always)]
+            fn signs(v: &[f32; WIDTH]) -> u32 {
+                // SAFETY: as for `enters`; every compilation but the baseline has AVX.
+                unsafe { x86::signs_avx(v) }
+            }
         }
 
         #[cfg(target_arch = "x86_64")]
@@ -224,6 +238,13 @@ mod x86 {
         _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(n, f)) as u32
     }
 
+    /// The sign bits by one `vmovmskps`.
+    #[target_feature(enable = "avx")]
+    #[inline]
+    pub(super) fn signs_avx(v: &[f32; WIDTH]) -> u32 {
+        _mm256_movemask_ps(bytemuck::cast(*v)) as u32
+    }
+
     /// One compare into a mask register.
     #[target_feature(enable = "avx512f,avx512vl")]
     #[inline]
@@ -258,4 +279,22 @@ pub(crate) fn prefetch<T>(p: *const T) {
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = p;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The sign masks of every compilation this CPU runs agree, on signed zeros and NaNs too:
+    /// a packet's near planes depend on them.
+    #[test]
+    fn sign_masks_agree() {
+        let v = [-0.0, 0.0, -1.0, 2.0, f32::NAN, -f32::NAN, f32::NEG_INFINITY, f32::MIN_POSITIVE];
+        let want = 0b0110_0101;
+        assert_eq!(Baseline::signs(&v), want);
+        #[cfg(target_arch = "x86_64")]
+        if Isa::available().contains(&Isa(Kind::Avx2)) {
+            assert_eq!(Avx2::signs(&v), want);
+        }
+    }
 }
