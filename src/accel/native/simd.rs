@@ -289,7 +289,16 @@ mod tests {
     /// a packet's near planes depend on them.
     #[test]
     fn sign_masks_agree() {
-        let v = [-0.0, 0.0, -1.0, 2.0, f32::NAN, -f32::NAN, f32::NEG_INFINITY, f32::MIN_POSITIVE];
+        let v = [
+            -0.0,
+            0.0,
+            -1.0,
+            2.0,
+            f32::NAN,
+            -f32::NAN,
+            f32::NEG_INFINITY,
+            f32::MIN_POSITIVE,
+        ];
         let want = 0b0110_0101;
         assert_eq!(Baseline::signs(&v), want);
         #[cfg(target_arch = "x86_64")]
