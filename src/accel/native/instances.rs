@@ -6,7 +6,7 @@
 //! with its part's object id and its normal in world space, as Embree reports instanced hits
 //! (docs/ARCHITECTURE.md, "Instancing").
 
-use super::leaf::{LaneHits, Leaf, Primitives};
+use super::leaf::{Leaf, Primitives};
 use super::node::BoxRay;
 use super::packet::{Packet, PacketStack, PACKET};
 use super::prim_ref::PrimRef;
@@ -238,10 +238,10 @@ impl<'s> InstanceTree<'s> {
 
     /// The alpha test of a hit on a masked instance (whose first part is `object`).
     #[inline]
-    fn solid(&self, object: u32) -> impl Fn(&Tri4, &LaneHits, usize) -> bool + '_ {
-        move |leaf, hits, lane| {
+    fn solid(&self, object: u32) -> impl Fn(&Tri4, usize, f32, f32) -> bool + '_ {
+        move |leaf, lane, u, v| {
             let [part, prim_id] = leaf.ids(lane);
-            self.scene.is_solid(object + part, prim_id, hits.u[lane], hits.v[lane])
+            self.scene.is_solid(object + part, prim_id, u, v)
         }
     }
 
@@ -313,7 +313,9 @@ impl<'s> InstanceTree<'s> {
                     let solid = self.solid(placed.object);
                     closest_local::<C, _>(bottom, n, rays, lanes, t_min, t_max, &mut local_best, &solid);
                 } else {
-                    closest_local::<C, _>(bottom, n, rays, lanes, t_min, t_max, &mut local_best, &|_, _, _| true);
+                    closest_local::<C, _>(bottom, n, rays, lanes, t_min, t_max, &mut local_best, &|_, _, _, _| {
+                        true
+                    });
                 }
                 for (r, h) in local_best.iter().enumerate() {
                     if let Some(h) = *h {
@@ -359,7 +361,7 @@ impl<'s> InstanceTree<'s> {
 /// their directions' signs differ.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn closest_local<C: Compilation, F: Fn(&Tri4, &LaneHits, usize) -> bool>(
+fn closest_local<C: Compilation, F: Fn(&Tri4, usize, f32, f32) -> bool>(
     bottom: &WideBvh<Tri4>,
     len: usize,
     active: u32,

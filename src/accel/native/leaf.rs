@@ -1,7 +1,10 @@
 //! What the tree is generic over: the primitives it is built from, and how its leaves store and
 //! test them. Triangles (`tri4.rs`) and spheres (`sphere4.rs`) are the two kinds of leaf.
 
+use super::packet::{Packet, PACKET};
 use super::prim_ref::PrimRef;
+use super::simd::Compilation;
+use super::tri4_packet::RayHits;
 use crate::geometry::{Hit, Ray};
 
 /// Up to `LEAF_SIZE` primitives stored together and tested at once.
@@ -12,6 +15,23 @@ pub(crate) trait Leaf: bytemuck::Pod + Send + Sync {
     /// Per lane: whether it is hit with `t` in `(t_min, t_max)` (bit `lane` of the mask), and
     /// `t`, `u`, `v` (valid where hit).
     fn intersect(&self, r: &Self::RayData, ray: &Ray, t_min: f32, t_max: f32) -> LaneHits;
+    /// What a packet of rays needs to test this kind of leaf a primitive at a time, its rays
+    /// in lanes (`tri4_packet.rs`); `Infallible` for a kind without that test.
+    type PacketData;
+    /// The packet's set-up for that test, or `None` when it has none for these rays (they are
+    /// then tested one by one).
+    fn prepare_packet<C: Compilation>(p: &Packet<C>) -> Option<Self::PacketData>;
+    /// Lane `lane`'s primitive against the rays in `rays`, each within `(t_min, t_max[r])`;
+    /// `None` for an empty lane (lanes are filled from the first).
+    fn intersect_rays<C: Compilation>(
+        &self,
+        data: &Self::PacketData,
+        p: &Packet<C>,
+        lane: usize,
+        rays: u32,
+        t_min: f32,
+        t_max: &[f32; PACKET],
+    ) -> Option<RayHits>;
     /// The hit record of lane `lane`, hit at `t` with barycentrics `u`, `v`.
     fn hit(&self, lane: usize, ray: &Ray, t: f32, u: f32, v: f32) -> Hit;
     /// Lane `lane`'s `[geom_id, prim_id]`.

@@ -23,6 +23,7 @@ mod sphere4;
 mod tests;
 mod traverse;
 mod tri4;
+mod tri4_packet;
 mod triangles;
 
 use crate::accel::{Accel, Backend};
@@ -31,7 +32,7 @@ use crate::geometry::{Hit, Plane, Ray};
 use crate::page_buffer::PageBuffer;
 use crate::scene::{Scene, Shape};
 use instances::InstanceTree;
-use leaf::{LaneHits, Leaf};
+use leaf::Leaf;
 use node::{BoxRay, Node8};
 use packet::{Packet, PACKET};
 use simd::Compilation;
@@ -116,10 +117,10 @@ impl<'s> NativeAccel<'s> {
 
     /// The alpha test of a hit on a masked mesh.
     #[inline]
-    fn solid(&self) -> impl Fn(&Tri4, &LaneHits, usize) -> bool + '_ {
-        |leaf, hits, lane| {
+    fn solid(&self) -> impl Fn(&Tri4, usize, f32, f32) -> bool + '_ {
+        |leaf, lane, u, v| {
             let [geom_id, prim_id] = leaf.ids(lane);
-            self.scene.is_solid(geom_id, prim_id, hits.u[lane], hits.v[lane])
+            self.scene.is_solid(geom_id, prim_id, u, v)
         }
     }
 }
@@ -197,9 +198,9 @@ impl NativeAccel<'_> {
                 self.closest_plane(ray, 0.0, &mut t_max[r], &mut best[r]);
             }
             self.spheres
-                .closest_packet(&packet, 0.0, &mut t_max, &mut best, &|_, _, _| true);
+                .closest_packet(&packet, 0.0, &mut t_max, &mut best, &|_, _, _, _| true);
             self.triangles
-                .closest_packet(&packet, 0.0, &mut t_max, &mut best, &|_, _, _| true);
+                .closest_packet(&packet, 0.0, &mut t_max, &mut best, &|_, _, _, _| true);
             if !self.masked.is_empty() {
                 self.masked
                     .closest_packet(&packet, 0.0, &mut t_max, &mut best, &self.solid());

@@ -15,11 +15,11 @@
 //! "Coherent packets").
 
 use super::build::STACK_SIZE;
-use super::leaf::{prepared, LaneHits, Leaf};
+use super::leaf::{prepared, Leaf};
 use super::node::{far_limit, leaf_blocks, max, min, row, BoxRay, Node8, FAR_SLACK, LEAF_BIT, WIDTH};
 use super::simd::Compilation;
 use super::traverse::{self, prefetch_child};
-use super::WideBvh;
+use super::{WideBvh, LEAF_SIZE};
 use crate::geometry::{Aabb, Hit, Ray};
 use arrayvec::ArrayVec;
 use glam::Vec3;
@@ -282,6 +282,18 @@ fn far_limits(t_max: &[f32; PACKET]) -> [f32; PACKET] {
     limits
 }
 
+/// Whether a triangle leaf is tested for `rays` (a mask over lanes) a triangle at a time, the
+/// rays in lanes, rather than ray by ray: when that takes fewer vector operations. A ray's test
+/// of a leaf block's triangles is one four-lane register's worth; a triangle's test of the
+/// packet's rays is `PACKET / C::LANES` registers' (one with AVX2's eight lanes, two with the
+/// baseline's four, where it never pays). With AVX2, measured in one process on the bench's
+/// primary rays: the city's packets 0.89x the time, the forest's 0.94x, the cut-out's 0.90x;
+/// from four rays rather than five, the 100k sphere's were 1.035x.
+#[inline(always)]
+fn by_triangle<C: Compilation>(rays: u32) -> bool {
+    rays.count_ones() as usize * C::LANES > LEAF_SIZE * PACKET
+}
+
 /// A packet's traversal stack: entries of node or leaf, entry bound, rays.
 pub(crate) type PacketStack = ArrayVec<(u32, f32, u32), STACK_SIZE>;
 
@@ -380,7 +392,7 @@ impl<L: Leaf> WideBvh<L> {
     /// only the hits `accept` accepts (as [`WideBvh::closest_where`]): where one is found,
     /// `t_max[r]` becomes its `t` and `best[r]` the hit.
     #[inline(always)]
-    pub fn closest_packet<C: Compilation, F: Fn(&L, &LaneHits, usize) -> bool>(
+    pub fn closest_packet<C: Compilation, F: Fn(&L, usize, f32, f32) -> bool>(
         &self,
         p: &Packet<C>,
         t_min: f32,
@@ -390,6 +402,8 @@ impl<L: Leaf> WideBvh<L> {
     ) {
         let mut prepared_data: [Option<L::RayData>; PACKET] = Default::default();
         let mut found: [Option<(&L, usize, f32, f32)>; PACKET] = [None; PACKET];
+        // The packet's set-up for leaves tested a triangle at a time, made at the first.
+        let mut packet_data: Option<Option<L::PacketData>> = None;
         let mut stack = PacketStack::new();
         let complete = self.walk_packet(
             p,
@@ -399,6 +413,32 @@ impl<L: Leaf> WideBvh<L> {
             &mut stack,
             #[inline(always)]
             |leaf, mut rays, t_max| {
+                if by_triangle::<C>(rays) {
+                    let data = match &mut packet_data {
+                        Some(data) => data,
+                        None => packet_data.insert(L::prepare_packet(p)),
+                    };
+                    if let Some(data) = data {
+                        // Each ray meets the triangles in lane order, as in its own test below, so
+                        // it keeps the same hit where two are at the same `t`.
+                        for lane in 0..LEAF_SIZE {
+                            let Some(hits) = leaf.intersect_rays(data, p, lane, rays, t_min, t_max) else {
+                                break;
+                            };
+                            let mut mask = hits.mask;
+                            while mask != 0 {
+                                let r = mask.trailing_zeros() as usize;
+                                mask &= mask - 1;
+                                let (t, u, v) = (hits.t[r], hits.u[r], hits.v[r]);
+                                if t < t_max[r] && accept(leaf, lane, u, v) {
+                                    t_max[r] = t;
+                                    found[r] = Some((leaf, lane, u, v));
+                                }
+                            }
+                        }
+                        return;
+                    }
+                }
                 while rays != 0 {
                     let r = rays.trailing_zeros() as usize;
                     rays &= rays - 1;
@@ -409,7 +449,7 @@ impl<L: Leaf> WideBvh<L> {
                     while mask != 0 {
                         let lane = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
-                        if hits.t[lane] < t_max[r] && accept(leaf, &hits, lane) {
+                        if hits.t[lane] < t_max[r] && accept(leaf, lane, hits.u[lane], hits.v[lane]) {
                             t_max[r] = hits.t[lane];
                             found[r] = Some((leaf, lane, hits.u[lane], hits.v[lane]));
                         }

@@ -82,11 +82,16 @@ pub(crate) trait Compilation: 'static {
     fn enters(near: &[f32; WIDTH], far: &[f32; WIDTH]) -> u32;
     /// The mask of lanes whose sign bit is set (`-0.0` and NaNs with it included).
     fn signs(v: &[f32; WIDTH]) -> u32;
+    /// The `f32` lanes of the vector registers the compiler fills from the arrays of `node.rs`
+    /// and `packet.rs`.
+    const LANES: usize;
 }
 
 /// The baseline compilation.
 pub(crate) struct Baseline;
 impl Compilation for Baseline {
+    const LANES: usize = 4;
+
     #[inline(always)]
     fn enters(near: &[f32; WIDTH], far: &[f32; WIDTH]) -> u32 {
         let half = |h: usize| {
@@ -171,6 +176,9 @@ macro_rules! compiled {
         struct $marker;
         #[cfg(target_arch = "x86_64")]
         impl Compilation for $marker {
+            // 256-bit registers, AVX-512's too: the arrays are eight lanes wide.
+            const LANES: usize = 8;
+
             #[inline(always)]
             fn enters(near: &[f32; WIDTH], far: &[f32; WIDTH]) -> u32 {
                 // SAFETY: the marker's code runs only inside its module's functions (above), and

@@ -2,7 +2,10 @@
 //! [`Sphere::intersect`], the function Embree's user-geometry callbacks call too.
 
 use super::leaf::{LaneHits, Leaf, Primitives, NO_PRIMITIVE};
+use super::packet::{Packet, PACKET};
 use super::prim_ref::PrimRef;
+use super::simd::Compilation;
+use super::tri4_packet::RayHits;
 use super::LEAF_SIZE;
 use crate::geometry::{Hit, Ray, Sphere};
 use glam::Vec4;
@@ -27,6 +30,24 @@ impl Leaf for Sphere4 {
     type RayData = ();
 
     fn prepare(_ray: &Ray) {}
+
+    type PacketData = std::convert::Infallible;
+
+    fn prepare_packet<C: Compilation>(_: &Packet<C>) -> Option<Self::PacketData> {
+        None
+    }
+
+    fn intersect_rays<C: Compilation>(
+        &self,
+        data: &Self::PacketData,
+        _: &Packet<C>,
+        _: usize,
+        _: u32,
+        _: f32,
+        _: &[f32; PACKET],
+    ) -> Option<RayHits> {
+        match *data {}
+    }
 
     // Inlined always, as the triangle leaf's test is: otherwise it stays one out-of-line copy
     // compiled for the baseline, called from every compilation's traversal (`simd.rs`).

@@ -3,6 +3,9 @@
 //! test's, operation for operation, so both give bit-identical `t`, `u` and `v`.
 
 use super::leaf::{LaneHits, Leaf};
+use super::packet::{Packet, PACKET};
+use super::simd::Compilation;
+use super::tri4_packet::{intersect_rays, RayHits, ShearedPacket};
 use crate::geometry::triangle::{self, RayShear};
 use crate::geometry::{Hit, Ray};
 use glam::{BVec4A, Vec3, Vec4};
@@ -33,11 +36,11 @@ impl Tri4 {
     }
 
     /// The coordinates as arrays: glam indexes a `Vec4`'s lanes by a `match`, a jump table.
-    fn lanes(&self) -> &[[[f32; 4]; 3]; 3] {
+    pub(crate) fn lanes(&self) -> &[[[f32; 4]; 3]; 3] {
         bytemuck::cast_ref(&self.v)
     }
 
-    fn is_empty_lane(&self, lane: usize) -> bool {
+    pub(crate) fn is_empty_lane(&self, lane: usize) -> bool {
         self.lanes()[0][0][lane].is_nan()
     }
 
@@ -54,6 +57,29 @@ impl Leaf for Tri4 {
     #[inline(always)]
     fn prepare(ray: &Ray) -> ShearedRay {
         ShearedRay::new(RayShear::new(ray))
+    }
+
+    type PacketData = ShearedPacket;
+
+    #[inline(always)]
+    fn prepare_packet<C: Compilation>(p: &Packet<C>) -> Option<ShearedPacket> {
+        ShearedPacket::new(p)
+    }
+
+    #[inline(always)]
+    fn intersect_rays<C: Compilation>(
+        &self,
+        data: &ShearedPacket,
+        p: &Packet<C>,
+        lane: usize,
+        rays: u32,
+        t_min: f32,
+        t_max: &[f32; PACKET],
+    ) -> Option<RayHits> {
+        if self.is_empty_lane(lane) {
+            return None;
+        }
+        Some(intersect_rays(data, p, self, lane, rays, t_min, t_max))
     }
 
     #[inline(always)]
