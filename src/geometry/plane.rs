@@ -57,6 +57,36 @@ impl Plane {
             None
         }
     }
+
+    /// [`Plane::intersect`] for `N` rays in lanes (`org[axis][lane]`, as a packet holds them),
+    /// its operations lane by lane, so each lane gets its ray's bits: each lane's `t` where it
+    /// hits, infinity where it does not.
+    #[inline(always)]
+    pub fn intersect_lanes<const N: usize>(
+        &self,
+        org: &[[f32; N]; 3],
+        dir: &[[f32; N]; 3],
+        t_min: f32,
+        t_max: &[f32; N],
+    ) -> [f32; N] {
+        let (n, lo, hi) = (self.normal, self.reach.min, self.reach.max);
+        let mut t_hit = [f32::INFINITY; N];
+        for r in 0..N {
+            let denom = n.x * dir[0][r] + n.y * dir[1][r] + n.z * dir[2][r];
+            let t = -(n.x * org[0][r] + n.y * org[1][r] + n.z * org[2][r] + self.d) / denom;
+            let inside = |a: usize| {
+                let p = org[a][r] + t * dir[a][r];
+                (p >= lo[a]) & (p <= hi[a])
+            };
+            let hit = (denom != 0.0) & (t > t_min) & (t < t_max[r]) & t.is_finite();
+            t_hit[r] = if hit & inside(0) & inside(1) & inside(2) {
+                t
+            } else {
+                f32::INFINITY
+            };
+        }
+        t_hit
+    }
 }
 
 #[cfg(test)]
@@ -106,5 +136,52 @@ mod tests {
         let ray = Ray::new(Vec3::new(0.0, 0.0, 0.0), Vec3::X);
         let t = p.intersect(&ray, 0.0, f32::INFINITY).unwrap();
         assert!((t - 1.0).abs() < 1e-6);
+    }
+
+    /// Each lane answers as the ray's own test, bit for bit: tilted and axis-aligned planes with
+    /// a reach, rays parallel to them, lying in them, starting behind them, leaving the reach,
+    /// and each with its own `t_max`.
+    #[test]
+    fn lanes_answer_as_single_rays() {
+        let mut x: u64 = 5;
+        let mut f = || {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (x >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
+        };
+        let (mut hits, mut misses) = (0, 0);
+        for round in 0..3000 {
+            let normal = match round % 3 {
+                0 => Vec3::Y,
+                1 => Vec3::new(f(), f(), f()),
+                _ => Vec3::new(0.0, 1.0, (round % 5) as f32 * 0.25),
+            };
+            let mut p = Plane::new(normal + Vec3::splat(1e-3), Vec3::new(f(), f(), f()) * 4.0);
+            p.reach = Aabb::new(Vec3::splat(-8.0), Vec3::splat(8.0));
+            let rays: [Ray; 8] = std::array::from_fn(|r| {
+                let origin = Vec3::new(f(), f(), f()) * 6.0;
+                let dir = match r {
+                    // Parallel to the plane, and in it.
+                    0 => p.normal.any_orthonormal_vector(),
+                    1 => return Ray::new(origin - p.normal * (p.normal.dot(origin) + p.d), Vec3::X),
+                    _ => Vec3::new(f(), f(), f()) * if r == 7 { 30.0 } else { 1.0 },
+                };
+                Ray::new(origin, dir)
+            });
+            let org = std::array::from_fn(|a| rays.map(|r| r.origin[a]));
+            let dir = std::array::from_fn(|a| rays.map(|r| r.dir[a]));
+            let t_max: [f32; 8] = std::array::from_fn(|r| if r % 3 == 0 { f32::INFINITY } else { 4.0 * f().abs() });
+            let t_min = if round % 4 == 0 { 0.5 } else { 0.0 };
+            let got = p.intersect_lanes(&org, &dir, t_min, &t_max);
+            for (r, ray) in rays.iter().enumerate() {
+                let want = p.intersect(ray, t_min, t_max[r]).unwrap_or(f32::INFINITY);
+                assert_eq!(got[r].to_bits(), want.to_bits(), "round {round}, ray {r}");
+                if want.is_finite() {
+                    hits += 1;
+                } else {
+                    misses += 1;
+                }
+            }
+        }
+        assert!(hits > 4000 && misses > 4000, "{hits} hits, {misses} misses");
     }
 }

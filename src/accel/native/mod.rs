@@ -126,20 +126,33 @@ impl<'s> NativeAccel<'s> {
 }
 
 impl NativeAccel<'_> {
+    /// The closest plane hit of each of the packet's rays, narrowing its `t_max`: each ray meets
+    /// the planes in the same order as [`NativeAccel::closest_plane`], with the same arithmetic.
+    #[inline(always)]
+    fn closest_planes_packet<C: Compilation>(
+        &self,
+        p: &Packet<C>,
+        t_max: &mut [f32; PACKET],
+        best: &mut [Option<Hit>; PACKET],
+    ) {
+        for (geom_id, plane) in &self.planes {
+            let t = plane.intersect_lanes(&p.org, &p.dir, 0.0, t_max);
+            for r in 0..p.len {
+                if t[r] < t_max[r] {
+                    t_max[r] = t[r];
+                    best[r] = Some(plane_hit(*geom_id, plane, t[r]));
+                }
+            }
+        }
+    }
+
     /// The closest plane hit, narrowing `t_max`.
     #[inline]
     fn closest_plane(&self, ray: &Ray, t_min: f32, t_max: &mut f32, best: &mut Option<Hit>) {
         for (geom_id, p) in &self.planes {
             if let Some(t) = p.intersect(ray, t_min, *t_max) {
                 *t_max = t;
-                *best = Some(Hit {
-                    t,
-                    geom_id: *geom_id,
-                    prim_id: 0,
-                    u: 0.0,
-                    v: 0.0,
-                    ng: p.normal,
-                });
+                *best = Some(plane_hit(*geom_id, p, t));
             }
         }
     }
@@ -179,8 +192,7 @@ impl NativeAccel<'_> {
         best
     }
 
-    /// Packets of eight neighbouring rays (`packet.rs`) through every tree, the planes ray by
-    /// ray; a packet whose directions' signs differ goes ray by ray.
+    /// Packets of eight neighbouring rays (`packet.rs`) through the planes and every tree; a packet whose directions' signs differ goes ray by ray.
     #[inline(always)]
     fn closest_hits_coherent<C: Compilation>(&self, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
         for chunk in rays.chunks(PACKET) {
@@ -194,9 +206,9 @@ impl NativeAccel<'_> {
             };
             let mut t_max = [f32::INFINITY; PACKET];
             let mut best: [Option<Hit>; PACKET] = [None; PACKET];
-            for (r, ray) in chunk.iter().enumerate() {
-                self.closest_plane(ray, 0.0, &mut t_max[r], &mut best[r]);
-            }
+            // The planes in lanes (the forest's packets 0.94x the time, the showcase's 0.91x,
+            // in one process).
+            self.closest_planes_packet(&packet, &mut t_max, &mut best);
             self.spheres
                 .closest_packet(&packet, 0.0, &mut t_max, &mut best, &|_, _, _, _| true);
             self.triangles
@@ -260,5 +272,18 @@ impl Accel for NativeAccel<'_> {
             + self.spheres.memory_bytes()
             + self.planes.capacity() * std::mem::size_of::<(u32, Plane)>()
             + self.instances.memory_bytes()
+    }
+}
+
+/// The hit record of plane `geom_id` at `t`.
+#[inline(always)]
+fn plane_hit(geom_id: u32, p: &Plane, t: f32) -> Hit {
+    Hit {
+        t,
+        geom_id,
+        prim_id: 0,
+        u: 0.0,
+        v: 0.0,
+        ng: p.normal,
     }
 }

@@ -309,6 +309,9 @@ fn every_instruction_set_answers_alike() {
         (single, coherent, occluded)
     };
     let want = answers(Isa::baseline());
+    // Packets (the planes in lanes, the leaves ray by ray or a triangle at a time) answer as
+    // single rays.
+    assert!(want.0 == want.1, "the packets answer unlike single rays");
     let hits = want.0.iter().filter(|h| h.is_some()).count();
     let occluded = want.2.iter().filter(|&&o| o).count();
     assert!(
