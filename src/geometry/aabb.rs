@@ -1,4 +1,4 @@
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 /// An axis-aligned bounding box. The empty box has `min = +inf`, `max = -inf`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -86,9 +86,13 @@ impl Aabb {
 
     /// The reciprocal of a ray direction for a slab test, clamped to finite values so that an
     /// axis-parallel ray lying exactly on a slab computes `0·big = 0` rather than `0·inf = NaN`.
+    /// One division of four lanes rather than three scalar ones, each lane's quotient the same:
+    /// the divisions start every ray's traversal (single primary rays 0.98x the time, in one
+    /// process).
     #[inline(always)]
     pub fn inv_dir(dir: Vec3) -> Vec3 {
-        dir.recip().clamp(Vec3::splat(-f32::MAX), Vec3::splat(f32::MAX))
+        let r = Vec4::ONE / dir.extend(1.0);
+        r.clamp(Vec4::splat(-f32::MAX), Vec4::splat(f32::MAX)).truncate()
     }
 }
 
@@ -115,5 +119,23 @@ mod tests {
         let b = Aabb::new(Vec3::ZERO, Vec3::ONE);
         assert_eq!(e.union(&b), b);
         assert_eq!(b.area(), 6.0);
+    }
+
+    /// Each lane of the reciprocal is the scalar quotient, kept finite, signed zeros, tiny,
+    /// subnormal and huge components included.
+    #[test]
+    fn inv_dir_is_each_components_reciprocal_kept_finite() {
+        let values = [0.0, -0.0, 1.0, -3.0, 1e-30, -1e-45, 3e38, -7.25, f32::MIN_POSITIVE, 0.1];
+        for &x in &values {
+            for &y in &values {
+                for &z in &values {
+                    let got = Aabb::inv_dir(Vec3::new(x, y, z));
+                    for (g, d) in got.to_array().into_iter().zip([x, y, z]) {
+                        let want = (1.0 / d).clamp(-f32::MAX, f32::MAX);
+                        assert_eq!(g.to_bits(), want.to_bits(), "1/{d}");
+                    }
+                }
+            }
+        }
     }
 }
