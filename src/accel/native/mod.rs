@@ -7,8 +7,12 @@
 //! - `prim_ref.rs`: the boxes the builder sorts; `sah.rs`: where to split a node;
 //!   `build.rs`: the top-down build, the layout, and the proof of the stack bound;
 //! - `node.rs`: the node layout and its box test; `traverse.rs`: closest and any-hit queries;
+//!   `packet.rs`: packets of coherent rays; `instances.rs`: the instances' two-level tree;
 //! - `leaf.rs`: the traits a kind of primitive implements; `triangles.rs`, `tri4.rs`,
-//!   `sphere4.rs`: the two kinds. The arrays live in `crate::page_buffer`'s huge pages.
+//!   `sphere4.rs`: the two kinds; `tri4_packet.rs`: a triangle block against a packet's rays;
+//! - `simd.rs`: the instruction sets the queries are compiled for, chosen at run time.
+//!
+//! The arrays live in `crate::page_buffer`'s huge pages.
 
 mod build;
 mod instances;

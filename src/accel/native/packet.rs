@@ -3,7 +3,9 @@
 //! over its rays (Wald et al., "Interactive Rendering with Coherent Ray Tracing", 2001; the
 //! interval test of Boulos et al., "Packet-based Whitted and Distribution Ray Tracing", 2007),
 //! and a leaf's box is then tested for each ray (in SIMD lanes over the rays) before each ray
-//! that enters it tests the leaf's primitives with its own single-ray test.
+//! that enters it tests the leaf's primitives with its own single-ray test, or, where many
+//! enter a triangle leaf, the leaf is tested a triangle at a time against them in lanes
+//! (`tri4_packet.rs`), with each ray's own arithmetic.
 //!
 //! Why the answers are the single-ray ones: the interval bounds are computed with the same
 //! roundings as each ray's own box test, from the packet's extreme origin and reciprocal
