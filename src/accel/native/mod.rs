@@ -196,7 +196,8 @@ impl NativeAccel<'_> {
         best
     }
 
-    /// Packets of eight neighbouring rays (`packet.rs`) through the planes and every tree; a packet whose directions' signs differ goes ray by ray.
+    /// Packets of eight neighbouring rays (`packet.rs`) through the planes and every tree; a
+    /// packet whose directions' signs differ goes ray by ray.
     #[inline(always)]
     fn closest_hits_coherent<C: Compilation>(&self, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
         for chunk in rays.chunks(PACKET) {

@@ -28,6 +28,12 @@ pub(crate) struct RayHits {
     pub v: [f32; PACKET],
 }
 
+/// A lane's flag as a sign bit, for `Compilation::signs` to gather into a mask.
+#[inline(always)]
+fn sign_bit(c: bool) -> f32 {
+    f32::from_bits((c as u32) << 31)
+}
+
 impl ShearedPacket {
     /// The packet's shears, or `None` when its rays' dominant axes differ (they are then
     /// tested one by one). Every lane holds a ray (`Packet`'s unused lanes copy one in use).
@@ -35,14 +41,13 @@ impl ShearedPacket {
     pub fn new<C: Compilation>(p: &Packet<C>) -> Option<Self> {
         // `RayShear::new`'s choices, lane by lane, as sign masks: the dominant axis `kz` (the
         // first of the greatest magnitudes), then whether its component is negative.
-        let bit = |c: bool| f32::from_bits((c as u32) << 31);
         let d = &p.dir;
         let (mut x_first, mut y_first) = ([0.0f32; PACKET], [0.0f32; PACKET]);
         for r in 0..PACKET {
             let (ax, ay, az) = (d[0][r].abs(), d[1][r].abs(), d[2][r].abs());
             let x = (ax >= ay) & (ax >= az);
-            x_first[r] = bit(x);
-            y_first[r] = bit(!x & (ay >= az));
+            x_first[r] = sign_bit(x);
+            y_first[r] = sign_bit(!x & (ay >= az));
         }
         const ALL: u32 = (1 << PACKET) - 1;
         let kz = match (C::signs(&x_first), C::signs(&y_first)) {
@@ -53,7 +58,7 @@ impl ShearedPacket {
         };
         let mut negative = [0.0f32; PACKET];
         for r in 0..PACKET {
-            negative[r] = bit(d[kz][r] < 0.0);
+            negative[r] = sign_bit(d[kz][r] < 0.0);
         }
         let (mut kx, mut ky) = ((kz + 1) % 3, (kz + 2) % 3);
         match C::signs(&negative) {
@@ -61,8 +66,6 @@ impl ShearedPacket {
             ALL => std::mem::swap(&mut kx, &mut ky),
             _ => return None,
         }
-        let k = [kx, ky, kz];
-        let mut o = [[0.0; PACKET]; 3];
         let mut s = [[0.0; PACKET]; 3];
         for r in 0..PACKET {
             let sz = 1.0 / d[kz][r];
@@ -70,10 +73,8 @@ impl ShearedPacket {
             s[1][r] = d[ky][r] * sz;
             s[2][r] = sz;
         }
-        for i in 0..3 {
-            o[i] = p.org[k[i]];
-        }
-        Some(ShearedPacket { k, o, s })
+        let o = [p.org[kx], p.org[ky], p.org[kz]];
+        Some(ShearedPacket { k: [kx, ky, kz], o, s })
     }
 }
 
@@ -99,7 +100,8 @@ pub(crate) fn intersect_rays<C: Compilation>(
     let mut z = [[0.0; PACKET]; 3];
     let mut candidate = [0.0f32; PACKET];
     let mut zero = [0.0f32; PACKET];
-    let bit = |c: bool| f32::from_bits((c as u32) << 31);
+    // Where the edge functions' signs disagree (some negative and some positive): no hit.
+    let mut mixed = [0.0f32; PACKET];
     for r in 0..PACKET {
         let rel = |vt: &[f32; 3], i: usize| vt[i] - o[i][r];
         let (a_x, a_y, a_z) = (rel(&va, 0), rel(&va, 1), rel(&va, 2));
@@ -121,8 +123,9 @@ pub(crate) fn intersect_rays<C: Compilation>(
         let any_zero = (eu == 0.0) | (ev == 0.0) | (ew == 0.0);
         let neg = (eu < 0.0) | (ev < 0.0) | (ew < 0.0);
         let pos = (eu > 0.0) | (ev > 0.0) | (ew > 0.0);
-        candidate[r] = bit(any_zero | (neg ^ pos));
-        zero[r] = bit(any_zero);
+        candidate[r] = sign_bit(any_zero | (neg ^ pos));
+        zero[r] = sign_bit(any_zero);
+        mixed[r] = sign_bit(neg & pos);
     }
     let mut hits = RayHits {
         mask: 0,
@@ -136,8 +139,6 @@ pub(crate) fn intersect_rays<C: Compilation>(
     let mut hit = [0.0f32; PACKET];
     for r in 0..PACKET {
         let (eu, ev, ew) = (e[0][r], e[1][r], e[2][r]);
-        let neg = (eu < 0.0) | (ev < 0.0) | (ew < 0.0);
-        let pos = (eu > 0.0) | (ev > 0.0) | (ew > 0.0);
         let det = eu + ev + ew;
         let az = s[2][r] * z[0][r];
         let bz = s[2][r] * z[1][r];
@@ -145,17 +146,20 @@ pub(crate) fn intersect_rays<C: Compilation>(
         let t_scaled = eu * az + ev * bz + ew * cz;
         let inv_det = 1.0 / det;
         let t = t_scaled * inv_det;
-        hit[r] = bit(!(neg & pos) & (det != 0.0) & (t > t_min) & (t < t_max[r]));
+        hit[r] = sign_bit(!mixed[r].is_sign_negative() & (det != 0.0) & (t > t_min) & (t < t_max[r]));
         hits.t[r] = t;
         hits.u[r] = ev * inv_det;
         hits.v[r] = ew * inv_det;
     }
     hits.mask = C::signs(&hit) & rays;
     let mut zeros = C::signs(&zero) & rays;
+    if zeros == 0 {
+        return hits;
+    }
+    let [a, b, c] = tri.vertices(lane);
     while zeros != 0 {
         let r = zeros.trailing_zeros() as usize;
         zeros &= zeros - 1;
-        let [a, b, c] = tri.vertices(lane);
         match triangle::intersect(&RayShear::new(&p.ray(r)), a, b, c, t_min, t_max[r]) {
             Some((t, u, v)) => {
                 hits.mask |= 1 << r;
