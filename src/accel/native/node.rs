@@ -100,15 +100,23 @@ impl Node8 {
     }
 }
 
-/// The per-ray constants of the box test: the origin and the negated reciprocal direction,
-/// splatted over the eight lanes. The test is written lane by lane over arrays so that the
-/// compiler vectorises it for the target it compiles for: two SSE halves by default, one AVX2
-/// register in the clones `simd.rs` dispatches to.
+/// The per-ray constants of the box tests: the origin, the negated reciprocal direction and
+/// the same widened for the far planes, splatted over the eight lanes, and where in a node
+/// each axis's near and far planes are. The tests are written lane by lane over arrays so
+/// that the compiler vectorises them for the target it compiles for: two SSE halves by
+/// default, one AVX2 register in the clones `simd.rs` dispatches to.
 pub(crate) struct BoxRay<C> {
     org: [[f32; WIDTH]; 3],
     /// `−inv`: `(o − b)·(−inv)` is `(b − o)·inv` bit for bit (negation is exact and rounding
     /// symmetric), and its subtraction takes the plane straight from memory.
     neg_inv: [[f32; WIDTH]; 3],
+    /// `−inv·FAR_SLACK`: the far distances come out widened, with no multiplication on the
+    /// way from a node's planes to its mask.
+    neg_inv_far: [[f32; WIDTH]; 3],
+    /// Per axis, the offset in a node's floats (its [`Node8::rows`] flattened) of the plane
+    /// the ray enters by, and of the one it leaves by.
+    near: [usize; 3],
+    far: [usize; 3],
     /// Which compilation of the queries uses it (`simd.rs`).
     compiled: PhantomData<C>,
 }
@@ -126,9 +134,10 @@ pub(crate) fn far_limit(t_max: f32) -> f32 {
     min(t_max * SLAB_SLACK, f32::MAX)
 }
 
-/// [`SLAB_SLACK`] for the far distance as the box tests compute it, widened once after the
-/// minimum over the axes: two more roundings (the widening, and the factor's own), so it is
-/// `1 + 2γ(5)`. (A positive factor keeps the minimum the minimum.)
+/// [`SLAB_SLACK`] for the far distance as the box tests compute it: two more roundings than
+/// the subtraction, the reciprocal and the product, so it is `1 + 2γ(5)`. [`BoxRay::test`]
+/// widens the reciprocal (its product, and the factor's own rounding), [`BoxRay::enters`] the
+/// minimum over the axes (a positive factor keeps the minimum the minimum).
 pub(crate) const FAR_SLACK: f32 = 1.0 + 2.0 * gamma(5);
 
 /// `maxps`'s semantics (the second operand where either is NaN), which the compiler emits for it.
@@ -155,9 +164,25 @@ impl<C: Compilation> BoxRay<C> {
     #[inline(always)]
     pub fn new(ray: &Ray) -> Self {
         let lanes = |v: Vec3| [[v.x; WIDTH], [v.y; WIDTH], [v.z; WIDTH]];
+        let neg_inv = -Aabb::inv_dir(ray.dir);
+        // A ray enters by the lower plane where its direction is positive, by the upper where
+        // it is negative, -0.0 included (the reciprocal's sign is the direction's): row `a` of
+        // a node for the lower plane, `4 + a` for the upper, chosen without a branch.
+        let (mut near, mut far) = ([0; 3], [0; 3]);
+        for a in 0..3 {
+            let lower_first = (neg_inv[a].to_bits() >> 31) as usize;
+            near[a] = (a + 4 * (1 - lower_first)) * WIDTH;
+            far[a] = (a + 4 * lower_first) * WIDTH;
+        }
         BoxRay {
             org: lanes(ray.origin),
-            neg_inv: lanes(-Aabb::inv_dir(ray.dir)),
+            neg_inv: lanes(neg_inv),
+            // Kept finite as the reciprocal is: a ray in the plane of a box's far face, with
+            // that axis's direction zero, then leaves the box at 0 (as `enters` has it, and as
+            // Embree culls it), where ∞·0 would make the axis's far distance NaN, ignored.
+            neg_inv_far: lanes((neg_inv * FAR_SLACK).clamp(Vec3::splat(-f32::MAX), Vec3::splat(f32::MAX))),
+            near,
+            far,
             compiled: PhantomData,
         }
     }
@@ -166,14 +191,43 @@ impl<C: Compilation> BoxRay<C> {
     /// `[t_min, t_max_far]` (`t_max_far` from [`far_limit`]). `(b − o)·inv` rather
     /// than `b·inv − o·inv`: the latter cancels and breaks the error bound.
     ///
-    /// Both planes of each axis are tested and the lesser distance is the near one, the
-    /// greater the far one, whichever the direction's sign: no per-ray choice of rows, whose
-    /// six addresses the compiler kept on the stack and reloaded at every node, and each
-    /// plane is an operand of its subtraction (single primary rays 5-12% faster, in-process
-    /// A/B). The near distances are the row-chosen ones' exactly.
+    /// Each axis's near and far planes are the ray's own choice, as in Embree's traversal: no
+    /// minimum and maximum per axis to sort a pair of distances, and the far planes' widening
+    /// in their reciprocal, so that the path from a node's planes to its mask is a
+    /// subtraction, a product and two comparisons deep. The entry distances are the lesser of
+    /// each axis's pair's, bit for bit (rounding is monotone). Against [`BoxRay::enters`]'s
+    /// arithmetic, two executables alternating: incoherent rays 0.97-0.99x the time, the
+    /// city's primary rays 0.97x; the small scenes' primary rays, whose set-up weighs more,
+    /// 1.04-1.07x (and still 0.67-0.80x Embree's).
     #[inline(always)]
     pub fn test(&self, n: &Node8, t_min: f32, t_max_far: f32) -> ([f32; WIDTH], u32) {
         // (No `array::map`, which may be compiled out of line, for the baseline: see `simd.rs`.)
+        // Offsets into the floats rather than rows: the load's address is the node's plus four
+        // times the offset, one addressing mode, where a row's index took a shift per plane.
+        // `min`: no bounds check per node.
+        let flat: &[f32; 7 * WIDTH] = bytemuck::cast_ref(n);
+        let plane = |first: usize| -> &[f32; WIDTH] { flat[first.min(6 * WIDTH)..][..WIDTH].try_into().unwrap() };
+        let pn = [plane(self.near[0]), plane(self.near[1]), plane(self.near[2])];
+        let pf = [plane(self.far[0]), plane(self.far[1]), plane(self.far[2])];
+        let (o, ninv, ninv_far) = (&self.org, &self.neg_inv, &self.neg_inv_far);
+        let mut dist = [0.0; WIDTH];
+        let mut exit = [0.0; WIDTH];
+        for i in 0..WIDTH {
+            let t_near = |a: usize| (o[a][i] - pn[a][i]) * ninv[a][i];
+            let t_far = |a: usize| (o[a][i] - pf[a][i]) * ninv_far[a][i];
+            dist[i] = max(max(t_near(0), t_near(1)), max(t_near(2), t_min));
+            exit[i] = min(min(t_far(0), t_far(1)), min(t_far(2), t_max_far));
+        }
+        (dist, C::enters(&dist, &exit))
+    }
+
+    /// The mask of [`BoxRay::test`] (up to the far distances' last roundings), for any-hit
+    /// rays: both planes of each axis, the lesser distance the near one, the greater the far
+    /// one, so that no plane's address waits on an offset chosen per ray. (With `test`'s
+    /// arithmetic the city's shadow rays were 1.04-1.08x the time, two executables
+    /// alternating; the 1M sphere's 0.97x.)
+    #[inline(always)]
+    pub fn enters(&self, n: &Node8, t_min: f32, t_max_far: f32) -> u32 {
         let rows = n.rows();
         let (o, ninv) = (&self.org, &self.neg_inv);
         let mut dist = [0.0; WIDTH];
@@ -186,7 +240,7 @@ impl<C: Compilation> BoxRay<C> {
             dist[i] = max(max(min(x0, x1), min(y0, y1)), max(min(z0, z1), t_min));
             exit[i] = min(min(min(max(x0, x1), max(y0, y1)), max(z0, z1)) * FAR_SLACK, t_max_far);
         }
-        (dist, C::enters(&dist, &exit))
+        C::enters(&dist, &exit)
     }
 }
 
@@ -236,6 +290,9 @@ mod tests {
                 if lane == 4 {
                     (b.min.x, b.max.x) = (origin.x, origin.x + e.x); // the ray starts on a face
                 }
+                if lane == 6 {
+                    (b.min.x, b.max.x) = (origin.x - e.x, origin.x); // and on a far face
+                }
                 node.set_child(lane, b, lane as u32);
                 boxes.push(b);
             }
@@ -265,18 +322,37 @@ mod tests {
             } else {
                 1.0 + 4.0 * rng.f()
             };
-            let (dist, mask) = BoxRay::<Baseline>::new(&ray).test(&node, 0.0, far_limit(t_max));
+            let br = BoxRay::<Baseline>::new(&ray);
+            let (dist, mask) = br.test(&node, 0.0, far_limit(t_max));
+            let any_mask = br.enters(&node, 0.0, far_limit(t_max));
             assert_eq!(mask >> (WIDTH - 1), 0, "the empty slot was entered: {ray:?}");
+            assert_eq!(any_mask >> (WIDTH - 1), 0, "the empty slot was entered: {ray:?}");
+            // Along the planes of lanes 4's and 6's faces (`dir.x` is +0.0), both tests decide
+            // alike: the ray leaves the box whose upper face holds it at 0, as Embree decides
+            // (a zero times a widened reciprocal that overflowed would be a NaN, which the far
+            // distance ignores: the box entered all along the ray).
+            let in_far_face = dir.x == 0.0;
+            if in_far_face {
+                assert_eq!(mask, any_mask, "{ray:?}");
+            }
+            let inv = Aabb::inv_dir(ray.dir);
             for (lane, b) in boxes.iter().enumerate() {
-                let (meets, miss, entry) = reference_slab(b, &ray, 0.0, t_max as f64);
-                let entered = mask >> lane & 1 != 0;
-                if meets {
-                    assert!(entered, "culled a box it meets: {b:?} {ray:?} t_max {t_max}");
-                    checked.0 += 1;
-                } else if miss > 1e-3 {
-                    assert!(!entered, "entered a box it misses by {miss}: {b:?} {ray:?}");
-                    checked.1 += 1;
+                let (mut meets, miss, entry) = reference_slab(b, &ray, 0.0, t_max as f64);
+                meets &= !(in_far_face && lane == 6);
+                for (entered, test) in [(mask >> lane & 1 != 0, "test"), (any_mask >> lane & 1 != 0, "enters")] {
+                    if meets {
+                        assert!(entered, "{test} culled a box it meets: {b:?} {ray:?} t_max {t_max}");
+                    } else if miss > 1e-3 {
+                        assert!(!entered, "{test} entered a box it misses by {miss}: {b:?} {ray:?}");
+                    }
                 }
+                checked.0 += meets as usize;
+                checked.1 += (!meets && miss > 1e-3) as usize;
+                // The entry distance is the lesser of each axis's two, whichever the sign.
+                let t = |p: f32, a: usize| (p - ray.origin[a]) * inv[a];
+                let lesser = |a: usize| min(t(b.min[a], a), t(b.max[a], a));
+                let want = max(max(lesser(0), lesser(1)), max(lesser(2), 0.0));
+                assert_eq!(dist[lane].to_bits(), want.to_bits(), "{b:?} {ray:?}");
                 if meets {
                     // The entry distance (which orders the visits) is the exact one, rounded.
                     let err = (dist[lane] as f64 - entry).abs();

@@ -208,14 +208,14 @@ impl<C: Compilation> Packet<C> {
                 far = min(far, max(d * self.inv_lo[a], d * self.inv_hi[a]));
             }
             dist[i] = near;
-            // Widened as `BoxRay::test` widens it, after the same roundings.
+            // Widened as `BoxRay::enters` widens it, after the same roundings.
             exit[i] = min(far * FAR_SLACK, t_max_far);
         }
         (dist, C::enters(&dist, &exit))
     }
 
     /// The rays (a mask over lanes) whose own box test enters `b` within `t_min` and their
-    /// far limits: [`BoxRay::test`]'s arithmetic, lane by lane over the rays.
+    /// far limits: [`BoxRay::enters`]'s arithmetic, lane by lane over the rays.
     #[inline(always)]
     fn rays_entering(&self, b: &Aabb, t_min: f32, t_max_far: &[f32; PACKET]) -> u32 {
         // Laid out as a node's rows (the fourth unused), which `near` and `far` index.
@@ -228,7 +228,7 @@ impl<C: Compilation> Packet<C> {
         let mut far = [0.0; PACKET];
         for r in 0..PACKET {
             // The near plane's distance is the lesser of an axis's two, the far one's the
-            // greater: `BoxRay::test`'s values exactly.
+            // greater: `BoxRay::enters`'s values exactly.
             let tn = |a: usize| (pn[a] - o[a][r]) * inv[a][r];
             let tf = |a: usize| (pf[a] - o[a][r]) * inv[a][r];
             near[r] = max(max(tn(0), tn(1)), max(tn(2), t_min));

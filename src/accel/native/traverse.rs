@@ -224,7 +224,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                     break;
                 }
                 let node = &nodes[index as usize];
-                let (_, mut mask) = br.test(node, t_min, t_max_far);
+                let mut mask = br.enters(node, t_min, t_max_far);
                 if mask == 0 {
                     break;
                 }
