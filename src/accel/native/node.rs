@@ -196,9 +196,9 @@ impl<C: Compilation> BoxRay<C> {
     /// in their reciprocal, so that the path from a node's planes to its mask is a
     /// subtraction, a product and two comparisons deep. The entry distances are the lesser of
     /// each axis's pair's, bit for bit (rounding is monotone). Against [`BoxRay::enters`]'s
-    /// arithmetic, two executables alternating: incoherent rays 0.97-0.99x the time, the
-    /// city's primary rays 0.97x; the small scenes' primary rays, whose set-up weighs more,
-    /// 1.04-1.07x (and still 0.67-0.80x Embree's).
+    /// arithmetic, two executables alternating: the spheres' incoherent rays 0.93-0.99x the
+    /// time, the city's rays mostly faster (0.97-1.05x); the small scenes' primary rays, whose
+    /// set-up weighs more, 1.02-1.07x (and still 0.7-0.8x Embree's).
     #[inline(always)]
     pub fn test(&self, n: &Node8, t_min: f32, t_max_far: f32) -> ([f32; WIDTH], u32) {
         // (No `array::map`, which may be compiled out of line, for the baseline: see `simd.rs`.)
