@@ -68,7 +68,7 @@ impl Node8 {
     }
 
     /// The node as seven rows of eight lanes: the three lower planes, the children's indices,
-    /// the three upper planes. The box tests index it by [`row`].
+    /// the three upper planes. The box tests index it by [`near_far_rows`].
     #[inline(always)]
     pub fn rows(&self) -> &[[f32; WIDTH]; 7] {
         bytemuck::cast_ref(self)
@@ -121,9 +121,14 @@ pub(crate) struct BoxRay<C> {
     compiled: PhantomData<C>,
 }
 
-/// The row of [`Node8::rows`] holding plane `p` of `[min_x, min_y, min_z, max_x, max_y, max_z]`.
-pub(crate) fn row(p: usize) -> usize {
-    p + p / 3
+/// The rows of [`Node8::rows`] holding axis `a`'s near and far planes for a ray whose
+/// direction along it is negative (`-0.0` included) or not: the lower plane is row `a`, the
+/// upper row `4 + a`.
+#[inline(always)]
+pub(crate) fn near_far_rows(a: usize, negative: bool) -> (usize, usize) {
+    // Arithmetic rather than a select: it runs in every ray's set-up.
+    let n = negative as usize;
+    (a + 4 * n, a + 4 * (1 - n))
 }
 
 /// The far limit to pass to [`BoxRay::test`] for a query up to `t_max`: finite even for an
@@ -165,14 +170,12 @@ impl<C: Compilation> BoxRay<C> {
     pub fn new(ray: &Ray) -> Self {
         let lanes = |v: Vec3| [[v.x; WIDTH], [v.y; WIDTH], [v.z; WIDTH]];
         let neg_inv = -Aabb::inv_dir(ray.dir);
-        // A ray enters by the lower plane where its direction is positive, by the upper where
-        // it is negative, -0.0 included (the reciprocal's sign is the direction's): row `a` of
-        // a node for the lower plane, `4 + a` for the upper, chosen without a branch.
+        // The planes' offsets in a node's floats. (The reciprocal's sign is the direction's,
+        // -0.0 included, so `−inv` is positive where the direction is negative.)
         let (mut near, mut far) = ([0; 3], [0; 3]);
         for a in 0..3 {
-            let lower_first = (neg_inv[a].to_bits() >> 31) as usize;
-            near[a] = (a + 4 * (1 - lower_first)) * WIDTH;
-            far[a] = (a + 4 * lower_first) * WIDTH;
+            let (n, f) = near_far_rows(a, neg_inv[a].is_sign_positive());
+            (near[a], far[a]) = (n * WIDTH, f * WIDTH);
         }
         BoxRay {
             org: lanes(ray.origin),

@@ -18,7 +18,7 @@
 
 use super::build::STACK_SIZE;
 use super::leaf::{prepared, Leaf};
-use super::node::{far_limit, leaf_blocks, max, min, row, BoxRay, Node8, FAR_SLACK, LEAF_BIT, WIDTH};
+use super::node::{far_limit, leaf_blocks, max, min, near_far_rows, BoxRay, Node8, FAR_SLACK, LEAF_BIT, WIDTH};
 use super::simd::Compilation;
 use super::traverse::{self, prefetch_child};
 use super::{WideBvh, LEAF_SIZE};
@@ -122,13 +122,13 @@ impl<C: Compilation> Packet<C> {
         // axis (the sign bits' AND and OR over the lanes were reduced in scalar registers:
         // packets 0.94-0.97x the time with the mask, in one process).
         const NEGATIVE: u32 = (1 << PACKET) - 1;
-        let (mut near, mut far) = ([0; 3], [0; 3]);
+        let mut negative = [false; 3];
         for a in 0..3 {
-            match C::signs(&dir[a]) {
-                0 => (near[a], far[a]) = (a, 3 + a),
-                NEGATIVE => (near[a], far[a]) = (3 + a, a),
+            negative[a] = match C::signs(&dir[a]) {
+                0 => false,
+                NEGATIVE => true,
                 _ => return None,
-            }
+            };
         }
         // The reciprocals as `BoxRay::new` computes them (`Aabb::inv_dir`, kept finite), and
         // their least and greatest over the rays. Loops, not `array::map`, which is compiled
@@ -149,14 +149,12 @@ impl<C: Compilation> Packet<C> {
         }
         // The origin coordinate giving the smallest entry and the largest exit distance.
         let (mut org_near, mut org_far) = (org_lo, org_hi);
+        let (mut near, mut far) = ([0; 3], [0; 3]);
         for a in 0..3 {
-            if near[a] == a {
+            if !negative[a] {
                 (org_near[a], org_far[a]) = (org_hi[a], org_lo[a]);
             }
-        }
-        // From here on, the planes' rows in a node (`Node8::rows`).
-        for a in 0..3 {
-            (near[a], far[a]) = (row(near[a]), row(far[a]));
+            (near[a], far[a]) = near_far_rows(a, negative[a]);
         }
         Some(Packet {
             len,
