@@ -27,25 +27,23 @@ impl RayShear {
         ([self.kx, self.ky, self.kz], [self.sx, self.sy, self.sz])
     }
 
-    /// (Inlined always: the native queries' compilations for AVX2 and AVX-512 call it per ray,
-    /// and a copy kept out of line would be the baseline's.)
+    /// Branch-free: for incoherent rays the dominant axis and its sign are coin tosses to the
+    /// branch predictor, and glam reads a vector's lane at a run-time index through a `match`,
+    /// a chain of branches per component (incoherent rays 0.96-0.99x the time of the branching
+    /// form, in one process, docs/ARCHITECTURE.md "Traversal"). (Inlined always: the native
+    /// queries' compilations for AVX2 and AVX-512 call it per ray, and a copy kept out of line
+    /// would be the baseline's.)
     #[inline(always)]
     pub fn new(ray: &Ray) -> Self {
-        let d = ray.dir;
-        let a = d.abs();
-        let kz = if a.x >= a.y && a.x >= a.z {
-            0
-        } else if a.y >= a.z {
-            1
-        } else {
-            2
-        };
-        let mut kx = (kz + 1) % 3;
-        let mut ky = (kx + 1) % 3;
+        use std::hint::select_unpredictable as select;
+        let d = ray.dir.to_array();
+        let a = ray.dir.abs();
+        let kz = select((a.x >= a.y) & (a.x >= a.z), 0, select(a.y >= a.z, 1, 2));
+        let next = |k: usize| select(k == 2, 0, k + 1);
+        let (kx, ky) = (next(kz), next(next(kz)));
         // Keep the winding: swap when the dominant component is negative.
-        if d[kz] < 0.0 {
-            std::mem::swap(&mut kx, &mut ky);
-        }
+        let negative = d[kz] < 0.0;
+        let (kx, ky) = (select(negative, ky, kx), select(negative, kx, ky));
         let sz = 1.0 / d[kz];
         Self {
             origin: ray.origin,
