@@ -29,7 +29,7 @@ impl RayShear {
 
     /// Branch-free: for incoherent rays the dominant axis and its sign are coin tosses to the
     /// branch predictor, and glam reads a vector's lane at a run-time index through a `match`,
-    /// a chain of branches per component (incoherent rays 0.96-0.99x the time of the branching
+    /// a chain of branches per component (incoherent rays 0.96-1.00x the time of the branching
     /// form, in one process, docs/ARCHITECTURE.md "Traversal"). (Inlined always: the native
     /// queries' compilations for AVX2 and AVX-512 call it per ray, and a copy kept out of line
     /// would be the baseline's.)
