@@ -7,7 +7,7 @@
 //! agrees with Embree along shared edges.
 
 use super::Ray;
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 
 /// Per-ray precomputation for [`intersect`]: the permutation and shear of the ray.
 #[derive(Clone, Copy, Debug)]
@@ -27,23 +27,27 @@ impl RayShear {
         ([self.kx, self.ky, self.kz], [self.sx, self.sy, self.sz])
     }
 
-    /// Branch-free: for incoherent rays the dominant axis and its sign are coin tosses to the
-    /// branch predictor, and glam reads a vector's lane at a run-time index through a `match`,
-    /// a chain of branches per component (incoherent rays 0.96-1.00x the time of the branching
-    /// form, in one process, docs/ARCHITECTURE.md "Traversal"). (Inlined always: the native
-    /// queries' compilations for AVX2 and AVX-512 call it per ray, and a copy kept out of line
-    /// would be the baseline's.)
+    /// Branch-free, by a table lookup: for incoherent rays the dominant axis and its sign are
+    /// coin tosses to the branch predictor, and glam reads a vector's lane at a run-time index
+    /// through a `match`, a chain of branches per component (incoherent rays 0.96-1.00x the
+    /// time of the branching form, in one process). The table ([`AXES`]) takes the choice from
+    /// two vector masks, where selects took about twenty instructions, which the compiler
+    /// spends on every ray, at the start of the traversal, whether it reaches a leaf or not
+    /// (docs/ARCHITECTURE.md "Traversal"). (Inlined always: the native queries' compilations
+    /// for AVX2 and AVX-512 call it per ray, and a copy kept out of line would be the
+    /// baseline's.)
     #[inline(always)]
     pub fn new(ray: &Ray) -> Self {
-        use std::hint::select_unpredictable as select;
-        let d = ray.dir.to_array();
-        let a = ray.dir.abs();
-        let kz = select((a.x >= a.y) & (a.x >= a.z), 0, select(a.y >= a.z, 1, 2));
-        let next = |k: usize| select(k == 2, 0, k + 1);
-        let (kx, ky) = (next(kz), next(next(kz)));
-        // Keep the winding: swap when the dominant component is negative.
-        let negative = d[kz] < 0.0;
-        let (kx, ky) = (select(negative, ky, kx), select(negative, kx, ky));
+        let dir = Vec3A::from(ray.dir);
+        let a = dir.abs();
+        // The comparisons that choose the dominant axis, and the components' signs, as the
+        // bits of an index into the table of permutations: two masks from vector comparisons.
+        let larger = Vec3A::new(a.x, a.x, a.y).cmpge(Vec3A::new(a.y, a.z, a.z)).bitmask();
+        let [kx, ky, kz] = AXES[(larger | dir.is_negative_bitmask() << 3) as usize & 63];
+        let (kx, ky, kz) = (kx as usize, ky as usize, kz as usize);
+        // A fourth lane and the indices' masks: reads with no bounds checks.
+        let d = dir.extend(0.0).to_array();
+        let (kx, ky, kz) = (kx & 3, ky & 3, kz & 3);
         let sz = 1.0 / d[kz];
         Self {
             origin: ray.origin,
@@ -56,6 +60,32 @@ impl RayShear {
         }
     }
 }
+
+/// [`RayShear`]'s permutation `[kx, ky, kz]` for each index of six bits: bit 0 whether
+/// `|x| ≥ |y|`, bit 1 `|x| ≥ |z|`, bit 2 `|y| ≥ |z|` (which choose the dominant axis `kz`, the
+/// first of the greatest), bits 3–5 the signs of `x`, `y` and `z`. `kx` and `ky` follow `kz`
+/// cyclically, swapped where `kz`'s component is negative, to keep the winding.
+const AXES: [[u8; 3]; 64] = {
+    let mut table = [[0; 3]; 64];
+    let mut i = 0;
+    while i < 64 {
+        let kz = if i & 1 != 0 && i & 2 != 0 {
+            0
+        } else if i & 4 != 0 {
+            1
+        } else {
+            2
+        };
+        let (kx, ky) = ((kz + 1) % 3, (kz + 2) % 3);
+        table[i] = if i >> (3 + kz) & 1 != 0 {
+            [ky, kx, kz]
+        } else {
+            [kx, ky, kz]
+        };
+        i += 1;
+    }
+    table
+};
 
 /// `(t, u, v)` of the hit with `t` in `(t_min, t_max)`, with Embree's barycentrics
 /// (`p = (1-u-v)·v0 + u·v1 + v·v2`). Both faces count.

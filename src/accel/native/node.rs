@@ -2,7 +2,7 @@
 
 use super::simd::Compilation;
 use crate::geometry::{gamma, Aabb, Ray, SLAB_SLACK};
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 use std::marker::PhantomData;
 
 /// Children per node.
@@ -168,22 +168,25 @@ pub(crate) fn min(a: f32, b: f32) -> f32 {
 impl<C: Compilation> BoxRay<C> {
     #[inline(always)]
     pub fn new(ray: &Ray) -> Self {
-        let lanes = |v: Vec3| [[v.x; WIDTH], [v.y; WIDTH], [v.z; WIDTH]];
-        let neg_inv = -Aabb::inv_dir(ray.dir);
+        let lanes = |v: Vec3A| [[v.x; WIDTH], [v.y; WIDTH], [v.z; WIDTH]];
+        // In SIMD lanes (`Vec3A`), where `Vec3`'s scalar lanes took a comparison and an
+        // extraction per axis for the offsets and three per axis for the widening below.
+        let neg_inv = -Vec3A::from(Aabb::inv_dir(ray.dir));
         // The planes' offsets in a node's floats. (The reciprocal's sign is the direction's,
         // -0.0 included, so `−inv` is positive where the direction is negative.)
+        let positive = !neg_inv.is_negative_bitmask();
         let (mut near, mut far) = ([0; 3], [0; 3]);
         for a in 0..3 {
-            let (n, f) = near_far_rows(a, neg_inv[a].is_sign_positive());
+            let (n, f) = near_far_rows(a, positive >> a & 1 != 0);
             (near[a], far[a]) = (n * WIDTH, f * WIDTH);
         }
         BoxRay {
-            org: lanes(ray.origin),
+            org: lanes(ray.origin.into()),
             neg_inv: lanes(neg_inv),
             // Kept finite as the reciprocal is: a ray in the plane of a box's far face, with
             // that axis's direction zero, then leaves the box at 0 (as `enters` has it, and as
             // Embree culls it), where ∞·0 would make the axis's far distance NaN, ignored.
-            neg_inv_far: lanes((neg_inv * FAR_SLACK).clamp(Vec3::splat(-f32::MAX), Vec3::splat(f32::MAX))),
+            neg_inv_far: lanes((neg_inv * FAR_SLACK).clamp(Vec3A::splat(-f32::MAX), Vec3A::splat(f32::MAX))),
             near,
             far,
             compiled: PhantomData,

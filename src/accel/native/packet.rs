@@ -482,6 +482,7 @@ impl<L: Leaf> WideBvh<L> {
                                 own.push((index, entry));
                             }
                         }
+                        own.pop()
                     },
                     t_min,
                     t_max[r],

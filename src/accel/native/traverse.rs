@@ -61,7 +61,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         self.walk_closest_from(
             br,
             #[inline(always)]
-            |stack| stack.push((0, t_min)),
+            |_| Some((0, t_min)),
             t_min,
             t_max,
             visit,
@@ -69,11 +69,18 @@ impl<L: bytemuck::Pod> WideBvh<L> {
     }
 
     /// As [`WideBvh::walk_closest`], from the entries `start` puts on the empty stack
-    /// (children's indices and entry bounds, the nearest last) rather than the root: a packet's
-    /// rays go on alone from where the packet stopped (`packet.rs`). (A closure, not a slice of
-    /// entries, so that the root's walk pushes its one entry as it always did.)
+    /// (children's indices and entry bounds, the nearest last) and the one it returns, visited
+    /// first, rather than the root: a packet's rays go on alone from where the packet stopped
+    /// (`packet.rs`). (A closure, not a slice of entries, so that the root's walk starts at the
+    /// root without a trip through the stack: the null rays' instructions 3% fewer, those of the
+    /// bunny's rays that escape 3%, counted by Callgrind.)
     #[inline(always)]
-    pub fn walk_closest_from<'a, C: Compilation, S: FnOnce(&mut Stack), V: FnMut(&'a L, f32) -> f32>(
+    pub fn walk_closest_from<
+        'a,
+        C: Compilation,
+        S: FnOnce(&mut Stack) -> Option<(u32, f32)>,
+        V: FnMut(&'a L, f32) -> f32,
+    >(
         &'a self,
         br: &BoxRay<C>,
         start: S,
@@ -88,106 +95,112 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         let (nodes, leaves): (&[Node8], &'a [L]) = (&self.nodes, &self.leaves);
         // Uninitialised storage: zeroing the whole array per ray would cost more than a node.
         let mut stack: Stack = ArrayVec::new();
-        start(&mut stack);
+        let Some((mut index, mut entry)) = start(&mut stack) else {
+            return t_max;
+        };
         // Recomputed only when a leaf narrows `t_max`, not at every node.
         let mut t_max_far = far_limit(t_max);
-        while let Some((mut index, entry)) = stack.pop() {
-            if entry > t_max {
-                continue; // entered beyond the closest hit found since it was pushed
-            }
-            loop {
-                if index & LEAF_BIT != 0 {
-                    for leaf in &leaves[leaf_blocks(index)] {
-                        t_max = visit(leaf, t_max);
+        loop {
+            // Skipped if entered beyond the closest hit found since it was pushed.
+            if entry <= t_max {
+                loop {
+                    if index & LEAF_BIT != 0 {
+                        for leaf in &leaves[leaf_blocks(index)] {
+                            t_max = visit(leaf, t_max);
+                        }
+                        t_max_far = far_limit(t_max);
+                        break;
                     }
-                    t_max_far = far_limit(t_max);
-                    break;
-                }
-                let node = &nodes[index as usize];
-                let (dist, mut mask) = br.test(node, t_min, t_max_far);
-                if mask == 0 {
-                    break;
-                }
-                // Visit the nearest hit child now; push the others far-to-near.
-                let first = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                if mask == 0 {
-                    index = node.children[first];
-                    continue;
-                }
-                let second = mask.trailing_zeros() as usize;
-                // Every hit child is prefetched: most are pushed and visited later, and their
-                // loads would otherwise miss the cache then; the one visited next (known only
-                // once they are ordered) arrives while they are (incoherent rays 2-4% faster
-                // than without the first hit child's prefetch, in one process).
-                let mut rest = mask | 1 << first;
-                while rest != 0 {
-                    let lane = rest.trailing_zeros() as usize;
-                    rest &= rest - 1;
-                    prefetch_child(nodes, leaves, node.children[lane]);
-                }
-                if mask & (mask - 1) == 0 {
-                    // Two children, the commonest case after one: no sorting.
-                    let (a, b) = (
-                        (node.children[first], dist[first]),
-                        (node.children[second], dist[second]),
-                    );
-                    // Which is nearer is a coin toss to the branch predictor: select instead.
-                    let swap = b.1 < a.1;
-                    stack.push(std::hint::select_unpredictable(swap, a, b));
-                    index = std::hint::select_unpredictable(swap, b.0, a.0);
-                    continue;
-                }
-                // Three or four children (common where boxes overlap, as instances' do): sorted
-                // by a network of branch-free exchanges, as Embree sorts them, where the
-                // insertion below branches on every comparison (the forest's rays 5-9% faster,
-                // the city's incoherent ones 2-3%).
-                let third_mask = mask & (mask - 1);
-                let entry = |lane: u32| (node.children[lane as usize], dist[lane as usize]);
-                let (mut e0, mut e1) = (entry(first as u32), entry(second as u32));
-                let mut e2 = entry(third_mask.trailing_zeros());
-                let fourth_mask = third_mask & (third_mask - 1);
-                if fourth_mask == 0 {
-                    order(&mut e0, &mut e1);
-                    order(&mut e1, &mut e2);
-                    order(&mut e0, &mut e1);
-                    stack.push(e0);
-                    stack.push(e1);
-                    index = e2.0;
-                    continue;
-                }
-                if fourth_mask & (fourth_mask - 1) == 0 {
-                    let mut e3 = entry(fourth_mask.trailing_zeros());
-                    order(&mut e0, &mut e1);
-                    order(&mut e2, &mut e3);
-                    order(&mut e0, &mut e2);
-                    order(&mut e1, &mut e3);
-                    order(&mut e1, &mut e2);
-                    stack.push(e0);
-                    stack.push(e1);
-                    stack.push(e2);
-                    index = e3.0;
-                    continue;
-                }
-                // Five or more: pushed and sorted by insertion.
-                let base = stack.len();
-                stack.push((node.children[first], dist[first]));
-                while mask != 0 {
-                    let lane = mask.trailing_zeros() as usize;
+                    let node = &nodes[index as usize];
+                    let (dist, mut mask) = br.test(node, t_min, t_max_far);
+                    if mask == 0 {
+                        break;
+                    }
+                    // Visit the nearest hit child now; push the others far-to-near.
+                    let first = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
-                    stack.push((node.children[lane], dist[lane]));
-                    // Insertion into the new entries, kept farthest first.
-                    let new = &mut stack[base..];
-                    let mut j = new.len() - 1;
-                    while j > 0 && new[j - 1].1 < new[j].1 {
-                        new.swap(j - 1, j);
-                        j -= 1;
+                    if mask == 0 {
+                        index = node.children[first];
+                        continue;
+                    }
+                    let second = mask.trailing_zeros() as usize;
+                    // Every hit child is prefetched: most are pushed and visited later, and their
+                    // loads would otherwise miss the cache then; the one visited next (known only
+                    // once they are ordered) arrives while they are (incoherent rays 2-4% faster
+                    // than without the first hit child's prefetch, in one process).
+                    let mut rest = mask | 1 << first;
+                    while rest != 0 {
+                        let lane = rest.trailing_zeros() as usize;
+                        rest &= rest - 1;
+                        prefetch_child(nodes, leaves, node.children[lane]);
+                    }
+                    if mask & (mask - 1) == 0 {
+                        // Two children, the commonest case after one: no sorting.
+                        let (a, b) = (
+                            (node.children[first], dist[first]),
+                            (node.children[second], dist[second]),
+                        );
+                        // Which is nearer is a coin toss to the branch predictor: select instead.
+                        let swap = b.1 < a.1;
+                        stack.push(std::hint::select_unpredictable(swap, a, b));
+                        index = std::hint::select_unpredictable(swap, b.0, a.0);
+                        continue;
+                    }
+                    // Three or four children (common where boxes overlap, as instances' do): sorted
+                    // by a network of branch-free exchanges, as Embree sorts them, where the
+                    // insertion below branches on every comparison (the forest's rays 5-9% faster,
+                    // the city's incoherent ones 2-3%).
+                    let third_mask = mask & (mask - 1);
+                    let entry = |lane: u32| (node.children[lane as usize], dist[lane as usize]);
+                    let (mut e0, mut e1) = (entry(first as u32), entry(second as u32));
+                    let mut e2 = entry(third_mask.trailing_zeros());
+                    let fourth_mask = third_mask & (third_mask - 1);
+                    if fourth_mask == 0 {
+                        order(&mut e0, &mut e1);
+                        order(&mut e1, &mut e2);
+                        order(&mut e0, &mut e1);
+                        stack.push(e0);
+                        stack.push(e1);
+                        index = e2.0;
+                        continue;
+                    }
+                    if fourth_mask & (fourth_mask - 1) == 0 {
+                        let mut e3 = entry(fourth_mask.trailing_zeros());
+                        order(&mut e0, &mut e1);
+                        order(&mut e2, &mut e3);
+                        order(&mut e0, &mut e2);
+                        order(&mut e1, &mut e3);
+                        order(&mut e1, &mut e2);
+                        stack.push(e0);
+                        stack.push(e1);
+                        stack.push(e2);
+                        index = e3.0;
+                        continue;
+                    }
+                    // Five or more: pushed and sorted by insertion.
+                    let base = stack.len();
+                    stack.push((node.children[first], dist[first]));
+                    while mask != 0 {
+                        let lane = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        stack.push((node.children[lane], dist[lane]));
+                        // Insertion into the new entries, kept farthest first.
+                        let new = &mut stack[base..];
+                        let mut j = new.len() - 1;
+                        while j > 0 && new[j - 1].1 < new[j].1 {
+                            new.swap(j - 1, j);
+                            j -= 1;
+                        }
+                    }
+                    match stack.pop() {
+                        Some((nearest, _)) => index = nearest,
+                        None => break,
                     }
                 }
-                match stack.pop() {
-                    Some((nearest, _)) => index = nearest,
-                    None => break,
-                }
+            }
+            match stack.pop() {
+                Some(next) => (index, entry) = next,
+                None => break,
             }
         }
         t_max
@@ -286,7 +299,7 @@ impl<L: Leaf> WideBvh<L> {
             br,
             ray,
             #[inline(always)]
-            |stack| stack.push((0, t_min)),
+            |_| Some((0, t_min)),
             t_min,
             t_max,
             accept,
@@ -296,7 +309,11 @@ impl<L: Leaf> WideBvh<L> {
     /// As [`WideBvh::closest_where`], from the entries `start` (see
     /// [`WideBvh::walk_closest_from`]).
     #[inline(always)]
-    pub fn closest_where_from<C: Compilation, S: FnOnce(&mut Stack), F: Fn(&L, usize, f32, f32) -> bool>(
+    pub fn closest_where_from<
+        C: Compilation,
+        S: FnOnce(&mut Stack) -> Option<(u32, f32)>,
+        F: Fn(&L, usize, f32, f32) -> bool,
+    >(
         &self,
         br: &BoxRay<C>,
         ray: &Ray,
