@@ -140,6 +140,41 @@ pub fn normal(v0: Vec3, v1: Vec3, v2: Vec3) -> Vec3 {
 mod tests {
     use super::*;
 
+    /// The table's permutation is the one the branching form chooses: the first axis of the
+    /// greatest magnitude as `kz`, the others cyclically after it, swapped where `kz`'s component
+    /// is negative; ties, zeros and signed zeros included.
+    #[test]
+    fn the_shear_table_chooses_the_dominant_axis_and_keeps_the_winding() {
+        let values = [0.0, -0.0, 1.0, -1.0, 2.0, -2.0, 0.5, -3.0];
+        for &x in &values {
+            for &y in &values {
+                for &z in &values {
+                    let d = [x, y, z];
+                    if d.iter().all(|c| *c == 0.0) {
+                        continue;
+                    }
+                    let a = d.map(f32::abs);
+                    let kz = if a[0] >= a[1] && a[0] >= a[2] {
+                        0
+                    } else if a[1] >= a[2] {
+                        1
+                    } else {
+                        2
+                    };
+                    let (mut kx, mut ky) = ((kz + 1) % 3, (kz + 2) % 3);
+                    if d[kz] < 0.0 {
+                        std::mem::swap(&mut kx, &mut ky);
+                    }
+                    let ray = Ray::new(Vec3::ZERO, Vec3::from(d));
+                    let (k, s) = RayShear::new(&ray).parts();
+                    assert_eq!(k, [kx, ky, kz], "direction {d:?}");
+                    assert_eq!(s[2].to_bits(), (1.0 / d[kz]).to_bits());
+                    assert_eq!(s[0].to_bits(), (d[kx] * s[2]).to_bits());
+                }
+            }
+        }
+    }
+
     fn tri() -> [Vec3; 3] {
         [
             Vec3::new(0.0, 0.0, 0.0),
