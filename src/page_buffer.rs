@@ -17,6 +17,7 @@
 use bytemuck::Pod;
 use memmap2::MmapMut;
 use std::marker::PhantomData;
+use yoke::Yoke;
 
 /// Arrays smaller than this stay on the heap: a mapping costs a system call and whole pages.
 const MIN_MAPPED_BYTES: usize = 1 << 20;
@@ -177,6 +178,38 @@ impl<T: Pod> std::ops::DerefMut for PageBuffer<T> {
     }
 }
 
+/// A [`PageBuffer`] that no longer changes, with its elements' slice made once. Queries
+/// borrow a tree's arrays on every ray, and [`PageBuffer`]'s deref checks the mapping's bounds
+/// and alignment and divides by the element size each time: about twenty instructions per
+/// array per ray, counted by Callgrind (docs/ARCHITECTURE.md, "Traversal"). The slice borrows
+/// from the boxed buffer it is kept beside, which `yoke` makes safe.
+pub struct FrozenBuffer<T: Pod> {
+    elements: Yoke<&'static [T], Box<PageBuffer<T>>>,
+}
+
+impl<T: Pod> FrozenBuffer<T> {
+    /// Bytes held (see [`PageBuffer::memory_bytes`]).
+    pub fn memory_bytes(&self) -> usize {
+        self.elements.backing_cart().memory_bytes()
+    }
+}
+
+impl<T: Pod> From<PageBuffer<T>> for FrozenBuffer<T> {
+    fn from(buffer: PageBuffer<T>) -> Self {
+        FrozenBuffer {
+            elements: Yoke::attach_to_cart(Box::new(buffer), |b| &b[..]),
+        }
+    }
+}
+
+impl<T: Pod> std::ops::Deref for FrozenBuffer<T> {
+    type Target = [T];
+    #[inline(always)]
+    fn deref(&self) -> &[T] {
+        self.elements.get()
+    }
+}
+
 /// A vector's elements, left where they are.
 impl<T: Pod> From<Vec<T>> for PageBuffer<T> {
     fn from(v: Vec<T>) -> Self {
@@ -272,6 +305,23 @@ mod tests {
             a.shrink_to_fit();
             assert_eq!(&a[..], &want[..]);
             assert!(a.memory_bytes() < 4 * n / 2 + 8192);
+        }
+    }
+
+    /// Freezing keeps the elements where they are, mapped or on the heap.
+    #[test]
+    fn a_frozen_array_is_the_array() {
+        for n in [0, 3, 1 << 18] {
+            let mut a = PageBuffer::<u32>::zeroed(n);
+            for (i, x) in a.iter_mut().enumerate() {
+                *x = 3 * i as u32;
+            }
+            let (ptr, bytes) = (a.as_ptr(), a.memory_bytes());
+            let frozen = FrozenBuffer::from(a);
+            assert_eq!(frozen.len(), n);
+            assert!(frozen.iter().enumerate().all(|(i, x)| *x == 3 * i as u32));
+            assert_eq!(frozen.as_ptr(), ptr);
+            assert_eq!(frozen.memory_bytes(), bytes);
         }
     }
 

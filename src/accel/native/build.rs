@@ -161,8 +161,8 @@ impl<L: bytemuck::Pod + Send + Sync> WideBvh<L> {
     pub fn build<P: Primitives<Leaf = L>>(prims: &P) -> Result<Self> {
         if prims.len() == 0 {
             return Ok(WideBvh {
-                nodes: PageBuffer::zeroed(0),
-                leaves: PageBuffer::zeroed(0),
+                nodes: PageBuffer::zeroed(0).into(),
+                leaves: PageBuffer::zeroed(0).into(),
             });
         }
         if prims.len() > MAX_PRIMITIVES {
@@ -190,18 +190,18 @@ impl<L: bytemuck::Pod + Send + Sync> WideBvh<L> {
                 prims.len()
             )));
         }
-        let mut bvh = WideBvh {
-            nodes: PageBuffer::zeroed(inner),
-            leaves: PageBuffer::zeroed(leaves),
-        };
+        let (mut nodes, mut leaves) = (PageBuffer::zeroed(inner), PageBuffer::zeroed(leaves));
         let out = Flat {
-            nodes: &mut bvh.nodes,
-            leaves: &mut bvh.leaves,
+            nodes: &mut nodes,
+            leaves: &mut leaves,
             node_base: 0,
             leaf_base: 0,
         };
         flatten(&root, out, &refs, prims);
-        Ok(bvh)
+        Ok(WideBvh {
+            nodes: nodes.into(),
+            leaves: leaves.into(),
+        })
     }
 }
 

@@ -33,7 +33,7 @@ mod triangles;
 use crate::accel::{Accel, Backend};
 use crate::error::Result;
 use crate::geometry::{Hit, Plane, Ray};
-use crate::page_buffer::PageBuffer;
+use crate::page_buffer::FrozenBuffer;
 use crate::scene::{Scene, Shape};
 use instances::InstanceTree;
 use leaf::Leaf;
@@ -52,8 +52,8 @@ pub(crate) const LEAF_SIZE: usize = 4;
 
 /// A tree of [`Node8`] nodes over leaves of kind `L`, both arrays in depth-first order.
 pub(crate) struct WideBvh<L: bytemuck::Pod> {
-    nodes: PageBuffer<Node8>,
-    leaves: PageBuffer<L>,
+    nodes: FrozenBuffer<Node8>,
+    leaves: FrozenBuffer<L>,
 }
 
 impl<L: bytemuck::Pod> WideBvh<L> {
