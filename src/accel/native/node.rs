@@ -43,19 +43,26 @@ pub(crate) fn leaf_blocks(index: u32) -> std::ops::Range<usize> {
 }
 
 /// Eight children's boxes, one per lane, and their indices (a node, a [`leaf_child`], or `EMPTY`).
-/// The indices sit between the lower and the upper planes: a node is three and a half cache
-/// lines, so wherever it starts, the line holding them also holds planes, which the box test
-/// loads at once. (After the planes, they had a line to themselves in every other node, whose
-/// load waited for the box test's result; the city traced 1-2% faster this way.)
+/// The indices sit between the lower and the upper planes, so the line holding them also holds
+/// planes, which the box test loads at once. (After the planes, they had a line to themselves in
+/// every other node, whose load waited for the box test's result; the city traced 1-2% faster
+/// this way.) Padded to 256 bytes and aligned to a cache line: a node spans four lines either
+/// way (224 bytes aligned to 32 did too), and its address is then a shift of its index, where
+/// 224 put a multiplication on every step's chain of dependent loads (see docs/ARCHITECTURE.md,
+/// "Layout").
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
-#[repr(C, align(32))]
+#[repr(C, align(64))]
 pub(crate) struct Node8 {
     /// `lower[axis][lane]`: the children's minimum planes.
     lower: [[f32; WIDTH]; 3],
     pub children: [u32; WIDTH],
     /// `upper[axis][lane]`: the children's maximum planes.
     upper: [[f32; WIDTH]; 3],
+    /// Unused (zero): the padding to 256 bytes.
+    padding: [u32; WIDTH],
 }
+
+const _: () = assert!(size_of::<Node8>() == 256 && align_of::<Node8>() == 64);
 
 impl Node8 {
     /// A node without children: empty lanes get a box at infinity, which no ray enters.
@@ -64,13 +71,14 @@ impl Node8 {
             lower: [[f32::INFINITY; WIDTH]; 3],
             children: [EMPTY; WIDTH],
             upper: [[f32::INFINITY; WIDTH]; 3],
+            padding: [0; WIDTH],
         }
     }
 
-    /// The node as seven rows of eight lanes: the three lower planes, the children's indices,
-    /// the three upper planes. The box tests index it by [`near_far_rows`].
+    /// The node as eight rows of eight lanes: the three lower planes, the children's indices,
+    /// the three upper planes and the padding. The box tests index it by [`near_far_rows`].
     #[inline(always)]
-    pub fn rows(&self) -> &[[f32; WIDTH]; 7] {
+    pub fn rows(&self) -> &[[f32; WIDTH]; 8] {
         bytemuck::cast_ref(self)
     }
 
@@ -211,7 +219,7 @@ impl<C: Compilation> BoxRay<C> {
         // Offsets into the floats rather than rows: the load's address is the node's plus four
         // times the offset, one addressing mode, where a row's index took a shift per plane.
         // `min`: no bounds check per node.
-        let flat: &[f32; 7 * WIDTH] = bytemuck::cast_ref(n);
+        let flat: &[f32; 8 * WIDTH] = bytemuck::cast_ref(n);
         let plane = |first: usize| -> &[f32; WIDTH] { flat[first.min(6 * WIDTH)..][..WIDTH].try_into().unwrap() };
         let pn = [plane(self.near[0]), plane(self.near[1]), plane(self.near[2])];
         let pf = [plane(self.far[0]), plane(self.far[1]), plane(self.far[2])];
