@@ -87,8 +87,8 @@ impl<T: Pod> PageBuffer<T> {
         self.capacity() * size_of::<T>()
     }
 
-    /// Elements in use. (Inherent, not the slice's: the queries ask per ray, and making the
-    /// slice checks the mapping's bounds and alignment.)
+    /// Elements in use. (Inherent, not the slice's: making the slice checks the mapping's
+    /// bounds and alignment.)
     #[inline(always)]
     pub fn len(&self) -> usize {
         self.len

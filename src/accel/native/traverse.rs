@@ -91,7 +91,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         if self.nodes.is_empty() {
             return t_max;
         }
-        // The arrays as plain slices once, not through `PageBuffer`'s deref at every step.
+        // The arrays as plain slices once, ahead of the loop (each `FrozenBuffer` deref is two loads).
         let (nodes, leaves): (&[Node8], &'a [L]) = (&self.nodes, &self.leaves);
         // Uninitialised storage: zeroing the whole array per ray would cost more than a node.
         let mut stack: Stack = ArrayVec::new();
