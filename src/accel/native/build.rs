@@ -3,7 +3,7 @@
 //! then laid out depth first into the node and leaf arrays, subtrees in parallel too.
 
 use super::leaf::Primitives;
-use super::node::{leaf_child, Node8, MAX_BLOCKS, WIDTH};
+use super::node::{leaf_child, node_ref, Node8, MAX_BLOCKS, MAX_NODES, WIDTH};
 use super::prim_ref::{Extent, PrimRef};
 use super::sah::{split, MAX_SAH_DEPTH};
 use super::WideBvh;
@@ -190,6 +190,13 @@ impl<L: bytemuck::Pod + Send + Sync> WideBvh<L> {
                 prims.len()
             )));
         }
+        if inner > MAX_NODES {
+            return Err(Error::InvalidInput(format!(
+                "{} primitives of one kind make more nodes than the native BVH holds ({MAX_NODES}); \
+                 try --backend embree",
+                prims.len()
+            )));
+        }
         let (mut nodes, mut leaves) = (PageBuffer::zeroed(inner), PageBuffer::zeroed(leaves));
         let out = Flat {
             nodes: &mut nodes,
@@ -257,7 +264,7 @@ fn flatten<P: Primitives>(node: &BuildNode, out: Flat<P::Leaf>, refs: &[PrimRef]
                         leaf_base: leaf_at,
                     },
                 ));
-                node_at as u32
+                node_ref(node_at)
             }
         };
         n.set_child(lane, child.bounds(), index);

@@ -28,6 +28,68 @@ const BLOCKS_SHIFT: u32 = 31 - (usize::BITS - (MAX_LEAF_BLOCKS - 1).leading_zero
 /// The most blocks one tree holds: the indices a leaf child can carry.
 pub(crate) const MAX_BLOCKS: usize = 1 << BLOCKS_SHIFT;
 
+/// An interior node's child reference counts eight-byte units of the node array, `NODE_UNITS` a
+/// node, so that the node's address is the array's plus eight times the reference, one
+/// addressing mode, where an index put a shift and an addition on every step's chain of
+/// dependent loads, from a child's reference to its planes (see docs/ARCHITECTURE.md, "Layout").
+pub(crate) const NODE_UNITS: usize = size_of::<Node8>() / size_of::<Unit>();
+/// The node array's unit of [`NODE_UNITS`].
+pub(crate) type Unit = [f32; 2];
+/// The most interior nodes one tree holds: the references a child can carry below [`LEAF_BIT`].
+pub(crate) const MAX_NODES: usize = LEAF_BIT as usize / NODE_UNITS;
+
+/// The child reference of the node at `index` (below [`MAX_NODES`]) in the node array.
+pub(crate) fn node_ref(index: usize) -> u32 {
+    debug_assert!(index < MAX_NODES);
+    (index * NODE_UNITS) as u32
+}
+
+/// The index in the node array of the node a child reference names.
+#[inline(always)]
+pub(crate) fn node_index(reference: u32) -> usize {
+    reference as usize / NODE_UNITS
+}
+
+/// The node array as the traversal reads it: units, addressed by child reference.
+#[derive(Clone, Copy)]
+pub(crate) struct NodeUnits<'a> {
+    units: &'a [Unit],
+    /// The last reference a node can start at.
+    last: usize,
+}
+
+impl<'a> NodeUnits<'a> {
+    /// `None` for an empty array.
+    #[inline(always)]
+    pub fn new(nodes: &'a [Node8]) -> Option<Self> {
+        let units: &[Unit] = bytemuck::cast_slice(nodes);
+        let last = units.len().checked_sub(NODE_UNITS)?;
+        Some(NodeUnits { units, last })
+    }
+
+    /// The node a child reference names, as its floats (see [`Node8::rows`]). One comparison
+    /// with the last reference, from which the compiler knows the whole node in bounds, where
+    /// slicing alone took an addition too.
+    #[inline(always)]
+    pub fn floats(self, reference: usize) -> &'a [f32; 8 * WIDTH] {
+        assert!(reference <= self.last, "a child reference beyond the node array");
+        let node: &[Unit; NODE_UNITS] = self.units[reference..reference + NODE_UNITS].try_into().unwrap();
+        bytemuck::cast_ref(node)
+    }
+
+    /// Where the node a child reference names starts (for a prefetch, which never faults).
+    #[inline(always)]
+    pub fn address(self, reference: u32) -> *const Node8 {
+        self.units.as_ptr().wrapping_add(reference as usize).cast()
+    }
+}
+
+/// Lane `lane`'s child reference in a node's floats.
+#[inline(always)]
+pub(crate) fn child_in(floats: &[f32; 8 * WIDTH], lane: usize) -> u32 {
+    floats[3 * WIDTH + lane].to_bits()
+}
+
 /// A leaf child's index: `blocks` (1 to [`MAX_LEAF_BLOCKS`]) blocks from `first`.
 pub(crate) fn leaf_child(first: usize, blocks: usize) -> u32 {
     debug_assert!(first < MAX_BLOCKS && (1..=MAX_LEAF_BLOCKS).contains(&blocks));
@@ -214,12 +276,11 @@ impl<C: Compilation> BoxRay<C> {
     /// time, the city's rays mostly faster (0.97-1.05x); the small scenes' primary rays, whose
     /// set-up weighs more, 1.02-1.07x (and still 0.7-0.8x Embree's).
     #[inline(always)]
-    pub fn test(&self, n: &Node8, t_min: f32, t_max_far: f32) -> ([f32; WIDTH], u32) {
+    pub fn test(&self, flat: &[f32; 8 * WIDTH], t_min: f32, t_max_far: f32) -> ([f32; WIDTH], u32) {
         // (No `array::map`, which may be compiled out of line, for the baseline: see `simd.rs`.)
         // Offsets into the floats rather than rows: the load's address is the node's plus four
         // times the offset, one addressing mode, where a row's index took a shift per plane.
         // `min`: no bounds check per node.
-        let flat: &[f32; 8 * WIDTH] = bytemuck::cast_ref(n);
         let plane = |first: usize| -> &[f32; WIDTH] { flat[first.min(6 * WIDTH)..][..WIDTH].try_into().unwrap() };
         let pn = [plane(self.near[0]), plane(self.near[1]), plane(self.near[2])];
         let pf = [plane(self.far[0]), plane(self.far[1]), plane(self.far[2])];
@@ -241,8 +302,8 @@ impl<C: Compilation> BoxRay<C> {
     /// arithmetic the city's shadow rays were 1.04-1.08x the time, two executables
     /// alternating; the 1M sphere's 0.97x.)
     #[inline(always)]
-    pub fn enters(&self, n: &Node8, t_min: f32, t_max_far: f32) -> u32 {
-        let rows = n.rows();
+    pub fn enters(&self, flat: &[f32; 8 * WIDTH], t_min: f32, t_max_far: f32) -> u32 {
+        let rows: &[[f32; WIDTH]; 8] = bytemuck::cast_ref(flat);
         let (o, ninv) = (&self.org, &self.neg_inv);
         let mut dist = [0.0; WIDTH];
         let mut exit = [0.0; WIDTH];
@@ -262,7 +323,43 @@ impl<C: Compilation> BoxRay<C> {
 mod tests {
     use super::super::simd::Baseline;
     use super::super::tests::Lcg;
+    use super::super::triangles::TriangleSource;
+    use super::super::WideBvh;
     use super::*;
+    use crate::tools::generate::bumpy_sphere;
+
+    /// Every interior child's reference names its node: read as units, the node's floats are
+    /// those of the node array's element it stands for, and the references reach every node
+    /// once. The largest index a reference carries stays clear of the leaf bit.
+    #[test]
+    fn child_references_name_their_nodes() {
+        let mesh = bumpy_sphere("s", 1.0, 40).into_mesh();
+        let bvh = WideBvh::build(&TriangleSource::new(vec![(0, &mesh)])).unwrap();
+        let nodes: &[Node8] = &bvh.nodes;
+        assert!(nodes.len() > 100);
+        let units = NodeUnits::new(nodes).unwrap();
+        let mut seen = vec![false; nodes.len()];
+        let mut pending = vec![0];
+        while let Some(reference) = pending.pop() {
+            let index = node_index(reference);
+            assert_eq!(node_ref(index), reference);
+            assert!(!std::mem::replace(&mut seen[index], true), "node {index} reached twice");
+            let floats = units.floats(reference as usize);
+            // As bits: an empty slot's reference is a NaN among the floats.
+            let bits = |f: &[f32; 8 * WIDTH]| f.map(f32::to_bits);
+            assert_eq!(bits(floats), bits(bytemuck::cast_ref(&nodes[index])));
+            for lane in 0..WIDTH {
+                let child = child_in(floats, lane);
+                assert_eq!(child, nodes[index].children[lane]);
+                if child != EMPTY && child & LEAF_BIT == 0 {
+                    pending.push(child);
+                }
+            }
+        }
+        assert!(seen.iter().all(|&s| s), "a node no reference reaches");
+        assert!(node_ref(MAX_NODES - 1) < LEAF_BIT);
+        assert_eq!(node_index(node_ref(MAX_NODES - 1)), MAX_NODES - 1);
+    }
 
     /// The slab test of one box in f64, with a zero direction component handled exactly: whether
     /// the ray's points with `t` in `[t_min, t_max]` meet the box, by how much it misses, and
@@ -337,8 +434,8 @@ mod tests {
                 1.0 + 4.0 * rng.f()
             };
             let br = BoxRay::<Baseline>::new(&ray);
-            let (dist, mask) = br.test(&node, 0.0, far_limit(t_max));
-            let any_mask = br.enters(&node, 0.0, far_limit(t_max));
+            let (dist, mask) = br.test(bytemuck::cast_ref(&node), 0.0, far_limit(t_max));
+            let any_mask = br.enters(bytemuck::cast_ref(&node), 0.0, far_limit(t_max));
             assert_eq!(mask >> (WIDTH - 1), 0, "the empty slot was entered: {ray:?}");
             assert_eq!(any_mask >> (WIDTH - 1), 0, "the empty slot was entered: {ray:?}");
             // Along the planes of lanes 4's and 6's faces (`dir.x` is +0.0), both tests decide

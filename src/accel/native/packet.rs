@@ -18,7 +18,9 @@
 
 use super::build::STACK_SIZE;
 use super::leaf::{prepared, Leaf};
-use super::node::{far_limit, leaf_blocks, max, min, near_far_rows, BoxRay, Node8, FAR_SLACK, LEAF_BIT, WIDTH};
+use super::node::{
+    far_limit, leaf_blocks, max, min, near_far_rows, node_index, BoxRay, Node8, NodeUnits, FAR_SLACK, LEAF_BIT, WIDTH,
+};
 use super::simd::Compilation;
 use super::traverse::{self, prefetch_child};
 use super::{WideBvh, LEAF_SIZE};
@@ -322,6 +324,9 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         }
         let mut nodes_left = budget;
         let (nodes, leaves): (&[Node8], &'a [L]) = (&self.nodes, &self.leaves);
+        let Some(units) = NodeUnits::new(nodes) else {
+            return true;
+        };
         let all = p.active;
         stack.push((0, t_min, all));
         let mut t_far = widest(t_max, all);
@@ -342,7 +347,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                     return false;
                 }
                 nodes_left -= 1;
-                let node = &nodes[index as usize];
+                let node = &nodes[node_index(index)];
                 let (dist, mut mask) = p.test(node, t_min, far_limit(t_far));
                 if mask != 0 && mask & (mask - 1) == 0 {
                     // One hit child, a node: on with it, without a push and a pop (the forest's
@@ -370,7 +375,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                     if rays == 0 {
                         continue;
                     }
-                    prefetch_child(nodes, leaves, child);
+                    prefetch_child(units, leaves, child);
                     stack.push((child, dist[lane], rays));
                     // Insertion into the new entries, kept farthest first.
                     let new = &mut stack[base..];

@@ -457,7 +457,7 @@ fn interior_levels<L: Leaf>(bvh: &WideBvh<L>) -> usize {
         if index == EMPTY || index & LEAF_BIT != 0 {
             return 0;
         }
-        let children = bvh.nodes[index as usize].children;
+        let children = bvh.nodes[super::node::node_index(index)].children;
         1 + children.iter().map(|&c| below(bvh, c)).max().unwrap_or(0)
     }
     if bvh.nodes.is_empty() {

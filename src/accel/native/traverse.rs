@@ -6,7 +6,7 @@
 
 use super::build::STACK_SIZE;
 use super::leaf::{prepared, Leaf};
-use super::node::{far_limit, leaf_blocks, BoxRay, Node8, LEAF_BIT, WIDTH};
+use super::node::{child_in, far_limit, leaf_blocks, node_index, BoxRay, Node8, NodeUnits, LEAF_BIT, WIDTH};
 use super::simd::{prefetch, Compilation};
 use super::WideBvh;
 use crate::geometry::{Aabb, Hit, Ray};
@@ -36,7 +36,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                 if index & LEAF_BIT != 0 {
                     next.push((b, index));
                 } else {
-                    let node = &self.nodes[index as usize];
+                    let node = &self.nodes[node_index(index)];
                     next.extend((0..WIDTH).filter_map(|lane| node.child(lane)));
                 }
             }
@@ -88,30 +88,33 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         mut t_max: f32,
         mut visit: V,
     ) -> f32 {
-        if self.nodes.is_empty() {
-            return t_max;
-        }
         // The arrays as plain slices once, ahead of the loop (each `FrozenBuffer` deref is two loads).
         let (nodes, leaves): (&[Node8], &'a [L]) = (&self.nodes, &self.leaves);
-        // Uninitialised storage: zeroing the whole array per ray would cost more than a node.
-        let mut stack: Stack = ArrayVec::new();
-        let Some((mut index, mut entry)) = start(&mut stack) else {
+        let Some(units) = NodeUnits::new(nodes) else {
             return t_max;
         };
+        // Uninitialised storage: zeroing the whole array per ray would cost more than a node.
+        let mut stack: Stack = ArrayVec::new();
+        let Some((start_index, mut entry)) = start(&mut stack) else {
+            return t_max;
+        };
+        // A `usize` through the loop: the references' loads extend them for free, where a `u32`
+        // took an extension on every step's chain, from a reference to its node's address.
+        let mut index = start_index as usize;
         // Recomputed only when a leaf narrows `t_max`, not at every node.
         let mut t_max_far = far_limit(t_max);
         loop {
             // Skipped if entered beyond the closest hit found since it was pushed.
             if entry <= t_max {
                 loop {
-                    if index & LEAF_BIT != 0 {
-                        for leaf in &leaves[leaf_blocks(index)] {
+                    if index & LEAF_BIT as usize != 0 {
+                        for leaf in &leaves[leaf_blocks(index as u32)] {
                             t_max = visit(leaf, t_max);
                         }
                         t_max_far = far_limit(t_max);
                         break;
                     }
-                    let node = &nodes[index as usize];
+                    let node = units.floats(index);
                     let (dist, mut mask) = br.test(node, t_min, t_max_far);
                     if mask == 0 {
                         break;
@@ -120,7 +123,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                     let first = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
                     if mask == 0 {
-                        index = node.children[first];
+                        index = child_in(node, first) as usize;
                         continue;
                     }
                     let second = mask.trailing_zeros() as usize;
@@ -132,18 +135,18 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                     while rest != 0 {
                         let lane = rest.trailing_zeros() as usize;
                         rest &= rest - 1;
-                        prefetch_child(nodes, leaves, node.children[lane]);
+                        prefetch_child(units, leaves, child_in(node, lane));
                     }
                     if mask & (mask - 1) == 0 {
                         // Two children, the commonest case after one: no sorting.
                         let (a, b) = (
-                            (node.children[first], dist[first]),
-                            (node.children[second], dist[second]),
+                            (child_in(node, first), dist[first]),
+                            (child_in(node, second), dist[second]),
                         );
                         // Which is nearer is a coin toss to the branch predictor: select instead.
                         let swap = b.1 < a.1;
                         stack.push(std::hint::select_unpredictable(swap, a, b));
-                        index = std::hint::select_unpredictable(swap, b.0, a.0);
+                        index = std::hint::select_unpredictable(swap, b.0, a.0) as usize;
                         continue;
                     }
                     // Three or four children (common where boxes overlap, as instances' do): sorted
@@ -151,7 +154,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                     // insertion below branches on every comparison (the forest's rays 5-9% faster,
                     // the city's incoherent ones 2-3%).
                     let third_mask = mask & (mask - 1);
-                    let entry = |lane: u32| (node.children[lane as usize], dist[lane as usize]);
+                    let entry = |lane: u32| (child_in(node, lane as usize), dist[lane as usize]);
                     let (mut e0, mut e1) = (entry(first as u32), entry(second as u32));
                     let mut e2 = entry(third_mask.trailing_zeros());
                     let fourth_mask = third_mask & (third_mask - 1);
@@ -161,7 +164,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                         order(&mut e0, &mut e1);
                         stack.push(e0);
                         stack.push(e1);
-                        index = e2.0;
+                        index = e2.0 as usize;
                         continue;
                     }
                     if fourth_mask & (fourth_mask - 1) == 0 {
@@ -174,16 +177,16 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                         stack.push(e0);
                         stack.push(e1);
                         stack.push(e2);
-                        index = e3.0;
+                        index = e3.0 as usize;
                         continue;
                     }
                     // Five or more: pushed and sorted by insertion.
                     let base = stack.len();
-                    stack.push((node.children[first], dist[first]));
+                    stack.push((child_in(node, first), dist[first]));
                     while mask != 0 {
                         let lane = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
-                        stack.push((node.children[lane], dist[lane]));
+                        stack.push((child_in(node, lane), dist[lane]));
                         // Insertion into the new entries, kept farthest first.
                         let new = &mut stack[base..];
                         let mut j = new.len() - 1;
@@ -193,13 +196,13 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                         }
                     }
                     match stack.pop() {
-                        Some((nearest, _)) => index = nearest,
+                        Some((nearest, _)) => index = nearest as usize,
                         None => break,
                     }
                 }
             }
             match stack.pop() {
-                Some(next) => (index, entry) = next,
+                Some((next, e)) => (index, entry) = (next as usize, e),
                 None => break,
             }
         }
@@ -216,27 +219,29 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         t_max: f32,
         mut visit: V,
     ) -> bool {
-        if self.nodes.is_empty() {
-            return false;
-        }
         let (nodes, leaves): (&[Node8], &'a [L]) = (&self.nodes, &self.leaves);
+        let Some(units) = NodeUnits::new(nodes) else {
+            return false;
+        };
         let t_max_far = far_limit(t_max);
         let mut stack: ArrayVec<u32, STACK_SIZE> = ArrayVec::new();
         stack.push(0);
-        while let Some(mut index) = stack.pop() {
+        while let Some(top) = stack.pop() {
+            // A `usize`, as in `walk_closest_from`.
+            let mut index = top as usize;
             loop {
-                if index & LEAF_BIT != 0 {
+                if index & LEAF_BIT as usize != 0 {
                     // A loop, not `Iterator::any(&mut visit)`: the `&mut` closure's call was
                     // compiled out of line, for the baseline (see `simd.rs`), with the whole
                     // instance walk in it.
-                    for leaf in &leaves[leaf_blocks(index)] {
+                    for leaf in &leaves[leaf_blocks(index as u32)] {
                         if visit(leaf) {
                             return true;
                         }
                     }
                     break;
                 }
-                let node = &nodes[index as usize];
+                let node = units.floats(index);
                 let mut mask = br.enters(node, t_min, t_max_far);
                 if mask == 0 {
                     break;
@@ -249,15 +254,15 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                 let first = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 if mask != 0 {
-                    prefetch_child(nodes, leaves, node.children[first]);
+                    prefetch_child(units, leaves, child_in(node, first));
                 }
                 while mask != 0 {
                     let lane = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
-                    prefetch_child(nodes, leaves, node.children[lane]);
-                    stack.push(node.children[lane]);
+                    prefetch_child(units, leaves, child_in(node, lane));
+                    stack.push(child_in(node, lane));
                 }
-                index = node.children[first];
+                index = child_in(node, first) as usize;
             }
         }
         false
@@ -267,11 +272,11 @@ impl<L: bytemuck::Pod> WideBvh<L> {
 /// Prefetches a child's node or its leaf's first block (by address: a prefetch needs no bounds
 /// check, as it never faults).
 #[inline(always)]
-pub(crate) fn prefetch_child<L>(nodes: &[Node8], leaves: &[L], index: u32) {
-    if index & LEAF_BIT != 0 {
-        prefetch(leaves.as_ptr().wrapping_add(leaf_blocks(index).start));
+pub(crate) fn prefetch_child<L>(units: NodeUnits, leaves: &[L], reference: u32) {
+    if reference & LEAF_BIT != 0 {
+        prefetch(leaves.as_ptr().wrapping_add(leaf_blocks(reference).start));
     } else {
-        prefetch(nodes.as_ptr().wrapping_add(index as usize));
+        prefetch(units.address(reference));
     }
 }
 
