@@ -67,7 +67,7 @@ impl<'a> NodeUnits<'a> {
         Some(NodeUnits { units, last })
     }
 
-    /// The node a child reference names, as its floats (see [`Node8::rows`]). One comparison
+    /// The node a child reference names, as its floats (see [`rows`]). One comparison
     /// with the last reference, from which the compiler knows the whole node in bounds, where
     /// slicing alone took an addition too.
     #[inline(always)]
@@ -104,8 +104,9 @@ pub(crate) fn leaf_blocks(index: u32) -> std::ops::Range<usize> {
     first..first + blocks
 }
 
-/// Eight children's boxes, one per lane, and their indices (a node, a [`leaf_child`], or `EMPTY`).
-/// The indices sit between the lower and the upper planes, so the line holding them also holds
+/// Eight children's boxes, one per lane, and their references (a node's, see [`NODE_UNITS`]; a
+/// [`leaf_child`]; or `EMPTY`).
+/// The references sit between the lower and the upper planes, so the line holding them also holds
 /// planes, which the box test loads at once. (After the planes, they had a line to themselves in
 /// every other node, whose load waited for the box test's result; the city traced 1-2% faster
 /// this way.) Padded to 256 bytes and aligned to a cache line: a node spans four lines either
@@ -137,13 +138,6 @@ impl Node8 {
         }
     }
 
-    /// The node as eight rows of eight lanes: the three lower planes, the children's indices,
-    /// the three upper planes and the padding. The box tests index it by [`near_far_rows`].
-    #[inline(always)]
-    pub fn rows(&self) -> &[[f32; WIDTH]; 8] {
-        bytemuck::cast_ref(self)
-    }
-
     pub fn set_child(&mut self, lane: usize, bounds: Aabb, index: u32) {
         let (lo, hi) = (bounds.min.to_array(), bounds.max.to_array());
         for axis in 0..3 {
@@ -162,12 +156,26 @@ impl Node8 {
     /// The box of a child slot (inverted for an empty one).
     #[inline(always)]
     pub fn child_box(&self, lane: usize) -> Aabb {
-        let (lo, hi) = (&self.lower, &self.upper);
-        Aabb::new(
-            Vec3::new(lo[0][lane], lo[1][lane], lo[2][lane]),
-            Vec3::new(hi[0][lane], hi[1][lane], hi[2][lane]),
-        )
+        child_box_in(bytemuck::cast_ref(self), lane)
     }
+}
+
+/// A node's floats (as [`NodeUnits::floats`] gives them) as eight rows of eight lanes: the three
+/// lower planes, the children's references, the three upper planes and the padding. The box
+/// tests index them by [`near_far_rows`].
+#[inline(always)]
+pub(crate) fn rows(floats: &[f32; 8 * WIDTH]) -> &[[f32; WIDTH]; 8] {
+    bytemuck::cast_ref(floats)
+}
+
+/// [`Node8::child_box`] of a node's floats.
+#[inline(always)]
+pub(crate) fn child_box_in(floats: &[f32; 8 * WIDTH], lane: usize) -> Aabb {
+    let rows = rows(floats);
+    Aabb::new(
+        Vec3::new(rows[0][lane], rows[1][lane], rows[2][lane]),
+        Vec3::new(rows[4][lane], rows[5][lane], rows[6][lane]),
+    )
 }
 
 /// The per-ray constants of the box tests: the origin, the negated reciprocal direction and
@@ -183,7 +191,7 @@ pub(crate) struct BoxRay<C> {
     /// `−inv·FAR_SLACK`: the far distances come out widened, with no multiplication on the
     /// way from a node's planes to its mask.
     neg_inv_far: [[f32; WIDTH]; 3],
-    /// Per axis, the offset in a node's floats (its [`Node8::rows`] flattened) of the plane
+    /// Per axis, the offset in a node's floats (see [`rows`]) of the plane
     /// the ray enters by, and of the one it leaves by.
     near: [usize; 3],
     far: [usize; 3],
@@ -191,7 +199,7 @@ pub(crate) struct BoxRay<C> {
     compiled: PhantomData<C>,
 }
 
-/// The rows of [`Node8::rows`] holding axis `a`'s near and far planes for a ray whose
+/// The [`rows`] holding axis `a`'s near and far planes for a ray whose
 /// direction along it is negative (`-0.0` included) or not: the lower plane is row `a`, the
 /// upper row `4 + a`.
 #[inline(always)]
@@ -303,7 +311,7 @@ impl<C: Compilation> BoxRay<C> {
     /// alternating; the 1M sphere's 0.97x.)
     #[inline(always)]
     pub fn enters(&self, flat: &[f32; 8 * WIDTH], t_min: f32, t_max_far: f32) -> u32 {
-        let rows: &[[f32; WIDTH]; 8] = bytemuck::cast_ref(flat);
+        let rows = rows(flat);
         let (o, ninv) = (&self.org, &self.neg_inv);
         let mut dist = [0.0; WIDTH];
         let mut exit = [0.0; WIDTH];

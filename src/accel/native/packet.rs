@@ -19,7 +19,8 @@
 use super::build::STACK_SIZE;
 use super::leaf::{prepared, Leaf};
 use super::node::{
-    far_limit, leaf_blocks, max, min, near_far_rows, node_index, BoxRay, Node8, NodeUnits, FAR_SLACK, LEAF_BIT, WIDTH,
+    child_box_in, child_in, far_limit, leaf_blocks, max, min, near_far_rows, rows, BoxRay, Node8, NodeUnits, FAR_SLACK,
+    LEAF_BIT, WIDTH,
 };
 use super::simd::Compilation;
 use super::traverse::{self, prefetch_child};
@@ -43,7 +44,7 @@ pub(crate) struct Packet<C> {
     /// Which compilation of the queries uses it (`simd.rs`).
     compiled: PhantomData<C>,
     /// Which of min/max is the near plane per axis, the same for every ray of a packet: its row
-    /// in a node (`Node8::rows`).
+    /// in a node (`node::rows`).
     near: [usize; 3],
     far: [usize; 3],
     /// Per ray, in lanes: origin, direction and reciprocal direction (as `BoxRay`).
@@ -189,9 +190,9 @@ impl<C: Compilation> Packet<C> {
     /// A lower bound of every ray's entry distance into each of the eight children, and the
     /// mask of those some ray may enter within `[t_min, t_max_far]`.
     #[inline(always)]
-    fn test(&self, n: &Node8, t_min: f32, t_max_far: f32) -> ([f32; WIDTH], u32) {
+    fn test(&self, floats: &[f32; 8 * WIDTH], t_min: f32, t_max_far: f32) -> ([f32; WIDTH], u32) {
         // `min(6)`: no bounds check per node (as in `BoxRay::test`).
-        let rows = n.rows();
+        let rows = rows(floats);
         let plane = |r: usize| &rows[r.min(6)];
         let pn = [plane(self.near[0]), plane(self.near[1]), plane(self.near[2])];
         let pf = [plane(self.far[0]), plane(self.far[1]), plane(self.far[2])];
@@ -319,9 +320,6 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         mut visit: impl FnMut(&'a L, u32, &mut [f32; PACKET]),
     ) -> bool {
         stack.clear();
-        if self.nodes.is_empty() {
-            return true;
-        }
         let mut nodes_left = budget;
         let (nodes, leaves): (&[Node8], &'a [L]) = (&self.nodes, &self.leaves);
         let Some(units) = NodeUnits::new(nodes) else {
@@ -347,12 +345,12 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                     return false;
                 }
                 nodes_left -= 1;
-                let node = &nodes[node_index(index)];
+                let node = units.floats(index as usize);
                 let (dist, mut mask) = p.test(node, t_min, far_limit(t_far));
                 if mask != 0 && mask & (mask - 1) == 0 {
                     // One hit child, a node: on with it, without a push and a pop (the forest's
                     // packets 4-5% faster, the city's 1-3%, in-process A/B).
-                    let child = node.children[mask.trailing_zeros() as usize];
+                    let child = child_in(node, mask.trailing_zeros() as usize);
                     if child & LEAF_BIT == 0 {
                         index = child;
                         continue;
@@ -366,9 +364,9 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                 while mask != 0 {
                     let lane = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
-                    let child = node.children[lane];
+                    let child = child_in(node, lane);
                     let rays = if child & LEAF_BIT != 0 {
-                        p.rays_entering(&node.child_box(lane), t_min, &limits)
+                        p.rays_entering(&child_box_in(node, lane), t_min, &limits)
                     } else {
                         all
                     };
