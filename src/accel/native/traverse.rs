@@ -69,7 +69,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
     }
 
     /// As [`WideBvh::walk_closest`], from the entries `start` puts on the empty stack
-    /// (children's indices and entry bounds, the nearest last) and the one it returns, visited
+    /// (children's references and entry bounds, the nearest last) and the one it returns, visited
     /// first, rather than the root: a packet's rays go on alone from where the packet stopped
     /// (`packet.rs`). (A closure, not a slice of entries, so that the root's walk starts at the
     /// root without a trip through the stack: the null rays' instructions 3% fewer, those of the
