@@ -268,7 +268,7 @@ impl Accel for NativeAccel<'_> {
     }
 
     fn instruction_set(&self) -> Option<&'static str> {
-        Some(self.isa.name())
+        Some(self.isa.description())
     }
 
     fn memory_bytes(&self) -> usize {

@@ -2,7 +2,8 @@
 //! the leaf tests are compiled three times: for the baseline target (SSE2 on x86-64) and, on
 //! x86-64, for AVX2 with FMA and for AVX-512 (F, VL, BW, DQ). The box test of `node.rs` then
 //! fills one 256-bit register per plane instead of two halves, and AVX-512's 32 registers hold
-//! the ray's constants without spilling them. The arithmetic is the same operation for operation
+//! the ray's constants without spilling them. Packets of coherent rays run the AVX2 compilation
+//! on an AVX-512 CPU too (see [`intersect_coherent`]). The arithmetic is the same operation for operation
 //! (no fused multiply-adds are formed: Rust never contracts), so every compilation answers bit
 //! for bit alike, which `tests.rs` checks. This module is the one exception to the crate's
 //! `unsafe_code` lint outside `accel/embree/` (see docs/ARCHITECTURE.md): calling a function
@@ -69,6 +70,16 @@ impl Isa {
             Kind::Avx2 => "avx2",
             #[cfg(target_arch = "x86_64")]
             Kind::Avx512 => "avx512",
+        }
+    }
+
+    /// What the queries run with, for reports: the name, and for AVX-512 that the packets run
+    /// with AVX2 (see [`intersect_coherent`]).
+    pub fn description(self) -> &'static str {
+        match self.0 {
+            #[cfg(target_arch = "x86_64")]
+            Kind::Avx512 => "avx512 (packets in avx2)",
+            _ => self.name(),
         }
     }
 }
@@ -160,17 +171,31 @@ pub(super) fn occluded(acc: &NativeAccel, ray: &Ray, t_min: f32, t_max: f32) -> 
     dispatch!(acc, any_hit(ray, t_min, t_max))
 }
 
-/// [`NativeAccel::closest_hits_coherent`] compiled for `acc.isa`.
+/// [`NativeAccel::closest_hits_coherent`] compiled for `acc.isa`, except that an AVX-512 CPU
+/// runs the AVX2 compilation. The packets' lanes are arrays of eight floats, three to a field,
+/// and with AVX-512 enabled the compiler fills 512-bit registers from two neighbouring rows and
+/// copies the packet structures (`Packet`, a leaf's `RayHits`) in 64-byte moves, each of which
+/// loads what two 32-byte stores have just written: a store-forwarding stall every time (the
+/// hottest instructions of the forest's packets, in `perf`). Rust cannot keep AVX-512's
+/// instructions while forbidding its 512-bit registers (LLVM's `evex512` is not a Rust target
+/// feature), and the AVX2 compilation traced every input's packets in 0.67-0.90x the time of the
+/// AVX-512 one on a Zen 5 (docs/ARCHITECTURE.md, "Instruction sets").
 #[inline]
 pub(super) fn intersect_coherent(acc: &NativeAccel, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
-    dispatch!(acc, closest_hits_coherent(rays, out))
+    match acc.isa.0 {
+        Kind::Baseline => baseline::closest_hits_coherent(acc, rays, out),
+        // SAFETY: `Kind::Avx2` and `Kind::Avx512` come only from `Isa::available`, which offers
+        // AVX-512 only on a CPU with AVX2 and FMA too.
+        #[cfg(target_arch = "x86_64")]
+        Kind::Avx2 | Kind::Avx512 => unsafe { avx2::closest_hits_coherent(acc, rays, out) },
+    }
 }
 
 /// A module of the queries compiled with `$features` enabled, under the marker `$marker`: the
 /// bodies are the baseline's, inlined. The marker is private to this module, so only the
 /// functions below, which run only where `Isa::available` found the features, run its code.
 macro_rules! compiled {
-    ($module:ident, $marker:ident, $features:literal, $doc:literal, $enters:path) => {
+    ($module:ident, $marker:ident, $features:literal, $doc:literal, $enters:path $(, $coherent:ident)?) => {
         #[doc = $doc]
         #[cfg(target_arch = "x86_64")]
         struct $marker;
@@ -209,10 +234,12 @@ macro_rules! compiled {
                 acc.any_hit::<$marker>(ray, t_min, t_max)
             }
 
+            $(
             #[target_feature(enable = $features)]
-            pub(super) fn closest_hits_coherent(acc: &NativeAccel, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
+            pub(super) fn $coherent(acc: &NativeAccel, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
                 acc.closest_hits_coherent::<$marker>(rays, out)
             }
+            )?
         }
     };
 }
@@ -221,14 +248,15 @@ compiled!(
     avx2,
     Avx2,
     "avx2,fma",
-    "The AVX2 and FMA compilation.",
-    x86::enters_avx2
+    "The AVX2 and FMA compilation (every CPU with AVX2 runs its packets: see `intersect_coherent`).",
+    x86::enters_avx2,
+    closest_hits_coherent
 );
 compiled!(
     avx512,
     Avx512,
     "avx2,fma,avx512f,avx512vl,avx512bw,avx512dq",
-    "The AVX-512 compilation.",
+    "The AVX-512 compilation, of the single-ray queries.",
     x86::enters_avx512
 );
 

@@ -297,7 +297,7 @@ fn every_instruction_set_answers_alike() {
         |h: &Option<Hit>| hit_key(h).map(|k| (k, h.unwrap().v.to_bits(), h.unwrap().ng.to_array().map(f32::to_bits)));
     let answers = |isa: Isa| {
         let bvh = NativeAccel::build(&scene).unwrap().with_isa(isa);
-        assert_eq!(bvh.instruction_set(), Some(isa.name()));
+        assert_eq!(bvh.instruction_set(), Some(isa.description()));
         let single: Vec<_> = rays
             .iter()
             .map(|r| key(&bvh.intersect(r, 0.0, f32::INFINITY)))
