@@ -78,7 +78,7 @@ impl Isa {
     pub fn description(self) -> &'static str {
         match self.0 {
             #[cfg(target_arch = "x86_64")]
-            Kind::Avx512 => "avx512 (packets in avx2)",
+            Kind::Avx512 => "avx512, packets in avx2",
             _ => self.name(),
         }
     }
