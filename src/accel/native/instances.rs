@@ -371,8 +371,9 @@ fn closest_local<C: Compilation, F: Fn(&Tri4, usize, f32, f32) -> bool>(
     best: &mut [Option<Hit>; PACKET],
     accept: &F,
 ) {
-    match Packet::<C>::from_lanes(len, active, org, dir) {
-        Some(packet) => bottom.closest_packet(&packet, t_min, t_max, best, accept),
+    // By reference, as in `NativeAccel::closest_hits_coherent`.
+    match &Packet::<C>::from_lanes(len, active, org, dir) {
+        Some(packet) => bottom.closest_packet(packet, t_min, t_max, best, accept),
         None => {
             for r in 0..len {
                 if active >> r & 1 == 0 {

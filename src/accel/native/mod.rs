@@ -201,7 +201,10 @@ impl NativeAccel<'_> {
     #[inline(always)]
     fn closest_hits_coherent<C: Compilation>(&self, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
         for chunk in rays.chunks(PACKET) {
-            let Some(packet) = Packet::<C>::new(chunk) else {
+            // Matched by reference: moved out of the `Option`, the packet was copied (50
+            // instructions a packet, counted by Callgrind).
+            let made = Packet::<C>::new(chunk);
+            let Some(packet) = &made else {
                 // A loop, not a closure: the closure would be compiled out of line, for the
                 // baseline (see `simd.rs`).
                 for ray in chunk {
@@ -213,23 +216,23 @@ impl NativeAccel<'_> {
             let mut best: [Option<Hit>; PACKET] = [None; PACKET];
             // The planes in lanes (the forest's packets 0.94x the time, the showcase's 0.91x,
             // in one process).
-            self.closest_planes_packet(&packet, &mut t_max, &mut best);
+            self.closest_planes_packet(packet, &mut t_max, &mut best);
             // Each tree only where it holds something, not an empty one's packet set-up too
             // (the city's packets, which test 6.6 nodes each, 1.6% fewer instructions).
             if !self.spheres.is_empty() {
                 self.spheres
-                    .closest_packet(&packet, 0.0, &mut t_max, &mut best, &|_, _, _, _| true);
+                    .closest_packet(packet, 0.0, &mut t_max, &mut best, &|_, _, _, _| true);
             }
             if !self.triangles.is_empty() {
                 self.triangles
-                    .closest_packet(&packet, 0.0, &mut t_max, &mut best, &|_, _, _, _| true);
+                    .closest_packet(packet, 0.0, &mut t_max, &mut best, &|_, _, _, _| true);
             }
             if !self.masked.is_empty() {
                 self.masked
-                    .closest_packet(&packet, 0.0, &mut t_max, &mut best, &self.solid());
+                    .closest_packet(packet, 0.0, &mut t_max, &mut best, &self.solid());
             }
             if !self.instances.is_empty() {
-                self.instances.closest_packet(&packet, 0.0, &mut t_max, &mut best);
+                self.instances.closest_packet(packet, 0.0, &mut t_max, &mut best);
             }
             out.extend_from_slice(&best[..chunk.len()]);
         }

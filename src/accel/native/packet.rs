@@ -191,9 +191,10 @@ impl<C: Compilation> Packet<C> {
     /// mask of those some ray may enter within `[t_min, t_max_far]`.
     #[inline(always)]
     fn test(&self, floats: &[f32; 8 * WIDTH], t_min: f32, t_max_far: f32) -> ([f32; WIDTH], u32) {
-        // `min(6)`: no bounds check per node (as in `BoxRay::test`).
+        // `& 7`: no bounds check per node, in one instruction (the `min(6)` of `BoxRay::test`
+        // took a comparison and a move for each plane, whose choice the loop does not keep).
         let rows = rows(floats);
-        let plane = |r: usize| &rows[r.min(6)];
+        let plane = |r: usize| &rows[r & 7];
         let pn = [plane(self.near[0]), plane(self.near[1]), plane(self.near[2])];
         let pf = [plane(self.far[0]), plane(self.far[1]), plane(self.far[2])];
         let mut dist = [0.0; WIDTH];
@@ -220,8 +221,8 @@ impl<C: Compilation> Packet<C> {
     #[inline(always)]
     fn rays_entering(&self, b: &Aabb, t_min: f32, t_max_far: &[f32; PACKET]) -> u32 {
         // Laid out as a node's rows (the fourth unused), which `near` and `far` index.
-        let planes = [b.min.x, b.min.y, b.min.z, 0.0, b.max.x, b.max.y, b.max.z];
-        let plane = |r: usize| planes[r.min(6)];
+        let planes = [b.min.x, b.min.y, b.min.z, 0.0, b.max.x, b.max.y, b.max.z, 0.0];
+        let plane = |r: usize| planes[r & 7];
         let pn = [plane(self.near[0]), plane(self.near[1]), plane(self.near[2])];
         let pf = [plane(self.far[0]), plane(self.far[1]), plane(self.far[2])];
         let (o, inv) = (&self.org, &self.inv);
