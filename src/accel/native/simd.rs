@@ -74,7 +74,7 @@ impl Isa {
     }
 
     /// What the queries run with, for reports: the name, and for AVX-512 that the packets run
-    /// with AVX2 (see [`intersect_coherent`]).
+    /// with AVX2 (see `simd::intersect_coherent`).
     pub fn description(self) -> &'static str {
         match self.0 {
             #[cfg(target_arch = "x86_64")]
