@@ -35,6 +35,13 @@ pub(crate) const PACKET: usize = 8;
 
 /// The packet's rays in lanes, and the interval bounds over them. As in `node.rs`, the lanes
 /// are arrays the compiler vectorises to each compilation's width.
+///
+/// Aligned to a cache line, which makes every function holding one realign its stack frame:
+/// otherwise where the frame's 32-byte spill slots fall against cache lines depends on where the
+/// stack started, and in some starts the hot ones straddle lines (under `setarch -R`, twelve
+/// starts 70 bytes apart: the forest's packets at 0.82-0.91x Embree's time and the city's at
+/// 0.90-1.00x, realigned 0.81-0.83x and 0.91-0.92x in every start).
+#[repr(align(64))]
 pub(crate) struct Packet<C> {
     /// How many rays the packet holds (its first lanes).
     pub len: usize,
