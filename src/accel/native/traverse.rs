@@ -13,7 +13,31 @@ use crate::geometry::{Aabb, Hit, Ray};
 use arrayvec::ArrayVec;
 
 /// A single ray's traversal stack: entries of node or leaf and entry distance.
-pub(crate) type Stack = ArrayVec<(u32, f32), STACK_SIZE>;
+pub(crate) type Stack = LineAligned<ArrayVec<(u32, f32), STACK_SIZE>>;
+
+/// A value aligned to a cache line. A walk's stack is one, so that the function holding it
+/// realigns its stack frame: with the ABI's 16 bytes only, whether the frame's hot 32-byte spill
+/// slots straddled cache lines depended on where the stack started, and in some starts they did
+/// (under `setarch -R`, twelve starts 70 bytes apart by the environment's size: the city's
+/// primary rays at 0.76-0.95x Embree's time, incoherent 0.84-0.92x; realigned, 0.75-0.78x and
+/// 0.85-0.88x in every start; with AVX2, incoherent 0.85-0.97x against 0.85-0.87x).
+#[repr(align(64))]
+pub(crate) struct LineAligned<T>(pub T);
+
+impl<T> std::ops::Deref for LineAligned<T> {
+    type Target = T;
+    #[inline(always)]
+    fn deref(&self) -> &T {
+        &self.0
+    }
+}
+
+impl<T> std::ops::DerefMut for LineAligned<T> {
+    #[inline(always)]
+    fn deref_mut(&mut self) -> &mut T {
+        &mut self.0
+    }
+}
 
 impl<L: bytemuck::Pod> WideBvh<L> {
     /// Whether the tree holds nothing (every query misses without a look).
@@ -94,7 +118,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
             return t_max;
         };
         // Uninitialised storage: zeroing the whole array per ray would cost more than a node.
-        let mut stack: Stack = ArrayVec::new();
+        let mut stack: Stack = LineAligned(ArrayVec::new());
         let Some((start_index, mut entry)) = start(&mut stack) else {
             return t_max;
         };
@@ -224,7 +248,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
             return false;
         };
         let t_max_far = far_limit(t_max);
-        let mut stack: ArrayVec<u32, STACK_SIZE> = ArrayVec::new();
+        let mut stack = LineAligned(ArrayVec::<u32, STACK_SIZE>::new());
         stack.push(0);
         while let Some(top) = stack.pop() {
             // A `usize`, as in `walk_closest_from`.
