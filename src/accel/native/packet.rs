@@ -63,9 +63,11 @@ pub(crate) struct Packet<C> {
     /// gives the largest exit distance from the far plane.
     org_near: [f32; 3],
     org_far: [f32; 3],
-    /// Per axis: the least and greatest reciprocal over the rays.
-    inv_lo: [f32; 3],
-    inv_hi: [f32; 3],
+    /// Per axis, of the rays' reciprocals: the one that gives the smallest entry distance to the near plane where
+    /// the box is ahead (the one of least magnitude), and the one that gives the largest exit
+    /// distance from the far plane (of greatest magnitude). See [`Packet::test`].
+    inv_near: [f32; 3],
+    inv_far: [f32; 3],
 }
 
 impl<C: Compilation> Packet<C> {
@@ -160,9 +162,11 @@ impl<C: Compilation> Packet<C> {
         // The origin coordinate giving the smallest entry and the largest exit distance.
         let (mut org_near, mut org_far) = (org_lo, org_hi);
         let (mut near, mut far) = ([0; 3], [0; 3]);
+        let (mut inv_near, mut inv_far) = (inv_hi, inv_lo);
         for a in 0..3 {
             if !negative[a] {
                 (org_near[a], org_far[a]) = (org_hi[a], org_lo[a]);
+                (inv_near[a], inv_far[a]) = (inv_lo[a], inv_hi[a]);
             }
             (near[a], far[a]) = near_far_rows(a, negative[a]);
         }
@@ -177,8 +181,8 @@ impl<C: Compilation> Packet<C> {
             inv,
             org_near,
             org_far,
-            inv_lo,
-            inv_hi,
+            inv_near,
+            inv_far,
         })
     }
 
@@ -195,9 +199,16 @@ impl<C: Compilation> Packet<C> {
     }
 
     /// A lower bound of every ray's entry distance into each of the eight children, and the
-    /// mask of those some ray may enter within `[t_min, t_max_far]`.
+    /// mask of those some ray may enter within `[t_min, t_max_far]`, for `t_min >= 0`.
+    ///
+    /// One product per plane: `(b − o)·inv` over the rays' interval of `inv` (all of one sign)
+    /// is least, where the near plane is ahead (`b − o` of the direction's sign), at `inv_near`,
+    /// and greatest, where the far plane is ahead, at `inv_far`. Where a plane is behind, the
+    /// product is negative with either end: the near one is then raised to `t_min` anyway, and a
+    /// far one below 0 culls the box, as it does for every ray (whose exit is negative too).
     #[inline(always)]
     fn test(&self, floats: &[f32; 8 * WIDTH], t_min: f32, t_max_far: f32) -> ([f32; WIDTH], u32) {
+        debug_assert!(t_min >= 0.0);
         // `& 7`: no bounds check per node, in one instruction (the `min(6)` of `BoxRay::test`
         // took a comparison and a move for each plane, whose choice the loop does not keep).
         let rows = rows(floats);
@@ -209,12 +220,8 @@ impl<C: Compilation> Packet<C> {
         for i in 0..WIDTH {
             let (mut near, mut far) = (t_min, f32::INFINITY);
             for a in 0..3 {
-                // `(b − o)·inv` over an interval of `inv`: the product is monotone in `inv` for
-                // a fixed `b − o`, so its extremes are at the interval's ends.
-                let d = pn[a][i] - self.org_near[a];
-                near = max(near, min(d * self.inv_lo[a], d * self.inv_hi[a]));
-                let d = pf[a][i] - self.org_far[a];
-                far = min(far, max(d * self.inv_lo[a], d * self.inv_hi[a]));
+                near = max(near, (pn[a][i] - self.org_near[a]) * self.inv_near[a]);
+                far = min(far, (pf[a][i] - self.org_far[a]) * self.inv_far[a]);
             }
             dist[i] = near;
             // Widened as `BoxRay::enters` widens it, after the same roundings.
@@ -309,8 +316,9 @@ fn by_triangle<C: Compilation>(rays: u32) -> bool {
 pub(crate) type PacketStack = ArrayVec<(u32, f32, u32), STACK_SIZE>;
 
 impl<L: bytemuck::Pod> WideBvh<L> {
-    /// Visits the leaves some of the packet's rays enter within `(t_min, t_max[r])`, nearest
-    /// box first, skipping those every ray's closest hit so far is nearer than:
+    /// Visits the leaves some of the packet's rays enter within `(t_min, t_max[r])` (`t_min >= 0`,
+    /// as [`Packet::test`] needs), nearest box first, skipping those every ray's closest hit so far
+    /// is nearer than:
     /// `visit(leaf, rays, t_max)` tests a leaf for the rays in the mask `rays` (each of which
     /// entered its box by its own box test) and narrows their `t_max`.
     /// Gives up after `budget` interior nodes (returns false, the rays' `t_max` as narrowed so
