@@ -63,9 +63,9 @@ pub(crate) struct Packet<C> {
     /// gives the largest exit distance from the far plane.
     org_near: [f32; 3],
     org_far: [f32; 3],
-    /// Per axis, of the rays' reciprocals: the one that gives the smallest entry distance to the near plane where
-    /// the box is ahead (the one of least magnitude), and the one that gives the largest exit
-    /// distance from the far plane (of greatest magnitude). See [`Packet::test`].
+    /// Per axis, of the rays' reciprocals: the one that gives the smallest entry distance to the
+    /// near plane where the box is ahead (the one of least magnitude), and the one that gives the
+    /// largest exit distance from the far plane (of greatest magnitude). See [`Packet::test`].
     inv_near: [f32; 3],
     inv_far: [f32; 3],
 }
