@@ -217,20 +217,12 @@ impl NativeAccel<'_> {
             // The planes in lanes (the forest's packets 0.94x the time, the showcase's 0.91x,
             // in one process).
             self.closest_planes_packet(packet, &mut t_max, &mut best);
-            // Each tree only where it holds something, not an empty one's packet set-up too
-            // (the city's packets, which test 6.6 nodes each, 1.6% fewer instructions).
-            if !self.spheres.is_empty() {
-                self.spheres
-                    .closest_packet(packet, 0.0, &mut t_max, &mut best, &|_, _, _, _| true);
-            }
-            if !self.triangles.is_empty() {
-                self.triangles
-                    .closest_packet(packet, 0.0, &mut t_max, &mut best, &|_, _, _, _| true);
-            }
-            if !self.masked.is_empty() {
-                self.masked
-                    .closest_packet(packet, 0.0, &mut t_max, &mut best, &self.solid());
-            }
+            self.spheres
+                .closest_packet(packet, 0.0, &mut t_max, &mut best, &|_, _, _, _| true);
+            self.triangles
+                .closest_packet(packet, 0.0, &mut t_max, &mut best, &|_, _, _, _| true);
+            self.masked
+                .closest_packet(packet, 0.0, &mut t_max, &mut best, &self.solid());
             if !self.instances.is_empty() {
                 self.instances.closest_packet(packet, 0.0, &mut t_max, &mut best);
             }

@@ -36,11 +36,10 @@ pub(crate) const PACKET: usize = 8;
 /// The packet's rays in lanes, and the interval bounds over them. As in `node.rs`, the lanes
 /// are arrays the compiler vectorises to each compilation's width.
 ///
-/// Aligned to a cache line, which makes every function holding one realign its stack frame:
-/// otherwise where the frame's 32-byte spill slots fall against cache lines depends on where the
-/// stack started, and in some starts the hot ones straddle lines (under `setarch -R`, twelve
-/// starts 70 bytes apart: the forest's packets at 0.82-0.91x Embree's time and the city's at
-/// 0.90-1.00x, realigned 0.81-0.83x and 0.91-0.92x in every start).
+/// Aligned to a cache line, as the single-ray stacks are (`traverse::LineAligned`, which says
+/// why), so that its rows never straddle lines and the query holding it realigns its frame
+/// (under `setarch -R`, twelve stack starts: the forest's packets 0.82-0.91x Embree's time
+/// unaligned, 0.81-0.83x aligned; the city's 0.90-1.00x and 0.91-0.92x).
 #[repr(align(64))]
 pub(crate) struct Packet<C> {
     /// How many rays the packet holds (its first lanes).
@@ -234,7 +233,8 @@ impl<C: Compilation> Packet<C> {
     /// far limits: [`BoxRay::enters`]'s arithmetic, lane by lane over the rays.
     #[inline(always)]
     fn rays_entering(&self, b: &Aabb, t_min: f32, t_max_far: &[f32; PACKET]) -> u32 {
-        // Laid out as a node's rows (the fourth unused), which `near` and `far` index.
+        // Laid out as a node's rows (the fourth and the eighth unused), which `near` and `far`
+        // index.
         let planes = [b.min.x, b.min.y, b.min.z, 0.0, b.max.x, b.max.y, b.max.z, 0.0];
         let plane = |r: usize| planes[r & 7];
         let pn = [plane(self.near[0]), plane(self.near[1]), plane(self.near[2])];
@@ -425,6 +425,11 @@ impl<L: Leaf> WideBvh<L> {
         best: &mut [Option<Hit>; PACKET],
         accept: &F,
     ) {
+        // Not an empty tree's set-up (its rays' slots for their leaf data, the hits found): the
+        // city's packets, which test 6.6 nodes each, 1.6% fewer instructions.
+        if self.is_empty() {
+            return;
+        }
         let mut prepared_data: [Option<L::RayData>; PACKET] = Default::default();
         let mut found: [Option<(&L, usize, f32, f32)>; PACKET] = [None; PACKET];
         // The packet's set-up for leaves tested a triangle at a time, made at the first.
