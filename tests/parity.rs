@@ -129,10 +129,9 @@ fn shadow_rays_agree() {
                 };
                 let unit = hit.normal();
                 let ng = if unit.dot(ray.dir) < 0.0 { unit } else { -unit };
-                let p = whitted::geometry::offset_ray_origin(ray.at(hit.t), ng);
+                let p = scene.hit_point(&ray, &hit).spawn(ng, ng);
                 for light in &scene.lights {
-                    let (l, dist) = light.towards(p);
-                    let shadow = Ray::new(p, l);
+                    let (shadow, dist) = light.shadow_ray(p);
                     total += 1;
                     if e.occluded(&shadow, 0.0, dist) == n.occluded(&shadow, 0.0, dist) {
                         agree += 1;

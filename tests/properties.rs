@@ -8,7 +8,7 @@ mod common;
 use glam::{DVec3, Vec3};
 use proptest::prelude::*;
 use whitted::accel::{self, Accel, Backend};
-use whitted::geometry::{offset_ray_origin, Plane, Ray, Sphere};
+use whitted::geometry::{ErrorBoundedPoint, Plane, Ray, Sphere};
 use whitted::scene::{Material, Mesh, Object, Scene, Shape};
 use whitted::tools::validate::{compare_hits, same_t, Verdict};
 
@@ -246,7 +246,7 @@ fn rays_leaving_a_surface_do_not_hit_it_again() {
         for t in (0..mesh.triangle_count() as u32).step_by(3) {
             let [a, b, c] = mesh.triangle(t);
             let (u, v) = (rng.range(0.05, 0.45), rng.range(0.05, 0.45));
-            let p = a + u * (b - a) + v * (c - a);
+            let p = ErrorBoundedPoint::on_triangle([a, b, c], [1.0 - u - v, u, v]);
             let n = mesh.geometric_normal(t);
             // Outwards from the outside of a closed, star-shaped surface: nothing to hit... except
             // the bumps; but never the triangle the ray leaves.
@@ -254,7 +254,7 @@ fn rays_leaving_a_surface_do_not_hit_it_again() {
             if d.dot(n) < 0.0 {
                 d = -d;
             }
-            let ray = Ray::new(offset_ray_origin(p, n), d);
+            let ray = Ray::new(p.spawn(n, d), d);
             if let Some(h) = acc.intersect(&ray, 0.0, f32::INFINITY) {
                 assert!(
                     !(h.prim_id == t && h.t < 1e-3),
@@ -264,7 +264,7 @@ fn rays_leaving_a_surface_do_not_hit_it_again() {
                 );
             }
             // Inwards: the first hit is on the far side, not the triangle itself.
-            let inward = Ray::new(offset_ray_origin(p, -n), -d);
+            let inward = Ray::new(p.spawn(n, -d), -d);
             let h = acc
                 .intersect(&inward, 0.0, f32::INFINITY)
                 .expect("a ray into a closed mesh hits it");

@@ -707,3 +707,91 @@ fn a_spot_light_falls_off_smoothly_between_its_angles() {
         );
     });
 }
+
+/// The floor-and-sphere scene of docs/ARCHITECTURE.md, "Spawning rays", at `scale` and moved
+/// `shift` along x: a two-triangle floor (an OBJ scaled in its coordinates when `baked`, else
+/// placed twice by the scene's transform, so instanced) under a sphere, lit by two
+/// directional lights, nothing but direct light.
+fn acne_scene(dir: &Path, scale: f64, shift: f64, baked: bool) -> Scene {
+    let p = |x: f64, y: f64, z: f64| [x * scale + shift, y * scale, z * scale];
+    let file = dir.join(format!("floor-{scale}-{shift}-{baked}.obj"));
+    let corners = [[-4.0, 0.0, -4.0], [4.0, 0.0, -4.0], [4.0, 0.0, 4.0], [-4.0, 0.0, 4.0]];
+    let mut obj = String::new();
+    for c in corners {
+        let v = if baked { p(c[0], c[1], c[2]) } else { c };
+        obj += &format!("v {} {} {}\n", v[0], v[1], v[2]);
+    }
+    obj += "f 1 3 2\nf 1 4 3\n";
+    std::fs::write(&file, obj).unwrap();
+    let path = file.file_name().unwrap().to_str().unwrap();
+    let floors = if baked {
+        format!("[[objects]]\nkind = \"mesh\"\npath = \"{path}\"\nmaterial = \"m\"\n")
+    } else {
+        // The second copy is far out of view: it makes both placements instances.
+        [0.0, 1000.0]
+            .map(|away| {
+                format!(
+                    "[[objects]]\nkind = \"mesh\"\npath = \"{path}\"\nmaterial = \"m\"\nscale = {scale:?}\n\
+                     translate = [{:?}, 0.0, 0.0]\n",
+                    shift + away * scale
+                )
+            })
+            .concat()
+    };
+    let (eye, at, c) = (p(0.0, 2.5, 6.0), p(0.0, 0.5, 0.0), p(0.0, 1.0, 0.0));
+    let text = format!(
+        "[camera]\nposition = {eye:?}\nlook_at = {at:?}\nfov = 40.0\n\
+         [render]\nwidth = 160\nheight = 120\nmax_depth = 0\nambient = 0.0\nbackground = 0.0\n\
+         [[lights]]\nkind = \"directional\"\ndirection = [0.5, -1.0, -0.3]\nintensity = 0.7\n\
+         [[lights]]\nkind = \"directional\"\ndirection = [-0.6, -0.8, 0.2]\nintensity = 0.3\n\
+         [materials.m]\nkd = 0.8\n{floors}\
+         [[objects]]\nkind = \"sphere\"\ncenter = {c:?}\nradius = {scale:?}\nmaterial = \"m\"\n"
+    );
+    Scene::from_toml_str(&text, dir).unwrap_or_else(|e| panic!("{e}\n{text}"))
+}
+
+/// The share of pixels lit by a different set of lights than in `reference`: each light
+/// contributes at least 0.8 × 0.3 × cos θ, far more than rounding, so a difference of 0.02 is
+/// a shadow ray answered differently.
+fn shadow_difference(film: &Film, reference: &Film) -> f64 {
+    let mut differ = 0;
+    for y in 0..film.height {
+        for x in 0..film.width {
+            if (film.get(x, y) - reference.get(x, y)).abs().max_element() > 0.02 {
+                differ += 1;
+            }
+        }
+    }
+    differ as f64 / (film.width * film.height) as f64
+}
+
+/// No acne and no leaks at any scale: the same scene in millimetres, metres, centimetres,
+/// 10⁴ and 10⁵ units, and 10⁴ units from the origin, differs from the metre render in at most
+/// 0.05% of its pixels, in both backends, for meshes, instances and spheres.
+#[test]
+fn shadows_are_the_same_at_every_scale_and_distance_from_the_origin() {
+    let dir = common::scratch("acne");
+    for b in Backend::available() {
+        let opts = RenderOptions::default();
+        let (reference, _) = render_with(&acne_scene(&dir, 1.0, 0.0, true), b, &opts);
+        // The floor is lit: this is not a comparison of two black images.
+        assert!(reference.get(80, 110).x > 0.5, "{b:?}: {}", reference.get(80, 110));
+        for (scale, shift, baked) in [
+            (1e-3, 0.0, true),
+            (1e2, 0.0, true),
+            (1e2, 0.0, false),
+            (1e4, 0.0, false),
+            (1e5, 0.0, true),
+            (1.0, 1e4, true),
+            (1.0, 1e4, false),
+        ] {
+            let (film, _) = render_with(&acne_scene(&dir, scale, shift, baked), b, &opts);
+            let d = shadow_difference(&film, &reference);
+            assert!(
+                d <= 5e-4,
+                "{b:?} scale {scale} shift {shift} baked {baked}: {:.3}% differ",
+                d * 100.0
+            );
+        }
+    }
+}

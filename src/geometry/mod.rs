@@ -9,7 +9,7 @@ mod sphere;
 pub(crate) mod triangle;
 
 pub use aabb::{gamma, Aabb, SLAB_SLACK};
-pub use offset::offset_ray_origin;
+pub use offset::{ErrorBoundedPoint, SHADOW_EPSILON};
 pub use plane::Plane;
 pub use ray::{Hit, Ray};
 pub use sphere::Sphere;

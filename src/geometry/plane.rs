@@ -1,4 +1,4 @@
-use super::{Aabb, Ray};
+use super::{gamma, Aabb, ErrorBoundedPoint, Ray};
 use glam::Vec3;
 
 /// The course notes' plane `a x + b y + c z + d = 0`, with `(a, b, c)` unit length.
@@ -40,6 +40,21 @@ impl Plane {
             }
         }
         b
+    }
+
+    /// The point `p` found near the plane (a ray's `origin + t·dir`, whose error grows with the
+    /// ray's length) moved onto it, `p − (n·p + d) n`, with a bound that grows with `|p|` and
+    /// `d` only: the signed distance `n·p + d` is off by at most `γ(4)(|n|·|p| + |d|)`, and each
+    /// component of the result takes two roundings of its own.
+    pub fn surface_point(&self, p: Vec3) -> ErrorBoundedPoint {
+        let n = self.normal;
+        let h = n.dot(p) + self.d;
+        let q = p - h * n;
+        let h_error = gamma(4) * (n.abs().dot(p.abs()) + self.d.abs());
+        ErrorBoundedPoint {
+            p: q,
+            error: (1.0 + gamma(2)) * h_error * n.abs() + gamma(2) * (q.abs() + (h * n).abs()),
+        }
     }
 
     /// `t = −(a x1 + b y1 + c z1 + d) / (a dx + b dy + c dz)`; a zero denominator means the ray

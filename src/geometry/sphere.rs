@@ -1,4 +1,4 @@
-use super::{Aabb, Ray};
+use super::{gamma, Aabb, ErrorBoundedPoint, Ray};
 use glam::Vec3;
 
 /// The course notes' sphere: centre `C`, radius `r`.
@@ -25,6 +25,28 @@ impl Sphere {
     /// Outward unit normal at a point on the surface.
     pub fn normal_at(&self, p: Vec3) -> Vec3 {
         ((p - self.center) / self.radius).normalize()
+    }
+
+    /// The point `p` found near the surface (a ray's `origin + t·dir`, whose error grows with
+    /// the ray's length) moved onto it, `C + r (p − C)/|p − C|`, with a bound that grows with the
+    /// point's magnitude only: pbrt-v4's `γ(5)|p − C|` for the re-projection (`Sphere::
+    /// InteractionFromIntersection`), one rounding more for the subtraction of `C`, and one of
+    /// `|p|` for adding it back.
+    pub fn surface_point(&self, p: Vec3) -> ErrorBoundedPoint {
+        let q = p - self.center;
+        let len = q.length();
+        if len == 0.0 || !len.is_finite() {
+            return ErrorBoundedPoint {
+                p,
+                error: gamma(5) * (p.abs() + Vec3::splat(self.radius)),
+            };
+        }
+        let q = q * (self.radius / len);
+        let p = self.center + q;
+        ErrorBoundedPoint {
+            p,
+            error: gamma(6) * q.abs() + gamma(2) * (p.abs() + self.center.abs()),
+        }
     }
 
     /// The nearest root of `a t² + b t + c = 0` in `(t_min, t_max)`, with `a = d·d`,

@@ -10,8 +10,8 @@ use super::film::AovSample;
 use super::stats::RayCounts;
 use super::surface::SurfacePoint;
 use crate::accel::Accel;
-use crate::geometry::{offset_ray_origin, Hit, Ray};
-use crate::scene::{Coefficients, Scene};
+use crate::geometry::{ErrorBoundedPoint, Hit, Ray};
+use crate::scene::{Coefficients, Light, Scene};
 use glam::Vec3;
 
 /// A branch whose accumulated weight falls below this contributes nothing visible.
@@ -76,7 +76,7 @@ impl<'a> Whitted<'a> {
         }
         let i = ray.dir;
         let v = -i;
-        let mut color = self.scene.settings.ambient * c.ka + self.direct(&s, &c, v, counts);
+        let mut color = self.scene.settings.ambient * c.ka + self.direct(&s, hit, &c, v, counts);
 
         if depth >= self.max_depth {
             return color;
@@ -88,7 +88,7 @@ impl<'a> Whitted<'a> {
         if kt.max_element() > 0.0 && (weight * kt).max_element() >= MIN_WEIGHT {
             match refract(i, s.ns, cos1, eta) {
                 Some(t) if t.dot(s.ng) < 0.0 => {
-                    let origin = offset_ray_origin(s.p, -s.ng);
+                    let origin = s.spawn(t);
                     counts.refraction += 1;
                     color += kt * self.radiance(&Ray::new(origin, t), depth + 1, weight * kt, counts);
                 }
@@ -101,7 +101,7 @@ impl<'a> Whitted<'a> {
             if r.dot(s.ng) <= 0.0 {
                 r = reflect(i, s.ng, s.ng.dot(v)); // the shading normal would reflect into the surface
             }
-            let origin = offset_ray_origin(s.p, s.ng);
+            let origin = s.spawn(r);
             counts.reflection += 1;
             color += kr * self.radiance(&Ray::new(origin, r), depth + 1, weight * kr, counts);
         }
@@ -109,9 +109,11 @@ impl<'a> Whitted<'a> {
     }
 
     /// The local model's light terms, with shadows.
-    fn direct(&self, s: &SurfacePoint, c: &Coefficients, v: Vec3, counts: &mut RayCounts) -> Vec3 {
+    fn direct(&self, s: &SurfacePoint, hit: &Hit, c: &Coefficients, v: Vec3, counts: &mut RayCounts) -> Vec3 {
         let m = s.material;
         let mut sum = Vec3::ZERO;
+        // Where shadow rays to lights on the viewer's side leave from, found at the first such light.
+        let mut lifted: Option<ErrorBoundedPoint> = None;
         for light in &self.scene.lights {
             let (l, dist) = light.towards(s.p);
             let ndl = s.ns.dot(l);
@@ -120,7 +122,8 @@ impl<'a> Whitted<'a> {
                 if (c.kd + c.ks).max_element() <= 0.0 {
                     continue;
                 }
-                let vis = self.transmittance(offset_ray_origin(s.p, s.ng), l, dist, counts);
+                let from = *lifted.get_or_insert_with(|| self.scene.shadow_point(hit, s.at, s.front));
+                let vis = self.transmittance(light, from.spawn(s.ng, l), counts);
                 if vis == Vec3::ZERO {
                     continue;
                 }
@@ -134,7 +137,7 @@ impl<'a> Whitted<'a> {
                 let Some(h) = transmitted_half_vector(l, v, eta) else {
                     continue;
                 };
-                let vis = self.transmittance(offset_ray_origin(s.p, -s.ng), l, dist, counts);
+                let vis = self.transmittance(light, s.spawn(l), counts);
                 if vis == Vec3::ZERO {
                     continue;
                 }
@@ -145,11 +148,12 @@ impl<'a> Whitted<'a> {
         sum
     }
 
-    /// How much light gets from `origin` to a light `dist` away along `l`: 1 if unblocked,
-    /// 0 behind an opaque object, the product of the `kt` of transparent occluders otherwise.
-    fn transmittance(&self, origin: Vec3, l: Vec3, dist: f32, counts: &mut RayCounts) -> Vec3 {
+    /// How much light gets from `origin` (a spawned point) to `light`: 1 if unblocked, 0
+    /// behind an opaque object, the product of the `kt` of transparent occluders otherwise.
+    fn transmittance(&self, light: &Light, origin: Vec3, counts: &mut RayCounts) -> Vec3 {
         counts.shadow += 1;
-        let mut ray = Ray::new(origin, l);
+        let (mut ray, dist) = light.shadow_ray(origin);
+        let l = ray.dir;
         if !self.transparent_scene {
             return if self.accel.occluded(&ray, 0.0, dist) {
                 Vec3::ZERO
@@ -168,10 +172,7 @@ impl<'a> Whitted<'a> {
             if through.max_element() < MIN_WEIGHT {
                 return Vec3::ZERO;
             }
-            let p = ray.at(hit.t);
-            let n = hit.normal();
-            let ng_away = if n.dot(l) > 0.0 { n } else { -n };
-            let next = offset_ray_origin(p, ng_away);
+            let next = self.scene.hit_point(&ray, &hit).spawn(hit.normal(), l);
             remaining -= (next - ray.origin).dot(l);
             if remaining <= 0.0 {
                 return through;

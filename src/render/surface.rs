@@ -1,7 +1,7 @@
 //! The one record of a ray's hit that shading, AOVs (and texture lookups and alpha tests)
 //! read, built in one place from what the backend returned. See docs/ARCHITECTURE.md, "Hits".
 
-use crate::geometry::{Hit, Ray};
+use crate::geometry::{ErrorBoundedPoint, Hit, Ray};
 use crate::scene::{Material, Mesh, Scene, Shape};
 use glam::{Vec2, Vec3};
 
@@ -10,6 +10,8 @@ use glam::{Vec2, Vec3};
 pub struct SurfacePoint<'a> {
     /// The hit point.
     pub p: Vec3,
+    /// The hit point with its rounding-error bound, from which secondary rays leave.
+    pub at: ErrorBoundedPoint,
     /// Unit geometric normal, facing the side the ray came from.
     pub ng: Vec3,
     /// Unit shading normal (interpolated `vn` where the mesh has them), facing the side the ray
@@ -30,7 +32,8 @@ pub struct SurfacePoint<'a> {
 impl<'a> SurfacePoint<'a> {
     /// The surface record of `hit`, which `ray` found in `scene`.
     pub fn new(scene: &'a Scene, ray: &Ray, hit: &Hit) -> Self {
-        let p = ray.at(hit.t);
+        let at = scene.hit_point(ray, hit);
+        let p = at.p;
         let unit_ng = hit.normal();
         let (normal, uv) = outward_shading_normal_and_uv(scene, p, hit);
         let front = unit_ng.dot(ray.dir) < 0.0;
@@ -48,6 +51,7 @@ impl<'a> SurfacePoint<'a> {
         }
         SurfacePoint {
             p,
+            at,
             ng,
             ns,
             normal,
@@ -55,6 +59,13 @@ impl<'a> SurfacePoint<'a> {
             front,
             material: scene.material(hit.geom_id),
         }
+    }
+
+    /// The origin of a ray leaving the surface in direction `w` (a secondary ray's; shadow
+    /// rays towards lights on the viewer's side start at [`Scene::shadow_point`] instead).
+    #[inline]
+    pub fn spawn(&self, w: Vec3) -> Vec3 {
+        self.at.spawn(self.ng, w)
     }
 }
 

@@ -1,5 +1,6 @@
 //! Light sources: point, directional and spot lights, all seen through shadow rays.
 
+use crate::geometry::{Ray, SHADOW_EPSILON};
 use glam::Vec3;
 
 /// A light: `intensity` is RGB. Point and spot lights have no falloff with distance (as in the
@@ -97,6 +98,15 @@ impl Light {
             }
             Light::Directional { direction, .. } => (-direction, f32::INFINITY),
         }
+    }
+
+    /// The shadow ray from `origin` (a spawned point, see `ErrorBoundedPoint::spawn`) towards
+    /// the light, unit length, and how far it may go: to just short of the light's position by
+    /// [`SHADOW_EPSILON`] of the distance, so that a surface the light sits on does not block
+    /// it; infinitely far for a directional light.
+    pub fn shadow_ray(&self, origin: Vec3) -> (Ray, f32) {
+        let (l, dist) = self.towards(origin);
+        (Ray::new(origin, l), dist * (1.0 - SHADOW_EPSILON))
     }
 }
 

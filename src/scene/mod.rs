@@ -6,6 +6,7 @@ mod animation;
 mod camera;
 mod description;
 mod file_read;
+mod hit_point;
 mod instance;
 mod light;
 mod material;

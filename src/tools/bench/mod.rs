@@ -8,7 +8,7 @@
 
 use crate::accel::{self, Accel, Backend};
 use crate::error::Result;
-use crate::geometry::{offset_ray_origin, Ray};
+use crate::geometry::Ray;
 use crate::render::sampling::PixelRng;
 use crate::scene::{Scene, Shape};
 use crate::tools::validate;
@@ -241,12 +241,13 @@ pub fn ray_sets(scene: &Scene, reference: &dyn Accel, resolution: Option<(u32, u
         };
         let n = hit.normal();
         let n = if n.dot(ray.dir) < 0.0 { n } else { -n };
-        let p = offset_ray_origin(ray.at(hit.t), n);
+        let at = scene.hit_point(ray, &hit);
         let mut rng = PixelRng::new(k as u32, 0, 0x5eed);
-        incoherent.push(Ray::new(p, cosine_direction(n, rng.next_f32(), rng.next_f32())));
+        let d = cosine_direction(n, rng.next_f32(), rng.next_f32());
+        incoherent.push(Ray::new(at.spawn(n, d), d));
+        let p = at.spawn(n, n);
         for light in &scene.lights {
-            let (l, dist) = light.towards(p);
-            shadow.push((Ray::new(p, l), dist));
+            shadow.push(light.shadow_ray(p));
         }
     }
     RaySets {
