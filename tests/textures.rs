@@ -6,6 +6,7 @@ mod common;
 
 use glam::Vec3;
 use std::path::{Path, PathBuf};
+use std::process::Command;
 use whitted::accel::{self, Backend};
 use whitted::geometry::Ray;
 use whitted::render::{render, AovSet, RenderOptions};
@@ -197,4 +198,201 @@ fn real_exports_load_their_textures_and_materials() {
             s.warnings
         );
     }
+}
+
+/// A model folder as Windows exporters leave it: `mtllib` and `map_Kd` written with `\` and in
+/// another case than the files on disk.
+fn windows_export(d: &Path) {
+    std::fs::create_dir_all(d.join("materials")).unwrap();
+    std::fs::create_dir_all(d.join("Maps")).unwrap();
+    std::fs::write(
+        d.join("model.obj"),
+        "mtllib Materials\\Model.MTL\nusemtl red\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\n\
+         vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("materials/model.mtl"),
+        "newmtl red\nKd 1 1 1\nmap_Kd ..\\maps\\ALBEDO.PNG\n",
+    )
+    .unwrap();
+    png(&d.join("Maps/Albedo.png"), 1, 1, 3, &[230, 20, 10]);
+}
+
+#[test]
+fn maps_and_libraries_are_found_from_the_models_folder_ignoring_case_and_backslashes() {
+    let d = dir("windows-export");
+    windows_export(&d);
+    // Run from inside the folder, naming the file alone: the folder of `model.obj` is `.`.
+    let out = Command::new(env!("CARGO_BIN_EXE_whitted"))
+        .args([
+            "render",
+            "model.obj",
+            "-o",
+            "out.png",
+            "--width",
+            "32",
+            "--height",
+            "32",
+        ])
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("material library 'Materials\\Model.MTL' read from"),
+        "{err}"
+    );
+    assert!(err.contains("texture '../maps/ALBEDO.PNG' read from"), "{err}");
+    assert!(!err.contains("not found"), "{err}");
+    let img = image::open(d.join("out.png")).unwrap().to_rgb8();
+    let centre = img.get_pixel(16, 16);
+    assert!(centre[0] > 4 * centre[1].max(1), "the red texture: {centre:?}");
+    // Named by a longer path, the same scene.
+    let s = Scene::load(&d.join("model.obj")).unwrap();
+    assert_eq!(s.images.len(), 1, "{:?}", s.warnings);
+}
+
+#[test]
+fn a_missing_texture_is_one_warning_naming_every_path_tried() {
+    let d = dir("missing-map");
+    std::fs::write(d.join("m.mtl"), "newmtl m\nKd 0.3 0.6 0.9\nmap_Kd tex\\gone.png\n").unwrap();
+    std::fs::write(
+        d.join("m.obj"),
+        "mtllib m.mtl\nusemtl m\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    let s = Scene::load(&d.join("m.obj")).unwrap();
+    let missing: Vec<&String> = s.warnings.iter().filter(|w| w.contains("not found")).collect();
+    assert_eq!(missing.len(), 1, "{:?}", s.warnings);
+    let w = missing[0];
+    assert!(
+        w.contains("tex/gone.png") && w.contains(&d.join("gone.png").display().to_string()),
+        "{w}"
+    );
+    // The base colour renders.
+    assert_eq!(s.material(0).kd, Vec3::new(0.3, 0.6, 0.9));
+    assert!(s.material(0).maps.kd.is_none());
+}
+
+/// The quad of [`quad_scene`] with its texture coordinates `vt` and map statement given.
+fn uv_quad(d: &Path, vt: [[f32; 2]; 4], map: &str) -> Scene {
+    std::fs::write(d.join("uv.mtl"), format!("newmtl m\nKd 1 1 1\nmap_Kd {map}\n")).unwrap();
+    let vt: String = vt.iter().map(|[u, v]| format!("vt {u} {v}\n")).collect();
+    std::fs::write(
+        d.join("uv.obj"),
+        format!("mtllib uv.mtl\nusemtl m\nv 0 0 0\nv 2 0 0\nv 2 1 0\nv 0 1 0\n{vt}f 1/1 2/2 3/3 4/4\n"),
+    )
+    .unwrap();
+    let mut s = Scene::load(&d.join("uv.obj")).unwrap();
+    s.settings.width = 48;
+    s.settings.height = 24;
+    s.camera = Some(whitted::scene::Camera {
+        position: Vec3::new(1.0, 0.5, 4.0),
+        look_at: Vec3::new(1.0, 0.5, 0.0),
+        up: Vec3::Y,
+        fov: 16.0,
+    });
+    s
+}
+
+#[test]
+fn map_scale_and_offset_render_as_the_same_change_made_to_the_uvs() {
+    let d = dir("scale-offset");
+    // 4 x 2 texels of distinct colours, repeated.
+    let texels: Vec<u8> = (0..8u8).flat_map(|k| [k * 30, 255 - k * 30, (k * 77) % 255]).collect();
+    png(&d.join("t.png"), 4, 2, 3, &texels);
+    let corners = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    let (s, o) = ([2.0, 3.0], [0.3, -0.2]);
+    let optioned = uv_quad(&d, corners, "-s 2 3 1 -o 0.3 -0.2 0 t.png");
+    let changed = corners.map(|[u, v]| [u * s[0] + o[0], v * s[1] + o[1]]);
+    let plain = uv_quad(&d, changed, "t.png");
+    let opts = RenderOptions::default();
+    for b in Backend::available() {
+        let render_of = |scene: &Scene| {
+            let accel = accel::build(scene, b).unwrap();
+            render(scene, accel.as_ref(), &opts).unwrap().0
+        };
+        let (a, c) = (render_of(&optioned), render_of(&plain));
+        let mut largest = 0.0f32;
+        for y in 0..a.height {
+            for x in 0..a.width {
+                largest = largest.max((a.get(x, y) - c.get(x, y)).abs().max_element());
+            }
+        }
+        assert!(largest < 1e-4, "{b}: {largest}");
+        // And the options did something: the map read without them differs.
+        let unscaled = render_of(&uv_quad(&d, corners, "t.png"));
+        assert!(
+            (unscaled.get(10, 12) - a.get(10, 12)).abs().max_element() > 0.01
+                || (unscaled.get(30, 12) - a.get(30, 12)).abs().max_element() > 0.01
+        );
+    }
+}
+
+#[test]
+fn map_options_mm_clamp_and_imfchan_change_the_values_read() {
+    let d = dir("mm-clamp");
+    png(&d.join("g.png"), 2, 1, 3, &[255, 0, 0, 0, 255, 0]);
+    let mtl = "newmtl m\nKd 1 1 1\nmap_Kd -mm 0.1 0.5 -clamp on g.png\nmap_Ns -imfchan g g.png\n\
+               map_Ks -imfchan r -blendu off g.png\nnewmtl back\nKd 0.5 0.5 0.5\n";
+    let s = quad_scene_with_warnings(&d, mtl);
+    let m = s.material(0);
+    let kd = m.maps.kd.unwrap();
+    // -mm: 0.1 + 0.5 x; -clamp: u = 1.5 reads the right edge texel (green), not u = 0.5.
+    let right = kd.colour(&s.images, glam::Vec2::new(1.5, 0.5));
+    assert!((right - Vec3::new(0.1, 0.6, 0.1)).abs().max_element() < 1e-6, "{right}");
+    // -imfchan g: the left texel has no green.
+    let ns = m.maps.ns.unwrap();
+    assert_eq!(ns.value(&s.images, glam::Vec2::new(0.25, 0.5), false), 0.0);
+    assert_eq!(ns.value(&s.images, glam::Vec2::new(0.75, 0.5), false), 1.0);
+    // The options outside the model are named, once each, with the file and line.
+    for want in ["line 5: texture option -imfchan", "line 5: texture option -blendu"] {
+        assert!(s.warnings.iter().any(|w| w.contains(want)), "{want}: {:?}", s.warnings);
+    }
+}
+
+fn quad_scene_with_warnings(d: &Path, mtl: &str) -> Scene {
+    std::fs::write(d.join("q.mtl"), mtl).unwrap();
+    std::fs::write(
+        d.join("q.obj"),
+        "mtllib q.mtl\no quad\nusemtl m\nv 0 0 0\nv 2 0 0\nv 2 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n\
+         f 1/1 2/2 3/3 4/4\no back\nusemtl back\nv -1 -1 -1\nv 3 -1 -1\nv 3 2 -1\nv -1 2 -1\nf 5 6 7 8\n",
+    )
+    .unwrap();
+    Scene::load(&d.join("q.obj")).unwrap()
+}
+
+#[test]
+fn sixteen_bit_and_float_maps_keep_their_precision_and_float_maps_are_linear() {
+    let d = dir("precision");
+    // 16-bit grey: 0x8123 is between two 8-bit values.
+    let v16: u16 = 0x8123;
+    // image takes 16-bit samples as native-endian bytes.
+    image::save_buffer(
+        d.join("g16.png"),
+        &v16.to_ne_bytes(),
+        1,
+        1,
+        image::ExtendedColorType::L16,
+    )
+    .unwrap();
+    // EXR: linear values, one of them above 1.
+    let exr = [0.5f32, 2.5, 0.001];
+    let bytes: Vec<u8> = exr.iter().flat_map(|x| x.to_le_bytes()).collect();
+    image::save_buffer(d.join("f.exr"), &bytes, 1, 1, image::ExtendedColorType::Rgb32F).unwrap();
+    let s = quad_scene_with_warnings(
+        &d,
+        "newmtl m\nKd 1 1 1\nmap_Kd g16.png\nmap_Ks f.exr\nnewmtl back\nKd 0.5 0.5 0.5\n",
+    );
+    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+    let m = s.material(0);
+    let uv = glam::Vec2::new(0.5, 0.5);
+    let c = v16 as f32 / 65535.0;
+    let want = ((c + 0.055) / 1.055).powf(2.4);
+    let got = m.maps.kd.unwrap().colour(&s.images, uv);
+    assert!((got.x - want).abs() < 1e-6, "{got} vs {want}");
+    let f = m.maps.ks.unwrap().colour(&s.images, uv);
+    assert_eq!(f, Vec3::from(exr));
 }

@@ -154,18 +154,17 @@ impl Material {
         if m.kd.is_none() && m.ka.is_none() && m.ks.is_none() && m.ns.is_none() {
             return Coefficients { ka, kd, ks, ns };
         }
-        let colour = |t: &TextureRef| images[t.image as usize].colour(uv, t.clamp);
         if let Some(t) = &m.kd {
-            kd *= colour(t);
+            kd *= t.colour(images, uv);
         }
         if let Some(t) = &m.ka {
-            ka *= colour(t);
+            ka *= t.colour(images, uv);
         }
         if let Some(t) = &m.ks {
-            ks *= colour(t);
+            ks *= t.colour(images, uv);
         }
         if let Some(t) = &m.ns {
-            ns = (ns * images[t.image as usize].value(uv, t.clamp, false)).max(1.0);
+            ns = (ns * t.value(images, uv, false)).max(1.0);
         }
         Coefficients { ka, kd, ks, ns }
     }
@@ -180,7 +179,7 @@ impl Material {
     pub fn is_solid_at(&self, uv: Vec2, images: &[Image]) -> bool {
         match &self.maps.alpha {
             None => true,
-            Some(a) => a.scale * images[a.texture.image as usize].value(uv, a.texture.clamp, true) >= ALPHA_CUTOFF,
+            Some(a) => a.scale * a.texture.value(images, uv, true) >= ALPHA_CUTOFF,
         }
     }
 

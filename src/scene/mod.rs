@@ -6,9 +6,11 @@ mod animation;
 mod camera;
 mod description;
 mod file_read;
+pub mod find_file;
 mod hit_point;
 mod instance;
 mod light;
+mod map_options;
 mod material;
 mod mesh;
 mod mtl;
@@ -164,7 +166,7 @@ impl Scene {
     /// Loads a `.toml` scene.
     pub fn from_toml_file(path: &Path) -> Result<Scene> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let dir = path.parent().unwrap_or(Path::new("."));
+        let dir = find_file::folder_of(path);
         Self::from_toml_str(&text, dir).map_err(|e| match e {
             Error::InvalidInput(message) => Error::SceneFile {
                 path: path.into(),

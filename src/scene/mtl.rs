@@ -16,7 +16,9 @@
 //! and 4) are treated as 3 and 4, since every reflection here is ray traced; 10 (shadows onto
 //! invisible surfaces) is treated as 2. Without `illum`, 2. For `illum` 0–3 a `d` below 1 makes
 //! the surface see-through without bending rays (`ior` 1), as `d` means in those models.
+//! Texture statements' options: `map_options.rs`.
 
+use super::map_options::{parse_map_statement, MapOptions};
 use super::Material;
 use glam::Vec3;
 use std::path::Path;
@@ -45,8 +47,10 @@ pub struct MapStatement {
     pub key: MapKey,
     /// The file name (may hold spaces).
     pub file: String,
-    /// `-clamp on`.
-    pub clamp: bool,
+    /// `-s`, `-o`, `-clamp`, `-mm`, `-imfchan`, `-bm`, and the options outside the model.
+    pub options: MapOptions,
+    /// The line it is on.
+    pub line: usize,
 }
 
 /// A material as an MTL library writes it.
@@ -180,15 +184,20 @@ pub fn parse_mtl(text: &str) -> (Vec<MtlMaterial>, Vec<String>) {
             _ => None,
         };
         if let Some(map_key) = map_key {
-            match texture_statement(rest) {
-                Some((file, clamp)) => m.maps.push(MapStatement {
+            match parse_map_statement(rest) {
+                Ok((file, options)) => m.maps.push(MapStatement {
                     key: map_key,
                     file,
-                    clamp,
+                    options,
+                    line: n + 1,
                 }),
-                None => problem(
+                Err(why) => problem(
                     "texture",
-                    format!("line {}: {key} without a file name (skipped)", n + 1),
+                    format!(
+                        "line {}: {}: {why} (skipped)",
+                        n + 1,
+                        format!("{key} {rest}").trim_end()
+                    ),
                 ),
             }
             continue;
@@ -233,46 +242,6 @@ fn colour(rest: &str) -> Option<[f32; 3]> {
         [r, g, b] => Some([*r, *g, *b]),
         _ => None,
     }
-}
-
-/// A texture statement's file and whether `-clamp on` was given: the file is what is left
-/// after the options (each with its number of arguments), with `\` made `/`; it may hold
-/// spaces.
-fn texture_statement(rest: &str) -> Option<(String, bool)> {
-    let mut s = rest;
-    let mut clamp = false;
-    loop {
-        let (word, after) = split_word(s);
-        let takes = match word {
-            "-bm" | "-texres" | "-imfchan" | "-boost" | "-clamp" | "-blendu" | "-blendv" | "-cc" | "-type"
-            | "-colorspace" => 1,
-            "-mm" => 2,
-            // One to three numbers.
-            "-s" | "-o" | "-t" => {
-                let mut probe = after;
-                let mut n = 0;
-                while n < 3 {
-                    let (w, next) = split_word(probe);
-                    if w.parse::<f32>().is_err() {
-                        break;
-                    }
-                    n += 1;
-                    probe = next;
-                }
-                n.max(1)
-            }
-            _ => break,
-        };
-        if word == "-clamp" {
-            clamp = split_word(after).0.eq_ignore_ascii_case("on");
-        }
-        s = after;
-        for _ in 0..takes {
-            s = split_word(s).1;
-        }
-    }
-    let name = s.trim().replace('\\', "/");
-    (!name.is_empty()).then_some((name, clamp))
 }
 
 /// The first word of `s` and what follows it.
@@ -398,7 +367,7 @@ mod tests {
         assert_eq!(mats[0].ns, None);
         assert_eq!(mats[1].kd, Some([0.1, 0.2, 0.3]), "extra values are ignored");
         let map = mats[1].map(MapKey::Kd).unwrap();
-        assert_eq!((map.file.as_str(), map.clamp), ("tex/wood grain.png", true));
+        assert_eq!((map.file.as_str(), map.options.clamp), ("tex/wood grain.png", true));
         assert_eq!(mats[1].map(MapKey::Unsupported("bump")).unwrap().file, "n.png");
         assert_eq!(mats[1].map(MapKey::D), None);
         let four = from_mtl(&mats[1], false);
@@ -409,7 +378,7 @@ mod tests {
             "line 2: newmtl without",
             "line 4: Ks needs",
             "line 6: Ns needs",
-            "line 12: map_d without",
+            "line 12: map_d: no file name",
             "line 14: illum",
         ] {
             assert!(problems.iter().any(|p| p.starts_with(want)), "{want}: {problems:?}");

@@ -1,8 +1,11 @@
-//! Image textures: decoded once per file (PNG, JPEG, TGA, BMP, told apart by their bytes, not
-//! their names), stored as they came at 8 bits per channel, and sampled with bilinear
-//! filtering in linear space. Colour maps are sRGB-encoded and decoded through a table; masks
-//! and exponent maps are linear. OBJ's convention puts `v = 0` at the image's bottom row.
+//! Image textures: decoded once per file (PNG, JPEG, TGA, BMP, OpenEXR and Radiance HDR, told
+//! apart by their bytes, not their names), stored at the precision they came in (8 or 16 bits
+//! a channel, or 32-bit floats), and sampled with bilinear filtering in linear space. 8- and
+//! 16-bit colour maps are sRGB-encoded and decoded on lookup; EXR and HDR maps are linear; masks
+//! and exponent maps read the stored values as they are. OBJ's convention puts `v = 0` at the
+//! image's bottom row.
 
+use super::map_options::{Channel, MapOptions};
 use glam::{Vec2, Vec3};
 use std::path::{Path, PathBuf};
 
@@ -12,7 +15,18 @@ pub const MAX_TEXTURE_SIDE: u32 = 16384;
 /// The most memory one decode may allocate.
 const MAX_DECODE_BYTES: u64 = 1 << 30;
 
-/// A decoded image: `channels` (1 grey, 2 grey+alpha, 3 RGB, 4 RGBA) bytes per texel, rows
+/// Texel storage at the file's own precision.
+#[derive(Clone, Debug, PartialEq)]
+enum Texels {
+    /// 8-bit PNG, JPEG, TGA, BMP: sRGB-encoded for colour.
+    U8(Vec<u8>),
+    /// 16-bit PNG: sRGB-encoded for colour.
+    U16(Vec<u16>),
+    /// EXR, HDR: linear.
+    F32(Vec<f32>),
+}
+
+/// A decoded image: `channels` (1 grey, 2 grey+alpha, 3 RGB, 4 RGBA) values per texel, rows
 /// top to bottom.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Image {
@@ -21,33 +35,80 @@ pub struct Image {
     width: u32,
     height: u32,
     channels: u8,
-    texels: Vec<u8>,
+    texels: Texels,
     /// Whether it has an alpha channel with a texel below fully opaque.
     translucent: bool,
 }
 
-/// How a material uses an image.
+/// How a material uses an image: the image and the MTL options that change the lookup.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TextureRef {
     /// Index into the scene's images.
     pub image: u32,
     /// `-clamp on`: coordinates outside [0, 1] take the edge texel (otherwise they repeat).
     pub clamp: bool,
+    /// `-s`: texture coordinates are multiplied by this, then `offset` is added (`-o`).
+    pub scale: Vec2,
+    /// `-o`.
+    pub offset: Vec2,
+    /// `-mm`: a value `x` read becomes `base + gain · x`.
+    pub base: f32,
+    /// See `base`.
+    pub gain: f32,
+    /// `-imfchan`: which channel a scalar map reads.
+    pub channel: Channel,
 }
 
-/// The sRGB transfer function's inverse for each 8-bit value.
+impl TextureRef {
+    /// Image `image` read as MTL `options` say.
+    pub fn new(image: u32, options: &MapOptions) -> Self {
+        Self {
+            image,
+            clamp: options.clamp,
+            scale: options.scale,
+            offset: options.offset,
+            base: options.base,
+            gain: options.gain,
+            channel: options.channel,
+        }
+    }
+
+    /// The texture coordinates the image is read at.
+    #[inline]
+    fn lookup(&self, uv: Vec2) -> Vec2 {
+        uv * self.scale + self.offset
+    }
+
+    /// The linear colour of this colour map at `uv` (`images`: the scene's).
+    #[inline]
+    pub fn colour(&self, images: &[Image], uv: Vec2) -> Vec3 {
+        let c = images[self.image as usize].colour(self.lookup(uv), self.clamp);
+        Vec3::splat(self.base) + self.gain * c
+    }
+
+    /// The value of this scalar map at `uv`; `mask`: an alpha mask, which reads the alpha
+    /// channel by default.
+    #[inline]
+    pub fn value(&self, images: &[Image], uv: Vec2, mask: bool) -> f32 {
+        let v = images[self.image as usize].value(self.lookup(uv), self.clamp, self.channel, mask);
+        self.base + self.gain * v
+    }
+}
+
+/// The sRGB transfer function's inverse.
+#[inline]
+fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// [`srgb_to_linear`] for each 8-bit value.
 fn srgb_table() -> &'static [f32; 256] {
     static TABLE: std::sync::OnceLock<[f32; 256]> = std::sync::OnceLock::new();
-    TABLE.get_or_init(|| {
-        std::array::from_fn(|i| {
-            let c = i as f32 / 255.0;
-            if c <= 0.04045 {
-                c / 12.92
-            } else {
-                ((c + 0.055) / 1.055).powf(2.4)
-            }
-        })
-    })
+    TABLE.get_or_init(|| std::array::from_fn(|i| srgb_to_linear(i as f32 / 255.0)))
 }
 
 impl Image {
@@ -61,7 +122,7 @@ impl Image {
             .with_guessed_format()
             .map_err(|e| e.to_string())?;
         if reader.format().is_none() {
-            return Err("is not an image whitted can read (PNG, JPEG, TGA or BMP)".into());
+            return Err("is not an image whitted can read (PNG, JPEG, TGA, BMP, EXR or HDR)".into());
         }
         let mut reader = reader;
         let mut limits = image::Limits::default();
@@ -81,31 +142,72 @@ impl Image {
     fn from_dynamic(path: &Path, img: image::DynamicImage) -> Image {
         use image::DynamicImage as D;
         let (width, height) = (img.width(), img.height());
+        let alpha = img.color().has_alpha();
         let (channels, texels) = match img {
-            D::ImageLuma8(i) => (1, i.into_raw()),
-            D::ImageLumaA8(i) => (2, i.into_raw()),
-            D::ImageRgb8(i) => (3, i.into_raw()),
-            D::ImageRgba8(i) => (4, i.into_raw()),
-            other if other.color().has_alpha() => (4, other.to_rgba8().into_raw()),
-            other => (3, other.to_rgb8().into_raw()),
+            D::ImageLuma8(i) => (1, Texels::U8(i.into_raw())),
+            D::ImageLumaA8(i) => (2, Texels::U8(i.into_raw())),
+            D::ImageRgb8(i) => (3, Texels::U8(i.into_raw())),
+            D::ImageRgba8(i) => (4, Texels::U8(i.into_raw())),
+            D::ImageLuma16(i) => (1, Texels::U16(i.into_raw())),
+            D::ImageLumaA16(i) => (2, Texels::U16(i.into_raw())),
+            D::ImageRgb16(i) => (3, Texels::U16(i.into_raw())),
+            D::ImageRgba16(i) => (4, Texels::U16(i.into_raw())),
+            D::ImageRgb32F(i) => (3, Texels::F32(i.into_raw())),
+            D::ImageRgba32F(i) => (4, Texels::F32(i.into_raw())),
+            other if alpha => (4, Texels::U8(other.to_rgba8().into_raw())),
+            other => (3, Texels::U8(other.to_rgb8().into_raw())),
         };
-        Self::new(path, width, height, channels, texels)
+        Self::with_texels(path, width, height, channels, texels)
     }
 
-    /// An image from raw texels (`channels` bytes each, rows top to bottom).
+    /// An image from raw 8-bit texels (`channels` bytes each, rows top to bottom).
     pub fn new(path: &Path, width: u32, height: u32, channels: u8, texels: Vec<u8>) -> Image {
-        assert_eq!(texels.len(), width as usize * height as usize * channels as usize);
-        let translucent = matches!(channels, 2 | 4)
-            && texels
-                .chunks_exact(channels as usize)
-                .any(|t| t[channels as usize - 1] < 255);
-        Image {
+        Self::with_texels(path, width, height, channels, Texels::U8(texels))
+    }
+
+    /// An image from linear float texels (`channels` each, rows top to bottom), as EXR gives.
+    pub fn new_linear(path: &Path, width: u32, height: u32, channels: u8, texels: Vec<f32>) -> Image {
+        Self::with_texels(path, width, height, channels, Texels::F32(texels))
+    }
+
+    fn with_texels(path: &Path, width: u32, height: u32, channels: u8, texels: Texels) -> Image {
+        let len = match &texels {
+            Texels::U8(t) => t.len(),
+            Texels::U16(t) => t.len(),
+            Texels::F32(t) => t.len(),
+        };
+        assert_eq!(len, width as usize * height as usize * channels as usize);
+        let mut image = Image {
             path: path.into(),
             width,
             height,
             channels,
             texels,
-            translucent,
+            translucent: false,
+        };
+        let c = channels as usize;
+        image.translucent =
+            matches!(channels, 2 | 4) && (0..width as usize * height as usize).any(|t| image.raw(t * c + c - 1) < 1.0);
+        image
+    }
+
+    /// Stored value `i`, as read: 8 and 16 bits scaled to [0, 1], floats as they are.
+    #[inline]
+    fn raw(&self, i: usize) -> f32 {
+        match &self.texels {
+            Texels::U8(t) => t[i] as f32 / 255.0,
+            Texels::U16(t) => t[i] as f32 / 65535.0,
+            Texels::F32(t) => t[i],
+        }
+    }
+
+    /// Stored value `i` as a linear colour component.
+    #[inline]
+    fn linear(&self, i: usize) -> f32 {
+        match &self.texels {
+            Texels::U8(t) => srgb_table()[t[i] as usize],
+            Texels::U16(t) => srgb_to_linear(t[i] as f32 / 65535.0),
+            Texels::F32(t) => t[i],
         }
     }
 
@@ -121,7 +223,11 @@ impl Image {
 
     /// Bytes held.
     pub fn memory_bytes(&self) -> usize {
-        self.texels.capacity()
+        match &self.texels {
+            Texels::U8(t) => t.capacity(),
+            Texels::U16(t) => 2 * t.capacity(),
+            Texels::F32(t) => 4 * t.capacity(),
+        }
     }
 
     /// The four texels around `uv` and their bilinear weights.
@@ -148,85 +254,56 @@ impl Image {
         )
     }
 
-    /// The linear RGB of an sRGB-encoded colour map at `uv` (grey images give grey).
+    /// The linear RGB of a colour map at `uv` (grey images give grey).
     pub fn colour(&self, uv: Vec2, clamp: bool) -> Vec3 {
         if !uv.is_finite() {
             return Vec3::ONE;
         }
         let (texels, weights) = self.footprint(uv, clamp);
-        let table = srgb_table();
         let c = self.channels as usize;
         let mut sum = Vec3::ZERO;
         for (t, w) in texels.into_iter().zip(weights) {
-            let px = &self.texels[t * c..t * c + c];
             let rgb = if c >= 3 {
-                Vec3::new(table[px[0] as usize], table[px[1] as usize], table[px[2] as usize])
+                Vec3::new(self.linear(t * c), self.linear(t * c + 1), self.linear(t * c + 2))
             } else {
-                Vec3::splat(table[px[0] as usize])
+                Vec3::splat(self.linear(t * c))
             };
             sum += rgb * w;
         }
         sum
     }
 
-    /// A linear value at `uv`: the alpha channel if `alpha` and there is one, else the first.
-    pub fn value(&self, uv: Vec2, clamp: bool, alpha: bool) -> f32 {
+    /// A scalar value at `uv`, as stored: the channel `channel` names, or by default the alpha
+    /// channel if `mask` and there is one, else the first.
+    pub fn value(&self, uv: Vec2, clamp: bool, channel: Channel, mask: bool) -> f32 {
         if !uv.is_finite() {
             return 1.0;
         }
         let (texels, weights) = self.footprint(uv, clamp);
         let c = self.channels as usize;
-        let k = if alpha && self.has_alpha() { c - 1 } else { 0 };
+        let alpha = self.has_alpha().then_some(c - 1);
+        let colour = |k: usize| if c >= 3 { k } else { 0 };
+        let k = match channel {
+            Channel::Default if mask => alpha.unwrap_or(0),
+            Channel::Default | Channel::R => 0,
+            Channel::G => colour(1),
+            Channel::B => colour(2),
+            Channel::Matte => alpha.unwrap_or(0),
+            Channel::Luminance => usize::MAX,
+        };
         let mut sum = 0.0;
         for (t, w) in texels.into_iter().zip(weights) {
-            sum += self.texels[t * c + k] as f32 * w;
+            let v = if k != usize::MAX {
+                self.raw(t * c + k)
+            } else if c >= 3 {
+                0.2126 * self.raw(t * c) + 0.7152 * self.raw(t * c + 1) + 0.0722 * self.raw(t * c + 2)
+            } else {
+                self.raw(t * c)
+            };
+            sum += v * w;
         }
-        sum / 255.0
+        sum
     }
-}
-
-/// Finds the file an MTL names, relative to the MTL's folder `dir`: as written, then matching
-/// each component without regard to case (files made on Windows), then by its base name in
-/// `dir` (absolute paths from the exporting machine).
-pub fn find(dir: &Path, name: &str) -> Option<PathBuf> {
-    let name = name.replace('\\', "/");
-    let direct = dir.join(&name);
-    if direct.exists() {
-        return Some(direct);
-    }
-    let relative = Path::new(&name);
-    if relative.is_relative() {
-        if let Some(p) = find_ignoring_case(dir, relative) {
-            return Some(p);
-        }
-    }
-    let base = relative.file_name()?;
-    let in_dir = dir.join(base);
-    if in_dir.exists() {
-        return Some(in_dir);
-    }
-    find_ignoring_case(dir, Path::new(base))
-}
-
-fn find_ignoring_case(dir: &Path, relative: &Path) -> Option<PathBuf> {
-    let mut at = dir.to_path_buf();
-    for part in relative.components() {
-        use std::path::Component;
-        match part {
-            Component::Normal(want) => {
-                let want = want.to_string_lossy().to_lowercase();
-                let found = std::fs::read_dir(&at)
-                    .ok()?
-                    .filter_map(|e| e.ok())
-                    .find(|e| e.file_name().to_string_lossy().to_lowercase() == want)?;
-                at = found.path();
-            }
-            Component::CurDir => {}
-            Component::ParentDir => at.push(".."),
-            _ => return None,
-        }
-    }
-    Some(at)
 }
 
 #[cfg(test)]
@@ -248,8 +325,8 @@ mod tests {
         // Centre of the bottom-left texel: (0.25, 0.25) in uv.
         assert_eq!(img.colour(Vec2::new(0.25, 0.25), true), Vec3::ONE);
         assert_eq!(img.colour(Vec2::new(0.25, 0.75), true), Vec3::ZERO);
-        assert_eq!(img.value(Vec2::new(0.25, 0.75), true, true), 0.0);
-        assert_eq!(img.value(Vec2::new(0.75, 0.75), true, true), 1.0);
+        assert_eq!(img.value(Vec2::new(0.25, 0.75), true, Channel::Default, true), 0.0);
+        assert_eq!(img.value(Vec2::new(0.75, 0.75), true, Channel::Default, true), 1.0);
         assert!(img.is_translucent());
     }
 
@@ -265,20 +342,6 @@ mod tests {
         // sRGB 128 is linear ~0.216.
         let grey = Image::new(Path::new("g.png"), 1, 1, 1, vec![128]);
         assert!((grey.colour(Vec2::ZERO, false).x - 0.2158605).abs() < 1e-5);
-        assert!((grey.value(Vec2::ZERO, false, false) - 128.0 / 255.0).abs() < 1e-6);
-    }
-
-    #[test]
-    fn names_are_found_as_exporters_write_them() {
-        let d = std::env::temp_dir().join(format!("whitted-find-{}", std::process::id()));
-        std::fs::create_dir_all(d.join("Textures")).unwrap();
-        std::fs::write(d.join("Textures/Leaf.PNG"), b"x").unwrap();
-        let want = Some(d.join("Textures/Leaf.PNG"));
-        assert_eq!(find(&d, "Textures/Leaf.PNG"), want);
-        assert_eq!(find(&d, "textures\\leaf.png"), want);
-        std::fs::write(d.join("bark.jpg"), b"x").unwrap();
-        assert_eq!(find(&d, "C:\\Users\\artist\\maps\\bark.jpg"), Some(d.join("bark.jpg")));
-        assert_eq!(find(&d, "missing.png"), None);
-        std::fs::remove_dir_all(d).unwrap();
+        assert!((grey.value(Vec2::ZERO, false, Channel::Default, false) - 128.0 / 255.0).abs() < 1e-6);
     }
 }

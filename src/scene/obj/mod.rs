@@ -15,6 +15,7 @@ mod reference;
 mod single_index;
 mod triangles;
 
+use super::find_file::{self, Lookup};
 use super::{AlphaMap, Image, Maps, Material, Mesh, TextureRef};
 use crate::error::{Error, Result};
 use crate::page_buffer::PageBuffer;
@@ -189,16 +190,49 @@ pub fn load_with(path: &Path, library: Library, parser: Parser) -> Result<Vec<Lo
     Ok(loaded)
 }
 
-/// The MTL files an `mtllib` statement names: the whole rest of the line if that is a file
-/// (a name with spaces), else each word.
-fn library_files(dir: &Path, statement: &str) -> Vec<PathBuf> {
-    let whole = dir.join(statement.replace('\\', "/"));
-    if whole.is_file() {
+/// The MTL files an `mtllib` statement names, each found as exporters write names: the whole
+/// rest of the line if that is a file (a name with spaces), else each word.
+fn library_files(dir: &Path, statement: &str) -> Vec<Lookup> {
+    let whole = find_file::find(dir, statement);
+    if whole.path().is_some() || !statement.trim().contains(char::is_whitespace) {
         return vec![whole];
     }
-    statement
-        .split_whitespace()
-        .map(|w| dir.join(w.replace('\\', "/")))
+    statement.split_whitespace().map(|w| find_file::find(dir, w)).collect()
+}
+
+/// One notice for each texture option of an MTL file that is parsed but not applied, naming
+/// the option, the file and the first line that gives it.
+fn option_notices(mtl_file: &Path, mtls: &[super::mtl::MtlMaterial]) -> Vec<String> {
+    use super::map_options::Channel;
+    use super::mtl::MapKey;
+    let mut seen: Vec<(&'static str, usize)> = Vec::new();
+    for map in mtls.iter().flat_map(|m| &m.maps) {
+        let colour = matches!(map.key, MapKey::Ka | MapKey::Kd | MapKey::Ks);
+        let mut not_applied = map.options.ignored.clone();
+        if colour && map.options.channel != Channel::Default {
+            not_applied.push("-imfchan");
+        }
+        for option in not_applied {
+            if !seen.iter().any(|s| s.0 == option) {
+                seen.push((option, map.line));
+            }
+        }
+    }
+    seen.sort_by_key(|s| s.1);
+    seen.into_iter()
+        .map(|(option, line)| {
+            let why = match option {
+                "-imfchan" => "colour maps read all three channels",
+                "-type" => "reflection maps are not part of this renderer (mirrors are ray traced)",
+                "-blendu" | "-blendv" => "textures are not blended across seams",
+                "-t" => "turbulence is not applied",
+                _ => "not applied",
+            };
+            format!(
+                "{}: line {line}: texture option {option} is parsed but {why}",
+                mtl_file.display()
+            )
+        })
         .collect()
 }
 
@@ -214,7 +248,7 @@ fn load_libraries(
     warnings: &mut Vec<String>,
 ) -> HashMap<String, u32> {
     use super::mtl::{MapKey, MtlMaterial};
-    let dir = path.parent().unwrap_or(Path::new("."));
+    let dir = find_file::folder_of(path);
     let shown = path.display();
     let mut libraries: Vec<(PathBuf, Vec<MtlMaterial>)> = Vec::new();
     for statement in mtllibs {
@@ -222,23 +256,29 @@ fn load_libraries(
             warnings.push(format!("{shown}: mtllib without a file name (skipped)"));
             continue;
         }
-        for file in library_files(dir, statement) {
-            match super::mtl::load_mtl(&file) {
+        for lookup in library_files(dir, statement) {
+            let Some(file) = lookup.path() else {
+                warnings.push(format!(
+                    "{shown}: material library '{statement}' not found ({}); its materials are the default material",
+                    lookup.tried()
+                ));
+                continue;
+            };
+            if let Lookup::Approximate(p) = &lookup {
+                warnings.push(format!(
+                    "{shown}: material library '{statement}' read from {}",
+                    p.display()
+                ));
+            }
+            match super::mtl::load_mtl(file) {
                 Ok((mtls, problems)) => {
                     warnings.extend(problems);
-                    libraries.push((file.parent().unwrap_or(dir).to_path_buf(), mtls));
+                    libraries.push((file.to_path_buf(), mtls));
                 }
-                Err(_) => {
-                    let why = if file.is_dir() {
-                        "is a folder"
-                    } else {
-                        "cannot be opened"
-                    };
-                    warnings.push(format!(
-                        "{shown}: material library {} {why}; its materials are the default material",
-                        file.display()
-                    ));
-                }
+                Err(e) => warnings.push(format!(
+                    "{shown}: material library {} cannot be read ({e}); its materials are the default material",
+                    file.display()
+                )),
             }
         }
     }
@@ -246,7 +286,9 @@ fn load_libraries(
     let mut unsupported: Vec<(&'static str, usize)> = Vec::new();
     let mut located: HashMap<(usize, usize, usize), PathBuf> = HashMap::new();
     let mut to_decode: Vec<PathBuf> = Vec::new();
-    for (l, (mtl_dir, mtls)) in libraries.iter().enumerate() {
+    for (l, (mtl_file, mtls)) in libraries.iter().enumerate() {
+        let mtl_dir = find_file::folder_of(mtl_file);
+        warnings.extend(option_notices(mtl_file, mtls));
         for (k, m) in mtls.iter().enumerate() {
             for (j, map) in m.maps.iter().enumerate() {
                 if let MapKey::Unsupported(kind) = map.key {
@@ -256,18 +298,28 @@ fn load_libraries(
                     }
                     continue;
                 }
-                match super::texture::find(mtl_dir, &map.file) {
+                let lookup = find_file::find(mtl_dir, &map.file);
+                match lookup.path() {
                     Some(p) => {
+                        let p = p.to_path_buf();
                         if !images.iter().any(|i| i.path == p) && !to_decode.contains(&p) {
+                            if let Lookup::Approximate(_) = lookup {
+                                warnings.push(format!(
+                                    "material '{}': texture '{}' read from {}",
+                                    m.name,
+                                    map.file,
+                                    p.display()
+                                ));
+                            }
                             to_decode.push(p.clone());
                         }
                         located.insert((l, k, j), p);
                     }
                     None => warnings.push(format!(
-                        "{shown}: material '{}': texture '{}' not found (looked in {}, ignoring case, and by its base name); the material keeps its constant colour",
+                        "{shown}: material '{}': texture '{}' not found ({}); the material keeps its constant colour",
                         m.name,
                         map.file,
-                        mtl_dir.display()
+                        lookup.tried()
                     )),
                 }
             }
@@ -310,10 +362,7 @@ fn load_libraries(
                 let j = m.maps.iter().rposition(|s| s.key == key)?;
                 let p = located.get(&(l, k, j))?;
                 let image = images.iter().position(|i| &i.path == p)? as u32;
-                Some(TextureRef {
-                    image,
-                    clamp: m.maps[j].clamp,
-                })
+                Some(TextureRef::new(image, &m.maps[j].options))
             };
             let mut maps = Maps {
                 kd: texture(MapKey::Kd),
