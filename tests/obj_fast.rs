@@ -397,3 +397,179 @@ proptest! {
         }
     }
 }
+
+/// An octahedron's eight faces (outward winding), corners as positions.
+fn octahedron() -> Vec<[[f64; 3]; 3]> {
+    let (px, nx, py, ny, pz, nz) = (
+        [1.5, 0.0, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.0, 2.0, 0.0],
+        [0.0, -0.5, 0.0],
+        [0.0, 0.0, 1.0],
+        [0.0, 0.0, -1.0],
+    );
+    vec![
+        [px, py, pz],
+        [pz, py, nx],
+        [nx, py, nz],
+        [nz, py, px],
+        [pz, ny, px],
+        [nx, ny, pz],
+        [nz, ny, nx],
+        [px, ny, nz],
+    ]
+}
+
+/// What a smoothing group should give at `p`, computed here in f64: the normalised sum of the
+/// cross products (area-weighted normals) of the faces in `faces` that touch `p`.
+fn expected_normal(faces: &[[[f64; 3]; 3]], p: [f64; 3]) -> [f64; 3] {
+    let mut sum = [0.0; 3];
+    for f in faces.iter().filter(|f| f.contains(&p)) {
+        let e1: Vec<f64> = (0..3).map(|k| f[1][k] - f[0][k]).collect();
+        let e2: Vec<f64> = (0..3).map(|k| f[2][k] - f[0][k]).collect();
+        let c = [
+            e1[1] * e2[2] - e1[2] * e2[1],
+            e1[2] * e2[0] - e1[0] * e2[2],
+            e1[0] * e2[1] - e1[1] * e2[0],
+        ];
+        for k in 0..3 {
+            sum[k] += c[k];
+        }
+    }
+    let len = sum.iter().map(|x| x * x).sum::<f64>().sqrt();
+    sum.map(|x| x / len)
+}
+
+/// The octahedron as OBJ text: with shared vertices, or each face with vertices of its own
+/// (equal coordinates, different indices); `groups[f]` is face f's `s` statement.
+fn octahedron_obj(shared: bool, groups: &[&str]) -> String {
+    let faces = octahedron();
+    let mut text = String::new();
+    let mut points: Vec<[f64; 3]> = Vec::new();
+    let mut face_lines = Vec::new();
+    for f in &faces {
+        let mut ids = Vec::new();
+        for p in f {
+            let at = points.iter().position(|q| q == p).filter(|_| shared);
+            let id = at.unwrap_or_else(|| {
+                points.push(*p);
+                points.len() - 1
+            });
+            ids.push(id + 1);
+        }
+        face_lines.push(format!("f {} {} {}\n", ids[0], ids[1], ids[2]));
+    }
+    for p in &points {
+        text += &format!("v {} {} {}\n", p[0], p[1], p[2]);
+    }
+    for (f, line) in face_lines.iter().enumerate() {
+        text += groups[f.min(groups.len() - 1)];
+        text += "\n";
+        text += line;
+    }
+    text
+}
+
+/// Each triangle corner's position and normal in a loaded mesh.
+fn corner_normals(path: &Path) -> Vec<([f64; 3], Option<[f64; 3]>)> {
+    let s = whitted::scene::Scene::load(path).unwrap();
+    let mut out = Vec::new();
+    for o in &s.objects {
+        let whitted::scene::Shape::Mesh(m) = &o.shape else {
+            panic!()
+        };
+        for t in 0..m.triangle_count() as u32 {
+            for v in m.tri(t) {
+                let p = m.vertex(v).to_array().map(|x| x as f64);
+                let n = m.has_normals().then(|| m.normal(v).to_array().map(|x| x as f64));
+                out.push((p, n));
+            }
+        }
+    }
+    out
+}
+
+fn close(a: [f64; 3], b: [f64; 3]) -> bool {
+    (0..3).all(|k| (a[k] - b[k]).abs() < 1e-6)
+}
+
+#[test]
+fn smoothing_groups_give_area_weighted_normals_whether_positions_share_an_index_or_coordinates() {
+    let faces = octahedron();
+    for shared in [true, false] {
+        let path = dir().join(format!("octa-s1-{shared}.obj"));
+        std::fs::write(&path, octahedron_obj(shared, &["s 1"])).unwrap();
+        for (p, n) in corner_normals(&path) {
+            let n = n.expect("s 1 gives normals");
+            assert!(close(n, expected_normal(&faces, p)), "shared {shared}: at {p:?} {n:?}");
+        }
+    }
+}
+
+#[test]
+fn s_off_stays_flat_and_separate_groups_do_not_mix() {
+    let faces = octahedron();
+    let off = dir().join("octa-off.obj");
+    std::fs::write(&off, octahedron_obj(true, &["s off"])).unwrap();
+    assert!(corner_normals(&off).iter().all(|(_, n)| n.is_none()), "s off: flat");
+    let zero = dir().join("octa-0.obj");
+    std::fs::write(&zero, octahedron_obj(true, &["s 0"])).unwrap();
+    assert!(corner_normals(&zero).iter().all(|(_, n)| n.is_none()), "s 0: flat");
+    // The upper four faces in group 1, the lower four in group 2: at the equator each half has
+    // its own normal; one lower face flat instead.
+    let mut groups = vec!["s 1"; 4];
+    groups.extend(["s 2", "s 2", "s 2", "s off"]);
+    let two = dir().join("octa-two.obj");
+    std::fs::write(&two, octahedron_obj(true, &groups)).unwrap();
+    let corners = corner_normals(&two);
+    for (k, (p, n)) in corners.iter().enumerate() {
+        let face = k / 3;
+        let n = n.unwrap();
+        let want = match face {
+            0..=3 => expected_normal(&faces[0..4], *p),
+            4..=6 => expected_normal(&faces[4..7], *p),
+            _ => expected_normal(&faces[7..8], *p),
+        };
+        assert!(close(n, want), "face {face} at {p:?}: {n:?} vs {want:?}");
+    }
+}
+
+#[test]
+fn a_ply_without_normals_is_smoothed_when_the_scene_asks() {
+    let d = dir();
+    let faces = octahedron();
+    let mut points: Vec<[f32; 3]> = Vec::new();
+    let mut tris = Vec::new();
+    for f in &faces {
+        let ids = f.map(|p| {
+            let p = p.map(|x| x as f32);
+            match points.iter().position(|q| *q == p) {
+                Some(i) => i as u32,
+                None => {
+                    points.push(p);
+                    points.len() as u32 - 1
+                }
+            }
+        });
+        tris.push(ids);
+    }
+    whitted::scene::ply::write(&d.join("octa.ply"), &points, &[], &tris).unwrap();
+    for smooth in [false, true] {
+        let toml = d.join(format!("octa-{smooth}.toml"));
+        std::fs::write(
+            &toml,
+            format!(
+                "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\n\
+                 [[objects]]\nkind = \"mesh\"\npath = \"octa.ply\"\nsmooth = {smooth}\n"
+            ),
+        )
+        .unwrap();
+        for (p, n) in corner_normals(&toml) {
+            match (smooth, n) {
+                (false, None) => {}
+                (true, Some(n)) => assert!(close(n, expected_normal(&faces, p)), "{p:?}"),
+                other => panic!("smooth = {smooth}: {other:?}"),
+            }
+        }
+    }
+}

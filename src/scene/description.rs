@@ -216,6 +216,9 @@ pub struct ObjectDesc {
     /// A placements file: one copy of the mesh per row, each placed after the object's own
     /// transform (see `scene/placements.rs`).
     pub instances: Option<Spanned<String>>,
+    /// Meshes without normals: smooth vertex normals (area-weighted, positions welded by
+    /// coordinates), as OBJ's `s 1` gives.
+    pub smooth: Option<Spanned<bool>>,
 }
 
 /// `transform = [[...], [...], [...], [...]]` (row-major, points as columns) or

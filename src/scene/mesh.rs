@@ -198,6 +198,25 @@ impl Mesh {
         self.uv(a) * (1.0 - u - v) + self.uv(b) * u + self.uv(c) * v
     }
 
+    /// The mesh with smooth vertex normals if it has none (one smoothing group over every
+    /// triangle; see `scene/smooth.rs`).
+    pub fn smoothed(mut self) -> Self {
+        if self.has_normals() || self.indices.is_empty() {
+            return self;
+        }
+        let all = [super::smooth::SmoothRun {
+            triangles: self.triangle_count() as u32,
+            group: 1,
+        }];
+        let positions = &self.positions[..3 * self.vertex_count()];
+        if let Some(super::smooth::Smoothed::Normals(n)) =
+            super::smooth::smooth_normals(positions, &[], &self.indices, &all)
+        {
+            self.normals = n.into();
+        }
+        self
+    }
+
     /// Whether the mesh has per-vertex shading normals.
     pub fn has_normals(&self) -> bool {
         !self.normals.is_empty()

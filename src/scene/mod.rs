@@ -17,6 +17,7 @@ mod mtl;
 pub mod obj;
 pub mod placements;
 pub mod ply;
+pub mod smooth;
 #[cfg(test)]
 mod temp_file;
 mod texture;

@@ -287,9 +287,13 @@ struct SharedMeshes {
     loaded: HashMap<PathBuf, Vec<(u32, Option<u32>)>>,
 }
 
-/// The key two mesh objects share when they name one file.
-fn mesh_key(file: &Path) -> PathBuf {
-    std::fs::canonicalize(file).unwrap_or_else(|_| file.to_path_buf())
+/// The key two mesh objects share when they name one file (and ask for the same smoothing).
+fn mesh_key(file: &Path, smooth: bool) -> PathBuf {
+    let mut key = std::fs::canonicalize(file).unwrap_or_else(|_| file.to_path_buf());
+    if smooth {
+        key.as_mut_os_string().push("\0smooth");
+    }
+    key
 }
 
 /// Counts every mesh file's placements, and refuses a scene whose instances would not fit in
@@ -305,7 +309,8 @@ fn mesh_uses(doc: &Doc, dir: &Path, objects: &[Spanned<ObjectDesc>]) -> Result<H
             Some(csv) => placements::count_rows(&dir.join(csv.get_ref())).map_err(|e| doc.at(csv, e))?,
             None => 1,
         };
-        *uses.entry(mesh_key(&dir.join(path.get_ref()))).or_default() += copies;
+        let smooth = d.smooth.as_ref().is_some_and(|s| *s.get_ref());
+        *uses.entry(mesh_key(&dir.join(path.get_ref()), smooth)).or_default() += copies;
     }
     let instances: usize = uses.values().filter(|&&n| n > 1).sum();
     let need = instances as u64 * super::instance::INSTANCE_BYTES;
@@ -352,6 +357,7 @@ fn add_object(
             unused(doc, &d.path, "path", &what)?;
             unused(doc, &d.scale, "scale", &what)?;
             unused(doc, &d.instances, "instances", &what)?;
+            unused(doc, &d.smooth, "smooth", &what)?;
             let center = doc.finite3(needed(doc, &d.center, "center", &what, o)?, "sphere center")?;
             let r = needed(doc, &d.radius, "radius", &what, o)?;
             let radius = *r.get_ref();
@@ -371,6 +377,7 @@ fn add_object(
             unused(doc, &d.path, "path", &what)?;
             unused(doc, &d.scale, "scale", &what)?;
             unused(doc, &d.instances, "instances", &what)?;
+            unused(doc, &d.smooth, "smooth", &what)?;
             let nk = needed(doc, &d.normal, "normal", &what, o)?;
             let n = doc.finite3(nk, "plane normal")?;
             if n == Vec3::ZERO {
@@ -390,7 +397,8 @@ fn add_object(
             let path = needed(doc, &d.path, "path", &what, o)?;
             let m = mesh_transform(doc, o)?;
             let file = dir.join(path.get_ref());
-            let key = mesh_key(&file);
+            let smooth = d.smooth.as_ref().is_some_and(|s| *s.get_ref());
+            let key = mesh_key(&file, smooth);
             let to_world: Vec<_> = match &d.instances {
                 Some(csv) => placements::read(&dir.join(csv.get_ref()))
                     .map_err(|e| doc.at(csv, format!("{what}: {e}")))?
@@ -404,7 +412,20 @@ fn add_object(
                 images: &mut scene.images,
                 warnings: &mut scene.warnings,
             };
-            let load = |library| super::load_meshes(&file, library).map_err(|e| doc.at(path, format!("{what}: {e}")));
+            let load = |library| {
+                let meshes = super::load_meshes(&file, library).map_err(|e| doc.at(path, format!("{what}: {e}")))?;
+                Ok::<_, Error>(if smooth {
+                    meshes
+                        .into_iter()
+                        .map(|lm| obj::LoadedMesh {
+                            mesh: lm.mesh.smoothed(),
+                            ..lm
+                        })
+                        .collect()
+                } else {
+                    meshes
+                })
+            };
             if meshes.uses.get(&key).copied().unwrap_or(1) <= 1 {
                 // Placed once: a plain mesh in world space, with no instance overhead.
                 for mut lm in load(library)? {

@@ -3,6 +3,7 @@
 //! before their chunk), polygons triangulated, and each model handed to `single_index`, in
 //! parallel over models.
 
+use super::super::smooth::push_run;
 use super::super::triangulate::triangulate;
 use super::number::{resolve, MISSING};
 use super::parse::{Chunk, Marker};
@@ -28,6 +29,8 @@ pub(super) struct Segment {
     pub chunk: usize,
     pub tris: Range<usize>,
     pub polys: Range<usize>,
+    /// The smoothing group its faces are in (0: flat).
+    pub smooth: u32,
 }
 
 pub(super) struct Plan {
@@ -130,24 +133,26 @@ pub fn assemble(chunks: Vec<Chunk>) -> Result<ObjData, Problem> {
         segments: Vec::new(),
     };
     let has_faces = |p: &Plan| p.segments.iter().any(|s| !s.tris.is_empty() || !s.polys.is_empty());
+    let mut smooth = 0;
     for (k, c) in chunks.iter().enumerate() {
         bases.push(total);
         total.v += c.pos.len() / 3;
         total.t += c.uv.len() / 2;
         total.n += c.nrm.len() / 3;
         let (mut tri0, mut poly0) = (0, 0);
-        let mut cut = |p: &mut Plan, tris: usize, polys: usize| {
+        let mut cut = |p: &mut Plan, tris: usize, polys: usize, smooth: u32| {
             if tris > tri0 || polys > poly0 {
                 p.segments.push(Segment {
                     chunk: k,
                     tris: tri0..tris,
                     polys: poly0..polys,
+                    smooth,
                 });
             }
             (tri0, poly0) = (tris, polys);
         };
         for mark in &c.marks {
-            cut(&mut current, mark.tris_before, mark.polys_before);
+            cut(&mut current, mark.tris_before, mark.polys_before, smooth);
             let new_model = |current: &mut Plan, plans: &mut Vec<Plan>| {
                 let next = Plan {
                     name: current.name.clone(),
@@ -171,9 +176,10 @@ pub fn assemble(chunks: Vec<Chunk>) -> Result<ObjData, Problem> {
                     current.material = m;
                 }
                 Marker::MtlLib(lib) => mtllibs.push(lib.clone()),
+                Marker::Smooth(g) => smooth = *g,
             }
         }
-        cut(&mut current, c.tris.len(), c.polys.len());
+        cut(&mut current, c.tris.len(), c.polys.len(), smooth);
     }
     plans.push(current);
     plans.retain(has_faces);
@@ -216,6 +222,10 @@ pub fn assemble(chunks: Vec<Chunk>) -> Result<ObjData, Problem> {
                 Take::Gather(numbers) => gather(&a, &numbers, width, false),
             };
             let (normals, uvs) = rayon::join(|| take(nrm, w.normals, 3), || take(uv, w.uvs, 2));
+            let mut smoothing = Vec::new();
+            for s in &plan.segments {
+                push_run(&mut smoothing, s.tris.len() as u32, s.smooth);
+            }
             vec![(
                 ObjModel {
                     name: plan.name,
@@ -224,6 +234,7 @@ pub fn assemble(chunks: Vec<Chunk>) -> Result<ObjData, Problem> {
                     normals,
                     uvs,
                     indices: w.indices,
+                    smoothing,
                 },
                 None,
             )]

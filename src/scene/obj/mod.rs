@@ -16,6 +16,7 @@ mod single_index;
 mod triangles;
 
 use super::find_file::{self, Lookup};
+use super::smooth::SmoothRun;
 use super::{AlphaMap, Image, Maps, Material, Mesh, TextureRef};
 use crate::error::{Error, Result};
 use crate::page_buffer::PageBuffer;
@@ -40,6 +41,8 @@ pub struct ObjModel {
     pub uvs: PageBuffer<f32>,
     /// Triangles, three vertex numbers each.
     pub indices: PageBuffer<u32>,
+    /// The triangles' smoothing groups (`s`), in order; empty when every face is flat.
+    pub smoothing: Vec<SmoothRun>,
 }
 
 /// A parsed OBJ file.
@@ -153,6 +156,18 @@ pub fn load_with(path: &Path, library: Library, parser: Parser) -> Result<Vec<Lo
         .zip(material_of)
         .map(|(m, material)| {
             let bad = |message| obj_error(path, message);
+            let mut m = m;
+            if m.normals.is_empty() {
+                use super::smooth::{smooth_normals, Smoothed};
+                match smooth_normals(&m.positions, &m.uvs, &m.indices, &m.smoothing) {
+                    Some(Smoothed::Normals(n)) => m.normals = n.into(),
+                    Some(Smoothed::Split(s)) => {
+                        (m.positions, m.normals, m.indices, m.uvs) =
+                            (s.positions.into(), s.normals.into(), s.indices.into(), s.uvs.into());
+                    }
+                    None => {}
+                }
+            }
             let (mut mesh, dropped) = Mesh::new(m.name, m.positions, m.normals, m.indices).map_err(bad)?;
             let mut warning = None;
             if !m.uvs.is_empty() {

@@ -13,6 +13,8 @@ pub enum Marker {
     UseMtl(String),
     /// `mtllib`: the rest of the line (one name with spaces, or several names).
     MtlLib(String),
+    /// `s`: the smoothing group of the faces that follow (0 for `s off`).
+    Smooth(u32),
 }
 
 /// A marker and how many triangles and polygons of its chunk precede it.
@@ -330,7 +332,16 @@ impl Chunk {
                 self.nrm.extend_from_slice(&n);
             }
             b"f" => self.face_at(rest, &mut 0, number)?,
-            b"s" => {}
+            b"s" => {
+                let group = text(rest);
+                let group = match group.as_str() {
+                    "off" | "" => 0,
+                    g => g
+                        .parse::<u32>()
+                        .map_err(|_| format!("s needs a group number or off, got '{g}'"))?,
+                };
+                self.mark(Marker::Smooth(group));
+            }
             b"o" | b"g" => {
                 let name = text(rest);
                 self.mark(Marker::Name(if name.is_empty() {

@@ -55,6 +55,8 @@ pub fn parse(path: &Path) -> Result<ObjData> {
                 },
                 positions: mesh.positions.into(),
                 indices: mesh.indices.into(),
+                // tobj does not read smoothing groups.
+                smoothing: Vec::new(),
             }
         })
         .filter(|m| !m.indices.is_empty())

@@ -3,6 +3,7 @@
 //! for such a model, and otherwise the (position, texture, normal) triples deduped in first-use
 //! order (see docs/ARCHITECTURE.md, "OBJ loading").
 
+use super::super::smooth::push_run;
 use super::assemble::{Elements, Plan, Problem, Resolved};
 use super::number::{MISSING, RELATIVE};
 use super::triangles::{Attr, Triangles};
@@ -280,6 +281,10 @@ pub(super) fn export(plan: Plan, all: &Elements) -> Option<(ObjModel, Option<Str
         Some(arrays) => arrays,
         None => export_deduped(&plan, all, total)?,
     };
+    let mut smoothing = Vec::new();
+    for (s, st) in plan.segments.iter().zip(&stats) {
+        push_run(&mut smoothing, st.triangles as u32, s.smooth);
+    }
     Some((
         ObjModel {
             name: plan.name,
@@ -288,6 +293,7 @@ pub(super) fn export(plan: Plan, all: &Elements) -> Option<(ObjModel, Option<Str
             normals,
             uvs,
             indices,
+            smoothing,
         },
         warning,
     ))
