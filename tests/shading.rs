@@ -795,3 +795,45 @@ fn shadows_are_the_same_at_every_scale_and_distance_from_the_origin() {
         }
     }
 }
+
+/// `ke` is added to the shaded result and lights nothing else: an emissive sphere in the dark
+/// shows its emitted colour, and the floor under it stays black.
+#[test]
+fn emitted_colour_is_added_and_lights_nothing_else() {
+    let s = scene(
+        r#"
+        [camera]
+        position = [0, 1, 6]
+        look_at = [0, 0.5, 0]
+        fov = 40
+        [render]
+        width = 32
+        height = 24
+        ambient = 0
+        background = 0
+        [materials.glow]
+        kd = 0.5
+        ke = [0.6, 0.3, 0.1]
+        [materials.floor]
+        kd = 0.8
+        [[objects]]
+        kind = "sphere"
+        center = [0, 1, 0]
+        radius = 1
+        material = "glow"
+        [[objects]]
+        kind = "plane"
+        normal = [0, 1, 0]
+        point = [0, 0, 0]
+        material = "floor"
+        "#,
+    );
+    each_backend(&s, |b, film, _| {
+        let centre = film.get(16, 10);
+        assert!(
+            (centre - Vec3::new(0.6, 0.3, 0.1)).abs().max_element() < 1e-6,
+            "{b}: {centre}"
+        );
+        assert_eq!(film.get(16, 23), Vec3::ZERO, "{b}: the floor is not lit by the sphere");
+    });
+}

@@ -72,11 +72,11 @@ impl<'a> Whitted<'a> {
         let m = s.material;
         let c = m.at(s.p, s.uv, &self.scene.images);
         if m.unlit {
-            return c.kd;
+            return c.kd + c.ke;
         }
         let i = ray.dir;
         let v = -i;
-        let mut color = self.scene.settings.ambient * c.ka + self.direct(&s, hit, &c, v, counts);
+        let mut color = c.ke + self.scene.settings.ambient * c.ka + self.direct(&s, hit, &c, v, counts);
 
         if depth >= self.max_depth {
             return color;

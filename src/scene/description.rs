@@ -177,6 +177,8 @@ pub struct MaterialDesc {
     pub kt: Option<ColorDesc>,
     pub nt: Option<f32>,
     pub ior: Option<f32>,
+    /// Emitted colour, added to the shaded result (lights nothing else).
+    pub ke: Option<ColorDesc>,
     pub checker: Option<CheckerDesc>,
     /// Split `kr + kt` by the dielectric Fresnel equations instead of constant coefficients.
     pub fresnel: Option<bool>,

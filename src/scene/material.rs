@@ -37,6 +37,9 @@ pub struct Material {
     pub nt: f32,
     /// Index of refraction inside the surface (outside is 1).
     pub ior: f32,
+    /// Emitted colour (MTL `Ke`), added to the shaded result. It lights nothing else: in the
+    /// Whitted model only the scene's lights cast light and shadows.
+    pub ke: Vec3,
     /// Whitted's checkerboard, alternating with `ka`/`kd`.
     pub checker: Option<Checker>,
     /// Split `kr + kt` between reflection and transmission by the dielectric Fresnel equations
@@ -61,6 +64,8 @@ pub struct Maps {
     pub ks: Option<TextureRef>,
     /// Multiplies `ns` (linear).
     pub ns: Option<TextureRef>,
+    /// Multiplies `ke` (sRGB colour).
+    pub ke: Option<TextureRef>,
     /// Where the surface is absent (alpha below [`ALPHA_CUTOFF`]).
     pub alpha: Option<AlphaMap>,
 }
@@ -88,6 +93,8 @@ pub struct Coefficients {
     pub ks: Vec3,
     /// Highlight exponent.
     pub ns: f32,
+    /// Emitted colour.
+    pub ke: Vec3,
 }
 
 impl Material {
@@ -103,6 +110,7 @@ impl Material {
             kt: Vec3::ZERO,
             nt: 1.0,
             ior: 1.0,
+            ke: Vec3::ZERO,
             checker: None,
             fresnel: false,
             unlit: false,
@@ -121,6 +129,7 @@ impl Material {
             ("ks", self.ks),
             ("kr", self.kr),
             ("kt", self.kt),
+            ("ke", self.ke),
         ] {
             if !c.is_finite() || c.min_element() < 0.0 {
                 return Err(format!(
@@ -151,8 +160,12 @@ impl Material {
         let (mut ka, mut kd) = self.ambient_diffuse_at(p);
         let (mut ks, mut ns) = (self.ks, self.ns);
         let m = &self.maps;
-        if m.kd.is_none() && m.ka.is_none() && m.ks.is_none() && m.ns.is_none() {
-            return Coefficients { ka, kd, ks, ns };
+        let mut ke = self.ke;
+        if m.kd.is_none() && m.ka.is_none() && m.ks.is_none() && m.ns.is_none() && m.ke.is_none() {
+            return Coefficients { ka, kd, ks, ns, ke };
+        }
+        if let Some(t) = &m.ke {
+            ke *= t.colour(images, uv);
         }
         if let Some(t) = &m.kd {
             kd *= t.colour(images, uv);
@@ -166,7 +179,7 @@ impl Material {
         if let Some(t) = &m.ns {
             ns = (ns * t.value(images, uv, false)).max(1.0);
         }
-        Coefficients { ka, kd, ks, ns }
+        Coefficients { ka, kd, ks, ns, ke }
     }
 
     /// Whether the material has an alpha mask (its surfaces need the alpha test).

@@ -2,9 +2,10 @@
 //!
 //! | MTL      | whitted                                                                |
 //! |----------|------------------------------------------------------------------------|
-//! | `Ka`     | `ka` (absent: `kd`, so an MTL without `Ka` is not black in the shade)   |
+//! | `Ka`     | `ka = Ka × Kd` (absent: `Ka` = 1, so an MTL without `Ka` is not black)  |
 //! | `Kd`     | `kd`                                                                   |
-//! | `Ks`,`Ns`| `ks`, `ns` (the Blinn highlight); also `kr` for the reflective `illum`s |
+//! | `Ks`,`Ns`| `ks = Ks × highlight_scale(ns)`, `ns`; `Ks` is `kr` for reflective `illum`s |
+//! | `Ke`     | `ke`, emitted colour                                                   |
 //! | `Ni`     | `ior`                                                                  |
 //! | `d`/`Tr` | transparency `1 − d` (`Tr` = `1 − d`), used when `Tf` is absent         |
 //! | `Tf`     | `kt` (transmission filter colour)                                      |
@@ -36,6 +37,8 @@ pub enum MapKey {
     Ns,
     /// `map_d`.
     D,
+    /// `map_Ke`.
+    Ke,
     /// Statements outside Whitted's model, skipped with a warning: the key as written.
     Unsupported(&'static str),
 }
@@ -64,7 +67,7 @@ pub struct MtlMaterial {
     pub kd: Option<[f32; 3]>,
     /// `Ks`.
     pub ks: Option<[f32; 3]>,
-    /// `Ke` (read, not used: nothing emits light in Whitted's model).
+    /// `Ke`.
     pub ke: Option<[f32; 3]>,
     /// `Ns`.
     pub ns: Option<f32>,
@@ -180,7 +183,7 @@ pub fn parse_mtl(text: &str) -> (Vec<MtlMaterial>, Vec<String>) {
             "norm" | "map_norm" => Some(MapKey::Unsupported("norm")),
             "disp" | "map_disp" => Some(MapKey::Unsupported("disp")),
             "refl" | "map_refl" => Some(MapKey::Unsupported("refl")),
-            "map_Ke" => Some(MapKey::Unsupported("map_Ke")),
+            "map_Ke" => Some(MapKey::Ke),
             _ => None,
         };
         if let Some(map_key) = map_key {
@@ -256,31 +259,41 @@ fn split_word(s: &str) -> (&str, &str) {
 /// illumination models without transparency.
 pub fn from_mtl(m: &MtlMaterial, masked: bool) -> Material {
     let kd = m.kd.map(Vec3::from).unwrap_or(Vec3::splat(0.7)).max(Vec3::ZERO);
-    let ks = m.ks.map(Vec3::from).unwrap_or(Vec3::ZERO).max(Vec3::ZERO);
-    let ka = m.ka.map(Vec3::from).unwrap_or(kd).max(Vec3::ZERO);
     let ns = m.ns.unwrap_or(1.0).max(1.0);
+    // `Ks` as written is the mirror colour of the reflective models; the highlight's is scaled.
+    let ks = m.ks.map(Vec3::from).unwrap_or(Vec3::ZERO).max(Vec3::ZERO);
+    // `Ka` is the share of the diffuse colour that ambient light sees: Blender's `Ka 1 1 1`
+    // is the diffuse colour itself, and no `Ka` means the same.
+    let ka = m.ka.map(Vec3::from).unwrap_or(Vec3::ONE).max(Vec3::ZERO) * kd;
     // `Tr` only when there is no `d`.
     let opacity = m.d.or(m.tr.map(|tr| 1.0 - tr)).unwrap_or(1.0).clamp(0.0, 1.0);
     let tf = m.tf.map(|c| Vec3::from(c).clamp(Vec3::ZERO, Vec3::ONE));
-    let transmission = tf.unwrap_or(Vec3::splat(1.0 - opacity));
     let ior = m.ni.filter(|n| *n > 0.0).unwrap_or(1.5);
+    // Maya writes every material as `illum 4` with `Tf 1 1 1` and `Ni 1`, its `Tf` being one
+    // minus its transparency: without a `d` below 1 that is an opaque surface, not clear glass.
+    let maya_opaque = m.illum == Some(4) && tf == Some(Vec3::ONE) && m.ni.is_none_or(|n| n == 1.0) && opacity >= 1.0;
+    let transmission = tf.unwrap_or(Vec3::splat(1.0 - opacity));
 
     let mut mat = Material {
         name: m.name.clone(),
         ka,
         kd,
-        ks,
+        ks: ks * highlight_scale(ns),
         ns,
         kr: Vec3::ZERO,
         kt: Vec3::ZERO,
         nt: ns,
         ior: 1.0,
+        ke: m.ke.map(Vec3::from).unwrap_or(Vec3::ZERO).max(Vec3::ZERO),
         checker: None,
         fresnel: false,
         unlit: false,
         from_library: true,
         maps: Default::default(),
     };
+    if maya_opaque {
+        return mat;
+    }
     let illum = m.illum.unwrap_or(2);
     match illum {
         0 => mat.unlit = true,
@@ -312,6 +325,14 @@ pub fn from_mtl(m: &MtlMaterial, masked: bool) -> Material {
         mat.ka *= Vec3::ONE - mat.kt;
     }
     mat
+}
+
+/// What an MTL `Ks` is multiplied by for exponent `ns`: the Blinn–Phong lobe's energy
+/// normalisation `(ns + 8) / 8π`, capped at 1. Narrow highlights (`ns` ≥ 17) keep `Ks` as
+/// written; the broad ones exporters write for unglossy surfaces (3ds Max's `Ns 0` with a
+/// non-zero `Ks`) become broad and weak instead of washing the surface out.
+pub fn highlight_scale(ns: f32) -> f32 {
+    ((ns + 8.0) / (8.0 * std::f32::consts::PI)).min(1.0)
 }
 
 /// The `d` that multiplies a material's alpha map: its opacity for the illumination models
@@ -420,5 +441,39 @@ mod tests {
         assert_eq!((a.kt, a.ior), (Vec3::splat(0.75), 1.0));
         let b = mtl("newmtl a\nKd 1 1 1\nTr 0.75\nillum 2\n");
         assert_eq!(b.kt, Vec3::splat(0.75));
+    }
+
+    /// What exporters write, and what it renders as (docs in the README's MTL table).
+    #[test]
+    fn exporters_materials_look_as_their_tools_show_them() {
+        // Blender: `Ka 1` is the diffuse colour itself, not a white ambient wash; `Ke` emits.
+        let blender = mtl(
+            "newmtl Material\nNs 323.999994\nKa 1.000000 1.000000 1.000000\nKd 0.800000 0.200000 0.100000\n\
+             Ks 0.500000 0.500000 0.500000\nKe 0.100000 0.050000 0.000000\nNi 1.450000\nd 1.000000\nillum 2\n",
+        );
+        assert_eq!(blender.ka, blender.kd);
+        assert_eq!(blender.ke, Vec3::new(0.1, 0.05, 0.0));
+        assert_eq!(blender.ks, Vec3::splat(0.5), "a narrow highlight keeps Ks");
+        // A dimmer Ka is that share of the diffuse colour.
+        let dim = mtl("newmtl d\nKa 0.2 0.2 0.2\nKd 0.5 1 0.25\n");
+        assert!((dim.ka - Vec3::new(0.1, 0.2, 0.05)).abs().max_element() < 1e-6);
+        // 3ds Max: `Ns 0` with a strong `Ks` is a broad, weak highlight.
+        let max = mtl("newmtl 01 - Default\nNs 0.0000\nNi 1.5000\nd 1.0000\nTr 0.0000\nTf 1.0000 1.0000 1.0000\n\
+             illum 2\nKa 0.5882 0.5882 0.5882\nKd 0.5882 0.5882 0.5882\nKs 0.9000 0.9000 0.9000\nKe 0.0000 0.0000 0.0000\n");
+        assert_eq!(max.ns, 1.0);
+        assert!(max.ks.x < 0.9 * 0.4 && max.ks.x > 0.0, "{}", max.ks);
+        assert_eq!(max.kt, Vec3::ZERO, "illum 2 ignores Tf");
+        // Maya: `illum 4` with `Tf 1 1 1` and `Ni 1` is opaque.
+        let maya =
+            mtl("newmtl lambert2SG\nillum 4\nKd 0.40 0.60 0.20\nKa 0.00 0.00 0.00\nTf 1.00 1.00 1.00\nNi 1.00\n");
+        assert_eq!((maya.kt, maya.kr, maya.ior), (Vec3::ZERO, Vec3::ZERO, 1.0));
+        assert_eq!(maya.ka, Vec3::ZERO);
+        // Real glass is still glass.
+        let glass = mtl("newmtl glass\nillum 4\nKd 0 0 0\nKs 0.9 0.9 0.9\nTf 1 1 1\nNi 1.5\nd 0.1\n");
+        assert_eq!((glass.kt, glass.kr, glass.ior), (Vec3::ONE, Vec3::splat(0.9), 1.5));
+        // Mineways: textured blocks with `Ns 0` and no highlight.
+        let mineways =
+            mtl("newmtl Stone\nNs 0.000000\nKa 0.200000 0.200000 0.200000\nKd 1.000000 1.000000 1.000000\nKs 0 0 0\nillum 2\n");
+        assert_eq!((mineways.ks, mineways.ka), (Vec3::ZERO, Vec3::splat(0.2)));
     }
 }

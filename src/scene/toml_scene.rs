@@ -253,6 +253,7 @@ fn material(name: &str, m: &MaterialDesc) -> std::result::Result<Material, Strin
         kt: col(m.kt, Vec3::ZERO),
         nt: m.nt.unwrap_or(m.ns.unwrap_or(32.0)),
         ior: m.ior.unwrap_or(1.5),
+        ke: col(m.ke, Vec3::ZERO),
         checker: m.checker.as_ref().map(|c| {
             let kd2 = c.kd.rgb();
             Checker {

@@ -384,6 +384,7 @@ fn load_libraries(
                 ka: texture(MapKey::Ka),
                 ks: texture(MapKey::Ks),
                 ns: texture(MapKey::Ns),
+                ke: texture(MapKey::Ke),
                 alpha: None,
             };
             // Without map_Ka the ambient term follows map_Kd (as `Ka` follows `Kd`).
