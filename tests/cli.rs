@@ -757,3 +757,160 @@ fn a_closed_stdout_ends_the_command_quietly() {
     assert!(!err.contains("panicked"), "{err}");
     assert_eq!(out.status.code(), Some(141), "{err}");
 }
+
+/// A closed room (faces turned inward) with a block in it: an interior.
+fn room(path: &Path) {
+    let mut text = String::new();
+    let mut base = 0;
+    for ((x0, y0, z0, x1, y1, z1), inward) in [
+        ((-5.0, 0.0, -4.0, 5.0, 3.0, 4.0), true),
+        ((-1.0, 0.0, -1.0, 1.0, 0.8, 1.0), false),
+    ] {
+        for x in [x0, x1] {
+            for y in [y0, y1] {
+                for z in [z0, z1] {
+                    text += &format!("v {x} {y} {z}\n");
+                }
+            }
+        }
+        for q in [
+            [0, 1, 3, 2],
+            [4, 6, 7, 5],
+            [0, 4, 5, 1],
+            [2, 3, 7, 6],
+            [0, 2, 6, 4],
+            [1, 5, 7, 3],
+        ] {
+            let q: Vec<usize> = if inward {
+                q.iter().rev().copied().collect()
+            } else {
+                q.to_vec()
+            };
+            text += &format!(
+                "f {} {} {} {}\n",
+                q[0] + base + 1,
+                q[1] + base + 1,
+                q[2] + base + 1,
+                q[3] + base + 1
+            );
+        }
+        base += 8;
+    }
+    std::fs::write(path, text).unwrap();
+}
+
+fn mean_brightness(path: &Path) -> f64 {
+    let img = image::open(path).unwrap().to_rgb8();
+    img.pixels().map(|p| p[0] as f64).sum::<f64>() / (img.width() * img.height()) as f64
+}
+
+#[test]
+fn an_interior_gets_a_headlight_and_lights_from_the_command_line() {
+    let obj = tmp("room.obj");
+    room(&obj);
+    let size = ["--width", "64", "--height", "48"];
+    let inside = ["--camera-position", "-4,1.6,3.5", "--look-at", "0,0.5,0"];
+    let run = |out: &str, extra: &[&str]| {
+        let out = tmp(out);
+        let camera = if extra.contains(&"--camera-position") {
+            &[][..]
+        } else {
+            &inside[..]
+        };
+        let o = whitted(
+            &[
+                &["render", obj.to_str().unwrap(), "-o", out.to_str().unwrap()][..],
+                &size[..],
+                camera,
+                extra,
+            ]
+            .concat(),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        (out, stderr(&o))
+    };
+    let (lit, err) = run("room-headlight.png", &[]);
+    assert!(err.contains("an interior): a headlight lights it"), "{err}");
+    // Without the headlight the directional lights outside cannot reach in: ambient only.
+    let (dark, err) = run("room-dark.png", &["--ambient", "0.1", "--light", "dir:0,-1,0:0.5"]);
+    assert!(!err.contains("headlight"), "{err}");
+    let (lamp, _) = run(
+        "room-lamp.png",
+        &["--light", "point:0,2.8,0:0.8", "--light", "spot:4,2.5,3:0,0,0:0.5:40"],
+    );
+    let (b_lit, b_dark, b_lamp) = (mean_brightness(&lit), mean_brightness(&dark), mean_brightness(&lamp));
+    assert!(
+        b_lit > 2.0 * b_dark && b_lamp > 2.0 * b_dark,
+        "{b_lit} {b_dark} {b_lamp}"
+    );
+    // The same room seen from outside its bounds has its default lights and no headlight notice.
+    let (_, err) = run("room-outside.png", &["--camera-position", "0,20,30"]);
+    assert!(!err.contains("headlight"), "{err}");
+}
+
+#[test]
+fn bad_lights_ambient_and_up_axes_are_refused_by_name() {
+    let out = tmp("refused.png");
+    let obj = tmp("refused-room.obj");
+    room(&obj);
+    let o = obj.to_str().unwrap();
+    for (flag, value, expect) in [
+        ("--light", "lamp:0,0,0", "not a kind of light"),
+        ("--light", "point:0,1", "needs three numbers"),
+        ("--light", "point:0,1,0:-2", "negative"),
+        ("--ambient", "-0.5", "negative"),
+        ("--ambient", "nan", "not a finite number"),
+        ("--up", "w", "not an axis"),
+    ] {
+        assert_bad_input(&["render", o, "-o", out.to_str().unwrap(), flag, value], &out, expect);
+    }
+    assert_bad_input(
+        &["render", &default_scene(), "-o", out.to_str().unwrap(), "--up", "z"],
+        &out,
+        "turns a bare mesh",
+    );
+}
+
+#[test]
+fn a_z_up_mesh_stands_up_and_is_framed_from_its_front() {
+    // A slab 1 wide, 0.2 deep and 4 tall along +Z, its front face (-Y) marked by a notch.
+    let obj = tmp("tower.obj");
+    std::fs::write(
+        &obj,
+        "v -0.5 -0.1 0\nv 0.5 -0.1 0\nv 0.5 0.1 0\nv -0.5 0.1 0\nv -0.5 -0.1 4\nv 0.5 -0.1 4\nv 0.5 0.1 4\nv -0.5 0.1 4\n\
+         f 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\nf 5 6 7 8\nf 4 3 2 1\n",
+    )
+    .unwrap();
+    let s = whitted::scene::Scene::load_with_up(&obj, whitted::scene::UpAxis::Z).unwrap();
+    let b = s.geometry_bounds();
+    assert!((b.max.y - b.min.y - 4.0).abs() < 1e-5, "{b:?}");
+    assert!((b.max.z - b.min.z - 0.2).abs() < 1e-5, "{b:?}");
+    let c = s.camera();
+    assert!(c.position.z > b.max.z + 1.0, "from the front (+Z): {c:?}");
+    // Rendered, it is taller than wide.
+    let out = tmp("tower.png");
+    let o = whitted(&[
+        "render",
+        obj.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--up",
+        "z",
+        "--width",
+        "60",
+        "--height",
+        "60",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(&out).unwrap().to_rgb8();
+    let bg = *img.get_pixel(0, 0);
+    let (mut xs, mut ys) = (Vec::new(), Vec::new());
+    for (x, y, p) in img.enumerate_pixels() {
+        if *p != bg {
+            xs.push(x);
+            ys.push(y);
+        }
+    }
+    let span = |v: &[u32]| v.iter().max().unwrap() - v.iter().min().unwrap();
+    assert!(span(&ys) > 2 * span(&xs), "{} tall, {} wide", span(&ys), span(&xs));
+}

@@ -356,3 +356,31 @@ fn a_turntable_plans_its_frames_and_orbits() {
         "{differing} pixels differ after a full orbit"
     );
 }
+
+#[test]
+fn lights_and_ambient_given_to_plan_are_recorded_and_rendered_by_the_tasks() {
+    let extra = ["--light", "point:0,6,4:0.7", "--ambient", "0.2", "--headlight"];
+    let (job, tasks) = plan("lights-job", &[&["--tiles", "2x1"][..], &extra[..]].concat());
+    let manifest = std::fs::read_to_string(job.join("manifest.json")).unwrap();
+    assert!(
+        manifest.contains("point:0,6,4:0.7") && manifest.contains("\"headlight\": true"),
+        "{manifest}"
+    );
+    for i in 0..tasks {
+        ok(whitted(&["render", "--job", s(&job), "--task", &i.to_string()]));
+    }
+    ok(whitted(&["merge", s(&job), "-o", s(&tmp("lights-merged.exr"))]));
+    let single = tmp("lights-single.exr");
+    ok(whitted(
+        &[
+            &["render", "scenes/showcase.toml", "-o", s(&single)][..],
+            &SIZE[..],
+            &extra[..],
+        ]
+        .concat(),
+    ));
+    assert_eq!(exr_bits(&tmp("lights-merged.exr")), exr_bits(&single));
+    // A task refuses lights of its own.
+    let o = whitted(&["render", "--job", s(&job), "--task", "0", "--ambient", "0.5"]);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -344,6 +344,33 @@ pub struct ImageSettings {
     /// Picks the jitter pattern: any number gives a different, equally good one.
     #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub seed: u32,
+    /// Add a light (repeatable): point:X,Y,Z[:I], dir:DX,DY,DZ[:I] (the way it shines) or
+    /// spot:X,Y,Z:TX,TY,TZ[:I[:CONE[:FALLOFF]]] (aimed at T, half-angles in degrees); I is grey
+    /// or R,G,B, 1 by default. A bare mesh's default lights give way to these.
+    #[arg(long = "light", value_name = "SPEC", allow_hyphen_values = true, value_parser = light_spec)]
+    pub lights: Vec<String>,
+    /// The ambient light, grey, at least 0 [default: the scene's].
+    #[arg(long, value_name = "A", allow_negative_numbers = true, value_parser = non_negative)]
+    pub ambient: Option<f32>,
+    /// A point light of intensity 1 at the camera [default: on for a bare mesh whose bounds hold
+    /// the camera (an interior) when no --light is given].
+    #[arg(long)]
+    pub headlight: bool,
+    /// A bare mesh's up axis, turned to +Y before the camera frames it from the front:
+    /// y, -y, z (3ds Max, CAD, scans), -z, x or -x [default: y, OBJ's convention].
+    #[arg(long, value_name = "AXIS", allow_hyphen_values = true, value_parser = up_axis)]
+    pub up: Option<String>,
+}
+
+/// A `--light` value, checked (kept as written: a plan records it).
+fn light_spec(s: &str) -> Result<String, String> {
+    whitted::scene::light_spec::parse_light(s)?;
+    Ok(s.to_string())
+}
+
+/// An `--up` axis, checked.
+fn up_axis(s: &str) -> Result<String, String> {
+    Ok(whitted::scene::UpAxis::parse(s)?.name().to_string())
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]

@@ -134,6 +134,7 @@ impl RenderJob {
                 log.warn("the camera given on the command line replaces the scene's animation");
             }
         }
+        light_from_flags(input, g, scene, log)?;
         scene.finish()?;
         if let (Some(f), None) = (a.frame, &scene.animation) {
             if f != 0 {
@@ -187,6 +188,56 @@ impl RenderJob {
             cancel,
         }
     }
+}
+
+/// The `--up` axis (+Y when not given).
+pub fn up_of(g: &super::args::ImageSettings) -> Result<whitted::scene::UpAxis> {
+    whitted::scene::UpAxis::parse(g.up.as_deref().unwrap_or("y")).map_err(Error::InvalidInput)
+}
+
+/// Whether `input` is a bare mesh (OBJ or PLY) rather than a scene file.
+pub fn is_bare_mesh(input: &Path) -> bool {
+    matches!(
+        whitted::scene::lowercase_extension(input).as_deref(),
+        Some("obj") | Some("ply")
+    )
+}
+
+/// The scene's lights and ambient term after `--light`, `--ambient` and `--headlight`: a bare
+/// mesh's default lights give way to `--light`s, and a bare mesh seen from inside its bounds
+/// (an interior, which the default lights outside it cannot reach) gets a headlight.
+fn light_from_flags(input: &Path, g: &super::args::ImageSettings, scene: &mut Scene, log: &Log) -> Result<()> {
+    use whitted::scene::{light_spec::parse_light, Light};
+    if let Some(a) = g.ambient {
+        scene.settings.ambient = Vec3::splat(a);
+    }
+    let lights = g
+        .lights
+        .iter()
+        .map(|l| parse_light(l))
+        .collect::<std::result::Result<Vec<_>, _>>()
+        .map_err(Error::InvalidInput)?;
+    let bare = is_bare_mesh(input);
+    if bare && !lights.is_empty() {
+        scene.lights.clear();
+    }
+    scene.lights.extend(lights);
+    let eye = scene.camera().position;
+    let interior = bare && g.lights.is_empty() && !g.headlight && scene.geometry_bounds().contains(eye);
+    if interior {
+        log.warn(format!(
+            "the camera is inside {}'s bounds (an interior): a headlight lights it; --light adds lights of your own",
+            input.display()
+        ));
+    }
+    if g.headlight || interior {
+        scene.lights.push(Light::Point {
+            position: eye,
+            intensity: Vec3::ONE,
+            inverse_square: false,
+        });
+    }
+    Ok(())
 }
 
 /// The region `--pixel-bounds` or `--crop-window` asks for, checked against the image size.

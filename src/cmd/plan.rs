@@ -23,7 +23,7 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         ))
         .into());
     }
-    let mut scene = Scene::load(&input)?;
+    let mut scene = Scene::load_with_up(&input, super::job::up_of(&a.settings)?)?;
     for w in &scene.warnings {
         log.warn(w);
     }
@@ -85,6 +85,10 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         camera_position: a.settings.camera_position,
         look_at: a.settings.look_at,
         fov: a.settings.fov,
+        lights: a.settings.lights.clone(),
+        ambient: a.settings.ambient,
+        headlight: a.settings.headlight,
+        up: a.settings.up.clone(),
         output: std::path::absolute(&image).unwrap_or(image.clone()),
         tasks: Manifest::tasks(&tiles, a.tiles_per_task, &frames),
     };

@@ -23,7 +23,7 @@ pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
     let t0 = Instant::now();
     let loaded = {
         let _phase = Phase::start(format!("loading {}", input.display()), log.is_quiet());
-        Scene::load(&input)
+        Scene::load_with_up(&input, super::job::up_of(&a.settings)?)
     };
     let mut scene = loaded?;
     let load_s = t0.elapsed().as_secs_f64();

@@ -33,7 +33,11 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         || g.exposure != 0.0
         || g.camera_position.is_some()
         || g.look_at.is_some()
-        || g.fov.is_some();
+        || g.fov.is_some()
+        || !g.lights.is_empty()
+        || g.ambient.is_some()
+        || g.headlight
+        || g.up.is_some();
     if overridden {
         return Err(Error::InvalidInput(
             "a job renders with the settings of its manifest; plan it again to change them".into(),
@@ -80,7 +84,8 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         ))
         .into());
     }
-    let mut scene = Scene::load(&manifest.scene)?;
+    let up = whitted::scene::UpAxis::parse(manifest.up.as_deref().unwrap_or("y")).map_err(Error::InvalidInput)?;
+    let mut scene = Scene::load_with_up(&manifest.scene, up)?;
     // The first tile's arguments are checked as a render's would be; the job they make
     // decides the structure, and the other tiles differ only in region and file.
     let first_tile = todo[0];
@@ -175,6 +180,10 @@ fn settings_of(m: &Manifest) -> Result<ImageSettings, Error> {
         camera_position: m.camera_position,
         look_at: m.look_at,
         fov: m.fov,
+        lights: m.lights.clone(),
+        ambient: m.ambient,
+        headlight: m.headlight,
+        up: m.up.clone(),
     })
 }
 

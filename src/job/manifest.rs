@@ -52,6 +52,18 @@ pub struct Manifest {
     /// A field of view given at planning time, in degrees.
     #[serde(default)]
     pub fov: Option<f32>,
+    /// `--light`s given at planning time, as written.
+    #[serde(default)]
+    pub lights: Vec<String>,
+    /// An ambient term given at planning time.
+    #[serde(default)]
+    pub ambient: Option<f32>,
+    /// Whether `--headlight` was given at planning time.
+    #[serde(default)]
+    pub headlight: bool,
+    /// A bare mesh's `--up` axis given at planning time.
+    #[serde(default)]
+    pub up: Option<String>,
     /// The merged image `merge` writes by default.
     pub output: PathBuf,
     /// The tasks, indexed from 0 in order.

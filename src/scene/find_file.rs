@@ -54,7 +54,8 @@ pub fn find(dir: &Path, name: &str) -> Lookup {
     let name = name.trim().replace('\\', "/");
     let written = Path::new(&name);
     let direct = dir.join(written);
-    if direct.is_file() {
+    // (A folder of that name is found too: its reader says what is wrong with it.)
+    if direct.exists() {
         return Lookup::Exact(direct);
     }
     let mut tried = vec![direct];
@@ -122,7 +123,8 @@ mod tests {
             Lookup::Missing(vec![d.join("textures/missing.png"), d.join("missing.png")])
         );
         assert!(missing.tried().contains("textures/missing.png"));
-        // A folder is not a file.
+        // A folder is found as written (its reader refuses it), never by a looser match.
+        assert_eq!(find(&d, "Maps"), Lookup::Exact(d.join("Maps")));
         assert!(matches!(find(&d, "maps"), Lookup::Missing(_)));
         std::fs::remove_dir_all(d).unwrap();
     }

@@ -10,6 +10,7 @@ pub mod find_file;
 mod hit_point;
 mod instance;
 mod light;
+pub mod light_spec;
 mod map_options;
 mod material;
 mod mesh;
@@ -23,6 +24,7 @@ mod temp_file;
 mod texture;
 mod toml_scene;
 mod triangulate;
+mod up_axis;
 
 pub use animation::{Animation, CameraKey};
 pub use camera::{Camera, CameraRays};
@@ -31,6 +33,7 @@ pub use light::Light;
 pub use material::{AlphaMap, Checker, Coefficients, Maps, Material, ALPHA_CUTOFF};
 pub use mesh::Mesh;
 pub use texture::{Image, TextureRef, MAX_TEXTURE_SIDE};
+pub use up_axis::UpAxis;
 
 use crate::error::{Error, Result};
 use crate::geometry::{Aabb, Plane, Sphere};
@@ -154,9 +157,22 @@ pub fn lowercase_extension(path: &Path) -> Option<String> {
 impl Scene {
     /// Loads a `.toml` scene or a bare `.obj` mesh (auto-framed camera, default lights).
     pub fn load(path: &Path) -> Result<Scene> {
+        Self::load_with_up(path, UpAxis::Y)
+    }
+
+    /// [`Scene::load`], a bare mesh turned so that its `up` axis is +Y before it is framed.
+    /// A scene file sets its own camera's `up`: any `up` but +Y is refused for one.
+    pub fn load_with_up(path: &Path, up: UpAxis) -> Result<Scene> {
+        if up != UpAxis::Y && lowercase_extension(path).as_deref() == Some("toml") {
+            return Err(Error::InvalidInput(format!(
+                "--up {} turns a bare mesh; {} is a scene file, whose camera sets its own `up` (or `rotate` its objects)",
+                up.name(),
+                path.display()
+            )));
+        }
         match lowercase_extension(path).as_deref() {
             Some("toml") => Self::from_toml_file(path),
-            Some("obj") | Some("ply") => Self::from_obj(path),
+            Some("obj") | Some("ply") => Self::from_obj_up(path, up),
             _ => Err(Error::InvalidInput(format!(
                 "{}: unknown input type (expected a .toml scene, or an .obj or .ply mesh)",
                 path.display()
@@ -185,6 +201,11 @@ impl Scene {
     /// A bare mesh (OBJ or PLY): camera framed on its bounds, two directional lights, default
     /// settings.
     pub fn from_obj(path: &Path) -> Result<Scene> {
+        Self::from_obj_up(path, UpAxis::Y)
+    }
+
+    /// [`Scene::from_obj`] with the mesh turned so that its `up` axis is +Y.
+    pub fn from_obj_up(path: &Path, up: UpAxis) -> Result<Scene> {
         let mut materials = vec![Material::default_grey()];
         let mut images = Vec::new();
         let mut warnings = Vec::new();
@@ -195,9 +216,14 @@ impl Scene {
         };
         let objects = load_meshes(path, library)?
             .into_iter()
-            .map(|lm| Object {
-                shape: Shape::Mesh(lm.mesh),
-                material: lm.material.unwrap_or(0),
+            .map(|mut lm| {
+                if up != UpAxis::Y {
+                    lm.mesh.transform(up.to_y_up());
+                }
+                Object {
+                    shape: Shape::Mesh(lm.mesh),
+                    material: lm.material.unwrap_or(0),
+                }
             })
             .collect();
         let mut scene = Self::framed_with_images(objects, materials, images)?;
