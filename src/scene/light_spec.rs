@@ -162,7 +162,7 @@ mod tests {
             ("point:1,2,nan", "not a finite number"),
             ("point:0,0,0:-1", "negative"),
             ("dir:0,0,0", "direction is 0,0,0"),
-            ("spot:1,1,1:1,1,1", "its own position"),
+            ("spot:1,1,1:1,1,1", "own position"),
             ("spot:0,1,0:0,0,0:1:200", "(0, 180)"),
             ("spot:0,1,0:0,0,0:1:20:30", "wider than the cone"),
         ] {
