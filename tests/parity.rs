@@ -243,6 +243,17 @@ fn validate_explains_coplanar_faces_and_still_catches_a_real_fault() {
         report.families
     );
     assert!(report.families["primary"].unexplained > 0);
+    // The image comparison counts every pixel: the moved triangle's pixels are in the PSNR and
+    // reported as differing and unexplained, not left out.
+    let px = &report.pixels;
+    assert!(px.total > 2000, "{px:?}");
+    assert!(px.differing > 0 && px.unexplained > 0, "{px:?}");
+    assert_eq!(px.differing, px.ties + px.explained + px.unexplained + px.unchecked);
+    assert!(
+        px.agreement < 1.0 && report.psnr_db.is_finite(),
+        "{px:?} {}",
+        report.psnr_db
+    );
 }
 
 #[test]

@@ -42,15 +42,22 @@ pub fn run(a: ValidateArgs, log: &Log) -> anyhow::Result<Exit> {
             f.unexplained
         );
     }
-    if report.psnr_left_out > 0 {
-        outln!(
-            "  render PSNR {:.1} dB ({} pixels left out: their rays tie, explained as above)",
-            report.psnr_db,
-            report.psnr_left_out
-        );
-    } else {
-        outln!("  render PSNR {:.1} dB", report.psnr_db);
-    }
+    let px = &report.pixels;
+    outln!(
+        "  render PSNR {:.1} dB, agreement {:.5}, over all {} pixels; {} differ: {} at ties or edges, {} explained by their rays, {} unexplained{}",
+        report.psnr_db,
+        px.agreement,
+        px.total,
+        px.differing,
+        px.ties,
+        px.explained,
+        px.unexplained,
+        if px.unchecked > 0 {
+            format!(", {} not looked into", px.unchecked)
+        } else {
+            String::new()
+        }
+    );
     for w in &report.worst {
         outln!(
             "  worst [{}] {}: origin {} dir {} t_max {} | embree {} | native {}",
@@ -64,7 +71,7 @@ pub fn run(a: ValidateArgs, log: &Log) -> anyhow::Result<Exit> {
         );
     }
     outln!(
-        "  {} (thresholds: agreement >= {} of the rays that are not ties or precision cases, and no unexplained\n     disagreement, per family; PSNR >= {} dB)",
+        "  {} (thresholds: agreement >= {} of the rays that are not ties or precision cases, and no unexplained\n     disagreement, per family; PSNR >= {} dB over all pixels, and no unexplained pixel)",
         if report.passed { "PASS" } else { "FAIL" },
         validate::MIN_AGREEMENT,
         validate::MIN_PSNR_DB

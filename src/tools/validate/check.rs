@@ -1,6 +1,6 @@
 //! `whitted validate`: the backends compared on families of rays (primary, the integrator's
 //! secondary and shadow rays, random rays, the render's packets) and on the PSNR between their
-//! renders, with the pixels whose difference the explained disagreements account for left out.
+//! renders over every pixel, with the differing pixels classified beside it.
 
 use super::*;
 
@@ -73,15 +73,35 @@ pub struct ValidateReport {
     pub input: String,
     /// Results by ray family.
     pub families: std::collections::BTreeMap<String, FamilyReport>,
-    /// PSNR between the two backends' renders, dB, over the pixels not left out.
+    /// PSNR between the two backends' renders, dB, over every pixel.
     pub psnr_db: f64,
-    /// Pixels left out of the PSNR: their primary rays (traced as the render traces them) tie,
-    /// or their colours differ only through explained disagreements of their shading's rays.
-    pub psnr_left_out: usize,
+    /// The renders' pixels, and how those that differ are explained (beside the PSNR, never
+    /// taken out of it).
+    pub pixels: PixelReport,
     /// The worst disagreements (at most ten).
     pub worst: Vec<Worst>,
     /// Whether every threshold is met.
     pub passed: bool,
+}
+
+#[derive(Clone, Debug, Default, serde::Serialize)]
+/// The two renders compared pixel by pixel.
+pub struct PixelReport {
+    /// Pixels in each render.
+    pub total: usize,
+    /// Pixels whose colours differ by more than half an 8-bit step in some channel.
+    pub differing: usize,
+    /// The share of all pixels that do not differ.
+    pub agreement: f64,
+    /// Of those, pixels whose primary ray ties or hits an edge.
+    pub ties: usize,
+    /// Of those, pixels whose shading's every query agrees or differs only by a tie, a
+    /// precision case or an edge.
+    pub explained: usize,
+    /// Of those, pixels not looked into (past the first `MAX_PIXELS_EXPLAINED`).
+    pub unchecked: usize,
+    /// Of those, pixels nothing explains.
+    pub unexplained: usize,
 }
 
 fn describe(h: &Option<Hit>) -> String {
@@ -296,31 +316,39 @@ pub fn validate(name: &str, scene: &Scene, a: &dyn Accel, b: &dyn Accel, max_ray
         |v| explained.push(matches!(v, Verdict::Tie | Verdict::Edge)),
     );
     families.insert("packets".to_string(), packets);
-    let mut left_out = std::collections::HashSet::new();
+    let mut tie_pixels = std::collections::HashSet::new();
     for (p, e) in pixels.iter().zip(&explained) {
         if *e {
-            left_out.insert(*p);
+            tie_pixels.insert(*p);
         }
     }
+    let mut report = PixelReport {
+        total: (w * h) as usize,
+        ..Default::default()
+    };
     let psnr_db = match (render(&small, a, &opts), render(&small, b, &opts)) {
         (Ok((fa, _)), Ok((fb, _))) => {
-            // A pixel whose colours differ is also left out when every query its shading asks
-            // gets answers that agree or differ only by a tie, a precision case or an edge (a
-            // shadow ray through coincident glass, say), with at least one that does not agree.
-            let mut checked = 0;
             for y in 0..h {
                 for x in 0..w {
-                    let differ = (fa.get(x, y) - fb.get(x, y)).abs().max_element() > 0.5 / 255.0;
-                    if !differ || left_out.contains(&(x, y)) || checked >= MAX_PIXELS_EXPLAINED {
+                    if (fa.get(x, y) - fb.get(x, y)).abs().max_element() <= 0.5 / 255.0 {
                         continue;
                     }
-                    checked += 1;
-                    if pixel_explained(&small, a, b, &cam.ray(x as f32 + 0.5, y as f32 + 0.5)) {
-                        left_out.insert((x, y));
+                    report.differing += 1;
+                    if tie_pixels.contains(&(x, y)) {
+                        report.ties += 1;
+                    } else if report.explained + report.unexplained >= MAX_PIXELS_EXPLAINED {
+                        report.unchecked += 1;
+                    } else if pixel_explained(&small, a, b, &cam.ray(x as f32 + 0.5, y as f32 + 0.5)) {
+                        // Every query its shading asks gets answers that agree or differ only by a
+                        // tie, a precision case or an edge (a shadow ray through coincident glass).
+                        report.explained += 1;
+                    } else {
+                        report.unexplained += 1;
                     }
                 }
             }
-            masked_psnr(&fa, &fb, &left_out)
+            report.agreement = 1.0 - report.differing as f64 / report.total.max(1) as f64;
+            fa.psnr(&fb).unwrap_or(0.0)
         }
         _ => 0.0,
     };
@@ -331,6 +359,7 @@ pub fn validate(name: &str, scene: &Scene, a: &dyn Accel, b: &dyn Accel, max_ray
     });
     worst.truncate(10);
     let passed = psnr_db >= MIN_PSNR_DB
+        && report.unexplained == 0
         && families
             .values()
             .all(|f| f.unexplained == 0 && (f.rays == 0 || f.agreement >= MIN_AGREEMENT));
@@ -338,7 +367,7 @@ pub fn validate(name: &str, scene: &Scene, a: &dyn Accel, b: &dyn Accel, max_ray
         input: name.into(),
         families,
         psnr_db,
-        psnr_left_out: left_out.len(),
+        pixels: report,
         worst,
         passed,
     }
@@ -363,30 +392,4 @@ fn pixel_explained(scene: &Scene, a: &dyn Accel, b: &dyn Accel, ray: &Ray) -> bo
             && closest_family(scene, a, b, "pixel", &q.shadow, &mut scratch).unexplained == 0
             && any_family(scene, a, b, &q.any, &mut scratch).unexplained == 0
     })
-}
-
-/// PSNR of two renders of one size over the pixels not in `left_out`.
-fn masked_psnr(
-    a: &crate::render::Film,
-    b: &crate::render::Film,
-    left_out: &std::collections::HashSet<(u32, u32)>,
-) -> f64 {
-    let (mut se, mut n) = (0.0f64, 0usize);
-    for y in 0..a.height {
-        for x in 0..a.width {
-            if left_out.contains(&(x, y)) {
-                continue;
-            }
-            let d = a.get(x, y).clamp(glam::Vec3::ZERO, glam::Vec3::ONE)
-                - b.get(x, y).clamp(glam::Vec3::ZERO, glam::Vec3::ONE);
-            se += d.length_squared() as f64;
-            n += 1;
-        }
-    }
-    let mse = se / (3.0 * n.max(1) as f64);
-    if mse == 0.0 {
-        f64::INFINITY
-    } else {
-        10.0 * (1.0 / mse).log10()
-    }
 }
