@@ -530,3 +530,168 @@ fn polygons_of_many_corners_render() {
         accepted(&write(name, text.as_bytes()), None);
     }
 }
+
+/// Every value a scene file, an MTL file or a flag gives is range-checked where it is read:
+/// exit 2 with the key and the line. This is the list of the checked keys; each is refused with
+/// a value out of its range.
+#[test]
+fn every_checked_key_is_refused_out_of_range_with_its_line() {
+    const CAMERA: &str = "[camera]\nposition = [0, 1, 5]\nlook_at = [0, 0, 0]\n";
+    const RENDER: &str = "[render]\nwidth = 16\nheight = 16\n";
+    const LIGHT: &str = "[[lights]]\nkind = \"point\"\nposition = [0, 5, 0]\nintensity = 1\n";
+    const MATERIAL: &str = "[materials.m]\nkd = 0.5\n";
+    const OBJECT: &str = "[[objects]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n";
+    let spot = |extra: &str| {
+        format!("[[lights]]\nkind = \"spot\"\nposition = [0, 5, 0]\ndirection = [0, -1, 0]\nintensity = 1\n{extra}")
+    };
+    let mesh = |extra: &str| format!("[[objects]]\nkind = \"mesh\"\npath = \"tri.obj\"\n{extra}");
+    write("tri.obj", TRI.as_bytes());
+    // (key, the section that replaces its default, the line the message names)
+    let cases: Vec<(&str, usize, String, usize)> = vec![
+        ("camera position", 0, CAMERA.replace("[0, 1, 5]", "[0, nan, 5]"), 2),
+        ("camera look_at", 0, CAMERA.replace("[0, 0, 0]", "[inf, 0, 0]"), 3),
+        ("camera up", 0, format!("{CAMERA}up = [0, 0, 0]\n"), 4),
+        ("camera fov", 0, format!("{CAMERA}fov = 0\n"), 4),
+        ("camera fov", 0, format!("{CAMERA}fov = 180\n"), 4),
+        ("camera fov", 0, format!("{CAMERA}fov = nan\n"), 4),
+        ("width", 1, RENDER.replace("width = 16", "width = 0"), 5),
+        ("height", 1, RENDER.replace("height = 16", "height = -3"), 6),
+        ("samples", 1, format!("{RENDER}samples = 0\n"), 7),
+        ("max_depth", 1, format!("{RENDER}max_depth = 1000\n"), 7),
+        ("background", 1, format!("{RENDER}background = -1\n"), 7),
+        ("ambient", 1, format!("{RENDER}ambient = [0.1, nan, 0]\n"), 7),
+        ("position", 2, LIGHT.replace("[0, 5, 0]", "[0, nan, 0]"), 9),
+        ("intensity", 2, LIGHT.replace("intensity = 1", "intensity = -1"), 10),
+        ("intensity", 2, LIGHT.replace("intensity = 1", "intensity = nan"), 10),
+        (
+            "direction",
+            2,
+            "[[lights]]\nkind = \"directional\"\ndirection = [0, 0, 0]\nintensity = 1\n".into(),
+            9,
+        ),
+        ("cone_angle", 2, spot("cone_angle = 200\n"), 12),
+        ("falloff_angle", 2, spot("cone_angle = 30\nfalloff_angle = -5\n"), 13),
+        ("ka", 3, "[materials.m]\nka = -0.5\n".into(), 11),
+        ("kd", 3, "[materials.m]\nkd = nan\n".into(), 11),
+        ("ks", 3, "[materials.m]\nks = [1, -1, 1]\n".into(), 11),
+        ("kr", 3, "[materials.m]\nkr = inf\n".into(), 11),
+        ("kt", 3, "[materials.m]\nkt = -0.1\n".into(), 11),
+        ("ke", 3, "[materials.m]\nke = nan\n".into(), 11),
+        ("ns", 3, "[materials.m]\nns = -3\n".into(), 11),
+        ("nt", 3, "[materials.m]\nnt = nan\n".into(), 11),
+        ("ior", 3, "[materials.m]\nior = 0\n".into(), 11),
+        (
+            "checker kd",
+            3,
+            "[materials.m]\nkd = 0.5\nchecker = { kd = nan }\n".into(),
+            11,
+        ),
+        (
+            "checker kd",
+            3,
+            "[materials.m]\nkd = 0.5\nchecker = { kd = -1 }\n".into(),
+            11,
+        ),
+        (
+            "checker size",
+            3,
+            "[materials.m]\nkd = 0.5\nchecker = { kd = 0.1, size = 0 }\n".into(),
+            11,
+        ),
+        ("sphere center", 4, OBJECT.replace("[0, 0, 0]", "[0, nan, 0]"), 15),
+        ("sphere radius", 4, OBJECT.replace("radius = 1", "radius = 0"), 16),
+        ("sphere radius", 4, OBJECT.replace("radius = 1", "radius = nan"), 16),
+        (
+            "plane normal",
+            4,
+            "[[objects]]\nkind = \"plane\"\nnormal = [0, 0, 0]\npoint = [0, 0, 0]\n".into(),
+            15,
+        ),
+        ("mesh scale", 4, mesh("scale = 0\n"), 16),
+        ("mesh scale", 4, mesh("scale = nan\n"), 16),
+        ("mesh rotate", 4, mesh("rotate = [0, nan, 0]\n"), 16),
+        ("mesh translate", 4, mesh("translate = [0, 0, inf]\n"), 16),
+    ];
+    for (key, section, text, line) in cases {
+        let mut parts = [CAMERA, RENDER, LIGHT, MATERIAL, OBJECT].map(String::from);
+        parts[section] = text;
+        let scene = write("checked.toml", parts.concat().as_bytes());
+        let o = whitted(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            dir().join("checked.png").to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{key}: {err}");
+        assert!(
+            err.contains(key) || err.contains("invalid value"),
+            "{key}: the message names it: {err}"
+        );
+        assert!(err.contains(&format!("line {line}")), "{key}: line {line}: {err}");
+        assert!(err.contains("checked.toml"), "{key}: the file: {err}");
+        assert!(!dir().join("checked.png").exists());
+    }
+    // MTL values: the key, the file and the line.
+    for (key, statement) in [
+        ("Kd", "Kd 0.5 -0.2 0.5"),
+        ("Ka", "Ka nan 0 0"),
+        ("Ks", "Ks inf"),
+        ("Ke", "Ke -1"),
+        ("Tf", "Tf 1 1 -1"),
+        ("Ns", "Ns -10"),
+        ("Ni", "Ni 0"),
+        ("d", "d 1.5"),
+        ("Tr", "Tr -0.5"),
+    ] {
+        write(
+            "checked.mtl",
+            format!("newmtl m\nKd 0.5 0.5 0.5\n{statement}\n").as_bytes(),
+        );
+        let obj = write(
+            "checked.obj",
+            format!("mtllib checked.mtl\nusemtl m\n{TRI}f 1 2 3\n").as_bytes(),
+        );
+        let o = whitted(&[
+            "render",
+            obj.to_str().unwrap(),
+            "-o",
+            dir().join("checked.png").to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{key}: {err}");
+        assert!(
+            err.contains("checked.mtl") && err.contains("line 3") && err.contains(key),
+            "{key}: {err}"
+        );
+    }
+    // Flags.
+    let scene = write(
+        "flags.toml",
+        [CAMERA, RENDER, LIGHT, MATERIAL, OBJECT].concat().as_bytes(),
+    );
+    for (flag, value, expect) in [
+        ("--exposure", "1000", "outside -64 to 64"),
+        ("--exposure", "nan", "not a finite number"),
+        ("--fov", "180", "not between 0 and 180"),
+        ("--fov", "0", "not between 0 and 180"),
+        ("--width", "0", "0"),
+        ("--samples", "0", "0"),
+        ("--ambient", "-1", "negative"),
+        ("--adaptive", "-0.1", "negative"),
+        ("--light", "point:0,1,0:inf", "not a finite number"),
+        ("--camera-position", "0,nan,1", "not a finite number"),
+    ] {
+        let o = whitted(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            dir().join("flags.png").to_str().unwrap(),
+            flag,
+            value,
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}: {err}");
+        assert!(err.contains(flag) && err.contains(expect), "{flag} {value}: {err}");
+    }
+}

@@ -231,6 +231,17 @@ fn finite(s: &str) -> Result<f32, String> {
     Ok(v)
 }
 
+/// An exposure in stops whose scale, 2^STOPS, keeps every pixel a finite float.
+fn stops(s: &str) -> Result<f32, String> {
+    let v = finite(s)?;
+    if v.abs() > 64.0 {
+        return Err(format!(
+            "{s} stops is outside -64 to 64 (2^STOPS would overflow the image's values)"
+        ));
+    }
+    Ok(v)
+}
+
 /// A finite number of at least zero.
 fn non_negative(s: &str) -> Result<f32, String> {
     let v = finite(s)?;
@@ -318,8 +329,9 @@ pub struct ImageSettings {
     /// Specular bounces after the primary hit, 0 = local shading only [default: the scene's].
     #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(0..=64))]
     pub max_depth: Option<u32>,
-    /// Exposure in stops: the image is scaled by 2^STOPS before it is written (negative darkens).
-    #[arg(long, value_name = "STOPS", default_value_t = 0.0, allow_negative_numbers = true, value_parser = finite)]
+    /// Exposure in stops, -64 to 64: the image is scaled by 2^STOPS before it is written
+    /// (negative darkens).
+    #[arg(long, value_name = "STOPS", default_value_t = 0.0, allow_negative_numbers = true, value_parser = stops)]
     pub exposure: f32,
     /// Extra EXR channels, a comma-separated list: depth (Z), normal (N.X N.Y N.Z), albedo
     /// (albedo.R/G/B).

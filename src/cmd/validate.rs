@@ -71,7 +71,7 @@ pub fn run(a: ValidateArgs, log: &Log) -> anyhow::Result<Exit> {
         );
     }
     outln!(
-        "  {} (thresholds: agreement >= {} of the rays that are not ties or precision cases, and no unexplained\n     disagreement, per family; PSNR >= {} dB over all pixels, and no unexplained pixel)",
+        "  {} (thresholds: agreement >= {} of the rays that are not ties or precision cases, and no unexplained\n     disagreement, per family; no unexplained pixel, and PSNR >= {} dB over all pixels\n     unless every differing pixel is explained)",
         if report.passed { "PASS" } else { "FAIL" },
         validate::MIN_AGREEMENT,
         validate::MIN_PSNR_DB

@@ -135,8 +135,8 @@ pub struct CameraDesc {
 pub struct RenderDesc {
     pub width: Option<Spanned<u32>>,
     pub height: Option<Spanned<u32>>,
-    pub samples: Option<u32>,
-    pub max_depth: Option<u32>,
+    pub samples: Option<Spanned<u32>>,
+    pub max_depth: Option<Spanned<u32>>,
     pub background: Option<Spanned<ColorDesc>>,
     pub ambient: Option<Spanned<ColorDesc>>,
 }

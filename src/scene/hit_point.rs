@@ -79,3 +79,63 @@ fn raised(m: &Mesh, hit: &Hit, at: ErrorBoundedPoint, outside: bool) -> Option<E
         error: at.error + gamma(8) * reach + gamma(2) * (lift.abs() + p.abs()),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Object;
+
+    fn one_triangle(normals: Vec<f32>) -> Scene {
+        let positions = vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+        let (mesh, _) = Mesh::new("t", positions, normals, vec![0, 1, 2]).unwrap();
+        Scene {
+            objects: vec![Object {
+                shape: Shape::Mesh(mesh),
+                material: 0,
+            }],
+            ..Default::default()
+        }
+    }
+
+    fn hit_at_centroid() -> Hit {
+        Hit {
+            t: 1.0,
+            geom_id: 0,
+            prim_id: 0,
+            u: 1.0 / 3.0,
+            v: 1.0 / 3.0,
+            ng: Vec3::Z,
+        }
+    }
+
+    /// Normals bent outward (a low-poly sphere's) raise the shadow origin above the flat
+    /// triangle, towards the curved surface they imply; from the other side it is concave.
+    #[test]
+    fn bent_normals_raise_the_shadow_origin_and_flat_ones_do_not() {
+        let centre = Vec3::new(1.0 / 3.0, 1.0 / 3.0, -1.0);
+        let bent: Vec<f32> = [Vec3::ZERO, Vec3::X, Vec3::Y]
+            .iter()
+            .flat_map(|&p| (p - centre).normalize().to_array())
+            .collect();
+        let scene = one_triangle(bent);
+        let hit = hit_at_centroid();
+        let ray = Ray::new(Vec3::new(1.0 / 3.0, 1.0 / 3.0, 1.0), -Vec3::Z);
+        let at = scene.hit_point(&ray, &hit);
+        assert!(at.p.z.abs() <= at.error.z, "on the triangle: {at:?}");
+        let raised = scene.shadow_point(&hit, at, true);
+        // Hanika's quadratic patch through these corners lies 0.298 above the centroid (each
+        // corner's tangent-plane lift, 0.18, 0.36 and 0.36, averaged), still over the triangle.
+        assert!((raised.p.z - 0.298).abs() < 1e-3, "{raised:?}");
+        assert!(
+            raised.p.x > 0.0 && raised.p.y > 0.0 && raised.p.x + raised.p.y < 1.0,
+            "{raised:?}"
+        );
+        // Seen from below the same patch is concave: the point stays where it is.
+        assert_eq!(scene.shadow_point(&hit, at, false), at);
+        // Flat shading normals, or none: the hit point itself.
+        let flat = one_triangle([Vec3::Z; 3].iter().flat_map(|n| n.to_array()).collect());
+        assert_eq!(flat.shadow_point(&hit, at, true), at);
+        let bare = one_triangle(Vec::new());
+        assert_eq!(bare.shadow_point(&hit, at, true), at);
+    }
+}

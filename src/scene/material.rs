@@ -123,14 +123,18 @@ impl Material {
     /// Checks every coefficient, naming the first that is wrong.
     pub fn check(&self) -> Result<(), String> {
         let name = &self.name;
+        let checker = self.checker.map(|c| [("checker kd", c.kd), ("checker ka", c.ka)]);
         for (key, c) in [
-            ("ka", self.ka),
             ("kd", self.kd),
+            ("ka", self.ka),
             ("ks", self.ks),
             ("kr", self.kr),
             ("kt", self.kt),
             ("ke", self.ke),
-        ] {
+        ]
+        .into_iter()
+        .chain(checker.into_iter().flatten())
+        {
             if !c.is_finite() || c.min_element() < 0.0 {
                 return Err(format!(
                     "material '{name}': {key} must be finite and non-negative, got [{}, {}, {}]",

@@ -99,9 +99,13 @@ impl MtlMaterial {
 /// extra values are ignored, keys without values and unknown keys are skipped, text that is
 /// not UTF-8 is decoded lossily, and a `newmtl` without a name gets one. Also returns what it
 /// skipped, one line per kind of problem, each naming the file and line.
-pub fn load_mtl(path: &Path) -> std::io::Result<(Vec<MtlMaterial>, Vec<String>)> {
-    let bytes = std::fs::read(path)?;
-    let (materials, problems) = parse_mtl(&String::from_utf8_lossy(&bytes));
+pub fn load_mtl(path: &Path) -> crate::error::Result<(Vec<MtlMaterial>, Vec<String>)> {
+    let bytes = std::fs::read(path).map_err(|e| crate::error::Error::io(path, e))?;
+    let (materials, problems) =
+        parse_mtl(&String::from_utf8_lossy(&bytes)).map_err(|message| crate::error::Error::Obj {
+            path: path.into(),
+            message,
+        })?;
     let shown = path.display();
     Ok((
         materials,
@@ -110,8 +114,9 @@ pub fn load_mtl(path: &Path) -> std::io::Result<(Vec<MtlMaterial>, Vec<String>)>
 }
 
 /// The materials of an MTL text, and what it had to skip: one line for each kind of problem, at
-/// its first line.
-pub fn parse_mtl(text: &str) -> (Vec<MtlMaterial>, Vec<String>) {
+/// its first line. `Err`: a value out of its range (a negative or non-finite colour, `Ns`
+/// below 0, `Ni` not above 0, `d` or `Tr` outside [0, 1]), with its line and key.
+pub fn parse_mtl(text: &str) -> Result<(Vec<MtlMaterial>, Vec<String>), String> {
     let problems: std::cell::RefCell<Vec<(&'static str, String)>> = Default::default();
     let problem = |kind: &'static str, message: String| {
         let mut p = problems.borrow_mut();
@@ -152,15 +157,41 @@ pub fn parse_mtl(text: &str) -> (Vec<MtlMaterial>, Vec<String>) {
         };
         let number = || {
             let v = rest.split_whitespace().next().and_then(|w| w.parse::<f32>().ok());
+            if let Some(x) = v {
+                let ok = match key {
+                    "Ns" => x.is_finite() && x >= 0.0,
+                    "Ni" => x.is_finite() && x > 0.0,
+                    _ => (0.0..=1.0).contains(&x),
+                };
+                if !ok {
+                    let range = match key {
+                        "Ns" => "finite and at least 0",
+                        "Ni" => "finite and above 0",
+                        _ => "from 0 to 1",
+                    };
+                    return Err(format!("line {}: {key} must be {range}, got {x}", n + 1));
+                }
+            }
             if v.is_none() {
                 problem(
                     "number",
                     format!("line {}: {key} needs a number, got '{rest}' (skipped)", n + 1),
                 );
             }
-            v
+            Ok(v)
         };
         let rgb = |rest: &str| {
+            if let Some(bad) = rest
+                .split_whitespace()
+                .take(3)
+                .filter_map(|w| w.parse::<f32>().ok())
+                .find(|x| !x.is_finite() || *x < 0.0)
+            {
+                return Err(format!(
+                    "line {}: {key} must be finite and non-negative, got {bad}",
+                    n + 1
+                ));
+            }
             let c = colour(rest);
             if c.is_none() {
                 problem(
@@ -171,7 +202,7 @@ pub fn parse_mtl(text: &str) -> (Vec<MtlMaterial>, Vec<String>) {
                     ),
                 );
             }
-            c
+            Ok(c)
         };
         let map_key = match key {
             "map_Ka" => Some(MapKey::Ka),
@@ -206,15 +237,15 @@ pub fn parse_mtl(text: &str) -> (Vec<MtlMaterial>, Vec<String>) {
             continue;
         }
         match key {
-            "Ka" => m.ka = rgb(rest).or(m.ka),
-            "Kd" => m.kd = rgb(rest).or(m.kd),
-            "Ks" => m.ks = rgb(rest).or(m.ks),
-            "Ke" => m.ke = rgb(rest).or(m.ke),
-            "Tf" => m.tf = rgb(rest).or(m.tf),
-            "Ns" => m.ns = number().or(m.ns),
-            "Ni" => m.ni = number().or(m.ni),
-            "d" => m.d = number().or(m.d),
-            "Tr" => m.tr = number().or(m.tr),
+            "Ka" => m.ka = rgb(rest)?.or(m.ka),
+            "Kd" => m.kd = rgb(rest)?.or(m.kd),
+            "Ks" => m.ks = rgb(rest)?.or(m.ks),
+            "Ke" => m.ke = rgb(rest)?.or(m.ke),
+            "Tf" => m.tf = rgb(rest)?.or(m.tf),
+            "Ns" => m.ns = number()?.or(m.ns),
+            "Ni" => m.ni = number()?.or(m.ni),
+            "d" => m.d = number()?.or(m.d),
+            "Tr" => m.tr = number()?.or(m.tr),
             "illum" => match rest.split_whitespace().next().and_then(|w| w.parse::<u8>().ok()) {
                 Some(i) => m.illum = Some(i),
                 None => problem(
@@ -229,7 +260,7 @@ pub fn parse_mtl(text: &str) -> (Vec<MtlMaterial>, Vec<String>) {
         }
     }
     let problems = problems.into_inner().into_iter().map(|(_, m)| m).collect();
-    (materials, problems)
+    Ok((materials, problems))
 }
 
 /// A colour statement's value: one number is grey, three (or more) are RGB, two are refused.
@@ -350,7 +381,7 @@ mod tests {
     use super::*;
 
     fn mtl(text: &str) -> Material {
-        let (mats, _) = parse_mtl(text);
+        let (mats, _) = parse_mtl(text).unwrap();
         from_mtl(&mats[0], false)
     }
 
@@ -359,7 +390,7 @@ mod tests {
         let text = "# exported\nnewmtl wood\nNs 96.0\nKa 1.0 1.0 1.0\nKd 0.64 0.5 0.3\nKs 0.5 0.5 0.5\n\
                     Ke 0 0 0\nNi 1.45\nd 1.0\nillum 2\nmap_Kd wood.png\nnewmtl glass\nKd 0 0 0\nNi 1.5\n\
                     d 0.2\nillum 4\nTf 0.9 0.9 1\n";
-        let (ours, _) = parse_mtl(text);
+        let (ours, _) = parse_mtl(text).unwrap();
         let (theirs, _) = tobj::load_mtl_buf(&mut text.as_bytes()).unwrap();
         assert_eq!(ours.len(), theirs.len());
         for (a, b) in ours.iter().zip(&theirs) {
@@ -379,7 +410,7 @@ mod tests {
         let text = "Kd 1 1 1\nnewmtl\nKd 0.5\nKs\nKa 0.1 0.2\nNs abc\nnewmtl four\nKd 0.1 0.2 0.3 0.4\n\
                     map_Kd -s 1 1 1 -o 0.5 -bm 2 -clamp on tex\\wood grain.png\nTr 0.25\n\x01\x02 junk\n\
                     map_d\nbump -bm 0.5 n.png\nillum x\n";
-        let (mats, problems) = parse_mtl(text);
+        let (mats, problems) = parse_mtl(text).unwrap();
         assert_eq!(mats.len(), 2);
         assert_eq!(mats[0].name, "unnamed 1");
         assert_eq!(mats[0].kd, Some([0.5; 3]), "one value is grey");
@@ -405,7 +436,7 @@ mod tests {
             assert!(problems.iter().any(|p| p.starts_with(want)), "{want}: {problems:?}");
         }
         // Not UTF-8: decoded lossily, not dropped.
-        let (lossy, _) = parse_mtl(&String::from_utf8_lossy(b"newmtl caf\xe9\nKd 0.2 0.2 0.2\n"));
+        let (lossy, _) = parse_mtl(&String::from_utf8_lossy(b"newmtl caf\xe9\nKd 0.2 0.2 0.2\n")).unwrap();
         assert_eq!(lossy[0].kd, Some([0.2; 3]));
     }
 

@@ -25,11 +25,26 @@ pub(super) fn from_toml_str(text: &str, dir: &Path) -> Result<Scene> {
     };
     scene.camera = Some(camera(&doc, &desc.camera)?);
     let (r, d) = (&desc.render, RenderSettings::default());
+    // Each count in its range, checked where it is read so that the message has its line.
+    let count = |v: &Option<Spanned<u32>>, default: u32, name: &str, range: std::ops::RangeInclusive<u32>| {
+        let Some(v) = v else {
+            return Ok(default);
+        };
+        let x = *v.get_ref();
+        if range.contains(&x) {
+            Ok(x)
+        } else {
+            Err(doc.at(
+                v,
+                format!("{name} must be from {} to {}, got {x}", range.start(), range.end()),
+            ))
+        }
+    };
     scene.settings = RenderSettings {
-        width: r.width.as_ref().map_or(d.width, |w| *w.get_ref()),
-        height: r.height.as_ref().map_or(d.height, |h| *h.get_ref()),
-        samples: r.samples.unwrap_or(d.samples),
-        max_depth: r.max_depth.unwrap_or(d.max_depth),
+        width: count(&r.width, d.width, "width", 1..=super::MAX_IMAGE_SIDE)?,
+        height: count(&r.height, d.height, "height", 1..=super::MAX_IMAGE_SIDE)?,
+        samples: count(&r.samples, d.samples, "samples", 1..=super::MAX_SAMPLES)?,
+        max_depth: count(&r.max_depth, d.max_depth, "max_depth", 0..=super::MAX_DEPTH)?,
         background: r
             .background
             .as_ref()

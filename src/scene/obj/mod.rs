@@ -132,7 +132,7 @@ pub fn load_with(path: &Path, library: Library, parser: Parser) -> Result<Vec<Lo
     let data = parse(path, parser)?;
     let shown = path.display();
     warnings.extend(data.warnings.iter().map(|w| format!("{shown}: {w}")));
-    let by_name = load_libraries(path, &data.mtllibs, materials, images, warnings);
+    let by_name = load_libraries(path, &data.mtllibs, materials, images, warnings)?;
     let mut unknown: Vec<&str> = Vec::new();
     let mut material_of = Vec::with_capacity(data.models.len());
     for model in &data.models {
@@ -261,7 +261,7 @@ fn load_libraries(
     materials: &mut Vec<Material>,
     images: &mut Vec<Image>,
     warnings: &mut Vec<String>,
-) -> HashMap<String, u32> {
+) -> Result<HashMap<String, u32>> {
     use super::mtl::{MapKey, MtlMaterial};
     let dir = find_file::folder_of(path);
     let shown = path.display();
@@ -290,10 +290,12 @@ fn load_libraries(
                     warnings.extend(problems);
                     libraries.push((file.to_path_buf(), mtls));
                 }
-                Err(e) => warnings.push(format!(
-                    "{shown}: material library {} cannot be read ({e}); its materials are the default material",
+                Err(Error::Io { cause, .. }) => warnings.push(format!(
+                    "{shown}: material library {} cannot be read ({cause}); its materials are the default material",
                     file.display()
                 )),
+                // A value out of range: the file and line say which.
+                Err(other) => return Err(other),
             }
         }
     }
@@ -410,7 +412,7 @@ fn load_libraries(
             by_name.entry(m.name.clone()).or_insert(index as u32);
         }
     }
-    by_name
+    Ok(by_name)
 }
 
 /// The first face line whose vertex, texture or normal index is out of range, described with

@@ -358,8 +358,10 @@ pub fn validate(name: &str, scene: &Scene, a: &dyn Accel, b: &dyn Accel, max_ray
             .then(y.severity.total_cmp(&x.severity))
     });
     worst.truncate(10);
-    let passed = psnr_db >= MIN_PSNR_DB
-        && report.unexplained == 0
+    // The image passes at the PSNR threshold, or below it when every pixel that differs was
+    // looked into and explained (coincident faces make whole pixels differ, rightly).
+    let image_ok = report.unexplained == 0 && (psnr_db >= MIN_PSNR_DB || report.unchecked == 0);
+    let passed = image_ok
         && families
             .values()
             .all(|f| f.unexplained == 0 && (f.rays == 0 || f.agreement >= MIN_AGREEMENT));
