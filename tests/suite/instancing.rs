@@ -3,7 +3,7 @@
 //! copies of the mesh placed the same way would, in both backends; placements files; the
 //! memory estimate and its refusal.
 
-mod common;
+use crate::common;
 
 use common::Rng;
 use glam::Vec3;

@@ -1,7 +1,7 @@
 //! Regions of an image (`--pixel-bounds`, `--crop-window`) are the same pixels as the full
 //! render, bit for bit, in EXR (with the full display window) and in PNG (as crops).
 
-mod common;
+use crate::common;
 
 use exr::prelude::*;
 use std::path::{Path, PathBuf};

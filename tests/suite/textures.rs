@@ -2,7 +2,7 @@
 //! shadow rays pass through in both backends (single rays and packets), where alpha comes
 //! from, and the generated cut-out assets staying what the generator makes.
 
-mod common;
+use crate::common;
 
 use glam::Vec3;
 use std::path::{Path, PathBuf};

@@ -3,7 +3,7 @@
 //! idempotent; and every fault (missing or foreign tiles, bad manifests, bad indices) is a
 //! clear exit 2 that writes nothing.
 
-mod common;
+use crate::common;
 
 use exr::prelude::*;
 use std::path::{Path, PathBuf};

@@ -1,7 +1,7 @@
 //! Bad input never hurts: a clear message, exit code 2, no panic, and no output file (an
 //! existing one is left as it was). Also: interrupted renders leave nothing behind.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

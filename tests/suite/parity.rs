@@ -2,7 +2,7 @@
 //! spheres, parallel to planes, and for shadow rays.
 #![cfg(feature = "embree")]
 
-mod common;
+use crate::common;
 
 use common::{load, scene_files, Rng};
 use glam::Vec3;

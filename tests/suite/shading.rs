@@ -1,6 +1,6 @@
 //! The course notes' illumination model against analytic answers, with both backends.
 
-mod common;
+use crate::common;
 
 use glam::{DVec3, Vec3};
 use std::path::Path;

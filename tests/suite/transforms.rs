@@ -2,7 +2,7 @@
 //! `translate` in that order, or a `transform` (a matrix, or steps); normals by the inverse
 //! transpose; singular or non-finite transforms refused with the key's line.
 
-mod common;
+use crate::common;
 
 use glam::Vec3;
 use whitted::scene::{Scene, Shape};

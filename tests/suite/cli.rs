@@ -1,7 +1,7 @@
 //! The `whitted` binary end to end: renders, and bad input that exits non-zero with a clear
 //! message and leaves no output file.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

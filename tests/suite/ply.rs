@@ -2,7 +2,7 @@
 //! `ply-rs` reader reads them; the project's own PLY writer and OBJ path give the same mesh;
 //! PLY renders from the command line and in scenes; bad files are refused with exit code 2.
 
-mod common;
+use crate::common;
 
 use ply_rs::ply::{DefaultElement, Property};
 use std::path::{Path, PathBuf};

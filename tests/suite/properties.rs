@@ -3,7 +3,7 @@
 //! independent (geometric) formulation; watertightness of a closed mesh at its shared edges and
 //! vertices; rays that start on a surface; scenes at 1e5 and 1e-3 scale.
 
-mod common;
+use crate::common;
 
 use glam::{DVec3, Vec3};
 use proptest::prelude::*;

@@ -2,7 +2,7 @@
 //! models, names, materials and triangles (each corner's position, normal and texture
 //! coordinate, bit for bit); and the grammar where whitted deliberately differs.
 
-mod common;
+use crate::common;
 
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};

@@ -1,0 +1,17 @@
+//! whitted's integration tests, one binary (one link of the crate) with a module per area.
+//! Run with `cargo test --release`; a module alone with `cargo test --release --test suite cli::`.
+
+mod common;
+
+mod bad_input;
+mod cli;
+mod farm;
+mod instancing;
+mod obj_fast;
+mod parity;
+mod ply;
+mod properties;
+mod regions;
+mod shading;
+mod textures;
+mod transforms;
