@@ -1,5 +1,5 @@
 //! whitted's integration tests, one binary (one link of the crate) with a module per area.
-//! Run with `cargo test --release`; a module alone with `cargo test --release --test suite cli::`.
+//! Run with `cargo test --release`; a module alone with `cargo test --release --test it cli::`.
 
 mod common;
 
