@@ -131,11 +131,8 @@ mod tests {
         let m = Affine3A::from_translation(Vec3::new(12000.0, -3.5, 0.25))
             * Affine3A::from_rotation_y(0.7)
             * Affine3A::from_scale(Vec3::new(-2.0, 100.0, 0.5));
-        let mut x: u64 = 9;
-        let mut f = || {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (x >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
-        };
+        let mut rng = crate::util::random::SplitMix64::new(9);
+        let mut f = || rng.signed();
         for _ in 0..10_000 {
             let p = Vec3::new(f(), f(), f()) * 50.0;
             let mapped = ErrorBoundedPoint::exact(p).transformed(&m);

@@ -158,11 +158,8 @@ mod tests {
     /// and each with its own `t_max`.
     #[test]
     fn lanes_answer_as_single_rays() {
-        let mut x: u64 = 5;
-        let mut f = || {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (x >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
-        };
+        let mut rng = crate::util::random::SplitMix64::new(5);
+        let mut f = || rng.signed();
         let (mut hits, mut misses) = (0, 0);
         for round in 0..3000 {
             let normal = match round % 3 {

@@ -108,7 +108,12 @@ pub fn write_exr_tagged(path: &Path, film: &Film, exposure: f32, half: bool, tag
     let layer = Layer::new(
         (b.width() as usize, b.height() as usize),
         attributes,
-        Encoding::FAST_LOSSLESS,
+        // Blocks in increasing order: the same image is the same file, byte for byte (the
+        // default lets parallel compression write blocks in whatever order they finish).
+        Encoding {
+            line_order: LineOrder::Increasing,
+            ..Encoding::FAST_LOSSLESS
+        },
         AnyChannels::sort(SmallVec::from_vec(channels)),
     );
     let mut image = Image::from_layer(layer);

@@ -133,11 +133,8 @@ mod tests {
 
     #[test]
     fn world_bounds_are_the_mapped_corners_box_bit_for_bit() {
-        let mut x: u64 = 5;
-        let mut f = |lo: f32, hi: f32| {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            lo + (hi - lo) * ((x >> 40) as f32 / (1u64 << 24) as f32)
-        };
+        let mut rng = crate::util::random::SplitMix64::new(5);
+        let mut f = |lo: f32, hi: f32| rng.range(lo, hi);
         for round in 0..20_000 {
             let m = Affine3A::from_translation(Vec3::new(f(-50.0, 50.0), f(-50.0, 50.0), f(-5e3, 5e3)))
                 * Affine3A::from_axis_angle(Vec3::new(f(-1.0, 1.0), f(-1.0, 1.0), 0.5).normalize(), f(-7.0, 7.0))

@@ -123,15 +123,8 @@ pub struct Scatter {
 /// `count` placements over the square: positions uniform (outside the clearing), turned about +Y
 /// at random, scaled uniformly between the two scales.
 pub fn scatter(s: &Scatter) -> Vec<Placement> {
-    // SplitMix64: small, seedable, and the same everywhere.
-    let mut state = s.seed;
-    let mut next = move || {
-        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
-    };
+    let mut rng = crate::util::random::SplitMix64::new(s.seed);
+    let mut next = move || rng.f32();
     // A clearing wider than the square's inscribed circle would leave too little to sample.
     let clearing = s.clearing.min(0.9 * s.extent);
     (0..s.count)

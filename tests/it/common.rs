@@ -26,21 +26,20 @@ pub fn load(path: &std::path::Path) -> Scene {
     Scene::load(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-/// A small deterministic generator (xorshift) for test rays.
-pub struct Rng(u64);
+/// The crate's generator (`util::random::SplitMix64`) with what the tests ask of it.
+pub struct Rng(whitted::util::random::SplitMix64);
 
 impl Rng {
     pub fn new(seed: u64) -> Self {
-        Rng(seed.wrapping_mul(0x9E3779B97F4A7C15) | 1)
+        Rng(whitted::util::random::SplitMix64::new(
+            seed.wrapping_mul(0x9E3779B97F4A7C15) | 1,
+        ))
     }
     pub fn next_f32(&mut self) -> f32 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 40) as f32 / (1u64 << 24) as f32
+        self.0.f32()
     }
     pub fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * self.next_f32()
+        self.0.range(lo, hi)
     }
     pub fn unit_vector(&mut self) -> Vec3 {
         loop {

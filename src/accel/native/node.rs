@@ -330,7 +330,7 @@ impl<C: Compilation> BoxRay<C> {
 #[cfg(test)]
 mod tests {
     use super::super::simd::Baseline;
-    use super::super::tests::Lcg;
+    use super::super::tests::SplitMix64;
     use super::super::triangles::TriangleSource;
     use super::super::WideBvh;
     use super::*;
@@ -392,16 +392,20 @@ mod tests {
 
     #[test]
     fn the_box_test_enters_every_box_a_ray_meets_and_never_an_empty_slot() {
-        let mut rng = Lcg(17);
+        let mut rng = SplitMix64(17);
         let mut checked = (0, 0);
         for round in 0..20_000 {
             // Seven boxes (one slot left empty), some of them flat, some touching the origin's planes.
             let mut node = Node8::empty();
-            let origin = rng.v(4.0);
+            let origin = rng.vec3(4.0);
             let mut boxes = Vec::new();
             for lane in 0..WIDTH - 1 {
-                let c = if lane % 3 == 0 { origin + rng.v(0.5) } else { rng.v(4.0) };
-                let mut e = rng.v(2.0).abs();
+                let c = if lane % 3 == 0 {
+                    origin + rng.vec3(0.5)
+                } else {
+                    rng.vec3(4.0)
+                };
+                let mut e = rng.vec3(2.0).abs();
                 if lane == 2 {
                     e.y = 0.0;
                 }
@@ -417,7 +421,7 @@ mod tests {
             }
             // Directions with zero components (of both signs), at a corner or along an edge of a
             // box (where only the far distance's slack keeps it entered), and general ones.
-            let mut dir = rng.v(2.0);
+            let mut dir = rng.vec3(2.0);
             let corner = |b: &Aabb, k: u32| {
                 Vec3::new(
                     if k & 1 != 0 { b.max.x } else { b.min.x },
@@ -439,7 +443,7 @@ mod tests {
             let t_max = if round % 2 == 0 {
                 f32::INFINITY
             } else {
-                1.0 + 4.0 * rng.f()
+                1.0 + 4.0 * rng.f32()
             };
             let br = BoxRay::<Baseline>::new(&ray);
             let (dist, mask) = br.test(bytemuck::cast_ref(&node), 0.0, far_limit(t_max));

@@ -323,11 +323,10 @@ mod tests {
             (PARALLEL_BINNING + 2, 1.0),
             (1000, 0.4),
         ] {
-            let mut x: u64 = n as u64;
+            let mut rng = crate::util::random::SplitMix64::new(n as u64);
             let mut refs: Vec<PrimRef> = (0..n)
                 .map(|k| {
-                    x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                    let c = (x >> 40) as f32 / (1u64 << 24) as f32;
+                    let c = rng.f32();
                     PrimRef::new(Vec3::splat(c), Vec3::splat(c), 0, k)
                 })
                 .collect();

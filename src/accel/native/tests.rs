@@ -9,28 +9,15 @@ use crate::geometry::{Aabb, Sphere};
 use crate::scene::{Mesh, Object};
 use glam::Vec3;
 
-/// A small deterministic generator for the native tests (here and in `node.rs`).
-pub(super) struct Lcg(pub u64);
-impl Lcg {
-    pub fn f(&mut self) -> f32 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 40) as f32 / (1u64 << 24) as f32
-    }
-    pub fn v(&mut self, s: f32) -> Vec3 {
-        Vec3::new(self.f() - 0.5, self.f() - 0.5, self.f() - 0.5) * s
-    }
-}
+pub(super) use crate::util::random::SplitMix64;
 
-fn soup(n: usize, spheres: usize, rng: &mut Lcg) -> Scene {
+fn soup(n: usize, spheres: usize, rng: &mut SplitMix64) -> Scene {
     let mut pos = Vec::new();
     let mut idx = Vec::new();
     for i in 0..n {
-        let c = rng.v(10.0);
+        let c = rng.vec3(10.0);
         for _ in 0..3 {
-            let p = c + rng.v(1.0);
+            let p = c + rng.vec3(1.0);
             pos.extend([p.x, p.y, p.z]);
         }
         let k = 3 * i as u32;
@@ -47,7 +34,7 @@ fn soup(n: usize, spheres: usize, rng: &mut Lcg) -> Scene {
     });
     for _ in 0..spheres {
         scene.objects.push(Object {
-            shape: Shape::Sphere(Sphere::new(rng.v(10.0), 0.2 + rng.f())),
+            shape: Shape::Sphere(Sphere::new(rng.vec3(10.0), 0.2 + rng.f32())),
             material: 0,
         });
     }
@@ -96,7 +83,7 @@ fn brute_force(scene: &Scene, ray: &Ray) -> Option<(u32, u32, f32)> {
 
 #[test]
 fn bvh_matches_brute_force_on_random_soups() {
-    let mut rng = Lcg(42);
+    let mut rng = SplitMix64(42);
     for (n, spheres) in [(1, 0), (7, 2), (300, 5), (5000, 20)] {
         let scene = soup(n, spheres, &mut rng);
         let bvh = NativeAccel::build(&scene).unwrap();
@@ -106,7 +93,7 @@ fn bvh_matches_brute_force_on_random_soups() {
             assert!(blocks.contains(&1) && blocks.contains(&MAX_LEAF_BLOCKS), "{blocks:?}");
         }
         for _ in 0..2000 {
-            let ray = Ray::new(rng.v(24.0), rng.v(2.0));
+            let ray = Ray::new(rng.vec3(24.0), rng.vec3(2.0));
             let want = brute_force(&scene, &ray);
             let got = bvh.intersect(&ray, 0.0, f32::INFINITY);
             match (want, got) {
@@ -128,7 +115,7 @@ fn bvh_matches_brute_force_on_random_soups() {
 
 #[test]
 fn two_levels_match_brute_force_on_instanced_soups() {
-    let mut rng = Lcg(7);
+    let mut rng = SplitMix64(7);
     for (n, copies) in [(1, 1), (40, 3), (300, 60)] {
         let mut scene = soup(n, 2, &mut rng);
         let Shape::Mesh(mesh) = scene.objects.remove(0).shape else {
@@ -137,10 +124,10 @@ fn two_levels_match_brute_force_on_instanced_soups() {
         scene.prototypes.push(crate::scene::Prototype::new(mesh));
         for _ in 0..copies {
             // Turned, unevenly scaled, sometimes mirrored, and moved.
-            let mirror = if rng.f() < 0.3 { -1.0 } else { 1.0 };
-            let m = glam::Affine3A::from_translation(rng.v(30.0))
-                * glam::Affine3A::from_axis_angle(rng.v(1.0).normalize_or(Vec3::Y), 6.0 * rng.f())
-                * glam::Affine3A::from_scale(Vec3::new(mirror * (0.3 + rng.f()), 0.3 + rng.f(), 0.3 + rng.f()));
+            let mirror = if rng.f32() < 0.3 { -1.0 } else { 1.0 };
+            let m = glam::Affine3A::from_translation(rng.vec3(30.0))
+                * glam::Affine3A::from_axis_angle(rng.vec3(1.0).normalize_or(Vec3::Y), 6.0 * rng.f32())
+                * glam::Affine3A::from_scale(Vec3::new(mirror * (0.3 + rng.f32()), 0.3 + rng.f32(), 0.3 + rng.f32()));
             scene.objects.push(Object {
                 shape: Shape::Instance(crate::scene::Instance::new(0, m)),
                 material: 0,
@@ -149,7 +136,7 @@ fn two_levels_match_brute_force_on_instanced_soups() {
         let bvh = NativeAccel::build(&scene).unwrap();
         let mut hits = 0;
         for _ in 0..2000 {
-            let ray = Ray::new(rng.v(50.0), rng.v(2.0));
+            let ray = Ray::new(rng.vec3(50.0), rng.vec3(2.0));
             let want = brute_force(&scene, &ray);
             let got = bvh.intersect(&ray, 0.0, f32::INFINITY);
             match (want, got) {
@@ -172,7 +159,7 @@ fn two_levels_match_brute_force_on_instanced_soups() {
 
 #[test]
 fn covering_boxes_hold_every_vertex_and_fit_their_limit() {
-    let mut rng = Lcg(11);
+    let mut rng = SplitMix64(11);
     let scene = soup(5000, 0, &mut rng);
     let Shape::Mesh(mesh) = &scene.objects[0].shape else {
         unreachable!()
@@ -208,7 +195,7 @@ fn hit_key(h: &Option<Hit>) -> Option<(u32, u32, u32, u32)> {
 
 #[test]
 fn packets_answer_as_single_rays() {
-    let mut rng = Lcg(5);
+    let mut rng = SplitMix64(5);
     for (n, spheres, instanced) in [(2000, 0, false), (500, 20, false), (300, 5, true)] {
         let mut scene = soup(n, spheres, &mut rng);
         scene.objects.push(Object {
@@ -238,14 +225,14 @@ fn packets_answer_as_single_rays() {
         let (mut hits, mut packets) = (0, 0);
         for _ in 0..300 {
             // A pinhole camera's row of pixels, a scattered packet, and mixed signs.
-            let eye = rng.v(40.0);
-            let centre = (rng.v(8.0) - eye).normalize();
+            let eye = rng.vec3(40.0);
+            let centre = (rng.vec3(8.0) - eye).normalize();
             let (side, up) = centre.any_orthonormal_pair();
-            let spread = 0.002 + 0.05 * rng.f();
+            let spread = 0.002 + 0.05 * rng.f32();
             let mut rays: Vec<Ray> = (0..19)
-                .map(|k| Ray::new(eye, centre + side * (k as f32 * spread) + up * (rng.f() * spread)))
+                .map(|k| Ray::new(eye, centre + side * (k as f32 * spread) + up * (rng.f32() * spread)))
                 .collect();
-            rays.extend((0..13).map(|_| Ray::new(rng.v(40.0), rng.v(1.0))));
+            rays.extend((0..13).map(|_| Ray::new(rng.vec3(40.0), rng.vec3(1.0))));
             let mut got = Vec::new();
             bvh.intersect_coherent(&rays, &mut got);
             assert_eq!(got.len(), rays.len());
@@ -267,7 +254,7 @@ fn packets_answer_as_single_rays() {
 fn every_instruction_set_answers_alike() {
     let available = Isa::available();
     assert_eq!(available[0], Isa::baseline());
-    let mut rng = Lcg(19);
+    let mut rng = SplitMix64(19);
     let mut scene = soup(3000, 30, &mut rng);
     scene.objects.push(Object {
         shape: Shape::Plane(Plane::new(Vec3::Y, Vec3::new(0.0, -20.0, 0.0))),
@@ -291,7 +278,7 @@ fn every_instruction_set_answers_alike() {
             Ray::new(eye, Vec3::new(x, y, -1.0))
         })
         .collect();
-    rays.extend((0..4096).map(|_| Ray::new(rng.v(40.0), rng.v(1.0))));
+    rays.extend((0..4096).map(|_| Ray::new(rng.vec3(40.0), rng.vec3(1.0))));
     // Everything a query returns, bit for bit.
     let key =
         |h: &Option<Hit>| hit_key(h).map(|k| (k, h.unwrap().v.to_bits(), h.unwrap().ng.to_array().map(f32::to_bits)));
@@ -325,21 +312,21 @@ fn every_instruction_set_answers_alike() {
 
 #[test]
 fn packets_over_their_node_budget_finish_ray_by_ray_from_where_they_stopped() {
-    let mut rng = Lcg(9);
+    let mut rng = SplitMix64(9);
     let scene = soup(20000, 0, &mut rng);
     let bvh = NativeAccel::build(&scene).unwrap();
     let (mut over, mut within) = (0, 0);
     for _ in 0..200 {
         // Eight rays from one eye, fanned out from a narrow beam to a wide one.
-        let eye = rng.v(40.0);
-        let centre = (rng.v(2.0) - eye).normalize();
+        let eye = rng.vec3(40.0);
+        let centre = (rng.vec3(2.0) - eye).normalize();
         let (side, up) = centre.any_orthonormal_pair();
-        let spread = 0.3 * rng.f().powi(4);
+        let spread = 0.3 * rng.f32().powi(4);
         let rays: Vec<Ray> = (0..packet::PACKET)
             .map(|k| {
                 Ray::new(
                     eye,
-                    centre + side * ((k as f32 - 3.5) * spread) + up * (rng.f() * spread),
+                    centre + side * ((k as f32 - 3.5) * spread) + up * (rng.f32() * spread),
                 )
             })
             .collect();
@@ -405,12 +392,12 @@ fn a_deep_unbalanced_tree_fits_the_traversal_stack() {
     let bvh = NativeAccel::build(&scene).unwrap();
     let depth = interior_levels(&bvh.triangles);
     assert!(depth > 20, "the input should make a deep tree, got {depth} levels");
-    let mut rng = Lcg(7);
+    let mut rng = SplitMix64(7);
     for k in 0..800 {
         // From behind triangle k's plane, straight at it, and a random ray from there.
         let x = 1.1f32.powi(k);
         let axial = Ray::new(Vec3::new(0.999 * x, 0.0, 0.0), Vec3::X);
-        let random = Ray::new(Vec3::new(0.5 * x, 0.0, 0.0), rng.v(2.0));
+        let random = Ray::new(Vec3::new(0.5 * x, 0.0, 0.0), rng.vec3(2.0));
         for ray in [axial, random] {
             let want = brute_force(&scene, &ray).map(|(g, p, _)| (g, p));
             let got = bvh.intersect(&ray, 0.0, f32::INFINITY).map(|h| (h.geom_id, h.prim_id));
@@ -521,7 +508,7 @@ fn exponential_chain(n: i32, pos: &mut Vec<f32>) {
 
 #[test]
 fn a_tree_from_adversarial_input_stays_within_its_depth_bound() {
-    let mut rng = Lcg(3);
+    let mut rng = SplitMix64(3);
     let mut cases: Vec<(&str, Scene)> = Vec::new();
     // Exponentially spaced triangles: binned SAH peels a few far ones off at a time.
     let mut pos = Vec::new();
@@ -533,12 +520,12 @@ fn a_tree_from_adversarial_input_stays_within_its_depth_bound() {
     for _ in 0..60_000 {
         let mut c = Vec3::ZERO;
         let mut scale = 1.0f32;
-        for _ in 0..(rng.f() * 8.0) as usize {
-            c += rng.v(scale);
+        for _ in 0..(rng.f32() * 8.0) as usize {
+            c += rng.vec3(scale);
             scale *= 0.03;
         }
         for _ in 0..3 {
-            let p = c + rng.v(scale * 0.1);
+            let p = c + rng.vec3(scale * 0.1);
             pos.extend([p.x, p.y, p.z]);
         }
     }
@@ -566,8 +553,8 @@ fn a_tree_from_adversarial_input_stays_within_its_depth_bound() {
         // (Fewer for the big case: brute force there is two million tests a ray.)
         let count = if scene.triangle_count() > 100_000 { 40 } else { 300 };
         for _ in 0..count {
-            rays.push(Ray::new(rng.v(4.0), rng.v(2.0)));
-            rays.push(Ray::new(rng.v(0.01), rng.v(2.0)));
+            rays.push(Ray::new(rng.vec3(4.0), rng.vec3(2.0)));
+            rays.push(Ray::new(rng.vec3(0.01), rng.vec3(2.0)));
         }
         for ray in rays {
             let want = brute_force(scene, &ray);

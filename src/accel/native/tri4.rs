@@ -232,11 +232,8 @@ mod tests {
     /// vertices and edges (exact zero edge functions), their insides, and past them.
     #[test]
     fn each_lane_answers_as_the_scalar_test() {
-        let mut x: u64 = 3;
-        let mut f = || {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (x >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = crate::util::random::SplitMix64::new(3);
+        let mut f = || rng.f32();
         // Small whole coordinates: rays through vertices and edge midpoints give exact zeros.
         let grid = |u: f32| (u * 8.0).floor() - 4.0;
         let (mut hits, mut on_edges) = (0, 0);

@@ -244,9 +244,9 @@ mod tests {
         .iter()
         .map(|s| s.to_string())
         .collect();
-        let mut x: u64 = 1;
+        let mut rng = crate::util::random::SplitMix64::new(1);
         for _ in 0..200_000 {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let x = rng.next_u64();
             let digits = (x >> 20) % 10u64.pow(1 + ((x >> 8) % 16) as u32);
             let dot = ((x >> 4) % 17) as usize;
             let mut s = digits.to_string();
@@ -267,7 +267,7 @@ mod tests {
         // shortcut in the quotient rounds wrongly (a product with a rounded reciprocal does, unless
         // it stays clear of the midpoints by its error).
         for _ in 0..200_000 {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let x = rng.next_u64();
             let f = f32::from_bits(0x3a80_0000 + ((x >> 33) as u32 % 0x0e00_0000));
             let mid = (f as f64 + f32::from_bits(f.to_bits() + 1) as f64) / 2.0;
             let int_digits = (mid.abs().log10().floor() as i32 + 1).max(1);
@@ -281,10 +281,10 @@ mod tests {
 
     #[test]
     fn eight_digit_steps_read_what_a_byte_loop_reads() {
-        let mut x: u64 = 7;
+        let mut rng = crate::util::random::SplitMix64::new(7);
         let alphabet = b"0123456789/ .-\n\r\t+e\xff\x00:";
         for round in 0..300_000 {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let x = rng.next_u64();
             // Mostly digits, with a non-digit somewhere (or none).
             let mut word = [0u8; 8];
             for (k, b) in word.iter_mut().enumerate() {

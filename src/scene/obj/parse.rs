@@ -540,9 +540,9 @@ mod tests {
             "9a",
         ];
         let ends = [" ", "\n", "/", "//", "\r", "", "        "];
-        let mut x: u64 = 3;
+        let mut rng = crate::util::random::SplitMix64::new(3);
         for _ in 0..20_000 {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let x = rng.next_u64();
             let pick = |k: u32, n: usize| (x >> (8 * k)) as usize % n;
             let form = pick(0, 4);
             let mut corner = parts[pick(1, parts.len())].to_string();
