@@ -168,7 +168,7 @@ impl Manifest {
             message: e.to_string(),
         })?;
         let text = serde_json::to_string_pretty(self).map_err(|e| Error::Render(e.to_string()))? + "\n";
-        crate::render::output::atomic_write(&path, |tmp| std::fs::write(tmp, &text).map_err(|e| e.to_string()))?;
+        crate::util::atomic_file::atomic_write(&path, |tmp| std::fs::write(tmp, &text).map_err(|e| e.to_string()))?;
         Ok(sha256_hex(text.as_bytes()))
     }
 

@@ -3,7 +3,7 @@
 
 use super::film::{Aov, AovSample, Film};
 use crate::error::{Error, Result};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Linear → sRGB-encoded 8-bit, after exposure (in stops) and clamping.
 pub fn to_srgb8(c: f32) -> u8 {
@@ -147,27 +147,7 @@ pub fn write_png(path: &Path, film: &Film, exposure: f32) -> Result<()> {
     })
 }
 
-/// Writes through `write` to a temporary file beside `path`, flushes it to disk, then renames
-/// it into place: a reader (or a crash) sees the old file or the whole new one, never a part.
-pub fn atomic_write(path: &Path, write: impl FnOnce(&Path) -> std::result::Result<(), String>) -> Result<()> {
-    let tmp = temp_path(path);
-    let sync = |p: &Path| {
-        std::fs::File::open(p)
-            .and_then(|f| f.sync_all())
-            .map_err(|e| e.to_string())
-    };
-    let result = write(&tmp)
-        .and_then(|()| sync(&tmp))
-        .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
-    if let Err(message) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(Error::Output {
-            path: path.into(),
-            message,
-        });
-    }
-    Ok(())
-}
+pub use crate::util::atomic_file::atomic_write;
 
 /// An EXR as whitted writes it: the film of its data window (each pixel one sample of its
 /// stored value, so the film resolves to the same bits) and its text attributes.
@@ -246,19 +226,6 @@ pub fn read_exr(path: &Path) -> Result<(Film, std::collections::BTreeMap<String,
         })
         .collect();
     Ok((film, tags))
-}
-
-fn temp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    // Keep the extension last: the image crate picks the encoder from it.
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.{}.tmp.{ext}", std::process::id()))
 }
 
 #[cfg(test)]

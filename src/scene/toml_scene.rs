@@ -330,7 +330,7 @@ fn mesh_uses(doc: &Doc, dir: &Path, objects: &[Spanned<ObjectDesc>]) -> Result<H
     }
     let instances: usize = uses.values().filter(|&&n| n > 1).sum();
     let need = instances as u64 * super::instance::INSTANCE_BYTES;
-    if let Some(available) = crate::render::memory::available_bytes() {
+    if let Some(available) = crate::util::memory::available_bytes() {
         if need > available {
             let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
             return Err(Error::InvalidInput(format!(

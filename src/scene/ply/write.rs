@@ -6,7 +6,7 @@ use std::path::Path;
 /// Writes a mesh's positions, normals (if any) and triangles as binary little-endian PLY.
 pub fn write(path: &Path, positions: &[[f32; 3]], normals: &[[f32; 3]], triangles: &[[u32; 3]]) -> Result<()> {
     use std::io::Write;
-    crate::render::output::atomic_write(path, |tmp| {
+    crate::util::atomic_file::atomic_write(path, |tmp| {
         let f = std::fs::File::create(tmp).map_err(|e| e.to_string())?;
         let mut w = std::io::BufWriter::new(f);
         let with_normals = normals.len() == positions.len() && !normals.is_empty();
