@@ -7,7 +7,7 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::hint::black_box;
-use whitted::scene::obj::{load_with, Library, Parser};
+use whitted::load::obj::{load_with, Library, Parser};
 use whitted::tools::generate::{bumpy_sphere, write_obj_with};
 
 fn load(c: &mut Criterion) {
@@ -48,10 +48,10 @@ fn ply(c: &mut Criterion) {
         let path = dir.join(format!("sphere-{label}.ply"));
         let p: Vec<[f32; 3]> = o.positions.iter().map(|v| v.to_array()).collect();
         let nrm: Vec<[f32; 3]> = o.normals.iter().map(|v| v.to_array()).collect();
-        whitted::scene::ply::write(&path, &p, &nrm, &o.triangles).unwrap();
+        whitted::load::ply::write(&path, &p, &nrm, &o.triangles).unwrap();
         g.throughput(Throughput::Bytes(std::fs::metadata(&path).unwrap().len()));
         g.bench_with_input(BenchmarkId::new("whitted", label), &path, |b, p| {
-            b.iter(|| black_box(whitted::scene::ply::load(p, &mut Vec::new()).unwrap().triangle_count()))
+            b.iter(|| black_box(whitted::load::ply::load(p, &mut Vec::new()).unwrap().triangle_count()))
         });
         if label == "1M" {
             g.bench_with_input(BenchmarkId::new("ply-rs", label), &path, |b, p| {

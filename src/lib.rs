@@ -42,6 +42,7 @@ pub mod accel;
 pub mod error;
 pub mod geometry;
 pub mod job;
+pub mod load;
 pub mod page_buffer;
 pub mod render;
 pub mod scene;

@@ -376,7 +376,7 @@ pub struct ImageSettings {
 
 /// A `--light` value, checked (kept as written: a plan records it).
 fn light_spec(s: &str) -> Result<String, String> {
-    whitted::scene::light_spec::parse_light(s)?;
+    whitted::load::light_spec::parse_light(s)?;
     Ok(s.to_string())
 }
 

@@ -95,7 +95,7 @@ pub fn run(a: GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
             }
             t.extend(o.triangles.iter().map(|tri| tri.map(|i| i + base)));
         }
-        whitted::scene::ply::write(&a.output, &p, &n, &t)?;
+        whitted::load::ply::write(&a.output, &p, &n, &t)?;
     } else {
         generate::write_obj_with(&a.output, &objects, a.mtllib.as_deref(), a.uvs)?;
     }

@@ -6,8 +6,8 @@ use super::log::{count, Log};
 use super::Exit;
 use std::time::Instant;
 use whitted::accel::Backend;
+use whitted::load::obj::{load_with, Library, Parser};
 use whitted::render::{memory, AovSet};
-use whitted::scene::obj::{load_with, Library, Parser};
 use whitted::scene::{Scene, Shape};
 
 pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {

@@ -207,7 +207,7 @@ pub fn is_bare_mesh(input: &Path) -> bool {
 /// mesh's default lights give way to `--light`s, and a bare mesh seen from inside its bounds
 /// (an interior, which the default lights outside it cannot reach) gets a headlight.
 fn light_from_flags(input: &Path, g: &super::args::ImageSettings, scene: &mut Scene, log: &Log) -> Result<()> {
-    use whitted::scene::{light_spec::parse_light, Light};
+    use whitted::{load::light_spec::parse_light, scene::Light};
     if let Some(a) = g.ambient {
         scene.settings.ambient = Vec3::splat(a);
     }

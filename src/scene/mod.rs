@@ -1,29 +1,16 @@
-//! The scene: objects (meshes, spheres, planes), materials, lights, camera and render settings,
-//! loaded from a TOML scene file or a bare OBJ. Geometry ids are indices into `objects`, the same
-//! for both backends.
+//! The scene model: objects (meshes, spheres, planes, instances), materials, lights, camera and
+//! render settings. Geometry ids are indices into `objects`, the same for both backends. Files
+//! become scenes in `load/`.
 
 mod animation;
 mod camera;
-mod description;
-mod file_read;
-pub mod find_file;
 mod hit_point;
 mod instance;
 mod light;
-pub mod light_spec;
-mod map_options;
 mod material;
-mod mesh;
-mod mtl;
-pub mod obj;
-pub mod placements;
-pub mod ply;
+pub(crate) mod mesh;
 pub mod smooth;
-#[cfg(test)]
-mod temp_file;
 mod texture;
-mod toml_scene;
-mod triangulate;
 mod up_axis;
 
 pub use animation::{Animation, CameraKey};
@@ -32,7 +19,7 @@ pub use instance::{Instance, Prototype, INSTANCE_BYTES};
 pub use light::Light;
 pub use material::{AlphaMap, Checker, Coefficients, Maps, Material, ALPHA_CUTOFF};
 pub use mesh::Mesh;
-pub use texture::{Image, TextureRef, MAX_TEXTURE_SIDE};
+pub use texture::{Channel, Image, TextureRef, MAX_TEXTURE_SIDE};
 pub use up_axis::UpAxis;
 
 use crate::error::{Error, Result};
@@ -127,17 +114,6 @@ pub struct Scene {
     pub warnings: Vec<String>,
 }
 
-/// The meshes of an `.obj` (with its materials and their images) or a `.ply` file.
-pub fn load_meshes(path: &Path, library: obj::Library) -> Result<Vec<obj::LoadedMesh>> {
-    if lowercase_extension(path).as_deref() == Some("ply") {
-        return Ok(vec![obj::LoadedMesh {
-            mesh: ply::load(path, library.warnings)?,
-            material: None,
-        }]);
-    }
-    obj::load(path, library)
-}
-
 /// Most samples per pixel accepted.
 pub const MAX_SAMPLES: u32 = 65536;
 /// Deepest recursion accepted (each level is a stack frame of the integrator).
@@ -155,89 +131,14 @@ pub fn lowercase_extension(path: &Path) -> Option<String> {
 }
 
 impl Scene {
-    /// Loads a `.toml` scene or a bare `.obj` mesh (auto-framed camera, default lights).
-    pub fn load(path: &Path) -> Result<Scene> {
-        Self::load_with_up(path, UpAxis::Y)
-    }
-
-    /// [`Scene::load`], a bare mesh turned so that its `up` axis is +Y before it is framed.
-    /// A scene file sets its own camera's `up`: any `up` but +Y is refused for one.
-    pub fn load_with_up(path: &Path, up: UpAxis) -> Result<Scene> {
-        if up != UpAxis::Y && lowercase_extension(path).as_deref() == Some("toml") {
-            return Err(Error::InvalidInput(format!(
-                "--up {} turns a bare mesh; {} is a scene file, whose camera sets its own `up` (or `rotate` its objects)",
-                up.name(),
-                path.display()
-            )));
-        }
-        match lowercase_extension(path).as_deref() {
-            Some("toml") => Self::from_toml_file(path),
-            Some("obj") | Some("ply") => Self::from_obj_up(path, up),
-            _ => Err(Error::InvalidInput(format!(
-                "{}: unknown input type (expected a .toml scene, or an .obj or .ply mesh)",
-                path.display()
-            ))),
-        }
-    }
-
-    /// Loads a `.toml` scene.
-    pub fn from_toml_file(path: &Path) -> Result<Scene> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let dir = find_file::folder_of(path);
-        Self::from_toml_str(&text, dir).map_err(|e| match e {
-            Error::InvalidInput(message) => Error::SceneFile {
-                path: path.into(),
-                message,
-            },
-            other => other,
-        })
-    }
-
-    /// Parses a scene; mesh paths are relative to `dir`.
-    pub fn from_toml_str(text: &str, dir: &Path) -> Result<Scene> {
-        toml_scene::from_toml_str(text, dir)
-    }
-
-    /// A bare mesh (OBJ or PLY): camera framed on its bounds, two directional lights, default
-    /// settings.
-    pub fn from_obj(path: &Path) -> Result<Scene> {
-        Self::from_obj_up(path, UpAxis::Y)
-    }
-
-    /// [`Scene::from_obj`] with the mesh turned so that its `up` axis is +Y.
-    pub fn from_obj_up(path: &Path, up: UpAxis) -> Result<Scene> {
-        let mut materials = vec![Material::default_grey()];
-        let mut images = Vec::new();
-        let mut warnings = Vec::new();
-        let library = obj::Library {
-            materials: &mut materials,
-            images: &mut images,
-            warnings: &mut warnings,
-        };
-        let objects = load_meshes(path, library)?
-            .into_iter()
-            .map(|mut lm| {
-                if up != UpAxis::Y {
-                    lm.mesh.transform(up.to_y_up());
-                }
-                Object {
-                    shape: Shape::Mesh(lm.mesh),
-                    material: lm.material.unwrap_or(0),
-                }
-            })
-            .collect();
-        let mut scene = Self::framed_with_images(objects, materials, images)?;
-        scene.warnings = warnings;
-        Ok(scene)
-    }
-
     /// Objects with a camera framed on their bounds, two directional lights and default
     /// settings: what a bare mesh gets. `materials[0]` should be the default material.
     pub fn framed(objects: Vec<Object>, materials: Vec<Material>) -> Result<Scene> {
         Self::framed_with_images(objects, materials, Vec::new())
     }
 
-    fn framed_with_images(objects: Vec<Object>, materials: Vec<Material>, images: Vec<Image>) -> Result<Scene> {
+    /// [`Scene::framed`] with the images its materials' maps use.
+    pub fn framed_with_images(objects: Vec<Object>, materials: Vec<Material>, images: Vec<Image>) -> Result<Scene> {
         let mut scene = Scene {
             objects,
             materials,

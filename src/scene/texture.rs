@@ -5,7 +5,6 @@
 //! and exponent maps read the stored values as they are. OBJ's convention puts `v = 0` at the
 //! image's bottom row.
 
-use super::map_options::{Channel, MapOptions};
 use glam::{Vec2, Vec3};
 use std::path::{Path, PathBuf};
 
@@ -40,6 +39,24 @@ pub struct Image {
     translucent: bool,
 }
 
+/// Which channel a scalar map (`map_Ns`, `map_d`, bump) reads: `-imfchan r|g|b|m|l|z`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Channel {
+    /// No `-imfchan`: the alpha channel for a mask that has one, else the first.
+    #[default]
+    Default,
+    /// Red (or grey).
+    R,
+    /// Green.
+    G,
+    /// Blue.
+    B,
+    /// `m`, matte: the alpha channel (the first if there is none).
+    Matte,
+    /// `l`, luminance: Rec. 709 weights of the linear channels.
+    Luminance,
+}
+
 /// How a material uses an image: the image and the MTL options that change the lookup.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TextureRef {
@@ -60,19 +77,6 @@ pub struct TextureRef {
 }
 
 impl TextureRef {
-    /// Image `image` read as MTL `options` say.
-    pub fn new(image: u32, options: &MapOptions) -> Self {
-        Self {
-            image,
-            clamp: options.clamp,
-            scale: options.scale,
-            offset: options.offset,
-            base: options.base,
-            gain: options.gain,
-            channel: options.channel,
-        }
-    }
-
     /// The texture coordinates the image is read at.
     #[inline]
     fn lookup(&self, uv: Vec2) -> Vec2 {

@@ -5,7 +5,7 @@
 
 use super::generate::{write_obj, ObjObject};
 use crate::error::{Error, Result};
-use crate::scene::placements::{header, Placement};
+use crate::load::placements::{header, Placement};
 use glam::{Vec2, Vec3};
 use std::f32::consts::TAU;
 use std::io::Write;

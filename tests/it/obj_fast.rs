@@ -6,7 +6,7 @@ use crate::common;
 
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
-use whitted::scene::obj::{parse, ObjData, ObjModel, Parser};
+use whitted::load::obj::{parse, ObjData, ObjModel, Parser};
 
 fn dir() -> PathBuf {
     common::scratch("obj-fast")
@@ -553,7 +553,7 @@ fn a_ply_without_normals_is_smoothed_when_the_scene_asks() {
         });
         tris.push(ids);
     }
-    whitted::scene::ply::write(&d.join("octa.ply"), &points, &[], &tris).unwrap();
+    whitted::load::ply::write(&d.join("octa.ply"), &points, &[], &tris).unwrap();
     for smooth in [false, true] {
         let toml = d.join(format!("octa-{smooth}.toml"));
         std::fs::write(

@@ -7,7 +7,8 @@ use crate::common;
 use ply_rs::ply::{DefaultElement, Property};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use whitted::scene::{ply, Scene, Shape};
+use whitted::load::ply;
+use whitted::scene::{Scene, Shape};
 
 fn whitted(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_whitted")).args(args).output().unwrap()

@@ -491,7 +491,7 @@ impl Chunk {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::obj::triangles::Attr;
+    use crate::load::obj::triangles::Attr;
 
     #[test]
     fn continuations_join() {

@@ -7,7 +7,7 @@
 //!
 //! `I` is one grey intensity or `R,G,B`, 1 by default. Every number is checked here.
 
-use super::light::Light;
+use crate::scene::Light;
 use glam::Vec3;
 
 /// The light a `--light` value describes, or why it does not describe one.

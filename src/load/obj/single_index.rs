@@ -3,12 +3,12 @@
 //! for such a model, and otherwise the (position, texture, normal) triples deduped in first-use
 //! order (see docs/ARCHITECTURE.md, "OBJ loading").
 
-use super::super::smooth::push_run;
 use super::assemble::{Elements, Plan, Problem, Resolved};
 use super::number::{MISSING, RELATIVE};
 use super::triangles::{Attr, Triangles};
 use super::ObjModel;
 use crate::page_buffer::PageBuffer;
+use crate::scene::smooth::push_run;
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::ops::Range;

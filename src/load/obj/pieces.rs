@@ -130,7 +130,7 @@ pub(super) mod tests {
     use super::*;
 
     /// The models of the file at `path`, read in pieces and windows of these sizes.
-    pub(in crate::scene::obj) fn models(path: &Path, piece: u64, window: usize) -> Vec<ObjModel> {
+    pub(in crate::load::obj) fn models(path: &Path, piece: u64, window: usize) -> Vec<ObjModel> {
         match assemble::assemble(read_chunks(path, piece, window).unwrap()) {
             Ok(d) => d.models,
             Err(assemble::Problem::Line(l, m)) => panic!("line {l}: {m}"),

@@ -16,10 +16,10 @@ mod single_index;
 mod triangles;
 
 use super::find_file::{self, Lookup};
-use super::smooth::SmoothRun;
-use super::{AlphaMap, Image, Maps, Material, Mesh, TextureRef};
 use crate::error::{Error, Result};
 use crate::page_buffer::PageBuffer;
+use crate::scene::smooth::SmoothRun;
+use crate::scene::{AlphaMap, Image, Maps, Material, Mesh, TextureRef};
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -158,7 +158,7 @@ pub fn load_with(path: &Path, library: Library, parser: Parser) -> Result<Vec<Lo
             let bad = |message| obj_error(path, message);
             let mut m = m;
             if m.normals.is_empty() {
-                use super::smooth::{smooth_normals, Smoothed};
+                use crate::scene::smooth::{smooth_normals, Smoothed};
                 match smooth_normals(&m.positions, &m.uvs, &m.indices, &m.smoothing) {
                     Some(Smoothed::Normals(n)) => m.normals = n.into(),
                     Some(Smoothed::Split(s)) => {
@@ -171,7 +171,7 @@ pub fn load_with(path: &Path, library: Library, parser: Parser) -> Result<Vec<Lo
             let (mut mesh, dropped) = Mesh::new(m.name, m.positions, m.normals, m.indices).map_err(bad)?;
             let mut warning = None;
             if !m.uvs.is_empty() {
-                if super::mesh::all_finite(&m.uvs) {
+                if crate::scene::mesh::all_finite(&m.uvs) {
                     mesh = mesh.with_finite_uvs(m.uvs).map_err(bad)?;
                 } else {
                     warning = Some(format!(
@@ -379,7 +379,7 @@ fn load_libraries(
                 let j = m.maps.iter().rposition(|s| s.key == key)?;
                 let p = located.get(&(l, k, j))?;
                 let image = images.iter().position(|i| &i.path == p)? as u32;
-                Some(TextureRef::new(image, &m.maps[j].options))
+                Some(m.maps[j].options.texture(image))
             };
             let mut maps = Maps {
                 kd: texture(MapKey::Kd),

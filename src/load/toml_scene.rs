@@ -4,12 +4,12 @@
 use super::description::{
     AnimationDesc, CameraDesc, ColorDesc, Falloff, LightDesc, MaterialDesc, ObjectDesc, SceneDesc, TransformDesc,
 };
-use super::{
-    obj, placements, Animation, Camera, CameraKey, Checker, Instance, Light, Material, Object, Prototype,
-    RenderSettings, Scene, Shape,
-};
+use super::{obj, placements};
 use crate::error::{Error, Result};
 use crate::geometry::{Plane, Sphere};
+use crate::scene::{
+    Animation, Camera, CameraKey, Checker, Instance, Light, Material, Object, Prototype, RenderSettings, Scene, Shape,
+};
 use glam::{Affine3A, Vec3};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -41,10 +41,10 @@ pub(super) fn from_toml_str(text: &str, dir: &Path) -> Result<Scene> {
         }
     };
     scene.settings = RenderSettings {
-        width: count(&r.width, d.width, "width", 1..=super::MAX_IMAGE_SIDE)?,
-        height: count(&r.height, d.height, "height", 1..=super::MAX_IMAGE_SIDE)?,
-        samples: count(&r.samples, d.samples, "samples", 1..=super::MAX_SAMPLES)?,
-        max_depth: count(&r.max_depth, d.max_depth, "max_depth", 0..=super::MAX_DEPTH)?,
+        width: count(&r.width, d.width, "width", 1..=crate::scene::MAX_IMAGE_SIDE)?,
+        height: count(&r.height, d.height, "height", 1..=crate::scene::MAX_IMAGE_SIDE)?,
+        samples: count(&r.samples, d.samples, "samples", 1..=crate::scene::MAX_SAMPLES)?,
+        max_depth: count(&r.max_depth, d.max_depth, "max_depth", 0..=crate::scene::MAX_DEPTH)?,
         background: r
             .background
             .as_ref()
@@ -329,7 +329,7 @@ fn mesh_uses(doc: &Doc, dir: &Path, objects: &[Spanned<ObjectDesc>]) -> Result<H
         *uses.entry(mesh_key(&dir.join(path.get_ref()), smooth)).or_default() += copies;
     }
     let instances: usize = uses.values().filter(|&&n| n > 1).sum();
-    let need = instances as u64 * super::instance::INSTANCE_BYTES;
+    let need = instances as u64 * crate::scene::INSTANCE_BYTES;
     if let Some(available) = crate::util::memory::available_bytes() {
         if need > available {
             let gib = |b: u64| b as f64 / (1u64 << 30) as f64;

@@ -8,7 +8,7 @@
 //! what it holds or what is wrong with it.
 
 use super::header::{header, vertex_layout, Element, Format, Property, Scalar, MAX_HEADER};
-use crate::scene::file_read::read_at;
+use crate::load::file_read::read_at;
 use crate::scene::mesh::{has_area, Mesh};
 use rayon::prelude::*;
 use std::fs::File;

@@ -16,8 +16,8 @@ mod write;
 pub use write::write;
 
 use super::triangulate::triangulate;
-use super::Mesh;
 use crate::error::{Error, Result};
+use crate::scene::Mesh;
 use header::{header, vertex_layout, Element, Format, Property};
 use records::{fixed_records, Fixed};
 use std::path::Path;
@@ -378,7 +378,7 @@ mod tests {
     /// The file parsed from memory, and loaded from disk (the streamed path where it applies)
     /// to the same mesh or the same error.
     fn mesh(bytes: &[u8]) -> std::result::Result<Mesh, String> {
-        let file = crate::scene::temp_file::TempFile::new("ply-unit", "ply", bytes);
+        let file = crate::load::temp_file::TempFile::new("ply-unit", "ply", bytes);
         let parsed = parse(file.path(), bytes).map(|(m, _)| m).map_err(|e| e.to_string());
         let loaded = load(file.path(), &mut Vec::new()).map_err(|e| e.to_string());
         drop(file);

@@ -20,7 +20,7 @@
 //! Texture statements' options: `map_options.rs`.
 
 use super::map_options::{parse_map_statement, MapOptions};
-use super::Material;
+use crate::scene::Material;
 use glam::Vec3;
 use std::path::Path;
 

@@ -5,25 +5,9 @@
 //! The rest (`-blendu`, `-blendv`, `-type`, `-texres`, `-boost`, `-cc`, `-t`, `-colorspace`) are
 //! parsed so that the file name is right, and named in `ignored` for a notice.
 
+pub use crate::scene::Channel;
+use crate::scene::TextureRef;
 use glam::Vec2;
-
-/// Which channel a scalar map (`map_Ns`, `map_d`, bump) reads: `-imfchan r|g|b|m|l|z`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Channel {
-    /// No `-imfchan`: the alpha channel for a mask that has one, else the first.
-    #[default]
-    Default,
-    /// Red (or grey).
-    R,
-    /// Green.
-    G,
-    /// Blue.
-    B,
-    /// `m`, matte: the alpha channel (the first if there is none).
-    Matte,
-    /// `l`, luminance: Rec. 709 weights of the linear channels.
-    Luminance,
-}
 
 /// A texture statement's options.
 #[derive(Clone, Debug, PartialEq)]
@@ -57,6 +41,21 @@ impl Default for MapOptions {
             channel: Channel::Default,
             bump: 1.0,
             ignored: Vec::new(),
+        }
+    }
+}
+
+impl MapOptions {
+    /// How a material reads image `image` under these options.
+    pub fn texture(&self, image: u32) -> TextureRef {
+        TextureRef {
+            image,
+            clamp: self.clamp,
+            scale: self.scale,
+            offset: self.offset,
+            base: self.base,
+            gain: self.gain,
+            channel: self.channel,
         }
     }
 }

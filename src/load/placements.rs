@@ -121,7 +121,7 @@ pub fn read(path: &Path) -> Result<Vec<Placement>> {
 mod tests {
     use super::*;
 
-    use crate::scene::temp_file::TempFile;
+    use crate::load::temp_file::TempFile;
 
     /// A placements file under the system's temporary folder, removed on drop.
     fn file(text: &str) -> (TempFile, std::path::PathBuf) {

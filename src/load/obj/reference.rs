@@ -15,7 +15,7 @@ pub fn parse(path: &Path) -> Result<ObjData> {
         ignore_lines: true,
     };
     let reader = open_text(path)?;
-    let dir = crate::scene::find_file::folder_of(path).to_path_buf();
+    let dir = crate::load::find_file::folder_of(path).to_path_buf();
     let mtllibs = std::cell::RefCell::new(Vec::new());
     let (models, mtl) = tobj::load_obj_buf(&mut { reader }, &options, |mtl_path| {
         mtllibs.borrow_mut().push(mtl_path.to_string_lossy().into_owned());

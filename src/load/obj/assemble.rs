@@ -3,7 +3,6 @@
 //! before their chunk), polygons triangulated, and each model handed to `single_index`, in
 //! parallel over models.
 
-use super::super::smooth::push_run;
 use super::super::triangulate::triangulate;
 use super::number::{resolve, MISSING};
 use super::parse::{Chunk, Marker};
@@ -11,6 +10,7 @@ use super::single_index::{export, gather, whole_file_indices, Take};
 use super::triangles::{Corner, Triangles};
 use super::{ObjData, ObjModel};
 use crate::page_buffer::PageBuffer;
+use crate::scene::smooth::push_run;
 use bytemuck::Pod;
 use glam::Vec3;
 use rayon::prelude::*;

@@ -1,0 +1,110 @@
+//! Loaders: files to the scene model (`scene/`). OBJ (`obj/`, with its MTL libraries and their
+//! texture maps), PLY (`ply/`), TOML scene files, placements files; how the files a scene names
+//! are found. Nothing in `scene/` parses a file; everything here builds `scene` types.
+
+mod description;
+pub mod file_read;
+pub mod find_file;
+pub mod light_spec;
+pub mod map_options;
+pub mod mtl;
+pub mod obj;
+pub mod placements;
+pub mod ply;
+#[cfg(test)]
+pub(crate) mod temp_file;
+mod toml_scene;
+pub mod triangulate;
+
+use crate::error::{Error, Result};
+use crate::scene::{lowercase_extension, Material, Object, Scene, Shape, UpAxis};
+use std::path::Path;
+
+/// The meshes of an `.obj` (with its materials and their images) or a `.ply` file.
+pub fn load_meshes(path: &Path, library: obj::Library) -> Result<Vec<obj::LoadedMesh>> {
+    if lowercase_extension(path).as_deref() == Some("ply") {
+        return Ok(vec![obj::LoadedMesh {
+            mesh: ply::load(path, library.warnings)?,
+            material: None,
+        }]);
+    }
+    obj::load(path, library)
+}
+
+impl Scene {
+    /// Loads a `.toml` scene or a bare `.obj` mesh (auto-framed camera, default lights).
+    pub fn load(path: &Path) -> Result<Scene> {
+        Self::load_with_up(path, UpAxis::Y)
+    }
+
+    /// [`Scene::load`], a bare mesh turned so that its `up` axis is +Y before it is framed.
+    /// A scene file sets its own camera's `up`: any `up` but +Y is refused for one.
+    pub fn load_with_up(path: &Path, up: UpAxis) -> Result<Scene> {
+        if up != UpAxis::Y && lowercase_extension(path).as_deref() == Some("toml") {
+            return Err(Error::InvalidInput(format!(
+                "--up {} turns a bare mesh; {} is a scene file, whose camera sets its own `up` (or `rotate` its objects)",
+                up.name(),
+                path.display()
+            )));
+        }
+        match lowercase_extension(path).as_deref() {
+            Some("toml") => Self::from_toml_file(path),
+            Some("obj") | Some("ply") => Self::from_obj_up(path, up),
+            _ => Err(Error::InvalidInput(format!(
+                "{}: unknown input type (expected a .toml scene, or an .obj or .ply mesh)",
+                path.display()
+            ))),
+        }
+    }
+
+    /// Loads a `.toml` scene.
+    pub fn from_toml_file(path: &Path) -> Result<Scene> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let dir = find_file::folder_of(path);
+        Self::from_toml_str(&text, dir).map_err(|e| match e {
+            Error::InvalidInput(message) => Error::SceneFile {
+                path: path.into(),
+                message,
+            },
+            other => other,
+        })
+    }
+
+    /// Parses a scene; mesh paths are relative to `dir`.
+    pub fn from_toml_str(text: &str, dir: &Path) -> Result<Scene> {
+        toml_scene::from_toml_str(text, dir)
+    }
+
+    /// A bare mesh (OBJ or PLY): camera framed on its bounds, two directional lights, default
+    /// settings.
+    pub fn from_obj(path: &Path) -> Result<Scene> {
+        Self::from_obj_up(path, UpAxis::Y)
+    }
+
+    /// [`Scene::from_obj`] with the mesh turned so that its `up` axis is +Y.
+    pub fn from_obj_up(path: &Path, up: UpAxis) -> Result<Scene> {
+        let mut materials = vec![Material::default_grey()];
+        let mut images = Vec::new();
+        let mut warnings = Vec::new();
+        let library = obj::Library {
+            materials: &mut materials,
+            images: &mut images,
+            warnings: &mut warnings,
+        };
+        let objects = load_meshes(path, library)?
+            .into_iter()
+            .map(|mut lm| {
+                if up != UpAxis::Y {
+                    lm.mesh.transform(up.to_y_up());
+                }
+                Object {
+                    shape: Shape::Mesh(lm.mesh),
+                    material: lm.material.unwrap_or(0),
+                }
+            })
+            .collect();
+        let mut scene = Self::framed_with_images(objects, materials, images)?;
+        scene.warnings = warnings;
+        Ok(scene)
+    }
+}
