@@ -11,6 +11,7 @@ mod assemble;
 mod number;
 mod parse;
 mod pieces;
+mod plan;
 mod reference;
 mod single_index;
 mod triangles;

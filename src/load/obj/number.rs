@@ -1,6 +1,12 @@
 //! The numbers of an OBJ line: floats exactly as `str::parse::<f32>` reads them (correctly
 //! rounded), fast for the plain decimals exporters write, and face indices.
 
+/// ASCII whitespace including the vertical tab (what `char::is_whitespace` says for ASCII).
+#[inline(always)]
+pub fn is_space(b: u8) -> bool {
+    b == b' ' || (b'\t'..=b'\r').contains(&b)
+}
+
 /// 10^-k in f64, each correctly rounded (from the exact decimal literal).
 const NEG_POW10: [f64; 23] = [
     1e0, 1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12, 1e-13, 1e-14, 1e-15, 1e-16, 1e-17,
@@ -47,7 +53,7 @@ pub fn float_at(s: &[u8], i: &mut usize) -> Option<f32> {
         j += 1;
         frac = digits(s, &mut j, &mut m);
     }
-    let ends = s.get(j).is_none_or(|&b| super::parse::is_space(b));
+    let ends = s.get(j).is_none_or(|&b| is_space(b));
     if ends && n_digits + frac > 0 && n_digits + frac <= 15 && frac < NEG_POW10.len() {
         // (m < 2^50 here: the signed conversion is one instruction, the unsigned one several.)
         let q = m as i64 as f64 * NEG_POW10[frac];
@@ -59,7 +65,7 @@ pub fn float_at(s: &[u8], i: &mut usize) -> Option<f32> {
             return Some(if neg { -f } else { f });
         }
     }
-    while s.get(j).is_some_and(|&b| !super::parse::is_space(b)) {
+    while s.get(j).is_some_and(|&b| !is_space(b)) {
         j += 1;
     }
     *i = j;

@@ -2,7 +2,7 @@
 //! changes. Chunks are parsed in parallel and merged in file order by `assemble`; relative
 //! indices stay relative to the chunk until then (see `number::RELATIVE`).
 
-use super::number::{float_at, index_at, plain_index_at, MISSING};
+use super::number::{float_at, index_at, is_space, plain_index_at, MISSING};
 use super::triangles::{Corner, Triangles};
 
 /// A statement that changes the model being built.
@@ -73,12 +73,6 @@ pub struct Chunk {
     /// Faces of fewer than three corners: how many, and the first one's line.
     pub short_faces: Option<(usize, usize)>,
     scratch: Vec<Corner>,
-}
-
-/// ASCII whitespace including the vertical tab (what `char::is_whitespace` says for ASCII).
-#[inline(always)]
-pub fn is_space(b: u8) -> bool {
-    b == b' ' || (b'\t'..=b'\r').contains(&b)
 }
 
 /// Whitespace within a line (not its end).

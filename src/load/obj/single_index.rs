@@ -3,8 +3,8 @@
 //! for such a model, and otherwise the (position, texture, normal) triples deduped in first-use
 //! order (see docs/ARCHITECTURE.md, "OBJ loading").
 
-use super::assemble::{Elements, Plan, Problem, Resolved};
 use super::number::{MISSING, RELATIVE};
+use super::plan::{Elements, Plan, Problem, Resolved};
 use super::triangles::{Attr, Triangles};
 use super::ObjModel;
 use crate::page_buffer::PageBuffer;
