@@ -20,12 +20,8 @@ pub struct MaskedGeometry<'s> {
     pub faults: Arc<FaultSink>,
 }
 
-// Hit fields in Embree's SOA layout (RTCHitN): field k of hit i is the 4-byte word at index
-// `k * N + i`.
-const HIT_U: usize = 3;
-const HIT_V: usize = 4;
-const PRIM_ID: usize = 5;
-const INST_ID: usize = 7;
+// Field k of hit i is the word `k * N + i` (`soa.rs`).
+use super::soa::hit::{HIT_U, HIT_V, INST_ID, PRIM_ID};
 
 /// The filter for both query kinds: the hit stays only where the surface is solid.
 pub(super) unsafe extern "C" fn alpha_filter(args: *const RTCFilterFunctionNArguments) {

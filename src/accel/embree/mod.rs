@@ -4,6 +4,7 @@
 mod alpha_filter;
 mod device;
 mod scene;
+mod soa;
 mod sys;
 #[cfg(test)]
 mod tests;

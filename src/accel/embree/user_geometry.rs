@@ -72,18 +72,8 @@ pub struct UserGeometry {
     pub faults: Arc<FaultSink>,
 }
 
-// Ray and hit fields in Embree's SOA layout (RTCRayHitN): field k of ray i is the 4-byte
-// word at index `k * N + i`. For N = 1 this is exactly `RTCRayHit`.
-const ORG_X: usize = 0;
-const TNEAR: usize = 3;
-const DIR_X: usize = 4;
-const TFAR: usize = 8;
-const NG_X: usize = 12;
-const HIT_U: usize = 15;
-const HIT_V: usize = 16;
-const PRIM_ID: usize = 17;
-const GEOM_ID: usize = 18;
-const INST_ID: usize = 19;
+// Field k of ray i is the word `k * N + i` (`soa.rs`).
+use super::soa::ray_hit::{DIR_X, GEOM_ID, HIT_U, HIT_V, INST_ID, NG_X, ORG_X, PRIM_ID, TFAR, TNEAR};
 
 /// A view of an SOA packet of `n` rays.
 struct Packet {
