@@ -263,10 +263,23 @@ fn load_libraries(
     images: &mut Vec<Image>,
     warnings: &mut Vec<String>,
 ) -> Result<HashMap<String, u32>> {
-    use super::mtl::{MapKey, MtlMaterial};
+    let libraries = read_libraries(path, mtllibs, warnings)?;
+    let (located, to_decode) = locate_maps(path, &libraries, images, warnings);
+    decode_images(to_decode, images, warnings);
+    Ok(bind_materials(&libraries, &located, materials, images))
+}
+
+/// An MTL library's file and its materials.
+type MtlLibrary = (PathBuf, Vec<super::mtl::MtlMaterial>);
+
+/// Where each map statement's file is: by (library, material, statement).
+type Located = HashMap<(usize, usize, usize), PathBuf>;
+
+/// The libraries the OBJ's `mtllib` statements name, read; those that cannot be are warnings.
+fn read_libraries(path: &Path, mtllibs: &[String], warnings: &mut Vec<String>) -> Result<Vec<MtlLibrary>> {
     let dir = find_file::folder_of(path);
     let shown = path.display();
-    let mut libraries: Vec<(PathBuf, Vec<MtlMaterial>)> = Vec::new();
+    let mut libraries: Vec<MtlLibrary> = Vec::new();
     for statement in mtllibs {
         if statement.is_empty() {
             warnings.push(format!("{shown}: mtllib without a file name (skipped)"));
@@ -300,7 +313,19 @@ fn load_libraries(
             }
         }
     }
-    // Every map's file, found as exporters write names; the ones not yet decoded, once each.
+    Ok(libraries)
+}
+
+/// Every map's file, found as exporters write names, and those not yet among `images` (each
+/// once); maps outside the model and files not found are warnings.
+fn locate_maps(
+    path: &Path,
+    libraries: &[MtlLibrary],
+    images: &[Image],
+    warnings: &mut Vec<String>,
+) -> (Located, Vec<PathBuf>) {
+    use super::mtl::MapKey;
+    let shown = path.display();
     let mut unsupported: Vec<(&'static str, usize)> = Vec::new();
     let mut located: HashMap<(usize, usize, usize), PathBuf> = HashMap::new();
     let mut to_decode: Vec<PathBuf> = Vec::new();
@@ -353,14 +378,18 @@ fn load_libraries(
             }
         ));
     }
-    let decoded: Vec<(PathBuf, std::result::Result<Image, String>)> = to_decode
+    (located, to_decode)
+}
+
+/// Decodes `files` on all cores into `images`; an image that cannot be decoded is a warning.
+fn decode_images(files: Vec<PathBuf>, images: &mut Vec<Image>, warnings: &mut Vec<String>) {
+    let decoded: Vec<(PathBuf, std::result::Result<Image, String>)> = files
         .into_par_iter()
         .map(|p| {
             let r = Image::load(&p);
             (p, r)
         })
         .collect();
-    let mut failed: Vec<PathBuf> = Vec::new();
     for (p, r) in decoded {
         match r {
             Ok(img) => images.push(img),
@@ -369,10 +398,21 @@ fn load_libraries(
                     "texture {}: {why}; its materials keep their constant colours",
                     p.display()
                 ));
-                failed.push(p);
             }
         }
     }
+}
+
+/// The materials of `libraries` with their maps bound to `images`, added to `materials` (or
+/// shared with an equal one there), and each material name's scene index (the first library to
+/// define a name wins).
+fn bind_materials(
+    libraries: &[MtlLibrary],
+    located: &Located,
+    materials: &mut Vec<Material>,
+    images: &[Image],
+) -> HashMap<String, u32> {
+    use super::mtl::MapKey;
     let mut by_name = HashMap::new();
     for (l, (_, mtls)) in libraries.iter().enumerate() {
         for (k, m) in mtls.iter().enumerate() {
@@ -413,7 +453,7 @@ fn load_libraries(
             by_name.entry(m.name.clone()).or_insert(index as u32);
         }
     }
-    Ok(by_name)
+    by_name
 }
 
 /// The first face line whose vertex, texture or normal index is out of range, described with
