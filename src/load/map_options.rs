@@ -12,18 +12,9 @@ use glam::Vec2;
 /// A texture statement's options.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MapOptions {
-    /// `-clamp on`: coordinates outside [0, 1] take the edge texel (otherwise they repeat).
-    pub clamp: bool,
-    /// `-s u v`: texture coordinates are multiplied by this...
-    pub scale: Vec2,
-    /// `-o u v`: ...and then this is added.
-    pub offset: Vec2,
-    /// `-mm base gain`: a value `x` read from the map becomes `base + gain · x`.
-    pub base: f32,
-    /// See `base`.
-    pub gain: f32,
-    /// `-imfchan`.
-    pub channel: Channel,
+    /// `-clamp`, `-s`, `-o`, `-mm` and `-imfchan`: how the map is read, as the material will read
+    /// it (its `image` is set when the file is bound, [`MapOptions::texture`]).
+    pub lookup: TextureRef,
     /// `-bm`: the bump multiplier (for bump maps).
     pub bump: f32,
     /// Options given that are outside this renderer's model, as written (`-blendu`).
@@ -33,12 +24,15 @@ pub struct MapOptions {
 impl Default for MapOptions {
     fn default() -> Self {
         Self {
-            clamp: false,
-            scale: Vec2::ONE,
-            offset: Vec2::ZERO,
-            base: 0.0,
-            gain: 1.0,
-            channel: Channel::Default,
+            lookup: TextureRef {
+                image: 0,
+                clamp: false,
+                scale: Vec2::ONE,
+                offset: Vec2::ZERO,
+                base: 0.0,
+                gain: 1.0,
+                channel: Channel::Default,
+            },
             bump: 1.0,
             ignored: Vec::new(),
         }
@@ -48,15 +42,7 @@ impl Default for MapOptions {
 impl MapOptions {
     /// How a material reads image `image` under these options.
     pub fn texture(&self, image: u32) -> TextureRef {
-        TextureRef {
-            image,
-            clamp: self.clamp,
-            scale: self.scale,
-            offset: self.offset,
-            base: self.base,
-            gain: self.gain,
-            channel: self.channel,
-        }
+        TextureRef { image, ..self.lookup }
     }
 }
 
@@ -132,26 +118,26 @@ fn apply(o: &mut MapOptions, name: &'static str, args: &[&str]) -> Result<(), St
             // textures).
             let uv = Vec2::new(v[0], v.get(1).copied().unwrap_or(if name == "-s" { 1.0 } else { 0.0 }));
             if name == "-s" {
-                o.scale = uv;
+                o.lookup.scale = uv;
             } else {
-                o.offset = uv;
+                o.lookup.offset = uv;
             }
         }
         "-mm" => {
             let v = numbers()?;
-            o.base = v[0];
-            o.gain = v.get(1).copied().unwrap_or(1.0);
+            o.lookup.base = v[0];
+            o.lookup.gain = v.get(1).copied().unwrap_or(1.0);
         }
         "-bm" => o.bump = numbers()?[0],
         "-clamp" => {
-            o.clamp = match args[0].to_ascii_lowercase().as_str() {
+            o.lookup.clamp = match args[0].to_ascii_lowercase().as_str() {
                 "on" => true,
                 "off" => false,
                 other => return Err(format!("-clamp takes on or off, got '{other}'")),
             }
         }
         "-imfchan" => {
-            o.channel = match args[0] {
+            o.lookup.channel = match args[0] {
                 "r" => Channel::R,
                 "g" => Channel::G,
                 "b" => Channel::B,
@@ -189,9 +175,15 @@ mod tests {
         )
         .unwrap();
         assert_eq!(file, "maps/wood grain.png");
-        assert_eq!((o.scale, o.offset), (Vec2::new(2.0, 3.0), Vec2::new(0.5, 0.25)));
-        assert!(o.clamp);
-        assert_eq!((o.base, o.gain, o.channel, o.bump), (0.1, 0.8, Channel::G, 0.5));
+        assert_eq!(
+            (o.lookup.scale, o.lookup.offset),
+            (Vec2::new(2.0, 3.0), Vec2::new(0.5, 0.25))
+        );
+        assert!(o.lookup.clamp);
+        assert_eq!(
+            (o.lookup.base, o.lookup.gain, o.lookup.channel, o.bump),
+            (0.1, 0.8, Channel::G, 0.5)
+        );
         assert_eq!(
             o.ignored,
             [
@@ -210,9 +202,9 @@ mod tests {
     #[test]
     fn short_forms_and_defaults() {
         let (file, o) = parse_map_statement("-s 4 tex.png").unwrap();
-        assert_eq!((file.as_str(), o.scale), ("tex.png", Vec2::new(4.0, 1.0)));
+        assert_eq!((file.as_str(), o.lookup.scale), ("tex.png", Vec2::new(4.0, 1.0)));
         let (_, o) = parse_map_statement("-mm 0.2 a.png").unwrap();
-        assert_eq!((o.base, o.gain), (0.2, 1.0));
+        assert_eq!((o.lookup.base, o.lookup.gain), (0.2, 1.0));
         let (file, o) = parse_map_statement("plain.png").unwrap();
         assert_eq!((file.as_str(), o), ("plain.png", MapOptions::default()));
         // A file whose name is a number still counts as the file once the option has its value.

@@ -31,14 +31,7 @@ fn png(path: &Path, w: u32, h: u32, channels: u8, texels: &[u8]) {
 /// A 2 x 1 quad in z = 0 (facing +z, uv across it) with material `m`, in front of an opaque
 /// 4 x 3 backdrop at z = -1.
 fn quad_scene(d: &Path, mtl: &str) -> Scene {
-    std::fs::write(d.join("q.mtl"), mtl).unwrap();
-    std::fs::write(
-        d.join("q.obj"),
-        "mtllib q.mtl\no quad\nusemtl m\nv 0 0 0\nv 2 0 0\nv 2 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n\
-         f 1/1 2/2 3/3 4/4\no back\nusemtl back\nv -1 -1 -1\nv 3 -1 -1\nv 3 2 -1\nv -1 2 -1\nf 5 6 7 8\n",
-    )
-    .unwrap();
-    let s = Scene::load(&d.join("q.obj")).unwrap();
+    let s = quad_scene_with_warnings(d, mtl);
     assert!(s.warnings.is_empty(), "{:?}", s.warnings);
     s
 }
@@ -353,6 +346,7 @@ fn map_options_mm_clamp_and_imfchan_change_the_values_read() {
     }
 }
 
+/// [`quad_scene`], whatever the loader warns about.
 fn quad_scene_with_warnings(d: &Path, mtl: &str) -> Scene {
     std::fs::write(d.join("q.mtl"), mtl).unwrap();
     std::fs::write(

@@ -225,7 +225,7 @@ fn option_notices(mtl_file: &Path, mtls: &[super::mtl::MtlMaterial]) -> Vec<Stri
     for map in mtls.iter().flat_map(|m| &m.maps) {
         let colour = matches!(map.key, MapKey::Ka | MapKey::Kd | MapKey::Ks);
         let mut not_applied = map.options.ignored.clone();
-        if colour && map.options.channel != Channel::Default {
+        if colour && map.options.lookup.channel != Channel::Default {
             not_applied.push("-imfchan");
         }
         for option in not_applied {
