@@ -216,7 +216,7 @@ pub struct ObjectDesc {
     /// Instead of `scale`/`rotate`/`translate`: a 4x4 row-major matrix or a list of steps.
     pub transform: Option<Spanned<TransformDesc>>,
     /// A placements file: one copy of the mesh per row, each placed after the object's own
-    /// transform (see `scene/placements.rs`).
+    /// transform (see `load/placements.rs`).
     pub instances: Option<Spanned<String>>,
     /// Meshes without normals: smooth vertex normals (area-weighted, positions welded by
     /// coordinates), as OBJ's `s 1` gives.
