@@ -46,6 +46,7 @@ pub mod load;
 pub mod page_buffer;
 pub mod render;
 pub mod scene;
+pub mod settings;
 pub mod tools;
 pub mod util;
 

@@ -2,8 +2,10 @@
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
-use whitted::accel::{Backend, Quality};
+use whitted::accel::native::Isa;
+use whitted::accel::{Backend, BuildConfig, Compaction, Quality};
 use whitted::render::Aov;
+use whitted::settings::{check, AovSet, Rgb, SceneEdits, SettingsLayer};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -129,6 +131,9 @@ pub struct InfoArgs {
     /// For an .obj: also time the fast parser against tobj on it (MB/s each).
     #[arg(long)]
     pub compare_parsers: bool,
+    /// How the acceleration structures would be built.
+    #[command(flatten)]
+    pub build: BuildArgs,
 }
 
 #[derive(Args, Debug)]
@@ -231,26 +236,6 @@ fn finite(s: &str) -> Result<f32, String> {
     Ok(v)
 }
 
-/// An exposure in stops whose scale, 2^STOPS, keeps every pixel a finite float.
-fn stops(s: &str) -> Result<f32, String> {
-    let v = finite(s)?;
-    if v.abs() > 64.0 {
-        return Err(format!(
-            "{s} stops is outside -64 to 64 (2^STOPS would overflow the image's values)"
-        ));
-    }
-    Ok(v)
-}
-
-/// A finite number of at least zero.
-fn non_negative(s: &str) -> Result<f32, String> {
-    let v = finite(s)?;
-    if v < 0.0 {
-        return Err(format!("{s} is negative; it must be at least 0"));
-    }
-    Ok(v)
-}
-
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum BackendArg {
     Embree,
@@ -290,13 +275,9 @@ pub struct RenderArgs {
     /// (out.####.png) [default: 0].
     #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32))]
     pub frame: Option<u32>,
-    /// Embree's BVH build quality.
-    #[arg(long, value_enum, default_value = "medium")]
-    pub embree_quality: QualityArg,
-    /// Embree's compact scene flag (smaller BVH, slightly slower rays) [default: off below 4M
-    /// triangles, on from 4M].
-    #[arg(long)]
-    pub embree_compact: bool,
+    /// How the acceleration structure is built.
+    #[command(flatten)]
+    pub build: BuildArgs,
     /// How the image is rendered.
     #[command(flatten)]
     pub settings: ImageSettings,
@@ -310,40 +291,52 @@ pub struct RenderArgs {
 }
 
 /// What a render is, beyond the scene: shared by `render` and `plan` (a plan records them).
-#[derive(Args, Debug, Clone)]
+/// The settings flags are the keys of `whitted::settings` with `-` for `_`, checked by the same
+/// functions as the scene file's `[render]` table.
+#[derive(Args, Debug, Clone, Default)]
 pub struct ImageSettings {
     /// Intersection backend [default: embree when built in, else native].
     #[arg(long, value_enum)]
     pub backend: Option<BackendArg>,
     /// Image width in pixels, 1 to 65535 [default: the scene's; given alone, the height follows
     /// the scene's aspect ratio].
-    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=65535))]
+    #[arg(long, allow_negative_numbers = true, value_parser = setting("width", check::side))]
     pub width: Option<u32>,
     /// Image height in pixels, 1 to 65535 [default: the scene's; given alone, the width follows
     /// the scene's aspect ratio].
-    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=65535))]
+    #[arg(long, allow_negative_numbers = true, value_parser = setting("height", check::side))]
     pub height: Option<u32>,
     /// Samples per pixel: a stratified jittered grid, 1 = the pixel centre [default: the scene's].
-    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=65536))]
+    #[arg(long, allow_negative_numbers = true, value_parser = setting("samples", check::samples))]
     pub samples: Option<u32>,
     /// Specular bounces after the primary hit, 0 = local shading only [default: the scene's].
-    #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(0..=64))]
+    #[arg(long, allow_negative_numbers = true, value_parser = setting("max_depth", check::depth))]
     pub max_depth: Option<u32>,
     /// Exposure in stops, -64 to 64: the image is scaled by 2^STOPS before it is written
-    /// (negative darkens).
-    #[arg(long, value_name = "STOPS", default_value_t = 0.0, allow_negative_numbers = true, value_parser = stops)]
-    pub exposure: f32,
+    /// (negative darkens) [default: the scene's, else 0].
+    #[arg(long, value_name = "STOPS", allow_negative_numbers = true, value_parser = setting("exposure", check::stops))]
+    pub exposure: Option<f32>,
     /// Extra EXR channels, a comma-separated list: depth (Z), normal (N.X N.Y N.Z), albedo
-    /// (albedo.R/G/B).
-    #[arg(long, value_name = "LIST", value_enum, value_delimiter = ',')]
-    pub aov: Vec<AovArg>,
+    /// (albedo.R/G/B) [default: the scene's, else none].
+    #[arg(long, visible_alias = "aov", value_name = "LIST", value_enum, value_delimiter = ',')]
+    pub aovs: Vec<AovArg>,
     /// Whitted's adaptive supersampling instead of --samples: refine pixels whose corners differ
     /// by more than this in any channel, e.g. 0.05 [default: off].
-    #[arg(long, value_name = "THRESHOLD", allow_negative_numbers = true, value_parser = non_negative, conflicts_with = "samples")]
+    #[arg(long, value_name = "THRESHOLD", allow_negative_numbers = true, value_parser = threshold, conflicts_with = "samples")]
     pub adaptive: Option<f32>,
     /// Write EXR colour as half floats instead of 32-bit floats [default: 32-bit].
     #[arg(long)]
     pub half: bool,
+    /// The colour of rays that leave the scene, grey or R,G,B [default: the scene's, else 0].
+    #[arg(long, value_name = "COLOUR", allow_negative_numbers = true, value_parser = colour("background"))]
+    pub background: Option<Rgb>,
+    /// The ambient light, grey or R,G,B, at least 0 [default: the scene's, else 0.1].
+    #[arg(long, value_name = "COLOUR", allow_negative_numbers = true, value_parser = colour("ambient"))]
+    pub ambient: Option<Rgb>,
+    /// Picks the jitter pattern: any number gives a different, equally good one [default: the
+    /// scene's, else 0].
+    #[arg(long, allow_negative_numbers = true)]
+    pub seed: Option<u32>,
     /// Put the camera here (the scene's or the framed camera otherwise) [default: the scene's].
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true, value_parser = point3)]
     pub camera_position: Option<[f32; 3]>,
@@ -353,17 +346,11 @@ pub struct ImageSettings {
     /// The camera's vertical field of view in degrees [default: the scene's].
     #[arg(long, value_name = "DEGREES", allow_negative_numbers = true, value_parser = fov)]
     pub fov: Option<f32>,
-    /// Picks the jitter pattern: any number gives a different, equally good one.
-    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
-    pub seed: u32,
     /// Add a light (repeatable): point:X,Y,Z[:I], dir:DX,DY,DZ[:I] (the way it shines) or
     /// spot:X,Y,Z:TX,TY,TZ[:I[:CONE[:FALLOFF]]] (aimed at T, half-angles in degrees); I is grey
     /// or R,G,B, 1 by default. A bare mesh's default lights give way to these.
     #[arg(long = "light", value_name = "SPEC", allow_hyphen_values = true, value_parser = light_spec)]
     pub lights: Vec<String>,
-    /// The ambient light, grey, at least 0 [default: the scene's].
-    #[arg(long, value_name = "A", allow_negative_numbers = true, value_parser = non_negative)]
-    pub ambient: Option<f32>,
     /// A point light of intensity 1 at the camera [default: on for a bare mesh whose bounds hold
     /// the camera (an interior) when no --light is given].
     #[arg(long)]
@@ -372,6 +359,66 @@ pub struct ImageSettings {
     /// y, -y, z (3ds Max, CAD, scans), -z, x or -x [default: y, OBJ's convention].
     #[arg(long, value_name = "AXIS", allow_hyphen_values = true, value_parser = up_axis)]
     pub up: Option<String>,
+}
+
+impl ImageSettings {
+    /// The settings these flags give: the command line's layer.
+    pub fn layer(&self) -> SettingsLayer {
+        SettingsLayer {
+            width: self.width,
+            height: self.height,
+            samples: self.samples,
+            max_depth: self.max_depth,
+            background: self.background,
+            ambient: self.ambient,
+            adaptive: self.adaptive.map(Some),
+            seed: self.seed,
+            exposure: self.exposure,
+            aovs: (!self.aovs.is_empty()).then(|| AovSet::of(&self.aovs.iter().map(|&a| a.into()).collect::<Vec<_>>())),
+            half: self.half.then_some(true),
+            backend: self.backend.map(Backend::from),
+        }
+    }
+
+    /// The edits of the scene these flags give.
+    pub fn edits(&self) -> SceneEdits {
+        SceneEdits {
+            camera_position: self.camera_position,
+            look_at: self.look_at,
+            fov: self.fov,
+            lights: self.lights.clone(),
+            headlight: self.headlight,
+            up: self.up.clone(),
+        }
+    }
+}
+
+/// A value parsed as `T` and put to the settings' own check for `key`.
+fn setting<T: std::str::FromStr + 'static>(
+    key: &'static str,
+    check: fn(&str, &T) -> Result<(), String>,
+) -> impl Fn(&str) -> Result<T, String> + Clone + Send + Sync + 'static {
+    move |s: &str| {
+        let v: T = s.trim().parse().map_err(|_| format!("'{s}' is not a number"))?;
+        check(key, &v)?;
+        Ok(v)
+    }
+}
+
+/// A colour, grey or R,G,B, put to the settings' check for `key`.
+fn colour(key: &'static str) -> impl Fn(&str) -> Result<Rgb, String> + Clone + Send + Sync + 'static {
+    move |s: &str| {
+        let c = Rgb::parse(s)?;
+        check::colour(key, &c)?;
+        Ok(c)
+    }
+}
+
+/// An adaptive threshold, put to the settings' check.
+fn threshold(s: &str) -> Result<f32, String> {
+    let v = finite(s)?;
+    check::threshold("adaptive", &Some(v))?;
+    Ok(v)
 }
 
 /// A `--light` value, checked (kept as written: a plan records it).
@@ -385,9 +432,96 @@ fn up_axis(s: &str) -> Result<String, String> {
     Ok(whitted::scene::UpAxis::parse(s)?.name().to_string())
 }
 
+/// How the acceleration structures are built: `whitted::accel::BuildConfig`'s flags.
+#[derive(Args, Debug, Clone)]
+pub struct BuildArgs {
+    /// Embree's BVH build quality.
+    #[arg(long, value_enum, default_value = "medium")]
+    pub embree_quality: QualityArg,
+    /// Embree's compact scene flag (smaller BVH, slightly slower rays); alone it means on
+    /// [default: auto, on from 4M stored triangles].
+    #[arg(long, value_enum, value_name = "WHEN", num_args = 0..=1, default_missing_value = "on")]
+    pub embree_compact: Option<CompactArg>,
+    /// The instruction set of the native backend's queries: baseline, avx2 or avx512, if the
+    /// CPU runs it [default: the best it runs].
+    #[arg(long, value_name = "ISA", env = "WHITTED_NATIVE_ISA")]
+    pub native_isa: Option<String>,
+    /// The most triangles a native BVH leaf holds, 4 or 8.
+    #[arg(long, value_name = "N", default_value_t = 8, value_parser = native_leaf)]
+    pub native_leaf: usize,
+}
+
+impl Default for BuildArgs {
+    fn default() -> Self {
+        BuildArgs {
+            embree_quality: QualityArg::Medium,
+            embree_compact: None,
+            native_isa: None,
+            native_leaf: BuildConfig::default().leaf_primitives,
+        }
+    }
+}
+
+impl BuildArgs {
+    /// The build configuration these flags ask for.
+    pub fn config(&self) -> Result<BuildConfig, whitted::Error> {
+        let isa = match &self.native_isa {
+            None => None,
+            Some(name) => Some(Isa::named(name).ok_or_else(|| {
+                whitted::Error::InvalidInput(format!(
+                    "--native-isa {name}: this CPU runs {}",
+                    Isa::available().iter().map(|i| i.name()).collect::<Vec<_>>().join(", ")
+                ))
+            })?),
+        };
+        let config = BuildConfig {
+            threads: None,
+            quality: self.embree_quality.into(),
+            compact: match self.embree_compact {
+                None | Some(CompactArg::Auto) => Compaction::Auto,
+                Some(CompactArg::On) => Compaction::On,
+                Some(CompactArg::Off) => Compaction::Off,
+            },
+            isa,
+            leaf_primitives: self.native_leaf,
+        };
+        config.check()?;
+        Ok(config)
+    }
+
+    /// Whether any Embree flag differs from its default.
+    pub fn sets_embree(&self) -> bool {
+        self.embree_quality != QualityArg::Medium || self.embree_compact.is_some()
+    }
+
+    /// Whether any native flag differs from its default.
+    pub fn sets_native(&self) -> bool {
+        self.native_isa.is_some() || self.native_leaf != BuildConfig::default().leaf_primitives
+    }
+}
+
+/// A native leaf size the layout has.
+fn native_leaf(s: &str) -> Result<usize, String> {
+    let n: usize = s.trim().parse().map_err(|_| format!("'{s}' is not a number"))?;
+    let config = BuildConfig {
+        leaf_primitives: n,
+        ..Default::default()
+    };
+    config.check().map_err(|e| e.to_string())?;
+    Ok(n)
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CompactArg {
+    Auto,
+    On,
+    Off,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
 pub enum QualityArg {
     Low,
+    #[default]
     Medium,
     High,
 }

@@ -52,7 +52,7 @@ pub fn run(a: BenchArgs, log: &Log) -> anyhow::Result<Exit> {
         count(inputs.len() as u64, "input", "inputs"),
         count(opts.threads as u64, "thread", "threads"),
         count(opts.reps as u64, "run", "runs"),
-        whitted::accel::native::Isa::detect().description()
+        whitted::accel::native::Isa::best().description()
     ));
     let mut reports = Vec::new();
     for input in &inputs {

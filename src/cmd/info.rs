@@ -1,7 +1,7 @@
 //! `whitted info`: counts, bounds, materials, and an estimate of a render's memory.
 
 use super::args::InfoArgs;
-use super::job::{scene_warnings, COMPACT_FROM_TRIANGLES};
+use super::job::scene_warnings;
 use super::log::{count, Log};
 use super::Exit;
 use std::time::Instant;
@@ -94,14 +94,22 @@ pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
     };
     outln!("  loaded in  {load_s:.3} s{rate}");
     let s = &scene.settings;
+    outln!(
+        "  settings   {}x{}, {}, depth {}, {} backend",
+        s.width,
+        s.height,
+        s.sampling(),
+        s.max_depth,
+        s.backend
+    );
+    let build = a.build.config()?;
+    let compact = build.compact.applies(tris as usize);
+    for (k, line) in build.describe(tris as usize).iter().enumerate() {
+        outln!("  {}  {line}", if k == 0 { "build    " } else { "         " });
+    }
     let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
     let image = memory::image_bytes(s.width as u64 * s.height as u64, AovSet::NONE);
-    let need = |backend: Backend| {
-        mesh_bytes
-            + backend.peak_bytes_per_triangle(tris as usize >= COMPACT_FROM_TRIANGLES) * tris
-            + instance_bytes
-            + image
-    };
+    let need = |backend: Backend| mesh_bytes + backend.peak_bytes_per_triangle(compact) * tris + instance_bytes + image;
     let estimates: Vec<String> = Backend::available()
         .into_iter()
         .map(|backend| format!("{:.1} MiB with {backend}", mib(need(backend))))

@@ -4,34 +4,23 @@
 use super::args::RenderArgs;
 use super::log::Log;
 use super::paths::check_output;
-use glam::Vec3;
 use std::path::{Path, PathBuf};
 use whitted::accel::{Backend, BuildConfig};
 use whitted::render::output::{self, Format};
-use whitted::render::{AovSet, PixelBounds, RenderOptions};
+use whitted::render::{PixelBounds, RenderOptions};
 use whitted::scene::Scene;
+use whitted::settings::{RenderSettings, SceneEdits, SettingsLayer};
 use whitted::{Error, Result};
-
-/// From this many triangles Embree builds its compact BVH (about half the memory).
-pub const COMPACT_FROM_TRIANGLES: usize = 4_000_000;
 
 /// Everything a render needs beyond the scene, checked.
 #[derive(Clone, Debug)]
 pub struct RenderJob {
     pub input: PathBuf,
     pub output: PathBuf,
-    pub width: u32,
-    pub height: u32,
-    pub samples: u32,
-    pub max_depth: u32,
+    /// The resolved settings (also the scene's from [`RenderJob::new`] on).
+    pub settings: RenderSettings,
     pub threads: Option<usize>,
-    pub backend: Backend,
     pub build: BuildConfig,
-    pub exposure: f32,
-    pub half: bool,
-    pub aovs: AovSet,
-    pub adaptive: Option<f32>,
-    pub seed: u32,
     /// The region to render; `None` is the whole image.
     pub bounds: Option<PixelBounds>,
     /// The frame of an animated scene.
@@ -72,7 +61,7 @@ pub fn check_arguments(input: &Path, a: &RenderArgs, log: &Log) -> Result<(PathB
     let out = frame_path(&out, a.frame.unwrap_or(0));
     check_output(&out, &["png", "exr"], "output")?;
     let format = output::format_of(&out)?;
-    if !a.settings.aov.is_empty() && format != Format::Exr {
+    if !a.settings.aovs.is_empty() && format != Format::Exr {
         return Err(Error::InvalidInput(format!(
             "--aov needs an .exr output, not {}",
             out.display()
@@ -85,9 +74,16 @@ pub fn check_arguments(input: &Path, a: &RenderArgs, log: &Log) -> Result<(PathB
     if a.settings.half && format == Format::Png {
         log.warn("--half only changes EXR output; the PNG is 8-bit either way");
     }
-    if backend == Backend::Native && (a.embree_compact || a.embree_quality != super::args::QualityArg::Medium) {
-        log.warn("--embree-quality and --embree-compact do nothing with --backend native");
+    match backend {
+        Backend::Native if a.build.sets_embree() => {
+            log.warn("--embree-quality and --embree-compact do nothing with --backend native")
+        }
+        Backend::Embree if a.build.sets_native() => {
+            log.warn("--native-isa and --native-leaf do nothing with --backend embree")
+        }
+        _ => {}
     }
+    a.build.config()?;
     Ok((out, format))
 }
 
@@ -99,42 +95,33 @@ fn backend_of(a: &RenderArgs) -> Backend {
 }
 
 impl RenderJob {
-    /// Merges the arguments into the scene's settings and checks the result (the scene's
-    /// `finish` checks sizes, samples and depth against their limits).
-    pub fn new(input: &Path, a: &RenderArgs, scene: &mut Scene, log: &Log) -> Result<RenderJob> {
-        let (output, _) = check_arguments(input, a, &Log::new(true, false))?;
-        let s = &mut scene.settings;
-        let (w0, h0) = (s.width.max(1) as f64, s.height.max(1) as f64);
-        // One side given keeps the scene's aspect ratio.
-        let keep = |side: u32, ratio: f64| ((side as f64 * ratio).round() as u32).clamp(1, 65535);
-        (s.width, s.height) = match (a.settings.width, a.settings.height) {
-            (Some(w), Some(h)) => (w, h),
-            (Some(w), None) => (w, keep(w, h0 / w0)),
-            (None, Some(h)) => (keep(h, w0 / h0), h),
-            (None, None) => (s.width, s.height),
-        };
-        s.samples = a.settings.samples.unwrap_or(s.samples);
-        s.max_depth = a.settings.max_depth.unwrap_or(s.max_depth);
-        if a.settings.adaptive.is_some() && s.samples > 1 && a.settings.samples.is_none() {
+    /// Resolves the settings, defaults < the scene's < `recorded` (a job's manifest) < the
+    /// command line's, applies `edits` to the scene, and checks the result.
+    pub fn new(
+        input: &Path,
+        a: &RenderArgs,
+        recorded: Option<&SettingsLayer>,
+        edits: &SceneEdits,
+        scene: &mut Scene,
+        log: &Log,
+    ) -> Result<RenderJob> {
+        let (output, format) = check_arguments(input, a, &Log::new(true, false))?;
+        let cli = a.settings.layer();
+        let mut layers = vec![&scene.file_settings];
+        layers.extend(recorded);
+        layers.push(&cli);
+        let settings = RenderSettings::resolve(&layers).map_err(Error::InvalidInput)?;
+        if cli.adaptive.is_some() && cli.samples.is_none() && scene.settings.samples > 1 {
             log.warn(format!(
                 "--adaptive replaces the scene's {} samples per pixel",
-                s.samples
+                scene.settings.samples
             ));
         }
-        let g = &a.settings;
-        if g.camera_position.is_some() || g.look_at.is_some() || g.fov.is_some() {
-            let mut c = scene.camera();
-            c.position = g.camera_position.map(Vec3::from).unwrap_or(c.position);
-            c.look_at = g.look_at.map(Vec3::from).unwrap_or(c.look_at);
-            c.fov = g.fov.unwrap_or(c.fov);
-            c.validate()
-                .map_err(|e| Error::InvalidInput(format!("--camera-position/--look-at/--fov: {e}")))?;
-            scene.camera = Some(c);
-            if scene.animation.take().is_some() {
-                log.warn("the camera given on the command line replaces the scene's animation");
-            }
+        scene.settings = settings.clone();
+        let bare = is_bare_mesh(input).then_some(input);
+        for notice in scene.apply_edits(edits, bare)? {
+            log.warn(notice);
         }
-        light_from_flags(input, g, scene, log)?;
         scene.finish()?;
         if let (Some(f), None) = (a.frame, &scene.animation) {
             if f != 0 {
@@ -146,31 +133,25 @@ impl RenderJob {
         for w in scene_warnings(scene) {
             log.warn(w);
         }
-        let s = &scene.settings;
-        let backend = backend_of(a);
-        let build = BuildConfig {
-            threads: None,
-            quality: a.embree_quality.into(),
-            compact: a.embree_compact || scene.unique_triangle_count() >= COMPACT_FROM_TRIANGLES,
-        };
-        let aovs = AovSet::of(&a.settings.aov.iter().map(|&x| x.into()).collect::<Vec<_>>());
-        let bounds = region(a, s.width, s.height)?;
-        whitted::render::memory::check_image(s.width, s.height, aovs)?;
+        if settings.aovs.any() && format != Format::Exr {
+            return Err(Error::InvalidInput(format!(
+                "AOVs ({}) need an .exr output, not {}",
+                settings.aovs.iter().map(|x| x.name()).collect::<Vec<_>>().join(", "),
+                output.display()
+            )));
+        }
+        if !settings.backend.is_available() {
+            return Err(Error::BackendUnavailable(settings.backend.to_string()));
+        }
+        let build = a.build.config()?;
+        let bounds = region(a, settings.width, settings.height)?;
+        whitted::render::memory::check_image(settings.width, settings.height, settings.aovs)?;
         Ok(RenderJob {
             input: input.to_path_buf(),
             output,
-            width: s.width,
-            height: s.height,
-            samples: s.samples,
-            max_depth: s.max_depth,
+            settings,
             threads: a.threads.map(|t| t as usize),
-            backend,
             build,
-            exposure: a.settings.exposure,
-            half: a.settings.half,
-            aovs,
-            adaptive: a.settings.adaptive,
-            seed: a.settings.seed,
             bounds,
             frame: a.frame.unwrap_or(0),
         })
@@ -180,19 +161,11 @@ impl RenderJob {
     pub fn render_options(&self, cancel: whitted::render::CancelToken) -> RenderOptions {
         RenderOptions {
             threads: self.threads,
-            seed: self.seed,
-            aovs: self.aovs,
-            adaptive: self.adaptive,
             bounds: self.bounds,
             frame: self.frame,
             cancel,
         }
     }
-}
-
-/// The `--up` axis (+Y when not given).
-pub fn up_of(g: &super::args::ImageSettings) -> Result<whitted::scene::UpAxis> {
-    whitted::scene::UpAxis::parse(g.up.as_deref().unwrap_or("y")).map_err(Error::InvalidInput)
 }
 
 /// Whether `input` is a bare mesh (OBJ or PLY) rather than a scene file.
@@ -201,43 +174,6 @@ pub fn is_bare_mesh(input: &Path) -> bool {
         whitted::scene::lowercase_extension(input).as_deref(),
         Some("obj") | Some("ply")
     )
-}
-
-/// The scene's lights and ambient term after `--light`, `--ambient` and `--headlight`: a bare
-/// mesh's default lights give way to `--light`s, and a bare mesh seen from inside its bounds
-/// (an interior, which the default lights outside it cannot reach) gets a headlight.
-fn light_from_flags(input: &Path, g: &super::args::ImageSettings, scene: &mut Scene, log: &Log) -> Result<()> {
-    use whitted::{load::light_spec::parse_light, scene::Light};
-    if let Some(a) = g.ambient {
-        scene.settings.ambient = Vec3::splat(a);
-    }
-    let lights = g
-        .lights
-        .iter()
-        .map(|l| parse_light(l))
-        .collect::<std::result::Result<Vec<_>, _>>()
-        .map_err(Error::InvalidInput)?;
-    let bare = is_bare_mesh(input);
-    if bare && !lights.is_empty() {
-        scene.lights.clear();
-    }
-    scene.lights.extend(lights);
-    let eye = scene.camera().position;
-    let interior = bare && g.lights.is_empty() && !g.headlight && scene.geometry_bounds().contains(eye);
-    if interior {
-        log.warn(format!(
-            "the camera is inside {}'s bounds (an interior): a headlight lights it; --light adds lights of your own",
-            input.display()
-        ));
-    }
-    if g.headlight || interior {
-        scene.lights.push(Light::Point {
-            position: eye,
-            intensity: Vec3::ONE,
-            inverse_square: false,
-        });
-    }
-    Ok(())
 }
 
 /// The region `--pixel-bounds` or `--crop-window` asks for, checked against the image size.

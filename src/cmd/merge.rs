@@ -8,7 +8,7 @@ use super::paths::check_output;
 use super::task::check_tile;
 use super::Exit;
 use whitted::job::{array_syntax, Manifest};
-use whitted::render::{output, Aov, AovSet, Film};
+use whitted::render::{output, Film};
 use whitted::Error;
 
 pub fn run(a: MergeArgs, log: &Log) -> anyhow::Result<Exit> {
@@ -17,13 +17,10 @@ pub fn run(a: MergeArgs, log: &Log) -> anyhow::Result<Exit> {
     check_output(&out, &["png", "exr"], "output")?;
     let frames = manifest.frames();
     check_frame_pattern(&out, frames.len(), "output")?;
-    let aovs: Vec<Aov> = Aov::ALL
-        .into_iter()
-        .filter(|x| manifest.aovs.iter().any(|n| n == x.name()))
-        .collect();
+    let s = &manifest.settings;
     let mut films: Vec<(u32, Film)> = frames
         .iter()
-        .map(|&f| (f, Film::full(manifest.width, manifest.height, AovSet::of(&aovs))))
+        .map(|&f| (f, Film::full(s.width, s.height, s.aovs)))
         .collect();
     let mut missing = Vec::new();
     for task in &manifest.tasks {
@@ -54,7 +51,7 @@ pub fn run(a: MergeArgs, log: &Log) -> anyhow::Result<Exit> {
     }
     for (frame, film) in &films {
         let path = frame_path(&out, *frame);
-        output::write(&path, film, manifest.exposure, manifest.half)?;
+        output::write(&path, film, s.exposure, s.half)?;
         log.stat(format!("wrote {}", path.display()));
     }
     log.stat(format!(

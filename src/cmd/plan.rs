@@ -6,7 +6,6 @@ use super::log::{count, Log};
 use super::paths::check_output;
 use super::Exit;
 use whitted::job::{sha256_hex, Manifest, MANIFEST_FORMAT};
-use whitted::render::Aov;
 use whitted::scene::Scene;
 use whitted::Error;
 
@@ -23,7 +22,8 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         ))
         .into());
     }
-    let mut scene = Scene::load_with_up(&input, super::job::up_of(&a.settings)?)?;
+    let edits = a.settings.edits();
+    let mut scene = Scene::load_with_up(&input, whitted::load::edits::up_axis(&edits)?)?;
     for w in &scene.warnings {
         log.warn(w);
     }
@@ -53,42 +53,27 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         pixel_bounds: None,
         crop_window: None,
         frame: None,
-        embree_quality: super::args::QualityArg::Medium,
-        embree_compact: false,
+        build: super::args::BuildArgs::default(),
         settings: a.settings.clone(),
         job: None,
         task: None,
     };
-    let job = RenderJob::new(&input, &whole, &mut scene, log)?;
+    let job = RenderJob::new(&input, &whole, None, &edits, &mut scene, log)?;
+    let (width, height) = (job.settings.width, job.settings.height);
     let (cols, rows) = match (a.tiles, a.tile_size) {
         (Some(grid), _) => grid,
-        (None, Some(n)) => (job.width.div_ceil(n), job.height.div_ceil(n)),
+        (None, Some(n)) => (width.div_ceil(n), height.div_ceil(n)),
         (None, None) => (4, 4),
     };
-    let tiles = Manifest::tiles(job.width, job.height, cols.min(job.width), rows.min(job.height));
+    let tiles = Manifest::tiles(width, height, cols.min(width), rows.min(height));
     let bytes = std::fs::read(&input).map_err(|e| Error::io(&input, e))?;
     let manifest = Manifest {
         format: MANIFEST_FORMAT,
         whitted_version: env!("CARGO_PKG_VERSION").into(),
         scene: input.clone(),
         scene_sha256: sha256_hex(&bytes),
-        width: job.width,
-        height: job.height,
-        samples: job.samples,
-        max_depth: job.max_depth,
-        adaptive: job.adaptive,
-        seed: job.seed,
-        aovs: job.aovs.iter().map(|x: Aov| x.name().to_string()).collect(),
-        backend: job.backend.to_string(),
-        exposure: job.exposure,
-        half: job.half,
-        camera_position: a.settings.camera_position,
-        look_at: a.settings.look_at,
-        fov: a.settings.fov,
-        lights: a.settings.lights.clone(),
-        ambient: a.settings.ambient,
-        headlight: a.settings.headlight,
-        up: a.settings.up.clone(),
+        settings: job.settings.clone(),
+        edits,
         output: std::path::absolute(&image).unwrap_or(image.clone()),
         tasks: Manifest::tasks(&tiles, a.tiles_per_task, &frames),
     };
@@ -104,8 +89,8 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         a.output.display(),
         count(manifest.tasks.len() as u64, "task", "tasks"),
         count(a.tiles_per_task as u64, "tile", "tiles"),
-        job.width,
-        job.height,
+        width,
+        height,
         count(frames.len() as u64, "frame", "frames"),
         &hash[..12]
     ));

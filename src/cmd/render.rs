@@ -20,29 +20,28 @@ pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         return Err(Error::InvalidInput("render needs an INPUT scene or --job".into()).into());
     };
     check_arguments(&input, &a, log)?;
+    let edits = a.settings.edits();
     let t0 = Instant::now();
     let loaded = {
         let _phase = Phase::start(format!("loading {}", input.display()), log.is_quiet());
-        Scene::load_with_up(&input, super::job::up_of(&a.settings)?)
+        Scene::load_with_up(&input, whitted::load::edits::up_axis(&edits)?)
     };
     let mut scene = loaded?;
     let load_s = t0.elapsed().as_secs_f64();
     for w in &scene.warnings {
         log.warn(w);
     }
-    let job = RenderJob::new(&input, &a, &mut scene, log)?;
+    let job = RenderJob::new(&input, &a, None, &edits, &mut scene, log)?;
+    let s = &job.settings;
     log.detail(format!(
         "{} -> {}: {}x{}, {}, depth {}, {} backend",
         job.input.display(),
         job.output.display(),
-        job.width,
-        job.height,
-        match job.adaptive {
-            Some(t) => format!("adaptive threshold {t}"),
-            None => count(job.samples, "sample per pixel", "samples per pixel"),
-        },
-        job.max_depth,
-        job.backend
+        s.width,
+        s.height,
+        s.sampling(),
+        s.max_depth,
+        s.backend
     ));
 
     let t1 = Instant::now();
@@ -50,14 +49,14 @@ pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         let _phase = Phase::start(
             format!(
                 "building the {} BVH over {}",
-                job.backend,
+                s.backend,
                 count(scene.triangle_count() as u64, "triangle", "triangles")
             ),
             log.is_quiet(),
         );
-        accel::build_with(&scene, job.backend, &job.build)
+        accel::build_with(&scene, s.backend, &job.build)
     };
-    let accel = built.with_context(|| format!("building the {} acceleration structure", job.backend))?;
+    let accel = built.with_context(|| format!("building the {} acceleration structure", s.backend))?;
     let build_s = t1.elapsed().as_secs_f64();
 
     let rendered = {
@@ -67,17 +66,17 @@ pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
     let (film, stats) = rendered?;
 
     let t2 = Instant::now();
-    output::write(&job.output, &film, job.exposure, job.half)?;
+    output::write(&job.output, &film, s.exposure, s.half)?;
     let write_s = t2.elapsed().as_secs_f64();
 
     let r = &stats.rays;
     let shapes = |f: fn(&Shape) -> bool| scene.count(f) as u64;
-    let sampling = match job.adaptive {
+    let sampling = match s.adaptive {
         Some(t) => format!(
             "adaptive (threshold {t}): {:.2} primary rays per pixel",
             stats.primary_per_pixel()
         ),
-        None => format!("{} spp", job.samples),
+        None => format!("{} spp", s.samples),
     };
     let instances = shapes(|s| matches!(s, Shape::Instance(_)));
     let triangles = match instances {
@@ -93,13 +92,13 @@ pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         "{triangles}, {}, {} | {}x{}, {sampling}",
         count(shapes(|s| matches!(s, Shape::Sphere(_))), "sphere", "spheres"),
         count(shapes(|s| matches!(s, Shape::Plane(_))), "plane", "planes"),
-        job.width,
-        job.height,
+        s.width,
+        s.height,
     ));
     log.stat(format!(
         "load {load_s:.3} s{} | {}{} build {:.1} ms ({:.1} MiB) | render {:.3} s | write {write_s:.3} s",
         load_rate(&input, load_s),
-        job.backend,
+        s.backend,
         accel
             .instruction_set()
             .map(|isa| format!(" ({isa})"))

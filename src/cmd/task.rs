@@ -2,7 +2,7 @@
 //! EXRs carrying the job's hash and the task in their headers; a tile whose valid output is
 //! already there is not rendered again, so a scheduler may rerun any task.
 
-use super::args::{AovArg, BackendArg, ImageSettings, RenderArgs};
+use super::args::{ImageSettings, RenderArgs};
 use super::job::RenderJob;
 use super::log::{count, Log};
 use super::progress::{cancel_on_ctrl_c, TileBar};
@@ -12,6 +12,7 @@ use whitted::accel;
 use whitted::job::{sha256_hex, task_index_from, Manifest, Task, Tile};
 use whitted::render::{self, output};
 use whitted::scene::Scene;
+use whitted::settings::SettingsLayer;
 use whitted::Error;
 
 /// The header attributes a job's tiles carry.
@@ -20,24 +21,7 @@ pub const JOB_ATTRIBUTE: &str = "whitted.job";
 pub const TASK_ATTRIBUTE: &str = "whitted.task";
 
 pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
-    let g = &a.settings;
-    let overridden = g.backend.is_some()
-        || g.width.is_some()
-        || g.height.is_some()
-        || g.samples.is_some()
-        || g.max_depth.is_some()
-        || g.adaptive.is_some()
-        || !g.aov.is_empty()
-        || g.half
-        || g.seed != 0
-        || g.exposure != 0.0
-        || g.camera_position.is_some()
-        || g.look_at.is_some()
-        || g.fov.is_some()
-        || !g.lights.is_empty()
-        || g.ambient.is_some()
-        || g.headlight
-        || g.up.is_some();
+    let overridden = a.settings.layer() != SettingsLayer::default() || !a.settings.edits().is_empty();
     if overridden {
         return Err(Error::InvalidInput(
             "a job renders with the settings of its manifest; plan it again to change them".into(),
@@ -84,7 +68,7 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         ))
         .into());
     }
-    let up = whitted::scene::UpAxis::parse(manifest.up.as_deref().unwrap_or("y")).map_err(Error::InvalidInput)?;
+    let up = whitted::load::edits::up_axis(&manifest.edits)?;
     let mut scene = Scene::load_with_up(&manifest.scene, up)?;
     // The first tile's arguments are checked as a render's would be; the job they make
     // decides the structure, and the other tiles differ only in region and file.
@@ -101,14 +85,21 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         ]),
         crop_window: None,
         frame: Some(task.frame),
-        embree_quality: a.embree_quality,
-        embree_compact: a.embree_compact,
-        settings: settings_of(&manifest)?,
+        build: a.build.clone(),
+        settings: ImageSettings::default(),
         job: None,
         task: None,
     };
-    let first = RenderJob::new(&manifest.scene, &args, &mut scene, log)?;
-    let accel = accel::build_with(&scene, first.backend, &first.build)?;
+    let recorded = SettingsLayer::complete(&manifest.settings);
+    let first = RenderJob::new(
+        &manifest.scene,
+        &args,
+        Some(&recorded),
+        &manifest.edits,
+        &mut scene,
+        log,
+    )?;
+    let accel = accel::build_with(&scene, first.settings.backend, &first.build)?;
     let cancel = cancel_on_ctrl_c();
     for tile in &todo {
         // The manifest checked every tile's region and file.
@@ -141,50 +132,6 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         count(task.tiles.len() as u64, "tile", "tiles")
     ));
     Ok(Exit::Success)
-}
-
-/// The render settings a manifest records, as the command line would give them.
-fn settings_of(m: &Manifest) -> Result<ImageSettings, Error> {
-    let backend = match m.backend.as_str() {
-        "embree" => BackendArg::Embree,
-        "native" => BackendArg::Native,
-        other => {
-            return Err(Error::InvalidInput(format!(
-                "the manifest names an unknown backend '{other}'"
-            )))
-        }
-    };
-    let aov = m
-        .aovs
-        .iter()
-        .map(|name| match name.as_str() {
-            "depth" => Ok(AovArg::Depth),
-            "normal" => Ok(AovArg::Normal),
-            "albedo" => Ok(AovArg::Albedo),
-            other => Err(Error::InvalidInput(format!(
-                "the manifest names an unknown AOV '{other}'"
-            ))),
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    Ok(ImageSettings {
-        backend: Some(backend),
-        width: Some(m.width),
-        height: Some(m.height),
-        samples: m.adaptive.is_none().then_some(m.samples),
-        max_depth: Some(m.max_depth),
-        exposure: 0.0,
-        aov,
-        adaptive: m.adaptive,
-        half: false,
-        seed: m.seed,
-        camera_position: m.camera_position,
-        look_at: m.look_at,
-        fov: m.fov,
-        lights: m.lights.clone(),
-        ambient: m.ambient,
-        headlight: m.headlight,
-        up: m.up.clone(),
-    })
 }
 
 /// Whether a tile's output exists and belongs to this job, task and region.

@@ -4,12 +4,13 @@
 
 use crate::error::{Error, Result};
 use crate::render::PixelBounds;
+use crate::settings::{RenderSettings, SceneEdits, SettingsLayer};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
 /// The manifest format this build reads and writes.
-pub const MANIFEST_FORMAT: u32 = 1;
+pub const MANIFEST_FORMAT: u32 = 2;
 
 /// A planned render: the scene, how to render it, and its tasks.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -23,47 +24,12 @@ pub struct Manifest {
     pub scene: PathBuf,
     /// SHA-256 of the scene file when planned (tasks refuse a scene that changed since).
     pub scene_sha256: String,
-    /// The full image's size in pixels.
-    pub width: u32,
-    /// See `width`.
-    pub height: u32,
-    /// Samples per pixel (ignored with `adaptive`).
-    pub samples: u32,
-    /// Specular bounces after the primary hit.
-    pub max_depth: u32,
-    /// Whitted's adaptive supersampling threshold, if used.
-    pub adaptive: Option<f32>,
-    /// The jitter pattern's key.
-    pub seed: u32,
-    /// The AOVs each tile records (`depth`, `normal`, `albedo`).
-    pub aovs: Vec<String>,
-    /// The intersection backend (`embree` or `native`).
-    pub backend: String,
-    /// Exposure in stops, applied by `merge` (tiles are linear).
-    pub exposure: f32,
-    /// Whether `merge` writes EXR colour as half floats.
-    pub half: bool,
-    /// A camera position given at planning time, overriding the scene's.
+    /// How it renders: every key, resolved at planning time over the scene's own. Tiles are
+    /// linear; `merge` applies `exposure` and `half`.
+    pub settings: RenderSettings,
+    /// The camera, lights and up axis given at planning time.
     #[serde(default)]
-    pub camera_position: Option<[f32; 3]>,
-    /// A look-at point given at planning time.
-    #[serde(default)]
-    pub look_at: Option<[f32; 3]>,
-    /// A field of view given at planning time, in degrees.
-    #[serde(default)]
-    pub fov: Option<f32>,
-    /// `--light`s given at planning time, as written.
-    #[serde(default)]
-    pub lights: Vec<String>,
-    /// An ambient term given at planning time.
-    #[serde(default)]
-    pub ambient: Option<f32>,
-    /// Whether `--headlight` was given at planning time.
-    #[serde(default)]
-    pub headlight: bool,
-    /// A bare mesh's `--up` axis given at planning time.
-    #[serde(default)]
-    pub up: Option<String>,
+    pub edits: SceneEdits,
     /// The merged image `merge` writes by default.
     pub output: PathBuf,
     /// The tasks, indexed from 0 in order.
@@ -180,22 +146,26 @@ impl Manifest {
             path: path.clone(),
             message,
         };
-        let m: Manifest = serde_json::from_slice(&bytes).map_err(|e| bad(format!("not a job manifest: {e}")))?;
-        if m.format != MANIFEST_FORMAT {
+        // The format first, so that another version's manifest is named as such.
+        #[derive(Deserialize)]
+        struct Format {
+            format: u32,
+        }
+        let f: Format = serde_json::from_slice(&bytes).map_err(|e| bad(format!("not a job manifest: {e}")))?;
+        if f.format != MANIFEST_FORMAT {
             return Err(bad(format!(
-                "manifest format {} (this whitted reads {MANIFEST_FORMAT})",
-                m.format
+                "manifest format {} (this whitted reads {MANIFEST_FORMAT}); plan the job again",
+                f.format
             )));
         }
+        let m: Manifest = serde_json::from_slice(&bytes).map_err(|e| bad(format!("not a job manifest: {e}")))?;
         m.check().map_err(bad)?;
         Ok((m, sha256_hex(&bytes)))
     }
 
     /// Checks that the tasks are numbered in order and their tiles cover the image exactly once.
     fn check(&self) -> std::result::Result<(), String> {
-        if self.width == 0 || self.height == 0 {
-            return Err(format!("image size {}x{} has no pixels", self.width, self.height));
-        }
+        SettingsLayer::complete(&self.settings).check()?;
         if self.tasks.is_empty() {
             return Err("no tasks".into());
         }
@@ -212,7 +182,7 @@ impl Manifest {
 
     /// Checks that one frame's tiles cover the image exactly once.
     fn check_frame(&self, frame: u32) -> std::result::Result<(), String> {
-        let full = PixelBounds::full(self.width, self.height);
+        let full = PixelBounds::full(self.settings.width, self.settings.height);
         let mut area = 0u64;
         let mut tiles: Vec<&Tile> = Vec::new();
         for (k, t) in self.tasks.iter().enumerate().filter(|(_, t)| t.frame == frame) {

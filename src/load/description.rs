@@ -4,10 +4,10 @@
 //! key's own line rather than its table's, and a value of the wrong kind is reported by toml at
 //! the value itself.
 
-use serde::de::{self, Deserializer, SeqAccess, Visitor};
+use crate::settings::number_or_triple;
 use serde::Deserialize;
+use serde::Deserializer;
 use std::collections::BTreeMap;
-use std::fmt;
 use toml::Spanned;
 
 pub type Vec3Desc = [f32; 3];
@@ -20,39 +20,6 @@ impl ColorDesc {
     pub fn rgb(self) -> glam::Vec3 {
         glam::Vec3::from(self.0)
     }
-}
-
-/// A number, or a list of three: what colours and scales accept.
-fn number_or_triple<'de, D: Deserializer<'de>>(d: D) -> Result<[f32; 3], D::Error> {
-    struct V;
-    impl<'de> Visitor<'de> for V {
-        type Value = [f32; 3];
-        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-            f.write_str("a number or [r, g, b]")
-        }
-        fn visit_f64<E: de::Error>(self, v: f64) -> Result<[f32; 3], E> {
-            Ok([v as f32; 3])
-        }
-        fn visit_i64<E: de::Error>(self, v: i64) -> Result<[f32; 3], E> {
-            Ok([v as f32; 3])
-        }
-        fn visit_u64<E: de::Error>(self, v: u64) -> Result<[f32; 3], E> {
-            Ok([v as f32; 3])
-        }
-        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<[f32; 3], A::Error> {
-            let mut out = [0.0; 3];
-            for (k, slot) in out.iter_mut().enumerate() {
-                *slot = seq
-                    .next_element::<f32>()?
-                    .ok_or_else(|| de::Error::invalid_length(k, &"three numbers"))?;
-            }
-            if seq.next_element::<de::IgnoredAny>()?.is_some() {
-                return Err(de::Error::invalid_length(4, &"three numbers"));
-            }
-            Ok(out)
-        }
-    }
-    d.deserialize_any(V)
 }
 
 impl<'de> Deserialize<'de> for ColorDesc {
@@ -82,7 +49,7 @@ impl<'de> Deserialize<'de> for ScaleDesc {
 pub struct SceneDesc {
     pub camera: CameraDesc,
     #[serde(default)]
-    pub render: RenderDesc,
+    pub render: BTreeMap<String, Spanned<toml::Value>>,
     #[serde(default)]
     pub lights: Vec<Spanned<LightDesc>>,
     #[serde(default)]
@@ -127,18 +94,6 @@ pub struct CameraDesc {
     pub look_at: Spanned<Vec3Desc>,
     pub up: Option<Spanned<Vec3Desc>>,
     pub fov: Option<Spanned<f32>>,
-}
-
-/// The `[render]` table; what it leaves out comes from `RenderSettings::default()`.
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RenderDesc {
-    pub width: Option<Spanned<u32>>,
-    pub height: Option<Spanned<u32>>,
-    pub samples: Option<Spanned<u32>>,
-    pub max_depth: Option<Spanned<u32>>,
-    pub background: Option<Spanned<ColorDesc>>,
-    pub ambient: Option<Spanned<ColorDesc>>,
 }
 
 /// A `[[lights]]` table: `kind` says which keys apply.

@@ -3,6 +3,7 @@
 //! are found. Nothing in `scene/` parses a file; everything here builds `scene` types.
 
 mod description;
+pub mod edits;
 pub mod file_read;
 pub mod find_file;
 pub mod light_spec;

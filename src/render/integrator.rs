@@ -62,7 +62,7 @@ impl<'a> Whitted<'a> {
     pub fn radiance(&self, ray: &Ray, depth: u32, weight: Vec3, counts: &mut RayCounts) -> Vec3 {
         match self.accel.intersect(ray, 0.0, f32::INFINITY) {
             Some(hit) => self.shade(ray, &hit, depth, weight, counts),
-            None => self.scene.settings.background,
+            None => self.scene.settings.background.0,
         }
     }
 
@@ -76,7 +76,7 @@ impl<'a> Whitted<'a> {
         }
         let i = ray.dir;
         let v = -i;
-        let mut color = c.ke + self.scene.settings.ambient * c.ka + self.direct(&s, hit, &c, v, counts);
+        let mut color = c.ke + self.scene.settings.ambient.0 * c.ka + self.direct(&s, hit, &c, v, counts);
 
         if depth >= self.max_depth {
             return color;

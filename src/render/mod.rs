@@ -31,18 +31,12 @@ use std::time::Instant;
 /// Tiles are squares of this many pixels a side, aligned to the full image.
 pub const TILE: u32 = 16;
 
-/// How to render (beyond what the scene says).
+/// How a render runs: threads, region, frame and cancellation. What it looks like is the
+/// scene's [`RenderSettings`](crate::settings::RenderSettings).
 #[derive(Clone, Debug, Default)]
 pub struct RenderOptions {
     /// Worker threads; `None` uses every core.
     pub threads: Option<usize>,
-    /// Mixed into every pixel's hash: a different, equally good jitter pattern.
-    pub seed: u32,
-    /// The AOVs to record, from each pixel's centre ray.
-    pub aovs: AovSet,
-    /// Whitted's adaptive supersampling: subdivide a pixel (up to 4 levels) while the colours
-    /// at its corners differ by more than this. Replaces the `samples` grid.
-    pub adaptive: Option<f32>,
     /// The region to render; `None` is the whole image.
     pub bounds: Option<PixelBounds>,
     /// The frame of an animated scene (its camera, and part of every pixel's jitter key).
@@ -82,14 +76,10 @@ pub fn render_observed(
     opts: &RenderOptions,
     progress: &dyn Progress,
 ) -> Result<(Film, RenderStats)> {
-    if let Some(t) = opts.adaptive {
-        if !(t >= 0.0 && t.is_finite()) {
-            return Err(Error::InvalidInput(format!(
-                "adaptive threshold must be a non-negative number, got {t}"
-            )));
-        }
-    }
     let s = &scene.settings;
+    crate::settings::SettingsLayer::complete(s)
+        .check()
+        .map_err(Error::InvalidInput)?;
     let full = PixelBounds::full(s.width, s.height);
     let bounds = opts.bounds.unwrap_or(full);
     if bounds.is_empty() || !full.contains_bounds(&bounds) {
@@ -98,7 +88,7 @@ pub fn render_observed(
             s.width, s.height
         )));
     }
-    memory::check_image(s.width, s.height, opts.aovs)?;
+    memory::check_image(s.width, s.height, s.aovs)?;
     scene
         .camera_at(opts.frame)
         .validate()
@@ -138,7 +128,7 @@ fn render_tiles(
 
     // Each tile is merged as soon as it is done: its pixels are its own, so the order of the
     // merges cannot change a bit of the result.
-    let film = std::sync::Mutex::new((Film::new(s.width, s.height, bounds, opts.aovs), RayCounts::default()));
+    let film = std::sync::Mutex::new((Film::new(s.width, s.height, bounds, s.aovs), RayCounts::default()));
     tiles.par_iter().try_for_each(|tile| -> Result<()> {
         if opts.cancel.is_cancelled() {
             return Ok(());
@@ -164,9 +154,9 @@ fn render_tiles(
 /// Renders one tile into a film of its own.
 fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, tile: PixelBounds) -> (Film, RayCounts) {
     let s = &w.scene.settings;
-    let mut film = Film::new(s.width, s.height, tile, opts.aovs);
+    let mut film = Film::new(s.width, s.height, tile, s.aovs);
     let mut counts = RayCounts::default();
-    let with_aovs = opts.aovs.any();
+    let with_aovs = s.aovs.any();
     let spp = s.samples;
     let PixelBounds { x0, x1, y0, y1 } = tile;
 
@@ -176,7 +166,7 @@ fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, tile: PixelB
         let hit = w.accel.intersect(&ray, 0.0, f32::INFINITY);
         let c = match &hit {
             Some(h) => w.shade(&ray, h, 0, Vec3::ONE, counts),
-            None => s.background,
+            None => s.background.0,
         };
         (c, with_aovs.then(|| w.aov(&ray, hit.as_ref())))
     };
@@ -186,7 +176,7 @@ fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, tile: PixelB
             .unwrap_or(AovSample::MISS)
     };
 
-    if let Some(threshold) = opts.adaptive {
+    if let Some(threshold) = s.adaptive {
         let grid = adaptive::CornerGrid::trace(x0, y0, x1, y1, |x, y| trace(x, y, &mut counts).0);
         for (x, y) in tile.pixels() {
             let c = adaptive::pixel(&grid, x, y, threshold, &mut |px, py| trace(px, py, &mut counts).0);
@@ -211,7 +201,7 @@ fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, tile: PixelB
         rays.clear();
         hits.clear();
         for x in x0..x1 {
-            sampling::pixel_samples(x, y, spp, sampling::jitter_key(opts.seed, opts.frame), &mut samples);
+            sampling::pixel_samples(x, y, spp, sampling::jitter_key(s.seed, opts.frame), &mut samples);
             rays.extend(samples.iter().map(|&(u, v)| cam.ray(x as f32 + u, y as f32 + v)));
         }
         w.accel.intersect_coherent(&rays, &mut hits);
@@ -221,7 +211,7 @@ fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, tile: PixelB
             for (ray, hit) in rays[k * per..(k + 1) * per].iter().zip(&hits[k * per..(k + 1) * per]) {
                 sum += match hit {
                     Some(h) => w.shade(ray, h, 0, Vec3::ONE, &mut counts),
-                    None => s.background,
+                    None => s.background.0,
                 };
             }
             film.add(x, y, sum, per as f32);

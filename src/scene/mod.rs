@@ -27,48 +27,6 @@ use crate::geometry::{Aabb, Plane, Sphere};
 use glam::Vec3;
 use std::path::Path;
 
-/// Image settings; the CLI may override them. `Default` is the one table of render defaults:
-/// the scene file's `[render]` keys fall back to it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RenderSettings {
-    /// Image width in pixels.
-    pub width: u32,
-    /// Image height in pixels.
-    pub height: u32,
-    /// Samples per pixel.
-    pub samples: u32,
-    /// Specular bounces after the primary hit.
-    pub max_depth: u32,
-    /// Colour of rays that leave the scene.
-    pub background: Vec3,
-    /// Ambient light `Ia`.
-    pub ambient: Vec3,
-}
-
-impl Default for RenderSettings {
-    fn default() -> Self {
-        Self {
-            width: 640,
-            height: 480,
-            samples: 1,
-            max_depth: 5,
-            background: Vec3::ZERO,
-            ambient: Vec3::splat(0.1),
-        }
-    }
-}
-
-impl RenderSettings {
-    /// What a bare mesh (an `.obj` given as the input) renders with: a larger image.
-    pub fn for_bare_mesh() -> Self {
-        Self {
-            width: 800,
-            height: 600,
-            ..Self::default()
-        }
-    }
-}
-
 /// One geometry: its shape and its material (an index into `Scene::materials`).
 #[derive(Clone, Debug)]
 pub struct Object {
@@ -106,20 +64,18 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// The camera; `finish` frames one on the geometry when there is none.
     pub camera: Option<Camera>,
-    /// Image size, samples, depth, background, ambient.
+    /// How it renders: the defaults under what its file says (`file_settings`). A command
+    /// line's settings are resolved over `file_settings` into this.
     pub settings: RenderSettings,
+    /// What its file says about the settings (a bare mesh: an 800x600 image).
+    pub file_settings: SettingsLayer,
     /// How the camera moves over frames, if it does.
     pub animation: Option<Animation>,
     /// Things the user should hear about that did not stop loading.
     pub warnings: Vec<String>,
 }
 
-/// Most samples per pixel accepted.
-pub const MAX_SAMPLES: u32 = 65536;
-/// Deepest recursion accepted (each level is a stack frame of the integrator).
-pub const MAX_DEPTH: u32 = 64;
-/// The longest image side accepted, in pixels.
-pub const MAX_IMAGE_SIDE: u32 = 65535;
+pub use crate::settings::{RenderSettings, SettingsLayer, MAX_DEPTH, MAX_IMAGE_SIDE, MAX_SAMPLES};
 
 /// How far an infinite plane reaches, in multiples of the scene's size. Embree's user geometry
 /// needs finite bounds; both backends clip planes to this box (`Plane::reach`), so they agree.
@@ -145,7 +101,12 @@ impl Scene {
             images,
             ..Default::default()
         };
-        scene.settings = RenderSettings::for_bare_mesh();
+        scene.file_settings = SettingsLayer {
+            width: Some(800),
+            height: Some(600),
+            ..Default::default()
+        };
+        scene.settings = RenderSettings::resolve(&[&scene.file_settings]).map_err(Error::InvalidInput)?;
         scene.camera = Some(scene.framing_camera(40.0));
         let view = scene
             .camera
@@ -201,41 +162,9 @@ impl Scene {
 
     /// Checks settings and camera, and gives planes their reach.
     pub fn finish(&mut self) -> Result<()> {
-        let s = &self.settings;
-        if s.width == 0 || s.height == 0 {
-            return Err(Error::InvalidInput(format!(
-                "image size {}x{} has no pixels",
-                s.width, s.height
-            )));
-        }
-        if s.samples == 0 {
-            return Err(Error::InvalidInput("samples must be at least 1".into()));
-        }
-        if s.samples > MAX_SAMPLES {
-            return Err(Error::InvalidInput(format!(
-                "{} samples per pixel is more than the {MAX_SAMPLES} allowed",
-                s.samples
-            )));
-        }
-        if s.max_depth > MAX_DEPTH {
-            return Err(Error::InvalidInput(format!(
-                "max_depth {} is more than the {MAX_DEPTH} allowed",
-                s.max_depth
-            )));
-        }
-        if s.width > MAX_IMAGE_SIDE || s.height > MAX_IMAGE_SIDE {
-            return Err(Error::InvalidInput(format!(
-                "image size {}x{} is larger than the {MAX_IMAGE_SIDE} pixels a side allowed",
-                s.width, s.height
-            )));
-        }
-        for (what, c) in [("background", s.background), ("ambient", s.ambient)] {
-            if !c.is_finite() || c.min_element() < 0.0 {
-                return Err(Error::InvalidInput(format!(
-                    "{what} must be finite and non-negative, got {c:?}"
-                )));
-            }
-        }
+        SettingsLayer::complete(&self.settings)
+            .check()
+            .map_err(Error::InvalidInput)?;
         for (k, l) in self.lights.iter().enumerate() {
             let i = l.intensity();
             if !i.is_finite() || i.min_element() < 0.0 {

@@ -473,14 +473,14 @@ fn transmitted_highlight_peaks_where_light_surface_and_eye_are_collinear() {
 fn without_lights_nothing_is_brighter_than_the_background() {
     let mut s = common::load(&common::repo().join("scenes/showcase.toml"));
     s.lights.clear();
-    s.settings.ambient = Vec3::ZERO;
+    s.settings.ambient = Vec3::ZERO.into();
     s.settings.width = 200;
     s.settings.height = 125;
     s.settings.samples = 1;
     for m in &s.materials {
         assert!((m.kr + m.kt).max_element() <= 1.0, "{}: kr + kt > 1", m.name);
     }
-    let bg = s.settings.background;
+    let bg = s.settings.background.0;
     each_backend(&s, |b, film, _| {
         for p in &film.colors() {
             assert!(p.is_finite(), "{b}: non-finite pixel");
@@ -539,25 +539,23 @@ fn one_and_two_threads_give_the_same_image_bit_for_bit() {
                 .all(|(a, c)| a.to_array().map(f32::to_bits) == c.to_array().map(f32::to_bits)),
             "{b}"
         );
-        let adaptive = RenderOptions {
-            adaptive: Some(0.05),
-            ..Default::default()
-        };
+        let mut adaptive = s.clone();
+        adaptive.settings.adaptive = Some(0.05);
         let a1 = render_with(
-            &s,
+            &adaptive,
             b,
             &RenderOptions {
                 threads: Some(1),
-                ..adaptive.clone()
+                ..Default::default()
             },
         )
         .0;
         let a2 = render_with(
-            &s,
+            &adaptive,
             b,
             &RenderOptions {
                 threads: Some(2),
-                ..adaptive
+                ..Default::default()
             },
         )
         .0;
@@ -576,6 +574,7 @@ fn exr_depth_and_normal_channels_match_the_analytic_sphere() {
         [render]
         width = 64
         height = 48
+        aovs = ["depth", "normal", "albedo"]
         [[lights]]
         kind = "directional"
         direction = [0, 0, -1]
@@ -589,14 +588,7 @@ fn exr_depth_and_normal_channels_match_the_analytic_sphere() {
     let cam = s.camera().rays(64, 48);
     let eye = DVec3::new(0.3, 0.2, 4.0);
     for b in Backend::available() {
-        let (film, _) = render_with(
-            &s,
-            b,
-            &RenderOptions {
-                aovs: whitted::render::AovSet::ALL,
-                ..Default::default()
-            },
-        );
+        let (film, _) = render_with(&s, b, &RenderOptions::default());
         let path = common::scratch("shading").join(format!("aov-{b}.exr"));
         whitted::render::output::write_exr(&path, &film, 0.0, false).unwrap();
         let img = exr::prelude::read_all_flat_layers_from_file(&path).unwrap();

@@ -118,16 +118,14 @@ fn map_kd_colours_the_render_and_the_albedo_aov() {
     scene.settings.width = 64;
     scene.settings.height = 32;
     scene.settings.samples = 1;
+    scene.settings.aovs = AovSet::of(&[whitted::render::Aov::Albedo]);
     scene.camera = Some(whitted::scene::Camera {
         position: Vec3::new(1.0, 0.5, 4.0),
         look_at: Vec3::new(1.0, 0.5, 0.0),
         up: Vec3::Y,
         fov: 20.0,
     });
-    let opts = RenderOptions {
-        aovs: AovSet::of(&[whitted::render::Aov::Albedo]),
-        ..Default::default()
-    };
+    let opts = RenderOptions::default();
     let want = 0.5 * ((188.0f32 / 255.0 + 0.055) / 1.055).powf(2.4);
     for b in Backend::available() {
         let accel = accel::build(&scene, b).unwrap();

@@ -37,15 +37,16 @@ impl Default for BuildOptions {
 }
 
 impl BuildOptions {
-    /// The Embree part of a backend-neutral build configuration.
-    pub fn from_config(c: &crate::accel::BuildConfig) -> Self {
+    /// The Embree part of a backend-neutral build configuration, for a scene of `triangles`
+    /// stored triangles.
+    pub fn from_config(c: &crate::accel::BuildConfig, triangles: usize) -> Self {
         use crate::accel::Quality;
         let quality = match c.quality {
             Quality::Low => RTCBuildQuality::LOW,
             Quality::Medium => RTCBuildQuality::MEDIUM,
             Quality::High => RTCBuildQuality::HIGH,
         };
-        let flags = if c.compact {
+        let flags = if c.compact.applies(triangles) {
             RTCSceneFlags(RTCSceneFlags::ROBUST.0 | RTCSceneFlags::COMPACT.0)
         } else {
             RTCSceneFlags::ROBUST

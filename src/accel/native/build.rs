@@ -91,20 +91,20 @@ impl BuildNode {
     }
 }
 
-/// How leaves are made: blocks of `size` primitives, at most `max_blocks` to a leaf.
+/// How leaves are made: blocks of `size` primitives, at most `max` primitives to a leaf.
 #[derive(Clone, Copy)]
 struct LeafShape {
     size: usize,
-    max_blocks: usize,
+    max: usize,
 }
 
 fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize, shape: LeafShape) -> BuildNode {
     let bounds = ext.aabb();
     let n = refs.len();
-    // A node reached with at most `max_blocks` blocks' worth is one leaf (see
-    // `MAX_LEAF_BLOCKS`); a larger one still splits its parts down to single blocks while it
-    // has child slots to fill.
-    if n <= shape.size * shape.max_blocks {
+    // A node reached with at most `max` primitives is one leaf (at most `MAX_LEAF_BLOCKS`
+    // blocks); a larger one still splits its parts down to single blocks while it has child
+    // slots to fill.
+    if n <= shape.max {
         return BuildNode::Leaf {
             bounds,
             start,
@@ -159,6 +159,12 @@ fn build_node(refs: &mut [PrimRef], start: usize, ext: Extent, depth: usize, sha
 impl<L: bytemuck::Pod + Send + Sync> WideBvh<L> {
     /// The tree over `prims`; an error when there are more than [`MAX_PRIMITIVES`].
     pub fn build<P: Primitives<Leaf = L>>(prims: &P) -> Result<Self> {
+        Self::build_with(prims, P::LEAF_SIZE * P::MAX_LEAF_BLOCKS)
+    }
+
+    /// As [`WideBvh::build`], with leaves of at most `max_leaf` primitives (clamped to what
+    /// `P`'s leaves hold).
+    pub fn build_with<P: Primitives<Leaf = L>>(prims: &P, max_leaf: usize) -> Result<Self> {
         if prims.len() == 0 {
             return Ok(WideBvh {
                 nodes: PageBuffer::zeroed(0).into(),
@@ -176,7 +182,7 @@ impl<L: bytemuck::Pod + Send + Sync> WideBvh<L> {
         let ext = Extent::of_all(&refs);
         let shape = LeafShape {
             size: P::LEAF_SIZE,
-            max_blocks: P::MAX_LEAF_BLOCKS,
+            max: max_leaf.clamp(P::LEAF_SIZE, P::LEAF_SIZE * P::MAX_LEAF_BLOCKS),
         };
         let root = match build_node(&mut refs, 0, ext, 0, shape) {
             leaf @ BuildNode::Leaf { .. } => BuildNode::inner(leaf.bounds(), vec![leaf]),

@@ -163,8 +163,9 @@ fn placements<'a>(instances: &[(u32, &'a Instance)]) -> Vec<Placement<'a>> {
 }
 
 impl<'s> InstanceTree<'s> {
-    /// The two levels over `instances` (each with its object id, ascending).
-    pub fn build(scene: &'s Scene, instances: Vec<(u32, &Instance)>) -> Result<Self> {
+    /// The two levels over `instances` (each with its object id, ascending); the meshes' trees
+    /// have leaves of at most `max_leaf` triangles.
+    pub fn build(scene: &'s Scene, instances: Vec<(u32, &Instance)>, max_leaf: usize) -> Result<Self> {
         let placements = placements(&instances);
         // One bottom tree per distinct list of prototypes, and how many placements use it.
         let mut kinds: Vec<&[u32]> = Vec::new();
@@ -190,7 +191,7 @@ impl<'s> InstanceTree<'s> {
                     .enumerate()
                     .map(|(j, &k)| (j as u32, &scene.prototypes[k as usize].mesh))
                     .collect();
-                WideBvh::build(&TriangleSource::new(meshes))
+                WideBvh::build_with(&TriangleSource::new(meshes), max_leaf)
             })
             .collect::<Result<Vec<_>>>()?;
         // Each instance's world box from its tree's upper boxes mapped, as many of them as keep

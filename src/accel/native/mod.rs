@@ -47,8 +47,11 @@ use triangles::TriangleSource;
 
 pub use build::MAX_PRIMITIVES;
 
-/// Primitives per leaf.
+/// Primitives per leaf block.
 pub(crate) const LEAF_SIZE: usize = 4;
+
+/// The leaf sizes a build may ask for: one block or [`node::MAX_LEAF_BLOCKS`].
+pub const LEAF_PRIMITIVES: [usize; 2] = [LEAF_SIZE, LEAF_SIZE * node::MAX_LEAF_BLOCKS];
 
 /// A tree of [`Node8`] nodes over leaves of kind `L`, both arrays in depth-first order.
 pub(crate) struct WideBvh<L: bytemuck::Pod> {
@@ -81,6 +84,13 @@ pub struct NativeAccel<'s> {
 impl<'s> NativeAccel<'s> {
     /// Builds on the current rayon pool (`ThreadPool::install` limits its threads).
     pub fn build(scene: &'s Scene) -> Result<NativeAccel<'s>> {
+        Self::build_with(scene, &crate::accel::BuildConfig::default())
+    }
+
+    /// As [`NativeAccel::build`], with the leaf size and instruction set of `config`.
+    pub fn build_with(scene: &'s Scene, config: &crate::accel::BuildConfig) -> Result<NativeAccel<'s>> {
+        config.check()?;
+        let leaf = config.leaf_primitives;
         let mut meshes = Vec::new();
         let mut masked = Vec::new();
         let mut spheres = Vec::new();
@@ -100,8 +110,18 @@ impl<'s> NativeAccel<'s> {
         let masked = TriangleSource::new(masked);
         let spheres = SphereSource(spheres);
         let ((triangles, masked), (spheres, instances)) = rayon::join(
-            || rayon::join(|| WideBvh::build(&triangles), || WideBvh::build(&masked)),
-            || rayon::join(|| WideBvh::build(&spheres), || InstanceTree::build(scene, instances)),
+            || {
+                rayon::join(
+                    || WideBvh::build_with(&triangles, leaf),
+                    || WideBvh::build_with(&masked, leaf),
+                )
+            },
+            || {
+                rayon::join(
+                    || WideBvh::build(&spheres),
+                    || InstanceTree::build(scene, instances, leaf),
+                )
+            },
         );
         Ok(NativeAccel {
             triangles: triangles?,
@@ -110,7 +130,7 @@ impl<'s> NativeAccel<'s> {
             planes,
             instances: instances?,
             scene,
-            isa: Isa::detect(),
+            isa: config.native_isa(),
         })
     }
 

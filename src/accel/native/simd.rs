@@ -15,7 +15,7 @@ use super::NativeAccel;
 use crate::geometry::{Hit, Ray};
 use glam::Vec4;
 
-/// The instruction set a [`NativeAccel`] queries with. Only [`Isa::detect`] and
+/// The instruction set a [`NativeAccel`] queries with. Only [`Isa::best`], [`Isa::named`] and
 /// [`Isa::available`] choose an extension, and only one this CPU has: that is the invariant the
 /// dispatch's `unsafe` calls rely on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -31,14 +31,15 @@ enum Kind {
 }
 
 impl Isa {
-    /// The best set this CPU runs; `WHITTED_NATIVE_ISA` (`baseline`, `avx2`) asks for a lesser
-    /// one, for comparisons (a set the CPU lacks is not chosen).
-    pub fn detect() -> Isa {
+    /// The best set this CPU runs.
+    pub fn best() -> Isa {
         let available = Isa::available();
-        let wanted = std::env::var("WHITTED_NATIVE_ISA").ok();
-        wanted
-            .and_then(|name| available.iter().copied().find(|isa| isa.name() == name))
-            .unwrap_or(available[available.len() - 1])
+        available[available.len() - 1]
+    }
+
+    /// The set of this name (`baseline`, `avx2`, `avx512`) if this CPU runs it.
+    pub fn named(name: &str) -> Option<Isa> {
+        Isa::available().into_iter().find(|isa| isa.name() == name)
     }
 
     /// The set every CPU of the target runs.
@@ -62,7 +63,7 @@ impl Isa {
         sets
     }
 
-    /// Its name, for `--verbose` output and `WHITTED_NATIVE_ISA`.
+    /// Its name, for reports and `--native-isa`.
     pub fn name(self) -> &'static str {
         match self.0 {
             Kind::Baseline => "baseline",

@@ -18,10 +18,11 @@ use super::{obj, placements};
 use crate::error::{Error, Result};
 use crate::geometry::{Plane, Sphere};
 use crate::scene::{
-    Animation, Camera, CameraKey, Checker, Instance, Light, Material, Object, Prototype, RenderSettings, Scene, Shape,
+    Animation, Camera, CameraKey, Checker, Instance, Light, Material, Object, Prototype, RenderSettings, Scene,
+    SettingsLayer, Shape,
 };
 use glam::{Affine3A, Vec3};
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use toml::Spanned;
 
@@ -34,33 +35,8 @@ pub(super) fn from_toml_str(text: &str, dir: &Path) -> Result<Scene> {
         ..Default::default()
     };
     scene.camera = Some(camera(&doc, &desc.camera)?);
-    let (r, d) = (&desc.render, RenderSettings::default());
-    // Each count in its range, checked where it is read so that the message has its line.
-    let count = |v: &Option<Spanned<u32>>, default: u32, name: &str, range: std::ops::RangeInclusive<u32>| {
-        let Some(v) = v else {
-            return Ok(default);
-        };
-        let x = *v.get_ref();
-        if range.contains(&x) {
-            Ok(x)
-        } else {
-            Err(doc.at(
-                v,
-                format!("{name} must be from {} to {}, got {x}", range.start(), range.end()),
-            ))
-        }
-    };
-    scene.settings = RenderSettings {
-        width: count(&r.width, d.width, "width", 1..=crate::scene::MAX_IMAGE_SIDE)?,
-        height: count(&r.height, d.height, "height", 1..=crate::scene::MAX_IMAGE_SIDE)?,
-        samples: count(&r.samples, d.samples, "samples", 1..=crate::scene::MAX_SAMPLES)?,
-        max_depth: count(&r.max_depth, d.max_depth, "max_depth", 0..=crate::scene::MAX_DEPTH)?,
-        background: r
-            .background
-            .as_ref()
-            .map_or(Ok(d.background), |c| doc.colour(c, "background"))?,
-        ambient: r.ambient.as_ref().map_or(Ok(d.ambient), |c| doc.colour(c, "ambient"))?,
-    };
+    scene.file_settings = render_settings(&doc, &desc.render)?;
+    scene.settings = RenderSettings::resolve(&[&scene.file_settings]).map_err(Error::InvalidInput)?;
     for (k, l) in desc.lights.iter().enumerate() {
         scene.lights.push(light(&doc, k + 1, l)?);
     }
@@ -123,6 +99,22 @@ impl Doc<'_> {
         }
         Ok(x)
     }
+}
+
+/// The `[render]` table, key by key so that an error names its key's line: each value is
+/// read as the settings' own type and passes their check.
+fn render_settings(doc: &Doc, table: &BTreeMap<String, Spanned<toml::Value>>) -> Result<SettingsLayer> {
+    let mut layer = SettingsLayer::default();
+    for (key, value) in table {
+        let mut one = toml::Table::new();
+        one.insert(key.clone(), value.get_ref().clone());
+        let read: SettingsLayer = toml::Value::Table(one)
+            .try_into()
+            .map_err(|e: toml::de::Error| doc.at(value, format!("[render] {}", e.message())))?;
+        read.check().map_err(|e| doc.at(value, e))?;
+        layer = layer.with(&read);
+    }
+    Ok(layer)
 }
 
 /// A vector as the scene file writes it.
