@@ -399,7 +399,11 @@ fn setting<T: std::str::FromStr + 'static>(
     check: fn(&str, &T) -> Result<(), String>,
 ) -> impl Fn(&str) -> Result<T, String> + Clone + Send + Sync + 'static {
     move |s: &str| {
-        let v: T = s.trim().parse().map_err(|_| format!("'{s}' is not a number"))?;
+        let what = match std::any::type_name::<T>() {
+            "u32" | "u64" | "usize" => "a whole number of at least 0",
+            _ => "a number",
+        };
+        let v: T = s.trim().parse().map_err(|_| format!("'{s}' is not {what}"))?;
         check(key, &v)?;
         Ok(v)
     }
@@ -632,4 +636,80 @@ fn parse_scale_range(s: &str) -> Result<(f32, f32), String> {
         return Err(format!("the range {s} runs backwards (MIN-MAX, MIN at most MAX)"));
     }
     Ok((a, b))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+    use whitted::settings::KEYS;
+
+    /// Every settings key is a flag of the same name on `render` and `plan`.
+    #[test]
+    fn every_settings_key_is_a_flag() {
+        let cli = Cli::command();
+        for sub in ["render", "plan"] {
+            let cmd = cli.find_subcommand(sub).unwrap();
+            for key in KEYS {
+                let flag = key.flag();
+                assert!(
+                    cmd.get_arguments()
+                        .any(|a| a.get_long().map(|l| format!("--{l}")) == Some(flag.clone())),
+                    "`whitted {sub}` has no {flag} for the settings key {}",
+                    key.name
+                );
+            }
+        }
+    }
+
+    /// A command line that gives every settings flag sets every key of its layer.
+    #[test]
+    fn every_settings_flag_reaches_the_layer() {
+        let parse = |extra: &[&str]| {
+            let mut argv = vec!["whitted", "render", "scene.toml"];
+            argv.extend_from_slice(extra);
+            let Command::Render(r) = Cli::try_parse_from(argv).unwrap().command else {
+                panic!("not a render");
+            };
+            r.settings.layer()
+        };
+        // --samples and --adaptive exclude each other: two command lines cover them.
+        let common = [
+            "--width",
+            "10",
+            "--height",
+            "20",
+            "--max-depth",
+            "3",
+            "--background",
+            "0.5",
+            "--ambient",
+            "0,0.1,0.2",
+            "--seed",
+            "7",
+            "--exposure",
+            "-1",
+            "--aovs",
+            "depth",
+            "--half",
+            "--backend",
+            "native",
+        ];
+        let grid = parse(&[&common[..], &["--samples", "4"]].concat());
+        let adaptive = parse(&[&common[..], &["--adaptive", "0.1"]].concat());
+        let both = grid.with(&adaptive);
+        let set = serde_json::to_value(&both).unwrap();
+        assert_eq!(set.as_object().unwrap().len(), KEYS.len(), "{set}");
+        assert_eq!(grid.samples, Some(4));
+        assert_eq!(adaptive.adaptive, Some(Some(0.1)));
+    }
+
+    /// The command line refuses a value with the words the scene file uses.
+    #[test]
+    fn flags_and_keys_share_their_checks() {
+        let e = Cli::try_parse_from(["whitted", "render", "s.toml", "--samples", "0"]).unwrap_err();
+        assert!(e.to_string().contains("samples must be from 1 to 65536, got 0"), "{e}");
+        let e = Cli::try_parse_from(["whitted", "render", "s.toml", "--ambient", "-1"]).unwrap_err();
+        assert!(e.to_string().contains("ambient must be finite and non-negative"), "{e}");
+    }
 }

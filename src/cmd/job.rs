@@ -63,7 +63,7 @@ pub fn check_arguments(input: &Path, a: &RenderArgs, log: &Log) -> Result<(PathB
     let format = output::format_of(&out)?;
     if !a.settings.aovs.is_empty() && format != Format::Exr {
         return Err(Error::InvalidInput(format!(
-            "--aov needs an .exr output, not {}",
+            "--aovs needs an .exr output, not {}",
             out.display()
         )));
     }

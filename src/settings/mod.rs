@@ -7,11 +7,13 @@
 mod aov;
 mod backend;
 mod edits;
+mod reference;
 mod rgb;
 
 pub use aov::{Aov, AovSet};
 pub use backend::Backend;
 pub use edits::SceneEdits;
+pub use reference::reference_table;
 pub(crate) use rgb::number_or_triple;
 pub use rgb::Rgb;
 
@@ -207,16 +209,18 @@ pub mod check {
     /// An adaptive threshold: finite and at least 0.
     pub fn threshold(key: &str, t: &Option<f32>) -> Result<(), String> {
         match t {
-            Some(t) if !(t.is_finite() && *t >= 0.0) => {
-                Err(format!("{key} must be a finite number of at least 0, got {t}"))
-            }
+            Some(t) if !t.is_finite() => Err(format!("{key} {t} is not a finite number")),
+            Some(t) if *t < 0.0 => Err(format!("{key} {t} is negative; it must be at least 0")),
             _ => Ok(()),
         }
     }
 
     /// Stops of exposure whose scale, 2^stops, keeps every pixel a finite float.
     pub fn stops(key: &str, v: &f32) -> Result<(), String> {
-        if !v.is_finite() || v.abs() > MAX_EXPOSURE {
+        if !v.is_finite() {
+            return Err(format!("{key} {v} is not a finite number"));
+        }
+        if v.abs() > MAX_EXPOSURE {
             return Err(format!(
                 "{key} {v} is outside -{MAX_EXPOSURE} to {MAX_EXPOSURE} stops (2^stops would overflow the image's values)"
             ));

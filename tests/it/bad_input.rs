@@ -209,7 +209,7 @@ fn broken_scene_files_are_refused_clearly() {
 fn absurd_settings_are_refused_with_a_reason() {
     let s = common::repo().join("scenes/default.toml");
     refused(&s, &["--width", "0"], "--width");
-    refused(&s, &["--width", "-5"], "-5 is not in 1..=65535");
+    refused(&s, &["--width", "-5"], "'-5' is not a whole number");
     refused(&s, &["--width", "70000"], "65535");
     refused(&s, &["--width", "40000", "--height", "40000"], "GiB of memory");
     refused(&s, &["--samples", "0"], "samples");
@@ -220,7 +220,7 @@ fn absurd_settings_are_refused_with_a_reason() {
     refused(&s, &["--exposure", "inf"], "not a finite number");
     refused(&s, &["--adaptive", "-1"], "negative");
     refused(&s, &["--adaptive", "0.1", "--samples", "4"], "cannot be used with");
-    refused(&s, &["--aov", "depth"], "--aov needs an .exr output");
+    refused(&s, &["--aov", "depth"], "--aovs needs an .exr output");
     refused(&s, &["--seed", "-1"], "-1 is not in 0..=4294967295");
     for args in [
         ["bench", "--threads", "-2"],

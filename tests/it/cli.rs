@@ -193,7 +193,7 @@ fn absurd_settings_are_refused() {
     assert_bad_input(
         &["render", &default_scene(), "-o", o, "--width", "0"],
         &out,
-        "0 is not in 1..=65535",
+        "width must be from 1 to 65535, got 0",
     );
     assert_bad_input(
         &["render", &default_scene(), "-o", o, "--samples", "0"],
@@ -859,7 +859,7 @@ fn bad_lights_ambient_and_up_axes_are_refused_by_name() {
         ("--light", "point:0,1", "needs three numbers"),
         ("--light", "point:0,1,0:-2", "negative"),
         ("--ambient", "-0.5", "negative"),
-        ("--ambient", "nan", "not a finite number"),
+        ("--ambient", "nan", "must be finite and non-negative"),
         ("--up", "w", "not an axis"),
     ] {
         assert_bad_input(&["render", o, "-o", out.to_str().unwrap(), flag, value], &out, expect);
@@ -913,4 +913,79 @@ fn a_z_up_mesh_stands_up_and_is_framed_from_its_front() {
     }
     let span = |v: &[u32]| v.iter().max().unwrap() - v.iter().min().unwrap();
     assert!(span(&ys) > 2 * span(&xs), "{} tall, {} wide", span(&ys), span(&xs));
+}
+
+/// docs/scene.md's settings table is the one `whitted::settings` makes, and the README's
+/// command-line summary names every settings flag.
+#[test]
+fn the_settings_reference_is_the_settings_type() {
+    let scene_md = std::fs::read_to_string(common::repo().join("docs/scene.md")).unwrap();
+    let table = whitted::settings::reference_table();
+    assert!(
+        scene_md.contains(&table),
+        "docs/scene.md's settings table has drifted from whitted::settings; it should read:\n{table}"
+    );
+    let readme = std::fs::read_to_string(common::repo().join("README.md")).unwrap();
+    for key in whitted::settings::KEYS {
+        assert!(
+            readme.contains(&key.flag()),
+            "README.md does not mention {}",
+            key.flag()
+        );
+    }
+}
+
+/// A key in the scene's `[render]` and its flag are one setting: the same image either way,
+/// and the flag wins over the key.
+#[test]
+fn render_keys_and_their_flags_are_one_setting() {
+    let base = std::fs::read_to_string(default_scene()).unwrap();
+    let keyed = tmp("keyed.toml");
+    let with_keys = base.replace(
+        "[render]",
+        "[render]\nexposure = 1\nseed = 3\nbackground = [0.2, 0.3, 0.4]\nbackend = \"native\"",
+    );
+    assert_ne!(with_keys, base, "the default scene has a [render] table");
+    std::fs::write(&keyed, with_keys).unwrap();
+    let size = ["--width", "64", "--height", "48", "--samples", "4"];
+    let (a, b, c) = (tmp("keyed.png"), tmp("flagged.png"), tmp("overridden.png"));
+    let run = |scene: &str, out: &Path, extra: &[&str]| {
+        let mut args = vec!["render", "-q", scene, "-o", out.to_str().unwrap()];
+        args.extend_from_slice(&size);
+        args.extend_from_slice(extra);
+        let o = whitted(&args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    };
+    run(keyed.to_str().unwrap(), &a, &[]);
+    let flags = [
+        "--exposure",
+        "1",
+        "--seed",
+        "3",
+        "--background",
+        "0.2,0.3,0.4",
+        "--backend",
+        "native",
+    ];
+    run(&default_scene(), &b, &flags);
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    run(keyed.to_str().unwrap(), &c, &["--exposure", "0"]);
+    assert_ne!(
+        std::fs::read(&a).unwrap(),
+        std::fs::read(&c).unwrap(),
+        "--exposure 0 overrides the key"
+    );
+    // AOVs the scene asks for need an EXR, as the flag's do.
+    let aov_scene = tmp("aov-key.toml");
+    std::fs::write(&aov_scene, base.replace("[render]", "[render]\naovs = [\"depth\"]")).unwrap();
+    assert_bad_input(
+        &[
+            "render",
+            aov_scene.to_str().unwrap(),
+            "-o",
+            tmp("aov-key.png").to_str().unwrap(),
+        ],
+        &tmp("aov-key.png"),
+        "AOVs (depth) need an .exr output",
+    );
 }

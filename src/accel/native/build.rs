@@ -2,10 +2,11 @@
 //! largest child (as Embree's BVH8 builders do), subtrees are built in parallel with rayon,
 //! then laid out depth first into the node and leaf arrays, subtrees in parallel too.
 
+use super::layout::{MAX_PRIMITIVES, WIDTH};
 use super::leaf::Primitives;
-use super::node::{leaf_child, node_ref, Node8, MAX_BLOCKS, MAX_NODES, WIDTH};
+use super::node::{leaf_child, node_ref, Node8, MAX_BLOCKS, MAX_NODES};
 use super::prim_ref::{Extent, PrimRef};
-use super::sah::{split, MAX_SAH_DEPTH};
+use super::sah::split;
 use super::WideBvh;
 use crate::error::{Error, Result};
 use crate::geometry::Aabb;
@@ -18,32 +19,6 @@ const PARALLEL_THRESHOLD: usize = 8192;
 /// Subtrees with more leaves than this are flattened on several threads (gathering the
 /// primitives from the meshes misses the cache).
 const PARALLEL_FLATTEN: usize = 2048;
-
-/// The most primitives one tree holds (the indices a `PrimRef` can carry).
-pub const MAX_PRIMITIVES: usize = PrimRef::MAX_INDEX;
-
-/// The most interior nodes on any path from the root to a leaf.
-///
-/// Proof. A node at depth `d` splits its primitives by SAH while `d < MAX_SAH_DEPTH` and by
-/// count (`median_partition`) from then on. A median split gives halves of `⌊n/2⌋` and `⌈n/2⌉`
-/// and the further splits of a node only shrink its parts, so each child of a node of `n`
-/// primitives at depth `d ≥ MAX_SAH_DEPTH` has at most `⌈n/2⌉`. A node at depth
-/// `MAX_SAH_DEPTH + k` therefore holds at most `⌈N/2^k⌉` of the `N ≤ MAX_PRIMITIVES`
-/// primitives, and it is interior only if that exceeds its tree's leaf size (at least 1: the
-/// top level over instances has one instance to a leaf), so `k < log2(N)`. Interior depths are
-/// thus below `MAX_SAH_DEPTH + ⌈log2(MAX_PRIMITIVES)⌉`, and this is the number of interior
-/// levels. `a_tree_from_adversarial_input_stays_within_its_depth_bound`
-/// in `tests.rs` builds the deepest trees we know how to provoke and checks them against it.
-pub(crate) const MAX_INTERIOR_LEVELS: usize = MAX_SAH_DEPTH + ceil_log2(MAX_PRIMITIVES);
-
-/// Entries a traversal stack needs. Traversal keeps, for each interior level of the path it is
-/// on, at most the `WIDTH − 1` children it has not visited yet, and momentarily all `WIDTH`
-/// children of the deepest node: `(WIDTH − 1)·levels + 1` entries.
-pub(crate) const STACK_SIZE: usize = (WIDTH - 1) * MAX_INTERIOR_LEVELS + 1;
-
-const fn ceil_log2(n: usize) -> usize {
-    (usize::BITS - (n - 1).leading_zeros()) as usize
-}
 
 /// A node of the tree while it is built; leaves are ranges of the sorted references.
 enum BuildNode {
@@ -293,16 +268,16 @@ fn flatten<P: Primitives>(node: &BuildNode, out: Flat<P::Leaf>, refs: &[PrimRef]
 
 #[cfg(test)]
 mod tests {
+    use super::super::tests::bumpy_sphere;
     use super::super::triangles::TriangleSource;
     use super::*;
-    use crate::tools::generate::bumpy_sphere;
 
     /// The tree is the same, byte for byte, whatever the number of threads: a mesh large enough
     /// that its root is binned and partitioned in parallel chunks (`PARALLEL_BINNING`) and its
     /// subtrees built and laid out on several threads.
     #[test]
     fn the_tree_does_not_depend_on_the_number_of_threads() {
-        let mesh = bumpy_sphere("s", 1.0, 158).into_mesh();
+        let mesh = bumpy_sphere(158);
         assert!(mesh.triangle_count() > 1 << 16);
         let bytes = |threads: usize| -> (Vec<u8>, Vec<u8>) {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();

@@ -8,7 +8,8 @@
 
 use super::leaf::{Leaf, Primitives};
 use super::node::BoxRay;
-use super::packet::{Packet, PacketStack, PACKET};
+use super::packet::{Packet, PACKET};
+use super::packet_traverse::PacketStack;
 use super::prim_ref::PrimRef;
 use super::simd::Compilation;
 use super::tri4::Tri4;

@@ -1,10 +1,9 @@
 //! What the tree is generic over: the primitives it is built from, and how its leaves store and
 //! test them. Triangles (`tri4.rs`) and spheres (`sphere4.rs`) are the two kinds of leaf.
 
-use super::packet::{Packet, PACKET};
+use super::packet::{Packet, RayHits, PACKET};
 use super::prim_ref::PrimRef;
 use super::simd::Compilation;
-use super::tri4_packet::RayHits;
 use crate::geometry::{Hit, Ray};
 
 /// Up to `LEAF_SIZE` primitives stored together and tested at once.
@@ -16,7 +15,7 @@ pub(crate) trait Leaf: bytemuck::Pod + Send + Sync {
     /// `t`, `u`, `v` (valid where hit).
     fn intersect(&self, r: &Self::RayData, ray: &Ray, t_min: f32, t_max: f32) -> LaneHits;
     /// What a packet of rays needs to test this kind of leaf a primitive at a time, its rays
-    /// in lanes (`tri4_packet.rs`); `Infallible` for a kind without that test.
+    /// in lanes (`tri4_leaf.rs`); `Infallible` for a kind without that test.
     type PacketData;
     /// The packet's set-up for that test, or `None` when it has none for these rays (they are
     /// then tested one by one).
@@ -75,9 +74,9 @@ pub(crate) trait Primitives: Sync {
     /// What the tree's leaves hold: a kind of [`Leaf`], or the top level's instances.
     type Leaf: bytemuck::Pod + Send + Sync;
     /// The most primitives a leaf's block holds.
-    const LEAF_SIZE: usize = super::LEAF_SIZE;
-    /// The most blocks in one leaf (see `node::MAX_LEAF_BLOCKS`).
-    const MAX_LEAF_BLOCKS: usize = super::node::MAX_LEAF_BLOCKS;
+    const LEAF_SIZE: usize = super::layout::LEAF_SIZE;
+    /// The most blocks in one leaf (see `layout::MAX_LEAF_BLOCKS`).
+    const MAX_LEAF_BLOCKS: usize = super::layout::MAX_LEAF_BLOCKS;
     fn len(&self) -> usize;
     /// A reference for every primitive.
     fn prim_refs(&self) -> Vec<PrimRef>;

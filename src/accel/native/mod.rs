@@ -9,16 +9,18 @@
 //! - `node.rs`: the node layout and its box test; `traverse.rs`: closest and any-hit queries;
 //!   `packet.rs`: packets of coherent rays; `instances.rs`: the instances' two-level tree;
 //! - `leaf.rs`: the traits a kind of primitive implements; `triangles.rs`, `tri4.rs`,
-//!   `sphere4.rs`: the two kinds; `tri4_packet.rs`: a triangle block against a packet's rays;
+//!   `sphere4.rs`: the two kinds; `tri4_leaf.rs`: a triangle block as a leaf, and against a packet's rays;
 //! - `simd.rs`: the instruction sets the queries are compiled for, chosen at run time.
 //!
 //! The arrays live in `crate::page_buffer`'s huge pages.
 
 mod build;
 mod instances;
+mod layout;
 mod leaf;
 mod node;
 mod packet;
+mod packet_traverse;
 mod prim_ref;
 mod sah;
 mod simd;
@@ -27,7 +29,7 @@ mod sphere4;
 mod tests;
 mod traverse;
 mod tri4;
-mod tri4_packet;
+mod tri4_leaf;
 mod triangles;
 
 use crate::accel::{Accel, Backend};
@@ -45,13 +47,7 @@ use sphere4::{Sphere4, SphereSource};
 use tri4::Tri4;
 use triangles::TriangleSource;
 
-pub use build::MAX_PRIMITIVES;
-
-/// Primitives per leaf block.
-pub(crate) const LEAF_SIZE: usize = 4;
-
-/// The leaf sizes a build may ask for: one block or [`node::MAX_LEAF_BLOCKS`].
-pub const LEAF_PRIMITIVES: [usize; 2] = [LEAF_SIZE, LEAF_SIZE * node::MAX_LEAF_BLOCKS];
+pub use layout::{LEAF_PRIMITIVES, MAX_PRIMITIVES};
 
 /// A tree of [`Node8`] nodes over leaves of kind `L`, both arrays in depth-first order.
 pub(crate) struct WideBvh<L: bytemuck::Pod> {

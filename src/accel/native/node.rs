@@ -1,26 +1,15 @@
 //! The interior node: eight children's boxes in SIMD lanes, and the ray-box test on all eight.
 
+use super::layout::{MAX_LEAF_BLOCKS, WIDTH};
 use super::simd::Compilation;
 use crate::geometry::{gamma, Aabb, Ray, SLAB_SLACK};
 use glam::{Vec3, Vec3A};
 use std::marker::PhantomData;
 
-/// Children per node.
-pub(crate) const WIDTH: usize = 8;
 /// Child slot flag: the index is a leaf's, not a node's.
 pub(crate) const LEAF_BIT: u32 = 1 << 31;
 /// An unused child slot.
 pub(crate) const EMPTY: u32 = u32::MAX;
-/// The most blocks (of `LEAF_SIZE` primitives) in one leaf. The builder splits a node's
-/// parts into blocks while the node has child slots left; a node it reaches with at most two
-/// blocks' worth becomes one leaf instead of a node of tiny leaves. Measured against one-block
-/// leaves (medians of alternating rounds on the same rays): 2-8% faster on the 1M sphere's
-/// coherent and incoherent rays, within noise on the city's. Leaf sizes chosen by SAH (node
-/// visits weighted as 1 to 4 block tests, up to two, three or eight blocks, as Embree's builders
-/// do with up to seven) traced no faster than this rule, and leaves of up to eight blocks
-/// traced the city's coherent packets 16% slower: a packet tests each block for every ray
-/// that enters the leaf.
-pub(crate) const MAX_LEAF_BLOCKS: usize = 2;
 /// A leaf child's index holds its first block and, from this bit up to [`LEAF_BIT`], its
 /// blocks less one: the traversal knows how many to test without reading them first (Embree
 /// encodes them so too).
@@ -330,18 +319,18 @@ impl<C: Compilation> BoxRay<C> {
 #[cfg(test)]
 mod tests {
     use super::super::simd::Baseline;
+    use super::super::tests::bumpy_sphere;
     use super::super::tests::SplitMix64;
     use super::super::triangles::TriangleSource;
     use super::super::WideBvh;
     use super::*;
-    use crate::tools::generate::bumpy_sphere;
 
     /// Every interior child's reference names its node: read as units, the node's floats are
     /// those of the node array's element it stands for, and the references reach every node
     /// once. The largest index a reference carries stays clear of the leaf bit.
     #[test]
     fn child_references_name_their_nodes() {
-        let mesh = bumpy_sphere("s", 1.0, 40).into_mesh();
+        let mesh = bumpy_sphere(40);
         let bvh = WideBvh::build(&TriangleSource::new(vec![(0, &mesh)])).unwrap();
         let nodes: &[Node8] = &bvh.nodes;
         assert!(nodes.len() > 100);

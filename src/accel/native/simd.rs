@@ -10,7 +10,7 @@
 //! compiled for AVX2 or AVX-512 is sound only on a CPU that has it.
 #![allow(unsafe_code)]
 
-use super::node::WIDTH;
+use super::layout::WIDTH;
 use super::NativeAccel;
 use crate::geometry::{Hit, Ray};
 use glam::Vec4;

@@ -1,12 +1,11 @@
 //! Spheres as the tree's primitives, up to four to a leaf, each tested with
 //! [`Sphere::intersect`], the function Embree's user-geometry callbacks call too.
 
+use super::layout::LEAF_SIZE;
 use super::leaf::{LaneHits, Leaf, Primitives, NO_PRIMITIVE};
-use super::packet::{Packet, PACKET};
+use super::packet::{Packet, RayHits, PACKET};
 use super::prim_ref::PrimRef;
 use super::simd::Compilation;
-use super::tri4_packet::RayHits;
-use super::LEAF_SIZE;
 use crate::geometry::{Hit, Ray, Sphere};
 use glam::Vec4;
 

@@ -1,8 +1,8 @@
 //! The native BVH against brute force, and its depth bound against adversarial input.
 
-use super::build::{MAX_INTERIOR_LEVELS, STACK_SIZE};
+use super::layout::{MAX_INTERIOR_LEVELS, MAX_LEAF_BLOCKS, STACK_SIZE};
 use super::leaf::Leaf;
-use super::node::{leaf_blocks, leaf_child, EMPTY, LEAF_BIT, MAX_BLOCKS, MAX_LEAF_BLOCKS};
+use super::node::{leaf_blocks, leaf_child, EMPTY, LEAF_BIT, MAX_BLOCKS};
 use super::*;
 use crate::geometry::triangle::{self, RayShear};
 use crate::geometry::{Aabb, Sphere};
@@ -10,6 +10,36 @@ use crate::scene::{Mesh, Object};
 use glam::Vec3;
 
 pub(super) use crate::util::random::SplitMix64;
+
+/// A closed, bumpy sphere of `2n(2n - 1)` triangles about the origin: a mesh whose tree has
+/// every kind of node, for the layout's tests.
+pub(super) fn bumpy_sphere(n: u32) -> Mesh {
+    let (rows, cols) = (n.max(4), 2 * n.max(4));
+    let mut positions = Vec::new();
+    for r in 0..=rows {
+        let theta = std::f32::consts::PI * r as f32 / rows as f32;
+        for c in 0..cols {
+            let phi = std::f32::consts::TAU * c as f32 / cols as f32;
+            let d = Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin());
+            let bump = 1.0 + 0.08 * ((7.0 * d.x).sin() * (5.0 * d.y).sin() * (6.0 * d.z).cos());
+            positions.extend_from_slice(&(bump * d).to_array());
+        }
+    }
+    let at = |r: u32, c: u32| r * cols + c % cols;
+    let mut indices = Vec::new();
+    for r in 0..rows {
+        for c in 0..cols {
+            let (a, b, cc, d) = (at(r, c), at(r + 1, c), at(r + 1, c + 1), at(r, c + 1));
+            if r != 0 {
+                indices.extend([a, d, b]);
+            }
+            if r + 1 != rows {
+                indices.extend([d, cc, b]);
+            }
+        }
+    }
+    Mesh::new("bumpy", positions, Vec::new(), indices).unwrap().0
+}
 
 fn soup(n: usize, spheres: usize, rng: &mut SplitMix64) -> Scene {
     let mut pos = Vec::new();
@@ -344,8 +374,8 @@ fn packets_over_their_node_budget_finish_ray_by_ray_from_where_they_stopped() {
             &p,
             0.0,
             &mut t_max,
-            packet::PACKET_NODE_BUDGET,
-            &mut packet::PacketStack::new(),
+            packet_traverse::PACKET_NODE_BUDGET,
+            &mut packet_traverse::PacketStack::new(),
             |_, _, _| {},
         ) {
             true => within += 1,
@@ -423,7 +453,7 @@ fn many_coincident_centroids_build_a_bounded_tree() {
     let bvh = NativeAccel::build(&scene).unwrap();
     let ray = Ray::new(Vec3::new(0.3, 0.3, 1.0), -Vec3::Z);
     assert!(bvh.intersect(&ray, 0.0, f32::INFINITY).is_some());
-    assert!(max_leaf_lanes(&bvh.triangles) <= LEAF_SIZE);
+    assert!(max_leaf_lanes(&bvh.triangles) <= super::layout::LEAF_SIZE);
     // And spheres: identical spheres have coincident centroids too.
     let mut scene = Scene::default();
     for _ in 0..100 {
@@ -433,7 +463,7 @@ fn many_coincident_centroids_build_a_bounded_tree() {
         });
     }
     let bvh = NativeAccel::build(&scene).unwrap();
-    assert!(max_leaf_lanes(&bvh.spheres) <= LEAF_SIZE);
+    assert!(max_leaf_lanes(&bvh.spheres) <= super::layout::LEAF_SIZE);
     let hit = bvh.intersect(&Ray::new(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z), 0.0, f32::INFINITY);
     assert_eq!(hit.map(|h| h.t), Some(4.0));
 }

@@ -4,9 +4,9 @@
 //! `build.rs`. The walks take the leaf test as a closure, so the same loop serves a tree of
 //! primitives and the top level over instances (`instances.rs`).
 
-use super::build::STACK_SIZE;
+use super::layout::{STACK_SIZE, WIDTH};
 use super::leaf::{prepared, Leaf};
-use super::node::{child_in, far_limit, leaf_blocks, node_index, BoxRay, Node8, NodeUnits, LEAF_BIT, WIDTH};
+use super::node::{child_in, far_limit, leaf_blocks, node_index, BoxRay, Node8, NodeUnits, LEAF_BIT};
 use super::simd::{prefetch, Compilation};
 use super::WideBvh;
 use crate::geometry::{Aabb, Hit, Ray};

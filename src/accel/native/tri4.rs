@@ -2,12 +2,7 @@
 //! watertight test of `geometry::triangle` on all four at once. The arithmetic is the scalar
 //! test's, operation for operation, so both give bit-identical `t`, `u` and `v`.
 
-use super::leaf::{LaneHits, Leaf};
-use super::packet::{Packet, PACKET};
-use super::simd::Compilation;
-use super::tri4_packet::{intersect_rays, RayHits, ShearedPacket};
 use crate::geometry::triangle::{self, RayShear};
-use crate::geometry::{Hit, Ray};
 use glam::{BVec4A, Vec3, Vec4};
 
 /// Up to four triangles: `v[vertex][axis]` holds that coordinate of each lane's triangle.
@@ -48,72 +43,6 @@ impl Tri4 {
         let v = self.lanes();
         let get = |k: usize| Vec3::new(v[k][0][lane], v[k][1][lane], v[k][2][lane]);
         [get(0), get(1), get(2)]
-    }
-}
-
-impl Leaf for Tri4 {
-    type RayData = ShearedRay;
-
-    #[inline(always)]
-    fn prepare(ray: &Ray) -> ShearedRay {
-        ShearedRay::new(RayShear::new(ray))
-    }
-
-    type PacketData = ShearedPacket;
-
-    #[inline(always)]
-    fn prepare_packet<C: Compilation>(p: &Packet<C>) -> Option<ShearedPacket> {
-        ShearedPacket::new(p)
-    }
-
-    #[inline(always)]
-    fn intersect_rays<C: Compilation>(
-        &self,
-        data: &ShearedPacket,
-        p: &Packet<C>,
-        lane: usize,
-        rays: u32,
-        t_min: f32,
-        t_max: &[f32; PACKET],
-    ) -> Option<RayHits> {
-        if self.is_empty_lane(lane) {
-            return None;
-        }
-        Some(intersect_rays(data, p, self, lane, rays, t_min, t_max))
-    }
-
-    #[inline(always)]
-    fn intersect(&self, r: &ShearedRay, _ray: &Ray, t_min: f32, t_max: f32) -> LaneHits {
-        let (hit, t, u, v) = intersect4(r, self, t_min, t_max);
-        LaneHits {
-            mask: hit.bitmask(),
-            t: t.to_array(),
-            u: u.to_array(),
-            v: v.to_array(),
-        }
-    }
-
-    fn hit(&self, lane: usize, _ray: &Ray, t: f32, u: f32, v: f32) -> Hit {
-        let [a, b, c] = self.vertices(lane);
-        let [geom_id, prim_id] = self.ids[lane];
-        Hit {
-            t,
-            geom_id,
-            prim_id,
-            u,
-            v,
-            ng: (b - a).cross(c - a),
-        }
-    }
-
-    #[inline]
-    fn ids(&self, lane: usize) -> [u32; 2] {
-        self.ids[lane]
-    }
-
-    #[cfg(test)]
-    fn occupied(&self) -> usize {
-        (0..4).filter(|&lane| !self.is_empty_lane(lane)).count()
     }
 }
 
@@ -226,6 +155,8 @@ fn finish(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::accel::native::leaf::Leaf;
+    use crate::geometry::Ray;
 
     /// Every lane answers as the scalar test, in leaves of one to four triangles (the unused
     /// lanes' NaNs must neither keep nor stop the early exit), for rays through the triangles'

@@ -1,10 +1,10 @@
 //! The triangles of a scene's meshes as the tree's primitives: numbered mesh by mesh and read
 //! in place, never copied until they are packed into leaves.
 
+use super::layout::LEAF_SIZE;
 use super::leaf::Primitives;
 use super::prim_ref::PrimRef;
 use super::tri4::Tri4;
-use super::LEAF_SIZE;
 use crate::scene::Mesh;
 use arrayvec::ArrayVec;
 use glam::Vec3;

@@ -1,13 +1,16 @@
-//! A triangle block tested against a packet's rays a triangle at a time, the rays in lanes (as
-//! Embree's packet intersectors test a leaf): where most of a packet's rays reach a leaf, four
-//! tests of eight rays do the work of up to eight tests of four triangles. The arithmetic is
-//! `tri4.rs`'s (and so the scalar test's) operation for operation, lane by lane, so each ray
-//! gets the bits its own test gives (docs/ARCHITECTURE.md, "Coherent packets").
+//! [`Tri4`] as the leaf of a tree: its [`Leaf`] implementation, and its test against a packet's
+//! rays a triangle at a time, the rays in lanes (as Embree's packet intersectors test a leaf):
+//! where most of a packet's rays reach a leaf, four tests of eight rays do the work of up to
+//! eight tests of four triangles. The arithmetic is `tri4.rs`'s (and so the scalar test's)
+//! operation for operation, lane by lane, so each ray gets the bits its own test gives
+//! (docs/ARCHITECTURE.md, "Coherent packets").
 
-use super::packet::{Packet, PACKET};
+use super::leaf::{LaneHits, Leaf};
+use super::packet::{Packet, RayHits, PACKET};
 use super::simd::Compilation;
-use super::tri4::Tri4;
+use super::tri4::{intersect4, ShearedRay, Tri4};
 use crate::geometry::triangle::{self, RayShear};
+use crate::geometry::{Hit, Ray};
 
 /// A packet's rays in the form the watertight test wants, in lanes: every ray's axis
 /// permutation is the same (the test's `kx`, `ky`, `kz`), and each has its own shear.
@@ -17,15 +20,6 @@ pub(crate) struct ShearedPacket {
     o: [[f32; PACKET]; 3],
     /// Each ray's shear `sx`, `sy`, `sz`.
     s: [[f32; PACKET]; 3],
-}
-
-/// Which of the rays hit one triangle (a mask over lanes) with `t` in `(t_min, t_max[r])`, and
-/// each ray's `t`, `u` and `v` (valid where hit).
-pub(crate) struct RayHits {
-    pub mask: u32,
-    pub t: [f32; PACKET],
-    pub u: [f32; PACKET],
-    pub v: [f32; PACKET],
 }
 
 /// A lane's flag as a sign bit, for `Compilation::signs` to gather into a mask.
@@ -171,13 +165,76 @@ pub(crate) fn intersect_rays<C: Compilation>(
     hits
 }
 
+impl Leaf for Tri4 {
+    type RayData = ShearedRay;
+
+    #[inline(always)]
+    fn prepare(ray: &Ray) -> ShearedRay {
+        ShearedRay::new(RayShear::new(ray))
+    }
+
+    type PacketData = ShearedPacket;
+
+    #[inline(always)]
+    fn prepare_packet<C: Compilation>(p: &Packet<C>) -> Option<ShearedPacket> {
+        ShearedPacket::new(p)
+    }
+
+    #[inline(always)]
+    fn intersect_rays<C: Compilation>(
+        &self,
+        data: &ShearedPacket,
+        p: &Packet<C>,
+        lane: usize,
+        rays: u32,
+        t_min: f32,
+        t_max: &[f32; PACKET],
+    ) -> Option<RayHits> {
+        if self.is_empty_lane(lane) {
+            return None;
+        }
+        Some(intersect_rays(data, p, self, lane, rays, t_min, t_max))
+    }
+
+    #[inline(always)]
+    fn intersect(&self, r: &ShearedRay, _ray: &Ray, t_min: f32, t_max: f32) -> LaneHits {
+        let (hit, t, u, v) = intersect4(r, self, t_min, t_max);
+        LaneHits {
+            mask: hit.bitmask(),
+            t: t.to_array(),
+            u: u.to_array(),
+            v: v.to_array(),
+        }
+    }
+
+    fn hit(&self, lane: usize, _ray: &Ray, t: f32, u: f32, v: f32) -> Hit {
+        let [a, b, c] = self.vertices(lane);
+        let [geom_id, prim_id] = self.ids[lane];
+        Hit {
+            t,
+            geom_id,
+            prim_id,
+            u,
+            v,
+            ng: (b - a).cross(c - a),
+        }
+    }
+
+    #[inline]
+    fn ids(&self, lane: usize) -> [u32; 2] {
+        self.ids[lane]
+    }
+
+    #[cfg(test)]
+    fn occupied(&self) -> usize {
+        (0..4).filter(|&lane| !self.is_empty_lane(lane)).count()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::accel::native::leaf::Leaf;
     use crate::accel::native::simd::Baseline;
-    use crate::accel::native::tri4::ShearedRay;
-    use crate::geometry::Ray;
     use glam::Vec3;
 
     /// Each ray of a packet gets, from every triangle, the bits its own four-lane test gives:
