@@ -93,6 +93,17 @@ pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
         String::new()
     };
     outln!("  loaded in  {load_s:.3} s{rate}");
+    print_plan(&scene, &a.build, mesh_bytes + instance_bytes, tris)?;
+    if a.compare_parsers && is_obj {
+        compare_parsers(&a.input, file_bytes)?;
+    }
+    Ok(Exit::Success)
+}
+
+/// The settings, what the accelerators' builds would be, and the memory a render needs with
+/// each backend (the scene's `scene_bytes`, the structure's peak over `tris` stored triangles,
+/// the image).
+fn print_plan(scene: &Scene, build: &super::args::BuildArgs, scene_bytes: u64, tris: u64) -> anyhow::Result<()> {
     let s = &scene.settings;
     outln!(
         "  settings   {}x{}, {}, depth {}, {} backend",
@@ -102,29 +113,26 @@ pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
         s.max_depth,
         s.backend
     );
-    let build = a.build.config()?;
+    let build = build.config()?;
     let compact = build.compact.applies(tris as usize);
     for (k, line) in build.describe(tris as usize).iter().enumerate() {
         outln!("  {}  {line}", if k == 0 { "build    " } else { "         " });
     }
     let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
     let image = memory::image_bytes(s.width as u64 * s.height as u64, AovSet::NONE);
-    let need = |backend: Backend| mesh_bytes + backend.peak_bytes_per_triangle(compact) * tris + instance_bytes + image;
+    let need = |backend: Backend| scene_bytes + backend.peak_bytes_per_triangle(compact) * tris + image;
     let estimates: Vec<String> = Backend::available()
         .into_iter()
         .map(|backend| format!("{:.1} MiB with {backend}", mib(need(backend))))
         .collect();
     outln!(
         "  memory     scene {:.1} MiB; a {}x{} render needs about {}",
-        mib(mesh_bytes + instance_bytes),
+        mib(scene_bytes),
         s.width,
         s.height,
         estimates.join(", ")
     );
-    if a.compare_parsers && is_obj {
-        compare_parsers(&a.input, file_bytes)?;
-    }
-    Ok(Exit::Success)
+    Ok(())
 }
 
 /// A point to four significant digits of the box's size `extent` (so a box 6 units wide prints

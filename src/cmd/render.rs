@@ -69,6 +69,21 @@ pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
     output::write(&job.output, &film, s.exposure, s.half)?;
     let write_s = t2.elapsed().as_secs_f64();
 
+    report(&scene, &job, accel.as_ref(), &stats, [load_s, build_s, write_s], log);
+    log.stat(format!("wrote {}", job.output.display()));
+    Ok(Exit::Success)
+}
+
+/// The statistics lines: counts and sampling, time per phase, rays by kind and memory.
+fn report(
+    scene: &Scene,
+    job: &RenderJob,
+    accel: &dyn accel::Accel,
+    stats: &render::RenderStats,
+    [load_s, build_s, write_s]: [f64; 3],
+    log: &Log,
+) {
+    let s = &job.settings;
     let r = &stats.rays;
     let shapes = |f: fn(&Shape) -> bool| scene.count(f) as u64;
     let sampling = match s.adaptive {
@@ -97,7 +112,7 @@ pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
     ));
     log.stat(format!(
         "load {load_s:.3} s{} | {}{} build {:.1} ms ({:.1} MiB) | render {:.3} s | write {write_s:.3} s",
-        load_rate(&input, load_s),
+        load_rate(&job.input, load_s),
         s.backend,
         accel
             .instruction_set()
@@ -118,8 +133,6 @@ pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
             .map(|b| format!("{:.1} MiB", b as f64 / (1 << 20) as f64))
             .unwrap_or("n/a".into()),
     ));
-    log.stat(format!("wrote {}", job.output.display()));
-    Ok(Exit::Success)
 }
 
 /// " (N MB/s)" for an OBJ that took long enough to measure, else nothing.

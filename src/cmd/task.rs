@@ -29,21 +29,7 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         .into());
     }
     let (manifest, hash) = Manifest::load(job_dir)?;
-    let index = match a.task {
-        Some(i) => i,
-        None => {
-            let (var, value) = task_index_from(|k| std::env::var(k).ok()).ok_or_else(|| {
-                Error::InvalidInput(format!(
-                    "no --task, and none of {} is set",
-                    whitted::job::TASK_INDEX_VARS.join(", ")
-                ))
-            })?;
-            value
-                .trim()
-                .parse()
-                .map_err(|_| Error::InvalidInput(format!("{var}={value} is not a task index")))?
-        }
-    };
+    let index = task_index(a.task)?;
     let Some(task) = manifest.tasks.get(index) else {
         return Err(Error::InvalidInput(format!(
             "task {index} is out of range: the job has tasks 0 to {}",
@@ -60,14 +46,7 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         log.stat(format!("task {index} is already done"));
         return Ok(Exit::Success);
     }
-    let bytes = std::fs::read(&manifest.scene).map_err(|e| Error::io(&manifest.scene, e))?;
-    if sha256_hex(&bytes) != manifest.scene_sha256 {
-        return Err(Error::InvalidInput(format!(
-            "{} has changed since the job was planned; plan it again",
-            manifest.scene.display()
-        ))
-        .into());
-    }
+    check_scene_unchanged(&manifest)?;
     let up = whitted::load::edits::up_axis(&manifest.edits)?;
     let mut scene = Scene::load_with_up(&manifest.scene, up)?;
     // The first tile's arguments are checked as a render's would be; the job they make
@@ -132,6 +111,35 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         count(task.tiles.len() as u64, "tile", "tiles")
     ));
     Ok(Exit::Success)
+}
+
+/// The task to render: `--task`, or the first of the schedulers' array index variables set.
+fn task_index(given: Option<usize>) -> Result<usize, Error> {
+    if let Some(i) = given {
+        return Ok(i);
+    }
+    let (var, value) = task_index_from(|k| std::env::var(k).ok()).ok_or_else(|| {
+        Error::InvalidInput(format!(
+            "no --task, and none of {} is set",
+            whitted::job::TASK_INDEX_VARS.join(", ")
+        ))
+    })?;
+    value
+        .trim()
+        .parse()
+        .map_err(|_| Error::InvalidInput(format!("{var}={value} is not a task index")))
+}
+
+/// Refuses a scene file that changed since the job was planned.
+fn check_scene_unchanged(manifest: &Manifest) -> Result<(), Error> {
+    let bytes = std::fs::read(&manifest.scene).map_err(|e| Error::io(&manifest.scene, e))?;
+    if sha256_hex(&bytes) != manifest.scene_sha256 {
+        return Err(Error::InvalidInput(format!(
+            "{} has changed since the job was planned; plan it again",
+            manifest.scene.display()
+        )));
+    }
+    Ok(())
 }
 
 /// Whether a tile's output exists and belongs to this job, task and region.

@@ -117,13 +117,7 @@ pub fn load_mtl(path: &Path) -> crate::error::Result<(Vec<MtlMaterial>, Vec<Stri
 /// its first line. `Err`: a value out of its range (a negative or non-finite colour, `Ns`
 /// below 0, `Ni` not above 0, `d` or `Tr` outside [0, 1]), with its line and key.
 pub fn parse_mtl(text: &str) -> Result<(Vec<MtlMaterial>, Vec<String>), String> {
-    let problems: std::cell::RefCell<Vec<(&'static str, String)>> = Default::default();
-    let problem = |kind: &'static str, message: String| {
-        let mut p = problems.borrow_mut();
-        if !p.iter().any(|(k, _)| *k == kind) {
-            p.push((kind, message));
-        }
-    };
+    let mut problems = Problems::default();
     let mut materials: Vec<MtlMaterial> = Vec::new();
     let mut unnamed = 0;
     // `\` at a line's end continues it.
@@ -138,7 +132,7 @@ pub fn parse_mtl(text: &str) -> Result<(Vec<MtlMaterial>, Vec<String>), String> 
         if key == "newmtl" {
             let name = if rest.is_empty() {
                 unnamed += 1;
-                problem(
+                problems.add(
                     "name",
                     format!("line {}: newmtl without a name (called 'unnamed {unnamed}')", n + 1),
                 );
@@ -152,115 +146,135 @@ pub fn parse_mtl(text: &str) -> Result<(Vec<MtlMaterial>, Vec<String>), String> 
             });
             continue;
         }
-        let Some(m) = materials.last_mut() else {
-            continue; // a statement before any newmtl
-        };
-        let number = || {
-            let v = rest.split_whitespace().next().and_then(|w| w.parse::<f32>().ok());
-            if let Some(x) = v {
-                let ok = match key {
-                    "Ns" => x.is_finite() && x >= 0.0,
-                    "Ni" => x.is_finite() && x > 0.0,
-                    _ => (0.0..=1.0).contains(&x),
-                };
-                if !ok {
-                    let range = match key {
-                        "Ns" => "finite and at least 0",
-                        "Ni" => "finite and above 0",
-                        _ => "from 0 to 1",
-                    };
-                    return Err(format!("line {}: {key} must be {range}, got {x}", n + 1));
-                }
-            }
-            if v.is_none() {
-                problem(
-                    "number",
-                    format!("line {}: {key} needs a number, got '{rest}' (skipped)", n + 1),
-                );
-            }
-            Ok(v)
-        };
-        let rgb = |rest: &str| {
-            if let Some(bad) = rest
-                .split_whitespace()
-                .take(3)
-                .filter_map(|w| w.parse::<f32>().ok())
-                .find(|x| !x.is_finite() || *x < 0.0)
-            {
-                return Err(format!(
-                    "line {}: {key} must be finite and non-negative, got {bad}",
-                    n + 1
-                ));
-            }
-            let c = colour(rest);
-            if c.is_none() {
-                problem(
-                    "colour",
-                    format!(
-                        "line {}: {key} needs one or three numbers, got '{rest}' (skipped)",
-                        n + 1
-                    ),
-                );
-            }
-            Ok(c)
-        };
-        let map_key = match key {
-            "map_Ka" => Some(MapKey::Ka),
-            "map_Kd" => Some(MapKey::Kd),
-            "map_Ks" => Some(MapKey::Ks),
-            "map_Ns" => Some(MapKey::Ns),
-            "map_d" => Some(MapKey::D),
-            "map_bump" | "map_Bump" | "bump" => Some(MapKey::Unsupported("bump")),
-            "norm" | "map_norm" => Some(MapKey::Unsupported("norm")),
-            "disp" | "map_disp" => Some(MapKey::Unsupported("disp")),
-            "refl" | "map_refl" => Some(MapKey::Unsupported("refl")),
-            "map_Ke" => Some(MapKey::Ke),
-            _ => None,
-        };
-        if let Some(map_key) = map_key {
+        // A statement before any newmtl is ignored.
+        if let Some(m) = materials.last_mut() {
+            Statement { key, rest, line: n + 1 }.apply(m, &mut problems)?;
+        }
+    }
+    Ok((materials, problems.0.into_iter().map(|(_, m)| m).collect()))
+}
+
+/// What a library had to skip: the first message of each kind.
+#[derive(Default)]
+struct Problems(Vec<(&'static str, String)>);
+
+impl Problems {
+    fn add(&mut self, kind: &'static str, message: String) {
+        if !self.0.iter().any(|(k, _)| *k == kind) {
+            self.0.push((kind, message));
+        }
+    }
+}
+
+/// One statement of a material: its keyword, the rest of its line, and the line's number.
+struct Statement<'a> {
+    key: &'a str,
+    rest: &'a str,
+    line: usize,
+}
+
+impl Statement<'_> {
+    /// Sets what it says in `m`.
+    fn apply(&self, m: &mut MtlMaterial, problems: &mut Problems) -> Result<(), String> {
+        let (key, rest, line) = (self.key, self.rest, self.line);
+        if let Some(map_key) = map_key(key) {
             match parse_map_statement(rest) {
                 Ok((file, options)) => m.maps.push(MapStatement {
                     key: map_key,
                     file,
                     options,
-                    line: n + 1,
+                    line,
                 }),
-                Err(why) => problem(
+                Err(why) => problems.add(
                     "texture",
-                    format!(
-                        "line {}: {}: {why} (skipped)",
-                        n + 1,
-                        format!("{key} {rest}").trim_end()
-                    ),
+                    format!("line {line}: {}: {why} (skipped)", format!("{key} {rest}").trim_end()),
                 ),
             }
-            continue;
+            return Ok(());
         }
         match key {
-            "Ka" => m.ka = rgb(rest)?.or(m.ka),
-            "Kd" => m.kd = rgb(rest)?.or(m.kd),
-            "Ks" => m.ks = rgb(rest)?.or(m.ks),
-            "Ke" => m.ke = rgb(rest)?.or(m.ke),
-            "Tf" => m.tf = rgb(rest)?.or(m.tf),
-            "Ns" => m.ns = number()?.or(m.ns),
-            "Ni" => m.ni = number()?.or(m.ni),
-            "d" => m.d = number()?.or(m.d),
-            "Tr" => m.tr = number()?.or(m.tr),
+            "Ka" => m.ka = self.rgb(problems)?.or(m.ka),
+            "Kd" => m.kd = self.rgb(problems)?.or(m.kd),
+            "Ks" => m.ks = self.rgb(problems)?.or(m.ks),
+            "Ke" => m.ke = self.rgb(problems)?.or(m.ke),
+            "Tf" => m.tf = self.rgb(problems)?.or(m.tf),
+            "Ns" => m.ns = self.number(problems)?.or(m.ns),
+            "Ni" => m.ni = self.number(problems)?.or(m.ni),
+            "d" => m.d = self.number(problems)?.or(m.d),
+            "Tr" => m.tr = self.number(problems)?.or(m.tr),
             "illum" => match rest.split_whitespace().next().and_then(|w| w.parse::<u8>().ok()) {
                 Some(i) => m.illum = Some(i),
-                None => problem(
+                None => problems.add(
                     "illum",
-                    format!(
-                        "line {}: illum needs a model number 0-10, got '{rest}' (skipped)",
-                        n + 1
-                    ),
+                    format!("line {line}: illum needs a model number 0-10, got '{rest}' (skipped)"),
                 ),
             },
             _ => {}
         }
+        Ok(())
     }
-    let problems = problems.into_inner().into_iter().map(|(_, m)| m).collect();
-    Ok((materials, problems))
+
+    /// The statement's number, checked against its key's range; `None` (and a problem) when
+    /// there is none.
+    fn number(&self, problems: &mut Problems) -> Result<Option<f32>, String> {
+        let (key, rest, line) = (self.key, self.rest, self.line);
+        let v = rest.split_whitespace().next().and_then(|w| w.parse::<f32>().ok());
+        let Some(x) = v else {
+            problems.add(
+                "number",
+                format!("line {line}: {key} needs a number, got '{rest}' (skipped)"),
+            );
+            return Ok(None);
+        };
+        let (ok, range) = match key {
+            "Ns" => (x.is_finite() && x >= 0.0, "finite and at least 0"),
+            "Ni" => (x.is_finite() && x > 0.0, "finite and above 0"),
+            _ => ((0.0..=1.0).contains(&x), "from 0 to 1"),
+        };
+        if !ok {
+            return Err(format!("line {line}: {key} must be {range}, got {x}"));
+        }
+        Ok(v)
+    }
+
+    /// The statement's colour, checked finite and non-negative; `None` (and a problem) when it
+    /// has none.
+    fn rgb(&self, problems: &mut Problems) -> Result<Option<[f32; 3]>, String> {
+        let (key, rest, line) = (self.key, self.rest, self.line);
+        if let Some(bad) = rest
+            .split_whitespace()
+            .take(3)
+            .filter_map(|w| w.parse::<f32>().ok())
+            .find(|x| !x.is_finite() || *x < 0.0)
+        {
+            return Err(format!("line {line}: {key} must be finite and non-negative, got {bad}"));
+        }
+        let c = colour(rest);
+        if c.is_none() {
+            problems.add(
+                "colour",
+                format!("line {line}: {key} needs one or three numbers, got '{rest}' (skipped)"),
+            );
+        }
+        Ok(c)
+    }
+}
+
+/// The map a texture statement's keyword names, if it is one.
+fn map_key(key: &str) -> Option<MapKey> {
+    Some(match key {
+        "map_Ka" => MapKey::Ka,
+        "map_Kd" => MapKey::Kd,
+        "map_Ks" => MapKey::Ks,
+        "map_Ns" => MapKey::Ns,
+        "map_d" => MapKey::D,
+        "map_bump" | "map_Bump" | "bump" => MapKey::Unsupported("bump"),
+        "norm" | "map_norm" => MapKey::Unsupported("norm"),
+        "disp" | "map_disp" => MapKey::Unsupported("disp"),
+        "refl" | "map_refl" => MapKey::Unsupported("refl"),
+        "map_Ke" => MapKey::Ke,
+        _ => return None,
+    })
 }
 
 /// A colour statement's value: one number is grey, three (or more) are RGB, two are refused.

@@ -228,34 +228,47 @@ impl<L: Leaf> WideBvh<L> {
             }
         }
         if !complete {
-            // Each ray on its own from where the packet stopped: the entries left that it is
-            // in, in the same order, below the closest hit the packet found it.
-            for r in 0..p.len {
-                if p.active >> r & 1 == 0 {
-                    continue;
-                }
-                let ray = &p.ray(r);
-                let br = BoxRay::<C>::new(ray);
-                let stack = &stack;
-                let hit = self.closest_where_from(
-                    &br,
-                    ray,
-                    #[inline(always)]
-                    |own: &mut traverse::Stack| {
-                        for &(index, entry, rays) in stack {
-                            if rays & (1 << r) != 0 {
-                                own.push((index, entry));
-                            }
+            self.finish_singly(p, &stack, t_min, t_max, best, accept);
+        }
+    }
+
+    /// Each ray of a packet that gave up on its own from where the packet stopped: the entries
+    /// left in `stack` that it is in, in the same order, below the closest hit the packet found
+    /// it.
+    #[inline(always)]
+    fn finish_singly<C: Compilation, F: Fn(&L, usize, f32, f32) -> bool>(
+        &self,
+        p: &Packet<C>,
+        stack: &PacketStack,
+        t_min: f32,
+        t_max: &mut [f32; PACKET],
+        best: &mut [Option<Hit>; PACKET],
+        accept: &F,
+    ) {
+        for r in 0..p.len {
+            if p.active >> r & 1 == 0 {
+                continue;
+            }
+            let ray = &p.ray(r);
+            let br = BoxRay::<C>::new(ray);
+            let hit = self.closest_where_from(
+                &br,
+                ray,
+                #[inline(always)]
+                |own: &mut traverse::Stack| {
+                    for &(index, entry, rays) in stack {
+                        if rays & (1 << r) != 0 {
+                            own.push((index, entry));
                         }
-                        own.pop()
-                    },
-                    t_min,
-                    t_max[r],
-                    accept,
-                );
-                if let Some(h) = hit {
-                    (t_max[r], best[r]) = (h.t, Some(h));
-                }
+                    }
+                    own.pop()
+                },
+                t_min,
+                t_max[r],
+                accept,
+            );
+            if let Some(h) = hit {
+                (t_max[r], best[r]) = (h.t, Some(h));
             }
         }
     }

@@ -173,54 +173,8 @@ impl<L: bytemuck::Pod> WideBvh<L> {
                         index = std::hint::select_unpredictable(swap, b.0, a.0) as usize;
                         continue;
                     }
-                    // Three or four children (common where boxes overlap, as instances' do): sorted
-                    // by a network of branch-free exchanges, as Embree sorts them, where the
-                    // insertion below branches on every comparison (the forest's rays 5-9% faster,
-                    // the city's incoherent ones 2-3%).
-                    let third_mask = mask & (mask - 1);
-                    let entry = |lane: u32| (child_in(node, lane as usize), dist[lane as usize]);
-                    let (mut e0, mut e1) = (entry(first as u32), entry(second as u32));
-                    let mut e2 = entry(third_mask.trailing_zeros());
-                    let fourth_mask = third_mask & (third_mask - 1);
-                    if fourth_mask == 0 {
-                        order(&mut e0, &mut e1);
-                        order(&mut e1, &mut e2);
-                        order(&mut e0, &mut e1);
-                        stack.push(e0);
-                        stack.push(e1);
-                        index = e2.0 as usize;
-                        continue;
-                    }
-                    if fourth_mask & (fourth_mask - 1) == 0 {
-                        let mut e3 = entry(fourth_mask.trailing_zeros());
-                        order(&mut e0, &mut e1);
-                        order(&mut e2, &mut e3);
-                        order(&mut e0, &mut e2);
-                        order(&mut e1, &mut e3);
-                        order(&mut e1, &mut e2);
-                        stack.push(e0);
-                        stack.push(e1);
-                        stack.push(e2);
-                        index = e3.0 as usize;
-                        continue;
-                    }
-                    // Five or more: pushed and sorted by insertion.
-                    let base = stack.len();
-                    stack.push((child_in(node, first), dist[first]));
-                    while mask != 0 {
-                        let lane = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        stack.push((child_in(node, lane), dist[lane]));
-                        // Insertion into the new entries, kept farthest first.
-                        let new = &mut stack[base..];
-                        let mut j = new.len() - 1;
-                        while j > 0 && new[j - 1].1 < new[j].1 {
-                            new.swap(j - 1, j);
-                            j -= 1;
-                        }
-                    }
-                    match stack.pop() {
-                        Some((nearest, _)) => index = nearest as usize,
+                    match push_farther(&mut stack, node, &dist, first, mask) {
+                        Some(nearest) => index = nearest as usize,
                         None => break,
                     }
                 }
@@ -426,4 +380,60 @@ fn order(a: &mut (u32, f32), b: &mut (u32, f32)) {
     let (x, y) = (*a, *b);
     *a = std::hint::select_unpredictable(swap, y, x);
     *b = std::hint::select_unpredictable(swap, x, y);
+}
+
+/// Three or more hit children of `node` (`first`, and the others in `mask`): pushes all but the
+/// nearest, farthest first, and returns the nearest's reference. Three or four (common where
+/// boxes overlap, as instances' do) are sorted by a network of branch-free exchanges, as Embree
+/// sorts them, where an insertion branches on every comparison (the forest's rays 5-9% faster,
+/// the city's incoherent ones 2-3%); five or more are pushed and sorted by insertion.
+#[inline(always)]
+fn push_farther(
+    stack: &mut Stack,
+    node: &[f32; 8 * WIDTH],
+    dist: &[f32; WIDTH],
+    first: usize,
+    mut mask: u32,
+) -> Option<u32> {
+    let second = mask.trailing_zeros() as usize;
+    let third_mask = mask & (mask - 1);
+    let entry = |lane: u32| (child_in(node, lane as usize), dist[lane as usize]);
+    let (mut e0, mut e1) = (entry(first as u32), entry(second as u32));
+    let mut e2 = entry(third_mask.trailing_zeros());
+    let fourth_mask = third_mask & (third_mask - 1);
+    if fourth_mask == 0 {
+        order(&mut e0, &mut e1);
+        order(&mut e1, &mut e2);
+        order(&mut e0, &mut e1);
+        stack.push(e0);
+        stack.push(e1);
+        return Some(e2.0);
+    }
+    if fourth_mask & (fourth_mask - 1) == 0 {
+        let mut e3 = entry(fourth_mask.trailing_zeros());
+        order(&mut e0, &mut e1);
+        order(&mut e2, &mut e3);
+        order(&mut e0, &mut e2);
+        order(&mut e1, &mut e3);
+        order(&mut e1, &mut e2);
+        stack.push(e0);
+        stack.push(e1);
+        stack.push(e2);
+        return Some(e3.0);
+    }
+    let base = stack.len();
+    stack.push((child_in(node, first), dist[first]));
+    while mask != 0 {
+        let lane = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        stack.push((child_in(node, lane), dist[lane]));
+        // Insertion into the new entries, kept farthest first.
+        let new = &mut stack[base..];
+        let mut j = new.len() - 1;
+        while j > 0 && new[j - 1].1 < new[j].1 {
+            new.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+    stack.pop().map(|(nearest, _)| nearest)
 }

@@ -63,50 +63,141 @@ pub fn load(path: &Path, warnings: &mut Vec<String>) -> Result<Mesh> {
 /// The mesh and the header's warnings.
 fn parse(path: &Path, bytes: &[u8]) -> Result<(Mesh, Vec<String>)> {
     let h = header(path, bytes)?;
-    let mut positions: Vec<f32> = Vec::new();
-    let mut normals: Vec<f32> = Vec::new();
-    let mut uvs: Vec<f32> = Vec::new();
-    let mut indices: Vec<u32> = Vec::new();
-    let mut vertices: Option<u64> = None;
-    let mut ascii = AsciiBody {
-        text: &bytes[h.body..],
-        at: 0,
-        line: 0,
+    let mut reader = Reader {
+        path,
+        format: h.format,
+        ascii: AsciiBody {
+            text: &bytes[h.body..],
+            at: 0,
+            line: 0,
+        },
+        body: Body {
+            bytes: &bytes[h.body..],
+            at: 0,
+            big: h.format == Format::Big,
+        },
     };
-    let mut body = Body {
-        bytes: &bytes[h.body..],
-        at: 0,
-        big: h.format == Format::Big,
-    };
-    let mut polygon = Vec::new();
-    let mut corners = Vec::new();
-    let mut tris = Vec::new();
+    let mut arrays = Arrays::default();
     for e in &h.elements {
-        let is_vertex = e.name == "vertex";
-        // Triangle strips (Cyberware's and the Stanford repository's scans): one list of
-        // vertex indices per entry, -1 starting a new strip.
-        let strips = e.name == "tristrips";
-        let face_list = (e.name == "face" || strips)
-            .then(|| {
-                e.properties
-                    .iter()
-                    .position(|p| matches!(p, Property::List(n, ..) if n == "vertex_indices" || n == "vertex_index"))
-            })
-            .flatten();
+        reader.element(e, &mut arrays)?;
+    }
+    Ok((arrays.into_mesh(path)?, h.skipped))
+}
+
+/// What the elements read so far hold.
+#[derive(Default)]
+struct Arrays {
+    positions: Vec<f32>,
+    normals: Vec<f32>,
+    uvs: Vec<f32>,
+    indices: Vec<u32>,
+    /// The vertex element's count, once it has been read.
+    vertices: Option<u64>,
+    /// Scratch for triangulating polygons.
+    corners: Vec<glam::Vec3>,
+    tris: Vec<[u32; 3]>,
+}
+
+/// What an element is to the mesh.
+#[derive(Clone, Copy, PartialEq)]
+enum Kind {
+    Vertices,
+    /// Faces, with the index of their list property.
+    Faces(usize),
+    /// Triangle strips (Cyberware's and the Stanford repository's scans): one list of vertex
+    /// indices per entry, -1 starting a new strip.
+    Strips(usize),
+    Other,
+}
+
+impl Kind {
+    fn of(e: &Element) -> Kind {
+        let list = || {
+            e.properties
+                .iter()
+                .position(|p| matches!(p, Property::List(n, ..) if n == "vertex_indices" || n == "vertex_index"))
+        };
+        match e.name.as_str() {
+            "vertex" => Kind::Vertices,
+            "face" => list().map_or(Kind::Other, Kind::Faces),
+            "tristrips" => list().map_or(Kind::Other, Kind::Strips),
+            _ => Kind::Other,
+        }
+    }
+
+    fn list(self) -> Option<usize> {
+        match self {
+            Kind::Faces(k) | Kind::Strips(k) => Some(k),
+            _ => None,
+        }
+    }
+}
+
+/// The body, ascii or binary, and where reading has got to.
+struct Reader<'a> {
+    path: &'a Path,
+    format: Format,
+    ascii: AsciiBody<'a>,
+    body: Body<'a>,
+}
+
+impl Reader<'_> {
+    /// Reads one element's entries into `a`.
+    fn element(&mut self, e: &Element, a: &mut Arrays) -> Result<()> {
+        let path = self.path;
+        let kind = Kind::of(e);
         let layout = vertex_layout(e);
-        if is_vertex {
+        if kind == Kind::Vertices {
             if layout.xyz.iter().any(Option::is_none) {
                 return Err(bad(path, "the vertex element has no x, y and z properties"));
             }
-            if vertices.is_some() {
+            if a.vertices.is_some() {
                 return Err(bad(path, "more than one vertex element"));
             }
-            vertices = Some(e.count);
+            a.vertices = Some(e.count);
         }
+        self.check_count(e)?;
+        let count = e.count as usize;
         let has_normals = layout.normal.iter().all(Option::is_some);
         let has_uvs = layout.uv.iter().all(Option::is_some);
-        // Each entry is at least this many bytes (binary) or one line (ascii): refuse counts the
-        // rest of the file cannot hold before reserving anything for them.
+        if kind == Kind::Vertices {
+            a.positions.reserve_exact(3 * count + 1);
+            a.normals.reserve_exact(if has_normals { 3 * count } else { 0 });
+            a.uvs.reserve_exact(if has_uvs { 2 * count } else { 0 });
+        }
+        if self.format != Format::Ascii && !matches!(kind, Kind::Strips(_)) {
+            if let Some(done) = fixed_records(e, &mut self.body, kind.list(), a.vertices) {
+                return a.take(path, done);
+            }
+        }
+        let mut values: Vec<f64> = vec![0.0; e.properties.len()];
+        let mut polygon = Vec::new();
+        for entry in 0..count {
+            polygon.clear();
+            self.entry(e, entry, kind.list(), &mut values, &mut polygon)?;
+            match kind {
+                Kind::Vertices => {
+                    a.positions
+                        .extend(layout.xyz.iter().flatten().map(|&k| values[k] as f32));
+                    if has_normals {
+                        a.normals
+                            .extend(layout.normal.iter().flatten().map(|&k| values[k] as f32));
+                    }
+                    if has_uvs {
+                        a.uvs.extend(layout.uv.iter().flatten().map(|&k| values[k] as f32));
+                    }
+                }
+                Kind::Strips(_) => a.add_strips(path, entry, &polygon)?,
+                Kind::Faces(_) => a.add_face(path, entry, &polygon)?,
+                Kind::Other => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// Refuses a count the rest of the file cannot hold, before anything is reserved for it:
+    /// each entry is at least its properties' bytes (binary) or a value and a line end (ascii).
+    fn check_count(&self, e: &Element) -> Result<()> {
         let min_bytes: usize = e
             .properties
             .iter()
@@ -116,177 +207,193 @@ fn parse(path: &Path, bytes: &[u8]) -> Result<(Mesh, Vec<String>)> {
             })
             .sum::<usize>()
             .max(1);
-        let (left, unit) = match h.format {
-            Format::Ascii => (ascii.text.len() - ascii.at, 2usize), // a value and a line end
-            _ => (body.left(), min_bytes),
+        let (left, unit) = match self.format {
+            Format::Ascii => (self.ascii.text.len() - self.ascii.at, 2usize),
+            _ => (self.body.left(), min_bytes),
         };
         if e.count > (left / unit) as u64 {
             return Err(bad(
-                path,
+                self.path,
                 format!(
                     "the header claims {} {} elements, more than the {} bytes after it can hold",
                     e.count, e.name, left
                 ),
             ));
         }
-        let count = e.count as usize;
-        if is_vertex {
-            positions.reserve_exact(3 * count + 1);
-            if has_normals {
-                normals.reserve_exact(3 * count);
-            }
-            if has_uvs {
-                uvs.reserve_exact(2 * count);
-            }
-        }
-        if h.format != Format::Ascii && !strips {
-            if let Some(done) = fixed_records(e, &mut body, face_list, vertices) {
-                match done {
-                    Fixed::Vertices(p, n, t) => {
-                        positions = p;
-                        normals = n;
-                        uvs = t;
-                    }
-                    Fixed::Triangles(t) if indices.is_empty() => indices = t,
-                    Fixed::Triangles(t) => indices.extend(t),
-                    Fixed::BadIndex(face, i) => {
+        Ok(())
+    }
+
+    /// Reads one entry's scalar values into `values` and, of the property `list`, the list's
+    /// values into `polygon`.
+    fn entry(
+        &mut self,
+        e: &Element,
+        entry: usize,
+        list: Option<usize>,
+        values: &mut [f64],
+        polygon: &mut Vec<f64>,
+    ) -> Result<()> {
+        let path = self.path;
+        for (k, p) in e.properties.iter().enumerate() {
+            let wanted = list == Some(k);
+            match (self.format, p) {
+                (Format::Ascii, Property::Scalar(..)) => values[k] = self.ascii.number(path)?,
+                (Format::Ascii, Property::List(..)) => {
+                    let n = self.ascii.number(path)?;
+                    if !(n >= 0.0 && n.fract() == 0.0) {
                         return Err(bad(
                             path,
-                            format!(
-                                "face {face} refers to vertex {i}, but the file has {} vertices",
-                                vertices.unwrap_or(0)
-                            ),
-                        ))
+                            format!("line {}: list count {n} is not a count", self.ascii.line_no()),
+                        ));
                     }
-                    Fixed::Skipped => {}
+                    for _ in 0..n as u64 {
+                        let x = self.ascii.number(path)?;
+                        if wanted {
+                            polygon.push(x);
+                        }
+                    }
                 }
-                continue;
+                (_, Property::Scalar(_, t)) => {
+                    let body = &mut self.body;
+                    if body.left() < t.size() {
+                        return Err(truncated(path, e, entry));
+                    }
+                    values[k] = t.read(&body.bytes[body.at..], body.big);
+                    body.at += t.size();
+                }
+                (_, Property::List(_, c, t)) => self.binary_list(e, entry, (c, t), wanted, polygon)?,
             }
         }
-        let mut values: Vec<f64> = vec![0.0; e.properties.len()];
-        for entry in 0..count {
-            polygon.clear();
-            // Read one entry's scalar values (and the face list, if this is it).
-            for (k, p) in e.properties.iter().enumerate() {
-                let want_list = face_list == Some(k);
-                match (h.format, p) {
-                    (Format::Ascii, Property::Scalar(..)) => values[k] = ascii.number(path)?,
-                    (Format::Ascii, Property::List(..)) => {
-                        let n = ascii.number(path)?;
-                        if !(n >= 0.0 && n.fract() == 0.0) {
-                            return Err(bad(
-                                path,
-                                format!("line {}: list count {n} is not a count", ascii.line_no()),
-                            ));
-                        }
-                        for _ in 0..n as u64 {
-                            let x = ascii.number(path)?;
-                            if want_list {
-                                polygon.push(x);
-                            }
-                        }
-                    }
-                    (_, Property::Scalar(_, t)) => {
-                        if body.left() < t.size() {
-                            return Err(truncated(path, e, entry));
-                        }
-                        values[k] = t.read(&body.bytes[body.at..], body.big);
-                        body.at += t.size();
-                    }
-                    (_, Property::List(_, c, t)) => {
-                        if body.left() < c.size() {
-                            return Err(truncated(path, e, entry));
-                        }
-                        let n = c.read(&body.bytes[body.at..], body.big);
-                        body.at += c.size();
-                        if n < 0.0 {
-                            return Err(bad(path, format!("{} {entry}: a negative list count", e.name)));
-                        }
-                        let n = n as usize;
-                        if body.left() < n * t.size() {
-                            return Err(truncated(path, e, entry));
-                        }
-                        if want_list {
-                            for j in 0..n {
-                                polygon.push(t.read(&body.bytes[body.at + j * t.size()..], body.big));
-                            }
-                        }
-                        body.at += n * t.size();
-                    }
-                }
-            }
-            if h.format == Format::Ascii {
-                ascii.end_line(path)?;
-            }
-            if is_vertex {
-                for a in layout.xyz.iter().flatten() {
-                    positions.push(values[*a] as f32);
-                }
-                if has_normals {
-                    normals.extend(layout.normal.iter().flatten().map(|&a| values[a] as f32));
-                }
-                if has_uvs {
-                    uvs.extend(layout.uv.iter().flatten().map(|&a| values[a] as f32));
-                }
-            } else if face_list.is_some() && strips {
-                let nv = vertices.ok_or_else(|| bad(path, "triangle strips come before any vertex element"))?;
-                if let Some(i) = bad_index(&polygon, nv, true) {
-                    return Err(bad(
-                        path,
-                        format!("triangle strip {entry} refers to vertex {i}, but the file has {nv} vertices"),
-                    ));
-                }
-                for strip in polygon.split(|&i| i == -1.0) {
-                    strip_triangles(strip, &mut indices);
-                }
-            } else if face_list.is_some() {
-                let nv = vertices.ok_or_else(|| bad(path, "faces come before any vertex element"))?;
-                if polygon.len() < 3 {
-                    return Err(bad(
-                        path,
-                        format!("face {entry} has {} vertices; a face needs at least 3", polygon.len()),
-                    ));
-                }
-                if let Some(i) = bad_index(&polygon, nv, false) {
-                    return Err(bad(
-                        path,
-                        format!("face {entry} refers to vertex {i}, but the file has {nv} vertices"),
-                    ));
-                }
-                if polygon.len() == 3 {
-                    indices.extend(polygon.iter().map(|&i| i as u32));
-                } else {
-                    corners.clear();
-                    corners.extend(polygon.iter().map(|&i| {
-                        let i = 3 * i as usize;
-                        glam::Vec3::new(positions[i], positions[i + 1], positions[i + 2])
-                    }));
-                    tris.clear();
-                    triangulate(&corners, &mut tris);
-                    for t in &tris {
-                        indices.extend(t.iter().map(|&k| polygon[k as usize] as u32));
-                    }
-                }
+        if self.format == Format::Ascii {
+            self.ascii.end_line(path)?;
+        }
+        Ok(())
+    }
+
+    /// A binary list property: its count, then its values, kept in `polygon` if `wanted`.
+    fn binary_list(
+        &mut self,
+        e: &Element,
+        entry: usize,
+        (count, value): (&header::Scalar, &header::Scalar),
+        wanted: bool,
+        polygon: &mut Vec<f64>,
+    ) -> Result<()> {
+        let (path, body) = (self.path, &mut self.body);
+        if body.left() < count.size() {
+            return Err(truncated(path, e, entry));
+        }
+        let n = count.read(&body.bytes[body.at..], body.big);
+        body.at += count.size();
+        if n < 0.0 {
+            return Err(bad(path, format!("{} {entry}: a negative list count", e.name)));
+        }
+        let n = n as usize;
+        if body.left() < n * value.size() {
+            return Err(truncated(path, e, entry));
+        }
+        if wanted {
+            for j in 0..n {
+                polygon.push(value.read(&body.bytes[body.at + j * value.size()..], body.big));
             }
         }
+        body.at += n * value.size();
+        Ok(())
     }
-    if vertices.is_none() {
-        return Err(bad(path, "no vertex element"));
+}
+
+impl Arrays {
+    /// Takes what the fixed-record reader read.
+    fn take(&mut self, path: &Path, done: Fixed) -> Result<()> {
+        match done {
+            Fixed::Vertices(p, n, t) => (self.positions, self.normals, self.uvs) = (p, n, t),
+            Fixed::Triangles(t) if self.indices.is_empty() => self.indices = t,
+            Fixed::Triangles(t) => self.indices.extend(t),
+            Fixed::BadIndex(face, i) => {
+                return Err(bad(
+                    path,
+                    format!(
+                        "face {face} refers to vertex {i}, but the file has {} vertices",
+                        self.vertices.unwrap_or(0)
+                    ),
+                ))
+            }
+            Fixed::Skipped => {}
+        }
+        Ok(())
     }
-    let name = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let (mesh, _dropped) = Mesh::new(name, positions, normals, indices).map_err(|m| bad(path, m))?;
-    if mesh.triangle_count() == 0 {
-        return Err(bad(path, "no faces to render"));
+
+    /// One entry of triangle strips.
+    fn add_strips(&mut self, path: &Path, entry: usize, list: &[f64]) -> Result<()> {
+        let nv = self
+            .vertices
+            .ok_or_else(|| bad(path, "triangle strips come before any vertex element"))?;
+        if let Some(i) = bad_index(list, nv, true) {
+            return Err(bad(
+                path,
+                format!("triangle strip {entry} refers to vertex {i}, but the file has {nv} vertices"),
+            ));
+        }
+        for strip in list.split(|&i| i == -1.0) {
+            strip_triangles(strip, &mut self.indices);
+        }
+        Ok(())
     }
-    let mesh = if uvs.is_empty() {
-        mesh
-    } else {
-        mesh.with_uvs(uvs).map_err(|m| bad(path, m))?
-    };
-    Ok((mesh, h.skipped))
+
+    /// One face, triangulated as OBJ's polygons are.
+    fn add_face(&mut self, path: &Path, entry: usize, polygon: &[f64]) -> Result<()> {
+        let nv = self
+            .vertices
+            .ok_or_else(|| bad(path, "faces come before any vertex element"))?;
+        if polygon.len() < 3 {
+            return Err(bad(
+                path,
+                format!("face {entry} has {} vertices; a face needs at least 3", polygon.len()),
+            ));
+        }
+        if let Some(i) = bad_index(polygon, nv, false) {
+            return Err(bad(
+                path,
+                format!("face {entry} refers to vertex {i}, but the file has {nv} vertices"),
+            ));
+        }
+        if polygon.len() == 3 {
+            self.indices.extend(polygon.iter().map(|&i| i as u32));
+            return Ok(());
+        }
+        let positions = &self.positions;
+        self.corners.clear();
+        self.corners.extend(polygon.iter().map(|&i| {
+            let i = 3 * i as usize;
+            glam::Vec3::new(positions[i], positions[i + 1], positions[i + 2])
+        }));
+        self.tris.clear();
+        triangulate(&self.corners, &mut self.tris);
+        for t in &self.tris {
+            self.indices.extend(t.iter().map(|&k| polygon[k as usize] as u32));
+        }
+        Ok(())
+    }
+
+    /// The mesh they make.
+    fn into_mesh(self, path: &Path) -> Result<Mesh> {
+        if self.vertices.is_none() {
+            return Err(bad(path, "no vertex element"));
+        }
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let (mesh, _dropped) = Mesh::new(name, self.positions, self.normals, self.indices).map_err(|m| bad(path, m))?;
+        if mesh.triangle_count() == 0 {
+            return Err(bad(path, "no faces to render"));
+        }
+        if self.uvs.is_empty() {
+            Ok(mesh)
+        } else {
+            mesh.with_uvs(self.uvs).map_err(|m| bad(path, m))
+        }
+    }
 }
 
 /// The first of `list`'s values that is no vertex index of `vertices` (nor, where `restarts`,

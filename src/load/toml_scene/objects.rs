@@ -52,6 +52,7 @@ pub(super) fn mesh_uses(doc: &Doc, dir: &Path, objects: &[Spanned<ObjectDesc>]) 
     Ok(uses)
 }
 
+/// Adds the `k`th `[[objects]]` entry to the scene, by its kind.
 pub(super) fn add_object(
     doc: &Doc,
     dir: &Path,
@@ -63,7 +64,6 @@ pub(super) fn add_object(
 ) -> Result<()> {
     let d = o.get_ref();
     let kind = d.kind.get_ref().as_str();
-    let what = format!("[[objects]] entry {k} ({kind})");
     let material = match &d.material {
         None => None,
         Some(n) => Some(
@@ -73,125 +73,151 @@ pub(super) fn add_object(
                 .ok_or_else(|| doc.at(n, format!("unknown material '{}'", n.get_ref())))?,
         ),
     };
+    let entry = Entry {
+        doc,
+        o,
+        what: format!("[[objects]] entry {k} ({kind})"),
+        material,
+    };
     match kind {
-        "sphere" => {
-            for (key, name) in [(&d.normal, "normal"), (&d.point, "point"), (&d.translate, "translate")] {
-                unused(doc, key, name, &what)?;
-            }
-            unused(doc, &d.path, "path", &what)?;
-            unused(doc, &d.scale, "scale", &what)?;
-            unused(doc, &d.instances, "instances", &what)?;
-            unused(doc, &d.smooth, "smooth", &what)?;
-            let center = doc.finite3(needed(doc, &d.center, "center", &what, o)?, "sphere center")?;
-            let r = needed(doc, &d.radius, "radius", &what, o)?;
-            let radius = *r.get_ref();
-            if !(radius > 0.0 && radius.is_finite()) {
-                return Err(doc.at(r, format!("sphere radius must be positive and finite, got {radius}")));
-            }
-            scene.objects.push(Object {
-                shape: Shape::Sphere(Sphere::new(center, radius)),
-                material: material.unwrap_or(0),
-            });
+        "sphere" => entry.sphere(scene),
+        "plane" => entry.plane(scene),
+        "mesh" => entry.mesh(dir, meshes, scene),
+        other => Err(doc.at(
+            &d.kind,
+            format!("unknown object kind '{other}' (expected sphere, plane or mesh)"),
+        )),
+    }
+}
+
+/// One `[[objects]]` entry being read: its table, its name for messages, and its material.
+struct Entry<'a> {
+    doc: &'a Doc<'a>,
+    o: &'a Spanned<ObjectDesc>,
+    what: String,
+    material: Option<u32>,
+}
+
+impl Entry<'_> {
+    fn sphere(&self, scene: &mut Scene) -> Result<()> {
+        let (doc, d, what) = (self.doc, self.o.get_ref(), &self.what);
+        for (key, name) in [(&d.normal, "normal"), (&d.point, "point"), (&d.translate, "translate")] {
+            unused(doc, key, name, what)?;
         }
-        "plane" => {
-            for (key, name) in [(&d.center, "center"), (&d.translate, "translate")] {
-                unused(doc, key, name, &what)?;
-            }
-            unused(doc, &d.radius, "radius", &what)?;
-            unused(doc, &d.path, "path", &what)?;
-            unused(doc, &d.scale, "scale", &what)?;
-            unused(doc, &d.instances, "instances", &what)?;
-            unused(doc, &d.smooth, "smooth", &what)?;
-            let nk = needed(doc, &d.normal, "normal", &what, o)?;
-            let n = doc.finite3(nk, "plane normal")?;
-            if n == Vec3::ZERO {
-                return Err(doc.at(nk, "plane normal is [0, 0, 0]; it needs a direction"));
-            }
-            let point = doc.finite3(needed(doc, &d.point, "point", &what, o)?, "plane point")?;
-            scene.objects.push(Object {
-                shape: Shape::Plane(Plane::new(n, point)),
-                material: material.unwrap_or(0),
-            });
+        unused(doc, &d.path, "path", what)?;
+        unused(doc, &d.scale, "scale", what)?;
+        unused(doc, &d.instances, "instances", what)?;
+        unused(doc, &d.smooth, "smooth", what)?;
+        let center = doc.finite3(needed(doc, &d.center, "center", what, self.o)?, "sphere center")?;
+        let r = needed(doc, &d.radius, "radius", what, self.o)?;
+        let radius = *r.get_ref();
+        if !(radius > 0.0 && radius.is_finite()) {
+            return Err(doc.at(r, format!("sphere radius must be positive and finite, got {radius}")));
         }
-        "mesh" => {
-            for (key, name) in [(&d.center, "center"), (&d.normal, "normal"), (&d.point, "point")] {
-                unused(doc, key, name, &what)?;
-            }
-            unused(doc, &d.radius, "radius", &what)?;
-            let path = needed(doc, &d.path, "path", &what, o)?;
-            let m = mesh_transform(doc, o)?;
-            let file = dir.join(path.get_ref());
-            let smooth = d.smooth.as_ref().is_some_and(|s| *s.get_ref());
-            let key = mesh_key(&file, smooth);
-            let to_world: Vec<_> = match &d.instances {
-                Some(csv) => placements::read(&dir.join(csv.get_ref()))
-                    .map_err(|e| doc.at(csv, format!("{what}: {e}")))?
-                    .iter()
-                    .map(|p| p.to_world() * m)
-                    .collect(),
-                None => vec![m],
-            };
+        scene.objects.push(Object {
+            shape: Shape::Sphere(Sphere::new(center, radius)),
+            material: self.material.unwrap_or(0),
+        });
+        Ok(())
+    }
+
+    fn plane(&self, scene: &mut Scene) -> Result<()> {
+        let (doc, d, what) = (self.doc, self.o.get_ref(), &self.what);
+        for (key, name) in [(&d.center, "center"), (&d.translate, "translate")] {
+            unused(doc, key, name, what)?;
+        }
+        unused(doc, &d.radius, "radius", what)?;
+        unused(doc, &d.path, "path", what)?;
+        unused(doc, &d.scale, "scale", what)?;
+        unused(doc, &d.instances, "instances", what)?;
+        unused(doc, &d.smooth, "smooth", what)?;
+        let nk = needed(doc, &d.normal, "normal", what, self.o)?;
+        let n = doc.finite3(nk, "plane normal")?;
+        if n == Vec3::ZERO {
+            return Err(doc.at(nk, "plane normal is [0, 0, 0]; it needs a direction"));
+        }
+        let point = doc.finite3(needed(doc, &d.point, "point", what, self.o)?, "plane point")?;
+        scene.objects.push(Object {
+            shape: Shape::Plane(Plane::new(n, point)),
+            material: self.material.unwrap_or(0),
+        });
+        Ok(())
+    }
+
+    /// A mesh file placed once (a plain mesh in world space) or several times (instances of
+    /// prototypes loaded once, shared by every entry that names the same file).
+    fn mesh(&self, dir: &Path, meshes: &mut SharedMeshes, scene: &mut Scene) -> Result<()> {
+        let (doc, d, what) = (self.doc, self.o.get_ref(), &self.what);
+        for (key, name) in [(&d.center, "center"), (&d.normal, "normal"), (&d.point, "point")] {
+            unused(doc, key, name, what)?;
+        }
+        unused(doc, &d.radius, "radius", what)?;
+        let path = needed(doc, &d.path, "path", what, self.o)?;
+        let m = mesh_transform(doc, self.o)?;
+        let file = dir.join(path.get_ref());
+        let smooth = d.smooth.as_ref().is_some_and(|s| *s.get_ref());
+        let key = mesh_key(&file, smooth);
+        let to_world: Vec<_> = match &d.instances {
+            Some(csv) => placements::read(&dir.join(csv.get_ref()))
+                .map_err(|e| doc.at(csv, format!("{what}: {e}")))?
+                .iter()
+                .map(|p| p.to_world() * m)
+                .collect(),
+            None => vec![m],
+        };
+        let load = |scene: &mut Scene| {
             let library = obj::Library {
                 materials: &mut scene.materials,
                 images: &mut scene.images,
                 warnings: &mut scene.warnings,
             };
-            let load = |library| {
-                let meshes =
-                    crate::load::load_meshes(&file, library).map_err(|e| doc.at(path, format!("{what}: {e}")))?;
-                Ok::<_, Error>(if smooth {
-                    meshes
-                        .into_iter()
-                        .map(|lm| obj::LoadedMesh {
-                            mesh: lm.mesh.smoothed(),
-                            ..lm
-                        })
-                        .collect()
-                } else {
-                    meshes
-                })
-            };
-            if meshes.uses.get(&key).copied().unwrap_or(1) <= 1 {
-                // Placed once: a plain mesh in world space, with no instance overhead.
-                for mut lm in load(library)? {
-                    lm.mesh.transform(to_world[0]);
-                    scene.objects.push(Object {
-                        shape: Shape::Mesh(lm.mesh),
-                        material: material.or(lm.material).unwrap_or(0),
-                    });
-                }
-                return Ok(());
+            let meshes = crate::load::load_meshes(&file, library).map_err(|e| doc.at(path, format!("{what}: {e}")))?;
+            Ok::<_, Error>(if smooth {
+                meshes
+                    .into_iter()
+                    .map(|lm| obj::LoadedMesh {
+                        mesh: lm.mesh.smoothed(),
+                        ..lm
+                    })
+                    .collect()
+            } else {
+                meshes
+            })
+        };
+        if meshes.uses.get(&key).copied().unwrap_or(1) <= 1 {
+            // Placed once: a plain mesh in world space, with no instance overhead.
+            for mut lm in load(scene)? {
+                lm.mesh.transform(to_world[0]);
+                scene.objects.push(Object {
+                    shape: Shape::Mesh(lm.mesh),
+                    material: self.material.or(lm.material).unwrap_or(0),
+                });
             }
-            let parts = match meshes.loaded.get(&key) {
-                Some(parts) => parts.clone(),
-                None => {
-                    let mut parts = Vec::new();
-                    for lm in load(library)? {
-                        parts.push((scene.prototypes.len() as u32, lm.material));
-                        scene.prototypes.push(Prototype::new(lm.mesh));
-                    }
-                    meshes.loaded.insert(key, parts.clone());
-                    parts
+            return Ok(());
+        }
+        let parts = match meshes.loaded.get(&key) {
+            Some(parts) => parts.clone(),
+            None => {
+                let mut parts = Vec::new();
+                for lm in load(scene)? {
+                    parts.push((scene.prototypes.len() as u32, lm.material));
+                    scene.prototypes.push(Prototype::new(lm.mesh));
                 }
-            };
-            scene.objects.reserve(to_world.len() * parts.len());
-            for placement in to_world {
-                for &(prototype, file_material) in &parts {
-                    scene.objects.push(Object {
-                        shape: Shape::Instance(Instance::new(prototype, placement)),
-                        material: material.or(file_material).unwrap_or(0),
-                    });
-                }
+                meshes.loaded.insert(key, parts.clone());
+                parts
+            }
+        };
+        scene.objects.reserve(to_world.len() * parts.len());
+        for placement in to_world {
+            for &(prototype, file_material) in &parts {
+                scene.objects.push(Object {
+                    shape: Shape::Instance(Instance::new(prototype, placement)),
+                    material: self.material.or(file_material).unwrap_or(0),
+                });
             }
         }
-        other => {
-            return Err(doc.at(
-                &d.kind,
-                format!("unknown object kind '{other}' (expected sphere, plane or mesh)"),
-            ))
-        }
+        Ok(())
     }
-    Ok(())
 }
 
 /// A mesh object's placement: `scale`, `rotate` (degrees about X, then Y, then Z) and

@@ -336,21 +336,51 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
         .build()
         .map_err(|e| crate::Error::Render(format!("cannot start bench threads: {e}")))?;
     let scene = &input.scene;
-    let reps = opts.reps.max(1);
     let prims = scene.unique_triangle_count() + scene.count(|s| matches!(s, Shape::Sphere(_)));
     let reference = accel::build(scene, Backend::Native)?;
     let rays = ray_sets(scene, reference.as_ref(), opts.resolution);
     drop(reference);
+    let built = timed_builds(scene, opts, &pool)?;
+    let traced = timed_traces(scene, &built, &rays, opts, &pool)?;
+    let position = |b: Backend| built.iter().position(|x| x.0 == b);
+    let time_ratios = match (position(Backend::Native), position(Backend::Embree)) {
+        (Some(n), Some(e)) => {
+            let kind = |k: usize| RatioSpread::of(&traced.times[n][k], &traced.times[e][k]);
+            Some(TimeRatios {
+                primary: kind(0),
+                coherent_primary: kind(1),
+                incoherent: kind(2),
+                shadow: kind(3),
+            })
+        }
+        _ => None,
+    };
+    let backends = backend_figures(&built, &traced, &rays, prims);
+    let agreement = agreement(scene, &built, &rays);
+    Ok(InputReport {
+        name: input.name.clone(),
+        triangles: scene.triangle_count(),
+        backends,
+        agreement,
+        time_ratios,
+        rays: RayCounts {
+            primary: rays.primary.len(),
+            incoherent: rays.incoherent.len(),
+            shadow: rays.shadow.len(),
+        },
+    })
+}
 
-    // Builds first, the backends' repetitions alternating (the machine's load drifts), native
-    // first in each round, each structure freed before the next build is timed, and a pause
-    // before each for the other backend's worker threads to go idle.
-    let all: Vec<Ray> = rays.primary.iter().chain(&rays.incoherent).copied().collect();
+/// Each available backend built `opts.reps` times, the backends' repetitions alternating (the
+/// machine's load drifts), native first in each round, each structure freed before the next
+/// build is timed, and a pause before each for the other backend's worker threads to go idle.
+/// The last build of each is kept, with the median and range of its times.
+fn timed_builds<'s>(scene: &'s Scene, opts: &BenchOptions, pool: &rayon::ThreadPool) -> Result<Vec<Built<'s>>> {
     let mut order = Backend::available();
     order.sort_by_key(|b| *b != Backend::Native);
     let mut structures: Vec<Option<Box<dyn Accel>>> = order.iter().map(|_| None).collect();
     let mut build_times = vec![Vec::new(); order.len()];
-    for _ in 0..reps {
+    for _ in 0..opts.reps.max(1) {
         for (k, &backend) in order.iter().enumerate() {
             drop(structures[k].take());
             std::thread::sleep(std::time::Duration::from_millis(20));
@@ -360,7 +390,7 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
             structures[k] = Some(a);
         }
     }
-    let built: Vec<Built> = order
+    Ok(order
         .into_iter()
         .zip(structures)
         .zip(build_times)
@@ -370,8 +400,27 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
                 .fold((f64::MAX, 0f64), |(lo, hi), &t| (lo.min(t), hi.max(t)));
             (backend, acc.expect("reps >= 1"), median(times), spread)
         })
-        .collect();
-    // Embree traced without the wrapper: the same scene built the same way.
+        .collect())
+}
+
+/// Seconds of each repetition, per backend and kind of ray (primary, coherent primary,
+/// incoherent, shadow), and of raw Embree's loops (primary, incoherent, coherent primary,
+/// 8-wide packets) when measured.
+struct Traced {
+    times: Vec<[Vec<f64>; 4]>,
+    raw: Option<[Vec<f64>; 4]>,
+}
+
+/// The repetitions of the backends' traces interleaved, so that the load of this shared
+/// machine, which drifts over seconds, weighs on both alike; with one thread and Embree built
+/// in, Embree is also traced without the wrapper (the same scene built the same way).
+fn timed_traces(
+    scene: &Scene,
+    built: &[Built],
+    rays: &RaySets,
+    opts: &BenchOptions,
+    pool: &rayon::ThreadPool,
+) -> Result<Traced> {
     #[cfg(feature = "embree")]
     let raw = if opts.threads == 1 && built.iter().any(|b| b.0 == Backend::Embree) {
         Some(crate::accel::embree::EmbreeAccel::build_with(
@@ -384,22 +433,19 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
     } else {
         None
     };
-
-    // Tracing: the repetitions of the backends interleaved, so that the load of this shared
-    // machine, which drifts over seconds, weighs on both alike.
     let mut times = vec![[Vec::new(), Vec::new(), Vec::new(), Vec::new()]; built.len()];
-    let row = opts.resolution.map_or(scene.settings.width, |(w, _)| w) as usize;
-    #[cfg(feature = "embree")]
+    #[allow(unused_mut)] // only Embree's loops fill it
     let mut raw_times: [Vec<f64>; 4] = Default::default();
-    for rep in 0..reps {
+    let row = opts.resolution.map_or(scene.settings.width, |(w, _)| w) as usize;
+    for rep in 0..opts.reps.max(1) {
         // Each kind of ray by both backends back to back: the pairs compared are measured
         // within a fraction of a second of each other, in turns first and second (whichever
         // goes second finds the rays they share in the caches).
         let kinds: [&Measure; 4] = [
-            &|acc| time_closest(acc, &rays.primary, &pool),
-            &|acc| time_coherent(acc, &rays.primary, row, &pool),
-            &|acc| time_closest(acc, &rays.incoherent, &pool),
-            &|acc| time_occluded(acc, &rays.shadow, &pool),
+            &|acc| time_closest(acc, &rays.primary, pool),
+            &|acc| time_coherent(acc, &rays.primary, row, pool),
+            &|acc| time_closest(acc, &rays.incoherent, pool),
+            &|acc| time_occluded(acc, &rays.shadow, pool),
         ];
         for (kind, measure) in kinds.iter().enumerate() {
             let order: Vec<usize> = if rep % 2 == 0 {
@@ -408,12 +454,11 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
                 (0..built.len()).rev().collect()
             };
             for k in order {
-                let acc = &built[k].1;
                 if opts.threads > 1 {
                     // Let the other backend's worker threads go idle first.
                     std::thread::sleep(std::time::Duration::from_millis(20));
                 }
-                times[k][kind].push(measure(acc.as_ref()));
+                times[k][kind].push(measure(built[k].1.as_ref()));
             }
         }
         #[cfg(feature = "embree")]
@@ -430,71 +475,57 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
             time(3, &|| raw.raw_intersect8_loop(&rays.primary));
         }
     }
+    let measured_raw = !raw_times[0].is_empty();
+    Ok(Traced {
+        times,
+        raw: measured_raw.then_some(raw_times),
+    })
+}
 
-    let position = |b: Backend| built.iter().position(|x| x.0 == b);
-    let time_ratios = match (position(Backend::Native), position(Backend::Embree)) {
-        (Some(n), Some(e)) => {
-            let kind = |k: usize| RatioSpread::of(&times[n][k], &times[e][k]);
-            Some(TimeRatios {
-                primary: kind(0),
-                coherent_primary: kind(1),
-                incoherent: kind(2),
-                shadow: kind(3),
-            })
-        }
-        _ => None,
-    };
+/// Each backend's medians as rates, by name.
+fn backend_figures(built: &[Built], traced: &Traced, rays: &RaySets, prims: usize) -> BTreeMap<String, BackendFigures> {
     let mut backends = BTreeMap::new();
-    let mut answers = Vec::new();
-    for ((backend, acc, build_t, (fastest, slowest)), [prim, coherent, inco, shad]) in built.iter().zip(times) {
-        #[allow(unused_mut)]
+    for ((backend, acc, build_t, (fastest, slowest)), [prim, coherent, inco, shad]) in built.iter().zip(&traced.times) {
+        let rate = |n: usize, t: &Vec<f64>| mrays(n, median(t.clone()));
         let mut figures = BackendFigures {
             build_ms: build_t * 1e3,
             build_ms_range: (fastest * 1e3, slowest * 1e3),
-            primary_mrays: mrays(rays.primary.len(), median(prim)),
-            coherent_primary_mrays: mrays(rays.primary.len(), median(coherent)),
-            incoherent_mrays: mrays(rays.incoherent.len(), median(inco)),
-            shadow_mrays: mrays(rays.shadow.len(), median(shad)),
+            primary_mrays: rate(rays.primary.len(), prim),
+            coherent_primary_mrays: rate(rays.primary.len(), coherent),
+            incoherent_mrays: rate(rays.incoherent.len(), inco),
+            shadow_mrays: rate(rays.shadow.len(), shad),
             bytes_per_prim: acc.memory_bytes() as f64 / prims.max(1) as f64,
             ..Default::default()
         };
-        #[cfg(feature = "embree")]
-        if *backend == Backend::Embree && raw.is_some() {
-            let [p, i, c, p8] = raw_times.clone();
-            figures.raw_primary_mrays = Some(mrays(rays.primary.len(), median(p)));
-            figures.raw_incoherent_mrays = Some(mrays(rays.incoherent.len(), median(i)));
-            figures.raw_coherent_primary_mrays = Some(mrays(rays.primary.len(), median(c)));
-            figures.packet8_primary_mrays = Some(mrays(rays.primary.len(), median(p8)));
+        if let (Backend::Embree, Some([p, i, c, p8])) = (backend, &traced.raw) {
+            figures.raw_primary_mrays = Some(rate(rays.primary.len(), p));
+            figures.raw_incoherent_mrays = Some(rate(rays.incoherent.len(), i));
+            figures.raw_coherent_primary_mrays = Some(rate(rays.primary.len(), c));
+            figures.packet8_primary_mrays = Some(rate(rays.primary.len(), p8));
         }
         backends.insert(backend.name().to_string(), figures);
-        acc.prepare_thread();
-        answers.push(
-            all.iter()
-                .map(|r| acc.intersect(r, 0.0, f32::INFINITY))
-                .collect::<Vec<_>>(),
-        );
     }
+    backends
+}
 
-    let agreement = if answers.len() == 2 {
-        let same = all
-            .iter()
-            .zip(answers[0].iter().zip(&answers[1]))
-            .filter(|(r, (a, b))| validate::compare_hits(scene, r, a.as_ref(), b.as_ref()) == validate::Verdict::Agree)
-            .count();
-        same as f64 / all.len().max(1) as f64
-    } else {
-        1.0
-    };
-    Ok(InputReport {
-        name: input.name.clone(),
-        triangles: scene.triangle_count(),
-        backends,
-        agreement,
-        time_ratios,
-        rays: RayCounts {
-            primary: rays.primary.len(),
-            incoherent: rays.incoherent.len(),
-            shadow: rays.shadow.len(),
-        },
-    })
+/// The fraction of the primary and incoherent rays on which the two backends agree (1 with
+/// one backend).
+fn agreement(scene: &Scene, built: &[Built], rays: &RaySets) -> f64 {
+    let all: Vec<Ray> = rays.primary.iter().chain(&rays.incoherent).copied().collect();
+    let answers: Vec<Vec<Option<crate::geometry::Hit>>> = built
+        .iter()
+        .map(|(_, acc, _, _)| {
+            acc.prepare_thread();
+            all.iter().map(|r| acc.intersect(r, 0.0, f32::INFINITY)).collect()
+        })
+        .collect();
+    if answers.len() != 2 {
+        return 1.0;
+    }
+    let same = all
+        .iter()
+        .zip(answers[0].iter().zip(&answers[1]))
+        .filter(|(r, (a, b))| validate::compare_hits(scene, r, a.as_ref(), b.as_ref()) == validate::Verdict::Agree)
+        .count();
+    same as f64 / all.len().max(1) as f64
 }

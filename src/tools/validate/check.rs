@@ -238,53 +238,105 @@ pub fn random_rays(scene: &Scene, n: usize) -> Vec<(Ray, f32)> {
 /// scaled down from the scene's resolution), the integrator's secondary rays, random rays,
 /// and the PSNR between the two backends' renders.
 pub fn validate(name: &str, scene: &Scene, a: &dyn Accel, b: &dyn Accel, max_rays: usize) -> ValidateReport {
-    use crate::render::{render, RenderOptions};
+    let small = scaled_down(scene, max_rays);
+    a.prepare_thread();
+    b.prepare_thread();
+    let mut worst = Vec::new();
+    let mut families = ray_families(scene, &small, a, b, max_rays, &mut worst);
+    let (packets, tie_pixels) = packet_family(scene, &small, a, b, &mut worst);
+    families.insert("packets".to_string(), packets);
+    let (pixels, psnr_db) = compare_images(&small, a, b, &tie_pixels);
+    worst.sort_by(|x, y| {
+        (y.verdict == "Mismatch")
+            .cmp(&(x.verdict == "Mismatch"))
+            .then(y.severity.total_cmp(&x.severity))
+    });
+    worst.truncate(10);
+    // The image passes at the PSNR threshold, or below it when every pixel that differs was
+    // looked into and explained (coincident faces make whole pixels differ, rightly).
+    let image_ok = pixels.unexplained == 0 && (psnr_db >= MIN_PSNR_DB || pixels.unchecked == 0);
+    let passed = image_ok
+        && families
+            .values()
+            .all(|f| f.unexplained == 0 && (f.rays == 0 || f.agreement >= MIN_AGREEMENT));
+    ValidateReport {
+        input: name.into(),
+        families,
+        psnr_db,
+        pixels,
+        worst,
+        passed,
+    }
+}
+
+/// The scene at about `max_rays` pixels (its aspect kept), one sample each.
+fn scaled_down(scene: &Scene, max_rays: usize) -> Scene {
     let mut small = scene.clone();
     let s = &scene.settings;
     let scale = ((max_rays as f64) / (s.width as f64 * s.height as f64)).sqrt().min(1.0);
     small.settings.width = ((s.width as f64 * scale) as u32).max(1);
     small.settings.height = ((s.height as f64 * scale) as u32).max(1);
     small.settings.samples = 1;
-    a.prepare_thread();
-    b.prepare_thread();
+    small
+}
 
-    let primary: Vec<(Ray, f32)> = primary_rays(&small).into_iter().map(|r| (r, f32::INFINITY)).collect();
-    // The integrator's own rays, recorded while `a` renders the small image.
-    let recorder = Recorder::new(a);
-    let opts = RenderOptions {
+/// One render thread, as the comparisons want it.
+fn one_thread() -> crate::render::RenderOptions {
+    crate::render::RenderOptions {
         threads: Some(1),
         ..Default::default()
-    };
-    let _ = render(&small, &recorder, &opts);
+    }
+}
+
+/// The families of single rays: primary, the integrator's secondary and shadow rays (recorded
+/// while `a` renders the small image), and random rays.
+fn ray_families(
+    scene: &Scene,
+    small: &Scene,
+    a: &dyn Accel,
+    b: &dyn Accel,
+    max_rays: usize,
+    worst: &mut Vec<Worst>,
+) -> std::collections::BTreeMap<String, FamilyReport> {
+    let primary: Vec<(Ray, f32)> = primary_rays(small).into_iter().map(|r| (r, f32::INFINITY)).collect();
+    let recorder = Recorder::new(a);
+    let _ = crate::render::render(small, &recorder, &one_thread());
     let Queries { closest, any, shadow } = recorder.into_queries();
     // Primary rays start at the eye; everything else the integrator asked is secondary.
     let eye = small.camera().position;
     let secondary: Vec<(Ray, f32)> = closest.into_iter().filter(|(r, _)| r.origin != eye).collect();
-
-    let mut worst = Vec::new();
     let mut families = std::collections::BTreeMap::new();
     families.insert(
         "primary".to_string(),
-        closest_family(scene, a, b, "primary", &primary, &mut worst),
+        closest_family(scene, a, b, "primary", &primary, worst),
     );
     families.insert(
         "secondary".to_string(),
-        closest_family(scene, a, b, "secondary", &secondary, &mut worst),
+        closest_family(scene, a, b, "secondary", &secondary, worst),
     );
     // Shadow rays are any-hit queries, or closest-hit ones where transparent occluders are.
-    let shadow_any = any_family(scene, a, b, &any, &mut worst);
-    let shadow_closest = closest_family(scene, a, b, "shadow", &shadow, &mut worst);
+    let shadow_any = any_family(scene, a, b, &any, worst);
+    let shadow_closest = closest_family(scene, a, b, "shadow", &shadow, worst);
     families.insert("shadow".to_string(), shadow_any.merge(&shadow_closest));
     let random = random_rays(scene, max_rays.min(200_000));
     families.insert(
         "random".to_string(),
-        closest_family(scene, a, b, "random", &random, &mut worst),
+        closest_family(scene, a, b, "random", &random, worst),
     );
+    families
+}
 
-    // The render traces its primary rays in rows of a tile at once (`intersect_coherent`:
-    // Embree's packets), where a tie may fall the other way than for a single ray: compare
-    // those rays as the render groups them, and leave the pixels whose packet hits tie (or
-    // graze an edge) out of the render comparison, as the ray families leave ties out.
+/// The render traces its primary rays in rows of a tile at once (`intersect_coherent`:
+/// Embree's packets), where a tie may fall the other way than for a single ray: compare those
+/// rays as the render groups them. Also returns the pixels whose packet hits tie (or graze an
+/// edge), which the image comparison leaves out, as the ray families leave ties out.
+fn packet_family(
+    scene: &Scene,
+    small: &Scene,
+    a: &dyn Accel,
+    b: &dyn Accel,
+    worst: &mut Vec<Worst>,
+) -> (FamilyReport, std::collections::HashSet<(u32, u32)>) {
     let (w, h) = (small.settings.width, small.settings.height);
     let cam = small.camera().rays(w, h);
     let mut rows: Vec<(Ray, f32)> = Vec::with_capacity((w * h) as usize);
@@ -311,68 +363,61 @@ pub fn validate(name: &str, scene: &Scene, a: &dyn Accel, b: &dyn Accel, max_ray
         "packets",
         &rows,
         hits_a.into_iter().zip(hits_b),
-        &mut worst,
+        worst,
         &mut packets,
         |v| explained.push(matches!(v, Verdict::Tie | Verdict::Edge)),
     );
-    families.insert("packets".to_string(), packets);
-    let mut tie_pixels = std::collections::HashSet::new();
-    for (p, e) in pixels.iter().zip(&explained) {
-        if *e {
-            tie_pixels.insert(*p);
-        }
-    }
+    let tie_pixels = pixels
+        .iter()
+        .zip(&explained)
+        .filter(|(_, e)| **e)
+        .map(|(p, _)| *p)
+        .collect();
+    (packets, tie_pixels)
+}
+
+/// The two backends' renders of the small scene compared pixel by pixel: which differ, and
+/// why, and the PSNR between them (0 if either fails).
+fn compare_images(
+    small: &Scene,
+    a: &dyn Accel,
+    b: &dyn Accel,
+    tie_pixels: &std::collections::HashSet<(u32, u32)>,
+) -> (PixelReport, f64) {
+    let (w, h) = (small.settings.width, small.settings.height);
+    let cam = small.camera().rays(w, h);
     let mut report = PixelReport {
         total: (w * h) as usize,
         ..Default::default()
     };
-    let psnr_db = match (render(&small, a, &opts), render(&small, b, &opts)) {
-        (Ok((fa, _)), Ok((fb, _))) => {
-            for y in 0..h {
-                for x in 0..w {
-                    if (fa.get(x, y) - fb.get(x, y)).abs().max_element() <= 0.5 / 255.0 {
-                        continue;
-                    }
-                    report.differing += 1;
-                    if tie_pixels.contains(&(x, y)) {
-                        report.ties += 1;
-                    } else if report.explained + report.unexplained >= MAX_PIXELS_EXPLAINED {
-                        report.unchecked += 1;
-                    } else if pixel_explained(&small, a, b, &cam.ray(x as f32 + 0.5, y as f32 + 0.5)) {
-                        // Every query its shading asks gets answers that agree or differ only by a
-                        // tie, a precision case or an edge (a shadow ray through coincident glass).
-                        report.explained += 1;
-                    } else {
-                        report.unexplained += 1;
-                    }
-                }
-            }
-            report.agreement = 1.0 - report.differing as f64 / report.total.max(1) as f64;
-            fa.psnr(&fb).unwrap_or(0.0)
-        }
-        _ => 0.0,
+    let opts = one_thread();
+    let (Ok((fa, _)), Ok((fb, _))) = (
+        crate::render::render(small, a, &opts),
+        crate::render::render(small, b, &opts),
+    ) else {
+        return (report, 0.0);
     };
-    worst.sort_by(|x, y| {
-        (y.verdict == "Mismatch")
-            .cmp(&(x.verdict == "Mismatch"))
-            .then(y.severity.total_cmp(&x.severity))
-    });
-    worst.truncate(10);
-    // The image passes at the PSNR threshold, or below it when every pixel that differs was
-    // looked into and explained (coincident faces make whole pixels differ, rightly).
-    let image_ok = report.unexplained == 0 && (psnr_db >= MIN_PSNR_DB || report.unchecked == 0);
-    let passed = image_ok
-        && families
-            .values()
-            .all(|f| f.unexplained == 0 && (f.rays == 0 || f.agreement >= MIN_AGREEMENT));
-    ValidateReport {
-        input: name.into(),
-        families,
-        psnr_db,
-        pixels: report,
-        worst,
-        passed,
+    for y in 0..h {
+        for x in 0..w {
+            if (fa.get(x, y) - fb.get(x, y)).abs().max_element() <= 0.5 / 255.0 {
+                continue;
+            }
+            report.differing += 1;
+            if tie_pixels.contains(&(x, y)) {
+                report.ties += 1;
+            } else if report.explained + report.unexplained >= MAX_PIXELS_EXPLAINED {
+                report.unchecked += 1;
+            } else if pixel_explained(small, a, b, &cam.ray(x as f32 + 0.5, y as f32 + 0.5)) {
+                // Every query its shading asks gets answers that agree or differ only by a
+                // tie, a precision case or an edge (a shadow ray through coincident glass).
+                report.explained += 1;
+            } else {
+                report.unexplained += 1;
+            }
+        }
     }
+    report.agreement = 1.0 - report.differing as f64 / report.total.max(1) as f64;
+    (report, fa.psnr(&fb).unwrap_or(0.0))
 }
 
 /// Most differing pixels `validate` re-traces to explain.
