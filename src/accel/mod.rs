@@ -51,7 +51,7 @@ pub use crate::settings::Backend;
 
 impl Backend {
     /// Peak bytes per triangle of building and holding this backend's structure, as measured
-    /// on large meshes (`whitted bench`, README "Large meshes"): Embree's BVH about 66 (34 with
+    /// on large meshes (`whitted bench`, docs/perf/): Embree's BVH about 66 (34 with
     /// its compact flag), the native BVH 63 plus 80 of build references.
     pub fn peak_bytes_per_triangle(self, compact: bool) -> u64 {
         match (self, compact) {

@@ -9,7 +9,7 @@ use glam::{Affine3A, Mat3A, Vec3, Vec3A};
 /// Bytes one instance costs at its peak over the scene and either backend's structure (its
 /// object, its top-level build reference and node share, Embree's instance geometry): peak RSS
 /// grew by 622 bytes an instance with Embree and 582 with the native backend over 200 000
-/// instances (README, "Instancing"), and the estimate adds a margin to the larger.
+/// instances (docs/scene.md, "Instancing"), and the estimate adds a margin to the larger.
 pub const INSTANCE_BYTES: u64 = 768;
 
 /// A mesh that instances share: loaded once, its acceleration structure built once.

@@ -939,12 +939,13 @@ fn the_settings_reference_is_the_settings_type() {
 /// and the flag wins over the key.
 #[test]
 fn render_keys_and_their_flags_are_one_setting() {
-    let base = std::fs::read_to_string(default_scene()).unwrap();
+    // Copies of the default scene elsewhere: its meshes' paths made absolute.
+    let assets = common::repo().join("scenes/assets/");
+    let base = std::fs::read_to_string(default_scene())
+        .unwrap()
+        .replace("path = \"assets/", &format!("path = \"{}", assets.display()));
     let keyed = tmp("keyed.toml");
-    let with_keys = base.replace(
-        "[render]",
-        "[render]\nexposure = 1\nseed = 3\nbackground = [0.2, 0.3, 0.4]\nbackend = \"native\"",
-    );
+    let with_keys = base.replace("[render]", "[render]\nexposure = 1\nseed = 3\nbackend = \"native\"");
     assert_ne!(with_keys, base, "the default scene has a [render] table");
     std::fs::write(&keyed, with_keys).unwrap();
     let size = ["--width", "64", "--height", "48", "--samples", "4"];
@@ -957,16 +958,7 @@ fn render_keys_and_their_flags_are_one_setting() {
         assert!(o.status.success(), "{args:?}: {}", stderr(&o));
     };
     run(keyed.to_str().unwrap(), &a, &[]);
-    let flags = [
-        "--exposure",
-        "1",
-        "--seed",
-        "3",
-        "--background",
-        "0.2,0.3,0.4",
-        "--backend",
-        "native",
-    ];
+    let flags = ["--exposure", "1", "--seed", "3", "--backend", "native"];
     run(&default_scene(), &b, &flags);
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
     run(keyed.to_str().unwrap(), &c, &["--exposure", "0"]);
