@@ -23,11 +23,13 @@ fn load(c: &mut Criterion) {
         for (parser, label) in [(Parser::Fast, "whitted"), (Parser::Tobj, "tobj")] {
             g.bench_with_input(BenchmarkId::new(label, name), &path, |b, p| {
                 b.iter(|| {
-                    let (mut materials, mut images, mut warnings) = (Vec::new(), Vec::new(), Vec::new());
+                    let (mut materials, mut images, mut warnings, mut sources) =
+                        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
                     let library = Library {
                         materials: &mut materials,
                         images: &mut images,
                         warnings: &mut warnings,
+                        sources: &mut sources,
                     };
                     black_box(load_with(p, library, parser).unwrap().len())
                 })

@@ -4,6 +4,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use whitted::accel::native::Isa;
 use whitted::accel::{Backend, BuildConfig, Compaction, Quality};
+use whitted::job::assets::Roots;
 use whitted::render::Aov;
 use whitted::settings::{check, AovSet, Rgb, SceneEdits, SettingsLayer};
 
@@ -80,12 +81,18 @@ pub struct MergeArgs {
     /// The image to write, PNG or EXR [default: the one the plan named].
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
+    /// Map a path the plan recorded as absolute (repeatable): OLD=NEW.
+    #[arg(long = "root", value_name = "OLD=NEW", value_parser = Roots::parse_one)]
+    pub roots: Vec<(PathBuf, PathBuf)>,
 }
 
 #[derive(Args, Debug)]
 pub struct StatusArgs {
     /// The job folder.
     pub job: PathBuf,
+    /// Map a path the plan recorded as absolute (repeatable): OLD=NEW.
+    #[arg(long = "root", value_name = "OLD=NEW", value_parser = Roots::parse_one)]
+    pub roots: Vec<(PathBuf, PathBuf)>,
 }
 
 fn parse_frames(s: &str) -> Result<(u32, u32), String> {
@@ -281,6 +288,10 @@ pub struct RenderArgs {
     /// How the image is rendered.
     #[command(flatten)]
     pub settings: ImageSettings,
+    /// Finish an interrupted render from its checkpoint (OUT.partial/, next to the output):
+    /// only the missing tiles are rendered, and the image is the uninterrupted render's.
+    #[arg(long, conflicts_with = "job")]
+    pub resume: bool,
     /// Render a task of a planned job (`whitted plan`) instead of a scene.
     #[arg(long, value_name = "JOB", conflicts_with_all = ["output", "pixel_bounds", "crop_window", "frame"])]
     pub job: Option<PathBuf>,
@@ -288,6 +299,11 @@ pub struct RenderArgs {
     /// JOB_COMPLETION_INDEX or AWS_BATCH_JOB_ARRAY_INDEX, the first set].
     #[arg(long, requires = "job", allow_negative_numbers = true, value_parser = clap::builder::RangedI64ValueParser::<usize>::new().range(0..))]
     pub task: Option<usize>,
+    /// With --job: map a path the plan recorded as absolute (repeatable), OLD=NEW, as farm
+    /// managers map paths between machines (e.g. --root /mnt/projects=/data). Paths the plan
+    /// recorded relative to the job folder need none.
+    #[arg(long = "root", value_name = "OLD=NEW", requires = "job", value_parser = Roots::parse_one)]
+    pub roots: Vec<(PathBuf, PathBuf)>,
 }
 
 /// What a render is, beyond the scene: shared by `render` and `plan` (a plan records them).

@@ -11,8 +11,11 @@ pub enum Exit {
     Failure = 1,
     /// Bad usage or bad input: nothing was done (clap also uses 2 for bad flags).
     BadInput = 2,
-    /// Stopped by Ctrl-C (the shell's code for SIGINT); nothing was written.
+    /// Stopped by Ctrl-C (the shell's code for SIGINT); no final output was written.
     Interrupted = 130,
+    /// Stopped by SIGTERM (128 + 15, what batch systems expect of a job they may requeue); no
+    /// final output was written, and a checkpoint keeps the finished tiles.
+    Terminated = 143,
 }
 
 impl Exit {
@@ -20,7 +23,10 @@ impl Exit {
     pub fn of_error(e: &anyhow::Error) -> Exit {
         let ours = || e.chain().filter_map(|c| c.downcast_ref::<Error>());
         if ours().any(|e| matches!(e, Error::Interrupted)) {
-            Exit::Interrupted
+            match super::progress::stopped_by() {
+                Some(signal_hook::consts::SIGTERM) => Exit::Terminated,
+                _ => Exit::Interrupted,
+            }
         } else if ours().any(Error::is_bad_input) {
             Exit::BadInput
         } else {

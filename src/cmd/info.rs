@@ -152,11 +152,12 @@ fn compare_parsers(input: &std::path::Path, file_bytes: u64) -> anyhow::Result<(
     let mb = file_bytes as f64 / 1e6;
     let once = |p: Parser| -> anyhow::Result<f64> {
         let t = Instant::now();
-        let (mut materials, mut images, mut warnings) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut materials, mut images, mut warnings, mut sources) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let library = Library {
             materials: &mut materials,
             images: &mut images,
             warnings: &mut warnings,
+            sources: &mut sources,
         };
         let r = load_with(input, library, p)?;
         let secs = t.elapsed().as_secs_f64();

@@ -7,13 +7,17 @@ use super::log::{count, Log};
 use super::paths::check_output;
 use super::task::check_tile;
 use super::Exit;
+use whitted::job::assets::{combined, resolve, Roots};
 use whitted::job::{array_syntax, Manifest};
 use whitted::render::{output, Film};
 use whitted::Error;
 
 pub fn run(a: MergeArgs, log: &Log) -> anyhow::Result<Exit> {
     let (manifest, hash) = Manifest::load(&a.job)?;
-    let out = a.output.clone().unwrap_or_else(|| manifest.output.clone());
+    let job_dir = &std::fs::canonicalize(&a.job).map_err(|e| Error::io(&a.job, e))?;
+    let fingerprint = combined(&manifest.assets);
+    let recorded_output = resolve(&manifest.output, job_dir, &Roots(a.roots.clone()));
+    let out = a.output.clone().unwrap_or(recorded_output);
     check_output(&out, &["png", "exr"], "output")?;
     let frames = manifest.frames();
     check_frame_pattern(&out, frames.len(), "output")?;
@@ -28,7 +32,7 @@ pub fn run(a: MergeArgs, log: &Log) -> anyhow::Result<Exit> {
             continue;
         };
         for tile in &task.tiles {
-            match check_tile(&a.job, tile, &hash, task.index) {
+            match check_tile(job_dir, tile, (&hash, &fingerprint), task.index) {
                 Ok(part) => film.merge(&part)?,
                 Err(why) => {
                     if why != "missing" {

@@ -19,6 +19,7 @@ macro_rules! outln {
 
 pub mod args;
 mod bench;
+mod checkpoint;
 mod exit;
 mod generate;
 mod info;
@@ -41,6 +42,7 @@ use log::Log;
 /// Runs one command line to its exit code.
 pub fn run(cli: Cli) -> Exit {
     let log = Log::new(cli.quiet, cli.verbose);
+    progress::watch_signals();
     let result = match cli.command {
         Command::Render(a) => render::run(a, &log),
         Command::Generate(a) => generate::run(a, &log),

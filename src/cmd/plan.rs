@@ -5,7 +5,8 @@ use super::job::{check_frame_pattern, RenderJob};
 use super::log::{count, Log};
 use super::paths::check_output;
 use super::Exit;
-use whitted::job::{sha256_hex, Manifest, MANIFEST_FORMAT};
+use whitted::job::assets::{fingerprints, recorded};
+use whitted::job::{Manifest, MANIFEST_FORMAT};
 use whitted::scene::Scene;
 use whitted::Error;
 
@@ -55,8 +56,10 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         frame: None,
         build: super::args::BuildArgs::default(),
         settings: a.settings.clone(),
+        resume: false,
         job: None,
         task: None,
+        roots: Vec::new(),
     };
     let job = RenderJob::new(&input, &whole, None, &edits, &mut scene, log)?;
     let (width, height) = (job.settings.width, job.settings.height);
@@ -66,15 +69,23 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         (None, None) => (4, 4),
     };
     let tiles = Manifest::tiles(width, height, cols.min(width), rows.min(height));
-    let bytes = std::fs::read(&input).map_err(|e| Error::io(&input, e))?;
+    let job_dir = settled(&a.output);
+    let t = std::time::Instant::now();
+    let assets = fingerprints(&scene.sources, &job_dir)?;
+    log.detail(format!(
+        "fingerprinted {} ({:.1} MB) in {:.3} s",
+        count(assets.len() as u64, "file", "files"),
+        assets.iter().map(|a| a.bytes).sum::<u64>() as f64 / 1e6,
+        t.elapsed().as_secs_f64()
+    ));
     let manifest = Manifest {
         format: MANIFEST_FORMAT,
         whitted_version: env!("CARGO_PKG_VERSION").into(),
-        scene: input.clone(),
-        scene_sha256: sha256_hex(&bytes),
+        scene: recorded(&input, &job_dir),
+        assets,
         settings: job.settings.clone(),
         edits,
-        output: std::path::absolute(&image).unwrap_or(image.clone()),
+        output: recorded(&settled(&image), &job_dir),
         tasks: Manifest::tasks(&tiles, a.tiles_per_task, &frames),
     };
     let hash = manifest.write(&a.output)?;
@@ -96,6 +107,26 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
     ));
     outln!("{}", manifest.tasks.len());
     Ok(Exit::Success)
+}
+
+/// `path` absolute, through the real folders of the part of it that exists (symbolic links
+/// resolved, as the canonical scene path is), so that relative paths between them hold.
+fn settled(path: &std::path::Path) -> std::path::PathBuf {
+    let absolute = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    let mut existing = absolute.as_path();
+    let mut rest = Vec::new();
+    while !existing.exists() {
+        match (existing.parent(), existing.file_name()) {
+            (Some(parent), Some(name)) => {
+                rest.push(name.to_owned());
+                existing = parent;
+            }
+            _ => return absolute,
+        }
+    }
+    let mut out = std::fs::canonicalize(existing).unwrap_or_else(|_| existing.to_path_buf());
+    out.extend(rest.iter().rev());
+    out
 }
 
 fn ext(p: &std::path::Path) -> String {

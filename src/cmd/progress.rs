@@ -119,22 +119,51 @@ impl Drop for TileBar {
     }
 }
 
-/// A token that Ctrl-C cancels. The handler is installed once per process (a second render in
-/// the same process gets a fresh token the handler cancels instead).
-pub fn cancel_on_ctrl_c() -> CancelToken {
-    use std::sync::OnceLock;
-    static CURRENT: OnceLock<Mutex<CancelToken>> = OnceLock::new();
-    let token = CancelToken::new();
-    let slot = CURRENT.get_or_init(|| {
-        let _ = ctrlc::set_handler(|| {
-            if let Some(t) = CURRENT.get().and_then(|m| m.lock().ok()) {
-                t.cancel();
+/// The signal that stopped the work, if one did: `SIGINT` (Ctrl-C) or `SIGTERM` (what Slurm,
+/// Kubernetes and AWS Batch send before they kill or pre-empt a job).
+static STOPPED_BY: std::sync::atomic::AtomicI32 = std::sync::atomic::AtomicI32::new(0);
+
+/// The signal that stopped the work, if one did.
+pub fn stopped_by() -> Option<i32> {
+    match STOPPED_BY.load(Ordering::SeqCst) {
+        0 => None,
+        s => Some(s),
+    }
+}
+
+/// The token the next signal cancels.
+static CURRENT: std::sync::OnceLock<Mutex<CancelToken>> = std::sync::OnceLock::new();
+
+/// Catches `SIGINT` and `SIGTERM` from now on (called once, as the command starts, so that a
+/// signal during loading is not lost): each records itself and cancels the current token.
+pub fn watch_signals() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let slot = CURRENT.get_or_init(|| Mutex::new(CancelToken::new()));
+    if let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) {
+        std::thread::spawn(move || {
+            for signal in signals.forever() {
+                STOPPED_BY.store(signal, Ordering::SeqCst);
+                if let Ok(t) = slot.lock() {
+                    t.cancel();
+                }
             }
         });
-        Mutex::new(token.clone())
-    });
-    if let Ok(mut t) = slot.lock() {
+    }
+}
+
+/// A token that `SIGINT` or `SIGTERM` cancels: the render stops taking tiles, finishes those
+/// under way, and returns `Error::Interrupted`. Cancelled already if a signal came first.
+pub fn cancel_on_ctrl_c() -> CancelToken {
+    let token = CancelToken::new();
+    if stopped_by().is_some() {
+        token.cancel();
+    }
+    if let Some(Ok(mut t)) = CURRENT.get().map(|m| m.lock()) {
         *t = token.clone();
+    }
+    // A signal between the first look and the swap cancelled the old token.
+    if stopped_by().is_some() {
+        token.cancel();
     }
     token
 }

@@ -3,7 +3,7 @@
 use super::args::RenderArgs;
 use super::job::{check_arguments, RenderJob};
 use super::log::{count, Log};
-use super::progress::{cancel_on_ctrl_c, Phase, TileBar};
+use super::progress::{Phase, TileBar};
 use super::Exit;
 use anyhow::Context;
 use std::time::Instant;
@@ -61,12 +61,22 @@ pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
 
     let rendered = {
         let bar = TileBar::new(log.is_quiet());
-        render::render_observed(&scene, accel.as_ref(), &job.render_options(cancel_on_ctrl_c()), &bar)
+        super::checkpoint::render(&scene, accel.as_ref(), &job, a.resume, &bar)
     };
-    let (film, stats) = rendered?;
+    let (film, stats) = rendered.map_err(|e| match e {
+        Error::Interrupted => {
+            log.warn(format!(
+                "stopped: the finished tiles are in {}; run again with --resume to finish",
+                super::checkpoint::folder_of(&job.output).display()
+            ));
+            e
+        }
+        other => other,
+    })?;
 
     let t2 = Instant::now();
     output::write(&job.output, &film, s.exposure, s.half)?;
+    super::checkpoint::remove(&job.output);
     let write_s = t2.elapsed().as_secs_f64();
 
     report(&scene, &job, accel.as_ref(), &stats, [load_s, build_s, write_s], log);

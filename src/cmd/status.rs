@@ -5,11 +5,16 @@ use super::args::StatusArgs;
 use super::log::Log;
 use super::task::survey;
 use super::Exit;
+use whitted::job::assets::{combined, verify, Roots};
 use whitted::job::{array_syntax, Manifest};
 
 pub fn run(a: StatusArgs, _log: &Log) -> anyhow::Result<Exit> {
     let (manifest, hash) = Manifest::load(&a.job)?;
-    let (done, problems) = survey(&a.job, &manifest.tasks, &hash);
+    let fingerprint = combined(&manifest.assets);
+    let (done, problems) = survey(&a.job, &manifest.tasks, (&hash, &fingerprint));
+    // What a task would refuse: a file of the scene changed since the plan.
+    let job_dir = std::fs::canonicalize(&a.job).unwrap_or_else(|_| a.job.clone());
+    let assets = verify(&manifest.assets, &job_dir, &Roots(a.roots.clone()));
     let missing: Vec<usize> = problems.iter().map(|(k, _)| *k).collect();
     outln!(
         "{}: {} of {} tasks done",
@@ -36,7 +41,11 @@ pub fn run(a: StatusArgs, _log: &Log) -> anyhow::Result<Exit> {
     for (k, why) in problems.iter().filter(|(_, why)| why != "missing") {
         outln!("  task {k}: {why}");
     }
-    Ok(if missing.is_empty() {
+    match &assets {
+        Ok(()) => outln!("  assets   {} unchanged since the plan", manifest.assets.len()),
+        Err(e) => outln!("  assets   {e}"),
+    }
+    Ok(if missing.is_empty() && assets.is_ok() {
         Exit::Success
     } else {
         Exit::BadInput

@@ -9,7 +9,8 @@ use super::progress::{cancel_on_ctrl_c, TileBar};
 use super::Exit;
 use std::path::Path;
 use whitted::accel;
-use whitted::job::{sha256_hex, task_index_from, Manifest, Task, Tile};
+use whitted::job::assets::{check_sources, combined, resolve, verify, Roots};
+use whitted::job::{task_index_from, Manifest, Task, Tile};
 use whitted::render::{self, output};
 use whitted::scene::Scene;
 use whitted::settings::SettingsLayer;
@@ -19,8 +20,13 @@ use whitted::Error;
 pub const JOB_ATTRIBUTE: &str = "whitted.job";
 /// See [`JOB_ATTRIBUTE`].
 pub const TASK_ATTRIBUTE: &str = "whitted.task";
+/// See [`JOB_ATTRIBUTE`]: the fingerprint of the assets the tile was rendered from.
+pub const ASSETS_ATTRIBUTE: &str = "whitted.assets";
 
 pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
+    // Absolute, through its real folders, as the plan recorded the paths relative to it.
+    let job_dir = &std::fs::canonicalize(job_dir).map_err(|e| Error::io(job_dir, e))?;
+    let roots = Roots(a.roots.clone());
     let overridden = a.settings.layer() != SettingsLayer::default() || !a.settings.edits().is_empty();
     if overridden {
         return Err(Error::InvalidInput(
@@ -29,6 +35,7 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         .into());
     }
     let (manifest, hash) = Manifest::load(job_dir)?;
+    let fingerprint = combined(&manifest.assets);
     let index = task_index(a.task)?;
     let Some(task) = manifest.tasks.get(index) else {
         return Err(Error::InvalidInput(format!(
@@ -40,20 +47,22 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
     let todo: Vec<&Tile> = task
         .tiles
         .iter()
-        .filter(|t| !tile_is_done(job_dir, t, &hash, index))
+        .filter(|t| !tile_is_done(job_dir, t, (&hash, &fingerprint), index))
         .collect();
     if todo.is_empty() {
         log.stat(format!("task {index} is already done"));
         return Ok(Exit::Success);
     }
-    check_scene_unchanged(&manifest)?;
+    let scene_path = resolve(&manifest.scene, job_dir, &roots);
+    verify(&manifest.assets, job_dir, &roots)?;
     let up = whitted::load::edits::up_axis(&manifest.edits)?;
-    let mut scene = Scene::load_with_up(&manifest.scene, up)?;
+    let mut scene = Scene::load_with_up(&scene_path, up)?;
+    check_sources(&scene.sources, &manifest.assets, job_dir, &roots)?;
     // The first tile's arguments are checked as a render's would be; the job they make
     // decides the structure, and the other tiles differ only in region and file.
     let first_tile = todo[0];
     let args = RenderArgs {
-        input: Some(manifest.scene.clone()),
+        input: Some(scene_path.clone()),
         output: Some(job_dir.join(&first_tile.output)),
         threads: a.threads,
         pixel_bounds: Some([
@@ -66,18 +75,13 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         frame: Some(task.frame),
         build: a.build.clone(),
         settings: ImageSettings::default(),
+        resume: false,
         job: None,
         task: None,
+        roots: Vec::new(),
     };
     let recorded = SettingsLayer::complete(&manifest.settings);
-    let first = RenderJob::new(
-        &manifest.scene,
-        &args,
-        Some(&recorded),
-        &manifest.edits,
-        &mut scene,
-        log,
-    )?;
+    let first = RenderJob::new(&scene_path, &args, Some(&recorded), &manifest.edits, &mut scene, log)?;
     let accel = accel::build_with(&scene, first.settings.backend, &first.build)?;
     let cancel = cancel_on_ctrl_c();
     for tile in &todo {
@@ -97,7 +101,11 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
             &film,
             0.0,
             false,
-            &[(JOB_ATTRIBUTE, &hash), (TASK_ATTRIBUTE, &task_text)],
+            &[
+                (JOB_ATTRIBUTE, &hash),
+                (TASK_ATTRIBUTE, &task_text),
+                (ASSETS_ATTRIBUTE, &fingerprint),
+            ],
         )?;
         log.stat(format!(
             "task {index}: tile {} in {:.3} s, wrote {}",
@@ -130,25 +138,19 @@ fn task_index(given: Option<usize>) -> Result<usize, Error> {
         .map_err(|_| Error::InvalidInput(format!("{var}={value} is not a task index")))
 }
 
-/// Refuses a scene file that changed since the job was planned.
-fn check_scene_unchanged(manifest: &Manifest) -> Result<(), Error> {
-    let bytes = std::fs::read(&manifest.scene).map_err(|e| Error::io(&manifest.scene, e))?;
-    if sha256_hex(&bytes) != manifest.scene_sha256 {
-        return Err(Error::InvalidInput(format!(
-            "{} has changed since the job was planned; plan it again",
-            manifest.scene.display()
-        )));
-    }
-    Ok(())
-}
-
 /// Whether a tile's output exists and belongs to this job, task and region.
-pub fn tile_is_done(job_dir: &Path, tile: &Tile, hash: &str, task: usize) -> bool {
-    check_tile(job_dir, tile, hash, task).is_ok()
+pub fn tile_is_done(job_dir: &Path, tile: &Tile, job: (&str, &str), task: usize) -> bool {
+    check_tile(job_dir, tile, job, task).is_ok()
 }
 
 /// Why a tile's output is not a finished tile of this job, if it is not.
-pub fn check_tile(job_dir: &Path, tile: &Tile, hash: &str, task: usize) -> Result<render::Film, String> {
+/// `job` is the manifest's hash and the assets' fingerprint.
+pub fn check_tile(
+    job_dir: &Path,
+    tile: &Tile,
+    (hash, fingerprint): (&str, &str),
+    task: usize,
+) -> Result<render::Film, String> {
     let path = job_dir.join(&tile.output);
     if !path.exists() {
         return Err("missing".into());
@@ -156,6 +158,12 @@ pub fn check_tile(job_dir: &Path, tile: &Tile, hash: &str, task: usize) -> Resul
     let (film, tags) = output::read_exr(&path).map_err(|e| e.to_string())?;
     if tags.get(JOB_ATTRIBUTE).map(String::as_str) != Some(hash) {
         return Err(format!("{} belongs to another job", path.display()));
+    }
+    if tags.get(ASSETS_ATTRIBUTE).map(String::as_str) != Some(fingerprint) {
+        return Err(format!(
+            "{} was rendered from other versions of the scene's files",
+            path.display()
+        ));
     }
     if tags.get(TASK_ATTRIBUTE) != Some(&task.to_string()) {
         return Err(format!("{} belongs to another task", path.display()));
@@ -167,14 +175,14 @@ pub fn check_tile(job_dir: &Path, tile: &Tile, hash: &str, task: usize) -> Resul
 }
 
 /// The tasks of a job none of whose tiles is missing or wrong, and the problems of the others.
-pub fn survey(job_dir: &Path, tasks: &[Task], hash: &str) -> (Vec<usize>, Vec<(usize, String)>) {
+pub fn survey(job_dir: &Path, tasks: &[Task], job: (&str, &str)) -> (Vec<usize>, Vec<(usize, String)>) {
     let mut done = Vec::new();
     let mut problems = Vec::new();
     for t in tasks {
         match t
             .tiles
             .iter()
-            .map(|tile| check_tile(job_dir, tile, hash, t.index))
+            .map(|tile| check_tile(job_dir, tile, job, t.index))
             .find_map(Result::err)
         {
             None => done.push(t.index),

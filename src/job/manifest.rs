@@ -20,17 +20,19 @@ pub struct Manifest {
     pub format: u32,
     /// The version of whitted that planned the job.
     pub whitted_version: String,
-    /// The scene file, absolute.
+    /// The scene file: relative to the job folder where the two share a folder, else absolute
+    /// (`--root OLD=NEW` maps it at task time).
     pub scene: PathBuf,
-    /// SHA-256 of the scene file when planned (tasks refuse a scene that changed since).
-    pub scene_sha256: String,
+    /// Every file the scene reads, with its size and BLAKE3 hash when planned: each task checks
+    /// them before it renders, so a file changed between tasks never mixes into one image.
+    pub assets: Vec<super::assets::Asset>,
     /// How it renders: every key, resolved at planning time over the scene's own. Tiles are
     /// linear; `merge` applies `exposure` and `half`.
     pub settings: RenderSettings,
     /// The camera, lights and up axis given at planning time.
     #[serde(default)]
     pub edits: SceneEdits,
-    /// The merged image `merge` writes by default.
+    /// The merged image `merge` writes by default, recorded as `scene` is.
     pub output: PathBuf,
     /// The tasks, indexed from 0 in order.
     pub tasks: Vec<Task>,

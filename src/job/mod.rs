@@ -2,6 +2,7 @@
 //! manifest that splits an image into tasks of tiles, the task index a scheduler hands each
 //! process, and the `--array` syntax for lists of tasks. See docs/farm.md.
 
+pub mod assets;
 mod manifest;
 
 pub use manifest::{manifest_path, sha256_hex, Manifest, Task, Tile, MANIFEST_FORMAT};

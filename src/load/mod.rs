@@ -23,6 +23,7 @@ use std::path::Path;
 
 /// The meshes of an `.obj` (with its materials and their images) or a `.ply` file.
 pub fn load_meshes(path: &Path, library: obj::Library) -> Result<Vec<obj::LoadedMesh>> {
+    library.sources.push(path.to_path_buf());
     if lowercase_extension(path).as_deref() == Some("ply") {
         return Ok(vec![obj::LoadedMesh {
             mesh: ply::load(path, library.warnings)?,
@@ -48,27 +49,34 @@ impl Scene {
                 path.display()
             )));
         }
-        match lowercase_extension(path).as_deref() {
+        let mut scene = match lowercase_extension(path).as_deref() {
             Some("toml") => Self::from_toml_file(path),
             Some("obj") | Some("ply") => Self::from_obj_up(path, up),
             _ => Err(Error::InvalidInput(format!(
                 "{}: unknown input type (expected a .toml scene, or an .obj or .ply mesh)",
                 path.display()
             ))),
-        }
+        }?;
+        scene.sources.extend(scene.images.iter().map(|i| i.path.clone()));
+        scene.sources.sort();
+        scene.sources.dedup();
+        Ok(scene)
     }
 
     /// Loads a `.toml` scene.
     pub fn from_toml_file(path: &Path) -> Result<Scene> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         let dir = find_file::folder_of(path);
-        Self::from_toml_str(&text, dir).map_err(|e| match e {
+        let scene = Self::from_toml_str(&text, dir).map_err(|e| match e {
             Error::InvalidInput(message) => Error::SceneFile {
                 path: path.into(),
                 message,
             },
             other => other,
-        })
+        });
+        let mut scene = scene?;
+        scene.sources.push(path.to_path_buf());
+        Ok(scene)
     }
 
     /// Parses a scene; mesh paths are relative to `dir`.
@@ -87,10 +95,12 @@ impl Scene {
         let mut materials = vec![Material::default_grey()];
         let mut images = Vec::new();
         let mut warnings = Vec::new();
+        let mut sources = Vec::new();
         let library = obj::Library {
             materials: &mut materials,
             images: &mut images,
             warnings: &mut warnings,
+            sources: &mut sources,
         };
         let objects = load_meshes(path, library)?
             .into_iter()
@@ -106,6 +116,7 @@ impl Scene {
             .collect();
         let mut scene = Self::framed_with_images(objects, materials, images)?;
         scene.warnings = warnings;
+        scene.sources = sources;
         Ok(scene)
     }
 }

@@ -73,6 +73,9 @@ pub struct Scene {
     pub animation: Option<Animation>,
     /// Things the user should hear about that did not stop loading.
     pub warnings: Vec<String>,
+    /// Every file it was loaded from (the scene file, meshes, MTL libraries, images and
+    /// placements files), sorted: what a job's fingerprints cover.
+    pub sources: Vec<std::path::PathBuf>,
 }
 
 pub use crate::settings::{RenderSettings, SettingsLayer, MAX_DEPTH, MAX_IMAGE_SIDE, MAX_SAMPLES};

@@ -384,3 +384,197 @@ fn lights_and_ambient_given_to_plan_are_recorded_and_rendered_by_the_tasks() {
     let o = whitted(&["render", "--job", s(&job), "--task", "0", "--ambient", "0.5"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// A copy of the showcase and its assets in a project folder of its own.
+fn project(name: &str) -> PathBuf {
+    let dir = tmp(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("assets")).unwrap();
+    std::fs::copy(common::repo().join("scenes/showcase.toml"), dir.join("showcase.toml")).unwrap();
+    for f in ["blob.obj", "knot.obj", "showcase.mtl"] {
+        std::fs::copy(common::repo().join("scenes/assets").join(f), dir.join("assets").join(f)).unwrap();
+    }
+    dir
+}
+
+/// Plans `scene` into `job` with two tasks.
+fn plan_two(scene: &Path, job: &Path) {
+    let mut args = vec!["plan", s(scene), "-o", s(job), "--tiles", "2x1"];
+    args.extend(SIZE);
+    ok(whitted(&args));
+}
+
+#[test]
+fn a_file_changed_between_tasks_is_refused_and_status_names_it() {
+    let dir = project("changed-asset");
+    let job = dir.join("jobs/j");
+    plan_two(&dir.join("showcase.toml"), &job);
+    ok(whitted(&["render", "--job", s(&job), "--task", "0", "-q"]));
+    let mtl = dir.join("assets/showcase.mtl");
+    let original = std::fs::read(&mtl).unwrap();
+    std::fs::write(&mtl, [&original[..], b"\nNs 10\n"].concat()).unwrap();
+    let o = whitted(&["render", "--job", s(&job), "--task", "1", "-q"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("showcase.mtl has changed since the job was planned"),
+        "{err}"
+    );
+    let o = whitted(&["status", s(&job)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("showcase.mtl has changed"));
+    // Restored, the task renders and the job merges.
+    std::fs::write(&mtl, &original).unwrap();
+    ok(whitted(&["render", "--job", s(&job), "--task", "1", "-q"]));
+    ok(whitted(&["merge", s(&job), "-q"]));
+}
+
+#[test]
+fn a_job_moved_with_its_scene_renders_and_merges_unchanged() {
+    let dir = project("moved-job");
+    plan_two(&dir.join("showcase.toml"), &dir.join("jobs/j"));
+    let manifest = std::fs::read_to_string(dir.join("jobs/j/manifest.json")).unwrap();
+    assert!(manifest.contains("\"scene\": \"../../showcase.toml\""), "{manifest}");
+    let moved = tmp("moved-job-elsewhere/deeper");
+    let _ = std::fs::remove_dir_all(tmp("moved-job-elsewhere"));
+    std::fs::create_dir_all(moved.parent().unwrap()).unwrap();
+    std::fs::rename(&dir, &moved).unwrap();
+    let job = moved.join("jobs/j");
+    for task in ["0", "1"] {
+        ok(whitted(&["render", "--job", s(&job), "--task", task, "-q"]));
+    }
+    ok(whitted(&["merge", s(&job), "-q"]));
+    let single = tmp("moved-job-single.png");
+    let mut args = vec!["render", "-q", "scenes/showcase.toml", "-o", s(&single)];
+    args.extend(SIZE);
+    ok(whitted(&args));
+    assert_eq!(
+        std::fs::read(job.join("showcase.png")).unwrap(),
+        std::fs::read(&single).unwrap()
+    );
+}
+
+#[test]
+fn root_maps_the_absolute_paths_a_manifest_recorded() {
+    let dir = project("rooted");
+    let job = dir.join("jobs/j");
+    plan_two(&dir.join("showcase.toml"), &job);
+    // As if planned on a machine that mounted the project at /mnt/studio/shot.
+    let here = std::fs::canonicalize(&dir).unwrap();
+    let path = job.join("manifest.json");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("\"../../", "\"/mnt/studio/shot/");
+    std::fs::write(&path, text).unwrap();
+    let o = whitted(&["render", "--job", s(&job), "--task", "0", "-q"]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/mnt/studio/shot/"));
+    let root = format!("/mnt/studio/shot={}", here.display());
+    for task in ["0", "1"] {
+        ok(whitted(&[
+            "render",
+            "--job",
+            s(&job),
+            "--task",
+            task,
+            "--root",
+            &root,
+            "-q",
+        ]));
+    }
+    ok(whitted(&["status", s(&job), "--root", &root]));
+    ok(whitted(&["merge", s(&job), "--root", &root, "-q"]));
+    assert!(job.join("showcase.png").exists());
+}
+
+/// Sends `signal` to a render of many samples a moment after it starts; returns its exit code.
+fn stopped_render(signal: &str, out: &Path) -> Option<i32> {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_whitted"))
+        .args([
+            "render",
+            "scenes/showcase.toml",
+            "-q",
+            "-o",
+            s(out),
+            "--samples",
+            "1024",
+        ])
+        .current_dir(common::repo())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    let sent = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    child.wait().unwrap().code()
+}
+
+#[test]
+fn sigterm_exits_143_and_sigint_130_writing_nothing() {
+    for (signal, code) in [("-TERM", 143), ("-INT", 130)] {
+        let out = tmp(&format!("stopped{signal}.png"));
+        assert_eq!(stopped_render(signal, &out), Some(code), "{signal}");
+        assert!(!out.exists(), "{signal} left {}", out.display());
+    }
+}
+
+#[test]
+fn a_render_stopped_by_sigterm_resumes_to_the_byte_identical_image() {
+    let args = [
+        "scenes/showcase.toml",
+        "-q",
+        "--samples",
+        "100",
+        "--width",
+        "320",
+        "--height",
+        "200",
+    ];
+    let full = tmp("resume-full.png");
+    ok(whitted(&[&["render", "-o", s(&full)][..], &args[..]].concat()));
+    let mut stopped = 0;
+    for delay_ms in [400, 1200] {
+        let out = tmp(&format!("resumed-{delay_ms}.png"));
+        let mut child = Command::new(env!("CARGO_BIN_EXE_whitted"))
+            .args([&["render", "-o", s(&out)][..], &args[..]].concat())
+            .current_dir(common::repo())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let _ = Command::new("kill").args(["-TERM", &child.id().to_string()]).status();
+        match child.wait().unwrap().code() {
+            Some(143) => stopped += 1,
+            Some(0) => continue, // finished first: nothing to resume
+            other => panic!("exit {other:?}"),
+        }
+        assert!(!out.exists());
+        let partial = tmp(&format!("resumed-{delay_ms}.png.partial"));
+        assert!(partial.is_dir());
+        // Another render's checkpoint is refused, and a plain rerun does not clobber it.
+        let o = whitted(
+            &[
+                &["render", "-o", s(&out), "--resume"][..],
+                &args[..],
+                &["--seed", "1"][..],
+            ]
+            .concat(),
+        );
+        assert_eq!(o.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("checkpoint of another render"));
+        let o = whitted(&[&["render", "-o", s(&out)][..], &args[..]].concat());
+        assert_eq!(o.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
+        ok(whitted(
+            &[&["render", "-o", s(&out), "--resume"][..], &args[..]].concat(),
+        ));
+        assert_eq!(
+            std::fs::read(&out).unwrap(),
+            std::fs::read(&full).unwrap(),
+            "{delay_ms} ms"
+        );
+        assert!(!partial.exists(), "the checkpoint is removed once the image is written");
+    }
+    assert!(stopped > 0, "no render was stopped before it finished");
+}

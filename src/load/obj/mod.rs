@@ -83,6 +83,9 @@ pub struct Library<'a> {
     pub images: &'a mut Vec<Image>,
     /// Problems that do not stop the render.
     pub warnings: &'a mut Vec<String>,
+    /// The files read: the mesh and its material libraries are appended (images are the
+    /// scene's own record, `Image::path`).
+    pub sources: &'a mut Vec<PathBuf>,
 }
 
 /// Loads every object of an OBJ file, its materials and their images into `library`.
@@ -129,11 +132,12 @@ pub fn load_with(path: &Path, library: Library, parser: Parser) -> Result<Vec<Lo
         materials,
         images,
         warnings,
+        sources,
     } = library;
     let data = parse(path, parser)?;
     let shown = path.display();
     warnings.extend(data.warnings.iter().map(|w| format!("{shown}: {w}")));
-    let by_name = load_libraries(path, &data.mtllibs, materials, images, warnings)?;
+    let by_name = load_libraries(path, &data.mtllibs, materials, images, warnings, sources)?;
     let mut unknown: Vec<&str> = Vec::new();
     let mut material_of = Vec::with_capacity(data.models.len());
     for model in &data.models {
@@ -262,8 +266,10 @@ fn load_libraries(
     materials: &mut Vec<Material>,
     images: &mut Vec<Image>,
     warnings: &mut Vec<String>,
+    sources: &mut Vec<PathBuf>,
 ) -> Result<HashMap<String, u32>> {
     let libraries = read_libraries(path, mtllibs, warnings)?;
+    sources.extend(libraries.iter().map(|(file, _)| file.clone()));
     let (located, to_decode) = locate_maps(path, &libraries, images, warnings);
     decode_images(to_decode, images, warnings);
     Ok(bind_materials(&libraries, &located, materials, images))

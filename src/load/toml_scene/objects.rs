@@ -157,6 +157,9 @@ impl Entry<'_> {
         let file = dir.join(path.get_ref());
         let smooth = d.smooth.as_ref().is_some_and(|s| *s.get_ref());
         let key = mesh_key(&file, smooth);
+        if let Some(csv) = &d.instances {
+            scene.sources.push(dir.join(csv.get_ref()));
+        }
         let to_world: Vec<_> = match &d.instances {
             Some(csv) => placements::read(&dir.join(csv.get_ref()))
                 .map_err(|e| doc.at(csv, format!("{what}: {e}")))?
@@ -170,6 +173,7 @@ impl Entry<'_> {
                 materials: &mut scene.materials,
                 images: &mut scene.images,
                 warnings: &mut scene.warnings,
+                sources: &mut scene.sources,
             };
             let meshes = crate::load::load_meshes(&file, library).map_err(|e| doc.at(path, format!("{what}: {e}")))?;
             Ok::<_, Error>(if smooth {
