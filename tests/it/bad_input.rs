@@ -298,8 +298,18 @@ fn ctrl_c_stops_cleanly_and_writes_nothing() {
         .unwrap()
         .filter_map(|e| e.ok())
         .filter(|e| e.file_name().to_string_lossy().contains("interrupted.png."))
+        .filter(|e| !e.file_name().to_string_lossy().ends_with(".partial"))
         .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    // The checkpoint holds finished bands only, for `--resume`.
+    let partial = dir().join("interrupted.png.partial");
+    for e in std::fs::read_dir(&partial).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(
+            name.ends_with(".exr") && !name.contains(".tmp"),
+            "{name} in the checkpoint"
+        );
+    }
 }
 
 #[test]
