@@ -87,12 +87,7 @@ pub fn render(
     let key = key(scene, job);
     let s = &job.settings;
     let region = job.bounds.unwrap_or(PixelBounds::full(s.width, s.height));
-    if folder.exists() && !resume {
-        return Err(Error::InvalidInput(format!(
-            "{} holds an interrupted render's checkpoint: add --resume to finish it, or remove the folder",
-            folder.display()
-        )));
-    }
+    check_before_loading(&job.output, resume)?;
     std::fs::create_dir_all(&folder).map_err(|e| Error::Output {
         path: folder.clone(),
         message: e.to_string(),
@@ -140,6 +135,19 @@ fn read_band(folder: &Path, band: PixelBounds, key: &str) -> Result<Option<Film>
         )));
     }
     Ok(Some(film))
+}
+
+/// Refuses to start a render over an interrupted one's checkpoint without `--resume`, before
+/// anything is loaded.
+pub fn check_before_loading(output: &Path, resume: bool) -> Result<()> {
+    let folder = folder_of(output);
+    if folder.exists() && !resume {
+        return Err(Error::InvalidInput(format!(
+            "{} holds an interrupted render's checkpoint: add --resume to finish it, or remove the folder",
+            folder.display()
+        )));
+    }
+    Ok(())
 }
 
 /// Removes a finished render's checkpoint.

@@ -61,6 +61,7 @@ pub fn check_arguments(input: &Path, a: &RenderArgs, log: &Log) -> Result<(PathB
     let out = frame_path(&out, a.frame.unwrap_or(0));
     check_output(&out, &["png", "exr"], "output")?;
     let format = output::format_of(&out)?;
+
     if !a.settings.aovs.is_empty() && format != Format::Exr {
         return Err(Error::InvalidInput(format!(
             "--aovs needs an .exr output, not {}",

@@ -19,7 +19,8 @@ pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
     let Some(input) = a.input.clone() else {
         return Err(Error::InvalidInput("render needs an INPUT scene or --job".into()).into());
     };
-    check_arguments(&input, &a, log)?;
+    let (output, _) = check_arguments(&input, &a, log)?;
+    super::checkpoint::check_before_loading(&output, a.resume)?;
     let edits = a.settings.edits();
     let t0 = Instant::now();
     let loaded = {
