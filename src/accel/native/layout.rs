@@ -10,7 +10,7 @@ pub(crate) const WIDTH: usize = 8;
 /// Primitives per leaf block.
 pub(crate) const LEAF_SIZE: usize = 4;
 
-/// The leaf sizes a build may ask for: one block or [`MAX_LEAF_BLOCKS`].
+/// The leaf sizes a build may ask for: one block of four or two (`MAX_LEAF_BLOCKS`).
 pub const LEAF_PRIMITIVES: [usize; 2] = [LEAF_SIZE, LEAF_SIZE * MAX_LEAF_BLOCKS];
 
 /// The most blocks (of `LEAF_SIZE` primitives) in one leaf. The builder splits a node's
