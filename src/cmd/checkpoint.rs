@@ -73,21 +73,15 @@ impl Progress for Bands<'_> {
     }
 }
 
-/// Renders `job` band by band into its checkpoint; with `resume`, takes the bands a previous
-/// run left (refusing them if they are another render's). Returns the whole film and the
+/// Renders `job` band by band into its checkpoint, taking the bands a previous run left
+/// (refusing them if they are another render's); without `resume` there are none
+/// ([`check_before_loading`] refused a checkpoint already). Returns the whole film and the
 /// statistics of what was rendered now.
-pub fn render(
-    scene: &Scene,
-    accel: &dyn Accel,
-    job: &RenderJob,
-    resume: bool,
-    bar: &TileBar,
-) -> Result<(Film, RenderStats)> {
+pub fn render(scene: &Scene, accel: &dyn Accel, job: &RenderJob, bar: &TileBar) -> Result<(Film, RenderStats)> {
     let folder = folder_of(&job.output);
     let key = key(scene, job);
     let s = &job.settings;
     let region = job.bounds.unwrap_or(PixelBounds::full(s.width, s.height));
-    check_before_loading(&job.output, resume)?;
     std::fs::create_dir_all(&folder).map_err(|e| Error::Output {
         path: folder.clone(),
         message: e.to_string(),
@@ -143,7 +137,8 @@ pub fn check_before_loading(output: &Path, resume: bool) -> Result<()> {
     let folder = folder_of(output);
     if folder.exists() && !resume {
         return Err(Error::InvalidInput(format!(
-            "{} holds an interrupted render's checkpoint: add --resume to finish it, or remove the folder",
+            "{} holds the checkpoint of an interrupted (or running) render of this image: add --resume to \
+             finish it, or remove the folder",
             folder.display()
         )));
     }

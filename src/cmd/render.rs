@@ -62,7 +62,7 @@ pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
 
     let rendered = {
         let bar = TileBar::new(log.is_quiet());
-        super::checkpoint::render(&scene, accel.as_ref(), &job, a.resume, &bar)
+        super::checkpoint::render(&scene, accel.as_ref(), &job, &bar)
     };
     let (film, stats) = rendered.map_err(|e| match e {
         Error::Interrupted => {

@@ -517,7 +517,7 @@ fn aovs_written_are_exactly_those_asked_for() {
 #[test]
 fn statistics_say_what_was_done_in_plain_words() {
     let s = small_scene("stats.toml", true, "");
-    let out = tmp("stats.png");
+    let out = tmp("stats-plain.png");
     let o = whitted(&["render", s.to_str().unwrap(), "-o", out.to_str().unwrap()]);
     let err = stderr(&o);
     assert!(o.status.success(), "{err}");
