@@ -5,6 +5,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::io::{IsTerminal, Write};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
+use std::time::{Duration, Instant};
 use whitted::render::{CancelToken, Progress};
 
 fn drawn() -> bool {
@@ -32,7 +33,8 @@ impl Drop for Phase {
 }
 
 /// Tile progress: a bar on a terminal; elsewhere (a farm manager's log) `Progress: NN%` lines,
-/// flushed, at most one per percent, which Deadline-style progress regexes parse.
+/// flushed, at most one a second and none in the first second, which Deadline-style progress
+/// regexes parse.
 pub enum TileBar {
     /// Drawn on the terminal, cleared when dropped.
     Bar(ProgressBar),
@@ -46,8 +48,10 @@ pub enum TileBar {
 pub struct LineProgress {
     total: AtomicU64,
     done: AtomicU64,
-    /// The last percentage printed, behind a lock so lines come out in order.
-    printed: Mutex<Option<u64>>,
+    /// When the render started.
+    started: Instant,
+    /// The last percentage printed and when, behind a lock so lines come out in order.
+    printed: Mutex<(Option<u64>, Instant)>,
 }
 
 impl TileBar {
@@ -59,7 +63,8 @@ impl TileBar {
             return TileBar::Lines(LineProgress {
                 total: AtomicU64::new(0),
                 done: AtomicU64::new(0),
-                printed: Mutex::new(None),
+                started: Instant::now(),
+                printed: Mutex::new((None, Instant::now())),
             });
         }
         let bar = ProgressBar::new(0);
@@ -71,13 +76,20 @@ impl TileBar {
 }
 
 impl LineProgress {
+    /// Prints the percentage done, at most once a second and not in a render's first second
+    /// (a short render's log is its statistics alone), and 100% at the end of a longer one.
     fn report(&self) {
         let total = self.total.load(Ordering::Relaxed).max(1);
         let done = self.done.load(Ordering::Relaxed).min(total);
         let percent = done * 100 / total;
+        let now = Instant::now();
+        if now - self.started < LINE_INTERVAL {
+            return;
+        }
         if let Ok(mut last) = self.printed.lock() {
-            if *last < Some(percent) {
-                *last = Some(percent);
+            let (last_percent, last_time) = *last;
+            if last_percent < Some(percent) && (now - last_time >= LINE_INTERVAL || percent == 100) {
+                *last = (Some(percent), now);
                 let mut err = std::io::stderr().lock();
                 let _ = writeln!(err, "Progress: {percent}%");
                 let _ = err.flush();
@@ -85,6 +97,9 @@ impl LineProgress {
         }
     }
 }
+
+/// The least time between two progress lines in a log, and before the first.
+const LINE_INTERVAL: Duration = Duration::from_secs(1);
 
 impl Progress for TileBar {
     fn start(&self, tiles: u64) {

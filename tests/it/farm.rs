@@ -78,8 +78,8 @@ fn tasks_in_separate_processes_merge_into_the_single_render() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains(&format!("task {k} done")), "{err}");
         assert!(
-            err.contains("Progress: 100%"),
-            "progress lines for farm managers: {err}"
+            !err.contains("Progress:"),
+            "a render under a second logs its statistics alone: {err}"
         );
     }
     ok(whitted(&["status", s(&job)]));
@@ -577,4 +577,33 @@ fn a_render_stopped_by_sigterm_resumes_to_the_byte_identical_image() {
         assert!(!partial.exists(), "the checkpoint is removed once the image is written");
     }
     assert!(stopped > 0, "no render was stopped before it finished");
+}
+
+/// Off a terminal a long render logs at most one progress line a second, and ends at 100%.
+#[test]
+fn a_long_render_logs_a_progress_line_a_second_at_most() {
+    let out = tmp("progress-long.png");
+    let t = std::time::Instant::now();
+    let o = ok(whitted(&[
+        "render",
+        "scenes/showcase.toml",
+        "-o",
+        s(&out),
+        "--samples",
+        "144",
+        "--width",
+        "320",
+        "--height",
+        "200",
+    ]));
+    let seconds = t.elapsed().as_secs_f64();
+    let err = String::from_utf8_lossy(&o.stderr);
+    let lines = err.lines().filter(|l| l.starts_with("Progress: ")).count();
+    assert!(lines as f64 <= seconds + 1.0, "{lines} lines in {seconds:.1} s: {err}");
+    if lines > 0 {
+        assert!(err.contains("Progress: 100%"), "the last line says it is done: {err}");
+    }
+    if seconds > 3.0 {
+        assert!(lines > 0, "a render of {seconds:.1} s logs its progress: {err}");
+    }
 }
