@@ -29,20 +29,41 @@ pub struct Cli {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Render a .toml scene or a bare .obj or .ply mesh to PNG or EXR.
+    #[command(after_help = "Examples:\n  whitted render scenes/showcase.toml -o showcase.png\n  \
+        whitted render model.obj --up z --light dir:-1,-1,-1 --samples 4 -o model.png\n  \
+        whitted render scene.toml -o out.exr --aovs depth,normal --resume")]
     Render(RenderArgs),
     /// Write a deterministic generated mesh as OBJ.
+    #[command(
+        after_help = "Examples:\n  whitted generate torus --triangles 1000000 -o torus.obj\n  \
+        whitted generate scatter --count 2500 --extent 40 -o forest.csv"
+    )]
     Generate(GenerateArgs),
     /// Benchmark Embree against the native BVH on the same rays.
+    #[command(
+        after_help = "Examples:\n  whitted bench sphere-100k city-300k --reps 5 --json bench.json\n  \
+        whitted bench scenes/showcase.toml --threads 2 --plot bench.svg"
+    )]
     Bench(BenchArgs),
     /// Trace the same rays through both backends and report where they disagree.
+    #[command(after_help = "Example:\n  whitted validate scenes/showcase.toml --rays 200000 --json report.json")]
     Validate(ValidateArgs),
     /// Counts, bounds, materials and the memory a render would need.
+    #[command(after_help = "Examples:\n  whitted info scan.ply\n  whitted info model.obj --compare-parsers")]
     Info(InfoArgs),
     /// Split a render into tasks of tiles for a batch scheduler: writes JOB/manifest.json.
+    #[command(
+        after_help = "Examples:\n  whitted plan shot.toml -o jobs/shot --tiles 8x8 --samples 16\n  \
+        sbatch --array=0-63 --wrap 'whitted render --job jobs/shot'   (then: whitted merge jobs/shot)"
+    )]
     Plan(PlanArgs),
     /// Assemble a planned job's tiles into the image, once every task is done.
+    #[command(
+        after_help = "Examples:\n  whitted merge jobs/shot\n  whitted merge jobs/shot -o poster.exr --root /mnt/projects=/data"
+    )]
     Merge(MergeArgs),
     /// Which of a planned job's tasks are done and which are missing.
+    #[command(after_help = "Example:\n  whitted status jobs/shot   (exit 0 once every task is done)")]
     Status(StatusArgs),
 }
 

@@ -12,6 +12,7 @@ pub mod mtl;
 pub mod obj;
 pub mod placements;
 pub mod ply;
+mod suggest;
 #[cfg(test)]
 pub(crate) mod temp_file;
 mod toml_scene;
@@ -33,6 +34,35 @@ pub fn load_meshes(path: &Path, library: obj::Library) -> Result<Vec<obj::Loaded
     obj::load(path, library)
 }
 
+/// Refuses, with a sentence that says what it is, an input whitted does not render: a folder,
+/// an empty file, or a file of a kind a scene names rather than renders.
+fn check_input(path: &Path) -> Result<()> {
+    let shown = path.display();
+    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    let why = if meta.is_dir() {
+        Some(format!("{shown} is a directory, not a scene or mesh file"))
+    } else if meta.len() == 0 {
+        Some(format!("{shown} is empty"))
+    } else {
+        match lowercase_extension(path).as_deref() {
+            Some("mtl") => Some(format!(
+                "{shown} is a material library: render the .obj whose `mtllib` names it"
+            )),
+            Some("png" | "jpg" | "jpeg" | "exr" | "hdr" | "tga" | "bmp" | "tif" | "tiff") => Some(format!(
+                "{shown} is an image: whitted renders .toml scenes and .obj or .ply meshes (images are their textures)"
+            )),
+            Some("csv") => Some(format!(
+                "{shown} looks like a placements file: a scene's mesh object names it with `instances = \"...\"`"
+            )),
+            Some("gltf" | "glb") => Some(format!(
+                "{shown} is glTF, which whitted does not read yet: export OBJ or PLY"
+            )),
+            _ => None,
+        }
+    };
+    why.map_or(Ok(()), |w| Err(Error::InvalidInput(w)))
+}
+
 impl Scene {
     /// Loads a `.toml` scene or a bare `.obj` mesh (auto-framed camera, default lights).
     pub fn load(path: &Path) -> Result<Scene> {
@@ -49,6 +79,7 @@ impl Scene {
                 path.display()
             )));
         }
+        check_input(path)?;
         let mut scene = match lowercase_extension(path).as_deref() {
             Some("toml") => Self::from_toml_file(path),
             Some("obj") | Some("ply") => Self::from_obj_up(path, up),

@@ -74,7 +74,7 @@ const TRI: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
 
 #[test]
 fn broken_obj_files_are_refused_clearly() {
-    refused(&write("empty.obj", b""), &[], "no triangles");
+    refused(&write("empty.obj", b""), &[], "empty.obj is empty");
     refused(
         &write("truncated.obj", b"v 0 0 0\nv 1 0 0\nv 0 1"),
         &[],
@@ -163,7 +163,7 @@ fn scene(body: &str) -> String {
 
 #[test]
 fn broken_scene_files_are_refused_clearly() {
-    refused(&write("empty.toml", b""), &[], "camera");
+    refused(&write("empty.toml", b""), &[], "empty.toml is empty");
     refused(&write("syntax.toml", b"[camera]\nposition = [0, 0, 5\n"), &[], "line 2");
     refused(&write("unknown.toml", scene("colour = 1\n").as_bytes()), &[], "colour");
     refused(

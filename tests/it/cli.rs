@@ -981,3 +981,58 @@ fn render_keys_and_their_flags_are_one_setting() {
         "AOVs (depth) need an .exr output",
     );
 }
+
+/// The command line's rough edges, each with a sentence that says what went wrong (and a
+/// suggestion where there is one), exit 2 and nothing written; and every subcommand's help
+/// shows an example.
+#[test]
+fn rough_edges_each_get_a_sentence() {
+    let dir = tmp("rough");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = |name: &str, body: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, body).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let cases = [
+        (file("empty.obj", ""), "is empty"),
+        (file("empty.toml", ""), "is empty"),
+        (file("lib.mtl", "newmtl a\nKd 1 0 0\n"), "is a material library"),
+        (file("tex.png", "not really a png"), "is an image"),
+        (file("rows.csv", "0,0,0,0,0,0,1\n"), "placements file"),
+        (file("scene.gltf", "{}"), "glTF"),
+        (dir.to_str().unwrap().to_string(), "is a directory"),
+        (
+            file(
+                "typo.toml",
+                "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\n[render]\nsampels = 4\n",
+            ),
+            "did you mean `samples`?",
+        ),
+        (
+            file(
+                "typo-camera.toml",
+                "[camera]\npositon = [0, 0, 5]\nlook_at = [0, 0, 0]\n",
+            ),
+            "did you mean `position`?",
+        ),
+    ];
+    let out = tmp("rough.png");
+    for (input, want) in &cases {
+        assert_bad_input(&["render", input, "-o", out.to_str().unwrap()], &out, want);
+    }
+    // clap's own: an unknown flag names the closest one.
+    assert_bad_input(
+        &["render", &default_scene(), "-o", out.to_str().unwrap(), "--sample", "4"],
+        &out,
+        "--samples",
+    );
+    for sub in [
+        "render", "generate", "bench", "validate", "info", "plan", "merge", "status",
+    ] {
+        let o = whitted(&[sub, "--help"]);
+        assert!(o.status.success());
+        let help = String::from_utf8_lossy(&o.stdout);
+        assert!(help.contains("Example"), "`whitted {sub} --help` shows no example");
+    }
+}

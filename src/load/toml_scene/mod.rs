@@ -28,7 +28,8 @@ use toml::Spanned;
 
 /// Parses a scene; mesh paths are relative to `dir`.
 pub(super) fn from_toml_str(text: &str, dir: &Path) -> Result<Scene> {
-    let desc: SceneDesc = toml::from_str(text).map_err(|e| Error::InvalidInput(e.to_string().trim_end().into()))?;
+    let desc: SceneDesc = toml::from_str(text)
+        .map_err(|e| Error::InvalidInput(super::suggest::with_suggestion(e.to_string().trim_end())))?;
     let doc = Doc { text };
     let mut scene = Scene {
         materials: vec![Material::default_grey()],
@@ -108,9 +109,12 @@ fn render_settings(doc: &Doc, table: &BTreeMap<String, Spanned<toml::Value>>) ->
     for (key, value) in table {
         let mut one = toml::Table::new();
         one.insert(key.clone(), value.get_ref().clone());
-        let read: SettingsLayer = toml::Value::Table(one)
-            .try_into()
-            .map_err(|e: toml::de::Error| doc.at(value, format!("[render] {}", e.message())))?;
+        let read: SettingsLayer = toml::Value::Table(one).try_into().map_err(|e: toml::de::Error| {
+            doc.at(
+                value,
+                format!("[render] {}", super::suggest::with_suggestion(e.message())),
+            )
+        })?;
         read.check().map_err(|e| doc.at(value, e))?;
         layer = layer.with(&read);
     }
