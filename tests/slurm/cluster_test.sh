@@ -124,3 +124,33 @@ done
 "$whitted" render "$scene" -o "$work/single.png" "${settings[@]}" -q
 cmp "$work/merged.png" "$work/single.png" || fail "the merged image differs from a single render"
 say "PASS: 6 tasks on Slurm merged into the single render, byte for byte"
+
+# Pre-emption: a render requeued mid-way (Slurm sends it SIGTERM) keeps its checkpoint, and the
+# requeued run, with --resume, writes the single render's image byte for byte.
+long=(--width 240 --height 160 --samples 400)
+cat >"$work/long.sbatch" <<EOF
+#!/bin/bash
+#SBATCH --requeue
+#SBATCH --open-mode=append
+#SBATCH --output=$work/long.out
+"$whitted" render "$scene" -o "$work/long.png" ${long[*]} --resume -q
+EOF
+jid="$(sbatch --parsable "$work/long.sbatch")" || fail "sbatch of the long render failed"
+for _ in $(seq 1200); do
+  compgen -G "$work/long.png.partial/*.exr" >/dev/null && break
+  sleep 0.1
+done
+compgen -G "$work/long.png.partial/*.exr" >/dev/null || fail "the long render wrote no checkpoint"
+scontrol requeue "$jid" || fail "scontrol requeue $jid failed"
+say "requeued $jid with $(ls "$work/long.png.partial" | wc -l) rows of tiles in its checkpoint"
+# (Slurm makes a requeued job wait about two minutes before it is eligible again.)
+for _ in $(seq 1200); do
+  [ -z "$(squeue -h -j "$jid" 2>/dev/null)" ] && break
+  sleep 0.5
+done
+[ -z "$(squeue -h -j "$jid" 2>/dev/null)" ] || fail "the requeued render did not finish in 10 minutes"
+[ -f "$work/long.png" ] || fail "the requeued render wrote no image ($(cat "$work/long.out" 2>/dev/null))"
+[ ! -e "$work/long.png.partial" ] || fail "the checkpoint outlived the finished image"
+"$whitted" render "$scene" -o "$work/long-single.png" "${long[@]}" -q
+cmp "$work/long.png" "$work/long-single.png" || fail "the resumed image differs from a single render"
+say "PASS: a render requeued mid-way resumed from its checkpoint to the single render, byte for byte"
