@@ -23,6 +23,33 @@ pub fn check_output(path: &Path, extensions: &[&str], what: &str) -> Result<(), 
     Ok(())
 }
 
+/// Checks, before any work, that the folder `path` (which may not exist yet) can be made and
+/// written: it is no file, and the nearest folder of it that exists takes a new file.
+pub fn check_folder_writable(path: &Path, what: &str) -> Result<(), Error> {
+    let bad = |message: String| Error::InvalidInput(format!("{what} {}: {message}", path.display()));
+    if path.exists() && !path.is_dir() {
+        return Err(bad("is a file, not a folder".into()));
+    }
+    let mut existing = path;
+    while !existing.exists() {
+        existing = match existing.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+    }
+    if !existing.is_dir() {
+        return Err(bad(format!("{} is a file, not a folder", existing.display())));
+    }
+    let probe = existing.join(format!(".whitted-probe-{}", std::process::id()));
+    match std::fs::File::create(&probe) {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => Err(bad(format!("cannot write in {}: {e}", existing.display()))),
+    }
+}
+
 /// The folder a file would be written into.
 fn folder_of(path: &Path) -> PathBuf {
     match path.parent() {

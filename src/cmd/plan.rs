@@ -23,6 +23,7 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         ))
         .into());
     }
+    super::paths::check_folder_writable(&a.output, "the job folder")?;
     let edits = a.settings.edits();
     let mut scene = Scene::load_with_up(&input, whitted::load::edits::up_axis(&edits)?)?;
     for w in &scene.warnings {
@@ -68,6 +69,13 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         (None, Some(n)) => (width.div_ceil(n), height.div_ceil(n)),
         (None, None) => (4, 4),
     };
+    if cols > width || rows > height {
+        log.warn(format!(
+            "{cols}x{rows} tiles on a {width}x{height} image: {}x{} used (a tile needs a pixel)",
+            cols.min(width),
+            rows.min(height)
+        ));
+    }
     let tiles = Manifest::tiles(width, height, cols.min(width), rows.min(height));
     let job_dir = settled(&a.output);
     let t = std::time::Instant::now();

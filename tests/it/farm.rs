@@ -607,3 +607,27 @@ fn a_long_render_logs_a_progress_line_a_second_at_most() {
         assert!(lines > 0, "a render of {seconds:.1} s logs its progress: {err}");
     }
 }
+
+#[test]
+fn plan_checks_its_job_folder_first_and_says_what_it_clamps() {
+    let file = tmp("plan-over-a-file");
+    std::fs::create_dir_all(file.parent().unwrap()).unwrap();
+    std::fs::write(&file, "not a folder").unwrap();
+    for job in [file.clone(), file.join("job")] {
+        let o = whitted(&["plan", "scenes/showcase.toml", "-o", s(&job)]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("the job folder") && err.contains("is a file"), "{err}");
+    }
+    let job = tmp("plan-many-tiles");
+    let _ = std::fs::remove_dir_all(&job);
+    let o = ok(whitted(
+        &[
+            &["plan", "scenes/showcase.toml", "-o", s(&job), "--tiles", "200x2"][..],
+            &SIZE[..],
+        ]
+        .concat(),
+    ));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("200x2 tiles on a 96x64 image: 96x2 used"), "{err}");
+}
