@@ -197,8 +197,21 @@ impl Statement<'_> {
             "Kd" => m.kd = self.rgb(problems)?.or(m.kd),
             "Ks" => m.ks = self.rgb(problems)?.or(m.ks),
             "Ke" => m.ke = self.rgb(problems)?.or(m.ke),
-            "Tf" => m.tf = self.rgb(problems)?.or(m.tf),
-            "Ns" => m.ns = self.number(problems)?.or(m.ns),
+            "Tf" => {
+                m.tf = self.rgb(problems)?.or(m.tf);
+                if m.tf.is_some_and(|c| c.iter().any(|&x| x > 1.0)) {
+                    problems.add(
+                        "Tf clamp",
+                        format!("line {line}: Tf above 1 is used as 1 (a surface passes at most all the light)"),
+                    );
+                }
+            }
+            "Ns" => {
+                m.ns = self.number(problems)?.or(m.ns);
+                if m.ns.is_some_and(|n| n < 1.0) {
+                    problems.add("Ns clamp", format!("line {line}: Ns below 1 is used as 1"));
+                }
+            }
             "Ni" => m.ni = self.number(problems)?.or(m.ni),
             "d" => m.d = self.number(problems)?.or(m.d),
             "Tr" => m.tr = self.number(problems)?.or(m.tr),

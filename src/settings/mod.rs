@@ -146,10 +146,19 @@ impl RenderSettings {
             layer.check()?;
             let (w0, h0) = (s.width.max(1) as f64, s.height.max(1) as f64);
             layer.lay_over(&mut s);
-            let keep = |side: u32, ratio: f64| ((side as f64 * ratio).round() as u32).clamp(1, MAX_IMAGE_SIDE);
+            // The other side at the aspect below, refused (not clamped) out of range.
+            let keep = |given: &str, side: u32, other: &str, ratio: f64| {
+                let v = (side as f64 * ratio).round().max(1.0);
+                if v > MAX_IMAGE_SIDE as f64 {
+                    return Err(format!(
+                        "{given} {side} at the scene's aspect ratio makes the {other} {v}, more than {MAX_IMAGE_SIDE}; give both"
+                    ));
+                }
+                Ok(v as u32)
+            };
             match (k > 0, layer.width, layer.height) {
-                (true, Some(w), None) => s.height = keep(w, h0 / w0),
-                (true, None, Some(h)) => s.width = keep(h, w0 / h0),
+                (true, Some(w), None) => s.height = keep("width", w, "height", h0 / w0)?,
+                (true, None, Some(h)) => s.width = keep("height", h, "width", w0 / h0)?,
                 _ => {}
             }
         }
@@ -275,6 +284,21 @@ mod tests {
         assert_eq!((s.width, s.height, s.samples, s.max_depth), (200, 240, 4, 0));
         let manifest = SettingsLayer::complete(&s);
         let again = RenderSettings::resolve(&[&scene, &manifest, &SettingsLayer::default()]).unwrap();
+        // A side that the aspect would take out of range is refused, not clamped.
+        let wide = SettingsLayer {
+            width: Some(400),
+            height: Some(100),
+            ..Default::default()
+        };
+        let tall = SettingsLayer {
+            height: Some(60000),
+            ..Default::default()
+        };
+        let e = RenderSettings::resolve(&[&wide, &tall]).unwrap_err();
+        assert_eq!(
+            e,
+            "height 60000 at the scene's aspect ratio makes the width 240000, more than 65535; give both"
+        );
         assert_eq!(again, s, "a complete layer is the settings it records");
         // Through JSON, as a manifest keeps it: "adaptive": null still says "not adaptive".
         let adaptive_scene = SettingsLayer {

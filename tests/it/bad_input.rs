@@ -705,3 +705,25 @@ fn every_checked_key_is_refused_out_of_range_with_its_line() {
         assert!(err.contains(flag) && err.contains(expect), "{flag} {value}: {err}");
     }
 }
+
+/// What an MTL file asks beyond a value's range is used at the range's end, with a warning.
+#[test]
+fn mtl_values_used_at_their_limits_are_warned_about() {
+    let obj = write(
+        "clamped.obj",
+        b"mtllib clamped.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl m\nf 1 2 3\n",
+    );
+    write("clamped.mtl", b"newmtl m\nKd 0.5 0.5 0.5\nTf 1.5 1 1\nNs 0.5\n");
+    let o = whitted(&[
+        "render",
+        obj.to_str().unwrap(),
+        "-o",
+        dir().join("clamped.png").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("Tf above 1 is used as 1") && err.contains("Ns below 1 is used as 1"),
+        "{err}"
+    );
+}
