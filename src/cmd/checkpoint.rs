@@ -71,6 +71,10 @@ impl Progress for Bands<'_> {
     fn tile_done(&self) {
         self.0.tile_done();
     }
+
+    fn rays_traced(&self, rays: u64) {
+        self.0.rays_traced(rays);
+    }
 }
 
 /// Renders `job` band by band into its checkpoint, taking the bands a previous run left

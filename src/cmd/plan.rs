@@ -16,14 +16,7 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or("image".into());
-    if a.output.join("manifest.json").exists() {
-        return Err(Error::InvalidInput(format!(
-            "{} already holds a job; plan into a new folder",
-            a.output.display()
-        ))
-        .into());
-    }
-    super::paths::check_folder_writable(&a.output, "the job folder")?;
+    check_job_folder(&a.output)?;
     let edits = a.settings.edits();
     let mut scene = Scene::load_with_up(&input, whitted::load::edits::up_axis(&edits)?)?;
     for w in &scene.warnings {
@@ -35,17 +28,7 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         (None, None) => (0, 0),
     };
     let frames: Vec<u32> = (first..=last).collect();
-    let numbered = if frames.len() > 1 { ".####" } else { "" };
-    let image = a
-        .image
-        .clone()
-        .unwrap_or_else(|| a.output.join(format!("{stem}{numbered}.png")));
-    check_frame_pattern(&image, frames.len(), "--image")?;
-    if image.starts_with(&a.output) {
-        whitted::render::output::format_of(&image)?;
-    } else {
-        check_output(&image, &["png", "exr"], "--image")?;
-    }
+    let image = merged_image(&a, &stem, frames.len())?;
     // The checks of a render of the whole image. Its output stands in for the merged image
     // (same format) next to the input, since the job folder does not exist yet.
     let whole = RenderArgs {
@@ -115,6 +98,34 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
     ));
     outln!("{}", manifest.tasks.len());
     Ok(Exit::Success)
+}
+
+/// Refuses a job folder that holds a job or cannot be written, before anything loads.
+fn check_job_folder(job: &std::path::Path) -> Result<(), Error> {
+    if job.join("manifest.json").exists() {
+        return Err(Error::InvalidInput(format!(
+            "{} already holds a job; plan into a new folder",
+            job.display()
+        )));
+    }
+    super::paths::check_folder_writable(job, "the job folder")
+}
+
+/// The image `merge` will write (`--image`, or `JOB/<stem>.png` with `####` for several
+/// frames), checked.
+fn merged_image(a: &PlanArgs, stem: &str, frames: usize) -> Result<std::path::PathBuf, Error> {
+    let numbered = if frames > 1 { ".####" } else { "" };
+    let image = a
+        .image
+        .clone()
+        .unwrap_or_else(|| a.output.join(format!("{stem}{numbered}.png")));
+    check_frame_pattern(&image, frames, "--image")?;
+    if image.starts_with(&a.output) {
+        whitted::render::output::format_of(&image)?;
+    } else {
+        check_output(&image, &["png", "exr"], "--image")?;
+    }
+    Ok(image)
 }
 
 /// `path` absolute, through the real folders of the part of it that exists (symbolic links

@@ -32,12 +32,12 @@ impl Drop for Phase {
     }
 }
 
-/// Tile progress: a bar on a terminal; elsewhere (a farm manager's log) `Progress: NN%` lines,
+/// Tile progress: a bar on a terminal (tiles done, rays a second, ETA); elsewhere (a farm manager's log) `Progress: NN%` lines,
 /// flushed, at most one a second and none in the first second, which Deadline-style progress
 /// regexes parse.
 pub enum TileBar {
-    /// Drawn on the terminal, cleared when dropped.
-    Bar(ProgressBar),
+    /// Drawn on the terminal, cleared when dropped, with the rays traced so far and since when.
+    Bar(ProgressBar, AtomicU64, Instant),
     /// Lines on a log.
     Lines(LineProgress),
     /// Nothing (`--quiet`).
@@ -68,10 +68,12 @@ impl TileBar {
             });
         }
         let bar = ProgressBar::new(0);
-        if let Ok(style) = ProgressStyle::with_template("rendering [{bar:40}] {percent:>3}% {elapsed} (eta {eta})") {
+        if let Ok(style) =
+            ProgressStyle::with_template("rendering [{bar:32}] {pos}/{len} tiles {msg} {elapsed} (eta {eta})")
+        {
             bar.set_style(style.progress_chars("=> "));
         }
-        TileBar::Bar(bar)
+        TileBar::Bar(bar, AtomicU64::new(0), Instant::now())
     }
 }
 
@@ -104,7 +106,7 @@ const LINE_INTERVAL: Duration = Duration::from_secs(1);
 impl Progress for TileBar {
     fn start(&self, tiles: u64) {
         match self {
-            TileBar::Bar(b) => b.set_length(tiles),
+            TileBar::Bar(b, ..) => b.set_length(tiles),
             TileBar::Lines(l) => {
                 l.total.store(tiles, Ordering::Relaxed);
                 l.done.store(0, Ordering::Relaxed);
@@ -114,9 +116,17 @@ impl Progress for TileBar {
         }
     }
 
+    fn rays_traced(&self, rays: u64) {
+        if let TileBar::Bar(b, traced, started) = self {
+            let total = traced.fetch_add(rays, Ordering::Relaxed) + rays;
+            let seconds = started.elapsed().as_secs_f64().max(1e-3);
+            b.set_message(format!("{:.1} Mrays/s", total as f64 / seconds / 1e6));
+        }
+    }
+
     fn tile_done(&self) {
         match self {
-            TileBar::Bar(b) => b.inc(1),
+            TileBar::Bar(b, ..) => b.inc(1),
             TileBar::Lines(l) => {
                 l.done.fetch_add(1, Ordering::Relaxed);
                 l.report();
@@ -128,7 +138,7 @@ impl Progress for TileBar {
 
 impl Drop for TileBar {
     fn drop(&mut self) {
-        if let TileBar::Bar(b) = self {
+        if let TileBar::Bar(b, ..) = self {
             b.finish_and_clear();
         }
     }

@@ -12,6 +12,10 @@ pub trait Progress: Sync {
     }
     /// One more tile is done.
     fn tile_done(&self) {}
+    /// A finished tile traced `rays` rays (called before its `tile_done`).
+    fn rays_traced(&self, rays: u64) {
+        let _ = rays;
+    }
 }
 
 /// A [`Progress`] that ignores everything.

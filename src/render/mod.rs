@@ -142,6 +142,7 @@ fn render_tiles(
             done.0.merge(&tile_film)?;
             done.1 += counts;
         }
+        progress.rays_traced(counts.total());
         progress.tile_done();
         Ok(())
     })?;
