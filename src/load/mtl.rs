@@ -206,12 +206,9 @@ impl Statement<'_> {
                     );
                 }
             }
-            "Ns" => {
-                m.ns = self.number(problems)?.or(m.ns);
-                if m.ns.is_some_and(|n| n < 1.0) {
-                    problems.add("Ns clamp", format!("line {line}: Ns below 1 is used as 1"));
-                }
-            }
+            // `Ns` below 1 (3ds Max and MilkShape write 0) is the documented `max(Ns, 1)`, not
+            // a surprise worth a warning on every such export.
+            "Ns" => m.ns = self.number(problems)?.or(m.ns),
             "Ni" => m.ni = self.number(problems)?.or(m.ni),
             "d" => m.d = self.number(problems)?.or(m.d),
             "Tr" => m.tr = self.number(problems)?.or(m.tr),

@@ -722,8 +722,6 @@ fn mtl_values_used_at_their_limits_are_warned_about() {
     ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
-    assert!(
-        err.contains("Tf above 1 is used as 1") && err.contains("Ns below 1 is used as 1"),
-        "{err}"
-    );
+    assert!(err.contains("Tf above 1 is used as 1"), "{err}");
+    assert!(!err.contains("Ns"), "Ns 0.5 is the documented max(Ns, 1): {err}");
 }
