@@ -33,6 +33,7 @@ mod render;
 mod status;
 mod task;
 mod validate;
+mod values;
 
 pub use exit::Exit;
 
