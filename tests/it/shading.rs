@@ -513,25 +513,17 @@ fn one_and_two_threads_give_the_same_image_bit_for_bit() {
     let mut s = common::load(&common::repo().join("scenes/showcase.toml"));
     s.settings.width = 160;
     s.settings.height = 100;
+    let mut adaptive = s.clone();
+    adaptive.settings.adaptive = Some(0.05);
     for b in Backend::available() {
-        let one = render_with(
-            &s,
-            b,
-            &RenderOptions {
-                threads: Some(1),
+        let on = |scene: &whitted::scene::Scene, threads: usize| {
+            let opts = RenderOptions {
+                threads: Some(threads),
                 ..Default::default()
-            },
-        )
-        .0;
-        let two = render_with(
-            &s,
-            b,
-            &RenderOptions {
-                threads: Some(2),
-                ..Default::default()
-            },
-        )
-        .0;
+            };
+            render_with(scene, b, &opts).0
+        };
+        let (one, two) = (on(&s, 1), on(&s, 2));
         assert!(
             one.colors()
                 .iter()
@@ -539,27 +531,7 @@ fn one_and_two_threads_give_the_same_image_bit_for_bit() {
                 .all(|(a, c)| a.to_array().map(f32::to_bits) == c.to_array().map(f32::to_bits)),
             "{b}"
         );
-        let mut adaptive = s.clone();
-        adaptive.settings.adaptive = Some(0.05);
-        let a1 = render_with(
-            &adaptive,
-            b,
-            &RenderOptions {
-                threads: Some(1),
-                ..Default::default()
-            },
-        )
-        .0;
-        let a2 = render_with(
-            &adaptive,
-            b,
-            &RenderOptions {
-                threads: Some(2),
-                ..Default::default()
-            },
-        )
-        .0;
-        assert_eq!(a1, a2, "{b}: adaptive");
+        assert_eq!(on(&adaptive, 1), on(&adaptive, 2), "{b}: adaptive");
     }
 }
 
