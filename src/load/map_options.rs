@@ -6,15 +6,19 @@
 //! parsed so that the file name is right, and named in `ignored` for a notice.
 
 pub use crate::scene::Channel;
-use crate::scene::TextureRef;
-use glam::Vec2;
+use crate::scene::{TextureRef, Wrap};
+use glam::{Affine2, Vec2};
 
 /// A texture statement's options.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MapOptions {
-    /// `-clamp`, `-s`, `-o`, `-mm` and `-imfchan`: how the map is read, as the material will read
-    /// it (its `image` is set when the file is bound, [`MapOptions::texture`]).
+    /// `-clamp`, `-mm` and `-imfchan`: how the map is read, as the material will read it (its
+    /// `image` and transform are set when the file is bound, [`MapOptions::texture`]).
     pub lookup: TextureRef,
+    /// `-s`: texture coordinates are multiplied by this, then `offset` is added.
+    pub scale: Vec2,
+    /// `-o`.
+    pub offset: Vec2,
     /// `-bm`: the bump multiplier (for bump maps).
     pub bump: f32,
     /// Options given that are outside this renderer's model, as written (`-blendu`).
@@ -24,15 +28,9 @@ pub struct MapOptions {
 impl Default for MapOptions {
     fn default() -> Self {
         Self {
-            lookup: TextureRef {
-                image: 0,
-                clamp: false,
-                scale: Vec2::ONE,
-                offset: Vec2::ZERO,
-                base: 0.0,
-                gain: 1.0,
-                channel: Channel::Default,
-            },
+            lookup: TextureRef::plain(0),
+            scale: Vec2::ONE,
+            offset: Vec2::ZERO,
             bump: 1.0,
             ignored: Vec::new(),
         }
@@ -42,7 +40,11 @@ impl Default for MapOptions {
 impl MapOptions {
     /// How a material reads image `image` under these options.
     pub fn texture(&self, image: u32) -> TextureRef {
-        TextureRef { image, ..self.lookup }
+        TextureRef {
+            image,
+            transform: Affine2::from_scale_angle_translation(self.scale, 0.0, self.offset),
+            ..self.lookup
+        }
     }
 }
 
@@ -118,9 +120,9 @@ fn apply(o: &mut MapOptions, name: &'static str, args: &[&str]) -> Result<(), St
             // textures).
             let uv = Vec2::new(v[0], v.get(1).copied().unwrap_or(if name == "-s" { 1.0 } else { 0.0 }));
             if name == "-s" {
-                o.lookup.scale = uv;
+                o.scale = uv;
             } else {
-                o.lookup.offset = uv;
+                o.offset = uv;
             }
         }
         "-mm" => {
@@ -130,9 +132,9 @@ fn apply(o: &mut MapOptions, name: &'static str, args: &[&str]) -> Result<(), St
         }
         "-bm" => o.bump = numbers()?[0],
         "-clamp" => {
-            o.lookup.clamp = match args[0].to_ascii_lowercase().as_str() {
-                "on" => true,
-                "off" => false,
+            o.lookup.wrap = match args[0].to_ascii_lowercase().as_str() {
+                "on" => [Wrap::Clamp; 2],
+                "off" => [Wrap::Repeat; 2],
                 other => return Err(format!("-clamp takes on or off, got '{other}'")),
             }
         }
@@ -176,10 +178,10 @@ mod tests {
         .unwrap();
         assert_eq!(file, "maps/wood grain.png");
         assert_eq!(
-            (o.lookup.scale, o.lookup.offset),
+            (o.scale, o.offset),
             (Vec2::new(2.0, 3.0), Vec2::new(0.5, 0.25))
         );
-        assert!(o.lookup.clamp);
+        assert_eq!(o.lookup.wrap, [Wrap::Clamp; 2]);
         assert_eq!(
             (o.lookup.base, o.lookup.gain, o.lookup.channel, o.bump),
             (0.1, 0.8, Channel::G, 0.5)
@@ -202,7 +204,7 @@ mod tests {
     #[test]
     fn short_forms_and_defaults() {
         let (file, o) = parse_map_statement("-s 4 tex.png").unwrap();
-        assert_eq!((file.as_str(), o.lookup.scale), ("tex.png", Vec2::new(4.0, 1.0)));
+        assert_eq!((file.as_str(), o.scale), ("tex.png", Vec2::new(4.0, 1.0)));
         let (_, o) = parse_map_statement("-mm 0.2 a.png").unwrap();
         assert_eq!((o.lookup.base, o.lookup.gain), (0.2, 1.0));
         let (file, o) = parse_map_statement("plain.png").unwrap();

@@ -345,6 +345,7 @@ pub fn from_mtl(m: &MtlMaterial, masked: bool) -> Material {
         unlit: false,
         from_library: true,
         maps: Default::default(),
+        metal_rough: None,
     };
     if maya_opaque {
         return mat;

@@ -84,7 +84,7 @@ impl<'a> Whitted<'a> {
         let cos1 = s.ns.dot(v).max(0.0);
         // Relative index across the surface: entering goes from 1 to ior, leaving back.
         let eta = if s.front { m.ior } else { 1.0 / m.ior };
-        let (mut kr, kt) = m.reflect_transmit(cos1, eta);
+        let (mut kr, kt) = m.reflect_transmit(c.kr, cos1, eta);
         if kt.max_element() > 0.0 && (weight * kt).max_element() >= MIN_WEIGHT {
             match refract(i, s.ns, cos1, eta) {
                 Some(t) if t.dot(s.ng) < 0.0 => {

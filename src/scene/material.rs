@@ -1,5 +1,6 @@
 //! Surface materials: the course notes' coefficients, the classic checker, and optional Fresnel.
 
+use super::pbr::MetalRough;
 use super::texture::{Image, TextureRef};
 use glam::{Vec2, Vec3};
 
@@ -51,6 +52,9 @@ pub struct Material {
     pub from_library: bool,
     /// Image maps that multiply the coefficients, and the alpha mask.
     pub maps: Maps,
+    /// A glTF metallic-roughness surface with textures: `kd`, `ks`, `ns` and `kr` come from its
+    /// table at each hit instead (`scene/pbr.rs`).
+    pub metal_rough: Option<MetalRough>,
 }
 
 /// A material's image maps (MTL `map_Ka`, `map_Kd`, `map_Ks`, `map_Ns`, `map_d`).
@@ -66,11 +70,11 @@ pub struct Maps {
     pub ns: Option<TextureRef>,
     /// Multiplies `ke` (sRGB colour).
     pub ke: Option<TextureRef>,
-    /// Where the surface is absent (alpha below [`ALPHA_CUTOFF`]).
+    /// Where the surface is absent (alpha below the map's cutoff).
     pub alpha: Option<AlphaMap>,
 }
 
-/// Alpha below this is a hole.
+/// Alpha below this is a hole, unless the material says otherwise (glTF's `alphaCutoff`).
 pub const ALPHA_CUTOFF: f32 = 0.5;
 
 /// An alpha mask: the image's alpha channel (its first channel if it has none), times `scale`.
@@ -78,8 +82,11 @@ pub const ALPHA_CUTOFF: f32 = 0.5;
 pub struct AlphaMap {
     /// The image.
     pub texture: TextureRef,
-    /// MTL `d` for illumination models without transparency, else 1.
+    /// MTL `d` for illumination models without transparency, else 1 (glTF: the base colour
+    /// factor's alpha).
     pub scale: f32,
+    /// Alpha below this is a hole ([`ALPHA_CUTOFF`] but for glTF's `alphaCutoff`).
+    pub cutoff: f32,
 }
 
 /// The coefficients at a surface point, after the checker and the image maps.
@@ -95,6 +102,8 @@ pub struct Coefficients {
     pub ns: f32,
     /// Emitted colour.
     pub ke: Vec3,
+    /// Mirror reflectance.
+    pub kr: Vec3,
 }
 
 impl Material {
@@ -116,6 +125,7 @@ impl Material {
             unlit: false,
             from_library: false,
             maps: Maps::default(),
+            metal_rough: None,
         }
     }
 
@@ -162,11 +172,15 @@ impl Material {
     /// then the image maps (`images` is the scene's).
     pub fn at(&self, p: Vec3, uv: Vec2, images: &[Image]) -> Coefficients {
         let (mut ka, mut kd) = self.ambient_diffuse_at(p);
-        let (mut ks, mut ns) = (self.ks, self.ns);
+        let (mut ks, mut ns, mut kr) = (self.ks, self.ns, self.kr);
         let m = &self.maps;
         let mut ke = self.ke;
+        if let Some(pbr) = &self.metal_rough {
+            let t = pbr.at(uv, images);
+            (ka, kd, ks, ns, kr) = (t.kd, t.kd, t.ks, t.ns, t.kr);
+        }
         if m.kd.is_none() && m.ka.is_none() && m.ks.is_none() && m.ns.is_none() && m.ke.is_none() {
-            return Coefficients { ka, kd, ks, ns, ke };
+            return Coefficients { ka, kd, ks, ns, ke, kr };
         }
         if let Some(t) = &m.ke {
             ke *= t.colour(images, uv);
@@ -183,7 +197,7 @@ impl Material {
         if let Some(t) = &m.ns {
             ns = (ns * t.value(images, uv, false)).max(1.0);
         }
-        Coefficients { ka, kd, ks, ns, ke }
+        Coefficients { ka, kd, ks, ns, ke, kr }
     }
 
     /// Whether the material has an alpha mask (its surfaces need the alpha test).
@@ -196,7 +210,7 @@ impl Material {
     pub fn is_solid_at(&self, uv: Vec2, images: &[Image]) -> bool {
         match &self.maps.alpha {
             None => true,
-            Some(a) => a.scale * a.texture.value(images, uv, true) >= ALPHA_CUTOFF,
+            Some(a) => a.scale * a.texture.value(images, uv, true) >= a.cutoff,
         }
     }
 
@@ -218,20 +232,20 @@ impl Material {
     }
 
     /// `(kr, kt)` for a ray meeting the surface with `cos_i = N·V` and relative index
-    /// `eta = η_transmitted / η_incident`.
-    pub fn reflect_transmit(&self, cos_i: f32, eta: f32) -> (Vec3, Vec3) {
+    /// `eta = η_transmitted / η_incident`; `kr`: the mirror reflectance at the point.
+    pub fn reflect_transmit(&self, kr: Vec3, cos_i: f32, eta: f32) -> (Vec3, Vec3) {
         if !self.fresnel {
-            return (self.kr, self.kt);
+            return (kr, self.kt);
         }
         let f = fresnel_dielectric(cos_i, eta);
-        let budget = self.kr + self.kt;
+        let budget = kr + self.kt;
         if self.kt.max_element() > 0.0 {
             (budget * f, budget * (1.0 - f))
         } else {
             // An opaque Fresnel reflector (MTL illum 5): kr is the reflectance at normal
             // incidence, rising to 1 at grazing angles (Schlick's curve through it).
             let k = (1.0 - cos_i.clamp(0.0, 1.0)).powi(5);
-            (self.kr + (Vec3::ONE - self.kr) * k, Vec3::ZERO)
+            (kr + (Vec3::ONE - kr) * k, Vec3::ZERO)
         }
     }
 }
@@ -287,7 +301,7 @@ mod tests {
         m.kr = Vec3::splat(0.1);
         m.kt = Vec3::splat(0.9);
         m.fresnel = true;
-        let (r, t) = m.reflect_transmit(0.7, 1.5);
+        let (r, t) = m.reflect_transmit(m.kr, 0.7, 1.5);
         assert!((r + t - Vec3::ONE).abs().max_element() < 1e-6);
         assert!(r.x < 0.1);
     }

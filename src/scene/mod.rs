@@ -8,6 +8,7 @@ mod hit_point;
 mod instance;
 mod light;
 mod material;
+pub mod pbr;
 pub(crate) mod mesh;
 pub mod smooth;
 mod texture;
@@ -19,7 +20,7 @@ pub use instance::{Instance, Prototype, INSTANCE_BYTES};
 pub use light::Light;
 pub use material::{AlphaMap, Checker, Coefficients, Maps, Material, ALPHA_CUTOFF};
 pub use mesh::Mesh;
-pub use texture::{Channel, Image, TextureRef, MAX_TEXTURE_SIDE};
+pub use texture::{Channel, Image, TextureRef, Wrap, MAX_TEXTURE_SIDE};
 pub use up_axis::UpAxis;
 
 use crate::error::{Error, Result};

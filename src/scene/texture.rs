@@ -5,7 +5,7 @@
 //! and exponent maps read the stored values as they are. OBJ's convention puts `v = 0` at the
 //! image's bottom row.
 
-use glam::{Vec2, Vec3};
+use glam::{Affine2, Vec2, Vec3};
 use std::path::{Path, PathBuf};
 
 /// Widest and tallest image accepted: a header claiming more is refused before anything is
@@ -57,17 +57,29 @@ pub enum Channel {
     Luminance,
 }
 
-/// How a material uses an image: the image and the MTL options that change the lookup.
+/// What a texture lookup does with a coordinate outside [0, 1], along one axis.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Wrap {
+    /// The image repeats (MTL's default, glTF's `REPEAT`).
+    #[default]
+    Repeat,
+    /// The edge texel continues (MTL `-clamp on`, glTF `CLAMP_TO_EDGE`).
+    Clamp,
+    /// The image repeats mirrored every other time (glTF `MIRRORED_REPEAT`).
+    Mirror,
+}
+
+/// How a material uses an image: the image and the options that change the lookup (MTL's
+/// `-s`, `-o`, `-clamp`, `-mm`, `-imfchan`; glTF's samplers and `KHR_texture_transform`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TextureRef {
     /// Index into the scene's images.
     pub image: u32,
-    /// `-clamp on`: coordinates outside [0, 1] take the edge texel (otherwise they repeat).
-    pub clamp: bool,
-    /// `-s`: texture coordinates are multiplied by this, then `offset` is added (`-o`).
-    pub scale: Vec2,
-    /// `-o`.
-    pub offset: Vec2,
+    /// What happens outside [0, 1] along u and along v.
+    pub wrap: [Wrap; 2],
+    /// Maps the surface's texture coordinates to the image's (`v = 0` at the bottom row): MTL
+    /// `-s` then `-o`, or glTF's texture transform with its `v` axis turned over.
+    pub transform: Affine2,
     /// `-mm`: a value `x` read becomes `base + gain · x`.
     pub base: f32,
     /// See `base`.
@@ -80,13 +92,32 @@ impl TextureRef {
     /// The texture coordinates the image is read at.
     #[inline]
     fn lookup(&self, uv: Vec2) -> Vec2 {
-        uv * self.scale + self.offset
+        self.transform.transform_point2(uv)
+    }
+
+    /// Channel `channel` of this map at `uv`, as stored (glTF's metallic-roughness texture).
+    #[inline]
+    pub fn value_of(&self, images: &[Image], uv: Vec2, channel: Channel) -> f32 {
+        let v = images[self.image as usize].value(self.lookup(uv), self.wrap, channel, false);
+        self.base + self.gain * v
+    }
+
+    /// A plain lookup of image `image`: repeating, untransformed, values as stored.
+    pub fn plain(image: u32) -> Self {
+        TextureRef {
+            image,
+            wrap: [Wrap::Repeat; 2],
+            transform: Affine2::IDENTITY,
+            base: 0.0,
+            gain: 1.0,
+            channel: Channel::Default,
+        }
     }
 
     /// The linear colour of this colour map at `uv` (`images`: the scene's).
     #[inline]
     pub fn colour(&self, images: &[Image], uv: Vec2) -> Vec3 {
-        let c = images[self.image as usize].colour(self.lookup(uv), self.clamp);
+        let c = images[self.image as usize].colour(self.lookup(uv), self.wrap);
         Vec3::splat(self.base) + self.gain * c
     }
 
@@ -94,7 +125,7 @@ impl TextureRef {
     /// channel by default.
     #[inline]
     pub fn value(&self, images: &[Image], uv: Vec2, mask: bool) -> f32 {
-        let v = images[self.image as usize].value(self.lookup(uv), self.clamp, self.channel, mask);
+        let v = images[self.image as usize].value(self.lookup(uv), self.wrap, self.channel, mask);
         self.base + self.gain * v
     }
 }
@@ -125,6 +156,19 @@ impl Image {
             .map_err(|e| e.to_string())?
             .with_guessed_format()
             .map_err(|e| e.to_string())?;
+        Self::read(path, reader)
+    }
+
+    /// Decodes an image held in memory (a glTF buffer view or data URI), whatever its MIME type
+    /// says; `name` is what messages and `whitted info` call it.
+    pub fn decode(name: &Path, bytes: &[u8]) -> Result<Image, String> {
+        let reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+            .with_guessed_format()
+            .map_err(|e| e.to_string())?;
+        Self::read(name, reader)
+    }
+
+    fn read<R: std::io::BufRead + std::io::Seek>(path: &Path, reader: image::ImageReader<R>) -> Result<Image, String> {
         if reader.format().is_none() {
             return Err("is not an image whitted can read (PNG, JPEG, TGA, BMP, EXR or HDR)".into());
         }
@@ -236,21 +280,30 @@ impl Image {
 
     /// The four texels around `uv` and their bilinear weights.
     #[inline]
-    fn footprint(&self, uv: Vec2, clamp: bool) -> ([usize; 4], [f32; 4]) {
-        let wrap = |x: f32| if clamp { x.clamp(0.0, 1.0) } else { x - x.floor() };
+    fn footprint(&self, uv: Vec2, wrap: [Wrap; 2]) -> ([usize; 4], [f32; 4]) {
+        let fold = |x: f32, w: Wrap| match w {
+            Wrap::Clamp => x.clamp(0.0, 1.0),
+            Wrap::Repeat => x - x.floor(),
+            // Period 2: [0, 1] as it is, [1, 2] turned over.
+            Wrap::Mirror => 1.0 - ((x - 2.0 * (0.5 * x).floor()) - 1.0).abs(),
+        };
         let (w, h) = (self.width as f32, self.height as f32);
         // Texel centres at half-integers; v = 0 is the bottom row.
-        let x = wrap(uv.x) * w - 0.5;
-        let y = (1.0 - wrap(uv.y)) * h - 0.5;
+        let x = fold(uv.x, wrap[0]) * w - 0.5;
+        let y = (1.0 - fold(uv.y, wrap[1])) * h - 0.5;
         let (x0, y0) = (x.floor(), y.floor());
         let (fx, fy) = (x - x0, y - y0);
-        let index = |i: f32, n: u32| -> usize {
+        let index = |i: f32, n: u32, w: Wrap| -> usize {
             let i = i as i64;
             let n = n as i64;
-            (if clamp { i.clamp(0, n - 1) } else { i.rem_euclid(n) }) as usize
+            (match w {
+                Wrap::Repeat => i.rem_euclid(n),
+                // Past an edge a clamped or mirrored image shows its edge texel again.
+                Wrap::Clamp | Wrap::Mirror => i.clamp(0, n - 1),
+            }) as usize
         };
-        let (xa, xb) = (index(x0, self.width), index(x0 + 1.0, self.width));
-        let (ya, yb) = (index(y0, self.height), index(y0 + 1.0, self.height));
+        let (xa, xb) = (index(x0, self.width, wrap[0]), index(x0 + 1.0, self.width, wrap[0]));
+        let (ya, yb) = (index(y0, self.height, wrap[1]), index(y0 + 1.0, self.height, wrap[1]));
         let row = self.width as usize;
         (
             [ya * row + xa, ya * row + xb, yb * row + xa, yb * row + xb],
@@ -259,11 +312,11 @@ impl Image {
     }
 
     /// The linear RGB of a colour map at `uv` (grey images give grey).
-    pub fn colour(&self, uv: Vec2, clamp: bool) -> Vec3 {
+    pub fn colour(&self, uv: Vec2, wrap: [Wrap; 2]) -> Vec3 {
         if !uv.is_finite() {
             return Vec3::ONE;
         }
-        let (texels, weights) = self.footprint(uv, clamp);
+        let (texels, weights) = self.footprint(uv, wrap);
         let c = self.channels as usize;
         let mut sum = Vec3::ZERO;
         for (t, w) in texels.into_iter().zip(weights) {
@@ -279,11 +332,11 @@ impl Image {
 
     /// A scalar value at `uv`, as stored: the channel `channel` names, or by default the alpha
     /// channel if `mask` and there is one, else the first.
-    pub fn value(&self, uv: Vec2, clamp: bool, channel: Channel, mask: bool) -> f32 {
+    pub fn value(&self, uv: Vec2, wrap: [Wrap; 2], channel: Channel, mask: bool) -> f32 {
         if !uv.is_finite() {
             return 1.0;
         }
-        let (texels, weights) = self.footprint(uv, clamp);
+        let (texels, weights) = self.footprint(uv, wrap);
         let c = self.channels as usize;
         let alpha = self.has_alpha().then_some(c - 1);
         let colour = |k: usize| if c >= 3 { k } else { 0 };
@@ -314,6 +367,9 @@ impl Image {
 mod tests {
     use super::*;
 
+    const C: [Wrap; 2] = [Wrap::Clamp; 2];
+    const R: [Wrap; 2] = [Wrap::Repeat; 2];
+
     fn checker2x2() -> Image {
         // Top row: black, white; bottom row: white, black (RGBA, top-left transparent).
         let t = vec![
@@ -327,25 +383,36 @@ mod tests {
     fn v_zero_is_the_bottom_row_and_texel_centres_are_exact() {
         let img = checker2x2();
         // Centre of the bottom-left texel: (0.25, 0.25) in uv.
-        assert_eq!(img.colour(Vec2::new(0.25, 0.25), true), Vec3::ONE);
-        assert_eq!(img.colour(Vec2::new(0.25, 0.75), true), Vec3::ZERO);
-        assert_eq!(img.value(Vec2::new(0.25, 0.75), true, Channel::Default, true), 0.0);
-        assert_eq!(img.value(Vec2::new(0.75, 0.75), true, Channel::Default, true), 1.0);
+        assert_eq!(img.colour(Vec2::new(0.25, 0.25), C), Vec3::ONE);
+        assert_eq!(img.colour(Vec2::new(0.25, 0.75), C), Vec3::ZERO);
+        assert_eq!(img.value(Vec2::new(0.25, 0.75), C, Channel::Default, true), 0.0);
+        assert_eq!(img.value(Vec2::new(0.75, 0.75), C, Channel::Default, true), 1.0);
         assert!(img.is_translucent());
+    }
+
+    #[test]
+    fn mirrored_repeat_turns_every_other_tile_over() {
+        // One row: black, white. u = 1.25 mirrored is u = 0.75 (white); repeated, 0.25 (black).
+        let img = Image::new(Path::new("m.png"), 2, 1, 1, vec![0, 255]);
+        let m = [Wrap::Mirror, Wrap::Repeat];
+        assert_eq!(img.colour(Vec2::new(1.25, 0.5), m), Vec3::ONE);
+        assert_eq!(img.colour(Vec2::new(1.25, 0.5), R), Vec3::ZERO);
+        assert_eq!(img.colour(Vec2::new(-0.25, 0.5), m), Vec3::ZERO);
+        assert_eq!(img.colour(Vec2::new(2.25, 0.5), m), Vec3::ZERO);
     }
 
     #[test]
     fn filtering_is_bilinear_in_linear_space_and_wraps() {
         let img = checker2x2();
         // Halfway between a black and a white texel: 0.5 in linear space (not sRGB 0.5).
-        let mid = img.colour(Vec2::new(0.5, 0.25), true);
+        let mid = img.colour(Vec2::new(0.5, 0.25), C);
         assert!((mid - Vec3::splat(0.5)).abs().max_element() < 1e-6, "{mid}");
         // Repeat: u = 1.25 is u = 0.25; clamp: it is the right edge.
-        assert_eq!(img.colour(Vec2::new(1.25, 0.25), false), Vec3::ONE);
-        assert_eq!(img.colour(Vec2::new(1.25, 0.25), true), Vec3::ZERO);
+        assert_eq!(img.colour(Vec2::new(1.25, 0.25), R), Vec3::ONE);
+        assert_eq!(img.colour(Vec2::new(1.25, 0.25), C), Vec3::ZERO);
         // sRGB 128 is linear ~0.216.
         let grey = Image::new(Path::new("g.png"), 1, 1, 1, vec![128]);
-        assert!((grey.colour(Vec2::ZERO, false).x - 0.2158605).abs() < 1e-5);
-        assert!((grey.value(Vec2::ZERO, false, Channel::Default, false) - 128.0 / 255.0).abs() < 1e-6);
+        assert!((grey.colour(Vec2::ZERO, R).x - 0.2158605).abs() < 1e-5);
+        assert!((grey.value(Vec2::ZERO, R, Channel::Default, false) - 128.0 / 255.0).abs() < 1e-6);
     }
 }

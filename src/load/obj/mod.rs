@@ -20,7 +20,7 @@ use super::find_file::{self, Lookup};
 use crate::error::{Error, Result};
 use crate::page_buffer::PageBuffer;
 use crate::scene::smooth::SmoothRun;
-use crate::scene::{AlphaMap, Image, Maps, Material, Mesh, TextureRef};
+use crate::scene::{AlphaMap, Image, Maps, Material, Mesh, TextureRef, ALPHA_CUTOFF};
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -440,12 +440,20 @@ fn bind_materials(
             maps.ka = maps.ka.or(maps.kd);
             let scale = super::mtl::alpha_scale(m);
             maps.alpha = match texture(MapKey::D) {
-                Some(t) => Some(AlphaMap { texture: t, scale }),
+                Some(t) => Some(AlphaMap {
+                    texture: t,
+                    scale,
+                    cutoff: ALPHA_CUTOFF,
+                }),
                 // A colour map whose alpha channel has holes (foliage exported this way).
                 None => maps
                     .kd
                     .filter(|t| images[t.image as usize].is_translucent())
-                    .map(|t| AlphaMap { texture: t, scale }),
+                    .map(|t| AlphaMap {
+                    texture: t,
+                    scale,
+                    cutoff: ALPHA_CUTOFF,
+                }),
             };
             let mut material = super::mtl::from_mtl(m, maps.alpha.is_some());
             material.maps = maps;

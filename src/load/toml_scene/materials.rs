@@ -30,6 +30,7 @@ pub(super) fn material(name: &str, m: &MaterialDesc) -> std::result::Result<Mate
         unlit: false,
         from_library: false,
         maps: Default::default(),
+        metal_rough: None,
     };
     if let Some(c) = &mat.checker {
         if !(c.size > 0.0 && c.size.is_finite()) {
