@@ -30,6 +30,14 @@ pub enum Error {
         /// What is wrong, with the line where known.
         message: String,
     },
+    /// A glTF file is malformed, or needs what whitted does not support.
+    #[error("{}: {message}", path.display())]
+    Gltf {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, naming the object (`mesh 'Box' (0), primitive 1`).
+        message: String,
+    },
     /// A value or a combination of values that cannot work.
     #[error("{0}")]
     InvalidInput(String),
@@ -70,7 +78,7 @@ impl Error {
         match self {
             // Io errors are raised reading the user's inputs (outputs use `Output`).
             Error::Io { .. } => true,
-            Error::SceneFile { .. } | Error::Obj { .. } | Error::InvalidInput(_) | Error::BackendUnavailable(_) => true,
+            Error::SceneFile { .. } | Error::Obj { .. } | Error::Gltf { .. } | Error::InvalidInput(_) | Error::BackendUnavailable(_) => true,
             Error::Embree(_) | Error::Output { .. } | Error::Render(_) | Error::Interrupted => false,
         }
     }

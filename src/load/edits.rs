@@ -56,6 +56,7 @@ impl Scene {
                 position: eye,
                 intensity: Vec3::ONE,
                 inverse_square: false,
+                range: f32::INFINITY,
             });
         }
         Ok(notices)

@@ -36,6 +36,7 @@ pub fn parse_light(spec: &str) -> Result<Light, String> {
             position: point(args[0]).map_err(|e| format!("--light {spec}: position {e}"))?,
             intensity,
             inverse_square: false,
+            range: f32::INFINITY,
         }),
         "spot" => {
             let position = point(args[0]).map_err(|e| format!("--light {spec}: position {e}"))?;
@@ -67,6 +68,7 @@ pub fn parse_light(spec: &str) -> Result<Light, String> {
                 direction: axis.normalize(),
                 intensity,
                 inverse_square: false,
+                range: f32::INFINITY,
                 cos_falloff: falloff.to_radians().cos(),
                 cos_cone: cone.to_radians().cos(),
             })
@@ -130,7 +132,8 @@ mod tests {
             Light::Point {
                 position: Vec3::new(1.0, 2.0, 3.0),
                 intensity: Vec3::ONE,
-                inverse_square: false
+                inverse_square: false,
+                range: f32::INFINITY
             }
         );
         assert_eq!(parse_light("point:0,5,0:0.5").unwrap().intensity(), Vec3::splat(0.5));

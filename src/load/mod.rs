@@ -6,6 +6,7 @@ mod description;
 pub mod edits;
 pub mod file_read;
 pub mod find_file;
+pub mod gltf;
 pub mod light_spec;
 pub mod map_options;
 pub mod mtl;
@@ -49,13 +50,10 @@ fn check_input(path: &Path) -> Result<()> {
                 "{shown} is a material library: render the .obj whose `mtllib` names it"
             )),
             Some("png" | "jpg" | "jpeg" | "exr" | "hdr" | "tga" | "bmp" | "tif" | "tiff") => Some(format!(
-                "{shown} is an image: whitted renders .toml scenes and .obj or .ply meshes (images are their textures)"
+                "{shown} is an image: whitted renders .toml scenes, .gltf or .glb files and .obj or .ply meshes (images are their textures)"
             )),
             Some("csv") => Some(format!(
                 "{shown} looks like a placements file: a scene's mesh object names it with `instances = \"...\"`"
-            )),
-            Some("gltf" | "glb") => Some(format!(
-                "{shown} is glTF, which whitted does not read yet: export OBJ or PLY"
             )),
             _ => None,
         }
@@ -63,15 +61,38 @@ fn check_input(path: &Path) -> Result<()> {
     why.map_or(Ok(()), |w| Err(Error::InvalidInput(w)))
 }
 
+/// How a file is read: a bare mesh's (or glTF file's) up axis, and which glTF scene and
+/// camera.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// The axis that is up in the file, turned to +Y.
+    pub up: UpAxis,
+    /// The glTF scene and camera.
+    pub gltf: gltf::GltfOptions,
+}
+
 impl Scene {
-    /// Loads a `.toml` scene or a bare `.obj` mesh (auto-framed camera, default lights).
+    /// Loads a `.toml` scene, a glTF file, or a bare `.obj` or `.ply` mesh (auto-framed
+    /// camera, default lights).
     pub fn load(path: &Path) -> Result<Scene> {
-        Self::load_with_up(path, UpAxis::Y)
+        Self::load_with(path, &LoadOptions::default())
     }
 
     /// [`Scene::load`], a bare mesh turned so that its `up` axis is +Y before it is framed.
     /// A scene file sets its own camera's `up`: any `up` but +Y is refused for one.
     pub fn load_with_up(path: &Path, up: UpAxis) -> Result<Scene> {
+        Self::load_with(
+            path,
+            &LoadOptions {
+                up,
+                ..Default::default()
+            },
+        )
+    }
+
+    /// [`Scene::load`] with `options`.
+    pub fn load_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
+        let up = options.up;
         if up != UpAxis::Y && lowercase_extension(path).as_deref() == Some("toml") {
             return Err(Error::InvalidInput(format!(
                 "--up {} turns a bare mesh; {} is a scene file, whose camera sets its own `up` (or `rotate` its objects)",
@@ -83,8 +104,9 @@ impl Scene {
         let mut scene = match lowercase_extension(path).as_deref() {
             Some("toml") => Self::from_toml_file(path),
             Some("obj") | Some("ply") => Self::from_obj_up(path, up),
+            Some("gltf") | Some("glb") => Self::from_gltf(path, options),
             _ => Err(Error::InvalidInput(format!(
-                "{}: unknown input type (expected a .toml scene, or an .obj or .ply mesh)",
+                "{}: unknown input type (expected a .toml scene, a .gltf or .glb file, or an .obj or .ply mesh)",
                 path.display()
             ))),
         }?;
@@ -113,6 +135,26 @@ impl Scene {
     /// Parses a scene; mesh paths are relative to `dir`.
     pub fn from_toml_str(text: &str, dir: &Path) -> Result<Scene> {
         toml_scene::from_toml_str(text, dir)
+    }
+
+    /// A glTF file as a scene: its camera (or the bare-mesh framing), its lights (or the
+    /// bare-mesh lights if it has none), an image of its camera's aspect ratio.
+    pub fn from_gltf(path: &Path, options: &LoadOptions) -> Result<Scene> {
+        let mut scene = Scene {
+            materials: vec![Material::default_grey()],
+            ..Default::default()
+        };
+        let loaded = gltf::load_into(path, &mut scene, options.up.to_y_up(), None, &options.gltf)?;
+        let lights = std::mem::take(&mut scene.lights);
+        scene.frame_as_bare_mesh(loaded.camera.as_ref().and_then(|c| c.aspect), lights.is_empty())?;
+        if !lights.is_empty() {
+            scene.lights = lights;
+        }
+        if let Some(c) = loaded.camera {
+            scene.camera = Some(c.camera);
+        }
+        scene.finish()?;
+        Ok(scene)
     }
 
     /// A bare mesh (OBJ or PLY): camera framed on its bounds, two directional lights, default

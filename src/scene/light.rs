@@ -15,6 +15,9 @@ pub enum Light {
         intensity: Vec3,
         /// Whether it falls off with the square of the distance.
         inverse_square: bool,
+        /// Beyond this distance it gives no light, fading smoothly to it (glTF's `range`);
+        /// infinite for most lights.
+        range: f32,
     },
     /// A light infinitely far away, shining one way.
     Directional {
@@ -34,6 +37,8 @@ pub enum Light {
         intensity: Vec3,
         /// Whether it falls off with the square of the distance.
         inverse_square: bool,
+        /// As for a point light.
+        range: f32,
         /// Cosine of the half-angle within which the light is at full intensity.
         cos_falloff: f32,
         /// Cosine of the half-angle beyond which there is no light.
@@ -61,29 +66,35 @@ impl Light {
 
     /// The intensity arriving at a point that sees the light in unit direction `l`, `dist` away.
     pub fn intensity_towards(&self, l: Vec3, dist: f32) -> Vec3 {
-        let inverse_square = |i: Vec3| i / (dist * dist).max(f32::MIN_POSITIVE);
+        let falloff = |i: Vec3, inverse_square: bool, range: f32| {
+            let i = i * range_window(dist, range);
+            if inverse_square {
+                i / (dist * dist).max(f32::MIN_POSITIVE)
+            } else {
+                i
+            }
+        };
         match *self {
             Light::Point {
                 intensity,
-                inverse_square: true,
+                inverse_square,
+                range,
                 ..
-            } => inverse_square(intensity),
+            } => falloff(intensity, inverse_square, range),
             Light::Spot {
                 direction,
                 intensity,
-                inverse_square: falls_off,
+                inverse_square,
+                range,
                 cos_falloff,
                 cos_cone,
                 ..
-            } => {
-                let i = intensity * spot_falloff(-l.dot(direction), cos_cone, cos_falloff);
-                if falls_off {
-                    inverse_square(i)
-                } else {
-                    i
-                }
-            }
-            _ => self.intensity(),
+            } => falloff(
+                intensity * spot_falloff(-l.dot(direction), cos_cone, cos_falloff),
+                inverse_square,
+                range,
+            ),
+            Light::Directional { intensity, .. } => intensity,
         }
     }
 
@@ -110,6 +121,17 @@ impl Light {
     }
 }
 
+/// The share of a light left at `dist` from it under a `range`: the smooth window that glTF's
+/// `KHR_lights_punctual` recommends, `clamp(1 − (d/range)⁴, 0, 1)²`; 1 for an infinite range.
+pub fn range_window(dist: f32, range: f32) -> f32 {
+    if !range.is_finite() {
+        return 1.0;
+    }
+    let x = (dist / range).powi(4);
+    let w = (1.0 - x).clamp(0.0, 1.0);
+    w * w
+}
+
 /// A spot light's share of its intensity at angle cosine `cos` from its axis: 0 outside the
 /// cone, 1 inside the falloff angle, and a smoothstep on the cosine in between (pbrt-v4's
 /// `SmoothStep(cosFalloffEnd, cosFalloffStart, cosθ)`).
@@ -127,6 +149,15 @@ pub fn spot_falloff(cos: f32, cos_cone: f32, cos_falloff: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_range_window_fades_to_zero_at_the_range() {
+        assert_eq!(range_window(5.0, f32::INFINITY), 1.0);
+        assert_eq!(range_window(0.0, 2.0), 1.0);
+        assert_eq!(range_window(2.0, 2.0), 0.0);
+        assert_eq!(range_window(3.0, 2.0), 0.0);
+        assert!((range_window(1.0, 2.0) - (15.0f32 / 16.0).powi(2)).abs() < 1e-6);
+    }
 
     #[test]
     fn spot_falloff_is_one_inside_zero_outside_and_smooth_between() {

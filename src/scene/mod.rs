@@ -105,20 +105,33 @@ impl Scene {
             images,
             ..Default::default()
         };
-        scene.file_settings = SettingsLayer {
+        scene.frame_as_bare_mesh(None, true)?;
+        scene.finish()?;
+        Ok(scene)
+    }
+
+    /// What a file without its own scene description gets: an 800x600 image (or `aspect`'s
+    /// shape at 800 wide), a camera framed on the geometry from the front and a little above,
+    /// and, if `light` is set, a key light from the upper left behind the camera and a dimmer
+    /// fill from the right.
+    pub fn frame_as_bare_mesh(&mut self, aspect: Option<f32>, light: bool) -> Result<()> {
+        let height = aspect.map_or(600, |a| ((800.0 / a).round() as u32).clamp(1, MAX_IMAGE_SIDE));
+        self.file_settings = SettingsLayer {
             width: Some(800),
-            height: Some(600),
+            height: Some(height),
             ..Default::default()
         };
-        scene.settings = RenderSettings::resolve(&[&scene.file_settings]).map_err(Error::InvalidInput)?;
-        scene.camera = Some(scene.framing_camera(40.0));
-        let view = scene
+        self.settings = RenderSettings::resolve(&[&self.file_settings]).map_err(Error::InvalidInput)?;
+        self.camera = Some(self.framing_camera(40.0));
+        if !light {
+            return Ok(());
+        }
+        let view = self
             .camera
             .map(|c| (c.look_at - c.position).normalize())
             .unwrap_or(-Vec3::Z);
         let right = view.cross(Vec3::Y).normalize_or_zero();
-        scene.lights = vec![
-            // Key from the upper left behind the camera, a dimmer fill from the right.
+        self.lights = vec![
             Light::Directional {
                 direction: (view - 0.6 * right - 0.8 * Vec3::Y).normalize(),
                 intensity: Vec3::splat(0.85),
@@ -128,8 +141,7 @@ impl Scene {
                 intensity: Vec3::splat(0.3),
             },
         ];
-        scene.finish()?;
-        Ok(scene)
+        Ok(())
     }
 
     /// A camera that sees the whole of the finite geometry, from the front and a little above.

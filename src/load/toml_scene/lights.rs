@@ -28,6 +28,7 @@ pub(super) fn light(doc: &Doc, k: usize, l: &Spanned<LightDesc>) -> Result<Light
                 position: doc.finite3(needed(doc, &d.position, "position", &what, l)?, "position")?,
                 intensity,
                 inverse_square,
+                range: f32::INFINITY,
             })
         }
         "directional" => {
@@ -66,6 +67,7 @@ pub(super) fn light(doc: &Doc, k: usize, l: &Spanned<LightDesc>) -> Result<Light
                 direction,
                 intensity,
                 inverse_square,
+                range: f32::INFINITY,
                 cos_falloff: falloff_deg.to_radians().cos(),
                 cos_cone: cone_deg.to_radians().cos(),
             })

@@ -1,0 +1,262 @@
+//! A glTF file opened: read whole with every core (`file_read`), the `.glb` container split (its
+//! JSON and binary chunks stay slices of that one read, never copied), the JSON checked against
+//! the schema by the `gltf` crate, the required extensions checked against what whitted
+//! supports, and every buffer's bytes found: the binary chunk, an external `.bin` or a `data:`
+//! URI (decoded).
+
+use crate::load::find_file;
+use base64::Engine;
+use std::path::{Path, PathBuf};
+
+/// Extensions whitted reads. Anything else in `extensionsRequired` refuses the file; anything
+/// else in `extensionsUsed` is a notice.
+pub const SUPPORTED_EXTENSIONS: &[&str] = &[
+    "KHR_lights_punctual",
+    "KHR_texture_transform",
+    "KHR_materials_transmission",
+    "KHR_materials_ior",
+    "KHR_materials_emissive_strength",
+    "KHR_materials_unlit",
+];
+
+/// A buffer's bytes.
+enum Bytes {
+    /// A range of the file's own bytes (a `.glb`'s binary chunk).
+    Chunk(std::ops::Range<usize>),
+    /// An external file's bytes, or a data URI's, decoded.
+    Owned(Vec<u8>),
+}
+
+/// An opened glTF file: its document and its buffers.
+pub struct Source {
+    /// The file.
+    pub path: PathBuf,
+    /// Its folder, which relative URIs resolve against.
+    pub dir: PathBuf,
+    /// The validated document.
+    pub document: gltf::Document,
+    /// Every other file read: external buffers and images.
+    pub files: Vec<PathBuf>,
+    bytes: Vec<u8>,
+    buffers: Vec<Bytes>,
+}
+
+/// A whole file, read with every core.
+fn read_file(path: &Path) -> Result<Vec<u8>, String> {
+    crate::load::file_read::read_parallel(path).map_err(|e| e.to_string())
+}
+
+impl Source {
+    /// Opens `path`: `Err` says what is wrong, in a sentence without the file's name.
+    pub fn open(path: &Path) -> Result<Source, String> {
+        let bytes = read_file(path)?;
+        let (json, chunk) = if bytes.starts_with(b"glTF") {
+            glb_chunks(&bytes)?
+        } else {
+            (0..bytes.len(), None)
+        };
+        let root =
+            gltf::json::Root::from_slice(&bytes[json]).map_err(|e| format!("is not valid glTF JSON: {e}"))?;
+        let document = gltf::Document::from_json(root).map_err(|e| format!("breaks the glTF schema: {e}"))?;
+        check_extensions(&document)?;
+        let dir = find_file::folder_of(path).to_path_buf();
+        let mut source = Source {
+            path: path.to_path_buf(),
+            dir,
+            document,
+            files: Vec::new(),
+            bytes,
+            buffers: Vec::new(),
+        };
+        source.buffers = source.read_buffers(chunk)?;
+        Ok(source)
+    }
+
+    /// Buffer `i`'s bytes (as long as the document says it is).
+    pub fn buffer(&self, i: usize) -> &[u8] {
+        match &self.buffers[i] {
+            Bytes::Chunk(r) => &self.bytes[r.clone()],
+            Bytes::Owned(v) => v,
+        }
+    }
+
+    fn read_buffers(&mut self, chunk: Option<std::ops::Range<usize>>) -> Result<Vec<Bytes>, String> {
+        let mut out = Vec::new();
+        for b in self.document.buffers() {
+            let what = describe("buffer", b.index(), b.name());
+            let bytes = match b.source() {
+                gltf::buffer::Source::Bin => {
+                    Bytes::Chunk(chunk.clone().ok_or_else(|| format!("{what} is the .glb's binary chunk, which the file does not have"))?)
+                }
+                gltf::buffer::Source::Uri(uri) => match decode_data_uri(uri) {
+                    Some(data) => Bytes::Owned(data.map_err(|e| format!("{what}: {e}"))?),
+                    None => {
+                        let file = self.resolve(uri).map_err(|e| format!("{what}: {e}"))?;
+                        let bytes = read_file(&file).map_err(|e| format!("{what}: {e}"))?;
+                        self.files.push(file);
+                        Bytes::Owned(bytes)
+                    }
+                },
+            };
+            let len = match &bytes {
+                Bytes::Chunk(r) => r.len(),
+                Bytes::Owned(v) => v.len(),
+            };
+            if len < b.length() {
+                return Err(format!(
+                    "{what} claims {} bytes, but its data has only {len}",
+                    b.length()
+                ));
+            }
+            out.push(bytes);
+        }
+        Ok(out)
+    }
+
+    /// The file a relative URI names (percent-decoded, against the glTF's folder).
+    pub fn resolve(&self, uri: &str) -> Result<PathBuf, String> {
+        if uri.contains("://") {
+            return Err(format!("'{uri}' is a URL; whitted reads only local files"));
+        }
+        let name = percent_decode(uri);
+        match find_file::find(&self.dir, &name) {
+            find_file::Lookup::Exact(p) | find_file::Lookup::Approximate(p) => Ok(p),
+            missing @ find_file::Lookup::Missing(_) => Err(format!("'{name}' not found ({})", missing.tried())),
+        }
+    }
+}
+
+/// The JSON chunk's and the binary chunk's places in a `.glb` (glTF 2.0, "Binary glTF
+/// Layout"): the header's length must fit the file, and each chunk its header's length.
+fn glb_chunks(bytes: &[u8]) -> Result<(std::ops::Range<usize>, Option<std::ops::Range<usize>>), String> {
+    let word = |at: usize| -> Option<u32> { Some(u32::from_le_bytes(bytes.get(at..at + 4)?.try_into().ok()?)) };
+    let (version, length) = (word(4), word(8));
+    if version != Some(2) {
+        return Err(format!(
+            "is a .glb of version {}; whitted reads glTF 2.0",
+            version.map_or("?".into(), |v| v.to_string())
+        ));
+    }
+    let length = length.unwrap_or(0) as usize;
+    if length > bytes.len() || length < 20 {
+        return Err(format!(
+            "is a truncated .glb: its header says {length} bytes, the file has {}",
+            bytes.len()
+        ));
+    }
+    let chunk = |at: usize| -> Result<Option<(u32, std::ops::Range<usize>)>, String> {
+        if at + 8 > length {
+            return Ok(None);
+        }
+        let (len, kind) = (word(at).unwrap_or(0) as usize, word(at + 4).unwrap_or(0));
+        let start = at + 8;
+        if len > length - start {
+            return Err(format!(
+                "is a truncated .glb: a chunk at byte {at} claims {len} bytes, {} are left",
+                length - start
+            ));
+        }
+        Ok(Some((kind, start..start + len)))
+    };
+    const JSON: u32 = 0x4E4F534A;
+    const BIN: u32 = 0x004E4942;
+    let json = match chunk(12)? {
+        Some((JSON, r)) => r,
+        _ => return Err("is a .glb whose first chunk is not its JSON".into()),
+    };
+    // Chunks are padded to 4 bytes; unknown chunk types after them are skipped, as the
+    // specification asks.
+    let mut at = (json.end + 3) & !3;
+    while let Some((kind, r)) = chunk(at)? {
+        if kind == BIN {
+            return Ok((json, Some(r)));
+        }
+        at = (r.end + 3) & !3;
+    }
+    Ok((json, None))
+}
+
+/// Refuses a required extension whitted does not support.
+fn check_extensions(document: &gltf::Document) -> Result<(), String> {
+    let missing: Vec<&str> = document
+        .extensions_required()
+        .filter(|e| !SUPPORTED_EXTENSIONS.contains(e))
+        .collect();
+    if missing.is_empty() {
+        return Ok(());
+    }
+    Err(format!(
+        "requires {} {}, which whitted does not support (it reads {}); export without {}",
+        if missing.len() == 1 { "the extension" } else { "the extensions" },
+        missing.join(", "),
+        SUPPORTED_EXTENSIONS.join(", "),
+        if missing.len() == 1 { "it" } else { "them" },
+    ))
+}
+
+/// The optional extensions a file uses that whitted ignores.
+pub fn unsupported_used(document: &gltf::Document) -> Vec<&str> {
+    document
+        .extensions_used()
+        .filter(|e| !SUPPORTED_EXTENSIONS.contains(e))
+        .collect()
+}
+
+/// `buffer 2 ('geometry')`: how messages name a glTF object.
+pub fn describe(kind: &str, index: usize, name: Option<&str>) -> String {
+    match name {
+        Some(n) if !n.is_empty() => format!("{kind} {index} ('{n}')"),
+        _ => format!("{kind} {index}"),
+    }
+}
+
+/// A `data:` URI's bytes: `None` for any other URI.
+pub fn decode_data_uri(uri: &str) -> Option<Result<Vec<u8>, String>> {
+    let rest = uri.strip_prefix("data:")?;
+    let Some((header, data)) = rest.split_once(',') else {
+        return Some(Err("a data URI without a comma".into()));
+    };
+    if !header.ends_with(";base64") {
+        return Some(Ok(percent_decode(data).into_bytes()));
+    }
+    Some(
+        base64::engine::general_purpose::STANDARD
+            .decode(data.trim())
+            .map_err(|e| format!("its data URI is not valid base64 ({e})")),
+    )
+}
+
+/// `%20` and the like decoded (URIs in glTF are percent-encoded); malformed escapes are kept.
+fn percent_decode(s: &str) -> String {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        let hex = |c: u8| (c as char).to_digit(16);
+        if b[i] == b'%' && i + 2 < b.len() {
+            if let (Some(h), Some(l)) = (hex(b[i + 1]), hex(b[i + 2])) {
+                out.push((h * 16 + l) as u8);
+                i += 3;
+                continue;
+            }
+        }
+        out.push(b[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn data_uris_and_percent_escapes() {
+        assert_eq!(decode_data_uri("data:application/octet-stream;base64,AAEC"), Some(Ok(vec![0, 1, 2])));
+        assert_eq!(decode_data_uri("Box0.bin"), None);
+        assert!(matches!(decode_data_uri("data:;base64,@@"), Some(Err(_))));
+        assert_eq!(percent_decode("my%20file.bin"), "my file.bin");
+        assert_eq!(percent_decode("100%"), "100%");
+        assert_eq!(percent_decode("a%2"), "a%2");
+    }
+}
