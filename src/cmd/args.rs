@@ -295,6 +295,16 @@ pub struct ImageSettings {
     /// y, -y, z (3ds Max, CAD, scans), -z, x or -x [default: y, OBJ's convention].
     #[arg(long, value_name = "AXIS", allow_hyphen_values = true, value_parser = up_axis)]
     pub up: Option<String>,
+    /// A glTF file's scene to render, from 0 [default: the file's `scene`, else its first].
+    #[arg(long, value_name = "N")]
+    pub gltf_scene: Option<usize>,
+    /// A glTF file's camera to look through, by its index in the file's cameras, from 0
+    /// [default: the first camera a node carries].
+    #[arg(long, value_name = "N", conflicts_with = "camera_name")]
+    pub camera_index: Option<usize>,
+    /// A glTF file's camera to look through, by its name or its node's.
+    #[arg(long, value_name = "NAME")]
+    pub camera_name: Option<String>,
 }
 
 impl ImageSettings {
@@ -325,6 +335,9 @@ impl ImageSettings {
             lights: self.lights.clone(),
             headlight: self.headlight,
             up: self.up.clone(),
+            gltf_scene: self.gltf_scene,
+            camera_index: self.camera_index,
+            camera_name: self.camera_name.clone(),
         }
     }
 }

@@ -18,7 +18,7 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         .unwrap_or("image".into());
     check_job_folder(&a.output)?;
     let edits = a.settings.edits();
-    let mut scene = Scene::load_with_up(&input, whitted::load::edits::up_axis(&edits)?)?;
+    let mut scene = Scene::load_with(&input, &whitted::load::edits::load_options(&edits)?)?;
     for w in &scene.warnings {
         log.warn(w);
     }

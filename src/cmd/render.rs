@@ -25,7 +25,7 @@ pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
     let t0 = Instant::now();
     let loaded = {
         let _phase = Phase::start(format!("loading {}", input.display()), log.is_quiet());
-        Scene::load_with_up(&input, whitted::load::edits::up_axis(&edits)?)
+        Scene::load_with(&input, &whitted::load::edits::load_options(&edits)?)
     };
     let mut scene = loaded?;
     let load_s = t0.elapsed().as_secs_f64();

@@ -55,8 +55,8 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
     }
     let scene_path = resolve(&manifest.scene, job_dir, &roots);
     verify(&manifest.assets, job_dir, &roots)?;
-    let up = whitted::load::edits::up_axis(&manifest.edits)?;
-    let mut scene = Scene::load_with_up(&scene_path, up)?;
+    let options = whitted::load::edits::load_options(&manifest.edits)?;
+    let mut scene = Scene::load_with(&scene_path, &options)?;
     check_sources(&scene.sources, &manifest.assets, job_dir, &roots)?;
     // The first tile's arguments are checked as a render's would be; the job they make
     // decides the structure, and the other tiles differ only in region and file.

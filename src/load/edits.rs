@@ -3,7 +3,9 @@
 //! `--light`s, and a bare mesh seen from inside its bounds (an interior, which the default
 //! lights outside it cannot reach) gets a headlight.
 
+use super::gltf::{CameraChoice, GltfOptions};
 use super::light_spec::parse_light;
+use super::LoadOptions;
 use crate::error::{Error, Result};
 use crate::scene::{Light, Scene, UpAxis};
 use crate::settings::SceneEdits;
@@ -13,6 +15,28 @@ use std::path::Path;
 /// The up axis `edits` names (+Y when none).
 pub fn up_axis(edits: &SceneEdits) -> Result<UpAxis> {
     UpAxis::parse(edits.up.as_deref().unwrap_or("y")).map_err(Error::InvalidInput)
+}
+
+/// How `edits` ask for the scene's file to be read: its up axis, and a glTF file's scene and
+/// camera. Asking for a glTF camera twice is refused.
+pub fn load_options(edits: &SceneEdits) -> Result<LoadOptions> {
+    let camera = match (edits.camera_index, &edits.camera_name) {
+        (Some(_), Some(_)) => {
+            return Err(Error::InvalidInput(
+                "give --camera-index or --camera-name, not both".into(),
+            ))
+        }
+        (Some(i), None) => CameraChoice::Index(i),
+        (None, Some(n)) => CameraChoice::Name(n.clone()),
+        (None, None) => CameraChoice::First,
+    };
+    Ok(LoadOptions {
+        up: up_axis(edits)?,
+        gltf: GltfOptions {
+            scene: edits.gltf_scene,
+            camera,
+        },
+    })
 }
 
 impl Scene {

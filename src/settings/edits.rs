@@ -4,7 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 /// Edits of the scene given beside it (`--camera-position`, `--look-at`, `--fov`, `--light`,
-/// `--headlight`, `--up`); the default changes nothing.
+/// `--headlight`, `--up`, and a glTF file's `--gltf-scene`, `--camera-index`,
+/// `--camera-name`); the default changes nothing.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SceneEdits {
@@ -20,6 +21,12 @@ pub struct SceneEdits {
     pub headlight: bool,
     /// A bare mesh's up axis (`y`, `-y`, `z`, `-z`, `x`, `-x`).
     pub up: Option<String>,
+    /// A glTF file's scene to render.
+    pub gltf_scene: Option<usize>,
+    /// A glTF file's camera to look through, by its index.
+    pub camera_index: Option<usize>,
+    /// A glTF file's camera to look through, by its name (or its node's).
+    pub camera_name: Option<String>,
 }
 
 impl SceneEdits {

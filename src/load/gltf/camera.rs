@@ -59,7 +59,8 @@ pub fn choose(document: &gltf::Document, placed: &Placements, choice: &CameraCho
                     .cameras
                     .iter()
                     .map(|&(c, node, _)| {
-                        document.cameras().nth(c).and_then(|c| c.name()).or(nodes[node].name()).unwrap_or("?").to_string()
+                        let name = document.cameras().nth(c).and_then(|c| c.name()).or(nodes[node].name());
+                        describe("camera", c, name)
                     })
                     .collect();
                 format!("has no camera named '{name}' (its cameras: {})", names.join(", "))

@@ -55,10 +55,10 @@ impl Source {
         } else {
             (0..bytes.len(), None)
         };
-        let root =
-            gltf::json::Root::from_slice(&bytes[json]).map_err(|e| format!("is not valid glTF JSON: {e}"))?;
-        let document = gltf::Document::from_json(root).map_err(|e| format!("breaks the glTF schema: {e}"))?;
-        check_extensions(&document)?;
+        let root = parse_json(&bytes[json])?;
+        check_extensions(&root.extensions_required)?;
+        validate(&root)?;
+        let document = gltf::Document::from_json_without_validation(root);
         let dir = find_file::folder_of(path).to_path_buf();
         let mut source = Source {
             path: path.to_path_buf(),
@@ -176,10 +176,52 @@ fn glb_chunks(bytes: &[u8]) -> Result<(std::ops::Range<usize>, Option<std::ops::
     Ok((json, None))
 }
 
+/// The document's JSON. whitted renders no animation, so a file whose `animations` the `gltf`
+/// crate cannot read (`KHR_animation_pointer` targets without a `node`) is read without them.
+fn parse_json(json: &[u8]) -> Result<gltf::json::Root, String> {
+    let first = match gltf::json::Root::from_slice(json) {
+        Ok(root) => return Ok(root),
+        Err(e) => format!("is not valid glTF JSON: {e}"),
+    };
+    let Ok(serde_json::Value::Object(mut value)) = serde_json::from_slice::<serde_json::Value>(json) else {
+        return Err(first);
+    };
+    if value.remove("animations").is_none() {
+        return Err(first);
+    }
+    serde_json::from_value(serde_json::Value::Object(value)).map_err(|_| first)
+}
+
+/// The `gltf` crate's schema checks, but for a missing `min` or `max` of an accessor, which
+/// the specification asks of `POSITION` and exporters often leave out (whitted computes its
+/// own bounds).
+fn validate(root: &gltf::json::Root) -> Result<(), String> {
+    use gltf::json::validation::{Error as Invalid, Validate};
+    let mut errors = Vec::new();
+    root.validate(root, gltf::json::Path::new, &mut |path, error| {
+        let path = path().to_string();
+        let bounds = path.ends_with(".min") || path.ends_with(".max");
+        if !(bounds && matches!(error, Invalid::Missing)) {
+            errors.push(format!("{path}: {error}"));
+        }
+    });
+    if errors.is_empty() {
+        return Ok(());
+    }
+    let more = if errors.len() > 3 {
+        format!(" (and {} more)", errors.len() - 3)
+    } else {
+        String::new()
+    };
+    errors.truncate(3);
+    Err(format!("breaks the glTF schema: {}{more}", errors.join("; ")))
+}
+
 /// Refuses a required extension whitted does not support.
-fn check_extensions(document: &gltf::Document) -> Result<(), String> {
-    let missing: Vec<&str> = document
-        .extensions_required()
+fn check_extensions(required: &[String]) -> Result<(), String> {
+    let missing: Vec<&str> = required
+        .iter()
+        .map(String::as_str)
         .filter(|e| !SUPPORTED_EXTENSIONS.contains(e))
         .collect();
     if missing.is_empty() {

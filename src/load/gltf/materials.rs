@@ -222,8 +222,9 @@ impl<'a> Materials<'a> {
 pub fn uv_transform(offset: Vec2, rotation: f32, scale: Vec2) -> Affine2 {
     let flip = Affine2::from_mat2_translation(Mat2::from_diagonal(Vec2::new(1.0, -1.0)), Vec2::new(0.0, 1.0));
     let (s, c) = rotation.sin_cos();
-    // The extension's matrix, column by column: rotation [[c, s], [−s, c]] (its GLSL).
-    let rotate = Mat2::from_cols(Vec2::new(c, s), Vec2::new(-s, c));
+    // The extension's rotation, by its reference implementation and the TextureTransformTest
+    // sample: u' = c·u + s·v, v' = −s·u + c·v.
+    let rotate = Mat2::from_cols(Vec2::new(c, -s), Vec2::new(s, c));
     let gltf = Affine2::from_mat2_translation(rotate * Mat2::from_diagonal(scale), offset);
     flip * gltf * flip
 }
@@ -237,10 +238,10 @@ mod tests {
         let (offset, rotation, scale) = (Vec2::new(0.25, 0.5), 0.3f32, Vec2::new(2.0, 3.0));
         let t = uv_transform(offset, rotation, scale);
         let gltf_uv = Vec2::new(0.2, 0.7);
-        // The GLSL: uv' = T R S uv with R's columns (cos, sin) and (−sin, cos).
+        // uv' = T R S uv with R's columns (cos, −sin) and (sin, cos).
         let (s, c) = rotation.sin_cos();
         let su = gltf_uv * scale;
-        let expected = Vec2::new(c * su.x - s * su.y, s * su.x + c * su.y) + offset;
+        let expected = Vec2::new(c * su.x + s * su.y, -s * su.x + c * su.y) + offset;
         let whitted_uv = Vec2::new(gltf_uv.x, 1.0 - gltf_uv.y);
         let got = t.transform_point2(whitted_uv);
         assert!((got - Vec2::new(expected.x, 1.0 - expected.y)).abs().max_element() < 1e-6, "{got}");

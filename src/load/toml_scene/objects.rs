@@ -83,9 +83,10 @@ pub(super) fn add_object(
         "sphere" => entry.sphere(scene),
         "plane" => entry.plane(scene),
         "mesh" => entry.mesh(dir, meshes, scene),
+        "gltf" => entry.gltf(dir, scene),
         other => Err(doc.at(
             &d.kind,
-            format!("unknown object kind '{other}' (expected sphere, plane or mesh)"),
+            format!("unknown object kind '{other}' (expected sphere, plane, mesh or gltf)"),
         )),
     }
 }
@@ -141,6 +142,24 @@ impl Entry<'_> {
             shape: Shape::Plane(Plane::new(n, point)),
             material: self.material.unwrap_or(0),
         });
+        Ok(())
+    }
+
+    /// A glTF file's scene placed by the object's transform: its meshes, materials (unless
+    /// the object gives one) and lights; the scene file's camera stays.
+    fn gltf(&self, dir: &Path, scene: &mut Scene) -> Result<()> {
+        let (doc, d, what) = (self.doc, self.o.get_ref(), &self.what);
+        for (key, name) in [(&d.center, "center"), (&d.normal, "normal"), (&d.point, "point")] {
+            unused(doc, key, name, what)?;
+        }
+        unused(doc, &d.radius, "radius", what)?;
+        unused(doc, &d.instances, "instances", what)?;
+        unused(doc, &d.smooth, "smooth", what)?;
+        let path = needed(doc, &d.path, "path", what, self.o)?;
+        let m = mesh_transform(doc, self.o)?;
+        let file = dir.join(path.get_ref());
+        crate::load::gltf::load_into(&file, scene, m, self.material, &Default::default())
+            .map_err(|e| doc.at(path, format!("{what}: {e}")))?;
         Ok(())
     }
 
