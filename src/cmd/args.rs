@@ -29,12 +29,12 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Render a .toml scene or a bare .obj or .ply mesh to PNG or EXR.
+    /// Render a .toml scene, a glTF file or a bare .obj or .ply mesh to PNG or EXR.
     #[command(after_help = "Examples:\n  whitted render scenes/showcase.toml -o showcase.png\n  \
         whitted render model.obj --up z --light dir:-1,-1,-1 --samples 4 -o model.png\n  \
         whitted render scene.toml -o out.exr --aovs depth,normal --resume")]
     Render(RenderArgs),
-    /// Write a deterministic generated mesh as OBJ.
+    /// Write a deterministic generated mesh as OBJ, PLY or .glb.
     #[command(
         after_help = "Examples:\n  whitted generate torus --triangles 1000000 -o torus.obj\n  \
         whitted generate scatter --count 2500 --extent 40 -o forest.csv"
@@ -70,7 +70,7 @@ pub enum Command {
 
 #[derive(Args, Debug)]
 pub struct PlanArgs {
-    /// A .toml scene, or an .obj or .ply mesh.
+    /// A .toml scene, a .gltf or .glb file, or an .obj or .ply mesh.
     pub input: PathBuf,
     /// The job folder to create (it must not hold a job already).
     #[arg(short, long, value_name = "JOB")]
@@ -119,7 +119,7 @@ pub struct StatusArgs {
 
 #[derive(Args, Debug)]
 pub struct InfoArgs {
-    /// A .toml scene, or an .obj or .ply mesh.
+    /// A .toml scene, a .gltf or .glb file, or an .obj or .ply mesh.
     pub input: PathBuf,
     /// For an .obj: also time the fast parser against tobj on it (MB/s each).
     #[arg(long)]
@@ -131,7 +131,7 @@ pub struct InfoArgs {
 
 #[derive(Args, Debug)]
 pub struct ValidateArgs {
-    /// A .toml scene, or an .obj or .ply mesh.
+    /// A .toml scene, a .gltf or .glb file, or an .obj or .ply mesh.
     pub input: PathBuf,
     /// Primary rays to trace (the image is scaled down to about this many pixels).
     #[arg(long, default_value_t = 100_000, allow_negative_numbers = true, value_parser = clap::builder::RangedI64ValueParser::<u64>::new().range(1..=100_000_000))]
@@ -180,7 +180,7 @@ impl From<BackendArg> for Backend {
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
-    /// A .toml scene, or an .obj or .ply mesh (not with --job).
+    /// A .toml scene, a .gltf or .glb file, or an .obj or .ply mesh.(not with --job).
     #[arg(required_unless_present = "job", conflicts_with = "job")]
     pub input: Option<PathBuf>,
     /// Output image, PNG (8-bit sRGB) or EXR (linear float) by its extension [default: the
@@ -474,8 +474,8 @@ pub struct GenerateArgs {
     /// What to generate.
     #[arg(value_enum)]
     pub shape: Shape,
-    /// Output .obj or .ply file (PLY: binary, positions, normals and triangles); .csv for
-    /// scatter.
+    /// Output .obj, .ply or .glb file (PLY: binary, positions, normals and triangles; .glb:
+    /// positions and u32 indices); .csv for scatter.
     #[arg(short, long)]
     pub output: PathBuf,
     /// Approximate triangle count (at least 32 are made), up to 200000000.

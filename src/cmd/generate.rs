@@ -27,8 +27,10 @@ pub fn run(a: GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
         ));
         return Ok(Exit::Success);
     }
-    check_output(&a.output, &["obj", "ply"], "output")?;
-    let ply = whitted::scene::lowercase_extension(&a.output).as_deref() == Some("ply");
+    check_output(&a.output, &["obj", "ply", "glb"], "output")?;
+    let extension = whitted::scene::lowercase_extension(&a.output);
+    let glb = extension.as_deref() == Some("glb");
+    let ply = extension.as_deref() == Some("ply") || glb;
     if a.triangles < MIN_TRIANGLES {
         log.warn(format!(
             "--triangles {} is below the smallest mesh; generating {MIN_TRIANGLES}",
@@ -83,7 +85,7 @@ pub fn run(a: GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
     }
     if ply {
         if a.mtllib.is_some() || a.material.is_some() || a.uvs {
-            log.warn("--mtllib, --material and --uvs are OBJ's; the PLY has positions, normals and faces");
+            log.warn("--mtllib, --material and --uvs are OBJ's; a PLY has positions, normals and faces, a .glb positions and indices");
         }
         // One PLY mesh: the objects' vertices and triangles in sequence.
         let (mut p, mut n, mut t) = (Vec::new(), Vec::new(), Vec::new());
@@ -95,7 +97,11 @@ pub fn run(a: GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
             }
             t.extend(o.triangles.iter().map(|tri| tri.map(|i| i + base)));
         }
-        whitted::load::ply::write(&a.output, &p, &n, &t)?;
+        if glb {
+            whitted::load::gltf::write_glb(&a.output, &p, &t)?;
+        } else {
+            whitted::load::ply::write(&a.output, &p, &n, &t)?;
+        }
     } else {
         generate::write_obj_with(&a.output, &objects, a.mtllib.as_deref(), a.uvs)?;
     }

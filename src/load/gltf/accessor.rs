@@ -11,11 +11,18 @@ use rayon::prelude::*;
 /// Elements converted per parallel piece.
 const PIECE: usize = 1 << 15;
 
-/// Where an accessor's elements are: the bytes from its first element on, and the distance
-/// between elements.
-struct Layout<'s> {
-    bytes: &'s [u8],
+/// Where an accessor's elements are: buffer `buffer` from byte `start`, `stride` apart.
+struct Layout {
+    buffer: usize,
+    start: usize,
     stride: usize,
+}
+
+impl Layout {
+    /// The bytes from the first element on (the whole buffer read if it is not yet).
+    fn bytes<'s>(&self, source: &'s Source) -> Result<&'s [u8], String> {
+        Ok(&source.buffer(self.buffer)?[self.start..])
+    }
 }
 
 fn components(d: Dimensions) -> usize {
@@ -41,27 +48,20 @@ fn type_name(d: Dimensions) -> &'static str {
     }
 }
 
-/// The bytes of buffer view `view` from `offset` on, holding `count` elements of `size`
-/// bytes `stride` apart: `Err` if they would run past the view or the view past its buffer.
-fn layout<'s>(
-    source: &'s Source,
-    view: &gltf::buffer::View,
-    offset: usize,
-    count: usize,
-    size: usize,
-) -> Result<Layout<'s>, String> {
-    let buffer = source.buffer(view.buffer().index());
+/// Where buffer view `view`'s `count` elements of `size` bytes from `offset` are: `Err` if
+/// they would run past the view or the view past its buffer.
+fn layout(source: &Source, view: &gltf::buffer::View, offset: usize, count: usize, size: usize) -> Result<Layout, String> {
+    let buffer = view.buffer().index();
+    let buffer_len = source.buffer_len(buffer);
     let view_end = view.offset().checked_add(view.length());
-    let Some(view_bytes) = view_end.and_then(|end| buffer.get(view.offset()..end)) else {
+    if view_end.is_none_or(|end| end > buffer_len) {
         return Err(format!(
-            "its buffer view {} (bytes {}..{}) runs past the end of buffer {} ({} bytes)",
+            "its buffer view {} (bytes {}..{}) runs past the end of buffer {buffer} ({buffer_len} bytes)",
             view.index(),
             view.offset(),
             view.offset().saturating_add(view.length()),
-            view.buffer().index(),
-            buffer.len()
         ));
-    };
+    }
     let stride = view.stride().unwrap_or(size);
     if stride < size {
         return Err(format!(
@@ -74,14 +74,15 @@ fn layout<'s>(
         n => (n - 1).checked_mul(stride).and_then(|b| b.checked_add(offset + size)),
     };
     match need {
-        Some(end) if end <= view_bytes.len() => Ok(Layout {
-            bytes: &view_bytes[offset.min(view_bytes.len())..],
+        Some(end) if end <= view.length() => Ok(Layout {
+            buffer,
+            start: view.offset() + offset.min(view.length()),
             stride,
         }),
         _ => Err(format!(
             "its {count} elements of {size} bytes from byte {offset} run past the end of buffer view {} ({} bytes)",
             view.index(),
-            view_bytes.len()
+            view.length()
         )),
     }
 }
@@ -134,15 +135,14 @@ pub fn floats(source: &Source, acc: &gltf::Accessor, n: usize, spare: usize) -> 
         let normalized = acc.normalized();
         let csize = size / n;
         if t == DataType::F32 && at.stride == size && cfg!(target_endian = "little") {
-            let bytes: &mut [u8] = bytemuck::cast_slice_mut(&mut out[..]);
-            let len = bytes.len();
-            bytes.copy_from_slice(&at.bytes[..len]);
+            source.read_into(at.buffer, at.start, bytemuck::cast_slice_mut(&mut out[..]))?;
         } else {
+            let (bytes, stride) = (at.bytes(source)?, at.stride);
             out.par_chunks_mut(PIECE * n).enumerate().for_each(|(k, piece)| {
                 for (i, e) in piece.chunks_exact_mut(n).enumerate() {
-                    let base = (k * PIECE + i) * at.stride;
+                    let base = (k * PIECE + i) * stride;
                     for (c, v) in e.iter_mut().enumerate() {
-                        *v = component(&at.bytes[base + c * csize..], t, normalized);
+                        *v = component(&bytes[base + c * csize..], t, normalized);
                     }
                 }
             });
@@ -176,8 +176,9 @@ fn apply_sparse(
     let values = sparse.values();
     let va = layout(source, &values.view(), values.offset() as usize, count, acc.size())
         .map_err(|e| format!("its sparse values: {e}"))?;
+    let (ib, vb) = (ia.bytes(source)?, va.bytes(source)?);
     for k in 0..count {
-        let b = &ia.bytes[k * isize..];
+        let b = &ib[k * isize..];
         let i = match isize {
             1 => b[0] as usize,
             2 => u16::from_le_bytes([b[0], b[1]]) as usize,
@@ -190,7 +191,7 @@ fn apply_sparse(
             ));
         }
         for c in 0..n {
-            out[i * n + c] = component(&va.bytes[k * va.stride + c * csize..], t, normalized);
+            out[i * n + c] = component(&vb[k * va.stride + c * csize..], t, normalized);
         }
     }
     Ok(())
@@ -215,13 +216,12 @@ pub fn indices(source: &Source, acc: &gltf::Accessor) -> Result<PageBuffer<u32>,
         let size = acc.size();
         let at = layout(source, &view, acc.offset(), count, size)?;
         if t == DataType::U32 && at.stride == 4 && cfg!(target_endian = "little") {
-            let bytes: &mut [u8] = bytemuck::cast_slice_mut(&mut out[..]);
-            let len = bytes.len();
-            bytes.copy_from_slice(&at.bytes[..len]);
+            source.read_into(at.buffer, at.start, bytemuck::cast_slice_mut(&mut out[..]))?;
         } else {
+            let (bytes, stride) = (at.bytes(source)?, at.stride);
             out.par_chunks_mut(PIECE).enumerate().for_each(|(k, piece)| {
                 for (i, v) in piece.iter_mut().enumerate() {
-                    let b = &at.bytes[(k * PIECE + i) * at.stride..];
+                    let b = &bytes[(k * PIECE + i) * stride..];
                     *v = match t {
                         DataType::U8 => b[0] as u32,
                         DataType::U16 => u16::from_le_bytes([b[0], b[1]]) as u32,

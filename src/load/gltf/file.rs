@@ -1,8 +1,8 @@
-//! A glTF file opened: read whole with every core (`file_read`), the `.glb` container split (its
-//! JSON and binary chunks stay slices of that one read, never copied), the JSON checked against
-//! the schema by the `gltf` crate, the required extensions checked against what whitted
-//! supports, and every buffer's bytes found: the binary chunk, an external `.bin` or a `data:`
-//! URI (decoded).
+//! A glTF file opened: the `.glb` container split (only its JSON is read here), the JSON checked
+//! against the schema by the `gltf` crate, the required extensions checked against what
+//! whitted supports, and every buffer's bytes found: the binary chunk or an external `.bin`
+//! (read with every core straight into the arrays that need them, so a mesh's bytes are copied
+//! once), or a `data:` URI (decoded).
 
 use crate::load::find_file;
 use base64::Engine;
@@ -21,10 +21,41 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
 
 /// A buffer's bytes.
 enum Bytes {
-    /// A range of the file's own bytes (a `.glb`'s binary chunk).
-    Chunk(std::ops::Range<usize>),
-    /// An external file's bytes, or a data URI's, decoded.
+    /// `len` bytes of a file from `offset` (a `.glb`'s binary chunk, an external `.bin`): read
+    /// straight into the arrays that need them, or whole the first time something needs them
+    /// as bytes (an image, a strided accessor).
+    File {
+        file: std::sync::Arc<std::fs::File>,
+        offset: u64,
+        len: usize,
+        whole: std::sync::OnceLock<Result<Vec<u8>, String>>,
+    },
+    /// A data URI's, decoded.
     Owned(Vec<u8>),
+}
+
+impl Bytes {
+    fn len(&self) -> usize {
+        match self {
+            Bytes::File { len, .. } => *len,
+            Bytes::Owned(v) => v.len(),
+        }
+    }
+}
+
+/// Fills `to` from `file` at `offset`, in pieces on every core (each read lands in memory no
+/// other copy has touched: the arrays are the only copy).
+fn read_exact_parallel(file: &std::fs::File, offset: u64, to: &mut [u8]) -> Result<(), String> {
+    use rayon::prelude::*;
+    const PIECE: usize = 4 << 20;
+    to.par_chunks_mut(PIECE).enumerate().try_for_each(|(k, piece)| {
+        let at = offset + (k * PIECE) as u64;
+        match crate::load::file_read::read_at(file, piece, at) {
+            Ok(n) if n == piece.len() => Ok(()),
+            Ok(_) => Err("the file ended before its buffer did (did it change while being read?)".to_string()),
+            Err(e) => Err(e.to_string()),
+        }
+    })
 }
 
 /// An opened glTF file: its document and its buffers.
@@ -37,7 +68,6 @@ pub struct Source {
     pub document: gltf::Document,
     /// Every other file read: external buffers and images.
     pub files: Vec<PathBuf>,
-    bytes: Vec<u8>,
     buffers: Vec<Bytes>,
 }
 
@@ -47,15 +77,25 @@ fn read_file(path: &Path) -> Result<Vec<u8>, String> {
 }
 
 impl Source {
-    /// Opens `path`: `Err` says what is wrong, in a sentence without the file's name.
+    /// Opens `path`: `Err` says what is wrong, in a sentence without the file's name. Of a
+    /// `.glb` only the header and the JSON are read here; its binary chunk is read as the
+    /// accessors need it.
     pub fn open(path: &Path) -> Result<Source, String> {
-        let bytes = read_file(path)?;
-        let (json, chunk) = if bytes.starts_with(b"glTF") {
-            glb_chunks(&bytes)?
+        let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+        let size = file.metadata().map_err(|e| e.to_string())?.len();
+        let mut magic = [0u8; 4];
+        let glb = crate::load::file_read::read_at(&file, &mut magic, 0).map_err(|e| e.to_string())? == 4 && &magic == b"glTF";
+        let file = std::sync::Arc::new(file);
+        let (json, chunk) = if glb {
+            let (json, chunk) = glb_chunks(&file, size)?;
+            let mut text = vec![0u8; json.end - json.start];
+            read_exact_parallel(&file, json.start as u64, &mut text)?;
+            (text, chunk)
         } else {
-            (0..bytes.len(), None)
+            (read_file(path)?, None)
         };
-        let root = parse_json(&bytes[json])?;
+        let root = parse_json(&json)?;
+        drop(json);
         check_extensions(&root.extensions_required)?;
         validate(&root)?;
         let document = gltf::Document::from_json_without_validation(root);
@@ -65,43 +105,87 @@ impl Source {
             dir,
             document,
             files: Vec::new(),
-            bytes,
             buffers: Vec::new(),
         };
+        let chunk = chunk.map(|r| (file, r));
         source.buffers = source.read_buffers(chunk)?;
         Ok(source)
     }
 
-    /// Buffer `i`'s bytes (as long as the document says it is).
-    pub fn buffer(&self, i: usize) -> &[u8] {
+    /// How many bytes buffer `i` has.
+    pub fn buffer_len(&self, i: usize) -> usize {
+        self.buffers[i].len()
+    }
+
+    /// Buffer `i`'s bytes, read whole the first time they are asked for.
+    pub fn buffer(&self, i: usize) -> Result<&[u8], String> {
         match &self.buffers[i] {
-            Bytes::Chunk(r) => &self.bytes[r.clone()],
-            Bytes::Owned(v) => v,
+            Bytes::File { file, offset, len, whole } => whole
+                .get_or_init(|| {
+                    let mut v = vec![0u8; *len];
+                    read_exact_parallel(file, *offset, &mut v).map(|_| v)
+                })
+                .as_deref()
+                .map_err(|e| format!("buffer {i}: {e}")),
+            Bytes::Owned(v) => Ok(v),
         }
     }
 
-    fn read_buffers(&mut self, chunk: Option<std::ops::Range<usize>>) -> Result<Vec<Bytes>, String> {
+    /// Copies bytes `start..start + to.len()` of buffer `i` into `to` (in range: the caller
+    /// has checked), from the file itself unless the buffer is in memory already.
+    pub fn read_into(&self, i: usize, start: usize, to: &mut [u8]) -> Result<(), String> {
+        match &self.buffers[i] {
+            Bytes::File { file, offset, whole, .. } if whole.get().is_none() => {
+                read_exact_parallel(file, offset + start as u64, to).map_err(|e| format!("buffer {i}: {e}"))
+            }
+            _ => {
+                let from = &self.buffer(i)?[start..start + to.len()];
+                use rayon::prelude::*;
+                const BYTES: usize = 1 << 21;
+                to.par_chunks_mut(BYTES)
+                    .zip(from.par_chunks(BYTES))
+                    .for_each(|(t, f)| t.copy_from_slice(f));
+                Ok(())
+            }
+        }
+    }
+
+    fn read_buffers(
+        &mut self,
+        chunk: Option<(std::sync::Arc<std::fs::File>, std::ops::Range<usize>)>,
+    ) -> Result<Vec<Bytes>, String> {
         let mut out = Vec::new();
         for b in self.document.buffers() {
             let what = describe("buffer", b.index(), b.name());
             let bytes = match b.source() {
                 gltf::buffer::Source::Bin => {
-                    Bytes::Chunk(chunk.clone().ok_or_else(|| format!("{what} is the .glb's binary chunk, which the file does not have"))?)
+                    let (file, r) = chunk
+                        .clone()
+                        .ok_or_else(|| format!("{what} is the .glb's binary chunk, which the file does not have"))?;
+                    Bytes::File {
+                        file,
+                        offset: r.start as u64,
+                        len: r.len(),
+                        whole: Default::default(),
+                    }
                 }
                 gltf::buffer::Source::Uri(uri) => match decode_data_uri(uri) {
                     Some(data) => Bytes::Owned(data.map_err(|e| format!("{what}: {e}"))?),
                     None => {
-                        let file = self.resolve(uri).map_err(|e| format!("{what}: {e}"))?;
-                        let bytes = read_file(&file).map_err(|e| format!("{what}: {e}"))?;
-                        self.files.push(file);
-                        Bytes::Owned(bytes)
+                        let name = self.resolve(uri).map_err(|e| format!("{what}: {e}"))?;
+                        let opened = std::fs::File::open(&name).and_then(|f| Ok((f.metadata()?.len(), f)));
+                        let (len, file) = opened.map_err(|e| format!("{what}: {}: {e}", name.display()))?;
+                        self.files.push(name);
+                        Bytes::File {
+                            file: std::sync::Arc::new(file),
+                            offset: 0,
+                            len: len as usize,
+                            whole: Default::default(),
+                        }
                     }
                 },
             };
-            let len = match &bytes {
-                Bytes::Chunk(r) => r.len(),
-                Bytes::Owned(v) => v.len(),
-            };
+            let len = bytes.len();
             if len < b.length() {
                 return Err(format!(
                     "{what} claims {} bytes, but its data has only {len}",
@@ -126,10 +210,18 @@ impl Source {
     }
 }
 
-/// The JSON chunk's and the binary chunk's places in a `.glb` (glTF 2.0, "Binary glTF
-/// Layout"): the header's length must fit the file, and each chunk its header's length.
-fn glb_chunks(bytes: &[u8]) -> Result<(std::ops::Range<usize>, Option<std::ops::Range<usize>>), String> {
-    let word = |at: usize| -> Option<u32> { Some(u32::from_le_bytes(bytes.get(at..at + 4)?.try_into().ok()?)) };
+/// The JSON chunk's and the binary chunk's places in a `.glb` of `size` bytes (glTF 2.0,
+/// "Binary glTF Layout"): the header's length must fit the file, and each chunk its header's
+/// length.
+type Chunks = (std::ops::Range<usize>, Option<std::ops::Range<usize>>);
+fn glb_chunks(file: &std::fs::File, size: u64) -> Result<Chunks, String> {
+    let word = |at: usize| -> Option<u32> {
+        let mut b = [0u8; 4];
+        match crate::load::file_read::read_at(file, &mut b, at as u64) {
+            Ok(4) => Some(u32::from_le_bytes(b)),
+            _ => None,
+        }
+    };
     let (version, length) = (word(4), word(8));
     if version != Some(2) {
         return Err(format!(
@@ -138,10 +230,9 @@ fn glb_chunks(bytes: &[u8]) -> Result<(std::ops::Range<usize>, Option<std::ops::
         ));
     }
     let length = length.unwrap_or(0) as usize;
-    if length > bytes.len() || length < 20 {
+    if length as u64 > size || length < 20 {
         return Err(format!(
-            "is a truncated .glb: its header says {length} bytes, the file has {}",
-            bytes.len()
+            "is a truncated .glb: its header says {length} bytes, the file has {size}"
         ));
     }
     let chunk = |at: usize| -> Result<Option<(u32, std::ops::Range<usize>)>, String> {

@@ -191,7 +191,7 @@ impl<'a> Materials<'a> {
         let what = describe("image", image.index(), image.name());
         let decoded = match image.source() {
             gltf::image::Source::View { view, .. } => {
-                let buffer = self.source.buffer(view.buffer().index());
+                let buffer = self.source.buffer(view.buffer().index()).map_err(|e| format!("{what}: {e}"))?;
                 let bytes = view
                     .offset()
                     .checked_add(view.length())

@@ -11,9 +11,11 @@ mod graph;
 mod lights;
 mod materials;
 mod primitive;
+mod write;
 
 pub use camera::CameraChoice;
 pub use file::SUPPORTED_EXTENSIONS;
+pub use write::write_glb;
 
 use crate::error::{Error, Result};
 use crate::scene::{Instance, Object, Prototype, Scene, Shape};
