@@ -1,9 +1,9 @@
 #![allow(missing_docs)] // criterion_group! makes an undocumented public function
 //! Criterion benches of whole OBJ loads (parse, checks, the meshes' arrays) with the project's
 //! parser and with tobj, on generated 1M-triangle files with and without texture coordinates
-//! (`v//vn` and `v/vt/vn` faces), and of binary PLY loads (a generated 10M-triangle file, and a
-//! 1M-triangle one with the `ply-rs` crate for reference). `whitted info FILE --compare-parsers`
-//! times any OBJ file.
+//! (`v//vn` and `v/vt/vn` faces), of binary PLY loads (a generated 10M-triangle file, and a
+//! 1M-triangle one with the `ply-rs` crate for reference), and of `.glb` loads of the same
+//! meshes. `whitted info FILE --compare-parsers` times any OBJ file.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::hint::black_box;
@@ -69,5 +69,26 @@ fn ply(c: &mut Criterion) {
     let _ = std::fs::remove_dir_all(dir);
 }
 
-criterion_group!(benches, load, ply);
+/// A generated 10M-triangle `.glb` (positions and u32 indices only, as `whitted generate -o
+/// X.glb` writes it) loaded as a scene, beside the OBJ and PLY loaders.
+fn glb(c: &mut Criterion) {
+    let dir = std::env::temp_dir().join(format!("whitted-bench-glb-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut g = c.benchmark_group("glb_load");
+    g.sample_size(10);
+    for (label, n) in [("10M", 1581), ("1M", 500)] {
+        let o = bumpy_sphere("sphere", 1.0, n);
+        let path = dir.join(format!("sphere-{label}.glb"));
+        let p: Vec<[f32; 3]> = o.positions.iter().map(|v| v.to_array()).collect();
+        whitted::load::gltf::write_glb(&path, &p, &o.triangles).unwrap();
+        g.throughput(Throughput::Bytes(std::fs::metadata(&path).unwrap().len()));
+        g.bench_with_input(BenchmarkId::new("whitted", label), &path, |b, p| {
+            b.iter(|| black_box(whitted::scene::Scene::load(p).unwrap().triangle_count()))
+        });
+    }
+    g.finish();
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+criterion_group!(benches, load, ply, glb);
 criterion_main!(benches);
