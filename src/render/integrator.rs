@@ -51,7 +51,7 @@ impl<'a> Whitted<'a> {
                 AovSample {
                     depth: h.t * ray.dir.length(),
                     normal: s.normal,
-                    albedo: s.material.at(s.p, s.uv, &self.scene.images).kd,
+                    albedo: s.material.at(s.p, s.uvs(), &self.scene.images).kd,
                 }
             }
         }
@@ -70,7 +70,7 @@ impl<'a> Whitted<'a> {
     pub fn shade(&self, ray: &Ray, hit: &Hit, depth: u32, weight: Vec3, counts: &mut RayCounts) -> Vec3 {
         let s = SurfacePoint::new(self.scene, ray, hit);
         let m = s.material;
-        let c = m.at(s.p, s.uv, &self.scene.images);
+        let c = m.at(s.p, s.uvs(), &self.scene.images);
         if m.unlit {
             return c.kd + c.ke;
         }

@@ -23,6 +23,8 @@ pub struct SurfacePoint<'a> {
     /// Texture coordinates: interpolated `vt` where the mesh has them, else the barycentric
     /// `(u, v)` of the hit (zero on analytic shapes).
     pub uv: Vec2,
+    /// The second set of texture coordinates (glTF's `TEXCOORD_1`), `uv` where there is none.
+    pub uv1: Vec2,
     /// Whether the ray arrived on the outside (the side the stored normal points to).
     pub front: bool,
     /// The object's material.
@@ -35,7 +37,16 @@ impl<'a> SurfacePoint<'a> {
         let at = scene.hit_point(ray, hit);
         let p = at.p;
         let unit_ng = hit.normal();
-        let (normal, uv) = outward_shading_normal_and_uv(scene, p, hit);
+        let material = scene.material(hit.geom_id);
+        let Shading {
+            mut normal,
+            uv,
+            uv1,
+            tangent,
+        } = outward_shading(scene, p, hit);
+        if let (Some(map), Some((t, sign))) = (&material.maps.normal, tangent) {
+            normal = normal_mapped(map.at(&[uv, uv1], &scene.images), normal, t, sign, unit_ng);
+        }
         let front = unit_ng.dot(ray.dir) < 0.0;
         let ng = if front { unit_ng } else { -unit_ng };
         let mut ns = normal;
@@ -56,9 +67,16 @@ impl<'a> SurfacePoint<'a> {
             ns,
             normal,
             uv,
+            uv1,
             front,
-            material: scene.material(hit.geom_id),
+            material,
         }
+    }
+
+    /// Both texture coordinate sets, as materials read them.
+    #[inline]
+    pub fn uvs(&self) -> [Vec2; 2] {
+        [self.uv, self.uv1]
     }
 
     /// The origin of a ray leaving the surface in direction `w` (a secondary ray's; shadow
@@ -69,33 +87,86 @@ impl<'a> SurfacePoint<'a> {
     }
 }
 
-/// The outward unit shading normal at `p` and the texture coordinates of the hit.
-fn outward_shading_normal_and_uv(scene: &Scene, p: Vec3, hit: &Hit) -> (Vec3, Vec2) {
+/// What the geometry gives a hit for shading: its outward unit shading normal, its texture
+/// coordinates, and (on meshes with tangents) its world tangent and bitangent sign.
+struct Shading {
+    normal: Vec3,
+    uv: Vec2,
+    uv1: Vec2,
+    tangent: Option<(Vec3, f32)>,
+}
+
+/// The normal a tangent-space normal `n` (from a normal map) gives on a surface of unit
+/// outward normal `normal`, tangent `t` and bitangent sign `sign` (glTF: `B = sign · N × T`).
+/// It is kept a little above the geometric surface (`ng`, either side), so a strong map never
+/// turns a shading normal away from the side it shades: no black facets.
+fn normal_mapped(n: Vec3, normal: Vec3, t: Vec3, sign: f32, ng: Vec3) -> Vec3 {
+    let t = (t - normal * normal.dot(t)).normalize_or_zero();
+    if t == Vec3::ZERO || !n.is_finite() {
+        return normal;
+    }
+    let b = normal.cross(t) * sign;
+    let mut m = (t * n.x + b * n.y + normal * n.z).normalize_or_zero();
+    if m == Vec3::ZERO {
+        return normal;
+    }
+    let ng = if ng.dot(normal) < 0.0 { -ng } else { ng };
+    const MIN_COS: f32 = 0.05;
+    let d = m.dot(ng);
+    if d < MIN_COS {
+        m = (m + (MIN_COS - d) * ng).normalize();
+    }
+    m
+}
+
+/// The outward unit shading normal at `p`, the texture coordinates and the tangent of the hit.
+fn outward_shading(scene: &Scene, p: Vec3, hit: &Hit) -> Shading {
     let barycentric = Vec2::new(hit.u, hit.v);
     let interpolated = |m: &Mesh| {
         let uv = m.uv_at(hit.prim_id, hit.u, hit.v);
+        let uv1 = m.uv_set_at(1, hit.prim_id, hit.u, hit.v);
+        let tangent = m.has_tangents().then(|| m.tangent_at(hit.prim_id, hit.u, hit.v));
         if !m.has_normals() {
-            return (None, uv);
+            return (None, uv, uv1, tangent);
         }
         let [a, b, c] = m.tri(hit.prim_id);
         let w = [1.0 - hit.u - hit.v, hit.u, hit.v];
-        (Some(m.normal(a) * w[0] + m.normal(b) * w[1] + m.normal(c) * w[2]), uv)
+        (Some(m.normal(a) * w[0] + m.normal(b) * w[1] + m.normal(c) * w[2]), uv, uv1, tangent)
     };
     // The hit's `ng` is in world space already (the backends map instanced normals back).
     let or_geometric = |n: Option<Vec3>| match n.map(Vec3::normalize_or_zero) {
         Some(n) if n != Vec3::ZERO => n,
         _ => hit.normal(),
     };
+    let plain = |normal: Vec3| Shading {
+        normal,
+        uv: barycentric,
+        uv1: barycentric,
+        tangent: None,
+    };
     match &scene.objects[hit.geom_id as usize].shape {
         Shape::Mesh(m) => {
-            let (n, uv) = interpolated(m);
-            (or_geometric(n), uv)
+            let (n, uv, uv1, tangent) = interpolated(m);
+            Shading {
+                normal: or_geometric(n),
+                uv,
+                uv1,
+                tangent,
+            }
         }
         Shape::Instance(i) => {
-            let (n, uv) = interpolated(&scene.prototype(i).mesh);
-            (or_geometric(n.map(|n| i.normal_to_world(n))), uv)
+            let (n, uv, uv1, tangent) = interpolated(&scene.prototype(i).mesh);
+            // A mirroring placement turns the bitangent's handedness over (as `Mesh::transform`).
+            let mirrors = i.to_world.matrix3.determinant() < 0.0;
+            let tangent = tangent.map(|(t, s)| (i.to_world.transform_vector3(t), if mirrors { -s } else { s }));
+            Shading {
+                normal: or_geometric(n.map(|n| i.normal_to_world(n))),
+                uv,
+                uv1,
+                tangent,
+            }
         }
-        Shape::Sphere(s) => (s.normal_at(p), barycentric),
-        Shape::Plane(_) => (hit.normal(), barycentric),
+        Shape::Sphere(s) => plain(s.normal_at(p)),
+        Shape::Plane(_) => plain(hit.normal()),
     }
 }

@@ -1,7 +1,7 @@
 //! Surface materials: the course notes' coefficients, the classic checker, and optional Fresnel.
 
 use super::pbr::MetalRough;
-use super::texture::{Image, TextureRef};
+use super::texture::{Channel, Image, TextureRef};
 use glam::{Vec2, Vec3};
 
 /// A 3D checkerboard in world space: cells of `size`, alternating the material's own
@@ -72,6 +72,32 @@ pub struct Maps {
     pub ke: Option<TextureRef>,
     /// Where the surface is absent (alpha below the map's cutoff).
     pub alpha: Option<AlphaMap>,
+    /// Tilts the shading normal (a tangent-space normal map: glTF's `normalTexture`).
+    pub normal: Option<NormalMap>,
+}
+
+/// A tangent-space normal map: RGB in [0, 1] encode a unit normal's XYZ in [−1, 1] along the
+/// tangent, the bitangent and the surface normal; `scale` multiplies X and Y (glTF's
+/// `normalTexture.scale`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NormalMap {
+    /// The image (read as linear values).
+    pub texture: TextureRef,
+    /// How far it tilts the normal.
+    pub scale: f32,
+}
+
+impl NormalMap {
+    /// The tangent-space normal at a point whose texture coordinates are `uvs`.
+    pub fn at(&self, uvs: &[Vec2; 2], images: &[Image]) -> Vec3 {
+        let uv = self.texture.uv_of(uvs);
+        let c = |ch| 2.0 * self.texture.value_of(images, uv, ch) - 1.0;
+        Vec3::new(
+            c(Channel::R) * self.scale,
+            c(Channel::G) * self.scale,
+            c(Channel::B),
+        )
+    }
 }
 
 /// Alpha below this is a hole, unless the material says otherwise (glTF's `alphaCutoff`).
@@ -168,34 +194,34 @@ impl Material {
         Ok(())
     }
 
-    /// The coefficients at world point `p` with texture coordinates `uv`: the checker's cell,
-    /// then the image maps (`images` is the scene's).
-    pub fn at(&self, p: Vec3, uv: Vec2, images: &[Image]) -> Coefficients {
+    /// The coefficients at world point `p` with texture coordinate sets `uvs`: the checker's
+    /// cell, then the image maps (`images` is the scene's).
+    pub fn at(&self, p: Vec3, uvs: [Vec2; 2], images: &[Image]) -> Coefficients {
         let (mut ka, mut kd) = self.ambient_diffuse_at(p);
         let (mut ks, mut ns, mut kr) = (self.ks, self.ns, self.kr);
         let m = &self.maps;
         let mut ke = self.ke;
         if let Some(pbr) = &self.metal_rough {
-            let t = pbr.at(uv, images);
+            let t = pbr.at(&uvs, images);
             (ka, kd, ks, ns, kr) = (t.kd, t.kd, t.ks, t.ns, t.kr);
         }
         if m.kd.is_none() && m.ka.is_none() && m.ks.is_none() && m.ns.is_none() && m.ke.is_none() {
             return Coefficients { ka, kd, ks, ns, ke, kr };
         }
         if let Some(t) = &m.ke {
-            ke *= t.colour(images, uv);
+            ke *= t.colour(images, t.uv_of(&uvs));
         }
         if let Some(t) = &m.kd {
-            kd *= t.colour(images, uv);
+            kd *= t.colour(images, t.uv_of(&uvs));
         }
         if let Some(t) = &m.ka {
-            ka *= t.colour(images, uv);
+            ka *= t.colour(images, t.uv_of(&uvs));
         }
         if let Some(t) = &m.ks {
-            ks *= t.colour(images, uv);
+            ks *= t.colour(images, t.uv_of(&uvs));
         }
         if let Some(t) = &m.ns {
-            ns = (ns * t.value(images, uv, false)).max(1.0);
+            ns = (ns * t.value(images, t.uv_of(&uvs), false)).max(1.0);
         }
         Coefficients { ka, kd, ks, ns, ke, kr }
     }

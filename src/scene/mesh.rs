@@ -18,6 +18,11 @@ pub struct Mesh {
     normals: PageBuffer<f32>,
     /// Per-vertex texture coordinates, flat `uv` (same indexing as positions), or empty.
     uvs: PageBuffer<f32>,
+    /// A second set of texture coordinates (glTF's `TEXCOORD_1`), or empty.
+    uvs1: PageBuffer<f32>,
+    /// Per-vertex tangents, flat `xyzw` (`w` the bitangent's sign, glTF's convention), for
+    /// normal maps, or empty.
+    tangents: PageBuffer<f32>,
     indices: PageBuffer<u32>,
 }
 
@@ -74,6 +79,8 @@ impl Mesh {
             positions,
             normals,
             uvs: PageBuffer::default(),
+            uvs1: PageBuffer::default(),
+            tangents: PageBuffer::default(),
             indices,
         };
         // One parallel pass, in blocks: every index in range (else `OUT`), and which triangles
@@ -140,6 +147,8 @@ impl Mesh {
             positions,
             normals: normals.into(),
             uvs: PageBuffer::default(),
+            uvs1: PageBuffer::default(),
+            tangents: PageBuffer::default(),
             indices: indices.into(),
         }
     }
@@ -173,6 +182,68 @@ impl Mesh {
         }
         self.uvs = uvs;
         Ok(self)
+    }
+
+    /// The mesh with a second set of texture coordinates (flat `uv`, one pair per vertex).
+    pub fn with_second_uvs(mut self, uvs: impl Into<PageBuffer<f32>>) -> Result<Self, String> {
+        let uvs = uvs.into();
+        if !all_finite(&uvs) || uvs.len() != 2 * self.vertex_count() {
+            return Err(format!(
+                "mesh '{}': its second texture coordinates are not finite, or not one pair a vertex",
+                self.name
+            ));
+        }
+        self.uvs1 = uvs;
+        Ok(self)
+    }
+
+    /// The texture coordinates of set `set` (0 or 1) at barycentrics `(u, v)` of a triangle
+    /// (set 1 falls back to set 0 where the mesh has no second set).
+    #[inline]
+    pub fn uv_set_at(&self, set: usize, prim: u32, u: f32, v: f32) -> Vec2 {
+        if set == 0 || self.uvs1.is_empty() {
+            return self.uv_at(prim, u, v);
+        }
+        let [a, b, c] = self.tri(prim);
+        let at = |i: u32| Vec2::new(self.uvs1[2 * i as usize], self.uvs1[2 * i as usize + 1]);
+        at(a) * (1.0 - u - v) + at(b) * u + at(c) * v
+    }
+
+    /// The mesh with per-vertex tangents (flat `xyzw`, one a vertex).
+    pub fn with_tangents(mut self, tangents: impl Into<PageBuffer<f32>>) -> Result<Self, String> {
+        let tangents = tangents.into();
+        if !all_finite(&tangents) || tangents.len() != 4 * self.vertex_count() {
+            return Err(format!(
+                "mesh '{}': its tangents are not finite, or not one xyzw a vertex",
+                self.name
+            ));
+        }
+        self.tangents = tangents;
+        Ok(self)
+    }
+
+    /// Whether the mesh has tangents.
+    pub fn has_tangents(&self) -> bool {
+        !self.tangents.is_empty()
+    }
+
+    /// The tangent at barycentrics `(u, v)` of a triangle (its corners' interpolated, not
+    /// normalised) and the bitangent's sign (its first corner's).
+    #[inline]
+    pub fn tangent_at(&self, prim: u32, u: f32, v: f32) -> (Vec3, f32) {
+        let [a, b, c] = self.tri(prim);
+        let t = |i: u32| {
+            let i = 4 * i as usize;
+            Vec3::new(self.tangents[i], self.tangents[i + 1], self.tangents[i + 2])
+        };
+        let w = self.tangents[4 * a as usize + 3];
+        (t(a) * (1.0 - u - v) + t(b) * u + t(c) * v, if w < 0.0 { -1.0 } else { 1.0 })
+    }
+
+    /// Positions, normals, texture coordinates and indices as flat arrays, for computing
+    /// tangents.
+    pub(crate) fn arrays(&self) -> (&[f32], &[f32], &[f32], &[u32]) {
+        (&self.positions[..3 * self.vertex_count()], &self.normals, &self.uvs, &self.indices)
     }
 
     /// Whether the mesh has texture coordinates.
@@ -304,7 +375,19 @@ impl Mesh {
                 nrm.copy_from_slice(&v.to_array());
             }
         });
-        if m.matrix3.determinant() < 0.0 {
+        let mirrors = m.matrix3.determinant() < 0.0;
+        // Tangents are directions on the surface: the linear part maps them, and a mirror
+        // turns the bitangent's handedness over (it is a cross product with the normal).
+        self.tangents.par_chunks_mut(4 * 1024).for_each(|c| {
+            for t in c.chunks_exact_mut(4) {
+                let v = m.transform_vector3(Vec3::new(t[0], t[1], t[2])).normalize_or_zero();
+                t[..3].copy_from_slice(&v.to_array());
+                if mirrors {
+                    t[3] = -t[3];
+                }
+            }
+        });
+        if mirrors {
             for t in self.indices.chunks_exact_mut(3) {
                 t.swap(1, 2);
             }
@@ -316,6 +399,8 @@ impl Mesh {
         self.positions.memory_bytes()
             + self.normals.memory_bytes()
             + self.uvs.memory_bytes()
+            + self.uvs1.memory_bytes()
+            + self.tangents.memory_bytes()
             + self.indices.memory_bytes()
     }
 }

@@ -11,6 +11,7 @@ mod material;
 pub mod pbr;
 pub(crate) mod mesh;
 pub mod smooth;
+pub mod tangents;
 mod texture;
 mod up_axis;
 
@@ -18,7 +19,7 @@ pub use animation::{Animation, CameraKey};
 pub use camera::{Camera, CameraRays};
 pub use instance::{Instance, Prototype, INSTANCE_BYTES};
 pub use light::Light;
-pub use material::{AlphaMap, Checker, Coefficients, Maps, Material, ALPHA_CUTOFF};
+pub use material::{AlphaMap, Checker, Coefficients, Maps, Material, NormalMap, ALPHA_CUTOFF};
 pub use mesh::Mesh;
 pub use texture::{Channel, Image, TextureRef, Wrap, MAX_TEXTURE_SIDE};
 pub use up_axis::UpAxis;

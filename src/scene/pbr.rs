@@ -68,14 +68,15 @@ pub fn whitted_terms(c: Vec3, m: f32, r: f32, transmission: f32) -> WhittedTerms
 }
 
 impl MetalRough {
-    /// The terms at texture coordinates `uv` (`images`: the scene's).
-    pub fn at(&self, uv: Vec2, images: &[Image]) -> WhittedTerms {
+    /// The terms at texture coordinate sets `uvs` (`images`: the scene's).
+    pub fn at(&self, uvs: &[Vec2; 2], images: &[Image]) -> WhittedTerms {
         let base = match &self.base_map {
-            Some(t) => self.base * t.colour(images, uv),
+            Some(t) => self.base * t.colour(images, t.uv_of(uvs)),
             None => self.base,
         };
         let (mut m, mut r) = (self.metallic, self.roughness);
         if let Some(t) = &self.metal_rough_map {
+            let uv = t.uv_of(uvs);
             r *= t.value_of(images, uv, Channel::G);
             m *= t.value_of(images, uv, Channel::B);
         }

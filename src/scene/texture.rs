@@ -77,6 +77,9 @@ pub struct TextureRef {
     pub image: u32,
     /// What happens outside [0, 1] along u and along v.
     pub wrap: [Wrap; 2],
+    /// Which of the surface's texture coordinate sets it reads (0, or 1 for glTF's
+    /// `TEXCOORD_1`).
+    pub set: u8,
     /// Maps the surface's texture coordinates to the image's (`v = 0` at the bottom row): MTL
     /// `-s` then `-o`, or glTF's texture transform with its `v` axis turned over.
     pub transform: Affine2,
@@ -102,11 +105,18 @@ impl TextureRef {
         self.base + self.gain * v
     }
 
+    /// The coordinates of the set this map reads, of a surface point's `uvs`.
+    #[inline]
+    pub fn uv_of(&self, uvs: &[Vec2; 2]) -> Vec2 {
+        uvs[(self.set as usize).min(1)]
+    }
+
     /// A plain lookup of image `image`: repeating, untransformed, values as stored.
     pub fn plain(image: u32) -> Self {
         TextureRef {
             image,
             wrap: [Wrap::Repeat; 2],
+            set: 0,
             transform: Affine2::IDENTITY,
             base: 0.0,
             gain: 1.0,

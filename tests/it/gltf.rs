@@ -348,3 +348,114 @@ fn the_command_line_renders_gltf_and_refuses_bad_files_without_writing() {
     let o = run(&["info", glb.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+/// A 2 x 2 quad in z = 0 facing +z (u along +x, glTF's v down the image, so whitted's v along
+/// +y), with a 1 x 1 normal map of texel `rgb`, optionally given `tangent`s, written here.
+fn normal_mapped_quad(name: &str, rgb: [u8; 3], tangent: Option<[f32; 4]>) -> Scene {
+    use base64::Engine;
+    let mut png = Vec::new();
+    image::write_buffer_with_format(
+        &mut std::io::Cursor::new(&mut png),
+        &rgb,
+        1,
+        1,
+        image::ExtendedColorType::Rgb8,
+        image::ImageFormat::Png,
+    )
+    .unwrap();
+    let mut bin: Vec<u8> = Vec::new();
+    let pos = [[-1f32, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0], [-1.0, 1.0, 0.0]];
+    let uv = [[0f32, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]];
+    for p in pos {
+        bin.extend(p.iter().flat_map(|x| x.to_le_bytes()));
+    }
+    for _ in 0..4 {
+        bin.extend([0f32, 0.0, 1.0].iter().flat_map(|x| x.to_le_bytes()));
+    }
+    for t in uv {
+        bin.extend(t.iter().flat_map(|x| x.to_le_bytes()));
+    }
+    for _ in 0..4 {
+        bin.extend(tangent.unwrap_or([1.0, 0.0, 0.0, 1.0]).iter().flat_map(|x| x.to_le_bytes()));
+    }
+    bin.extend([0u16, 1, 2, 0, 2, 3].iter().flat_map(|x| x.to_le_bytes()));
+    let b64 = |b: &[u8]| base64::engine::general_purpose::STANDARD.encode(b);
+    let mut attributes = serde_json::json!({"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2});
+    if tangent.is_some() {
+        attributes["TANGENT"] = 3.into();
+    }
+    let json = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": attributes, "indices": 4, "material": 0}]}],
+        "materials": [{"normalTexture": {"index": 0}, "pbrMetallicRoughness": {"metallicFactor": 0.0}}],
+        "textures": [{"source": 0}],
+        "images": [{"uri": format!("data:image/png;base64,{}", b64(&png))}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1, -1, 0], "max": [1, 1, 0]},
+            {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC3"},
+            {"bufferView": 2, "componentType": 5126, "count": 4, "type": "VEC2"},
+            {"bufferView": 3, "componentType": 5126, "count": 4, "type": "VEC4"},
+            {"bufferView": 4, "componentType": 5123, "count": 6, "type": "SCALAR"}
+        ],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 48},
+            {"buffer": 0, "byteOffset": 48, "byteLength": 48},
+            {"buffer": 0, "byteOffset": 96, "byteLength": 32},
+            {"buffer": 0, "byteOffset": 128, "byteLength": 64},
+            {"buffer": 0, "byteOffset": 192, "byteLength": 12}
+        ],
+        "buffers": [{"byteLength": bin.len(), "uri": format!("data:application/octet-stream;base64,{}", b64(&bin))}]
+    });
+    let path = common::scratch("gltf").join(format!("{name}.gltf"));
+    std::fs::write(&path, serde_json::to_vec(&json).unwrap()).unwrap();
+    common::load(&path)
+}
+
+/// The shading normal at the quad's centre seen from straight above, in both backends.
+fn shading_normal(s: &Scene) -> Vec3 {
+    let mut seen = Vec::new();
+    for backend in [Backend::Embree, Backend::Native] {
+        let a = accel::build(s, backend).unwrap();
+        let ray = Ray::new(Vec3::new(0.1, 0.2, 3.0), -Vec3::Z);
+        let hit = a.intersect(&ray, 0.0, f32::INFINITY).unwrap();
+        seen.push(whitted::render::SurfacePoint::new(s, &ray, &hit).normal);
+    }
+    assert!((seen[0] - seen[1]).length() < 1e-6, "{seen:?}");
+    seen[0]
+}
+
+#[test]
+fn normal_maps_tilt_the_shading_normal_along_the_tangent_frame() {
+    // Texel (0.85, 0.5, z): +X in tangent space, along u = world +x. MikkTSpace computes the
+    // frame (no TANGENT given).
+    let x = 2.0 * 217.0 / 255.0 - 1.0;
+    let n = shading_normal(&normal_mapped_quad("tilt-u", [217, 128, 180], None));
+    assert!(n.x > 0.5 && n.y.abs() < 0.02 && n.z > 0.3, "{n}");
+    assert!((n.x / n.z - x / (2.0 * 180.0 / 255.0 - 1.0)).abs() < 0.05, "{n}");
+    // Green above one half tilts up the image: whitted's +v, world +y.
+    let n = shading_normal(&normal_mapped_quad("tilt-v", [128, 217, 180], None));
+    assert!(n.y > 0.5 && n.x.abs() < 0.02, "{n}");
+    // The file's own tangents, with the bitangent's sign turned over, tilt it the other way.
+    let n = shading_normal(&normal_mapped_quad("tilt-v-flipped", [128, 217, 180], Some([1.0, 0.0, 0.0, -1.0])));
+    assert!(n.y < -0.5, "{n}");
+    // A map pointing along the surface still leaves the normal above it (no black facets).
+    let n = shading_normal(&normal_mapped_quad("flat-out", [255, 128, 0], None));
+    assert!(n.z >= 0.04, "{n}");
+}
+
+#[test]
+fn a_texture_reads_the_coordinate_set_it_names() {
+    // Blender's export: the base colour reads TEXCOORD_0, the metallic-roughness TEXCOORD_1.
+    let s = load("khronos/BoxTexcoords/boxTexcoords.gltf");
+    let pbr = s.materials.iter().find_map(|m| m.metal_rough).expect("a textured PBR material");
+    assert_eq!((pbr.base_map.unwrap().set, pbr.metal_rough_map.unwrap().set), (0, 1));
+    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+    let a = accel::build(&s, Backend::Native).unwrap();
+    let c = s.geometry_bounds().center();
+    let ray = Ray::new(c + Vec3::new(0.13, 0.21, 5.0), -Vec3::Z);
+    let hit = a.intersect(&ray, 0.0, f32::INFINITY).unwrap();
+    let p = whitted::render::SurfacePoint::new(&s, &ray, &hit);
+    assert_ne!(p.uv, p.uv1, "the two sets differ on this box");
+}

@@ -4,7 +4,7 @@
 
 use super::file::{decode_data_uri, describe, Source};
 use crate::scene::pbr::{whitted_terms, MetalRough};
-use crate::scene::{AlphaMap, Image, Material, TextureRef, Wrap};
+use crate::scene::{AlphaMap, Image, Material, NormalMap, TextureRef, Wrap};
 use glam::{Affine2, Mat2, Vec2, Vec3};
 use gltf::material::AlphaMode;
 use gltf::texture::WrappingMode;
@@ -28,12 +28,10 @@ pub struct Materials<'a> {
     decoded: HashMap<usize, u32>,
 }
 
-/// One material converted: the scene material and which texture coordinate set it reads.
+/// One material converted.
 pub struct Converted {
     /// The material.
     pub material: Material,
-    /// `TEXCOORD_n`: the set its textures read (whitted meshes carry one).
-    pub uv_set: u32,
     /// `MASK` with nothing left of the surface, or `BLEND` at alpha 0: draw nothing.
     pub invisible: bool,
 }
@@ -59,12 +57,10 @@ impl<'a> Materials<'a> {
         let pbr = m.pbr_metallic_roughness();
         let [r, g, b, alpha] = pbr.base_color_factor();
         let base = Vec3::new(r, g, b);
-        let mut uv_sets = Vec::new();
-        let mut texture = |info: Option<gltf::texture::Info>, this: &mut Self| -> Result<Option<TextureRef>, String> {
+        let texture = |info: Option<gltf::texture::Info>, this: &mut Self| -> Result<Option<TextureRef>, String> {
             let Some(info) = info else { return Ok(None) };
             let (t, set) = this.texture(&info).map_err(|e| format!("{what}: {e}"))?;
-            uv_sets.push(set);
-            Ok(Some(t))
+            Ok(Some(this.with_set(t, set, &what)))
         };
         let base_map = texture(pbr.base_color_texture(), self)?;
         let metal_rough_map = texture(pbr.metallic_roughness_texture(), self)?;
@@ -85,6 +81,13 @@ impl<'a> Materials<'a> {
             ..Material::default_grey()
         };
         mat.maps.ke = emissive_map;
+        if let Some(n) = m.normal_texture() {
+            let (t, set) = self.texture_of(&n.texture(), n.tex_coord(), None).map_err(|e| format!("{what}: {e}"))?;
+            mat.maps.normal = Some(NormalMap {
+                texture: self.with_set(t, set, &what),
+                scale: n.scale(),
+            });
+        }
         if base_map.is_some() || metal_rough_map.is_some() {
             mat.metal_rough = Some(MetalRough {
                 base,
@@ -107,20 +110,25 @@ impl<'a> Materials<'a> {
             mat.kd = base;
         }
         let invisible = self.alpha(m, &mut mat, alpha, base_map);
-        uv_sets.sort_unstable();
-        uv_sets.dedup();
-        if uv_sets.len() > 1 {
-            self.warnings.push(format!(
-                "{}: {what} reads texture coordinate sets {uv_sets:?}; whitted carries one set a mesh and reads TEXCOORD_{} for all its textures",
-                self.source.path.display(),
-                uv_sets[0]
-            ));
-        }
         Ok(Converted {
             material: mat,
-            uv_set: uv_sets.first().copied().unwrap_or(0),
             invisible,
         })
+    }
+
+    /// `t` reading coordinate set `set`: 0 or 1 (whitted's meshes carry two), else 0 with a
+    /// notice.
+    fn with_set(&mut self, t: TextureRef, set: u32, what: &str) -> TextureRef {
+        if set > 1 {
+            self.warnings.push(format!(
+                "{}: {what} reads TEXCOORD_{set}; whitted reads the first two sets, and uses TEXCOORD_0 for it",
+                self.source.path.display()
+            ));
+        }
+        TextureRef {
+            set: if set == 1 { 1 } else { 0 },
+            ..t
+        }
     }
 
     /// `alphaMode`: `MASK` is a cut-out at `alphaCutoff` of the base colour's alpha; `BLEND`
@@ -159,7 +167,16 @@ impl<'a> Materials<'a> {
 
     /// A texture reference (image, wrap modes, transform) and the coordinate set it reads.
     fn texture(&mut self, info: &gltf::texture::Info) -> Result<(TextureRef, u32), String> {
-        let texture = info.texture();
+        self.texture_of(&info.texture(), info.tex_coord(), info.texture_transform())
+    }
+
+    /// [`Materials::texture`] from its parts (a normal texture's info has no transform here).
+    fn texture_of(
+        &mut self,
+        texture: &gltf::Texture,
+        tex_coord: u32,
+        transform: Option<gltf::texture::TextureTransform>,
+    ) -> Result<(TextureRef, u32), String> {
         let image = self.image(&texture.source())?;
         let sampler = texture.sampler();
         let wrap = |w: WrappingMode| match w {
@@ -167,16 +184,16 @@ impl<'a> Materials<'a> {
             WrappingMode::MirroredRepeat => Wrap::Mirror,
             WrappingMode::Repeat => Wrap::Repeat,
         };
-        let mut set = info.tex_coord();
-        let mut transform = Affine2::IDENTITY;
-        if let Some(t) = info.texture_transform() {
-            transform = uv_transform(t.offset().into(), t.rotation(), t.scale().into());
+        let mut set = tex_coord;
+        let mut lookup = Affine2::IDENTITY;
+        if let Some(t) = transform {
+            lookup = uv_transform(t.offset().into(), t.rotation(), t.scale().into());
             set = t.tex_coord().unwrap_or(set);
         }
         Ok((
             TextureRef {
                 wrap: [wrap(sampler.wrap_s()), wrap(sampler.wrap_t())],
-                transform,
+                transform: lookup,
                 ..TextureRef::plain(image)
             },
             set,

@@ -104,7 +104,7 @@ fn add_meshes(
     for &(m, ..) in &placed.meshes {
         *uses.entry(m).or_default() += 1;
     }
-    let mut by_material: HashMap<Option<usize>, (u32, u32, bool)> = HashMap::new();
+    let mut by_material: HashMap<Option<usize>, (u32, bool, bool)> = HashMap::new();
     let mut parts: HashMap<usize, Parts> = HashMap::new();
     let (mut not_triangles, mut dropped) = (0usize, 0usize);
     let mut images = std::mem::take(&mut scene.images);
@@ -118,11 +118,11 @@ fn add_meshes(
             for p in mesh.primitives() {
                 let what = format!("{}, primitive {}", describe("mesh", m, mesh.name()), p.index());
                 let gm = p.material();
-                let (mat, uv_set, invisible) = match by_material.get(&gm.index()) {
+                let (mat, normal_mapped, invisible) = match by_material.get(&gm.index()) {
                     Some(&c) => c,
                     None => {
                         let c = converter.convert(&gm)?;
-                        let entry = (scene.materials.len() as u32, c.uv_set, c.invisible);
+                        let entry = (scene.materials.len() as u32, c.material.maps.normal.is_some(), c.invisible);
                         scene.materials.push(c.material);
                         by_material.insert(gm.index(), entry);
                         entry
@@ -132,9 +132,15 @@ fn add_meshes(
                     continue;
                 }
                 let name = mesh.name().map_or_else(|| format!("mesh {m}"), str::to_string);
-                match primitive::convert(source, &p, &name, uv_set).map_err(|e| format!("{what}: {e}"))? {
+                match primitive::convert(source, &p, &name, normal_mapped).map_err(|e| format!("{what}: {e}"))? {
                     primitive::Converted::Mesh(mesh, d) => {
                         dropped += d;
+                        if normal_mapped && !mesh.has_tangents() {
+                            scene.warnings.push(format!(
+                                "{}: {what}: its material's normal map needs normals and texture coordinates for a tangent frame; it is not applied",
+                                source.path.display()
+                            ));
+                        }
                         list.push((mesh, material.unwrap_or(mat)));
                     }
                     primitive::Converted::NotTriangles => not_triangles += 1,

@@ -1,6 +1,6 @@
 //! A mesh primitive made into a whitted [`Mesh`]: triangle lists as they are, strips and fans
-//! unrolled into lists, positions, normals and one set of texture coordinates (glTF 2.0,
-//! "Meshes"). Primitives without normals keep none, which shades them flat, as the
+//! unrolled into lists, positions, normals, two sets of texture coordinates, and tangents
+//! where a normal map needs them (glTF 2.0, "Meshes"). Primitives without normals keep none, which shades them flat, as the
 //! specification asks. glTF puts `v = 0` at an image's top row and whitted at its bottom:
 //! `v` is turned over here.
 
@@ -44,8 +44,9 @@ fn unroll(mode: Mode, ids: &[u32]) -> Vec<u32> {
     out
 }
 
-/// Primitive `p` as a mesh named `name`, reading texture coordinates set `uv_set`.
-pub fn convert(source: &Source, p: &gltf::Primitive, name: &str, uv_set: u32) -> Result<Converted, String> {
+/// Primitive `p` as a mesh named `name`, with tangents if `tangents` (its material has a
+/// normal map): its own `TANGENT`s, else MikkTSpace's.
+pub fn convert(source: &Source, p: &gltf::Primitive, name: &str, tangents: bool) -> Result<Converted, String> {
     let mode = p.mode();
     if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
         return Ok(Converted::NotTriangles);
@@ -71,7 +72,13 @@ pub fn convert(source: &Source, p: &gltf::Primitive, name: &str, uv_set: u32) ->
     };
     let positions = attribute(Semantic::Positions, 3, 1)?.unwrap_or_default();
     let normals = attribute(Semantic::Normals, 3, 0)?.unwrap_or_default();
-    let uvs = attribute(Semantic::TexCoords(uv_set), 2, 0)?;
+    let uvs = attribute(Semantic::TexCoords(0), 2, 0)?;
+    let uvs1 = attribute(Semantic::TexCoords(1), 2, 0)?;
+    let given_tangents = if tangents {
+        attribute(Semantic::Tangents, 4, 0)?
+    } else {
+        None
+    };
     let indices = match p.indices() {
         Some(acc) => {
             let ids = accessor::indices(source, &acc).map_err(|e| format!("its indices (accessor {}): {e}", acc.index()))?;
@@ -87,11 +94,26 @@ pub fn convert(source: &Source, p: &gltf::Primitive, name: &str, uv_set: u32) ->
         }
     };
     let (mut mesh, dropped) = Mesh::new(name, positions, normals, indices)?;
-    if let Some(mut uvs) = uvs {
+    let flip = |mut uvs: PageBuffer<f32>| {
         for uv in uvs.chunks_exact_mut(2) {
             uv[1] = 1.0 - uv[1];
         }
-        mesh = mesh.with_uvs(uvs)?;
+        uvs
+    };
+    if let Some(uvs) = uvs {
+        mesh = mesh.with_uvs(flip(uvs))?;
+    }
+    if let Some(uvs) = uvs1 {
+        mesh = mesh.with_second_uvs(flip(uvs))?;
+    }
+    if tangents {
+        let tangents = match given_tangents {
+            Some(t) => Some(t),
+            None => crate::scene::tangents::mikktspace_tangents(&mesh).map(PageBuffer::from),
+        };
+        if let Some(t) = tangents {
+            mesh = mesh.with_tangents(t)?;
+        }
     }
     Ok(Converted::Mesh(mesh, dropped))
 }

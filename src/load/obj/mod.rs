@@ -435,6 +435,7 @@ fn bind_materials(
                 ns: texture(MapKey::Ns),
                 ke: texture(MapKey::Ke),
                 alpha: None,
+                normal: None,
             };
             // Without map_Ka the ambient term follows map_Kd (as `Ka` follows `Kd`).
             maps.ka = maps.ka.or(maps.kd);
