@@ -445,8 +445,8 @@ mod tests {
         assert_eq!(mats[1].kd, Some([0.1, 0.2, 0.3]), "extra values are ignored");
         let map = mats[1].map(MapKey::Kd).unwrap();
         assert_eq!(
-            (map.file.as_str(), map.options.lookup.clamp),
-            ("tex/wood grain.png", true)
+            (map.file.as_str(), map.options.lookup.wrap),
+            ("tex/wood grain.png", [crate::scene::Wrap::Clamp; 2])
         );
         assert_eq!(mats[1].map(MapKey::Unsupported("bump")).unwrap().file, "n.png");
         assert_eq!(mats[1].map(MapKey::D), None);
