@@ -78,7 +78,11 @@ impl Error {
         match self {
             // Io errors are raised reading the user's inputs (outputs use `Output`).
             Error::Io { .. } => true,
-            Error::SceneFile { .. } | Error::Obj { .. } | Error::Gltf { .. } | Error::InvalidInput(_) | Error::BackendUnavailable(_) => true,
+            Error::SceneFile { .. }
+            | Error::Obj { .. }
+            | Error::Gltf { .. }
+            | Error::InvalidInput(_)
+            | Error::BackendUnavailable(_) => true,
             Error::Embree(_) | Error::Output { .. } | Error::Render(_) | Error::Interrupted => false,
         }
     }

@@ -177,10 +177,7 @@ mod tests {
         )
         .unwrap();
         assert_eq!(file, "maps/wood grain.png");
-        assert_eq!(
-            (o.scale, o.offset),
-            (Vec2::new(2.0, 3.0), Vec2::new(0.5, 0.25))
-        );
+        assert_eq!((o.scale, o.offset), (Vec2::new(2.0, 3.0), Vec2::new(0.5, 0.25)));
         assert_eq!(o.lookup.wrap, [Wrap::Clamp; 2]);
         assert_eq!(
             (o.lookup.base, o.lookup.gain, o.lookup.channel, o.bump),

@@ -131,7 +131,12 @@ fn outward_shading(scene: &Scene, p: Vec3, hit: &Hit) -> Shading {
         }
         let [a, b, c] = m.tri(hit.prim_id);
         let w = [1.0 - hit.u - hit.v, hit.u, hit.v];
-        (Some(m.normal(a) * w[0] + m.normal(b) * w[1] + m.normal(c) * w[2]), uv, uv1, tangent)
+        (
+            Some(m.normal(a) * w[0] + m.normal(b) * w[1] + m.normal(c) * w[2]),
+            uv,
+            uv1,
+            tangent,
+        )
     };
     // The hit's `ng` is in world space already (the backends map instanced normals back).
     let or_geometric = |n: Option<Vec3>| match n.map(Vec3::normalize_or_zero) {

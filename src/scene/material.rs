@@ -92,11 +92,7 @@ impl NormalMap {
     pub fn at(&self, uvs: &[Vec2; 2], images: &[Image]) -> Vec3 {
         let uv = self.texture.uv_of(uvs);
         let c = |ch| 2.0 * self.texture.value_of(images, uv, ch) - 1.0;
-        Vec3::new(
-            c(Channel::R) * self.scale,
-            c(Channel::G) * self.scale,
-            c(Channel::B),
-        )
+        Vec3::new(c(Channel::R) * self.scale, c(Channel::G) * self.scale, c(Channel::B))
     }
 }
 

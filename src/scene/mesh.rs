@@ -237,13 +237,21 @@ impl Mesh {
             Vec3::new(self.tangents[i], self.tangents[i + 1], self.tangents[i + 2])
         };
         let w = self.tangents[4 * a as usize + 3];
-        (t(a) * (1.0 - u - v) + t(b) * u + t(c) * v, if w < 0.0 { -1.0 } else { 1.0 })
+        (
+            t(a) * (1.0 - u - v) + t(b) * u + t(c) * v,
+            if w < 0.0 { -1.0 } else { 1.0 },
+        )
     }
 
     /// Positions, normals, texture coordinates and indices as flat arrays, for computing
     /// tangents.
     pub(crate) fn arrays(&self) -> (&[f32], &[f32], &[f32], &[u32]) {
-        (&self.positions[..3 * self.vertex_count()], &self.normals, &self.uvs, &self.indices)
+        (
+            &self.positions[..3 * self.vertex_count()],
+            &self.normals,
+            &self.uvs,
+            &self.indices,
+        )
     }
 
     /// Whether the mesh has texture coordinates.

@@ -4,7 +4,8 @@
 //!
 //! The Whitted model has a perfect mirror, a Blinn highlight and Lambertian diffuse. A glTF
 //! surface of base colour `C`, metalness `m` and perceptual roughness `r` becomes:
-//! - `F0 = 0.04 (1 − m) + C m`, the reflectance at normal incidence;
+//! - `F0 = F0ᵢ (1 − m) + C m`, the reflectance at normal incidence, with the dielectric's
+//!   `F0ᵢ = ((η − 1)/(η + 1))²` of its index `η` (`KHR_materials_ior`; 0.04 at the default 1.5);
 //! - the mirror `kr = F0 g` with the gloss `g = (1 − r)²`: a rough surface blurs its
 //!   reflection away, which a mirror cannot show, so it fades instead;
 //! - the diffuse `kd = C (1 − m g)` (and `ka = kd`): a dielectric's body colour, plus the broad
@@ -16,8 +17,12 @@
 use super::texture::{Channel, Image, TextureRef};
 use glam::{Vec2, Vec3};
 
-/// Dielectric reflectance at normal incidence (an index of refraction of 1.5).
-const DIELECTRIC_F0: f32 = 0.04;
+/// A dielectric's reflectance at normal incidence, for index of refraction `ior` (Fresnel's
+/// equations at normal incidence).
+pub fn dielectric_f0(ior: f32) -> f32 {
+    let r = (ior - 1.0) / (ior + 1.0);
+    r * r
+}
 /// The sharpest highlight the table gives (a roughness of about 0.12 and below).
 const MAX_EXPONENT: f32 = 1.0e4;
 
@@ -32,6 +37,8 @@ pub struct MetalRough {
     pub roughness: f32,
     /// `KHR_materials_transmission`'s factor: the share of the diffuse that is transmitted.
     pub transmission: f32,
+    /// `KHR_materials_ior` (1.5 without it).
+    pub ior: f32,
     /// `baseColorTexture` (sRGB), multiplying `base`.
     pub base_map: Option<TextureRef>,
     /// `metallicRoughnessTexture`: roughness in green, metalness in blue, multiplying the factors.
@@ -51,11 +58,12 @@ pub struct WhittedTerms {
     pub kr: Vec3,
 }
 
-/// The table of the module notes, for base colour `c`, metalness `m` and roughness `r`, and
-/// the share `transmission` of the body that lets light through (taken from the diffuse).
-pub fn whitted_terms(c: Vec3, m: f32, r: f32, transmission: f32) -> WhittedTerms {
+/// The table of the module notes, for base colour `c`, metalness `m`, roughness `r`, the
+/// share `transmission` of the body that lets light through (taken from the diffuse) and the
+/// index of refraction `ior`.
+pub fn whitted_terms(c: Vec3, m: f32, r: f32, transmission: f32, ior: f32) -> WhittedTerms {
     let (m, r) = (m.clamp(0.0, 1.0), r.clamp(0.0, 1.0));
-    let f0 = Vec3::splat(DIELECTRIC_F0 * (1.0 - m)) + c * m;
+    let f0 = Vec3::splat(dielectric_f0(ior) * (1.0 - m)) + c * m;
     let gloss = (1.0 - r) * (1.0 - r);
     let alpha = (r * r).max(1e-4);
     let ns = (2.0 / (alpha * alpha) - 2.0).clamp(1.0, MAX_EXPONENT);
@@ -80,7 +88,7 @@ impl MetalRough {
             r *= t.value_of(images, uv, Channel::G);
             m *= t.value_of(images, uv, Channel::B);
         }
-        whitted_terms(base, m, r, self.transmission)
+        whitted_terms(base, m, r, self.transmission, self.ior)
     }
 }
 
@@ -92,27 +100,33 @@ mod tests {
     fn the_table_at_its_corners() {
         let c = Vec3::new(0.8, 0.4, 0.2);
         // A smooth dielectric: its colour as diffuse, a 4% mirror and the sharpest highlight.
-        let t = whitted_terms(c, 0.0, 0.0, 0.0);
-        assert_eq!((t.kd, t.kr, t.ns), (c, Vec3::splat(0.04), MAX_EXPONENT));
+        let t = whitted_terms(c, 0.0, 0.0, 0.0, 1.5);
+        assert_eq!((t.kd, t.ns), (c, MAX_EXPONENT));
+        assert!((t.kr - Vec3::splat(0.04)).abs().max_element() < 1e-6, "{}", t.kr);
         // A polished metal: no diffuse, a mirror tinted by its colour.
-        let t = whitted_terms(c, 1.0, 0.0, 0.0);
+        let t = whitted_terms(c, 1.0, 0.0, 0.0, 1.5);
         assert_eq!((t.kd, t.kr, t.ks), (Vec3::ZERO, c, c));
         // A fully rough metal: no mirror; its colour goes to the broad (diffuse) lobe.
-        let t = whitted_terms(c, 1.0, 1.0, 0.0);
+        let t = whitted_terms(c, 1.0, 1.0, 0.0, 1.5);
         assert_eq!((t.kd, t.kr, t.ns), (c, Vec3::ZERO, 1.0));
         // Half roughness: GGX alpha 0.25 is a Blinn exponent of 30.
-        assert!((whitted_terms(c, 0.0, 0.5, 0.0).ns - 30.0).abs() < 1e-3);
+        assert!((whitted_terms(c, 0.0, 0.5, 0.0, 1.5).ns - 30.0).abs() < 1e-3);
         // A fully transmitting dielectric has no diffuse.
-        assert_eq!(whitted_terms(c, 0.0, 0.0, 1.0).kd, Vec3::ZERO);
+        assert_eq!(whitted_terms(c, 0.0, 0.0, 1.0, 1.5).kd, Vec3::ZERO);
+        // KHR_materials_ior: an index of 2 reflects a ninth at normal incidence.
+        assert!((whitted_terms(c, 0.0, 0.0, 0.0, 2.0).ks.x - 1.0 / 9.0).abs() < 1e-6);
     }
 
     #[test]
     fn the_mirror_fades_and_the_highlight_widens_as_roughness_grows() {
         let c = Vec3::splat(0.9);
-        let mut last = whitted_terms(c, 1.0, 0.0, 0.0);
+        let mut last = whitted_terms(c, 1.0, 0.0, 0.0, 1.5);
         for k in 1..=10 {
-            let t = whitted_terms(c, 1.0, k as f32 / 10.0, 0.0);
-            assert!(t.kr.x < last.kr.x && t.ns <= last.ns && t.kd.x > last.kd.x, "{k}: {t:?}");
+            let t = whitted_terms(c, 1.0, k as f32 / 10.0, 0.0, 1.5);
+            assert!(
+                t.kr.x < last.kr.x && t.ns <= last.ns && t.kd.x > last.kd.x,
+                "{k}: {t:?}"
+            );
             last = t;
         }
     }

@@ -96,7 +96,11 @@ fn strips_and_fans_become_triangles_and_points_and_lines_are_skipped() {
 fn a_mesh_on_two_nodes_is_loaded_once_and_instanced() {
     let s = load("blender/02_shared_mesh/02_shared_mesh.gltf");
     assert_eq!(s.prototypes.len(), 1);
-    let instances = s.objects.iter().filter(|o| matches!(o.shape, Shape::Instance(_))).count();
+    let instances = s
+        .objects
+        .iter()
+        .filter(|o| matches!(o.shape, Shape::Instance(_)))
+        .count();
     assert_eq!((instances, s.triangle_count()), (2, 24));
 }
 
@@ -146,7 +150,10 @@ fn punctual_lights_and_the_camera_come_from_their_nodes() {
     match s.lights[2] {
         // Rotated -60 degrees about x, the sun shines down −Z turned towards −Y.
         Light::Directional { direction, intensity } => {
-            assert!((direction - Vec3::new(0.0, -(60f32.to_radians().sin()), -0.5)).length() < 1e-5, "{direction}");
+            assert!(
+                (direction - Vec3::new(0.0, -(60f32.to_radians().sin()), -0.5)).length() < 1e-5,
+                "{direction}"
+            );
             assert!((intensity.x - 1.5 / pi).abs() < 1e-6);
         }
         l => panic!("{l:?}"),
@@ -199,7 +206,10 @@ fn cameras_are_chosen_by_index_or_name_and_orthographic_ones_are_refused() {
             ..Default::default()
         },
     );
-    assert!(scene2.unwrap_err().to_string().contains("has 1 scene; --gltf-scene takes 0 to 0, got 2"));
+    assert!(scene2
+        .unwrap_err()
+        .to_string()
+        .contains("has 1 scene; --gltf-scene takes 0 to 0, got 2"));
 }
 
 #[test]
@@ -211,7 +221,11 @@ fn texture_transform_test_arrows_point_at_the_green_marks() {
     let a = accel::build(&s, Backend::Native).unwrap();
     let (film, _) = render(&s, a.as_ref(), &RenderOptions::default()).unwrap();
     let dark = |x, y| film.get(x, y).max_element() < 0.1;
-    assert!(dark(248, 385), "the arrow's tip is not on the green mark: {}", film.get(248, 385));
+    assert!(
+        dark(248, 385),
+        "the arrow's tip is not on the green mark: {}",
+        film.get(248, 385)
+    );
     assert!(!dark(300, 335), "the arrow points at the red mark");
 }
 
@@ -228,7 +242,10 @@ fn materials_follow_the_table_and_alpha_modes_cut_or_blend() {
     assert!(m.ior == 2.0 && m.fresnel && m.kt.x > 0.0, "{m:?}");
     // A rough dielectric keeps its colour as diffuse and has no mirror to speak of.
     let pbr = ior.materials.iter().find(|m| m.name == "pbr").unwrap();
-    assert!((pbr.kd - Vec3::splat(0.8)).abs().max_element() < 1e-6 && pbr.kr.x < 0.04, "{pbr:?}");
+    assert!(
+        (pbr.kd - Vec3::splat(0.8)).abs().max_element() < 1e-6 && pbr.kr.x < 0.04,
+        "{pbr:?}"
+    );
 }
 
 #[test]
@@ -276,13 +293,22 @@ fn broken_gltf(name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> PathBuf
 #[test]
 fn broken_files_are_refused_naming_the_file_and_the_object() {
     let cases = [
-        ("broken/IndexOutOfRange/IndexOutOfRange.gltf", "vertex index 255 out of range"),
-        ("broken/MissingBin/BoxTextured.gltf", "buffer 0: 'BoxTextured0.bin' not found"),
+        (
+            "broken/IndexOutOfRange/IndexOutOfRange.gltf",
+            "vertex index 255 out of range",
+        ),
+        (
+            "broken/MissingBin/BoxTextured.gltf",
+            "buffer 0: 'BoxTextured0.bin' not found",
+        ),
         ("broken/RecursiveNodes/RecursiveNodes.gltf", "is its own ancestor"),
         ("broken/SchemaFailures/sceneWrongType.gltf", "is not valid glTF JSON"),
         ("broken/TestNoRootNode/NoScene.gltf", "breaks the glTF schema"),
         ("broken/TestNoRootNode/SceneWithoutNodes.gltf", "missing field `nodes`"),
-        ("broken/BoxWithInfinites-glTF-Binary/BoxWithInfinites.glb", "non-finite coordinate"),
+        (
+            "broken/BoxWithInfinites-glTF-Binary/BoxWithInfinites.glb",
+            "non-finite coordinate",
+        ),
         ("broken/wrongTypes/badArray.gltf", "is not valid glTF JSON"),
         ("broken/wrongTypes/badNumber.gltf", "is not valid glTF JSON"),
         ("broken/wrongTypes/badObject.gltf", "is not valid glTF JSON"),
@@ -292,7 +318,10 @@ fn broken_files_are_refused_naming_the_file_and_the_object() {
     for (file, expect) in cases {
         let path = data(file);
         let e = load_err(&path);
-        assert!(e.contains(expect) && e.contains(path.file_name().unwrap().to_str().unwrap()), "{file}: {e}");
+        assert!(
+            e.contains(expect) && e.contains(path.file_name().unwrap().to_str().unwrap()),
+            "{file}: {e}"
+        );
     }
     let truncated = broken_glb("truncated.glb", |b| b.truncate(b.len() / 2));
     assert!(load_err(&truncated).contains("is a truncated .glb"));
@@ -310,8 +339,13 @@ fn broken_files_are_refused_naming_the_file_and_the_object() {
         }
     });
     let e = load_err(&past);
-    assert!(e.contains("mesh 0 ('Mesh'), primitive 0") && e.contains("run past the end of buffer view"), "{e}");
-    let draco = broken_gltf("draco", |j| j["extensionsRequired"] = serde_json::json!(["KHR_draco_mesh_compression"]));
+    assert!(
+        e.contains("mesh 0 ('Mesh'), primitive 0") && e.contains("run past the end of buffer view"),
+        "{e}"
+    );
+    let draco = broken_gltf("draco", |j| {
+        j["extensionsRequired"] = serde_json::json!(["KHR_draco_mesh_compression"])
+    });
     assert!(load_err(&draco).contains("requires the extension KHR_draco_mesh_compression"));
     let sparse = broken_gltf("sparse", |j| {
         j["accessors"][1]["sparse"] = serde_json::json!({"count": 1,
@@ -321,9 +355,14 @@ fn broken_files_are_refused_naming_the_file_and_the_object() {
     });
     let e = load_err(&sparse);
     assert!(e.contains("sparse"), "{e}");
-    let optional = broken_gltf("optional", |j| j["extensionsUsed"] = serde_json::json!(["EXT_meshopt_compression"]));
+    let optional = broken_gltf("optional", |j| {
+        j["extensionsUsed"] = serde_json::json!(["EXT_meshopt_compression"])
+    });
     let s = Scene::load(&optional).unwrap();
-    assert!(s.warnings.iter().any(|w| w.contains("uses EXT_meshopt_compression, which whitted ignores")));
+    assert!(s
+        .warnings
+        .iter()
+        .any(|w| w.contains("uses EXT_meshopt_compression, which whitted ignores")));
 }
 
 #[test]
@@ -332,7 +371,16 @@ fn the_command_line_renders_gltf_and_refuses_bad_files_without_writing() {
     let out = dir.join("box.png");
     let run = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_whitted")).args(args).output().unwrap();
     let glb = data("khronos/BoxTextured-glTF-Binary/BoxTextured.glb");
-    let o = run(&["render", glb.to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "64", "--height", "48"]);
+    let o = run(&[
+        "render",
+        glb.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--width",
+        "64",
+        "--height",
+        "48",
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(image::open(&out).unwrap().width(), 64);
     let bad = dir.join("bad.png");
@@ -342,7 +390,14 @@ fn the_command_line_renders_gltf_and_refuses_bad_files_without_writing() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("its own ancestor"));
     assert!(!bad.exists());
     let cameras = data("khronos/Cameras/Cameras.gltf");
-    let o = run(&["render", cameras.to_str().unwrap(), "--camera-index", "1", "-o", bad.to_str().unwrap()]);
+    let o = run(&[
+        "render",
+        cameras.to_str().unwrap(),
+        "--camera-index",
+        "1",
+        "-o",
+        bad.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("orthographic"));
     let o = run(&["info", glb.to_str().unwrap()]);
@@ -376,7 +431,12 @@ fn normal_mapped_quad(name: &str, rgb: [u8; 3], tangent: Option<[f32; 4]>) -> Sc
         bin.extend(t.iter().flat_map(|x| x.to_le_bytes()));
     }
     for _ in 0..4 {
-        bin.extend(tangent.unwrap_or([1.0, 0.0, 0.0, 1.0]).iter().flat_map(|x| x.to_le_bytes()));
+        bin.extend(
+            tangent
+                .unwrap_or([1.0, 0.0, 0.0, 1.0])
+                .iter()
+                .flat_map(|x| x.to_le_bytes()),
+        );
     }
     bin.extend([0u16, 1, 2, 0, 2, 3].iter().flat_map(|x| x.to_le_bytes()));
     let b64 = |b: &[u8]| base64::engine::general_purpose::STANDARD.encode(b);
@@ -438,7 +498,11 @@ fn normal_maps_tilt_the_shading_normal_along_the_tangent_frame() {
     let n = shading_normal(&normal_mapped_quad("tilt-v", [128, 217, 180], None));
     assert!(n.y > 0.5 && n.x.abs() < 0.02, "{n}");
     // The file's own tangents, with the bitangent's sign turned over, tilt it the other way.
-    let n = shading_normal(&normal_mapped_quad("tilt-v-flipped", [128, 217, 180], Some([1.0, 0.0, 0.0, -1.0])));
+    let n = shading_normal(&normal_mapped_quad(
+        "tilt-v-flipped",
+        [128, 217, 180],
+        Some([1.0, 0.0, 0.0, -1.0]),
+    ));
     assert!(n.y < -0.5, "{n}");
     // A map pointing along the surface still leaves the normal above it (no black facets).
     let n = shading_normal(&normal_mapped_quad("flat-out", [255, 128, 0], None));
@@ -449,7 +513,11 @@ fn normal_maps_tilt_the_shading_normal_along_the_tangent_frame() {
 fn a_texture_reads_the_coordinate_set_it_names() {
     // Blender's export: the base colour reads TEXCOORD_0, the metallic-roughness TEXCOORD_1.
     let s = load("khronos/BoxTexcoords/boxTexcoords.gltf");
-    let pbr = s.materials.iter().find_map(|m| m.metal_rough).expect("a textured PBR material");
+    let pbr = s
+        .materials
+        .iter()
+        .find_map(|m| m.metal_rough)
+        .expect("a textured PBR material");
     assert_eq!((pbr.base_map.unwrap().set, pbr.metal_rough_map.unwrap().set), (0, 1));
     assert!(s.warnings.is_empty(), "{:?}", s.warnings);
     let a = accel::build(&s, Backend::Native).unwrap();

@@ -50,7 +50,13 @@ fn type_name(d: Dimensions) -> &'static str {
 
 /// Where buffer view `view`'s `count` elements of `size` bytes from `offset` are: `Err` if
 /// they would run past the view or the view past its buffer.
-fn layout(source: &Source, view: &gltf::buffer::View, offset: usize, count: usize, size: usize) -> Result<Layout, String> {
+fn layout(
+    source: &Source,
+    view: &gltf::buffer::View,
+    offset: usize,
+    count: usize,
+    size: usize,
+) -> Result<Layout, String> {
     let buffer = view.buffer().index();
     let buffer_len = source.buffer_len(buffer);
     let view_end = view.offset().checked_add(view.length());
@@ -171,10 +177,9 @@ fn apply_sparse(
         gltf::accessor::sparse::IndexType::U16 => 2,
         gltf::accessor::sparse::IndexType::U32 => 4,
     };
-    let ia = layout(source, &idx.view(), idx.offset() as usize, count, isize)
-        .map_err(|e| format!("its sparse indices: {e}"))?;
+    let ia = layout(source, &idx.view(), idx.offset(), count, isize).map_err(|e| format!("its sparse indices: {e}"))?;
     let values = sparse.values();
-    let va = layout(source, &values.view(), values.offset() as usize, count, acc.size())
+    let va = layout(source, &values.view(), values.offset(), count, acc.size())
         .map_err(|e| format!("its sparse values: {e}"))?;
     let (ib, vb) = (ia.bytes(source)?, va.bytes(source)?);
     for k in 0..count {
@@ -185,10 +190,7 @@ fn apply_sparse(
             _ => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize,
         };
         if i >= acc.count() {
-            return Err(format!(
-                "its sparse index {i} is past its {} elements",
-                acc.count()
-            ));
+            return Err(format!("its sparse index {i} is past its {} elements", acc.count()));
         }
         for c in 0..n {
             out[i * n + c] = component(&vb[k * va.stride + c * csize..], t, normalized);

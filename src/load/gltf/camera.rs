@@ -45,9 +45,11 @@ pub fn choose(document: &gltf::Document, placed: &Placements, choice: &CameraCho
                     count.max(1) - 1
                 ));
             }
-            *placed.cameras.iter().find(|(c, ..)| c == n).ok_or_else(|| {
-                format!("camera {n} hangs on no node of the scene rendered, so it has no place")
-            })?
+            *placed
+                .cameras
+                .iter()
+                .find(|(c, ..)| c == n)
+                .ok_or_else(|| format!("camera {n} hangs on no node of the scene rendered, so it has no place"))?
         }
         CameraChoice::Name(name) => {
             let named = |&&(c, node, _): &&(usize, usize, Affine3A)| {
@@ -68,7 +70,10 @@ pub fn choose(document: &gltf::Document, placed: &Placements, choice: &CameraCho
         }
     };
     let (index, _, to_world) = found;
-    let cam = document.cameras().nth(index).expect("the walk found this camera in the document");
+    let cam = document
+        .cameras()
+        .nth(index)
+        .expect("the walk found this camera in the document");
     let what = describe("camera", index, cam.name());
     let p = match cam.projection() {
         gltf::camera::Projection::Perspective(p) => p,

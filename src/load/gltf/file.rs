@@ -84,7 +84,8 @@ impl Source {
         let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
         let size = file.metadata().map_err(|e| e.to_string())?.len();
         let mut magic = [0u8; 4];
-        let glb = crate::load::file_read::read_at(&file, &mut magic, 0).map_err(|e| e.to_string())? == 4 && &magic == b"glTF";
+        let glb =
+            crate::load::file_read::read_at(&file, &mut magic, 0).map_err(|e| e.to_string())? == 4 && &magic == b"glTF";
         let file = std::sync::Arc::new(file);
         let (json, chunk) = if glb {
             let (json, chunk) = glb_chunks(&file, size)?;
@@ -120,7 +121,12 @@ impl Source {
     /// Buffer `i`'s bytes, read whole the first time they are asked for.
     pub fn buffer(&self, i: usize) -> Result<&[u8], String> {
         match &self.buffers[i] {
-            Bytes::File { file, offset, len, whole } => whole
+            Bytes::File {
+                file,
+                offset,
+                len,
+                whole,
+            } => whole
                 .get_or_init(|| {
                     let mut v = vec![0u8; *len];
                     read_exact_parallel(file, *offset, &mut v).map(|_| v)
@@ -135,7 +141,9 @@ impl Source {
     /// has checked), from the file itself unless the buffer is in memory already.
     pub fn read_into(&self, i: usize, start: usize, to: &mut [u8]) -> Result<(), String> {
         match &self.buffers[i] {
-            Bytes::File { file, offset, whole, .. } if whole.get().is_none() => {
+            Bytes::File {
+                file, offset, whole, ..
+            } if whole.get().is_none() => {
                 read_exact_parallel(file, offset + start as u64, to).map_err(|e| format!("buffer {i}: {e}"))
             }
             _ => {
@@ -320,7 +328,11 @@ fn check_extensions(required: &[String]) -> Result<(), String> {
     }
     Err(format!(
         "requires {} {}, which whitted does not support (it reads {}); export without {}",
-        if missing.len() == 1 { "the extension" } else { "the extensions" },
+        if missing.len() == 1 {
+            "the extension"
+        } else {
+            "the extensions"
+        },
         missing.join(", "),
         SUPPORTED_EXTENSIONS.join(", "),
         if missing.len() == 1 { "it" } else { "them" },
@@ -385,7 +397,10 @@ mod tests {
 
     #[test]
     fn data_uris_and_percent_escapes() {
-        assert_eq!(decode_data_uri("data:application/octet-stream;base64,AAEC"), Some(Ok(vec![0, 1, 2])));
+        assert_eq!(
+            decode_data_uri("data:application/octet-stream;base64,AAEC"),
+            Some(Ok(vec![0, 1, 2]))
+        );
         assert_eq!(decode_data_uri("Box0.bin"), None);
         assert!(matches!(decode_data_uri("data:;base64,@@"), Some(Err(_))));
         assert_eq!(percent_decode("my%20file.bin"), "my file.bin");

@@ -74,7 +74,8 @@ pub fn walk(document: &gltf::Document, roots: &[usize], to_world: Affine3A) -> R
             return Err("its node graph reaches nodes through too many parents (a node may have one)".into());
         }
         let world = parent * local_transform(node);
-        let usable = world.matrix3.is_finite() && world.translation.is_finite() && world.matrix3.determinant().is_normal();
+        let usable =
+            world.matrix3.is_finite() && world.translation.is_finite() && world.matrix3.determinant().is_normal();
         if !usable {
             out.singular.push(i);
             continue;

@@ -17,7 +17,9 @@ pub fn light(l: &gltf::khr_lights_punctual::Light, to_world: &Affine3A) -> Resul
     let what = describe("light", l.index(), l.name());
     let intensity = Vec3::from(l.color()) * l.intensity() / std::f32::consts::PI;
     if !intensity.is_finite() || intensity.min_element() < 0.0 {
-        return Err(format!("{what}: its colour and intensity must be finite and non-negative"));
+        return Err(format!(
+            "{what}: its colour and intensity must be finite and non-negative"
+        ));
     }
     let position = to_world.transform_point3(Vec3::ZERO);
     let direction = to_world.transform_vector3(-Vec3::Z).normalize_or_zero();

@@ -67,7 +67,8 @@ impl<'a> Materials<'a> {
         let emissive_map = texture(m.emissive_texture(), self)?;
         let transmission = m.transmission().map_or(0.0, |t| t.transmission_factor());
         let (metallic, roughness) = (pbr.metallic_factor(), pbr.roughness_factor());
-        let terms = whitted_terms(base, metallic, roughness, transmission);
+        let ior = m.ior().filter(|i| i.is_finite() && *i >= 1.0).unwrap_or(1.5);
+        let terms = whitted_terms(base, metallic, roughness, transmission, ior);
         let mut mat = Material {
             name: m.name().map_or_else(|| what.clone(), str::to_string),
             ka: terms.kd,
@@ -82,7 +83,9 @@ impl<'a> Materials<'a> {
         };
         mat.maps.ke = emissive_map;
         if let Some(n) = m.normal_texture() {
-            let (t, set) = self.texture_of(&n.texture(), n.tex_coord(), None).map_err(|e| format!("{what}: {e}"))?;
+            let (t, set) = self
+                .texture_of(&n.texture(), n.tex_coord(), None)
+                .map_err(|e| format!("{what}: {e}"))?;
             mat.maps.normal = Some(NormalMap {
                 texture: self.with_set(t, set, &what),
                 scale: n.scale(),
@@ -94,6 +97,7 @@ impl<'a> Materials<'a> {
                 metallic,
                 roughness,
                 transmission,
+                ior,
                 base_map,
                 metal_rough_map,
             });
@@ -102,7 +106,7 @@ impl<'a> Materials<'a> {
             // The transmitted share, tinted by the base colour's factor (not its texture), and
             // split with the mirror by the Fresnel equations at the material's index.
             mat.kt = base * transmission * (1.0 - metallic.clamp(0.0, 1.0));
-            mat.ior = m.ior().unwrap_or(1.5);
+            mat.ior = ior;
             mat.fresnel = true;
         }
         if m.unlit() {
@@ -208,7 +212,10 @@ impl<'a> Materials<'a> {
         let what = describe("image", image.index(), image.name());
         let decoded = match image.source() {
             gltf::image::Source::View { view, .. } => {
-                let buffer = self.source.buffer(view.buffer().index()).map_err(|e| format!("{what}: {e}"))?;
+                let buffer = self
+                    .source
+                    .buffer(view.buffer().index())
+                    .map_err(|e| format!("{what}: {e}"))?;
                 let bytes = view
                     .offset()
                     .checked_add(view.length())
@@ -261,6 +268,9 @@ mod tests {
         let expected = Vec2::new(c * su.x + s * su.y, -s * su.x + c * su.y) + offset;
         let whitted_uv = Vec2::new(gltf_uv.x, 1.0 - gltf_uv.y);
         let got = t.transform_point2(whitted_uv);
-        assert!((got - Vec2::new(expected.x, 1.0 - expected.y)).abs().max_element() < 1e-6, "{got}");
+        assert!(
+            (got - Vec2::new(expected.x, 1.0 - expected.y)).abs().max_element() < 1e-6,
+            "{got}"
+        );
     }
 }

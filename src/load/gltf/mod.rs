@@ -10,6 +10,7 @@ mod file;
 mod graph;
 mod lights;
 mod materials;
+mod meshes;
 mod primitive;
 mod write;
 
@@ -18,10 +19,9 @@ pub use file::SUPPORTED_EXTENSIONS;
 pub use write::write_glb;
 
 use crate::error::{Error, Result};
-use crate::scene::{Instance, Object, Prototype, Scene, Shape};
-use file::{describe, Source};
+use crate::scene::Scene;
+use file::Source;
 use glam::Affine3A;
-use std::collections::HashMap;
 use std::path::Path;
 
 /// How a glTF file is read: which of its scenes, and which of its cameras.
@@ -70,8 +70,12 @@ pub fn load_into(
             placed.singular[0]
         ));
     }
-    let files = add_meshes(&source, &placed, material, scene).map_err(bad)?;
-    let lights = source.document.lights().map(|l| l.collect::<Vec<_>>()).unwrap_or_default();
+    let files = meshes::add(&source, &placed, material, scene).map_err(bad)?;
+    let lights = source
+        .document
+        .lights()
+        .map(|l| l.collect::<Vec<_>>())
+        .unwrap_or_default();
     for &(l, _, m) in &placed.lights {
         scene.lights.push(lights::light(&lights[l], &m).map_err(bad)?);
     }
@@ -83,115 +87,4 @@ pub fn load_into(
         camera,
         lights: placed.lights.len(),
     })
-}
-
-/// The converted primitives of one glTF mesh: `(mesh, material)` pairs, or their prototypes
-/// once the mesh is placed more than once.
-enum Parts {
-    Meshes(Vec<(crate::scene::Mesh, u32)>),
-    Prototypes(Vec<(u32, u32)>),
-}
-
-/// Adds an object (or an instance) for each primitive of each placed mesh; the image files
-/// read.
-fn add_meshes(
-    source: &Source,
-    placed: &graph::Placements,
-    material: Option<u32>,
-    scene: &mut Scene,
-) -> std::result::Result<Vec<std::path::PathBuf>, String> {
-    let mut uses: HashMap<usize, usize> = HashMap::new();
-    for &(m, ..) in &placed.meshes {
-        *uses.entry(m).or_default() += 1;
-    }
-    let mut by_material: HashMap<Option<usize>, (u32, bool, bool)> = HashMap::new();
-    let mut parts: HashMap<usize, Parts> = HashMap::new();
-    let (mut not_triangles, mut dropped) = (0usize, 0usize);
-    let mut images = std::mem::take(&mut scene.images);
-    let mut warnings = Vec::new();
-    let mut converter = materials::Materials::new(source, &mut images, &mut warnings);
-    let meshes: Vec<gltf::Mesh> = source.document.meshes().collect();
-    for &(m, _, to_world) in &placed.meshes {
-        if !parts.contains_key(&m) {
-            let mesh = &meshes[m];
-            let mut list = Vec::new();
-            for p in mesh.primitives() {
-                let what = format!("{}, primitive {}", describe("mesh", m, mesh.name()), p.index());
-                let gm = p.material();
-                let (mat, normal_mapped, invisible) = match by_material.get(&gm.index()) {
-                    Some(&c) => c,
-                    None => {
-                        let c = converter.convert(&gm)?;
-                        let entry = (scene.materials.len() as u32, c.material.maps.normal.is_some(), c.invisible);
-                        scene.materials.push(c.material);
-                        by_material.insert(gm.index(), entry);
-                        entry
-                    }
-                };
-                if invisible {
-                    continue;
-                }
-                let name = mesh.name().map_or_else(|| format!("mesh {m}"), str::to_string);
-                match primitive::convert(source, &p, &name, normal_mapped).map_err(|e| format!("{what}: {e}"))? {
-                    primitive::Converted::Mesh(mesh, d) => {
-                        dropped += d;
-                        if normal_mapped && !mesh.has_tangents() {
-                            scene.warnings.push(format!(
-                                "{}: {what}: its material's normal map needs normals and texture coordinates for a tangent frame; it is not applied",
-                                source.path.display()
-                            ));
-                        }
-                        list.push((mesh, material.unwrap_or(mat)));
-                    }
-                    primitive::Converted::NotTriangles => not_triangles += 1,
-                }
-            }
-            let entry = if uses[&m] > 1 {
-                let mut protos = Vec::new();
-                for (mesh, mat) in list {
-                    protos.push((scene.prototypes.len() as u32, mat));
-                    scene.prototypes.push(Prototype::new(mesh));
-                }
-                Parts::Prototypes(protos)
-            } else {
-                Parts::Meshes(list)
-            };
-            parts.insert(m, entry);
-        }
-        match parts.get_mut(&m).expect("inserted above") {
-            Parts::Meshes(list) => {
-                for (mut mesh, mat) in std::mem::take(list) {
-                    mesh.transform(to_world);
-                    scene.objects.push(Object {
-                        shape: Shape::Mesh(mesh),
-                        material: mat,
-                    });
-                }
-            }
-            Parts::Prototypes(protos) => {
-                for &(proto, mat) in protos.iter() {
-                    scene.objects.push(Object {
-                        shape: Shape::Instance(Instance::new(proto, to_world)),
-                        material: mat,
-                    });
-                }
-            }
-        }
-    }
-    let files = std::mem::take(&mut converter.files);
-    drop(converter);
-    scene.images = images;
-    scene.warnings.extend(warnings);
-    let shown = source.path.display();
-    if not_triangles > 0 {
-        scene.warnings.push(format!(
-            "{shown}: {not_triangles} primitive(s) of points or lines are skipped (whitted renders surfaces)"
-        ));
-    }
-    if dropped > 0 {
-        scene
-            .warnings
-            .push(format!("{shown}: {dropped} zero-area triangle(s) dropped"));
-    }
-    Ok(files)
 }

@@ -10,14 +10,6 @@ use crate::page_buffer::PageBuffer;
 use crate::scene::Mesh;
 use gltf::mesh::{Mode, Semantic};
 
-/// What became of a primitive.
-pub enum Converted {
-    /// A mesh, and how many zero-area triangles it dropped.
-    Mesh(Mesh, usize),
-    /// Points or lines, which a ray tracer of surfaces does not draw.
-    NotTriangles,
-}
-
 /// Triangle-list indices of a strip or fan of `n` vertices (glTF 2.0, "Primitive"), or of
 /// `n` vertices drawn as a list without indices.
 fn unroll(mode: Mode, ids: &[u32]) -> Vec<u32> {
@@ -44,12 +36,18 @@ fn unroll(mode: Mode, ids: &[u32]) -> Vec<u32> {
     out
 }
 
-/// Primitive `p` as a mesh named `name`, with tangents if `tangents` (its material has a
-/// normal map): its own `TANGENT`s, else MikkTSpace's.
-pub fn convert(source: &Source, p: &gltf::Primitive, name: &str, tangents: bool) -> Result<Converted, String> {
+/// Primitive `p` as a mesh named `name`, and how many zero-area triangles it dropped; `None`
+/// for points and lines, which a ray tracer of surfaces does not draw. With tangents if
+/// `tangents` (its material has a normal map): its own `TANGENT`s, else MikkTSpace's.
+pub fn convert(
+    source: &Source,
+    p: &gltf::Primitive,
+    name: &str,
+    tangents: bool,
+) -> Result<Option<(Mesh, usize)>, String> {
     let mode = p.mode();
     if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
-        return Ok(Converted::NotTriangles);
+        return Ok(None);
     }
     let Some(pos) = p.get(&Semantic::Positions) else {
         return Err("has no POSITION attribute".into());
@@ -81,7 +79,8 @@ pub fn convert(source: &Source, p: &gltf::Primitive, name: &str, tangents: bool)
     };
     let indices = match p.indices() {
         Some(acc) => {
-            let ids = accessor::indices(source, &acc).map_err(|e| format!("its indices (accessor {}): {e}", acc.index()))?;
+            let ids =
+                accessor::indices(source, &acc).map_err(|e| format!("its indices (accessor {}): {e}", acc.index()))?;
             if mode == Mode::Triangles && ids.len() % 3 == 0 {
                 ids
             } else {
@@ -115,7 +114,7 @@ pub fn convert(source: &Source, p: &gltf::Primitive, name: &str, tangents: bool)
             mesh = mesh.with_tangents(t)?;
         }
     }
-    Ok(Converted::Mesh(mesh, dropped))
+    Ok(Some((mesh, dropped)))
 }
 
 #[cfg(test)]

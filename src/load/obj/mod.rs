@@ -451,10 +451,10 @@ fn bind_materials(
                     .kd
                     .filter(|t| images[t.image as usize].is_translucent())
                     .map(|t| AlphaMap {
-                    texture: t,
-                    scale,
-                    cutoff: ALPHA_CUTOFF,
-                }),
+                        texture: t,
+                        scale,
+                        cutoff: ALPHA_CUTOFF,
+                    }),
             };
             let mut material = super::mtl::from_mtl(m, maps.alpha.is_some());
             material.maps = maps;
