@@ -344,6 +344,10 @@ fn broken_files_are_refused_naming_the_file_and_the_object() {
         e.contains("mesh 0 ('Mesh'), primitive 0") && e.contains("run past the end of buffer view"),
         "{e}"
     );
+    // An accessor index past the file's (the gltf crate's own checks would index it first).
+    let far = broken_gltf("far", |j| j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 99.into());
+    let e = load_err(&far);
+    assert!(e.contains("its POSITION names accessor 99, past the file's"), "{e}");
     let draco = broken_gltf("draco", |j| {
         j["extensionsRequired"] = serde_json::json!(["KHR_draco_mesh_compression"])
     });

@@ -296,6 +296,7 @@ fn parse_json(json: &[u8]) -> Result<gltf::json::Root, String> {
 /// own bounds).
 fn validate(root: &gltf::json::Root) -> Result<(), String> {
     use gltf::json::validation::{Error as Invalid, Validate};
+    check_primitive_references(root)?;
     let mut errors = Vec::new();
     root.validate(root, gltf::json::Path::new, &mut |path, error| {
         let path = path().to_string();
@@ -314,6 +315,37 @@ fn validate(root: &gltf::json::Root) -> Result<(), String> {
     };
     errors.truncate(3);
     Err(format!("breaks the glTF schema: {}{more}", errors.join("; ")))
+}
+
+/// Refuses a primitive naming an accessor or material past the file's: the `gltf` crate's
+/// checks index its `POSITION` accessor before they check the index (and would panic).
+fn check_primitive_references(root: &gltf::json::Root) -> Result<(), String> {
+    let (accessors, materials) = (root.accessors.len(), root.materials.len());
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (k, p) in mesh.primitives.iter().enumerate() {
+            let what = || format!("{}, primitive {k}", describe("mesh", m, mesh.name.as_deref()));
+            let named = p.attributes.iter().map(|(semantic, a)| {
+                let name = match semantic {
+                    gltf::json::validation::Checked::Valid(s) => s.to_string(),
+                    gltf::json::validation::Checked::Invalid => "attribute".into(),
+                };
+                (format!("its {name}"), a.value())
+            });
+            let indices = p.indices.iter().map(|a| ("its indices".to_string(), a.value()));
+            for (role, a) in named.chain(indices) {
+                if a >= accessors {
+                    return Err(format!(
+                        "{}: {role} names accessor {a}, past the file's {accessors} accessors",
+                        what()
+                    ));
+                }
+            }
+            if let Some(i) = p.material.map(|i| i.value()).filter(|&i| i >= materials) {
+                return Err(format!("{}: its material {i} is past the file's {materials} materials", what()));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Refuses a required extension whitted does not support.
