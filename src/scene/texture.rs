@@ -80,6 +80,9 @@ pub struct TextureRef {
     /// Which of the surface's texture coordinate sets it reads (0, or 1 for glTF's
     /// `TEXCOORD_1`).
     pub set: u8,
+    /// The nearest texel instead of the bilinear blend of four (a glTF sampler's `NEAREST`
+    /// magnification filter: pixel art).
+    pub nearest: bool,
     /// Maps the surface's texture coordinates to the image's (`v = 0` at the bottom row): MTL
     /// `-s` then `-o`, or glTF's texture transform with its `v` axis turned over.
     pub transform: Affine2,
@@ -101,7 +104,7 @@ impl TextureRef {
     /// Channel `channel` of this map at `uv`, as stored (glTF's metallic-roughness texture).
     #[inline]
     pub fn value_of(&self, images: &[Image], uv: Vec2, channel: Channel) -> f32 {
-        let v = images[self.image as usize].value(self.lookup(uv), self.wrap, channel, false);
+        let v = images[self.image as usize].value_at(self.lookup(uv), self.wrap, self.nearest, channel, false);
         self.base + self.gain * v
     }
 
@@ -117,6 +120,7 @@ impl TextureRef {
             image,
             wrap: [Wrap::Repeat; 2],
             set: 0,
+            nearest: false,
             transform: Affine2::IDENTITY,
             base: 0.0,
             gain: 1.0,
@@ -127,7 +131,7 @@ impl TextureRef {
     /// The linear colour of this colour map at `uv` (`images`: the scene's).
     #[inline]
     pub fn colour(&self, images: &[Image], uv: Vec2) -> Vec3 {
-        let c = images[self.image as usize].colour(self.lookup(uv), self.wrap);
+        let c = images[self.image as usize].colour_at(self.lookup(uv), self.wrap, self.nearest);
         Vec3::splat(self.base) + self.gain * c
     }
 
@@ -135,7 +139,7 @@ impl TextureRef {
     /// channel by default.
     #[inline]
     pub fn value(&self, images: &[Image], uv: Vec2, mask: bool) -> f32 {
-        let v = images[self.image as usize].value(self.lookup(uv), self.wrap, self.channel, mask);
+        let v = images[self.image as usize].value_at(self.lookup(uv), self.wrap, self.nearest, self.channel, mask);
         self.base + self.gain * v
     }
 }
@@ -288,9 +292,9 @@ impl Image {
         }
     }
 
-    /// The four texels around `uv` and their bilinear weights.
+    /// The four texels around `uv` and their bilinear weights (or the nearest texel alone).
     #[inline]
-    fn footprint(&self, uv: Vec2, wrap: [Wrap; 2]) -> ([usize; 4], [f32; 4]) {
+    fn footprint(&self, uv: Vec2, wrap: [Wrap; 2], nearest: bool) -> ([usize; 4], [f32; 4]) {
         let fold = |x: f32, w: Wrap| match w {
             Wrap::Clamp => x.clamp(0.0, 1.0),
             Wrap::Repeat => x - x.floor(),
@@ -312,21 +316,33 @@ impl Image {
                 Wrap::Clamp | Wrap::Mirror => i.clamp(0, n - 1),
             }) as usize
         };
+        let row = self.width as usize;
+        if nearest {
+            let (xn, yn) = (
+                index((x + 0.5).floor(), self.width, wrap[0]),
+                index((y + 0.5).floor(), self.height, wrap[1]),
+            );
+            return ([yn * row + xn; 4], [1.0, 0.0, 0.0, 0.0]);
+        }
         let (xa, xb) = (index(x0, self.width, wrap[0]), index(x0 + 1.0, self.width, wrap[0]));
         let (ya, yb) = (index(y0, self.height, wrap[1]), index(y0 + 1.0, self.height, wrap[1]));
-        let row = self.width as usize;
         (
             [ya * row + xa, ya * row + xb, yb * row + xa, yb * row + xb],
             [(1.0 - fx) * (1.0 - fy), fx * (1.0 - fy), (1.0 - fx) * fy, fx * fy],
         )
     }
 
-    /// The linear RGB of a colour map at `uv` (grey images give grey).
+    /// The linear RGB of a colour map at `uv` (grey images give grey), bilinear.
     pub fn colour(&self, uv: Vec2, wrap: [Wrap; 2]) -> Vec3 {
+        self.colour_at(uv, wrap, false)
+    }
+
+    /// [`Image::colour`], of the nearest texel if `nearest`.
+    pub fn colour_at(&self, uv: Vec2, wrap: [Wrap; 2], nearest: bool) -> Vec3 {
         if !uv.is_finite() {
             return Vec3::ONE;
         }
-        let (texels, weights) = self.footprint(uv, wrap);
+        let (texels, weights) = self.footprint(uv, wrap, nearest);
         let c = self.channels as usize;
         let mut sum = Vec3::ZERO;
         for (t, w) in texels.into_iter().zip(weights) {
@@ -343,10 +359,15 @@ impl Image {
     /// A scalar value at `uv`, as stored: the channel `channel` names, or by default the alpha
     /// channel if `mask` and there is one, else the first.
     pub fn value(&self, uv: Vec2, wrap: [Wrap; 2], channel: Channel, mask: bool) -> f32 {
+        self.value_at(uv, wrap, false, channel, mask)
+    }
+
+    /// [`Image::value`], of the nearest texel if `nearest`.
+    pub fn value_at(&self, uv: Vec2, wrap: [Wrap; 2], nearest: bool, channel: Channel, mask: bool) -> f32 {
         if !uv.is_finite() {
             return 1.0;
         }
-        let (texels, weights) = self.footprint(uv, wrap);
+        let (texels, weights) = self.footprint(uv, wrap, nearest);
         let c = self.channels as usize;
         let alpha = self.has_alpha().then_some(c - 1);
         let colour = |k: usize| if c >= 3 { k } else { 0 };
@@ -398,6 +419,15 @@ mod tests {
         assert_eq!(img.value(Vec2::new(0.25, 0.75), C, Channel::Default, true), 0.0);
         assert_eq!(img.value(Vec2::new(0.75, 0.75), C, Channel::Default, true), 1.0);
         assert!(img.is_translucent());
+    }
+
+    #[test]
+    fn nearest_takes_one_texel() {
+        let img = checker2x2();
+        // Just right of the middle: bilinear blends, nearest takes the right texel.
+        assert!(img.colour(Vec2::new(0.52, 0.25), C).x < 0.95);
+        assert_eq!(img.colour_at(Vec2::new(0.52, 0.25), C, true), Vec3::ZERO);
+        assert_eq!(img.colour_at(Vec2::new(0.48, 0.25), C, true), Vec3::ONE);
     }
 
     #[test]

@@ -51,6 +51,18 @@ fn the_three_forms_of_box_textured_render_the_same_image() {
     assert!(images[0] == images[1] && images[1] == images[2]);
     let s = load(forms[0]);
     assert_eq!((s.triangle_count(), s.images.len()), (12, 1));
+    let base = s.materials[1].metal_rough.unwrap().base_map.unwrap();
+    assert_eq!((base.wrap, base.nearest), ([whitted::scene::Wrap::Repeat; 2], false));
+    // The same box with a NEAREST magnification filter and mirrored, clamped wrapping.
+    let dir = common::scratch("gltf").join("nearest");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut json: serde_json::Value = serde_json::from_slice(&std::fs::read(data(forms[2])).unwrap()).unwrap();
+    json["samplers"][0] = serde_json::json!({"magFilter": 9728, "wrapS": 33648, "wrapT": 33071});
+    std::fs::write(dir.join("box.gltf"), serde_json::to_vec(&json).unwrap()).unwrap();
+    let n = common::load(&dir.join("box.gltf"));
+    let t = n.materials[1].metal_rough.unwrap().base_map.unwrap();
+    use whitted::scene::Wrap;
+    assert_eq!((t.wrap, t.nearest), ([Wrap::Mirror, Wrap::Clamp], true));
     assert!(s.sources.iter().any(|p| p.ends_with("CesiumLogoFlat.png")));
     assert!(s.sources.iter().any(|p| p.ends_with("BoxTextured0.bin")));
     // The texture is there: the picture is not one colour besides the background.
@@ -345,7 +357,9 @@ fn broken_files_are_refused_naming_the_file_and_the_object() {
         "{e}"
     );
     // An accessor index past the file's (the gltf crate's own checks would index it first).
-    let far = broken_gltf("far", |j| j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 99.into());
+    let far = broken_gltf("far", |j| {
+        j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 99.into()
+    });
     let e = load_err(&far);
     assert!(e.contains("its POSITION names accessor 99, past the file's"), "{e}");
     let draco = broken_gltf("draco", |j| {
@@ -531,4 +545,87 @@ fn a_texture_reads_the_coordinate_set_it_names() {
     let hit = a.intersect(&ray, 0.0, f32::INFINITY).unwrap();
     let p = whitted::render::SurfacePoint::new(&s, &ray, &hit);
     assert_ne!(p.uv, p.uv1, "the two sets differ on this box");
+}
+
+#[test]
+fn quantized_attributes_are_read_as_khr_mesh_quantization_says() {
+    use base64::Engine;
+    // A quad whose positions are unsigned shorts (0 or 2, scaled by the node's 0.5), normals
+    // normalized bytes and texture coordinates normalized unsigned bytes.
+    let mut bin: Vec<u8> = Vec::new();
+    for p in [[0u16, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0]] {
+        bin.extend(p.iter().flat_map(|x| x.to_le_bytes()));
+        bin.extend([0, 0]); // each element padded to 4 bytes
+    }
+    for _ in 0..4 {
+        bin.extend([0u8, 0, 127, 0]);
+    }
+    for t in [[0u8, 255], [255, 255], [255, 0], [0, 0]] {
+        bin.extend(t);
+        bin.extend([0, 0]);
+    }
+    bin.extend([0u16, 1, 2, 0, 2, 3].iter().flat_map(|x| x.to_le_bytes()));
+    let b64 = base64::engine::general_purpose::STANDARD.encode(&bin);
+    let json = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "extensionsUsed": ["KHR_mesh_quantization"],
+        "extensionsRequired": ["KHR_mesh_quantization"],
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0, "scale": [0.5, 0.5, 0.5]}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}, "indices": 3}]}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5123, "count": 4, "type": "VEC3", "min": [0, 0, 0], "max": [2, 2, 0]},
+            {"bufferView": 1, "componentType": 5120, "normalized": true, "count": 4, "type": "VEC3"},
+            {"bufferView": 2, "componentType": 5121, "normalized": true, "count": 4, "type": "VEC2"},
+            {"bufferView": 3, "componentType": 5123, "count": 6, "type": "SCALAR"}
+        ],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 32, "byteStride": 8},
+            {"buffer": 0, "byteOffset": 32, "byteLength": 16, "byteStride": 4},
+            {"buffer": 0, "byteOffset": 48, "byteLength": 16, "byteStride": 4},
+            {"buffer": 0, "byteOffset": 64, "byteLength": 12}
+        ],
+        "buffers": [{"byteLength": bin.len(), "uri": format!("data:application/octet-stream;base64,{b64}")}]
+    });
+    let path = common::scratch("gltf").join("quantized.gltf");
+    std::fs::write(&path, serde_json::to_vec(&json).unwrap()).unwrap();
+    let s = common::load(&path);
+    let b = s.geometry_bounds();
+    assert_eq!((b.min, b.max), (Vec3::ZERO, Vec3::new(1.0, 1.0, 0.0)));
+    let a = accel::build(&s, Backend::Native).unwrap();
+    let ray = Ray::new(Vec3::new(0.25, 0.75, 1.0), -Vec3::Z);
+    let hit = a.intersect(&ray, 0.0, f32::INFINITY).unwrap();
+    let p = whitted::render::SurfacePoint::new(&s, &ray, &hit);
+    assert!((p.normal - Vec3::Z).length() < 1e-6, "{}", p.normal);
+    // glTF's (0.25, 0.25) near the image's top left is whitted's (0.25, 0.75).
+    assert!((p.uv - glam::Vec2::new(0.25, 0.75)).length() < 1e-2, "{}", p.uv);
+}
+
+#[test]
+fn a_farm_job_of_a_gltf_fingerprints_its_buffers_and_images() {
+    let dir = common::scratch("gltf").join("job");
+    std::fs::create_dir_all(&dir).unwrap();
+    for f in ["BoxTextured.gltf", "BoxTextured0.bin", "CesiumLogoFlat.png"] {
+        std::fs::copy(data("khronos/BoxTextured-glTF").join(f), dir.join(f)).unwrap();
+    }
+    let run = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_whitted")).args(args).output().unwrap();
+    let (scene, job) = (dir.join("BoxTextured.gltf"), dir.join("job"));
+    let (scene, job) = (scene.to_str().unwrap(), job.to_str().unwrap());
+    let o = run(&[
+        "plan", scene, "-o", job, "--tiles", "2x1", "--width", "48", "--height", "32", "-q",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let manifest = std::fs::read_to_string(dir.join("job/manifest.json")).unwrap();
+    for f in ["BoxTextured0.bin", "CesiumLogoFlat.png", "BoxTextured.gltf"] {
+        assert!(manifest.contains(f), "{f} is not fingerprinted");
+    }
+    let o = run(&["render", "--job", job, "--task", "0", "-q"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The buffer changes after planning: the next task refuses, naming it.
+    let mut bin = std::fs::read(dir.join("BoxTextured0.bin")).unwrap();
+    bin[0] ^= 1;
+    std::fs::write(dir.join("BoxTextured0.bin"), bin).unwrap();
+    let o = run(&["render", "--job", job, "--task", "1", "-q"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("BoxTextured0.bin has changed"));
 }

@@ -17,6 +17,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_ior",
     "KHR_materials_emissive_strength",
     "KHR_materials_unlit",
+    "KHR_mesh_quantization",
 ];
 
 /// A buffer's bytes.
@@ -301,7 +302,10 @@ fn validate(root: &gltf::json::Root) -> Result<(), String> {
     root.validate(root, gltf::json::Path::new, &mut |path, error| {
         let path = path().to_string();
         let bounds = path.ends_with(".min") || path.ends_with(".max");
-        if !(bounds && matches!(error, Invalid::Missing)) {
+        // The crate refuses required extensions it does not know; whitted knows more (its
+        // accessors read quantized attributes) and has checked them already.
+        let ours = path.starts_with("extensionsRequired") && matches!(error, Invalid::Unsupported);
+        if !(bounds && matches!(error, Invalid::Missing)) && !ours {
             errors.push(format!("{path}: {error}"));
         }
     });
@@ -341,7 +345,10 @@ fn check_primitive_references(root: &gltf::json::Root) -> Result<(), String> {
                 }
             }
             if let Some(i) = p.material.map(|i| i.value()).filter(|&i| i >= materials) {
-                return Err(format!("{}: its material {i} is past the file's {materials} materials", what()));
+                return Err(format!(
+                    "{}: its material {i} is past the file's {materials} materials",
+                    what()
+                ));
             }
         }
     }

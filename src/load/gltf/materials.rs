@@ -197,6 +197,7 @@ impl<'a> Materials<'a> {
         Ok((
             TextureRef {
                 wrap: [wrap(sampler.wrap_s()), wrap(sampler.wrap_t())],
+                nearest: sampler.mag_filter() == Some(gltf::texture::MagFilter::Nearest),
                 transform: lookup,
                 ..TextureRef::plain(image)
             },
