@@ -301,11 +301,11 @@ fn validate(root: &gltf::json::Root) -> Result<(), String> {
     let mut errors = Vec::new();
     root.validate(root, gltf::json::Path::new, &mut |path, error| {
         let path = path().to_string();
-        let bounds = path.ends_with(".min") || path.ends_with(".max");
+        let missing_bounds = (path.ends_with(".min") || path.ends_with(".max")) && matches!(error, Invalid::Missing);
         // The crate refuses required extensions it does not know; whitted knows more (its
         // accessors read quantized attributes) and has checked them already.
         let ours = path.starts_with("extensionsRequired") && matches!(error, Invalid::Unsupported);
-        if !(bounds && matches!(error, Invalid::Missing)) && !ours {
+        if !(missing_bounds || ours) {
             errors.push(format!("{path}: {error}"));
         }
     });
