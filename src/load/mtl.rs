@@ -333,7 +333,7 @@ pub fn from_mtl(m: &MtlMaterial, masked: bool) -> Material {
         name: m.name.clone(),
         ka,
         kd,
-        ks: ks * highlight_scale(ns),
+        ks: ks * crate::scene::highlight_scale(ns),
         ns,
         kr: Vec3::ZERO,
         kt: Vec3::ZERO,
@@ -381,14 +381,6 @@ pub fn from_mtl(m: &MtlMaterial, masked: bool) -> Material {
         mat.ka *= Vec3::ONE - mat.kt;
     }
     mat
-}
-
-/// What an MTL `Ks` is multiplied by for exponent `ns`: the Blinn–Phong lobe's energy
-/// normalisation `(ns + 8) / 8π`, capped at 1. Narrow highlights (`ns` ≥ 17) keep `Ks` as
-/// written; the broad ones exporters write for unglossy surfaces (3ds Max's `Ns 0` with a
-/// non-zero `Ks`) become broad and weak instead of washing the surface out.
-pub fn highlight_scale(ns: f32) -> f32 {
-    ((ns + 8.0) / (8.0 * std::f32::consts::PI)).min(1.0)
 }
 
 /// The `d` that multiplies a material's alpha map: its opacity for the illumination models

@@ -278,6 +278,14 @@ impl Default for Material {
     }
 }
 
+/// What a highlight colour is multiplied by for exponent `ns`: the Blinn–Phong lobe's energy
+/// normalisation `(ns + 8) / 8π`, capped at 1. Narrow highlights (`ns` ≥ 17) keep their colour;
+/// broad ones (MTL's `Ns 0` with a non-zero `Ks` from 3ds Max, glTF's rough surfaces) become
+/// broad and weak instead of washing the surface out.
+pub fn highlight_scale(ns: f32) -> f32 {
+    ((ns + 8.0) / (8.0 * std::f32::consts::PI)).min(1.0)
+}
+
 /// Unpolarised Fresnel reflectance of a dielectric interface; 1 under total internal reflection.
 pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
     let cos_i = cos_i.clamp(0.0, 1.0);

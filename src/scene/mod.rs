@@ -19,7 +19,7 @@ pub use animation::{Animation, CameraKey};
 pub use camera::{Camera, CameraRays};
 pub use instance::{Instance, Prototype, INSTANCE_BYTES};
 pub use light::Light;
-pub use material::{AlphaMap, Checker, Coefficients, Maps, Material, NormalMap, ALPHA_CUTOFF};
+pub use material::{highlight_scale, AlphaMap, Checker, Coefficients, Maps, Material, NormalMap, ALPHA_CUTOFF};
 pub use mesh::Mesh;
 pub use texture::{Channel, Image, TextureRef, Wrap, MAX_TEXTURE_SIDE};
 pub use up_axis::UpAxis;

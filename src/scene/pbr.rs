@@ -10,9 +10,10 @@
 //!   reflection away, which a mirror cannot show, so it fades instead;
 //! - the diffuse `kd = C (1 − m g)` (and `ka = kd`): a dielectric's body colour, plus the broad
 //!   lobe of a rough metal, which the mirror no longer carries;
-//! - the highlight `ks = F0` with the Blinn exponent that matches GGX's `α = r²` near its
-//!   peak, `ns = 2/α² − 2` (Walter et al., "Microfacet Models for Refraction", EGSR 2007),
-//!   within [1, 10⁴].
+//! - the highlight with the Blinn exponent that matches GGX's `α = r²` near its peak,
+//!   `ns = 2/α² − 2` (Walter et al., "Microfacet Models for Refraction", EGSR 2007), within
+//!   [1, 10⁴], and the colour `ks = F0 · min(1, (ns + 8)/8π)`: the lobe's normalisation, as for
+//!   MTL, so a rough surface's broad highlight is weak rather than a wash.
 
 use super::texture::{Channel, Image, TextureRef};
 use glam::{Vec2, Vec3};
@@ -69,7 +70,7 @@ pub fn whitted_terms(c: Vec3, m: f32, r: f32, transmission: f32, ior: f32) -> Wh
     let ns = (2.0 / (alpha * alpha) - 2.0).clamp(1.0, MAX_EXPONENT);
     WhittedTerms {
         kd: c * (1.0 - m * gloss) * (1.0 - transmission.clamp(0.0, 1.0)),
-        ks: f0,
+        ks: f0 * super::highlight_scale(ns),
         ns,
         kr: f0 * gloss,
     }
