@@ -11,17 +11,19 @@ use rayon::prelude::*;
 /// Elements converted per parallel piece.
 const PIECE: usize = 1 << 15;
 
-/// Where an accessor's elements are: buffer `buffer` from byte `start`, `stride` apart.
+/// Where an accessor's elements are: buffer `buffer` from byte `start`, `stride` apart,
+/// `span` bytes from the first element's start to the last one's end.
 struct Layout {
     buffer: usize,
     start: usize,
     stride: usize,
+    span: usize,
 }
 
 impl Layout {
-    /// The bytes from the first element on (the whole buffer read if it is not yet).
-    fn bytes<'s>(&self, source: &'s Source) -> Result<&'s [u8], String> {
-        Ok(&source.buffer(self.buffer)?[self.start..])
+    /// The bytes of the elements (and of whatever lies between them).
+    fn bytes<'s>(&self, source: &'s Source) -> Result<std::borrow::Cow<'s, [u8]>, String> {
+        source.range(self.buffer, self.start, self.span)
     }
 }
 
@@ -84,6 +86,7 @@ fn layout(
             buffer,
             start: view.offset() + offset.min(view.length()),
             stride,
+            span: end - offset.min(end),
         }),
         _ => Err(format!(
             "its {count} elements of {size} bytes from byte {offset} run past the end of buffer view {} ({} bytes)",
@@ -144,6 +147,7 @@ pub fn floats(source: &Source, acc: &gltf::Accessor, n: usize, spare: usize) -> 
             source.read_into(at.buffer, at.start, bytemuck::cast_slice_mut(&mut out[..]))?;
         } else {
             let (bytes, stride) = (at.bytes(source)?, at.stride);
+            let bytes: &[u8] = &bytes;
             out.par_chunks_mut(PIECE * n).enumerate().for_each(|(k, piece)| {
                 for (i, e) in piece.chunks_exact_mut(n).enumerate() {
                     let base = (k * PIECE + i) * stride;
@@ -221,6 +225,7 @@ pub fn indices(source: &Source, acc: &gltf::Accessor) -> Result<PageBuffer<u32>,
             source.read_into(at.buffer, at.start, bytemuck::cast_slice_mut(&mut out[..]))?;
         } else {
             let (bytes, stride) = (at.bytes(source)?, at.stride);
+            let bytes: &[u8] = &bytes;
             out.par_chunks_mut(PIECE).enumerate().for_each(|(k, piece)| {
                 for (i, v) in piece.iter_mut().enumerate() {
                     let b = &bytes[(k * PIECE + i) * stride..];

@@ -6,6 +6,7 @@
 
 use crate::load::find_file;
 use base64::Engine;
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 /// Extensions whitted reads. Anything else in `extensionsRequired` refuses the file; anything
@@ -22,14 +23,13 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
 
 /// A buffer's bytes.
 enum Bytes {
-    /// `len` bytes of a file from `offset` (a `.glb`'s binary chunk, an external `.bin`): read
-    /// straight into the arrays that need them, or whole the first time something needs them
-    /// as bytes (an image, a strided accessor).
+    /// `len` bytes of a file from `offset` (a `.glb`'s binary chunk, an external `.bin`), never
+    /// read whole: each accessor's or image's range is read when it is needed, straight into the
+    /// array it becomes where it can be.
     File {
         file: std::sync::Arc<std::fs::File>,
         offset: u64,
         len: usize,
-        whole: std::sync::OnceLock<Result<Vec<u8>, String>>,
     },
     /// A data URI's, decoded.
     Owned(Vec<u8>),
@@ -119,38 +119,36 @@ impl Source {
         self.buffers[i].len()
     }
 
-    /// Buffer `i`'s bytes, read whole the first time they are asked for.
-    pub fn buffer(&self, i: usize) -> Result<&[u8], String> {
+    /// Bytes `start..start + len` of buffer `i`: read from its file, or borrowed from a data
+    /// URI's decoded bytes.
+    pub fn range(&self, i: usize, start: usize, len: usize) -> Result<Cow<'_, [u8]>, String> {
+        if start.checked_add(len).is_none_or(|end| end > self.buffers[i].len()) {
+            return Err(format!(
+                "bytes {start}..{} run past the end of buffer {i}",
+                start.saturating_add(len)
+            ));
+        }
         match &self.buffers[i] {
-            Bytes::File {
-                file,
-                offset,
-                len,
-                whole,
-            } => whole
-                .get_or_init(|| {
-                    let mut v = vec![0u8; *len];
-                    read_exact_parallel(file, *offset, &mut v).map(|_| v)
-                })
-                .as_deref()
-                .map_err(|e| format!("buffer {i}: {e}")),
-            Bytes::Owned(v) => Ok(v),
+            Bytes::File { .. } => {
+                let mut v = vec![0u8; len];
+                self.read_into(i, start, &mut v)?;
+                Ok(Cow::Owned(v))
+            }
+            Bytes::Owned(v) => Ok(Cow::Borrowed(&v[start..start + len])),
         }
     }
 
     /// Copies bytes `start..start + to.len()` of buffer `i` into `to` (in range: the caller
-    /// has checked), from the file itself unless the buffer is in memory already.
+    /// has checked), from the file itself where the buffer is one.
     pub fn read_into(&self, i: usize, start: usize, to: &mut [u8]) -> Result<(), String> {
         match &self.buffers[i] {
-            Bytes::File {
-                file, offset, whole, ..
-            } if whole.get().is_none() => {
+            Bytes::File { file, offset, .. } => {
                 read_exact_parallel(file, offset + start as u64, to).map_err(|e| format!("buffer {i}: {e}"))
             }
-            _ => {
-                let from = &self.buffer(i)?[start..start + to.len()];
+            Bytes::Owned(v) => {
                 use rayon::prelude::*;
                 const BYTES: usize = 1 << 21;
+                let from = &v[start..start + to.len()];
                 to.par_chunks_mut(BYTES)
                     .zip(from.par_chunks(BYTES))
                     .for_each(|(t, f)| t.copy_from_slice(f));
@@ -175,7 +173,6 @@ impl Source {
                         file,
                         offset: r.start as u64,
                         len: r.len(),
-                        whole: Default::default(),
                     }
                 }
                 gltf::buffer::Source::Uri(uri) => match decode_data_uri(uri) {
@@ -189,7 +186,6 @@ impl Source {
                             file: std::sync::Arc::new(file),
                             offset: 0,
                             len: len as usize,
-                            whole: Default::default(),
                         }
                     }
                 },

@@ -213,16 +213,11 @@ impl<'a> Materials<'a> {
         let what = describe("image", image.index(), image.name());
         let decoded = match image.source() {
             gltf::image::Source::View { view, .. } => {
-                let buffer = self
+                let bytes = self
                     .source
-                    .buffer(view.buffer().index())
-                    .map_err(|e| format!("{what}: {e}"))?;
-                let bytes = view
-                    .offset()
-                    .checked_add(view.length())
-                    .and_then(|end| buffer.get(view.offset()..end))
-                    .ok_or_else(|| format!("{what}: its buffer view {} runs past its buffer", view.index()))?;
-                Image::decode(&self.source.path, bytes)
+                    .range(view.buffer().index(), view.offset(), view.length())
+                    .map_err(|e| format!("{what}: its buffer view {}: {e}", view.index()))?;
+                Image::decode(&self.source.path, &bytes)
             }
             gltf::image::Source::Uri { uri, .. } => match decode_data_uri(uri) {
                 Some(bytes) => Image::decode(&self.source.path, &bytes.map_err(|e| format!("{what}: {e}"))?),
