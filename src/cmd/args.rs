@@ -7,7 +7,7 @@ use whitted::accel::native::Isa;
 use whitted::accel::{Backend, BuildConfig, Compaction, Quality};
 use whitted::job::assets::Roots;
 use whitted::render::Aov;
-use whitted::settings::{check, AovSet, Rgb, SceneEdits, SettingsLayer};
+use whitted::settings::{check, AovSet, PngCompression, Rgb, SceneEdits, SettingsLayer};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -164,6 +164,23 @@ pub struct BenchArgs {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum PngCompressionArg {
+    Fast,
+    Default,
+    Best,
+}
+
+impl From<PngCompressionArg> for PngCompression {
+    fn from(c: PngCompressionArg) -> PngCompression {
+        match c {
+            PngCompressionArg::Fast => PngCompression::Fast,
+            PngCompressionArg::Default => PngCompression::Default,
+            PngCompressionArg::Best => PngCompression::Best,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum BackendArg {
     Embree,
     Native,
@@ -260,6 +277,10 @@ pub struct ImageSettings {
     /// by more than this in any channel, e.g. 0.05 [default: off].
     #[arg(long, value_name = "THRESHOLD", allow_negative_numbers = true, value_parser = threshold, conflicts_with = "samples")]
     pub adaptive: Option<f32>,
+    /// How hard a PNG is compressed: the same picture, smaller and slower to write from fast
+    /// to best [default: the scene's, else fast].
+    #[arg(long, value_name = "LEVEL")]
+    pub png_compression: Option<PngCompressionArg>,
     /// Write EXR colour as half floats instead of 32-bit floats [default: 32-bit].
     #[arg(long)]
     pub half: bool,
@@ -322,6 +343,7 @@ impl ImageSettings {
             exposure: self.exposure,
             aovs: (!self.aovs.is_empty()).then(|| AovSet::of(&self.aovs.iter().map(|&a| a.into()).collect::<Vec<_>>())),
             half: self.half.then_some(true),
+            png_compression: self.png_compression.map(PngCompression::from),
             backend: self.backend.map(Backend::from),
         }
     }

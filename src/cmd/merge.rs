@@ -55,7 +55,7 @@ pub fn run(a: MergeArgs, log: &Log) -> anyhow::Result<Exit> {
     }
     for (frame, film) in &films {
         let path = frame_path(&out, *frame);
-        output::write(&path, film, s.exposure, s.half)?;
+        output::write(&path, film, s)?;
         log.stat(format!("wrote {}", path.display()));
     }
     log.stat(format!(

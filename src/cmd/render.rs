@@ -76,7 +76,7 @@ pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
     })?;
 
     let t2 = Instant::now();
-    output::write(&job.output, &film, s.exposure, s.half)?;
+    output::write(&job.output, &film, s)?;
     super::checkpoint::remove(&job.output);
     let write_s = t2.elapsed().as_secs_f64();
 

@@ -16,6 +16,31 @@ pub fn to_srgb8(c: f32) -> u8 {
     (s * 255.0 + 0.5) as u8
 }
 
+/// [`to_srgb8`] by table: the smallest linear value that encodes to each byte, found from
+/// `to_srgb8` itself by bisection over the floats' bit patterns (which order non-negative
+/// floats as their values), so a lookup gives the very byte `to_srgb8` does, without its
+/// `powf` (a third of a PNG's write).
+pub fn to_srgb8_table(c: f32) -> u8 {
+    static THRESHOLDS: std::sync::OnceLock<[f32; 256]> = std::sync::OnceLock::new();
+    let t = THRESHOLDS.get_or_init(|| {
+        std::array::from_fn(|k| {
+            // The first float of [0, 1] encoding to at least `k` (0 for k = 0).
+            let (mut lo, mut hi) = (0u32, 1.0f32.to_bits());
+            while lo < hi {
+                let mid = lo + (hi - lo) / 2;
+                if to_srgb8(f32::from_bits(mid)) as usize >= k {
+                    hi = mid;
+                } else {
+                    lo = mid + 1;
+                }
+            }
+            f32::from_bits(lo)
+        })
+    });
+    let c = if c.is_finite() { c.clamp(0.0, 1.0) } else { 0.0 };
+    (t.partition_point(|&x| x <= c) - 1) as u8
+}
+
 /// The image formats we write, chosen by file extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
@@ -38,10 +63,10 @@ pub fn format_of(path: &Path) -> Result<Format> {
 }
 
 /// Writes the film in the format its extension names.
-pub fn write(path: &Path, film: &Film, exposure: f32, half: bool) -> Result<()> {
+pub fn write(path: &Path, film: &Film, settings: &crate::settings::RenderSettings) -> Result<()> {
     match format_of(path)? {
-        Format::Png => write_png(path, film, exposure),
-        Format::Exr => write_exr(path, film, exposure, half),
+        Format::Png => write_png(path, film, settings.exposure, settings.png_compression),
+        Format::Exr => write_exr(path, film, settings.exposure, settings.half),
     }
 }
 
@@ -125,15 +150,23 @@ pub fn write_exr_tagged(path: &Path, film: &Film, exposure: f32, half: bool, tag
 }
 
 /// PNG, 8-bit sRGB, marked as such (an `sRGB` chunk, with the `gAMA` and `cHRM` fallbacks), so
-/// viewers need not guess; `exposure` in stops scales the linear values by `2^exposure`.
-pub fn write_png(path: &Path, film: &Film, exposure: f32) -> Result<()> {
+/// viewers need not guess; `exposure` in stops scales the linear values by `2^exposure`;
+/// `compression` trades the file's size against the time to write it.
+pub fn write_png(path: &Path, film: &Film, exposure: f32, compression: crate::settings::PngCompression) -> Result<()> {
+    use crate::settings::PngCompression as Level;
+    use rayon::prelude::*;
     let scale = exposure.exp2();
     let colors = film.colors();
-    let mut bytes = Vec::with_capacity(colors.len() * 3);
-    for p in &colors {
-        let c = *p * scale;
-        bytes.extend([to_srgb8(c.x), to_srgb8(c.y), to_srgb8(c.z)]);
-    }
+    let mut bytes = vec![0u8; colors.len() * 3];
+    bytes
+        .par_chunks_mut(3 * 4096)
+        .zip(colors.par_chunks(4096))
+        .for_each(|(out, px)| {
+            for (o, p) in out.chunks_exact_mut(3).zip(px) {
+                let c = *p * scale;
+                o.copy_from_slice(&[to_srgb8_table(c.x), to_srgb8_table(c.y), to_srgb8_table(c.z)]);
+            }
+        });
     let (w, h) = (film.bounds.width(), film.bounds.height());
     atomic_write(path, |tmp| {
         let file = std::fs::File::create(tmp).map_err(|e| e.to_string())?;
@@ -141,6 +174,11 @@ pub fn write_png(path: &Path, film: &Film, exposure: f32) -> Result<()> {
         encoder.set_color(png::ColorType::Rgb);
         encoder.set_depth(png::BitDepth::Eight);
         encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+        encoder.set_compression(match compression {
+            Level::Fast => png::Compression::Fast,
+            Level::Default => png::Compression::Balanced,
+            Level::Best => png::Compression::High,
+        });
         let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
         writer.write_image_data(&bytes).map_err(|e| e.to_string())?;
         writer.finish().map_err(|e| e.to_string())
@@ -239,5 +277,71 @@ mod tests {
         assert_eq!(to_srgb8(2.0), 255);
         assert_eq!(to_srgb8(f32::NAN), 0);
         assert_eq!(to_srgb8(0.5), 188);
+    }
+
+    #[test]
+    fn the_srgb_table_gives_the_bytes_the_function_does() {
+        use rayon::prelude::*;
+        for v in [
+            0.0,
+            1.0,
+            -0.0,
+            -1.0,
+            2.0,
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            1e-30,
+            0.003_130_8,
+        ] {
+            assert_eq!(to_srgb8_table(v), to_srgb8(v), "{v:e}");
+        }
+        // Every 13th float of [0, 1], and every float within 64 of each step.
+        let one = 1.0f32.to_bits();
+        let sweep = (0..=one / 13).into_par_iter().map(|k| 13 * k).find_any(|&b| {
+            let v = f32::from_bits(b);
+            to_srgb8_table(v) != to_srgb8(v)
+        });
+        assert_eq!(sweep.map(f32::from_bits), None);
+        let mut steps = vec![0u32];
+        for b in (0..=one).step_by(1 << 12) {
+            if to_srgb8(f32::from_bits(b)) != to_srgb8(f32::from_bits(*steps.last().unwrap())) {
+                steps.push(b);
+            }
+        }
+        for s in steps {
+            for b in s.saturating_sub(1 << 12)..(s + 64).min(one) {
+                let v = f32::from_bits(b);
+                assert_eq!(to_srgb8_table(v), to_srgb8(v), "{v:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn every_png_compression_level_writes_the_same_picture() {
+        use crate::settings::PngCompression;
+        use glam::Vec3;
+        let (w, h) = (67, 41);
+        let mut film = Film::full(w, h, crate::render::AovSet::NONE);
+        let bounds = film.bounds;
+        for (x, y) in bounds.pixels() {
+            let c = Vec3::new(x as f32 / w as f32, y as f32 / h as f32, ((x * y) % 7) as f32 / 7.0);
+            film.add(x, y, c, 1.0);
+        }
+        let mut decoded = Vec::new();
+        for level in PngCompression::ALL {
+            let file = crate::load::temp_file::TempFile::new("png-level", "png", b"");
+            write_png(file.path(), &film, 0.0, level).unwrap();
+            let size = std::fs::metadata(file.path()).unwrap().len();
+            decoded.push((image::open(file.path()).unwrap().to_rgb8().into_raw(), size));
+        }
+        assert!(decoded.iter().all(|(d, _)| *d == decoded[0].0));
+        assert!(decoded[0].0.iter().any(|&b| b != 0));
+        // best is no larger than fast.
+        assert!(
+            decoded[2].1 <= decoded[0].1,
+            "{:?}",
+            decoded.iter().map(|d| d.1).collect::<Vec<_>>()
+        );
     }
 }

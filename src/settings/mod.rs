@@ -7,12 +7,14 @@
 mod aov;
 mod backend;
 mod edits;
+mod png;
 mod reference;
 mod rgb;
 
 pub use aov::{Aov, AovSet};
 pub use backend::Backend;
 pub use edits::SceneEdits;
+pub use png::PngCompression;
 pub use reference::reference_table;
 pub(crate) use rgb::number_or_triple;
 pub use rgb::Rgb;
@@ -131,6 +133,9 @@ settings! {
     aovs: AovSet = AovSet::NONE, check check::any;
     /// Write EXR colour as half floats instead of 32-bit floats.
     half: bool = false, check check::any;
+    /// How hard a PNG is compressed: fast, default or best (the same picture; smaller files,
+    /// slower to write).
+    png_compression: PngCompression = PngCompression::Fast, check check::any;
     /// The intersection backend: embree when built in, else native.
     backend: Backend = Backend::default_available(), check check::any;
 }
