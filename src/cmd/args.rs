@@ -13,8 +13,8 @@ use whitted::settings::{check, AovSet, PngCompression, Rgb, SceneEdits, Settings
 #[command(
     name = "whitted",
     version,
-    about = "A Whitted/Hall ray tracer with Embree 4 and native BVH backends: renders .toml scenes \
-             and .obj and .ply meshes to PNG or EXR"
+    about = "A Whitted/Hall ray tracer with Embree 4 and native BVH backends: renders .toml scenes, \
+             glTF 2.0 files and .obj and .ply meshes to PNG or EXR"
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -586,6 +586,8 @@ mod tests {
             "--aovs",
             "depth",
             "--half",
+            "--png-compression",
+            "best",
             "--backend",
             "native",
         ];
