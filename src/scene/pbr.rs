@@ -40,6 +40,9 @@ pub struct MetalRough {
     pub transmission: f32,
     /// `KHR_materials_ior` (1.5 without it).
     pub ior: f32,
+    /// What share of the surface is there: glTF's `BLEND` alpha, 1 otherwise; the terms are
+    /// scaled by it (the rest of the light goes straight through, as the material's `kt`).
+    pub coverage: f32,
     /// `baseColorTexture` (sRGB), multiplying `base`.
     pub base_map: Option<TextureRef>,
     /// `metallicRoughnessTexture`: roughness in green, metalness in blue, multiplying the factors.
@@ -89,7 +92,14 @@ impl MetalRough {
             r *= t.value_of(images, uv, Channel::G);
             m *= t.value_of(images, uv, Channel::B);
         }
-        whitted_terms(base, m, r, self.transmission, self.ior)
+        let t = whitted_terms(base, m, r, self.transmission, self.ior);
+        let k = self.coverage;
+        WhittedTerms {
+            kd: t.kd * k,
+            ks: t.ks * k,
+            ns: t.ns,
+            kr: t.kr * k,
+        }
     }
 }
 
@@ -116,6 +126,24 @@ mod tests {
         assert_eq!(whitted_terms(c, 0.0, 0.0, 1.0, 1.5).kd, Vec3::ZERO);
         // KHR_materials_ior: an index of 2 reflects a ninth at normal incidence.
         assert!((whitted_terms(c, 0.0, 0.0, 0.0, 2.0).ks.x - 1.0 / 9.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn coverage_scales_the_textured_terms() {
+        let full = MetalRough {
+            base: Vec3::splat(0.8),
+            metallic: 0.5,
+            roughness: 0.2,
+            transmission: 0.0,
+            ior: 1.5,
+            coverage: 1.0,
+            base_map: None,
+            metal_rough_map: None,
+        };
+        let quarter = MetalRough { coverage: 0.25, ..full };
+        let (a, b) = (full.at(&[Vec2::ZERO; 2], &[]), quarter.at(&[Vec2::ZERO; 2], &[]));
+        assert!((b.kd - a.kd * 0.25).abs().max_element() < 1e-6 && (b.kr - a.kr * 0.25).abs().max_element() < 1e-6);
+        assert_eq!(a.ns, b.ns);
     }
 
     #[test]

@@ -250,6 +250,26 @@ fn materials_follow_the_table_and_alpha_modes_cut_or_blend() {
     let blend = load("blender/01_alpha_blend/01_alpha_blend.gltf");
     let plane = blend.materials.iter().find(|m| m.name == "Transparent_Plane").unwrap();
     assert!(plane.maps.alpha.is_some());
+    // The same plane a quarter covered: three quarters of the light go straight through, and
+    // its textured terms are a quarter as strong.
+    let dir = common::scratch("gltf").join("blend");
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = data("blender/01_alpha_blend");
+    for f in ["01_alpha_blend.bin", "01_alpha_blend.png"] {
+        std::fs::copy(src.join(f), dir.join(f)).unwrap();
+    }
+    let mut json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(src.join("01_alpha_blend.gltf")).unwrap()).unwrap();
+    json["materials"][1]["pbrMetallicRoughness"]["baseColorFactor"] = serde_json::json!([1, 0, 0, 0.25]);
+    std::fs::write(dir.join("quarter.gltf"), serde_json::to_vec(&json).unwrap()).unwrap();
+    let quarter = common::load(&dir.join("quarter.gltf"));
+    let plane = quarter
+        .materials
+        .iter()
+        .find(|m| m.name == "Transparent_Plane")
+        .unwrap();
+    assert_eq!((plane.kt, plane.ior), (Vec3::splat(0.75), 1.0));
+    assert_eq!(plane.metal_rough.unwrap().coverage, 0.25);
     let ior = load("blender/17_ior/17_ior.gltf");
     let m = ior.materials.iter().find(|m| m.name == "ior_2").unwrap();
     assert!(m.ior == 2.0 && m.fresnel && m.kt.x > 0.0, "{m:?}");

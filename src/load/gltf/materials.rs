@@ -11,8 +11,8 @@ use gltf::texture::WrappingMode;
 use std::collections::HashMap;
 use std::path::PathBuf;
 
-/// A material's alpha under `BLEND` below this is treated as clear for its shadows too; above
-/// it, the surface's share of coverage becomes straight-through transmission.
+/// Under `BLEND`, an alpha at or above this is opaque; below it, the uncovered share `1 − α`
+/// becomes straight-through transmission (and a partial shadow).
 const OPAQUE_ENOUGH: f32 = 0.999;
 
 /// Turns glTF materials into scene materials, decoding each image the first time a material
@@ -98,6 +98,7 @@ impl<'a> Materials<'a> {
                 roughness,
                 transmission,
                 ior,
+                coverage: 1.0,
                 base_map,
                 metal_rough_map,
             });
@@ -159,7 +160,11 @@ impl<'a> Materials<'a> {
                     let clear = 1.0 - alpha.clamp(0.0, 1.0);
                     mat.kt += Vec3::splat(clear);
                     (mat.ka, mat.kd, mat.ks, mat.kr) = (mat.ka * alpha, mat.kd * alpha, mat.ks * alpha, mat.kr * alpha);
-                    if mat.ior == 1.0 || !mat.fresnel {
+                    if let Some(pbr) = &mut mat.metal_rough {
+                        pbr.coverage = alpha;
+                    }
+                    if !mat.fresnel {
+                        // Straight through: no bending, and no transmitted highlight to speak of.
                         mat.ior = 1.0;
                         mat.nt = 1.0e4;
                     }

@@ -37,8 +37,6 @@ pub struct GltfOptions {
 pub struct Loaded {
     /// The camera chosen, if the file has one.
     pub camera: Option<camera::Chosen>,
-    /// How many lights it added.
-    pub lights: usize,
 }
 
 /// A glTF file's geometry, materials and lights added to `scene`, placed by `to_world`; every
@@ -83,8 +81,5 @@ pub fn load_into(
     scene.sources.push(path.to_path_buf());
     scene.sources.extend(source.files.iter().cloned());
     scene.sources.extend(files);
-    Ok(Loaded {
-        camera,
-        lights: placed.lights.len(),
-    })
+    Ok(Loaded { camera })
 }
