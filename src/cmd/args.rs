@@ -1,12 +1,12 @@
 //! The command line (clap derive). Values are only parsed here; `job.rs` checks how they combine.
 
+use super::choices::*;
 use super::values::*;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 use whitted::accel::native::Isa;
-use whitted::accel::{Backend, BuildConfig, Compaction, Quality};
+use whitted::accel::{Backend, BuildConfig, Compaction};
 use whitted::job::assets::Roots;
-use whitted::render::Aov;
 use whitted::settings::{check, AovSet, PngCompression, Rgb, SceneEdits, SettingsLayer};
 
 #[derive(Parser, Debug)]
@@ -161,38 +161,6 @@ pub struct BenchArgs {
     /// Also draw the comparison as an SVG bar chart in this file (.svg).
     #[arg(long)]
     pub plot: Option<PathBuf>,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum PngCompressionArg {
-    Fast,
-    Default,
-    Best,
-}
-
-impl From<PngCompressionArg> for PngCompression {
-    fn from(c: PngCompressionArg) -> PngCompression {
-        match c {
-            PngCompressionArg::Fast => PngCompression::Fast,
-            PngCompressionArg::Default => PngCompression::Default,
-            PngCompressionArg::Best => PngCompression::Best,
-        }
-    }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum BackendArg {
-    Embree,
-    Native,
-}
-
-impl From<BackendArg> for Backend {
-    fn from(b: BackendArg) -> Backend {
-        match b {
-            BackendArg::Embree => Backend::Embree,
-            BackendArg::Native => Backend::Native,
-        }
-    }
 }
 
 #[derive(Args, Debug)]
@@ -429,48 +397,6 @@ impl BuildArgs {
     /// Whether any native flag differs from its default.
     pub fn sets_native(&self) -> bool {
         self.native_isa.is_some() || self.native_leaf != BuildConfig::default().leaf_primitives
-    }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum CompactArg {
-    Auto,
-    On,
-    Off,
-}
-
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
-pub enum QualityArg {
-    Low,
-    #[default]
-    Medium,
-    High,
-}
-
-impl From<QualityArg> for Quality {
-    fn from(q: QualityArg) -> Self {
-        match q {
-            QualityArg::Low => Self::Low,
-            QualityArg::Medium => Self::Medium,
-            QualityArg::High => Self::High,
-        }
-    }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum AovArg {
-    Depth,
-    Normal,
-    Albedo,
-}
-
-impl From<AovArg> for Aov {
-    fn from(a: AovArg) -> Aov {
-        match a {
-            AovArg::Depth => Aov::Depth,
-            AovArg::Normal => Aov::Normal,
-            AovArg::Albedo => Aov::Albedo,
-        }
     }
 }
 

@@ -20,6 +20,7 @@ macro_rules! outln {
 pub mod args;
 mod bench;
 mod checkpoint;
+pub mod choices;
 mod exit;
 mod generate;
 mod info;
