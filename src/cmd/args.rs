@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use whitted::accel::native::Isa;
 use whitted::accel::{Backend, BuildConfig, Compaction};
 use whitted::job::assets::Roots;
-use whitted::settings::{check, AovSet, PngCompression, Rgb, SceneEdits, SettingsLayer};
+use whitted::settings::{check, AovSet, PngCompression, Rgb, SceneEdits, SettingsLayer, TextureFilter};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -249,6 +249,11 @@ pub struct ImageSettings {
     /// to best [default: the scene's, else fast].
     #[arg(long, value_name = "LEVEL")]
     pub png_compression: Option<PngCompressionArg>,
+    /// How image textures and the checker are filtered over each pixel's footprint: ewa
+    /// (anisotropic), trilinear (mipmapped), bilinear (no footprint: aliases at a distance) or
+    /// nearest [default: the scene's, else ewa].
+    #[arg(long, value_name = "FILTER")]
+    pub texture_filter: Option<TextureFilterArg>,
     /// Write EXR colour as half floats instead of 32-bit floats [default: 32-bit].
     #[arg(long)]
     pub half: bool,
@@ -312,6 +317,7 @@ impl ImageSettings {
             aovs: (!self.aovs.is_empty()).then(|| AovSet::of(&self.aovs.iter().map(|&a| a.into()).collect::<Vec<_>>())),
             half: self.half.then_some(true),
             png_compression: self.png_compression.map(PngCompression::from),
+            texture_filter: self.texture_filter.map(TextureFilter::from),
             backend: self.backend.map(Backend::from),
         }
     }
@@ -514,6 +520,8 @@ mod tests {
             "--half",
             "--png-compression",
             "best",
+            "--texture-filter",
+            "trilinear",
             "--backend",
             "native",
         ];

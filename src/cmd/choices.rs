@@ -4,7 +4,7 @@
 use clap::ValueEnum;
 use whitted::accel::{Backend, Quality};
 use whitted::render::Aov;
-use whitted::settings::PngCompression;
+use whitted::settings::{PngCompression, TextureFilter};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum PngCompressionArg {
@@ -19,6 +19,25 @@ impl From<PngCompressionArg> for PngCompression {
             PngCompressionArg::Fast => PngCompression::Fast,
             PngCompressionArg::Default => PngCompression::Default,
             PngCompressionArg::Best => PngCompression::Best,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum TextureFilterArg {
+    Ewa,
+    Trilinear,
+    Bilinear,
+    Nearest,
+}
+
+impl From<TextureFilterArg> for TextureFilter {
+    fn from(f: TextureFilterArg) -> TextureFilter {
+        match f {
+            TextureFilterArg::Ewa => TextureFilter::Ewa,
+            TextureFilterArg::Trilinear => TextureFilter::Trilinear,
+            TextureFilterArg::Bilinear => TextureFilter::Bilinear,
+            TextureFilterArg::Nearest => TextureFilter::Nearest,
         }
     }
 }

@@ -87,17 +87,45 @@ pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
         })
         .collect();
     outln!("  materials  {}", names.join(", "));
+    let texture_bytes = texture_bytes(&scene);
     let rate = if load_s >= 0.01 {
         format!(" ({:.0} MB/s)", file_bytes as f64 / 1e6 / load_s)
     } else {
         String::new()
     };
     outln!("  loaded in  {load_s:.3} s{rate}");
-    print_plan(&scene, &a.build, mesh_bytes + instance_bytes, tris)?;
+    print_plan(&scene, &a.build, mesh_bytes + instance_bytes + texture_bytes, tris)?;
     if a.compare_parsers && is_obj {
         compare_parsers(&a.input, file_bytes)?;
     }
     Ok(Exit::Success)
+}
+
+/// Prints the textures' line and returns the bytes they hold while rendering: each image, and
+/// its mip pyramid when the texture filter reads one.
+fn texture_bytes(scene: &Scene) -> u64 {
+    if scene.images.is_empty() {
+        return 0;
+    }
+    let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
+    let images: u64 = scene.images.iter().map(|i| i.memory_bytes() as u64).sum();
+    let filter = scene.settings.texture_filter;
+    let pyramids: u64 = if filter.uses_pyramid() {
+        scene.images.iter().map(|i| i.pyramid_bytes() as u64).sum()
+    } else {
+        0
+    };
+    let with = if filter.uses_pyramid() {
+        format!(" + {:.1} MiB of mip pyramids ({})", mib(pyramids), filter.name())
+    } else {
+        format!(" ({}, no pyramids)", filter.name())
+    };
+    outln!(
+        "  textures   {}, {:.1} MiB{with}",
+        count(scene.images.len() as u64, "image", "images"),
+        mib(images)
+    );
+    images + pyramids
 }
 
 /// The settings, what the accelerators' builds would be, and the memory a render needs with

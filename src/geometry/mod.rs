@@ -2,6 +2,7 @@
 //! functions: the native BVH directly, Embree through its user-geometry callbacks.
 
 mod aabb;
+mod differential;
 mod offset;
 mod plane;
 mod ray;
@@ -9,6 +10,7 @@ mod sphere;
 pub(crate) mod triangle;
 
 pub use aabb::{gamma, Aabb, SLAB_SLACK};
+pub use differential::Differential;
 pub use offset::{ErrorBoundedPoint, SHADOW_EPSILON};
 pub use plane::Plane;
 pub use ray::{Hit, Ray};

@@ -6,11 +6,12 @@
 //! viewer's side of the surface, Hall's transmitted highlight when it shines through a
 //! transparent surface towards the viewer. Only specular-to-specular transport is global.
 
+use super::differentials::{reflected, refracted};
 use super::film::AovSample;
 use super::stats::RayCounts;
 use super::surface::SurfacePoint;
 use crate::accel::Accel;
-use crate::geometry::{ErrorBoundedPoint, Hit, Ray};
+use crate::geometry::{Differential, ErrorBoundedPoint, Hit, Ray};
 use crate::scene::{Coefficients, Light, Scene};
 use glam::Vec3;
 
@@ -42,35 +43,51 @@ impl<'a> Whitted<'a> {
         }
     }
 
-    /// The AOVs of a primary ray's first hit.
-    pub fn aov(&self, ray: &Ray, hit: Option<&Hit>) -> AovSample {
+    /// The AOVs of a primary ray's first hit (its texture lookups over the footprint of `d`).
+    pub fn aov(&self, ray: &Ray, d: Option<&Differential>, hit: Option<&Hit>) -> AovSample {
         match hit {
             None => AovSample::MISS,
             Some(h) => {
-                let s = SurfacePoint::new(self.scene, ray, h);
+                let s = SurfacePoint::with_differential(self.scene, ray, h, d);
                 AovSample {
                     depth: h.t * ray.dir.length(),
                     normal: s.normal,
-                    albedo: s.material.at(s.p, s.uvs(), &self.scene.images).kd,
+                    albedo: s.material.at(&s.footprint, &self.scene.images).kd,
                 }
             }
         }
     }
 
-    /// Radiance arriving along `ray` (`dir` unit length). `weight` is the product of the
-    /// coefficients that led here, for the contribution cut-off.
-    pub fn radiance(&self, ray: &Ray, depth: u32, weight: Vec3, counts: &mut RayCounts) -> Vec3 {
+    /// Radiance arriving along `ray` (`dir` unit length), whose neighbours one pixel away are
+    /// `d` where known. `weight` is the product of the coefficients that led here, for the
+    /// contribution cut-off.
+    pub fn radiance(
+        &self,
+        ray: &Ray,
+        d: Option<&Differential>,
+        depth: u32,
+        weight: Vec3,
+        counts: &mut RayCounts,
+    ) -> Vec3 {
         match self.accel.intersect(ray, 0.0, f32::INFINITY) {
-            Some(hit) => self.shade(ray, &hit, depth, weight, counts),
+            Some(hit) => self.shade(ray, d, &hit, depth, weight, counts),
             None => self.scene.settings.background.0,
         }
     }
 
     /// Radiance leaving `hit` back along `ray`: local terms, shadows, and the reflected and refracted rays below `max_depth`.
-    pub fn shade(&self, ray: &Ray, hit: &Hit, depth: u32, weight: Vec3, counts: &mut RayCounts) -> Vec3 {
-        let s = SurfacePoint::new(self.scene, ray, hit);
+    pub fn shade(
+        &self,
+        ray: &Ray,
+        d: Option<&Differential>,
+        hit: &Hit,
+        depth: u32,
+        weight: Vec3,
+        counts: &mut RayCounts,
+    ) -> Vec3 {
+        let s = SurfacePoint::with_differential(self.scene, ray, hit, d);
         let m = s.material;
-        let c = m.at(s.p, s.uvs(), &self.scene.images);
+        let c = m.at(&s.footprint, &self.scene.images);
         if m.unlit {
             return c.kd + c.ke;
         }
@@ -90,20 +107,29 @@ impl<'a> Whitted<'a> {
                 Some(t) if t.dot(s.ng) < 0.0 => {
                     let origin = s.spawn(t);
                     counts.refraction += 1;
-                    color += kt * self.radiance(&Ray::new(origin, t), depth + 1, weight * kt, counts);
+                    let dt = d
+                        .zip(s.change.as_ref())
+                        .map(|(d, c)| refracted(ray, d, c, s.ns, [c.dndx, c.dndy], s.p, t, eta));
+                    let dt = dt.filter(Differential::is_finite);
+                    color += kt * self.radiance(&Ray::new(origin, t), dt.as_ref(), depth + 1, weight * kt, counts);
                 }
                 // Total internal reflection: the transmitted share goes to the reflected ray.
                 _ => kr += kt,
             }
         }
         if kr.max_element() > 0.0 && (weight * kr).max_element() >= MIN_WEIGHT {
-            let mut r = reflect(i, s.ns, cos1);
+            let (mut r, mut n, mut dn) = (reflect(i, s.ns, cos1), s.ns, s.change.map(|c| [c.dndx, c.dndy]));
             if r.dot(s.ng) <= 0.0 {
-                r = reflect(i, s.ng, s.ng.dot(v)); // the shading normal would reflect into the surface
+                // The shading normal would reflect into the surface.
+                (r, n, dn) = (reflect(i, s.ng, s.ng.dot(v)), s.ng, Some([Vec3::ZERO; 2]));
             }
             let origin = s.spawn(r);
             counts.reflection += 1;
-            color += kr * self.radiance(&Ray::new(origin, r), depth + 1, weight * kr, counts);
+            let dr = d
+                .zip(s.change.as_ref())
+                .map(|(d, c)| reflected(ray, d, c, n, dn.unwrap_or_default(), s.p, r));
+            let dr = dr.filter(Differential::is_finite);
+            color += kr * self.radiance(&Ray::new(origin, r), dr.as_ref(), depth + 1, weight * kr, counts);
         }
         color
     }

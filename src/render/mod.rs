@@ -7,6 +7,7 @@
 
 mod adaptive;
 mod control;
+mod differentials;
 mod film;
 mod integrator;
 pub mod memory;
@@ -98,7 +99,13 @@ pub fn render_observed(
         .build()
         .map_err(|e| Error::Render(format!("cannot start render threads: {e}")))?;
     let start = Instant::now();
-    let (film, rays) = pool.install(|| render_tiles(scene, accel, opts, bounds, progress))?;
+    let (film, rays) = pool.install(|| {
+        // Each image's pyramid once, all at once, before any tile waits for one.
+        if s.texture_filter.uses_pyramid() {
+            scene.images.par_iter().for_each(|i| i.build_pyramid());
+        }
+        render_tiles(scene, accel, opts, bounds, progress)
+    })?;
     let stats = RenderStats {
         rays,
         seconds: start.elapsed().as_secs_f64(),
@@ -161,15 +168,16 @@ fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, tile: PixelB
     let spp = s.samples;
     let PixelBounds { x0, x1, y0, y1 } = tile;
 
+    // A single ray stands for its whole pixel (the corners of adaptive sampling too).
     let trace = |px: f32, py: f32, counts: &mut RayCounts| -> (Vec3, Option<AovSample>) {
-        let ray = cam.ray(px, py);
+        let (ray, d) = cam.ray_with_differential(px, py, 1.0);
         counts.primary += 1;
         let hit = w.accel.intersect(&ray, 0.0, f32::INFINITY);
         let c = match &hit {
-            Some(h) => w.shade(&ray, h, 0, Vec3::ONE, counts),
+            Some(h) => w.shade(&ray, Some(&d), h, 0, Vec3::ONE, counts),
             None => s.background.0,
         };
-        (c, with_aovs.then(|| w.aov(&ray, hit.as_ref())))
+        (c, with_aovs.then(|| w.aov(&ray, Some(&d), hit.as_ref())))
     };
     let centre_aov = |x: u32, y: u32, counts: &mut RayCounts| {
         trace(x as f32 + 0.5, y as f32 + 0.5, counts)
@@ -196,22 +204,31 @@ fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, tile: PixelB
     // packets); each hit is then shaded on its own.
     let mut samples = Vec::new();
     let mut rays = Vec::new();
+    let mut diffs = Vec::new();
     let mut hits = Vec::new();
     let per = spp as usize;
+    // Each of a pixel's samples stands for 1/spp of it: its footprint is 1/√spp as wide.
+    let scale = 1.0 / (spp as f32).sqrt();
     for y in y0..y1 {
         rays.clear();
+        diffs.clear();
         hits.clear();
         for x in x0..x1 {
             sampling::pixel_samples(x, y, spp, sampling::jitter_key(s.seed, opts.frame), &mut samples);
-            rays.extend(samples.iter().map(|&(u, v)| cam.ray(x as f32 + u, y as f32 + v)));
+            for &(u, v) in &samples {
+                let (ray, d) = cam.ray_with_differential(x as f32 + u, y as f32 + v, scale);
+                rays.push(ray);
+                diffs.push(d);
+            }
         }
         w.accel.intersect_coherent(&rays, &mut hits);
         counts.primary += rays.len() as u64;
         for (k, x) in (x0..x1).enumerate() {
             let mut sum = Vec3::ZERO;
-            for (ray, hit) in rays[k * per..(k + 1) * per].iter().zip(&hits[k * per..(k + 1) * per]) {
+            let pixel = k * per..(k + 1) * per;
+            for ((ray, d), hit) in rays[pixel.clone()].iter().zip(&diffs[pixel.clone()]).zip(&hits[pixel]) {
                 sum += match hit {
-                    Some(h) => w.shade(ray, h, 0, Vec3::ONE, &mut counts),
+                    Some(h) => w.shade(ray, Some(d), h, 0, Vec3::ONE, &mut counts),
                     None => s.background.0,
                 };
             }
@@ -219,7 +236,7 @@ fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, tile: PixelB
             if with_aovs {
                 // With one sample it is the pixel centre; otherwise trace the centre ray.
                 let a = if per == 1 {
-                    w.aov(&rays[k], hits[k].as_ref())
+                    w.aov(&rays[k], Some(&diffs[k]), hits[k].as_ref())
                 } else {
                     centre_aov(x, y, &mut counts)
                 };

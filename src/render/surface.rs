@@ -1,8 +1,9 @@
 //! The one record of a ray's hit that shading, AOVs (and texture lookups and alpha tests)
 //! read, built in one place from what the backend returned. See docs/ARCHITECTURE.md, "Hits".
 
-use crate::geometry::{ErrorBoundedPoint, Hit, Ray};
-use crate::scene::{Material, Mesh, Scene, Shape};
+use super::differentials::{surface_change, SurfaceChange};
+use crate::geometry::{Differential, ErrorBoundedPoint, Hit, Ray};
+use crate::scene::{Footprint, Material, Mesh, Scene, Shape};
 use glam::{Vec2, Vec3};
 
 /// A hit point with its shading frame.
@@ -29,11 +30,22 @@ pub struct SurfacePoint<'a> {
     pub front: bool,
     /// The object's material.
     pub material: &'a Material,
+    /// What one pixel covers of the surface here, for the material's lookups (a point when
+    /// the ray came without differentials).
+    pub footprint: Footprint,
+    /// How the point and the shading normal (oriented as `ns`) change from pixel to pixel,
+    /// when the ray came with differentials.
+    pub change: Option<SurfaceChange>,
 }
 
 impl<'a> SurfacePoint<'a> {
-    /// The surface record of `hit`, which `ray` found in `scene`.
+    /// The surface record of `hit`, which `ray` found in `scene`, with no footprint.
     pub fn new(scene: &'a Scene, ray: &Ray, hit: &Hit) -> Self {
+        Self::with_differential(scene, ray, hit, None)
+    }
+
+    /// The surface record of `hit`, which `ray` (with differential `d`, if any) found.
+    pub fn with_differential(scene: &'a Scene, ray: &Ray, hit: &Hit, d: Option<&Differential>) -> Self {
         let at = scene.hit_point(ray, hit);
         let p = at.p;
         let unit_ng = hit.normal();
@@ -44,8 +56,25 @@ impl<'a> SurfacePoint<'a> {
             uv1,
             tangent,
         } = outward_shading(scene, p, hit);
+        let mut change = d.and_then(|d| surface_change(scene, hit, p, unit_ng, normal, d));
+        let footprint = match &change {
+            Some(c) => Footprint {
+                p,
+                dpdx: c.dpdx,
+                dpdy: c.dpdy,
+                uv: [uv, uv1],
+                duvdx: c.duvdx,
+                duvdy: c.duvdy,
+                filter: scene.settings.texture_filter,
+            },
+            None => Footprint {
+                filter: scene.settings.texture_filter,
+                ..Footprint::point(p, [uv, uv1])
+            },
+        };
+        let outward = normal;
         if let (Some(map), Some((t, sign))) = (&material.maps.normal, tangent) {
-            normal = normal_mapped(map.at(&[uv, uv1], &scene.images), normal, t, sign, unit_ng);
+            normal = normal_mapped(map.at(&footprint, &scene.images), normal, t, sign, unit_ng);
         }
         let front = unit_ng.dot(ray.dir) < 0.0;
         let ng = if front { unit_ng } else { -unit_ng };
@@ -60,6 +89,15 @@ impl<'a> SurfacePoint<'a> {
         if ns.dot(-ray.dir) <= 0.0 {
             ns = ng;
         }
+        // The normal's change, turned as `ns` was (none where `ns` fell back to `ng`).
+        if let Some(c) = change.as_mut() {
+            let sign = if ns == ng && outward.dot(ng).abs() < 1.0 - 1e-6 {
+                0.0
+            } else {
+                ns.dot(outward).signum()
+            };
+            (c.dndx, c.dndy) = (c.dndx * sign, c.dndy * sign);
+        }
         SurfacePoint {
             p,
             at,
@@ -70,6 +108,8 @@ impl<'a> SurfacePoint<'a> {
             uv1,
             front,
             material,
+            footprint,
+            change,
         }
     }
 

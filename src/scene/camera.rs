@@ -1,6 +1,6 @@
 //! The pinhole camera (docs/ARCHITECTURE.md, "Camera, film and sampling contracts").
 
-use crate::geometry::Ray;
+use crate::geometry::{Differential, Ray};
 use glam::Vec3;
 
 /// A pinhole at `position` looking at `look_at`; `fov` is the vertical field of view in degrees.
@@ -72,6 +72,17 @@ impl CameraRays {
         let sy = 1.0 - 2.0 * py / self.height;
         let dir = (self.forward + sx * self.right + sy * self.up).normalize();
         Ray::new(self.origin, dir)
+    }
+
+    /// The primary ray through `(px, py)` and its differential: the rays through the points
+    /// one pixel across and one down, scaled by `scale` (`1/√spp` for `spp` samples a pixel).
+    pub fn ray_with_differential(&self, px: f32, py: f32, scale: f32) -> (Ray, Differential) {
+        let ray = self.ray(px, py);
+        let d = Differential {
+            rx: self.ray(px + 1.0, py),
+            ry: self.ray(px, py + 1.0),
+        };
+        (ray, d.scaled(&ray, scale))
     }
 }
 

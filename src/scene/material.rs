@@ -1,5 +1,6 @@
 //! Surface materials: the course notes' coefficients, the classic checker, and optional Fresnel.
 
+use super::footprint::Footprint;
 use super::pbr::MetalRough;
 use super::texture::{Channel, Image, TextureRef};
 use glam::{Vec2, Vec3};
@@ -88,10 +89,9 @@ pub struct NormalMap {
 }
 
 impl NormalMap {
-    /// The tangent-space normal at a point whose texture coordinates are `uvs`.
-    pub fn at(&self, uvs: &[Vec2; 2], images: &[Image]) -> Vec3 {
-        let uv = self.texture.uv_of(uvs);
-        let c = |ch| 2.0 * self.texture.value_of(images, uv, ch) - 1.0;
+    /// The tangent-space normal over the footprint `f`.
+    pub fn at(&self, f: &Footprint, images: &[Image]) -> Vec3 {
+        let c = |ch| 2.0 * self.texture.sample_channel(images, f, ch) - 1.0;
         Vec3::new(c(Channel::R) * self.scale, c(Channel::G) * self.scale, c(Channel::B))
     }
 }
@@ -190,34 +190,34 @@ impl Material {
         Ok(())
     }
 
-    /// The coefficients at world point `p` with texture coordinate sets `uvs`: the checker's
-    /// cell, then the image maps (`images` is the scene's).
-    pub fn at(&self, p: Vec3, uvs: [Vec2; 2], images: &[Image]) -> Coefficients {
-        let (mut ka, mut kd) = self.ambient_diffuse_at(p);
+    /// The coefficients over the footprint `f`: the checker's cells, then the image maps
+    /// (`images` is the scene's), each by the footprint's filter.
+    pub fn at(&self, f: &Footprint, images: &[Image]) -> Coefficients {
+        let (mut ka, mut kd) = self.ambient_diffuse(f);
         let (mut ks, mut ns, mut kr) = (self.ks, self.ns, self.kr);
         let m = &self.maps;
         let mut ke = self.ke;
         if let Some(pbr) = &self.metal_rough {
-            let t = pbr.at(&uvs, images);
+            let t = pbr.at(f, images);
             (ka, kd, ks, ns, kr) = (t.kd, t.kd, t.ks, t.ns, t.kr);
         }
         if m.kd.is_none() && m.ka.is_none() && m.ks.is_none() && m.ns.is_none() && m.ke.is_none() {
             return Coefficients { ka, kd, ks, ns, ke, kr };
         }
         if let Some(t) = &m.ke {
-            ke *= t.colour(images, t.uv_of(&uvs));
+            ke *= t.sample_colour(images, f);
         }
         if let Some(t) = &m.kd {
-            kd *= t.colour(images, t.uv_of(&uvs));
+            kd *= t.sample_colour(images, f);
         }
         if let Some(t) = &m.ka {
-            ka *= t.colour(images, t.uv_of(&uvs));
+            ka *= t.sample_colour(images, f);
         }
         if let Some(t) = &m.ks {
-            ks *= t.colour(images, t.uv_of(&uvs));
+            ks *= t.sample_colour(images, f);
         }
         if let Some(t) = &m.ns {
-            ns = (ns * t.value(images, t.uv_of(&uvs), false)).max(1.0);
+            ns = (ns * t.sample_value(images, f, false)).max(1.0);
         }
         Coefficients { ka, kd, ks, ns, ke, kr }
     }
@@ -238,18 +238,30 @@ impl Material {
 
     /// The ambient and diffuse reflectance at `p` (the checker's where it applies).
     pub fn ambient_diffuse_at(&self, p: Vec3) -> (Vec3, Vec3) {
-        match &self.checker {
-            Some(c) => {
-                // A thousandth of a cell of offset keeps points on an axis-aligned plane through
-                // a cell boundary (e.g. y = 0 hit at ±1e-7) in one cell.
-                let q = (p / c.size + 1e-3).floor();
-                if (q.x as i64 + q.y as i64 + q.z as i64) & 1 == 0 {
-                    (self.ka, self.kd)
-                } else {
-                    (c.ka, c.kd)
-                }
-            }
-            None => (self.ka, self.kd),
+        self.ambient_diffuse(&Footprint::point(p, [Vec2::ZERO; 2]))
+    }
+
+    /// The ambient and diffuse reflectance over the footprint `f`: the checker's squares
+    /// point-sampled, or averaged over the footprint by filters that use one.
+    pub fn ambient_diffuse(&self, f: &Footprint) -> (Vec3, Vec3) {
+        let Some(c) = &self.checker else {
+            return (self.ka, self.kd);
+        };
+        // A thousandth of a cell of offset keeps points on an axis-aligned plane through a
+        // cell boundary (e.g. y = 0 hit at ±1e-7) in one cell.
+        let q = f.p / c.size + 1e-3;
+        let share = if f.filter.uses_pyramid() {
+            checker_share(q, 0.5 * (f.dpdx.abs() + f.dpdy.abs()) / c.size)
+        } else {
+            let q = q.floor();
+            ((q.x as i64 + q.y as i64 + q.z as i64) & 1) as f32
+        };
+        if share == 0.0 {
+            (self.ka, self.kd)
+        } else if share == 1.0 {
+            (c.ka, c.kd)
+        } else {
+            (self.ka.lerp(c.ka, share), self.kd.lerp(c.kd, share))
         }
     }
 
@@ -276,6 +288,26 @@ impl Default for Material {
     fn default() -> Self {
         Self::default_grey()
     }
+}
+
+/// The share of the box of half-widths `half` around `q` (in cells) that lies in the checker's
+/// odd squares (those whose cell coordinates sum to an odd number): the box filter of the
+/// checker in closed form. Along each axis the share of odd cells is the integral of the
+/// square wave over the box's side; the three axes alternate independently, so the odd share
+/// of their sum is `(1 − Π(1 − 2 oᵢ)) / 2`.
+fn checker_share(q: Vec3, half: Vec3) -> f32 {
+    // The integral of the square wave that is 1 on odd cells, from 0 to x.
+    let odd_integral = |x: f32| (0.5 * x).floor() + (x - 2.0 * (0.5 * x).floor() - 1.0).max(0.0);
+    let odd = |x: f32, h: f32| {
+        let x = x - 2.0 * (0.5 * x).floor(); // the same parity, near zero: exact sums
+        if h < 1e-4 {
+            (x.floor() as i64 & 1) as f32
+        } else {
+            ((odd_integral(x + h) - odd_integral(x - h)) / (2.0 * h)).clamp(0.0, 1.0)
+        }
+    };
+    let product = (1.0 - 2.0 * odd(q.x, half.x)) * (1.0 - 2.0 * odd(q.y, half.y)) * (1.0 - 2.0 * odd(q.z, half.z));
+    0.5 * (1.0 - product)
 }
 
 /// What a highlight colour is multiplied by for exponent `ns`: the Blinn–Phong lobe's energy
@@ -323,6 +355,33 @@ mod tests {
         let c = m.ambient_diffuse_at(Vec3::new(1.5, 0.0, 0.5)).1;
         assert_eq!(a, b);
         assert_ne!(a, c);
+    }
+
+    #[test]
+    fn the_filtered_checker_is_the_squares_average_over_the_box() {
+        // Point-like boxes are the cell's colour.
+        assert_eq!(checker_share(Vec3::new(0.5, 0.0, 0.5), Vec3::ZERO), 0.0);
+        assert_eq!(checker_share(Vec3::new(1.5, 0.0, 0.5), Vec3::ZERO), 1.0);
+        // A box a cell wide across a boundary: half and half; two cells wide anywhere: half.
+        assert!((checker_share(Vec3::new(1.0, 0.5, 0.5), Vec3::new(0.5, 0.0, 0.0)) - 0.5).abs() < 1e-6);
+        assert!((checker_share(Vec3::new(0.3, 0.5, 7.1), Vec3::new(1.0, 0.0, 1.0)) - 0.5).abs() < 1e-6);
+        // Against a brute-force average over the box, far from the origin too.
+        for (q, h) in [
+            (Vec3::new(0.2, 0.5, 0.7), Vec3::new(0.3, 0.0, 0.9)),
+            (Vec3::new(1001.6, -3.5, 20.2), Vec3::new(0.05, 0.0, 2.7)),
+        ] {
+            let n = 400;
+            let mut odd = 0;
+            for i in 0..n {
+                for j in 0..n {
+                    let x = q.x - h.x + (i as f32 + 0.5) / n as f32 * 2.0 * h.x;
+                    let z = q.z - h.z + (j as f32 + 0.5) / n as f32 * 2.0 * h.z;
+                    odd += (x.floor() as i64 + q.y.floor() as i64 + z.floor() as i64) & 1;
+                }
+            }
+            let expected = odd as f32 / (n * n) as f32;
+            assert!((checker_share(q, h) - expected).abs() < 0.01, "{q} {h}");
+        }
     }
 
     #[test]

@@ -4,6 +4,7 @@
 
 mod animation;
 mod camera;
+mod footprint;
 mod hit_point;
 mod instance;
 mod light;
@@ -17,11 +18,12 @@ mod up_axis;
 
 pub use animation::{Animation, CameraKey};
 pub use camera::{Camera, CameraRays};
+pub use footprint::Footprint;
 pub use instance::{Instance, Prototype, INSTANCE_BYTES};
 pub use light::Light;
 pub use material::{highlight_scale, AlphaMap, Checker, Coefficients, Maps, Material, NormalMap, ALPHA_CUTOFF};
 pub use mesh::Mesh;
-pub use texture::{Channel, Image, TextureRef, Wrap, MAX_TEXTURE_SIDE};
+pub use texture::{Channel, Image, Lookup, TextureRef, Wrap, MAX_ANISOTROPY, MAX_TEXTURE_SIDE};
 pub use up_axis::UpAxis;
 
 use crate::error::{Error, Result};

@@ -15,8 +15,9 @@
 //!   [1, 10⁴], and the colour `ks = F0 · min(1, (ns + 8)/8π)`: the lobe's normalisation, as for
 //!   MTL, so a rough surface's broad highlight is weak rather than a wash.
 
+use super::footprint::Footprint;
 use super::texture::{Channel, Image, TextureRef};
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 
 /// A dielectric's reflectance at normal incidence, for index of refraction `ior` (Fresnel's
 /// equations at normal incidence).
@@ -80,17 +81,16 @@ pub fn whitted_terms(c: Vec3, m: f32, r: f32, transmission: f32, ior: f32) -> Wh
 }
 
 impl MetalRough {
-    /// The terms at texture coordinate sets `uvs` (`images`: the scene's).
-    pub fn at(&self, uvs: &[Vec2; 2], images: &[Image]) -> WhittedTerms {
+    /// The terms over the footprint `f` (`images`: the scene's).
+    pub fn at(&self, f: &Footprint, images: &[Image]) -> WhittedTerms {
         let base = match &self.base_map {
-            Some(t) => self.base * t.colour(images, t.uv_of(uvs)),
+            Some(t) => self.base * t.sample_colour(images, f),
             None => self.base,
         };
         let (mut m, mut r) = (self.metallic, self.roughness);
         if let Some(t) = &self.metal_rough_map {
-            let uv = t.uv_of(uvs);
-            r *= t.value_of(images, uv, Channel::G);
-            m *= t.value_of(images, uv, Channel::B);
+            r *= t.sample_channel(images, f, Channel::G);
+            m *= t.sample_channel(images, f, Channel::B);
         }
         let t = whitted_terms(base, m, r, self.transmission, self.ior);
         let k = self.coverage;
@@ -141,7 +141,8 @@ mod tests {
             metal_rough_map: None,
         };
         let quarter = MetalRough { coverage: 0.25, ..full };
-        let (a, b) = (full.at(&[Vec2::ZERO; 2], &[]), quarter.at(&[Vec2::ZERO; 2], &[]));
+        let f = Footprint::point(Vec3::ZERO, [glam::Vec2::ZERO; 2]);
+        let (a, b) = (full.at(&f, &[]), quarter.at(&f, &[]));
         assert!((b.kd - a.kd * 0.25).abs().max_element() < 1e-6 && (b.kr - a.kr * 0.25).abs().max_element() < 1e-6);
         assert_eq!(a.ns, b.ns);
     }

@@ -10,6 +10,7 @@ mod edits;
 mod png;
 mod reference;
 mod rgb;
+mod texture_filter;
 
 pub use aov::{Aov, AovSet};
 pub use backend::Backend;
@@ -18,6 +19,7 @@ pub use png::PngCompression;
 pub use reference::reference_table;
 pub(crate) use rgb::number_or_triple;
 pub use rgb::Rgb;
+pub use texture_filter::TextureFilter;
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
@@ -136,6 +138,9 @@ settings! {
     /// How hard a PNG is compressed: fast, default or best (the same picture; smaller files,
     /// slower to write).
     png_compression: PngCompression = PngCompression::Fast, check check::any;
+    /// How image textures and the checker are filtered over each pixel's footprint: ewa,
+    /// trilinear, bilinear (no footprint) or nearest.
+    texture_filter: TextureFilter = TextureFilter::Ewa, check check::any;
     /// The intersection backend: embree when built in, else native.
     backend: Backend = Backend::default_available(), check check::any;
 }

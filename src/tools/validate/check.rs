@@ -432,7 +432,7 @@ fn pixel_explained(scene: &Scene, a: &dyn Accel, b: &dyn Accel, ray: &Ray) -> bo
     [a, b].into_iter().all(|shader| {
         let recorder = Recorder::new(shader);
         let mut counts = crate::render::RayCounts::default();
-        let _ = crate::render::Whitted::new(scene, &recorder).radiance(ray, 0, glam::Vec3::ONE, &mut counts);
+        let _ = crate::render::Whitted::new(scene, &recorder).radiance(ray, None, 0, glam::Vec3::ONE, &mut counts);
         let q = recorder.into_queries();
         let mut scratch = Vec::new();
         closest_family(scene, a, b, "pixel", &q.closest, &mut scratch).unexplained == 0
