@@ -179,7 +179,8 @@ mod tests {
     /// The first-order change of `f` between a ray and its neighbour, next to the transferred
     /// differential: both should agree for a small step.
     fn neighbour(i: Vec3, di: Vec3, n: Vec3, dn: Vec3, f: impl Fn(Vec3, Vec3) -> Vec3) -> Vec3 {
-        let h = 1e-3;
+        // Small enough for first order, large enough for f32: the step is h·|di| ≈ 1e-3.
+        let h = 0.1;
         (f((i + h * di).normalize(), (n + h * dn).normalize()) - f(i, n)) / h
     }
 

@@ -17,6 +17,7 @@ pub mod stats;
 mod surface;
 
 pub use control::{CancelToken, NoProgress, Progress};
+pub use differentials::SurfaceChange;
 pub use film::{Aov, AovSample, AovSet, Film, PixelBounds};
 pub use integrator::Whitted;
 pub use stats::{RayCounts, RenderStats};

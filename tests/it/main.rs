@@ -6,6 +6,7 @@ mod common;
 mod bad_input;
 mod cli;
 mod farm;
+mod filtering;
 mod gltf;
 mod instancing;
 mod obj_fast;

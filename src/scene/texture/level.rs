@@ -22,6 +22,15 @@ impl Texels {
         }
     }
 
+    /// Gives back what the values do not use.
+    pub fn shrink_to_fit(&mut self) {
+        match self {
+            Texels::U8(t) => t.shrink_to_fit(),
+            Texels::U16(t) => t.shrink_to_fit(),
+            Texels::F32(t) => t.shrink_to_fit(),
+        }
+    }
+
     /// Bytes held.
     pub fn memory_bytes(&self) -> usize {
         match self {

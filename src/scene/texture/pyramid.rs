@@ -73,7 +73,7 @@ fn downsample(src: &Level) -> Level {
     let values = rows.into_iter().flatten();
     // Back to the source's storage: colour re-encoded as sRGB where it was.
     let encode = |k: usize, v: f32| if Some(k) == alpha { v } else { linear_to_srgb(v) };
-    let texels = match &src.texels {
+    let mut texels = match &src.texels {
         Texels::U8(_) => Texels::U8(
             values
                 .enumerate()
@@ -88,6 +88,8 @@ fn downsample(src: &Level) -> Level {
         ),
         Texels::F32(_) => Texels::F32(values.collect()),
     };
+    texels.shrink_to_fit(); // a level holds what it needs and no more
+
     Level {
         width,
         height,
