@@ -257,6 +257,10 @@ pub struct ImageSettings {
     /// Write EXR colour as half floats instead of 32-bit floats [default: 32-bit].
     #[arg(long)]
     pub half: bool,
+    /// Write coverage as alpha: RGBA PNG, an A channel in EXR (premultiplied); what the camera
+    /// sees of the background or environment becomes transparent [default: the scene's, else off].
+    #[arg(long)]
+    pub alpha: bool,
     /// The colour of rays that leave the scene, grey or R,G,B [default: the scene's, else 0].
     #[arg(long, value_name = "COLOUR", allow_negative_numbers = true, value_parser = colour("background"))]
     pub background: Option<Rgb>,
@@ -299,6 +303,10 @@ pub struct ImageSettings {
     /// A glTF file's camera to look through, by its name or its node's.
     #[arg(long, value_name = "NAME")]
     pub camera_name: Option<String>,
+    /// An environment map (latitude-longitude OpenEXR or Radiance HDR) that rays leaving the
+    /// scene see, instead of the background colour [default: the scene's [environment]].
+    #[arg(long, value_name = "FILE")]
+    pub environment: Option<PathBuf>,
 }
 
 impl ImageSettings {
@@ -316,6 +324,7 @@ impl ImageSettings {
             exposure: self.exposure,
             aovs: (!self.aovs.is_empty()).then(|| AovSet::of(&self.aovs.iter().map(|&a| a.into()).collect::<Vec<_>>())),
             half: self.half.then_some(true),
+            alpha: self.alpha.then_some(true),
             png_compression: self.png_compression.map(PngCompression::from),
             texture_filter: self.texture_filter.map(TextureFilter::from),
             backend: self.backend.map(Backend::from),
@@ -334,6 +343,10 @@ impl ImageSettings {
             gltf_scene: self.gltf_scene,
             camera_index: self.camera_index,
             camera_name: self.camera_name.clone(),
+            environment: self
+                .environment
+                .as_ref()
+                .map(|p| std::path::absolute(p).unwrap_or_else(|_| p.clone())),
         }
     }
 }
@@ -421,6 +434,9 @@ pub enum Shape {
     /// A placements file (.csv) for `instances = "..."`: `--count` copies over a square of
     /// the ground plane, at random turns and scales (`--seed`, `--extent`, `--scale`).
     Scatter,
+    /// A latitude-longitude sky for `[environment]` (.exr or .hdr, linear): a blue gradient,
+    /// a sun and a grey ground with a grid, 1024 texels around (`--triangles` does not apply).
+    Sky,
 }
 
 #[derive(Args, Debug)]
@@ -518,6 +534,7 @@ mod tests {
             "--aovs",
             "depth",
             "--half",
+            "--alpha",
             "--png-compression",
             "best",
             "--texture-filter",

@@ -90,7 +90,7 @@ pub fn render(scene: &Scene, accel: &dyn Accel, job: &RenderJob, bar: &TileBar) 
         path: folder.clone(),
         message: e.to_string(),
     })?;
-    let mut film = Film::new(s.width, s.height, region, s.aovs);
+    let mut film = Film::new(s.width, s.height, region, s.aovs).with_alpha(s.alpha);
     let mut todo = Vec::new();
     for band in bands(region) {
         match read_band(&folder, band, &key)? {

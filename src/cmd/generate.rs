@@ -6,6 +6,8 @@ use super::paths::check_output;
 use super::Exit;
 use whitted::tools::{forest, generate};
 
+/// Texels around a generated sky.
+const SKY_WIDTH: u32 = 1024;
 /// Fewest triangles a generated mesh has.
 const MIN_TRIANGLES: u64 = 32;
 
@@ -23,6 +25,16 @@ pub fn run(a: GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
         log.stat(format!(
             "wrote {} placements to {}",
             placements.len(),
+            a.output.display()
+        ));
+        return Ok(Exit::Success);
+    }
+    if a.shape == Shape::Sky {
+        check_output(&a.output, &["exr", "hdr"], "output")?;
+        whitted::tools::sky::write_sky(&a.output, SKY_WIDTH)?;
+        log.stat(format!(
+            "wrote a {SKY_WIDTH}x{} sky to {}",
+            SKY_WIDTH / 2,
             a.output.display()
         ));
         return Ok(Exit::Success);
@@ -53,7 +65,7 @@ pub fn run(a: GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
             (tris / 4.0).sqrt().round() as u32,
         )],
         Shape::Terrain => generate::terrain(tris as u64, a.objects.unwrap_or(16)),
-        Shape::Scatter => unreachable!("handled above"),
+        Shape::Scatter | Shape::Sky => unreachable!("handled above"),
         Shape::Cutout | Shape::Tree if ply => {
             return Err(whitted::error::Error::InvalidInput(
                 "the cutout and tree assets are OBJ with an MTL; give -o a .obj path".into(),

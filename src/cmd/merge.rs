@@ -24,7 +24,7 @@ pub fn run(a: MergeArgs, log: &Log) -> anyhow::Result<Exit> {
     let s = &manifest.settings;
     let mut films: Vec<(u32, Film)> = frames
         .iter()
-        .map(|&f| (f, Film::full(s.width, s.height, s.aovs)))
+        .map(|&f| (f, Film::full(s.width, s.height, s.aovs).with_alpha(s.alpha)))
         .collect();
     let mut missing = Vec::new();
     for task in &manifest.tasks {

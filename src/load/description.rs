@@ -57,6 +57,21 @@ pub struct SceneDesc {
     #[serde(default)]
     pub objects: Vec<Spanned<ObjectDesc>>,
     pub animation: Option<AnimationDesc>,
+    pub environment: Option<Spanned<EnvironmentDesc>>,
+}
+
+/// The `[environment]` table: a latitude-longitude image around the scene.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvironmentDesc {
+    /// The image, relative to the scene file.
+    pub path: Spanned<String>,
+    pub intensity: Option<Spanned<ColorDesc>>,
+    /// Degrees about the up axis.
+    pub rotate: Option<Spanned<f32>>,
+    pub up: Option<Spanned<Vec3Desc>>,
+    /// Its mean colour as the ambient light.
+    pub ambient: Option<bool>,
 }
 
 /// The `[animation]` table: camera keyframes, or a turntable.

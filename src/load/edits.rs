@@ -7,7 +7,7 @@ use super::gltf::{CameraChoice, GltfOptions};
 use super::light_spec::parse_light;
 use super::LoadOptions;
 use crate::error::{Error, Result};
-use crate::scene::{Light, Scene, UpAxis};
+use crate::scene::{Environment, Light, Scene, UpAxis};
 use crate::settings::SceneEdits;
 use glam::Vec3;
 use std::path::Path;
@@ -55,6 +55,17 @@ impl Scene {
             if self.animation.take().is_some() {
                 notices.push("the camera given on the command line replaces the scene's animation".into());
             }
+        }
+        if let Some(path) = &edits.environment {
+            let loaded = Environment::load(path).map_err(Error::InvalidInput)?;
+            let env = match self.environment.take() {
+                Some(e) => Environment::new(loaded.image, e.intensity, e.rotate, e.up, e.ambient),
+                None => Ok(loaded),
+            };
+            self.environment = Some(env.map_err(Error::InvalidInput)?);
+            self.sources.push(path.clone());
+            self.sources.sort();
+            self.sources.dedup();
         }
         let lights = edits
             .lights

@@ -1,8 +1,9 @@
 //! Whitted's adaptive supersampling: trace the corners of every pixel; where they differ by
 //! more than a threshold, split the pixel in four and recurse, up to `MAX_LEVEL` levels.
-//! Corner colours depend only on their image position, so results are deterministic.
+//! Corner colours depend only on their image position, so results are deterministic. A
+//! sample is a colour and its coverage (`w`), both refined alike.
 
-use glam::Vec3;
+use glam::Vec4;
 
 /// Subdivision depth limit: a pixel is split into at most 4^MAX_LEVEL sub-squares.
 pub const MAX_LEVEL: u32 = 4;
@@ -12,11 +13,11 @@ pub struct CornerGrid {
     x0: u32,
     y0: u32,
     stride: u32,
-    colors: Vec<Vec3>,
+    colors: Vec<Vec4>,
 }
 
 impl CornerGrid {
-    pub fn trace(x0: u32, y0: u32, x1: u32, y1: u32, mut sample: impl FnMut(f32, f32) -> Vec3) -> Self {
+    pub fn trace(x0: u32, y0: u32, x1: u32, y1: u32, mut sample: impl FnMut(f32, f32) -> Vec4) -> Self {
         let stride = x1 - x0 + 1;
         let mut colors = Vec::with_capacity((stride * (y1 - y0 + 1)) as usize);
         for y in y0..=y1 {
@@ -27,19 +28,19 @@ impl CornerGrid {
         CornerGrid { x0, y0, stride, colors }
     }
 
-    fn at(&self, x: u32, y: u32) -> Vec3 {
+    fn at(&self, x: u32, y: u32) -> Vec4 {
         self.colors[((y - self.y0) * self.stride + (x - self.x0)) as usize]
     }
 }
 
-fn spread(c: &[Vec3; 4]) -> f32 {
+fn spread(c: &[Vec4; 4]) -> f32 {
     let lo = c[0].min(c[1]).min(c[2]).min(c[3]);
     let hi = c[0].max(c[1]).max(c[2]).max(c[3]);
     (hi - lo).max_element()
 }
 
 /// The colour of pixel `(x, y)`.
-pub fn pixel(grid: &CornerGrid, x: u32, y: u32, threshold: f32, sample: &mut impl FnMut(f32, f32) -> Vec3) -> Vec3 {
+pub fn pixel(grid: &CornerGrid, x: u32, y: u32, threshold: f32, sample: &mut impl FnMut(f32, f32) -> Vec4) -> Vec4 {
     let c = [
         grid.at(x, y),
         grid.at(x + 1, y),
@@ -55,11 +56,11 @@ fn square(
     x: f32,
     y: f32,
     size: f32,
-    c: [Vec3; 4],
+    c: [Vec4; 4],
     level: u32,
     threshold: f32,
-    sample: &mut impl FnMut(f32, f32) -> Vec3,
-) -> Vec3 {
+    sample: &mut impl FnMut(f32, f32) -> Vec4,
+) -> Vec4 {
     if level >= MAX_LEVEL || spread(&c) <= threshold {
         return 0.25 * (c[0] + c[1] + c[2] + c[3]);
     }
@@ -83,18 +84,18 @@ mod tests {
     #[test]
     fn flat_regions_take_only_the_corners() {
         let mut calls = 0;
-        let grid = CornerGrid::trace(0, 0, 2, 2, |_, _| Vec3::ONE);
+        let grid = CornerGrid::trace(0, 0, 2, 2, |_, _| Vec4::ONE);
         let c = pixel(&grid, 1, 1, 0.01, &mut |_, _| {
             calls += 1;
-            Vec3::ONE
+            Vec4::ONE
         });
-        assert_eq!((c, calls), (Vec3::ONE, 0));
+        assert_eq!((c, calls), (Vec4::ONE, 0));
     }
 
     #[test]
     fn an_edge_is_refined_towards_its_true_coverage() {
         // A vertical edge at x = 0.3 inside pixel (0, 0): the true coverage of "white" is 0.7.
-        let f = |x: f32, _y: f32| if x >= 0.3 { Vec3::ONE } else { Vec3::ZERO };
+        let f = |x: f32, _y: f32| if x >= 0.3 { Vec4::ONE } else { Vec4::ZERO };
         let grid = CornerGrid::trace(0, 0, 1, 1, f);
         let c = pixel(&grid, 0, 0, 0.1, &mut |x, y| f(x, y));
         assert!((c.x - 0.7).abs() < 0.07, "{c:?}");

@@ -126,6 +126,9 @@ pub struct Film {
     aov_set: AovSet,
     color: Vec<Vec3>,
     weight: Vec<f32>,
+    /// Sums of coverage (1 where a sample met geometry, 0 where it left the scene), of the
+    /// same weights as `color`; empty when the film records no alpha.
+    alpha: Vec<f32>,
     aovs: AovSums,
 }
 
@@ -145,6 +148,7 @@ impl Film {
             aov_set: aovs,
             color: vec![NEG_ZERO; n],
             weight: vec![0.0; n],
+            alpha: Vec::new(),
             aovs: AovSums {
                 depth: vec![-0.0; sized(aovs.depth)],
                 normal: vec![NEG_ZERO; sized(aovs.normal)],
@@ -157,6 +161,39 @@ impl Film {
     /// A film of the whole image.
     pub fn full(width: u32, height: u32, aovs: AovSet) -> Self {
         Self::new(width, height, PixelBounds::full(width, height), aovs)
+    }
+
+    /// The film, recording coverage (an alpha channel) if `on`.
+    pub fn with_alpha(mut self, on: bool) -> Self {
+        self.alpha = if on { vec![0.0; self.weight.len()] } else { Vec::new() };
+        self
+    }
+
+    /// Whether it records coverage.
+    pub fn has_alpha(&self) -> bool {
+        !self.alpha.is_empty()
+    }
+
+    /// Adds `coverage`, the sum of the coverage of the samples of the last [`Film::add`] to
+    /// pixel `(x, y)` (ignored when the film records none).
+    pub fn add_coverage(&mut self, x: u32, y: u32, coverage: f32) {
+        if self.alpha.is_empty() {
+            return;
+        }
+        let i = self.index(x, y);
+        self.alpha[i] += coverage;
+    }
+
+    /// The resolved coverage of the film's pixels, row by row (1 everywhere without alpha).
+    pub fn alphas(&self) -> Vec<f32> {
+        if self.alpha.is_empty() {
+            return vec![1.0; self.weight.len()];
+        }
+        self.alpha
+            .iter()
+            .zip(&self.weight)
+            .map(|(&a, &w)| if w > 0.0 { a / w } else { 0.0 })
+            .collect()
     }
 
     /// The AOVs this film records.
@@ -264,6 +301,9 @@ impl Film {
                 missing.name()
             )));
         }
+        if self.has_alpha() && !other.has_alpha() {
+            return Err(Error::InvalidInput(format!("region {} has no alpha", other.bounds)));
+        }
         let w = other.bounds.width() as usize;
         for (row, y) in (other.bounds.y0..other.bounds.y1).enumerate() {
             let src = row * w;
@@ -271,6 +311,11 @@ impl Film {
             for k in 0..w {
                 self.color[dst + k] += other.color[src + k];
                 self.weight[dst + k] += other.weight[src + k];
+            }
+            if self.has_alpha() {
+                for k in 0..w {
+                    self.alpha[dst + k] += other.alpha[src + k];
+                }
             }
             if self.aov_set.any() {
                 let (d, s) = (&mut self.aovs, &other.aovs);

@@ -29,17 +29,33 @@ pub struct Whitted<'a> {
     /// Specular bounces after the primary hit.
     pub max_depth: u32,
     transparent_scene: bool,
+    /// The ambient light `Ia`: the setting, or the environment's mean where it says so.
+    ambient: Vec3,
 }
 
 impl<'a> Whitted<'a> {
     /// An integrator over `scene`, tracing with `accel`.
     pub fn new(scene: &'a Scene, accel: &'a dyn Accel) -> Self {
         let transparent_scene = scene.materials.iter().any(|m| m.kt.max_element() > 0.0);
+        let ambient = match &scene.environment {
+            Some(e) if e.ambient => e.mean(),
+            _ => scene.settings.ambient.0,
+        };
         Self {
             scene,
             accel,
             max_depth: scene.settings.max_depth,
             transparent_scene,
+            ambient,
+        }
+    }
+
+    /// What a ray that leaves the scene sees: the environment (over the footprint of `d`), or
+    /// the background colour.
+    pub fn background(&self, ray: &Ray, d: Option<&Differential>) -> Vec3 {
+        match &self.scene.environment {
+            Some(e) => e.radiance(ray.dir, d, self.scene.settings.texture_filter),
+            None => self.scene.settings.background.0,
         }
     }
 
@@ -71,7 +87,7 @@ impl<'a> Whitted<'a> {
     ) -> Vec3 {
         match self.accel.intersect(ray, 0.0, f32::INFINITY) {
             Some(hit) => self.shade(ray, d, &hit, depth, weight, counts),
-            None => self.scene.settings.background.0,
+            None => self.background(ray, d),
         }
     }
 
@@ -93,7 +109,7 @@ impl<'a> Whitted<'a> {
         }
         let i = ray.dir;
         let v = -i;
-        let mut color = c.ke + self.scene.settings.ambient.0 * c.ka + self.direct(&s, hit, &c, v, counts);
+        let mut color = c.ke + self.ambient * c.ka + self.direct(&s, hit, &c, v, counts);
 
         if depth >= self.max_depth {
             return color;

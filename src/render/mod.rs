@@ -25,8 +25,9 @@ pub use surface::SurfacePoint;
 
 use crate::accel::Accel;
 use crate::error::{Error, Result};
+use crate::geometry::{Differential, Hit, Ray};
 use crate::scene::{CameraRays, Scene};
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -103,7 +104,9 @@ pub fn render_observed(
     let (film, rays) = pool.install(|| {
         // Each image's pyramid once, all at once, before any tile waits for one.
         if s.texture_filter.uses_pyramid() {
-            scene.images.par_iter().for_each(|i| i.build_pyramid());
+            let environment = scene.environment.iter().map(|e| &e.image);
+            let images: Vec<&crate::scene::Image> = scene.images.iter().chain(environment).collect();
+            images.par_iter().for_each(|i| i.build_pyramid());
         }
         render_tiles(scene, accel, opts, bounds, progress)
     })?;
@@ -136,7 +139,10 @@ fn render_tiles(
 
     // Each tile is merged as soon as it is done: its pixels are its own, so the order of the
     // merges cannot change a bit of the result.
-    let film = std::sync::Mutex::new((Film::new(s.width, s.height, bounds, s.aovs), RayCounts::default()));
+    let film = std::sync::Mutex::new((
+        Film::new(s.width, s.height, bounds, s.aovs).with_alpha(s.alpha),
+        RayCounts::default(),
+    ));
     tiles.par_iter().try_for_each(|tile| -> Result<()> {
         if opts.cancel.is_cancelled() {
             return Ok(());
@@ -163,59 +169,86 @@ fn render_tiles(
 /// Renders one tile into a film of its own.
 fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, tile: PixelBounds) -> (Film, RayCounts) {
     let s = &w.scene.settings;
-    let mut film = Film::new(s.width, s.height, tile, s.aovs);
-    let mut counts = RayCounts::default();
-    let with_aovs = s.aovs.any();
-    let spp = s.samples;
-    let PixelBounds { x0, x1, y0, y1 } = tile;
+    let film = Film::new(s.width, s.height, tile, s.aovs).with_alpha(s.alpha);
+    match s.adaptive {
+        Some(threshold) => adaptive_tile(w, cam, tile, threshold, film),
+        None => grid_tile(w, cam, opts, tile, film),
+    }
+}
 
-    // A single ray stands for its whole pixel (the corners of adaptive sampling too).
-    let trace = |px: f32, py: f32, counts: &mut RayCounts| -> (Vec3, Option<AovSample>) {
+/// What a camera ray sees, and whether it met geometry (its coverage, 1 or 0): with alpha
+/// recorded, what lies beyond the scene adds no colour, so the colour is premultiplied.
+fn camera_sees(w: &Whitted, ray: &Ray, d: &Differential, hit: Option<&Hit>, counts: &mut RayCounts) -> Vec4 {
+    match hit {
+        Some(h) => w.shade(ray, Some(d), h, 0, Vec3::ONE, counts).extend(1.0),
+        None if w.scene.settings.alpha => Vec4::ZERO,
+        None => w.background(ray, Some(d)).extend(0.0),
+    }
+}
+
+/// A tile by Whitted's adaptive supersampling: each sample a single ray that stands for its
+/// whole pixel (its differential unscaled); coverage refines edges as colour does.
+fn adaptive_tile(
+    w: &Whitted,
+    cam: &CameraRays,
+    tile: PixelBounds,
+    threshold: f32,
+    mut film: Film,
+) -> (Film, RayCounts) {
+    let mut counts = RayCounts::default();
+    let PixelBounds { x0, x1, y0, y1 } = tile;
+    let alpha = w.scene.settings.alpha;
+    let trace = |px: f32, py: f32, counts: &mut RayCounts| -> Vec4 {
         let (ray, d) = cam.ray_with_differential(px, py, 1.0);
         counts.primary += 1;
         let hit = w.accel.intersect(&ray, 0.0, f32::INFINITY);
-        let c = match &hit {
-            Some(h) => w.shade(&ray, Some(&d), h, 0, Vec3::ONE, counts),
-            None => s.background.0,
-        };
-        (c, with_aovs.then(|| w.aov(&ray, Some(&d), hit.as_ref())))
-    };
-    let centre_aov = |x: u32, y: u32, counts: &mut RayCounts| {
-        trace(x as f32 + 0.5, y as f32 + 0.5, counts)
-            .1
-            .unwrap_or(AovSample::MISS)
-    };
-
-    if let Some(threshold) = s.adaptive {
-        let grid = adaptive::CornerGrid::trace(x0, y0, x1, y1, |x, y| trace(x, y, &mut counts).0);
-        for (x, y) in tile.pixels() {
-            let c = adaptive::pixel(&grid, x, y, threshold, &mut |px, py| trace(px, py, &mut counts).0);
-            film.add(x, y, c, 1.0);
+        let c = camera_sees(w, &ray, &d, hit.as_ref(), counts);
+        // Without alpha, coverage must not make edges refine.
+        if alpha {
+            c
+        } else {
+            c.truncate().extend(0.0)
         }
-        if with_aovs {
-            for (x, y) in tile.pixels() {
-                let a = centre_aov(x, y, &mut counts);
-                film.add_aov(x, y, a, 1.0);
-            }
-        }
-        return (film, counts);
+    };
+    let grid = adaptive::CornerGrid::trace(x0, y0, x1, y1, |x, y| trace(x, y, &mut counts));
+    for (x, y) in tile.pixels() {
+        let c = adaptive::pixel(&grid, x, y, threshold, &mut |px, py| trace(px, py, &mut counts));
+        film.add(x, y, c.truncate(), 1.0);
+        film.add_coverage(x, y, c.w);
     }
+    if w.scene.settings.aovs.any() {
+        for (x, y) in tile.pixels() {
+            let (ray, d) = cam.ray_with_differential(x as f32 + 0.5, y as f32 + 0.5, 1.0);
+            counts.primary += 1;
+            let hit = w.accel.intersect(&ray, 0.0, f32::INFINITY);
+            film.add_aov(x, y, w.aov(&ray, Some(&d), hit.as_ref()), 1.0);
+        }
+    }
+    (film, counts)
+}
 
-    // A row of the tile's primary rays goes to the backend at once (Embree traces them as
-    // packets); each hit is then shaded on its own.
-    let mut samples = Vec::new();
-    let mut rays = Vec::new();
-    let mut diffs = Vec::new();
-    let mut hits = Vec::new();
-    let per = spp as usize;
+/// A tile of `samples` jittered samples a pixel. A row of the tile's primary rays goes to the
+/// backend at once (Embree traces them as packets); each hit is then shaded on its own.
+fn grid_tile(
+    w: &Whitted,
+    cam: &CameraRays,
+    opts: &RenderOptions,
+    tile: PixelBounds,
+    mut film: Film,
+) -> (Film, RayCounts) {
+    let s = &w.scene.settings;
+    let mut counts = RayCounts::default();
+    let PixelBounds { x0, x1, y0, y1 } = tile;
+    let (mut samples, mut rays, mut diffs, mut hits) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let per = s.samples as usize;
     // Each of a pixel's samples stands for 1/spp of it: its footprint is 1/√spp as wide.
-    let scale = 1.0 / (spp as f32).sqrt();
+    let scale = 1.0 / (s.samples as f32).sqrt();
     for y in y0..y1 {
         rays.clear();
         diffs.clear();
         hits.clear();
         for x in x0..x1 {
-            sampling::pixel_samples(x, y, spp, sampling::jitter_key(s.seed, opts.frame), &mut samples);
+            sampling::pixel_samples(x, y, s.samples, sampling::jitter_key(s.seed, opts.frame), &mut samples);
             for &(u, v) in &samples {
                 let (ray, d) = cam.ray_with_differential(x as f32 + u, y as f32 + v, scale);
                 rays.push(ray);
@@ -225,23 +258,23 @@ fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, tile: PixelB
         w.accel.intersect_coherent(&rays, &mut hits);
         counts.primary += rays.len() as u64;
         for (k, x) in (x0..x1).enumerate() {
-            let mut sum = Vec3::ZERO;
             let pixel = k * per..(k + 1) * per;
+            let mut sum = Vec4::ZERO;
             for ((ray, d), hit) in rays[pixel.clone()].iter().zip(&diffs[pixel.clone()]).zip(&hits[pixel]) {
-                sum += match hit {
-                    Some(h) => w.shade(ray, Some(d), h, 0, Vec3::ONE, &mut counts),
-                    None => s.background.0,
-                };
+                sum += camera_sees(w, ray, d, hit.as_ref(), &mut counts);
             }
-            film.add(x, y, sum, per as f32);
-            if with_aovs {
+            film.add(x, y, sum.truncate(), per as f32);
+            film.add_coverage(x, y, sum.w);
+            if s.aovs.any() {
                 // With one sample it is the pixel centre; otherwise trace the centre ray.
-                let a = if per == 1 {
-                    w.aov(&rays[k], Some(&diffs[k]), hits[k].as_ref())
+                let (ray, d, hit) = if per == 1 {
+                    (rays[k], diffs[k], hits[k])
                 } else {
-                    centre_aov(x, y, &mut counts)
+                    let (ray, d) = cam.ray_with_differential(x as f32 + 0.5, y as f32 + 0.5, 1.0);
+                    counts.primary += 1;
+                    (ray, d, w.accel.intersect(&ray, 0.0, f32::INFINITY))
                 };
-                film.add_aov(x, y, a, 1.0);
+                film.add_aov(x, y, w.aov(&ray, Some(&d), hit.as_ref()), 1.0);
             }
         }
     }

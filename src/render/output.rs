@@ -70,8 +70,8 @@ pub fn write(path: &Path, film: &Film, settings: &crate::settings::RenderSetting
     }
 }
 
-/// OpenEXR, linear RGB (half or float) scaled by `2^exposure`, plus the film's AOVs as float
-/// channels, each only when recorded: `Z` (depth; +inf on a miss), `N.X N.Y N.Z` (shading
+/// OpenEXR, linear RGB (half or float) scaled by `2^exposure`, `A` (coverage, the colour
+/// premultiplied by it) when the film records it, plus the film's AOVs as float channels, each only when recorded: `Z` (depth; +inf on a miss), `N.X N.Y N.Z` (shading
 /// normal) and `albedo.R albedo.G albedo.B`.
 pub fn write_exr(path: &Path, film: &Film, exposure: f32, half: bool) -> Result<()> {
     write_exr_tagged(path, film, exposure, half, &[])
@@ -96,6 +96,17 @@ pub fn write_exr_tagged(path: &Path, film: &Film, exposure: f32, half: bool, tag
         AnyChannel::new("G", rgb(1)),
         AnyChannel::new("B", rgb(2)),
     ];
+    // Coverage; the colour is premultiplied by it already (samples that left the scene added
+    // nothing), as compositors expect of an EXR.
+    if film.has_alpha() {
+        let a = film.alphas().into_iter();
+        let a = if half {
+            FlatSamples::F16(a.map(f16::from_f32).collect())
+        } else {
+            FlatSamples::F32(a.collect())
+        };
+        channels.push(AnyChannel::new("A", a));
+    }
     let set = film.aov_set();
     if set.any() {
         let aovs: Vec<AovSample> = film.bounds.pixels().map(|(x, y)| film.aov(x, y)).collect();
@@ -157,21 +168,37 @@ pub fn write_png(path: &Path, film: &Film, exposure: f32, compression: crate::se
     use rayon::prelude::*;
     let scale = exposure.exp2();
     let colors = film.colors();
-    let mut bytes = vec![0u8; colors.len() * 3];
+    // With alpha, RGBA with straight (not premultiplied) colour, as PNG defines it.
+    let (channels, alphas) = if film.has_alpha() {
+        (4, film.alphas())
+    } else {
+        (3, Vec::new())
+    };
+    let mut bytes = vec![0u8; colors.len() * channels];
     bytes
-        .par_chunks_mut(3 * 4096)
+        .par_chunks_mut(channels * 4096)
+        .enumerate()
         .zip(colors.par_chunks(4096))
-        .for_each(|(out, px)| {
-            for (o, p) in out.chunks_exact_mut(3).zip(px) {
-                let c = *p * scale;
-                o.copy_from_slice(&[to_srgb8_table(c.x), to_srgb8_table(c.y), to_srgb8_table(c.z)]);
+        .for_each(|((chunk, out), px)| {
+            for (k, (o, p)) in out.chunks_exact_mut(channels).zip(px).enumerate() {
+                let mut c = *p * scale;
+                if channels == 4 {
+                    let a = alphas[chunk * 4096 + k];
+                    c = if a > 0.0 { c / a } else { glam::Vec3::ZERO };
+                    o[3] = (a.clamp(0.0, 1.0) * 255.0).round() as u8;
+                }
+                o[..3].copy_from_slice(&[to_srgb8_table(c.x), to_srgb8_table(c.y), to_srgb8_table(c.z)]);
             }
         });
     let (w, h) = (film.bounds.width(), film.bounds.height());
     atomic_write(path, |tmp| {
         let file = std::fs::File::create(tmp).map_err(|e| e.to_string())?;
         let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), w, h);
-        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_color(if channels == 4 {
+            png::ColorType::Rgba
+        } else {
+            png::ColorType::Rgb
+        });
         encoder.set_depth(png::BitDepth::Eight);
         encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
         encoder.set_compression(match compression {
@@ -238,13 +265,17 @@ pub fn read_exr(path: &Path) -> Result<(Film, std::collections::BTreeMap<String,
         aovs.push(Aov::Albedo);
     }
     let set = crate::render::AovSet::of(&aovs);
-    let mut film = Film::new(w, h, bounds, set);
+    let alpha = channel("A");
+    let mut film = Film::new(w, h, bounds, set).with_alpha(alpha.is_some());
     let v3 = |c: &[Option<Vec<f32>>; 3], i: usize| match c {
         [Some(x), Some(y), Some(z)] => glam::Vec3::new(x[i], y[i], z[i]),
         _ => glam::Vec3::ZERO,
     };
     for (i, (x, y)) in bounds.pixels().enumerate() {
         film.add(x, y, glam::Vec3::new(r[i], g[i], b[i]), 1.0);
+        if let Some(a) = &alpha {
+            film.add_coverage(x, y, a[i]);
+        }
         if set.any() {
             let sample = AovSample {
                 depth: z.as_ref().map_or(f32::INFINITY, |z| z[i]),

@@ -4,6 +4,7 @@
 
 mod animation;
 mod camera;
+mod environment;
 mod footprint;
 mod hit_point;
 mod instance;
@@ -18,6 +19,7 @@ mod up_axis;
 
 pub use animation::{Animation, CameraKey};
 pub use camera::{Camera, CameraRays};
+pub use environment::Environment;
 pub use footprint::Footprint;
 pub use instance::{Instance, Prototype, INSTANCE_BYTES};
 pub use light::Light;
@@ -66,6 +68,8 @@ pub struct Scene {
     pub images: Vec<Image>,
     /// The lights.
     pub lights: Vec<Light>,
+    /// What rays that leave the scene see, if not the background colour.
+    pub environment: Option<Environment>,
     /// The camera; `finish` frames one on the geometry when there is none.
     pub camera: Option<Camera>,
     /// How it renders: the defaults under what its file says (`file_settings`). A command

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Edits of the scene given beside it (`--camera-position`, `--look-at`, `--fov`, `--light`,
-/// `--headlight`, `--up`, and a glTF file's `--gltf-scene`, `--camera-index`,
+/// `--headlight`, `--up`, `--environment`, and a glTF file's `--gltf-scene`, `--camera-index`,
 /// `--camera-name`); the default changes nothing.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -27,6 +27,9 @@ pub struct SceneEdits {
     pub camera_index: Option<usize>,
     /// A glTF file's camera to look through, by its name (or its node's).
     pub camera_name: Option<String>,
+    /// An environment map (latitude-longitude) for rays that leave the scene, replacing the
+    /// scene's image but keeping its `[environment]` options.
+    pub environment: Option<std::path::PathBuf>,
 }
 
 impl SceneEdits {

@@ -135,6 +135,9 @@ settings! {
     aovs: AovSet = AovSet::NONE, check check::any;
     /// Write EXR colour as half floats instead of 32-bit floats.
     half: bool = false, check check::any;
+    /// Write coverage as alpha: RGBA PNG (straight colour), an `A` channel in EXR (colour
+    /// premultiplied); rays that leave the scene from the camera add no colour.
+    alpha: bool = false, check check::any;
     /// How hard a PNG is compressed: fast, default or best (the same picture; smaller files,
     /// slower to write).
     png_compression: PngCompression = PngCompression::Fast, check check::any;

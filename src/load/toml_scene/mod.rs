@@ -12,14 +12,15 @@ use self::lights::light;
 use self::materials::material;
 use self::objects::{add_object, mesh_uses, SharedMeshes};
 use super::description::{
-    AnimationDesc, CameraDesc, ColorDesc, Falloff, LightDesc, MaterialDesc, ObjectDesc, SceneDesc, TransformDesc,
+    AnimationDesc, CameraDesc, ColorDesc, EnvironmentDesc, Falloff, LightDesc, MaterialDesc, ObjectDesc, SceneDesc,
+    TransformDesc,
 };
 use super::{obj, placements};
 use crate::error::{Error, Result};
 use crate::geometry::{Plane, Sphere};
 use crate::scene::{
-    Animation, Camera, CameraKey, Checker, Instance, Light, Material, Object, Prototype, RenderSettings, Scene,
-    SettingsLayer, Shape,
+    Animation, Camera, CameraKey, Checker, Environment, Instance, Light, Material, Object, Prototype, RenderSettings,
+    Scene, SettingsLayer, Shape,
 };
 use glam::{Affine3A, Vec3};
 use std::collections::{BTreeMap, HashMap};
@@ -57,8 +58,33 @@ pub(super) fn from_toml_str(text: &str, dir: &Path) -> Result<Scene> {
     if let Some(a) = &desc.animation {
         scene.animation = Some(animation(&doc, a, &scene)?);
     }
+    if let Some(e) = &desc.environment {
+        let path = dir.join(e.get_ref().path.get_ref());
+        scene.environment = Some(environment(&doc, e, &path)?);
+        scene.sources.push(path);
+    }
     scene.finish()?;
     Ok(scene)
+}
+
+/// The `[environment]` table, its image read from `path`.
+fn environment(doc: &Doc, e: &Spanned<EnvironmentDesc>, path: &Path) -> Result<Environment> {
+    let d = e.get_ref();
+    let intensity = match &d.intensity {
+        Some(c) => doc.colour(c, "environment intensity")?,
+        None => Vec3::ONE,
+    };
+    let rotate = match &d.rotate {
+        Some(r) => doc.number(r, "environment rotate")?,
+        None => 0.0,
+    };
+    let up = match &d.up {
+        Some(u) => doc.finite3(u, "environment up")?,
+        None => Vec3::Y,
+    };
+    let image = crate::scene::Image::load(path)
+        .map_err(|why| doc.at(&d.path, format!("environment map {}: {why}", path.display())))?;
+    Environment::new(image, intensity, rotate, up, d.ambient.unwrap_or(false)).map_err(|why| doc.at(e, why))
 }
 
 /// The file's text, for turning spans into line numbers.
