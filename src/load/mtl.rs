@@ -39,6 +39,10 @@ pub enum MapKey {
     D,
     /// `map_Ke`.
     Ke,
+    /// `bump`, `map_bump`, `map_Bump`: a height map.
+    Bump,
+    /// `norm`, `map_norm`: a tangent-space normal map.
+    Norm,
     /// Statements outside Whitted's model, skipped with a warning: the key as written.
     Unsupported(&'static str),
 }
@@ -278,8 +282,8 @@ fn map_key(key: &str) -> Option<MapKey> {
         "map_Ks" => MapKey::Ks,
         "map_Ns" => MapKey::Ns,
         "map_d" => MapKey::D,
-        "map_bump" | "map_Bump" | "bump" => MapKey::Unsupported("bump"),
-        "norm" | "map_norm" => MapKey::Unsupported("norm"),
+        "map_bump" | "map_Bump" | "bump" => MapKey::Bump,
+        "norm" | "map_norm" => MapKey::Norm,
         "disp" | "map_disp" => MapKey::Unsupported("disp"),
         "refl" | "map_refl" => MapKey::Unsupported("refl"),
         "map_Ke" => MapKey::Ke,
@@ -440,7 +444,8 @@ mod tests {
             (map.file.as_str(), map.options.lookup.wrap),
             ("tex/wood grain.png", [crate::scene::Wrap::Clamp; 2])
         );
-        assert_eq!(mats[1].map(MapKey::Unsupported("bump")).unwrap().file, "n.png");
+        assert_eq!(mats[1].map(MapKey::Bump).unwrap().file, "n.png");
+        assert_eq!(mats[1].map(MapKey::Bump).unwrap().options.bump, 0.5);
         assert_eq!(mats[1].map(MapKey::D), None);
         let four = from_mtl(&mats[1], false);
         assert_eq!(four.kt, Vec3::splat(0.25), "Tr without d");

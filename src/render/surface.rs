@@ -1,7 +1,7 @@
 //! The one record of a ray's hit that shading, AOVs (and texture lookups and alpha tests)
 //! read, built in one place from what the backend returned. See docs/ARCHITECTURE.md, "Hits".
 
-use super::differentials::{surface_change, SurfaceChange};
+use super::differentials::{surface_change, uv_frame, SurfaceChange};
 use crate::geometry::{Differential, ErrorBoundedPoint, Hit, Ray};
 use crate::scene::{Footprint, Material, Mesh, Scene, Shape};
 use glam::{Vec2, Vec3};
@@ -76,6 +76,12 @@ impl<'a> SurfacePoint<'a> {
         if let (Some(map), Some((t, sign))) = (&material.maps.normal, tangent) {
             normal = normal_mapped(map.at(&footprint, &scene.images), normal, t, sign, unit_ng);
         }
+        if let Some(bump) = &material.maps.bump {
+            if let Some((dpdu, dpdv)) = uv_frame(scene, hit, bump.texture.set as usize) {
+                let ng = if unit_ng.dot(normal) < 0.0 { -unit_ng } else { unit_ng };
+                normal = keep_above(bump.bumped(normal, dpdu, dpdv, &footprint, &scene.images), ng);
+            }
+        }
         let front = unit_ng.dot(ray.dir) < 0.0;
         let ng = if front { unit_ng } else { -unit_ng };
         let mut ns = normal;
@@ -146,11 +152,17 @@ fn normal_mapped(n: Vec3, normal: Vec3, t: Vec3, sign: f32, ng: Vec3) -> Vec3 {
         return normal;
     }
     let b = normal.cross(t) * sign;
-    let mut m = (t * n.x + b * n.y + normal * n.z).normalize_or_zero();
+    let m = (t * n.x + b * n.y + normal * n.z).normalize_or_zero();
     if m == Vec3::ZERO {
         return normal;
     }
     let ng = if ng.dot(normal) < 0.0 { -ng } else { ng };
+    keep_above(m, ng)
+}
+
+/// `m` tilted back just above the surface of geometric normal `ng` (on `m`'s side of it) if
+/// it lies below or along it: a mapped normal never shades a facet black.
+fn keep_above(mut m: Vec3, ng: Vec3) -> Vec3 {
     const MIN_COS: f32 = 0.05;
     let d = m.dot(ng);
     if d < MIN_COS {

@@ -73,8 +73,58 @@ pub struct Maps {
     pub ke: Option<TextureRef>,
     /// Where the surface is absent (alpha below the map's cutoff).
     pub alpha: Option<AlphaMap>,
-    /// Tilts the shading normal (a tangent-space normal map: glTF's `normalTexture`).
+    /// Tilts the shading normal (a tangent-space normal map: glTF's `normalTexture`, MTL's
+    /// `norm`).
     pub normal: Option<NormalMap>,
+    /// Tilts the shading normal by the slope of a height map (MTL's `bump`/`map_Bump`).
+    pub bump: Option<BumpMap>,
+}
+
+/// A height map: its value (the texture's channel, by default the first), times `scale`
+/// (MTL `-bm`), displaces the surface along its normal, in the units of the texture
+/// coordinates (pbrt's `BumpMap`). Only the shading normal moves.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BumpMap {
+    /// The image.
+    pub texture: TextureRef,
+    /// The height of a value of 1.
+    pub scale: f32,
+}
+
+impl BumpMap {
+    /// The bumped normal of a surface of unit normal `n` whose point moves by `dpdu` and `dpdv`
+    /// along its texture coordinates, over the footprint `f`: the heights' slopes by finite
+    /// differences half the footprint wide (at least a two-thousandth of the image, as pbrt),
+    /// and `n' = (∂p/∂u + h_u n) × (∂p/∂v + h_v n)`, turned to `n`'s side.
+    pub fn bumped(&self, n: Vec3, dpdu: Vec3, dpdv: Vec3, f: &Footprint, images: &[Image]) -> Vec3 {
+        let k = (self.texture.set as usize).min(1);
+        let width = |a: f32, b: f32| {
+            let w = 0.5 * (a.abs() + b.abs());
+            if w > 0.0 && w.is_finite() {
+                w
+            } else {
+                5e-4
+            }
+        };
+        let (du, dv) = (width(f.duvdx[k].x, f.duvdy[k].x), width(f.duvdx[k].y, f.duvdy[k].y));
+        let height = |offset: Vec2| {
+            let mut at = *f;
+            at.uv[k] += offset;
+            self.scale * self.texture.sample_value(images, &at, false)
+        };
+        let h = height(Vec2::ZERO);
+        let hu = (height(Vec2::new(du, 0.0)) - h) / du;
+        let hv = (height(Vec2::new(0.0, dv)) - h) / dv;
+        let m = (dpdu + hu * n).cross(dpdv + hv * n).normalize_or_zero();
+        if !m.is_finite() || m == Vec3::ZERO {
+            return n;
+        }
+        if m.dot(n) < 0.0 {
+            -m
+        } else {
+            m
+        }
+    }
 }
 
 /// A tangent-space normal map: RGB in [0, 1] encode a unit normal's XYZ in [−1, 1] along the
@@ -382,6 +432,23 @@ mod tests {
             let expected = odd as f32 / (n * n) as f32;
             assert!((checker_share(q, h) - expected).abs() < 0.01, "{q} {h}");
         }
+    }
+
+    #[test]
+    fn a_rising_height_map_tilts_the_normal_back_down_its_slope() {
+        // Heights rising along u (a 2 x 1 ramp, clamped): the surface faces back towards −u.
+        let image = Image::new_linear(std::path::Path::new("ramp.exr"), 2, 1, 1, vec![0.0, 1.0]);
+        let mut texture = TextureRef::plain(0);
+        texture.wrap = [super::super::texture::Wrap::Clamp; 2];
+        let bump = BumpMap { texture, scale: 0.1 };
+        let f = Footprint::point(Vec3::ZERO, [Vec2::new(0.5, 0.5); 2]);
+        let n = bump.bumped(Vec3::Z, Vec3::X, Vec3::Y, &f, &[image]);
+        // h rises by 1 across the middle half texel... its slope there is 2 per unit u.
+        let expected = Vec3::new(-0.2, 0.0, 1.0).normalize();
+        assert!((n - expected).length() < 1e-3, "{n}");
+        // Flat heights leave the normal alone.
+        let flat = Image::new_linear(std::path::Path::new("flat.exr"), 2, 1, 1, vec![0.5, 0.5]);
+        assert_eq!(bump.bumped(Vec3::Z, Vec3::X, Vec3::Y, &f, &[flat]), Vec3::Z);
     }
 
     #[test]

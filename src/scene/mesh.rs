@@ -211,6 +211,12 @@ impl Mesh {
 
     /// The mesh with per-vertex tangents (flat `xyzw`, one a vertex).
     pub fn with_tangents(mut self, tangents: impl Into<PageBuffer<f32>>) -> Result<Self, String> {
+        self.set_tangents(tangents)?;
+        Ok(self)
+    }
+
+    /// Gives the mesh per-vertex tangents (as [`Mesh::with_tangents`]); unchanged on `Err`.
+    pub fn set_tangents(&mut self, tangents: impl Into<PageBuffer<f32>>) -> Result<(), String> {
         let tangents = tangents.into();
         if !all_finite(&tangents) || tangents.len() != 4 * self.vertex_count() {
             return Err(format!(
@@ -219,7 +225,7 @@ impl Mesh {
             ));
         }
         self.tangents = tangents;
-        Ok(self)
+        Ok(())
     }
 
     /// Whether the mesh has tangents.

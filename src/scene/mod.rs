@@ -23,7 +23,9 @@ pub use environment::Environment;
 pub use footprint::Footprint;
 pub use instance::{Instance, Prototype, INSTANCE_BYTES};
 pub use light::Light;
-pub use material::{highlight_scale, AlphaMap, Checker, Coefficients, Maps, Material, NormalMap, ALPHA_CUTOFF};
+pub use material::{
+    highlight_scale, AlphaMap, BumpMap, Checker, Coefficients, Maps, Material, NormalMap, ALPHA_CUTOFF,
+};
 pub use mesh::Mesh;
 pub use texture::{Channel, Image, Lookup, TextureRef, Wrap, MAX_ANISOTROPY, MAX_TEXTURE_SIDE};
 pub use up_axis::UpAxis;
@@ -209,6 +211,7 @@ impl Scene {
         for m in &self.materials {
             m.check().map_err(Error::InvalidInput)?;
         }
+        self.add_needed_tangents();
         if self.camera.is_none() {
             self.camera = Some(self.framing_camera(45.0));
         }
@@ -238,6 +241,40 @@ impl Scene {
             }
         }
         Ok(())
+    }
+
+    /// Gives MikkTSpace tangents to the meshes (and shared meshes) whose materials have a normal
+    /// map and whose files gave none: the frame every exporter bakes normal maps in.
+    fn add_needed_tangents(&mut self) {
+        let needs = |m: u32| self.materials[m as usize].maps.normal.is_some();
+        let mut prototypes = vec![false; self.prototypes.len()];
+        let mut meshes = Vec::new();
+        for (k, o) in self.objects.iter().enumerate() {
+            match &o.shape {
+                Shape::Mesh(m) if needs(o.material) && !m.has_tangents() => meshes.push(k),
+                Shape::Instance(i) if needs(o.material) => prototypes[i.prototype as usize] = true,
+                _ => {}
+            }
+        }
+        let with_tangents = |m: &mut Mesh| {
+            if m.has_tangents() {
+                return;
+            }
+            // A mesh MikkTSpace gives up on keeps its unmapped normals.
+            if let Some(t) = tangents::mikktspace_tangents(m) {
+                let _ = m.set_tangents(t);
+            }
+        };
+        for k in meshes {
+            if let Shape::Mesh(m) = &mut self.objects[k].shape {
+                with_tangents(m);
+            }
+        }
+        for (p, needed) in self.prototypes.iter_mut().zip(prototypes) {
+            if needed {
+                with_tangents(&mut p.mesh);
+            }
+        }
     }
 
     /// The camera at `frame` (the still camera when the scene does not animate).

@@ -5,6 +5,7 @@ mod common;
 
 mod bad_input;
 mod cli;
+mod environment;
 mod farm;
 mod filtering;
 mod gltf;

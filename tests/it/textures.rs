@@ -10,7 +10,7 @@ use std::process::Command;
 use whitted::accel::{self, Backend};
 use whitted::geometry::Ray;
 use whitted::render::{render, AovSet, RenderOptions};
-use whitted::scene::Scene;
+use whitted::scene::{Scene, Shape};
 
 fn dir(name: &str) -> PathBuf {
     let d = common::scratch("textures").join(name);
@@ -387,4 +387,67 @@ fn sixteen_bit_and_float_maps_keep_their_precision_and_float_maps_are_linear() {
     assert!((got.x - want).abs() < 1e-6, "{got} vs {want}");
     let f = m.maps.ks.unwrap().colour(&s.images, uv);
     assert_eq!(f, Vec3::from(exr));
+}
+
+/// A 2 x 1 quad with normals facing the camera, lit from the right (+x), with `map`.
+fn lit_quad(d: &Path, map: &str) -> Scene {
+    std::fs::write(d.join("lit.mtl"), format!("newmtl m\nKd 0.8 0.8 0.8\n{map}\n")).unwrap();
+    std::fs::write(
+        d.join("lit.obj"),
+        "mtllib lit.mtl\nusemtl m\nv 0 0 0\nv 2 0 0\nv 2 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\n\
+         f 1/1/1 2/2/1 3/3/1 4/4/1\n",
+    )
+    .unwrap();
+    let mut s = Scene::load(&d.join("lit.obj")).unwrap();
+    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+    s.settings.width = 48;
+    s.settings.height = 24;
+    s.camera = Some(whitted::scene::Camera {
+        position: Vec3::new(1.0, 0.5, 4.0),
+        look_at: Vec3::new(1.0, 0.5, 0.0),
+        up: Vec3::Y,
+        fov: 16.0,
+    });
+    s.lights = vec![whitted::scene::Light::Directional {
+        direction: Vec3::new(-1.0, 0.0, -1.0).normalize(),
+        intensity: Vec3::ONE,
+    }];
+    s
+}
+
+#[test]
+fn mtl_normal_and_bump_maps_tilt_the_shading_normal() {
+    let d = dir("normal-bump");
+    // A normal map tilted towards +x (tangent space: x 0.6, z 0.8) everywhere.
+    png(&d.join("n.png"), 1, 1, 3, &[204, 128, 230]);
+    // Heights in vertical stripes: dark, bright, dark, bright.
+    png(&d.join("h.png"), 4, 1, 1, &[0, 255, 0, 255]);
+    let flat = lit_quad(&d, "");
+    let mapped = lit_quad(&d, "norm n.png");
+    let bumped = lit_quad(&d, "bump -bm 0.2 h.png");
+    let Shape::Mesh(m) = &mapped.objects[0].shape else {
+        panic!("a mesh")
+    };
+    assert!(m.has_tangents(), "a mesh with a normal map gets MikkTSpace tangents");
+    let mat = mapped.material(0);
+    assert!(mat.maps.normal.is_some());
+    let b = bumped.material(0).maps.bump.unwrap();
+    assert_eq!(b.scale, 0.2);
+    for backend in Backend::available() {
+        let render_of = |scene: &Scene| {
+            let accel = accel::build(scene, backend).unwrap();
+            render(scene, accel.as_ref(), &RenderOptions::default()).unwrap().0
+        };
+        let (f, n, h) = (render_of(&flat), render_of(&mapped), render_of(&bumped));
+        // Turned towards the light, the normal-mapped quad is brighter everywhere.
+        let (lit, plain) = (n.get(24, 12).x, f.get(24, 12).x);
+        assert!(lit > plain * 1.1, "{backend}: {lit} vs {plain}");
+        // Bumps: the slopes facing the light are brighter and those facing away darker.
+        let row: Vec<f32> = (4..44).map(|x| h.get(x, 12).x).collect();
+        let (lo, hi) = row.iter().fold((f32::MAX, f32::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+        assert!(
+            hi > plain * 1.05 && lo < plain * 0.95,
+            "{backend}: {lo}..{hi} around {plain}"
+        );
+    }
 }

@@ -20,7 +20,7 @@ use super::find_file::{self, Lookup};
 use crate::error::{Error, Result};
 use crate::page_buffer::PageBuffer;
 use crate::scene::smooth::SmoothRun;
-use crate::scene::{AlphaMap, Image, Maps, Material, Mesh, TextureRef, ALPHA_CUTOFF};
+use crate::scene::{AlphaMap, BumpMap, Channel, Image, Maps, Material, Mesh, NormalMap, TextureRef, ALPHA_CUTOFF};
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -435,7 +435,18 @@ fn bind_materials(
                 ns: texture(MapKey::Ns),
                 ke: texture(MapKey::Ke),
                 alpha: None,
-                normal: None,
+                normal: texture(MapKey::Norm).map(|texture| NormalMap { texture, scale: 1.0 }),
+                bump: m.maps.iter().rposition(|s| s.key == MapKey::Bump).and_then(|j| {
+                    let mut texture = texture(MapKey::Bump)?;
+                    // The MTL specification reads a bump map's luminance by default.
+                    if texture.channel == Channel::Default {
+                        texture.channel = Channel::Luminance;
+                    }
+                    Some(BumpMap {
+                        texture,
+                        scale: m.maps[j].options.bump,
+                    })
+                }),
             };
             // Without map_Ka the ambient term follows map_Kd (as `Ka` follows `Kd`).
             maps.ka = maps.ka.or(maps.kd);
