@@ -257,11 +257,16 @@ impl Material {
         if let Some(t) = &m.ke {
             ke *= t.sample_colour(images, f);
         }
-        if let Some(t) = &m.kd {
-            kd *= t.sample_colour(images, f);
+        let kd_map = m.kd.as_ref().map(|t| t.sample_colour(images, f));
+        if let Some(c) = kd_map {
+            kd *= c;
         }
         if let Some(t) = &m.ka {
-            ka *= t.sample_colour(images, f);
+            // The ambient map is most often the diffuse one (MTL's `Ka` follows `Kd`): read once.
+            ka *= match kd_map {
+                Some(c) if m.kd == m.ka => c,
+                _ => t.sample_colour(images, f),
+            };
         }
         if let Some(t) = &m.ks {
             ks *= t.sample_colour(images, f);

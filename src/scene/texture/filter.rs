@@ -96,7 +96,9 @@ pub fn filtered<T: Texel>(
         d1 *= widen;
         short *= widen;
     }
-    if short == 0.0 {
+    // Up close (a texel wider than the footprint) the ellipse is the reconstruction filter's
+    // own size: bilinear is that, at a quarter of the cost.
+    if short == 0.0 || long <= 1.0 {
         return bilinear(p.base, q, texel);
     }
     between_levels(p, short.log2(), |l| ewa(l, q, d0, d1, texel))
@@ -174,15 +176,33 @@ fn ewa<T: Texel>(l: &Level, q: &Lookup, d0: Vec2, d1: Vec2, texel: impl Fn(&Leve
     let (mut sum, mut weights) = (T::default(), 0.0f32);
     for it in t0..=t1 {
         let tt = it as f32 - c.y;
+        // The row's span inside the ellipse: the roots of A s² + (B t) s + (C t² − 1) = 0.
+        let disc = (b * tt) * (b * tt) - 4.0 * a * (cc * tt * tt - 1.0);
+        if disc < 0.0 {
+            continue;
+        }
+        let root = disc.sqrt();
+        let lo = ((c.x + (-b * tt - root) / (2.0 * a)).ceil() as i64).max(s0);
+        let hi = ((c.x + (-b * tt + root) / (2.0 * a)).floor() as i64).min(s1);
+        if lo > hi {
+            continue;
+        }
         let row = q.wrap[1].texel(it, l.height);
-        for is in s0..=s1 {
+        let mut column = q.wrap[0].texel(lo, l.width);
+        for is in lo..=hi {
             let ss = is as f32 - c.x;
             let r2 = a * ss * ss + b * ss * tt + cc * tt * tt;
             if r2 < 1.0 {
                 let w = table[((r2 * WEIGHT_TABLE as f32) as usize).min(WEIGHT_TABLE - 1)];
-                sum = sum + texel(l, l.index(q.wrap[0].texel(is, l.width), row)) * w;
+                sum = sum + texel(l, l.index(column, row)) * w;
                 weights += w;
             }
+            // The next column: one step along a repeating image, else wrapped afresh.
+            column = match q.wrap[0] {
+                Wrap::Repeat if column + 1 < l.width as usize => column + 1,
+                Wrap::Repeat => 0,
+                w => w.texel(is + 1, l.width),
+            };
         }
     }
     if weights > 0.0 {

@@ -136,6 +136,15 @@ pub fn linear_to_srgb(c: f32) -> f32 {
     }
 }
 
+/// The 8-bit sRGB value nearest linear `c` (as `round(255 · linear_to_srgb(c))`), by a search
+/// of the values' midpoints instead of a power per call.
+#[inline]
+pub fn linear_to_srgb8(c: f32) -> u8 {
+    static MIDPOINTS: std::sync::OnceLock<[f32; 255]> = std::sync::OnceLock::new();
+    let m = MIDPOINTS.get_or_init(|| std::array::from_fn(|k| srgb_to_linear((k as f32 + 0.5) / 255.0)));
+    m.partition_point(|&t| t <= c) as u8
+}
+
 /// [`srgb_to_linear`] for each 8-bit value.
 fn srgb_table() -> &'static [f32; 256] {
     static TABLE: std::sync::OnceLock<[f32; 256]> = std::sync::OnceLock::new();

@@ -4,7 +4,7 @@
 //! than resampled, so the pyramid adds at most a third of the image's memory (of a strip one
 //! texel high, whose levels halve one way only, up to as much again).
 
-use super::level::{linear_to_srgb, Level, Texels};
+use super::level::{linear_to_srgb, linear_to_srgb8, Level, Texels};
 use rayon::prelude::*;
 
 /// Levels 1, 2, ... down to 1×1 below `base` (none for a single texel).
@@ -77,7 +77,13 @@ fn downsample(src: &Level) -> Level {
         Texels::U8(_) => Texels::U8(
             values
                 .enumerate()
-                .map(|(i, v)| (encode(i % c, v).clamp(0.0, 1.0) * 255.0).round() as u8)
+                .map(|(i, v)| {
+                    if Some(i % c) == alpha {
+                        (v.clamp(0.0, 1.0) * 255.0).round() as u8
+                    } else {
+                        linear_to_srgb8(v)
+                    }
+                })
                 .collect(),
         ),
         Texels::U16(_) => Texels::U16(
@@ -148,6 +154,23 @@ mod tests {
             let bound = if w.min(h) == 1 { 1 } else { 3 };
             assert!(bound * extra <= base.texels.memory_bytes(), "{w}x{h}: {extra}");
         }
+    }
+
+    #[test]
+    fn the_8_bit_encoding_rounds_as_the_power_does() {
+        for k in 0..=4096 {
+            let c = k as f32 / 4096.0;
+            let exact = linear_to_srgb(c) * 255.0;
+            let (want, got) = (exact.round() as u8, linear_to_srgb8(c));
+            // Equal, but where c lies on a midpoint to within a float's rounding.
+            let on_midpoint = (exact.fract() - 0.5).abs() < 1e-3;
+            assert!(
+                got == want || on_midpoint && got.abs_diff(want) == 1,
+                "{c}: {got} {want}"
+            );
+        }
+        assert_eq!(linear_to_srgb8(-1.0), 0);
+        assert_eq!(linear_to_srgb8(2.0), 255);
     }
 
     #[test]
