@@ -115,32 +115,6 @@ fn mesh_change(
     }
 }
 
-/// How a triangle's point moves along its texture coordinates of set `set`, in world space:
-/// `(∂p/∂u, ∂p/∂v)` (pbrt's `Triangle::InteractionFromIntersection`); `None` off meshes or
-/// where the coordinates are degenerate.
-pub fn uv_frame(scene: &Scene, hit: &Hit, set: usize) -> Option<(Vec3, Vec3)> {
-    let (m, to_world): (&Mesh, Box<dyn Fn(Vec3) -> Vec3>) = match &scene.objects[hit.geom_id as usize].shape {
-        Shape::Mesh(m) => (m, Box::new(|p| p)),
-        Shape::Instance(i) => (
-            &scene.prototype(i).mesh,
-            Box::new(move |p| i.to_world.transform_point3(p)),
-        ),
-        _ => return None,
-    };
-    let [p0, p1, p2] = m.triangle(hit.prim_id).map(to_world);
-    let uv = |u, v| m.uv_set_at(set, hit.prim_id, u, v);
-    let (uv0, uv1, uv2) = (uv(0.0, 0.0), uv(1.0, 0.0), uv(0.0, 1.0));
-    let (duv02, duv12) = (uv0 - uv2, uv1 - uv2);
-    let (dp02, dp12) = (p0 - p2, p1 - p2);
-    let det = duv02.x * duv12.y - duv02.y * duv12.x;
-    if det.abs() < 1e-12 {
-        return None;
-    }
-    let dpdu = (duv12.y * dp02 - duv02.y * dp12) / det;
-    let dpdv = (duv02.x * dp12 - duv12.x * dp02) / det;
-    (dpdu.is_finite() && dpdv.is_finite()).then_some((dpdu, dpdv))
-}
-
 /// The differential of the mirror reflection `r` of `ray` (unit `dir`) about the unit normal
 /// `n` facing it, at `p` where the surface changes by `c` (`dn` along `n`'s orientation).
 pub fn reflected(

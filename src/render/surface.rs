@@ -1,7 +1,7 @@
 //! The one record of a ray's hit that shading, AOVs (and texture lookups and alpha tests)
 //! read, built in one place from what the backend returned. See docs/ARCHITECTURE.md, "Hits".
 
-use super::differentials::{surface_change, uv_frame, SurfaceChange};
+use super::differentials::{surface_change, SurfaceChange};
 use crate::geometry::{Differential, ErrorBoundedPoint, Hit, Ray};
 use crate::scene::{Footprint, Material, Mesh, Scene, Shape};
 use glam::{Vec2, Vec3};
@@ -77,7 +77,7 @@ impl<'a> SurfacePoint<'a> {
             normal = normal_mapped(map.at(&footprint, &scene.images), normal, t, sign, unit_ng);
         }
         if let Some(bump) = &material.maps.bump {
-            if let Some((dpdu, dpdv)) = uv_frame(scene, hit, bump.texture.set as usize) {
+            if let Some((dpdu, dpdv)) = scene.uv_frame(hit.geom_id, hit.prim_id, bump.texture.set as usize) {
                 let ng = if unit_ng.dot(normal) < 0.0 { -unit_ng } else { unit_ng };
                 normal = keep_above(bump.bumped(normal, dpdu, dpdv, &footprint, &scene.images), ng);
             }

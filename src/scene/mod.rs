@@ -356,18 +356,25 @@ impl Scene {
     }
 
     /// The alpha test both backends call for a hit on a masked geometry (barycentrics `u`,
-    /// `v` of triangle `prim_id`): whether the surface is there, not in a hole.
+    /// `v` of triangle `prim_id`, at distance `t` along a unit ray): whether the surface is
+    /// there, not in a hole. Filters that read pyramids read the mask over the footprint a
+    /// camera pixel has at that distance (docs/ARCHITECTURE.md, "Texture filtering").
     #[inline]
-    pub fn is_solid(&self, geom_id: u32, prim_id: u32, u: f32, v: f32) -> bool {
+    pub fn is_solid(&self, geom_id: u32, prim_id: u32, u: f32, v: f32, t: f32) -> bool {
         let object = &self.objects[geom_id as usize];
         let material = &self.materials[object.material as usize];
-        if !material.has_mask() {
+        let Some(mask) = &material.maps.alpha else {
             return true;
-        }
+        };
+        let set = (mask.texture.set as usize).min(1);
         let uv = match self.mesh_of(geom_id) {
-            Some(m) => m.uv_at(prim_id, u, v),
+            Some(m) => m.uv_set_at(set, prim_id, u, v),
             None => glam::Vec2::new(u, v),
         };
-        material.is_solid_at(uv, &self.images)
+        if !self.settings.texture_filter.uses_pyramid() {
+            return material.is_solid_at(uv, &self.images);
+        }
+        let f = self.mask_footprint(geom_id, prim_id, set, uv, t);
+        mask.scale * mask.texture.sample_value(&self.images, &f, true) >= mask.cutoff
     }
 }

@@ -451,3 +451,51 @@ fn mtl_normal_and_bump_maps_tilt_the_shading_normal() {
         );
     }
 }
+
+/// A 2 x 1 quad in z = 0 whose mask has one hole in every four texels (alpha 1, 1, 1, 0 along
+/// u, 64 texels across): up close rays find the holes; from far away, where a camera pixel
+/// covers many texels, filters that read pyramids see the mask's average (3/4, solid), where
+/// point sampling still finds holes at random.
+#[test]
+fn masks_are_read_over_the_footprint_of_the_hits_distance() {
+    let d = dir("mask-distance");
+    let texels: Vec<u8> = (0..64)
+        .flat_map(|x| [255, 255, 255, if x % 4 == 3 { 0 } else { 255 }])
+        .collect();
+    png(&d.join("holes.png"), 64, 1, 4, &texels);
+    let mut near = Vec::new();
+    for filter in [
+        whitted::settings::TextureFilter::Ewa,
+        whitted::settings::TextureFilter::Bilinear,
+    ] {
+        let mut s = quad_scene(
+            &d,
+            "newmtl m\nKd 1 1 1\nmap_Kd holes.png\nnewmtl back\nKd 0.5 0.5 0.5\n",
+        );
+        s.settings.texture_filter = filter;
+        for b in Backend::available() {
+            let accel = accel::build(&s, b).unwrap();
+            // Rays across the quad, from 2 and from 2000 units away.
+            let through = |z: f32| {
+                (0..400)
+                    .filter(|k| {
+                        let x = 0.01 + 1.98 * (*k as f32 + 0.5) / 400.0;
+                        let ray = Ray::new(Vec3::new(x, 0.5, z), -Vec3::Z);
+                        accel.intersect(&ray, 0.0, f32::INFINITY).map(|h| h.geom_id) != Some(0)
+                    })
+                    .count()
+            };
+            let (close, far) = (through(2.0), through(2000.0));
+            near.push(close);
+            assert!(
+                (80..=120).contains(&close),
+                "{b} {filter:?}: {close} of 400 pass up close"
+            );
+            match filter {
+                whitted::settings::TextureFilter::Ewa => assert_eq!(far, 0, "{b}: the far mask is its average"),
+                _ => assert_eq!(far, close, "{b}: point sampling ignores distance"),
+            }
+        }
+    }
+    assert!(near.windows(2).all(|w| w[0] == w[1]), "{near:?}");
+}

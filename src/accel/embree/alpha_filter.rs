@@ -22,6 +22,7 @@ pub struct MaskedGeometry<'s> {
 
 // Field k of hit i is the word `k * N + i` (`soa.rs`).
 use super::soa::hit::{HIT_U, HIT_V, INST_ID, PRIM_ID};
+use super::soa::ray_hit::TFAR;
 
 /// The filter for both query kinds: the hit stays only where the surface is solid.
 pub(super) unsafe extern "C" fn alpha_filter(args: *const RTCFilterFunctionNArguments) {
@@ -31,8 +32,10 @@ pub(super) unsafe extern "C" fn alpha_filter(args: *const RTCFilterFunctionNArgu
     let r = catch_unwind(AssertUnwindSafe(|| {
         let n = a.N as usize;
         let hit = a.hit as *const u32;
+        let ray = a.ray as *const u32;
         for i in 0..n {
-            // SAFETY: `valid` has N entries and the hit packet N hits, all readable; `valid`
+            // SAFETY: `valid` has N entries and the hit and ray packets N hits and rays (the
+            // ray fields lead `RTCRayHitN` as they make up `RTCRayN`), all readable; `valid`
             // is writable (Embree reads back which hits stay).
             unsafe {
                 if *a.valid.add(i) == 0 {
@@ -42,7 +45,9 @@ pub(super) unsafe extern "C" fn alpha_filter(args: *const RTCFilterFunctionNArgu
                 let (u, v) = (f32::from_bits(word(HIT_U)), f32::from_bits(word(HIT_V)));
                 // Under an instance, Embree gives the hit the instance's id (the object's).
                 let object = geom.geom_id.unwrap_or_else(|| word(INST_ID));
-                if !geom.scene.is_solid(object, word(PRIM_ID), u, v) {
+                // Embree puts the candidate hit's distance in the ray's `tfar` for the filter.
+                let t = f32::from_bits(*ray.add(TFAR * n + i));
+                if !geom.scene.is_solid(object, word(PRIM_ID), u, v, t) {
                     *a.valid.add(i) = 0;
                 }
             }

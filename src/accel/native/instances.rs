@@ -240,10 +240,10 @@ impl<'s> InstanceTree<'s> {
 
     /// The alpha test of a hit on a masked instance (whose first part is `object`).
     #[inline]
-    fn solid(&self, object: u32) -> impl Fn(&Tri4, usize, f32, f32) -> bool + '_ {
-        move |leaf, lane, u, v| {
+    fn solid(&self, object: u32) -> impl Fn(&Tri4, usize, f32, f32, f32) -> bool + '_ {
+        move |leaf, lane, u, v, t| {
             let [part, prim_id] = leaf.ids(lane);
-            self.scene.is_solid(object + part, prim_id, u, v)
+            self.scene.is_solid(object + part, prim_id, u, v, t)
         }
     }
 
@@ -315,9 +315,16 @@ impl<'s> InstanceTree<'s> {
                     let solid = self.solid(placed.object);
                     closest_local::<C, _>(bottom, n, rays, lanes, t_min, t_max, &mut local_best, &solid);
                 } else {
-                    closest_local::<C, _>(bottom, n, rays, lanes, t_min, t_max, &mut local_best, &|_, _, _, _| {
-                        true
-                    });
+                    closest_local::<C, _>(
+                        bottom,
+                        n,
+                        rays,
+                        lanes,
+                        t_min,
+                        t_max,
+                        &mut local_best,
+                        &|_, _, _, _, _| true,
+                    );
                 }
                 for (r, h) in local_best.iter().enumerate() {
                     if let Some(h) = *h {
@@ -363,7 +370,7 @@ impl<'s> InstanceTree<'s> {
 /// their directions' signs differ.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn closest_local<C: Compilation, F: Fn(&Tri4, usize, f32, f32) -> bool>(
+fn closest_local<C: Compilation, F: Fn(&Tri4, usize, f32, f32, f32) -> bool>(
     bottom: &WideBvh<Tri4>,
     len: usize,
     active: u32,

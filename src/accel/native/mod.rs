@@ -137,10 +137,10 @@ impl<'s> NativeAccel<'s> {
 
     /// The alpha test of a hit on a masked mesh.
     #[inline]
-    fn solid(&self) -> impl Fn(&Tri4, usize, f32, f32) -> bool + '_ {
-        |leaf, lane, u, v| {
+    fn solid(&self) -> impl Fn(&Tri4, usize, f32, f32, f32) -> bool + '_ {
+        |leaf, lane, u, v, t| {
             let [geom_id, prim_id] = leaf.ids(lane);
-            self.scene.is_solid(geom_id, prim_id, u, v)
+            self.scene.is_solid(geom_id, prim_id, u, v, t)
         }
     }
 }
@@ -234,9 +234,9 @@ impl NativeAccel<'_> {
             // in one process).
             self.closest_planes_packet(packet, &mut t_max, &mut best);
             self.spheres
-                .closest_packet(packet, 0.0, &mut t_max, &mut best, &|_, _, _, _| true);
+                .closest_packet(packet, 0.0, &mut t_max, &mut best, &|_, _, _, _, _| true);
             self.triangles
-                .closest_packet(packet, 0.0, &mut t_max, &mut best, &|_, _, _, _| true);
+                .closest_packet(packet, 0.0, &mut t_max, &mut best, &|_, _, _, _, _| true);
             self.masked
                 .closest_packet(packet, 0.0, &mut t_max, &mut best, &self.solid());
             if !self.instances.is_empty() {

@@ -152,7 +152,7 @@ impl<L: Leaf> WideBvh<L> {
     /// only the hits `accept` accepts (as [`WideBvh::closest_where`]): where one is found,
     /// `t_max[r]` becomes its `t` and `best[r]` the hit.
     #[inline(always)]
-    pub fn closest_packet<C: Compilation, F: Fn(&L, usize, f32, f32) -> bool>(
+    pub fn closest_packet<C: Compilation, F: Fn(&L, usize, f32, f32, f32) -> bool>(
         &self,
         p: &Packet<C>,
         t_min: f32,
@@ -195,7 +195,7 @@ impl<L: Leaf> WideBvh<L> {
                                 let r = mask.trailing_zeros() as usize;
                                 mask &= mask - 1;
                                 let (t, u, v) = (hits.t[r], hits.u[r], hits.v[r]);
-                                if t < t_max[r] && accept(leaf, lane, u, v) {
+                                if t < t_max[r] && accept(leaf, lane, u, v, t) {
                                     t_max[r] = t;
                                     found[r] = Some((leaf, lane, u, v));
                                 }
@@ -214,7 +214,7 @@ impl<L: Leaf> WideBvh<L> {
                     while mask != 0 {
                         let lane = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
-                        if hits.t[lane] < t_max[r] && accept(leaf, lane, hits.u[lane], hits.v[lane]) {
+                        if hits.t[lane] < t_max[r] && accept(leaf, lane, hits.u[lane], hits.v[lane], hits.t[lane]) {
                             t_max[r] = hits.t[lane];
                             found[r] = Some((leaf, lane, hits.u[lane], hits.v[lane]));
                         }
@@ -236,7 +236,7 @@ impl<L: Leaf> WideBvh<L> {
     /// left in `stack` that it is in, in the same order, below the closest hit the packet found
     /// it.
     #[inline(always)]
-    fn finish_singly<C: Compilation, F: Fn(&L, usize, f32, f32) -> bool>(
+    fn finish_singly<C: Compilation, F: Fn(&L, usize, f32, f32, f32) -> bool>(
         &self,
         p: &Packet<C>,
         stack: &PacketStack,

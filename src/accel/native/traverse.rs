@@ -263,14 +263,14 @@ impl<L: Leaf> WideBvh<L> {
     /// by the trees a query visits.
     #[inline(always)]
     pub fn closest<C: Compilation>(&self, br: &BoxRay<C>, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
-        self.closest_where(br, ray, t_min, t_max, &|_, _, _, _| true)
+        self.closest_where(br, ray, t_min, t_max, &|_, _, _, _, _| true)
     }
 
     /// As [`WideBvh::closest`], counting only the hits `accept` accepts (given the leaf, the
     /// lane and the hit's barycentrics): the alpha test of cut-out surfaces. The opaque trees pass a
     /// closure that reads nothing, so their traversal is what it was without one.
     #[inline(always)]
-    pub fn closest_where<C: Compilation, F: Fn(&L, usize, f32, f32) -> bool>(
+    pub fn closest_where<C: Compilation, F: Fn(&L, usize, f32, f32, f32) -> bool>(
         &self,
         br: &BoxRay<C>,
         ray: &Ray,
@@ -295,7 +295,7 @@ impl<L: Leaf> WideBvh<L> {
     pub fn closest_where_from<
         C: Compilation,
         S: FnOnce(&mut Stack) -> Option<(u32, f32)>,
-        F: Fn(&L, usize, f32, f32) -> bool,
+        F: Fn(&L, usize, f32, f32, f32) -> bool,
     >(
         &self,
         br: &BoxRay<C>,
@@ -321,7 +321,7 @@ impl<L: Leaf> WideBvh<L> {
                 while mask != 0 {
                     let lane = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
-                    if hits.t[lane] < t_max && accept(leaf, lane, hits.u[lane], hits.v[lane]) {
+                    if hits.t[lane] < t_max && accept(leaf, lane, hits.u[lane], hits.v[lane], hits.t[lane]) {
                         t_max = hits.t[lane];
                         best = Some((leaf, lane, hits.u[lane], hits.v[lane]));
                     }
@@ -335,13 +335,13 @@ impl<L: Leaf> WideBvh<L> {
     /// Whether anything is hit with `t` in `(t_min, t_max)` (`br` as for [`WideBvh::closest`]).
     #[inline(always)]
     pub fn any<C: Compilation>(&self, br: &BoxRay<C>, ray: &Ray, t_min: f32, t_max: f32) -> bool {
-        self.any_where(br, ray, t_min, t_max, &|_, _, _, _| true)
+        self.any_where(br, ray, t_min, t_max, &|_, _, _, _, _| true)
     }
 
     /// As [`WideBvh::any`], counting only the hits `accept` accepts (see
     /// [`WideBvh::closest_where`]).
     #[inline(always)]
-    pub fn any_where<C: Compilation, F: Fn(&L, usize, f32, f32) -> bool>(
+    pub fn any_where<C: Compilation, F: Fn(&L, usize, f32, f32, f32) -> bool>(
         &self,
         br: &BoxRay<C>,
         ray: &Ray,
@@ -362,7 +362,7 @@ impl<L: Leaf> WideBvh<L> {
                 while mask != 0 {
                     let lane = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
-                    if accept(leaf, lane, hits.u[lane], hits.v[lane]) {
+                    if accept(leaf, lane, hits.u[lane], hits.v[lane], hits.t[lane]) {
                         return true;
                     }
                 }
