@@ -33,6 +33,10 @@ pub fn run(a: RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         log.warn(w);
     }
     let job = RenderJob::new(&input, &a, None, &edits, &mut scene, log)?;
+    // The textures' pyramids belong to loading them, once the filter is known.
+    let t_textures = Instant::now();
+    scene.prepare_textures();
+    let load_s = load_s + t_textures.elapsed().as_secs_f64();
     let s = &job.settings;
     log.detail(format!(
         "{} -> {}: {}x{}, {}, depth {}, {} backend",

@@ -103,11 +103,7 @@ pub fn render_observed(
     let start = Instant::now();
     let (film, rays) = pool.install(|| {
         // Each image's pyramid once, all at once, before any tile waits for one.
-        if s.texture_filter.uses_pyramid() {
-            let environment = scene.environment.iter().map(|e| &e.image);
-            let images: Vec<&crate::scene::Image> = scene.images.iter().chain(environment).collect();
-            images.par_iter().for_each(|i| i.build_pyramid());
-        }
+        scene.prepare_textures();
         render_tiles(scene, accel, opts, bounds, progress)
     })?;
     let stats = RenderStats {

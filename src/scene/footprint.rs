@@ -42,6 +42,17 @@ impl Footprint {
 }
 
 impl Scene {
+    /// Builds the mip pyramid of every image (the environment's too) that the texture filter
+    /// reads, in parallel; those built already are kept.
+    pub fn prepare_textures(&self) {
+        use rayon::prelude::*;
+        if self.settings.texture_filter.uses_pyramid() {
+            let environment = self.environment.iter().map(|e| &e.image);
+            let images: Vec<&super::Image> = self.images.iter().chain(environment).collect();
+            images.par_iter().for_each(|i| i.build_pyramid());
+        }
+    }
+
     /// How a triangle's point moves along its texture coordinates of set `set`, in world
     /// space: `(∂p/∂u, ∂p/∂v)` (pbrt's `Triangle::InteractionFromIntersection`); `None` off
     /// meshes or where the coordinates are degenerate.

@@ -26,17 +26,19 @@ for scene in grazing tiled; do
 done
 python3 "$here/rmse.py" "$T" "$here"
 
-# 2. Render time, one thread, EWA and trilinear against bilinear, alternating, 5 rounds, on
+# 2. Load (with the pyramids) and render time at 1280x960, one thread, EWA and trilinear
+#    against bilinear, alternating, 5 rounds, on
 #    the textured scenes: the tiled bricks, the cut-out scene (fence, leaves, crate, checker)
 #    and the spider (an old 3ds Max export with JPEG maps, from assimp's test models).
 scenes=(scenes/tiled.toml scenes/cutout.toml tests/data/assimp/spider.obj)
-echo -e "scene\tround\tfilter\trender_s" > "$here/timing.tsv"
+echo -e "scene\tround\tfilter\tload_s\trender_s" > "$here/timing.tsv"
 for round in 1 2 3 4 5; do
   for scene in "${scenes[@]}"; do
     for filter in bilinear ewa trilinear; do
-      s=$("$W" render "$scene" --threads 1 --texture-filter "$filter" --width 960 --height 540 -o "$T/t.png" --verbose 2>&1 \
-        | sed -n 's/.*| render \([0-9.]*\) s.*/\1/p')
-      echo -e "$(basename "$scene")\t$round\t$filter\t$s" >> "$here/timing.tsv"
+      line=$("$W" render "$scene" --threads 1 --texture-filter "$filter" --width 1280 --height 960 -o "$T/t.png" --verbose 2>&1 | grep '| render ')
+      load=$(sed -n 's/.*load \([0-9.]*\) s.*/\1/p' <<< "$line")
+      render=$(sed -n 's/.*| render \([0-9.]*\) s.*/\1/p' <<< "$line")
+      echo -e "$(basename "$scene")\t$round\t$filter\t$load\t$render" >> "$here/timing.tsv"
     done
   done
 done
