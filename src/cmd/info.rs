@@ -101,31 +101,57 @@ pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
     Ok(Exit::Success)
 }
 
-/// Prints the textures' line and returns the bytes they hold while rendering: each image, and
-/// its mip pyramid when the texture filter reads one.
+/// Prints the textures' and environment's lines and returns the bytes they hold while
+/// rendering: each image, and its mip pyramid when the texture filter reads one.
 fn texture_bytes(scene: &Scene) -> u64 {
-    if scene.images.is_empty() {
-        return 0;
-    }
-    let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
-    let images: u64 = scene.images.iter().map(|i| i.memory_bytes() as u64).sum();
     let filter = scene.settings.texture_filter;
-    let pyramids: u64 = if filter.uses_pyramid() {
-        scene.images.iter().map(|i| i.pyramid_bytes() as u64).sum()
-    } else {
-        0
+    let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
+    let held = |i: &whitted::scene::Image| {
+        let pyramid = if filter.uses_pyramid() {
+            i.pyramid_bytes() as u64
+        } else {
+            0
+        };
+        (i.memory_bytes() as u64, pyramid)
     };
-    let with = if filter.uses_pyramid() {
-        format!(" + {:.1} MiB of mip pyramids ({})", mib(pyramids), filter.name())
-    } else {
-        format!(" ({}, no pyramids)", filter.name())
+    let (images, pyramids) = scene
+        .images
+        .iter()
+        .map(held)
+        .fold((0, 0), |(a, b), (x, y)| (a + x, b + y));
+    let with = |images: u64, pyramids: u64| {
+        if filter.uses_pyramid() {
+            format!(
+                "{:.2} MiB + {:.2} MiB of mip pyramids ({:.0}% more; {})",
+                mib(images),
+                mib(pyramids),
+                100.0 * pyramids as f64 / images.max(1) as f64,
+                filter.name()
+            )
+        } else {
+            format!("{:.2} MiB ({}, no pyramids)", mib(images), filter.name())
+        }
     };
-    outln!(
-        "  textures   {}, {:.1} MiB{with}",
-        count(scene.images.len() as u64, "image", "images"),
-        mib(images)
-    );
-    images + pyramids
+    if !scene.images.is_empty() {
+        outln!(
+            "  textures   {}, {}",
+            count(scene.images.len() as u64, "image", "images"),
+            with(images, pyramids)
+        );
+    }
+    let mut environment = 0;
+    if let Some(e) = &scene.environment {
+        let (bytes, pyramid) = held(&e.image);
+        outln!(
+            "  environment {} ({}x{}), {}",
+            e.image.path.display(),
+            e.image.width(),
+            e.image.height(),
+            with(bytes, pyramid)
+        );
+        environment = bytes + pyramid;
+    }
+    images + pyramids + environment
 }
 
 /// The settings, what the accelerators' builds would be, and the memory a render needs with

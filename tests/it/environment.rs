@@ -154,6 +154,15 @@ fn the_command_line_names_bad_environment_files_and_writes_nothing() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let img = image::open(&out).unwrap().to_rgb8();
     assert_ne!(img.get_pixel(0, 0).0, [0, 0, 0], "the sky, not the black background");
+    // `whitted info` counts the map and its pyramid (256 x 128 RGB floats: 384 KiB, and a third).
+    let with_sky = d.join("with-sky.toml");
+    std::fs::write(&with_sky, "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\n[environment]\npath = \"sky.exr\"\n[[objects]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\n").unwrap();
+    let o = whitted(&["info", with_sky.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("environment") && text.contains("(256x128), 0.38 MiB + 0.13 MiB of mip pyramids (33% more; ewa)"),
+        "{text}"
+    );
 }
 
 #[test]
