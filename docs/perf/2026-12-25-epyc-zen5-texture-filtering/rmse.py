@@ -25,6 +25,9 @@ print("\n".join(rows))
 # A log-log plot, one panel a scene, one line a filter.
 W, H, pad = 360, 260, 50
 colours = {"ewa": "#1b9e77", "trilinear": "#7570b3", "bilinear": "#d95f02", "nearest": "#999999"}
+# Dashed where a line may lie on another (the checker is the same for ewa and trilinear, and
+# for bilinear and nearest).
+dashes = {"ewa": "", "trilinear": ' stroke-dasharray="6 4"', "bilinear": "", "nearest": ' stroke-dasharray="6 4"'}
 lo, hi = np.log10(0.003), np.log10(0.2)
 svg = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{2 * W}" height="{H}" font-family="sans-serif" font-size="11">']
 for k, scene in enumerate(["grazing", "tiled"]):
@@ -43,7 +46,7 @@ for k, scene in enumerate(["grazing", "tiled"]):
         svg.append(f'<text x="12" y="{H / 2}" transform="rotate(-90 12 {H / 2})" text-anchor="middle">RMSE against 256 spp</text>')
     for j, f in enumerate(filters):
         pts = " ".join(f"{px(s):.1f},{py(table[(scene, f, s)]):.1f}" for s in spps)
-        svg.append(f'<polyline points="{pts}" fill="none" stroke="{colours[f]}" stroke-width="2"/>')
+        svg.append(f'<polyline points="{pts}" fill="none" stroke="{colours[f]}" stroke-width="2"{dashes[f]}/>')
         svg.append(f'<text x="{x0 + W - 90}" y="{34 + 14 * j}" fill="{colours[f]}">{f}</text>')
 svg.append("</svg>")
 (out / "rmse.svg").write_text("\n".join(svg) + "\n")
