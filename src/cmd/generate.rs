@@ -1,4 +1,4 @@
-//! `whitted generate`: deterministic meshes of any size, written as OBJ.
+//! `whitted generate`: deterministic meshes of any size, written as OBJ, PLY or glTF, and a sky.
 
 use super::args::{GenerateArgs, Shape};
 use super::log::Log;
@@ -11,33 +11,43 @@ const SKY_WIDTH: u32 = 1024;
 /// Fewest triangles a generated mesh has.
 const MIN_TRIANGLES: u64 = 32;
 
+/// `whitted generate scatter`: a placements file.
+fn scatter(a: &GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
+    check_output(&a.output, &["csv"], "output")?;
+    let placements = forest::scatter(&forest::Scatter {
+        count: a.count,
+        seed: a.seed,
+        extent: a.extent,
+        scale: a.scale,
+        clearing: a.clearing,
+    });
+    forest::write_placements(&a.output, &placements)?;
+    log.stat(format!(
+        "wrote {} placements to {}",
+        placements.len(),
+        a.output.display()
+    ));
+    Ok(Exit::Success)
+}
+
+/// `whitted generate sky`: a latitude-longitude sky for `[environment]`.
+fn sky(a: &GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
+    check_output(&a.output, &["exr", "hdr"], "output")?;
+    whitted::tools::sky::write_sky(&a.output, SKY_WIDTH)?;
+    log.stat(format!(
+        "wrote a {SKY_WIDTH}x{} sky to {}",
+        SKY_WIDTH / 2,
+        a.output.display()
+    ));
+    Ok(Exit::Success)
+}
+
 pub fn run(a: GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
     if a.shape == Shape::Scatter {
-        check_output(&a.output, &["csv"], "output")?;
-        let placements = forest::scatter(&forest::Scatter {
-            count: a.count,
-            seed: a.seed,
-            extent: a.extent,
-            scale: a.scale,
-            clearing: a.clearing,
-        });
-        forest::write_placements(&a.output, &placements)?;
-        log.stat(format!(
-            "wrote {} placements to {}",
-            placements.len(),
-            a.output.display()
-        ));
-        return Ok(Exit::Success);
+        return scatter(&a, log);
     }
     if a.shape == Shape::Sky {
-        check_output(&a.output, &["exr", "hdr"], "output")?;
-        whitted::tools::sky::write_sky(&a.output, SKY_WIDTH)?;
-        log.stat(format!(
-            "wrote a {SKY_WIDTH}x{} sky to {}",
-            SKY_WIDTH / 2,
-            a.output.display()
-        ));
-        return Ok(Exit::Success);
+        return sky(&a, log);
     }
     check_output(&a.output, &["obj", "ply", "glb"], "output")?;
     let extension = whitted::scene::lowercase_extension(&a.output);

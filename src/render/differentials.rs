@@ -80,7 +80,7 @@ fn mesh_change(
     let (e1, e2) = (p1 - p0, p2 - p0);
     let (a, b, cc) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
     let det = a * cc - b * b;
-    if !(det > 0.0) {
+    if det.is_nan() || det <= 0.0 {
         return;
     }
     // Least squares for dp = du e1 + dv e2 (exact for a dp in the triangle's plane).
@@ -126,18 +126,11 @@ pub fn reflected(
     p: Vec3,
     r: Vec3,
 ) -> Differential {
-    let i = ray.dir;
-    let cos1 = -n.dot(i);
-    // r = i + 2 cos1 n, so dr = di + 2 (dcos1 n + cos1 dn), dcos1 = −(di·n + i·dn).
-    let one = |o: &Ray, dp: Vec3, dn: Vec3| {
-        let di = o.dir - i;
-        let dcos1 = -(di.dot(n) + i.dot(dn));
-        Ray::new(p + dp, r + di + 2.0 * (dcos1 * n + cos1 * dn))
-    };
-    Differential {
-        rx: one(&d.rx, c.dpdx, dn[0]),
-        ry: one(&d.ry, c.dpdy, dn[1]),
-    }
+    let cos1 = -n.dot(ray.dir);
+    // r = i + 2 cos1 n, so dr = di + 2 (dcos1 n + cos1 dn).
+    carried(ray, d, c, n, dn, p, r, |di, dcos1, dn| {
+        di + 2.0 * (dcos1 * n + cos1 * dn)
+    })
 }
 
 /// The differential of the refraction `t` of `ray` through unit normal `n` facing it, with
@@ -153,17 +146,37 @@ pub fn refracted(
     t: Vec3,
     eta: f32,
 ) -> Differential {
-    let i = ray.dir;
     let inv = 1.0 / eta;
-    let (cos1, cos2) = (-n.dot(i), -n.dot(t));
+    let (cos1, cos2) = (-n.dot(ray.dir), -n.dot(t));
     // t = η i + μ n with η = η₁/η₂, μ = η cos1 − cos2 and cos2² = 1 − η²(1 − cos1²), so
     // dμ = (η − η² cos1 / cos2) dcos1 and dt = η di + μ dn + dμ n.
     let mu = inv * cos1 - cos2;
+    carried(ray, d, c, n, dn, p, t, |di, dcos1, dn| {
+        let dmu = (inv - inv * inv * cos1 / cos2) * dcos1;
+        inv * di + mu * dn + dmu * n
+    })
+}
+
+/// The differential of a ray leaving `p` along `out` after meeting the unit normal `n` that
+/// faces `ray`: for each neighbour, the change of the incoming direction `di`, of
+/// `cos1 = −n·i` (`dcos1 = −(di·n + i·dn)`) and of the normal, which `change` turns into the
+/// outgoing direction's change.
+#[allow(clippy::too_many_arguments)]
+fn carried(
+    ray: &Ray,
+    d: &Differential,
+    c: &SurfaceChange,
+    n: Vec3,
+    dn: [Vec3; 2],
+    p: Vec3,
+    out: Vec3,
+    change: impl Fn(Vec3, f32, Vec3) -> Vec3,
+) -> Differential {
+    let i = ray.dir;
     let one = |o: &Ray, dp: Vec3, dn: Vec3| {
         let di = o.dir - i;
         let dcos1 = -(di.dot(n) + i.dot(dn));
-        let dmu = (inv - inv * inv * cos1 / cos2) * dcos1;
-        Ray::new(p + dp, t + inv * di + mu * dn + dmu * n)
+        Ray::new(p + dp, out + change(di, dcos1, dn))
     };
     Differential {
         rx: one(&d.rx, c.dpdx, dn[0]),
