@@ -499,3 +499,18 @@ fn masks_are_read_over_the_footprint_of_the_hits_distance() {
     }
     assert!(near.windows(2).all(|w| w[0] == w[1]), "{near:?}");
 }
+
+/// Blender's OBJ exporter writes a normal map as `map_Bump -bm STRENGTH`: told by its colours,
+/// it is read as the normal map it is, with tangents made for the mesh.
+#[test]
+fn blenders_map_bump_normal_maps_are_read_as_normal_maps() {
+    let s = common::load(&common::repo().join("tests/data/blender_obj/plane.obj"));
+    let m = s.material(0);
+    assert_eq!(m.maps.bump, None);
+    let n = m.maps.normal.expect("a normal map");
+    assert_eq!(n.scale, 0.8);
+    let Shape::Mesh(mesh) = &s.objects[0].shape else {
+        panic!("a mesh")
+    };
+    assert!(mesh.has_tangents());
+}

@@ -436,18 +436,32 @@ fn bind_materials(
                 ke: texture(MapKey::Ke),
                 alpha: None,
                 normal: texture(MapKey::Norm).map(|texture| NormalMap { texture, scale: 1.0 }),
-                bump: m.maps.iter().rposition(|s| s.key == MapKey::Bump).and_then(|j| {
-                    let mut texture = texture(MapKey::Bump)?;
-                    // The MTL specification reads a bump map's luminance by default.
-                    if texture.channel == Channel::Default {
-                        texture.channel = Channel::Luminance;
-                    }
-                    Some(BumpMap {
-                        texture,
-                        scale: m.maps[j].options.bump,
-                    })
-                }),
+                bump: None,
             };
+            // `map_Bump`: a height map, or (as Blender's exporter writes them) a normal map,
+            // told apart by its colours; `-bm` is the height's scale or the normal map's strength.
+            if let Some(j) = m.maps.iter().rposition(|s| s.key == MapKey::Bump) {
+                let strength = m.maps[j].options.bump;
+                match texture(MapKey::Bump) {
+                    Some(texture) if images[texture.image as usize].looks_like_normal_map() => {
+                        maps.normal = maps.normal.or(Some(NormalMap {
+                            texture,
+                            scale: strength,
+                        }));
+                    }
+                    Some(mut texture) => {
+                        // The MTL specification reads a bump map's luminance by default.
+                        if texture.channel == Channel::Default {
+                            texture.channel = Channel::Luminance;
+                        }
+                        maps.bump = Some(BumpMap {
+                            texture,
+                            scale: strength,
+                        });
+                    }
+                    None => {}
+                }
+            }
             // Without map_Ka the ambient term follows map_Kd (as `Ka` follows `Kd`).
             maps.ka = maps.ka.or(maps.kd);
             let scale = super::mtl::alpha_scale(m);

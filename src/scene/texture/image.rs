@@ -143,6 +143,28 @@ impl Image {
         self.translucent
     }
 
+    /// Whether it looks like a tangent-space normal map (RGB around (0.5, 0.5, 1): the flat
+    /// normal and small tilts of it), by the mean of up to 64 x 64 of its texels. Blender's
+    /// OBJ exporter writes normal maps as `map_Bump`; a height map is grey.
+    pub fn looks_like_normal_map(&self) -> bool {
+        let l = &self.base;
+        let c = l.channels as usize;
+        if c < 3 {
+            return false;
+        }
+        let (sx, sy) = ((l.width / 64).max(1), (l.height / 64).max(1));
+        let (mut sum, mut n) = (Vec3::ZERO, 0.0);
+        for y in (0..l.height).step_by(sy as usize) {
+            for x in (0..l.width).step_by(sx as usize) {
+                let t = l.index(x as usize, y as usize);
+                sum += Vec3::new(l.raw(t * c), l.raw(t * c + 1), l.raw(t * c + 2));
+                n += 1.0;
+            }
+        }
+        let m = sum / n;
+        m.z > 0.7 && (m.x - 0.5).abs() < 0.15 && (m.y - 0.5).abs() < 0.15
+    }
+
     /// Bytes held: the image, and its pyramid once built.
     pub fn memory_bytes(&self) -> usize {
         let below = self
@@ -285,6 +307,15 @@ mod tests {
         assert_eq!(img.value(Vec2::new(0.25, 0.75), C, Channel::Default, true), 0.0);
         assert_eq!(img.value(Vec2::new(0.75, 0.75), C, Channel::Default, true), 1.0);
         assert!(img.is_translucent());
+    }
+
+    #[test]
+    fn normal_maps_are_told_from_height_maps() {
+        let normal = Image::new(Path::new("n.png"), 2, 1, 3, vec![128, 128, 255, 150, 120, 240]);
+        let height = Image::new(Path::new("h.png"), 2, 1, 3, vec![20, 20, 20, 240, 240, 240]);
+        let grey = Image::new(Path::new("g.png"), 2, 1, 1, vec![128, 255]);
+        assert!(normal.looks_like_normal_map());
+        assert!(!height.looks_like_normal_map() && !grey.looks_like_normal_map());
     }
 
     #[test]
