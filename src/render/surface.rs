@@ -119,12 +119,6 @@ impl<'a> SurfacePoint<'a> {
         }
     }
 
-    /// Both texture coordinate sets, as materials read them.
-    #[inline]
-    pub fn uvs(&self) -> [Vec2; 2] {
-        [self.uv, self.uv1]
-    }
-
     /// The origin of a ray leaving the surface in direction `w` (a secondary ray's; shadow
     /// rays towards lights on the viewer's side start at [`Scene::shadow_point`] instead).
     #[inline]

@@ -291,11 +291,6 @@ impl Material {
         }
     }
 
-    /// The ambient and diffuse reflectance at `p` (the checker's where it applies).
-    pub fn ambient_diffuse_at(&self, p: Vec3) -> (Vec3, Vec3) {
-        self.ambient_diffuse(&Footprint::point(p, [Vec2::ZERO; 2]))
-    }
-
     /// The ambient and diffuse reflectance over the footprint `f`: the checker's squares
     /// point-sampled, or averaged over the footprint by filters that use one.
     pub fn ambient_diffuse(&self, f: &Footprint) -> (Vec3, Vec3) {
@@ -405,9 +400,15 @@ mod tests {
             ka: Vec3::ZERO,
             kd: Vec3::X,
         });
-        let a = m.ambient_diffuse_at(Vec3::new(0.5, 1e-7, 0.5)).1;
-        let b = m.ambient_diffuse_at(Vec3::new(0.5, -1e-7, 0.5)).1;
-        let c = m.ambient_diffuse_at(Vec3::new(1.5, 0.0, 0.5)).1;
+        let a = m
+            .ambient_diffuse(&Footprint::point(Vec3::new(0.5, 1e-7, 0.5), [Vec2::ZERO; 2]))
+            .1;
+        let b = m
+            .ambient_diffuse(&Footprint::point(Vec3::new(0.5, -1e-7, 0.5), [Vec2::ZERO; 2]))
+            .1;
+        let c = m
+            .ambient_diffuse(&Footprint::point(Vec3::new(1.5, 0.0, 0.5), [Vec2::ZERO; 2]))
+            .1;
         assert_eq!(a, b);
         assert_ne!(a, c);
     }

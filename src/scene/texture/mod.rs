@@ -112,12 +112,6 @@ impl TextureRef {
         self.base + self.gain * v
     }
 
-    /// The coordinates of the set this map reads, of a surface point's `uvs`.
-    #[inline]
-    pub fn uv_of(&self, uvs: &[Vec2; 2]) -> Vec2 {
-        uvs[(self.set as usize).min(1)]
-    }
-
     /// A plain lookup of image `image`: repeating, untransformed, values as stored.
     pub fn plain(image: u32) -> Self {
         TextureRef {
