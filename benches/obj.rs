@@ -55,6 +55,14 @@ fn ply(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::new("whitted", label), &path, |b, p| {
             b.iter(|| black_box(whitted::load::ply::load(p, &mut Vec::new()).unwrap().triangle_count()))
         });
+        // Positions and faces only, as scanned meshes come.
+        let bare = dir.join(format!("sphere-{label}-no-normals.ply"));
+        whitted::load::ply::write(&bare, &p, &[], &o.triangles).unwrap();
+        g.throughput(Throughput::Bytes(std::fs::metadata(&bare).unwrap().len()));
+        g.bench_with_input(BenchmarkId::new("whitted-no-normals", label), &bare, |b, p| {
+            b.iter(|| black_box(whitted::load::ply::load(p, &mut Vec::new()).unwrap().triangle_count()))
+        });
+        g.throughput(Throughput::Bytes(std::fs::metadata(&path).unwrap().len()));
         if label == "1M" {
             g.bench_with_input(BenchmarkId::new("ply-rs", label), &path, |b, p| {
                 b.iter(|| {

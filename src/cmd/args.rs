@@ -460,6 +460,9 @@ pub struct GenerateArgs {
     /// Also write texture coordinates (`vt`, a planar projection) and `v/vt/vn` faces.
     #[arg(long)]
     pub uvs: bool,
+    /// Leave the vertex normals out, as scanned meshes come (OBJ: no `vn`; PLY: no `nx ny nz`).
+    #[arg(long)]
+    pub no_normals: bool,
     /// Objects to split the mesh into (terrain only), 1 to 1024 [default: 16].
     #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub objects: Option<u32>,

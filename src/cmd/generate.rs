@@ -104,6 +104,9 @@ pub fn run(a: GenerateArgs, log: &Log) -> anyhow::Result<Exit> {
     };
     for o in &mut objects {
         o.material = a.material.clone();
+        if a.no_normals {
+            o.normals.clear();
+        }
     }
     if ply {
         if a.mtllib.is_some() || a.material.is_some() || a.uvs {
