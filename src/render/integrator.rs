@@ -31,6 +31,9 @@ pub struct Whitted<'a> {
     transparent_scene: bool,
     /// The ambient light `Ia`: the setting, or the environment's mean where it says so.
     ambient: Vec3,
+    /// Whether anything reads a footprint (a filter that uses one, and a checker, an image map
+    /// or an environment to use it on): if not, camera rays need no differentials.
+    pub footprints: bool,
 }
 
 impl<'a> Whitted<'a> {
@@ -41,12 +44,18 @@ impl<'a> Whitted<'a> {
             Some(e) if e.ambient => e.mean(),
             _ => scene.settings.ambient.0,
         };
+        let filtered = scene
+            .materials
+            .iter()
+            .any(|m| m.checker.is_some() || m.maps != Default::default() || m.metal_rough.is_some());
+        let footprints = scene.settings.texture_filter.uses_pyramid() && (filtered || scene.environment.is_some());
         Self {
             scene,
             accel,
             max_depth: scene.settings.max_depth,
             transparent_scene,
             ambient,
+            footprints,
         }
     }
 

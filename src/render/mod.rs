@@ -174,11 +174,22 @@ fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, tile: PixelB
 
 /// What a camera ray sees, and whether it met geometry (its coverage, 1 or 0): with alpha
 /// recorded, what lies beyond the scene adds no colour, so the colour is premultiplied.
-fn camera_sees(w: &Whitted, ray: &Ray, d: &Differential, hit: Option<&Hit>, counts: &mut RayCounts) -> Vec4 {
+fn camera_sees(w: &Whitted, ray: &Ray, d: Option<&Differential>, hit: Option<&Hit>, counts: &mut RayCounts) -> Vec4 {
     match hit {
-        Some(h) => w.shade(ray, Some(d), h, 0, Vec3::ONE, counts).extend(1.0),
+        Some(h) => w.shade(ray, d, h, 0, Vec3::ONE, counts).extend(1.0),
         None if w.scene.settings.alpha => Vec4::ZERO,
-        None => w.background(ray, Some(d)).extend(0.0),
+        None => w.background(ray, d).extend(0.0),
+    }
+}
+
+/// The camera ray through `(px, py)`, and its differential (scaled by `scale`) when anything
+/// in the scene reads a footprint.
+fn camera_ray(w: &Whitted, cam: &CameraRays, px: f32, py: f32, scale: f32) -> (Ray, Option<Differential>) {
+    if w.footprints {
+        let (ray, d) = cam.ray_with_differential(px, py, scale);
+        (ray, Some(d))
+    } else {
+        (cam.ray(px, py), None)
     }
 }
 
@@ -195,10 +206,10 @@ fn adaptive_tile(
     let PixelBounds { x0, x1, y0, y1 } = tile;
     let alpha = w.scene.settings.alpha;
     let trace = |px: f32, py: f32, counts: &mut RayCounts| -> Vec4 {
-        let (ray, d) = cam.ray_with_differential(px, py, 1.0);
+        let (ray, d) = camera_ray(w, cam, px, py, 1.0);
         counts.primary += 1;
         let hit = w.accel.intersect(&ray, 0.0, f32::INFINITY);
-        let c = camera_sees(w, &ray, &d, hit.as_ref(), counts);
+        let c = camera_sees(w, &ray, d.as_ref(), hit.as_ref(), counts);
         // Without alpha, coverage must not make edges refine.
         if alpha {
             c
@@ -214,10 +225,10 @@ fn adaptive_tile(
     }
     if w.scene.settings.aovs.any() {
         for (x, y) in tile.pixels() {
-            let (ray, d) = cam.ray_with_differential(x as f32 + 0.5, y as f32 + 0.5, 1.0);
+            let (ray, d) = camera_ray(w, cam, x as f32 + 0.5, y as f32 + 0.5, 1.0);
             counts.primary += 1;
             let hit = w.accel.intersect(&ray, 0.0, f32::INFINITY);
-            film.add_aov(x, y, w.aov(&ray, Some(&d), hit.as_ref()), 1.0);
+            film.add_aov(x, y, w.aov(&ray, d.as_ref(), hit.as_ref()), 1.0);
         }
     }
     (film, counts)
@@ -246,7 +257,7 @@ fn grid_tile(
         for x in x0..x1 {
             sampling::pixel_samples(x, y, s.samples, sampling::jitter_key(s.seed, opts.frame), &mut samples);
             for &(u, v) in &samples {
-                let (ray, d) = cam.ray_with_differential(x as f32 + u, y as f32 + v, scale);
+                let (ray, d) = camera_ray(w, cam, x as f32 + u, y as f32 + v, scale);
                 rays.push(ray);
                 diffs.push(d);
             }
@@ -257,7 +268,7 @@ fn grid_tile(
             let pixel = k * per..(k + 1) * per;
             let mut sum = Vec4::ZERO;
             for ((ray, d), hit) in rays[pixel.clone()].iter().zip(&diffs[pixel.clone()]).zip(&hits[pixel]) {
-                sum += camera_sees(w, ray, d, hit.as_ref(), &mut counts);
+                sum += camera_sees(w, ray, d.as_ref(), hit.as_ref(), &mut counts);
             }
             film.add(x, y, sum.truncate(), per as f32);
             film.add_coverage(x, y, sum.w);
@@ -266,11 +277,11 @@ fn grid_tile(
                 let (ray, d, hit) = if per == 1 {
                     (rays[k], diffs[k], hits[k])
                 } else {
-                    let (ray, d) = cam.ray_with_differential(x as f32 + 0.5, y as f32 + 0.5, 1.0);
+                    let (ray, d) = camera_ray(w, cam, x as f32 + 0.5, y as f32 + 0.5, 1.0);
                     counts.primary += 1;
                     (ray, d, w.accel.intersect(&ray, 0.0, f32::INFINITY))
                 };
-                film.add_aov(x, y, w.aov(&ray, Some(&d), hit.as_ref()), 1.0);
+                film.add_aov(x, y, w.aov(&ray, d.as_ref(), hit.as_ref()), 1.0);
             }
         }
     }

@@ -56,6 +56,8 @@ impl<'a> SurfacePoint<'a> {
             uv1,
             tangent,
         } = outward_shading(scene, p, hit);
+        // Only what is filtered, or carries differentials on, needs the footprint.
+        let d = d.filter(|_| material.uses_footprint());
         let mut change = d.and_then(|d| surface_change(scene, hit, p, unit_ng, normal, d));
         let footprint = match &change {
             Some(c) => Footprint {

@@ -77,12 +77,22 @@ impl CameraRays {
     /// The primary ray through `(px, py)` and its differential: the rays through the points
     /// one pixel across and one down, scaled by `scale` (`1/√spp` for `spp` samples a pixel).
     pub fn ray_with_differential(&self, px: f32, py: f32, scale: f32) -> (Ray, Differential) {
-        let ray = self.ray(px, py);
-        let d = Differential {
-            rx: self.ray(px + 1.0, py),
-            ry: self.ray(px, py + 1.0),
-        };
-        (ray, d.scaled(&ray, scale))
+        let sx = 2.0 * px / self.width - 1.0;
+        let sy = 1.0 - 2.0 * py / self.height;
+        let u = self.forward + sx * self.right + sy * self.up;
+        // One pixel across moves the image point by 2/width of `right`, one down by 2/height
+        // of `up`; the neighbours share the origin, so scaling is along their directions.
+        let (across, down) = (u + (2.0 / self.width) * self.right, u - (2.0 / self.height) * self.up);
+        let dir = u.normalize();
+        let ray = Ray::new(self.origin, dir);
+        let neighbour = |v: Vec3| Ray::new(self.origin, dir + (v.normalize() - dir) * scale);
+        (
+            ray,
+            Differential {
+                rx: neighbour(across),
+                ry: neighbour(down),
+            },
+        )
     }
 }
 
@@ -112,6 +122,17 @@ mod tests {
         assert!((top.dir.y / -top.dir.z - 1.0).abs() < 1e-5); // tan(45°)
         let right = rays.ray(200.0, 50.0);
         assert!((right.dir.x / -right.dir.z - 2.0).abs() < 1e-5); // aspect 2
+    }
+
+    #[test]
+    fn differentials_are_the_rays_through_the_neighbouring_pixels() {
+        let rays = cam().rays(200, 100);
+        let (r, d) = rays.ray_with_differential(40.3, 70.6, 1.0);
+        assert_eq!(r, rays.ray(40.3, 70.6));
+        assert!((d.rx.dir - rays.ray(41.3, 70.6).dir).length() < 1e-6);
+        assert!((d.ry.dir - rays.ray(40.3, 71.6).dir).length() < 1e-6);
+        let (_, half) = rays.ray_with_differential(40.3, 70.6, 0.5);
+        assert!((half.rx.dir - r.dir - (d.rx.dir - r.dir) * 0.5).length() < 1e-7);
     }
 
     #[test]

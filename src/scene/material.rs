@@ -277,6 +277,21 @@ impl Material {
         Coefficients { ka, kd, ks, ns, ke, kr }
     }
 
+    /// Whether shading it reads a pixel's footprint: a checker or an image map to filter, or
+    /// mirror and glass rays that carry their differentials on.
+    pub fn uses_footprint(&self) -> bool {
+        let m = &self.maps;
+        let maps = m.ka.is_some()
+            || m.kd.is_some()
+            || m.ks.is_some()
+            || m.ns.is_some()
+            || m.ke.is_some()
+            || m.normal.is_some()
+            || m.bump.is_some();
+        let specular = self.kr.max_element() > 0.0 || self.kt.max_element() > 0.0 || self.metal_rough.is_some();
+        self.checker.is_some() || maps || specular
+    }
+
     /// Whether the material has an alpha mask (its surfaces need the alpha test).
     pub fn has_mask(&self) -> bool {
         self.maps.alpha.is_some()
