@@ -93,6 +93,10 @@ fn a_quad_seen_head_on_has_the_footprint_of_its_texel_density() {
     let mut placed = Scene::load(&d.join("twice.toml")).unwrap();
     assert!(!placed.prototypes.is_empty(), "the quad placed twice is instanced");
     for (scene, x) in [(&mut plain, 0.0), (&mut placed, 10.0)] {
+        // Something that reads the footprint (plain grey needs none, and gets none).
+        for m in &mut scene.materials {
+            m.kr = Vec3::splat(0.5);
+        }
         scene.camera = Some(camera(x));
         (scene.settings.width, scene.settings.height) = (100, 100);
         let a = accel::build(scene, Backend::Native).unwrap();
@@ -118,7 +122,7 @@ fn a_quad_seen_head_on_has_the_footprint_of_its_texel_density() {
 #[test]
 fn a_sphere_turns_its_normal_by_its_curvature() {
     let scene = Scene::from_toml_str(
-        "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 90\n[render]\nwidth = 100\nheight = 100\n[[objects]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\nradius = 2\n",
+        "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 90\n[render]\nwidth = 100\nheight = 100\n[materials.mirror]\nkr = 0.5\n[[objects]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\nradius = 2\nmaterial = \"mirror\"\n",
         &common::repo(),
     )
     .unwrap();
