@@ -267,6 +267,18 @@ fn a_missing_texture_is_one_warning_naming_every_path_tried() {
     assert!(s.material(0).maps.kd.is_none());
 }
 
+/// A 48 x 24 view of the 2 x 1 quad in z = 0 from in front, filling the image.
+fn frame_quad(s: &mut Scene) {
+    s.settings.width = 48;
+    s.settings.height = 24;
+    s.camera = Some(whitted::scene::Camera {
+        position: Vec3::new(1.0, 0.5, 4.0),
+        look_at: Vec3::new(1.0, 0.5, 0.0),
+        up: Vec3::Y,
+        fov: 16.0,
+    });
+}
+
 /// The quad of [`quad_scene`] with its texture coordinates `vt` and map statement given.
 fn uv_quad(d: &Path, vt: [[f32; 2]; 4], map: &str) -> Scene {
     std::fs::write(d.join("uv.mtl"), format!("newmtl m\nKd 1 1 1\nmap_Kd {map}\n")).unwrap();
@@ -277,14 +289,7 @@ fn uv_quad(d: &Path, vt: [[f32; 2]; 4], map: &str) -> Scene {
     )
     .unwrap();
     let mut s = Scene::load(&d.join("uv.obj")).unwrap();
-    s.settings.width = 48;
-    s.settings.height = 24;
-    s.camera = Some(whitted::scene::Camera {
-        position: Vec3::new(1.0, 0.5, 4.0),
-        look_at: Vec3::new(1.0, 0.5, 0.0),
-        up: Vec3::Y,
-        fov: 16.0,
-    });
+    frame_quad(&mut s);
     s
 }
 
@@ -400,14 +405,7 @@ fn lit_quad(d: &Path, map: &str) -> Scene {
     .unwrap();
     let mut s = Scene::load(&d.join("lit.obj")).unwrap();
     assert!(s.warnings.is_empty(), "{:?}", s.warnings);
-    s.settings.width = 48;
-    s.settings.height = 24;
-    s.camera = Some(whitted::scene::Camera {
-        position: Vec3::new(1.0, 0.5, 4.0),
-        look_at: Vec3::new(1.0, 0.5, 0.0),
-        up: Vec3::Y,
-        fov: 16.0,
-    });
+    frame_quad(&mut s);
     s.lights = vec![whitted::scene::Light::Directional {
         direction: Vec3::new(-1.0, 0.0, -1.0).normalize(),
         intensity: Vec3::ONE,
