@@ -90,12 +90,17 @@ fn mesh_change(
         Vec2::new(cc * r1 - b * r2, a * r2 - b * r1) / det
     };
     let (bx, by) = (barycentric(c.dpdx), barycentric(c.dpdy));
-    for set in 0..2 {
+    // Set 1 is set 0 where the mesh has no second set: its changes are the same.
+    let sets = if m.has_second_uvs() { 2 } else { 1 };
+    for set in 0..sets {
         let origin = m.uv_set_at(set, hit.prim_id, 0.0, 0.0);
         let du = m.uv_set_at(set, hit.prim_id, 1.0, 0.0) - origin;
         let dv = m.uv_set_at(set, hit.prim_id, 0.0, 1.0) - origin;
         c.duvdx[set] = du * bx.x + dv * bx.y;
         c.duvdy[set] = du * by.x + dv * by.y;
+    }
+    if sets == 1 {
+        (c.duvdx[1], c.duvdy[1]) = (c.duvdx[0], c.duvdy[0]);
     }
     if m.has_normals() {
         let [i0, i1, i2] = m.tri(hit.prim_id);

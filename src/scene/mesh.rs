@@ -197,6 +197,11 @@ impl Mesh {
         Ok(self)
     }
 
+    /// Whether the mesh has a second set of texture coordinates (else set 1 reads set 0).
+    pub fn has_second_uvs(&self) -> bool {
+        !self.uvs1.is_empty()
+    }
+
     /// The texture coordinates of set `set` (0 or 1) at barycentrics `(u, v)` of a triangle
     /// (set 1 falls back to set 0 where the mesh has no second set).
     #[inline]
