@@ -30,6 +30,13 @@ pub trait Accel: Send + Sync {
     fn intersect_coherent(&self, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
         out.extend(rays.iter().map(|r| self.intersect(r, 0.0, f32::INFINITY)));
     }
+    /// Whether each of many coherent shadow rays is blocked (e.g. those of a row of primary
+    /// hits towards one light), appended to `out`: `rays[k]` as `occluded(rays[k], 0,
+    /// t_max[k])` would answer it. Backends with packet tracing use it.
+    fn occluded_coherent(&self, rays: &[Ray], t_max: &[f32], out: &mut Vec<bool>) {
+        debug_assert_eq!(rays.len(), t_max.len());
+        out.extend(rays.iter().zip(t_max).map(|(r, &t)| self.occluded(r, 0.0, t)));
+    }
     /// Which backend this is.
     fn backend(&self) -> Backend;
     /// Bytes held by the acceleration structure itself (not the scene's meshes).

@@ -8,6 +8,7 @@
 
 use super::differentials::{reflected, refracted};
 use super::film::AovSample;
+use super::shadow_batch::ShadowBatch;
 use super::stats::RayCounts;
 use super::surface::SurfacePoint;
 use crate::accel::Accel;
@@ -19,6 +20,38 @@ use glam::Vec3;
 pub const MIN_WEIGHT: f32 = 1e-3;
 /// Transparent occluders a shadow ray may pass through before it counts as blocked.
 const MAX_SHADOW_LAYERS: u32 = 16;
+
+/// Radiance leaving a hit in the parts [`Whitted::shade`] sums, in the order it sums them
+/// (each absent part zero), so that the lights' part can be filled in later, bit for bit.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Leaving {
+    /// Emitted and ambient light (or, for an unlit material, its colour).
+    pub local: Vec3,
+    /// The lights' diffuse, Blinn and transmitted-highlight terms, with shadows.
+    pub lights: Vec3,
+    /// The refracted ray's share.
+    pub refracted: Vec3,
+    /// The reflected ray's share.
+    pub reflected: Vec3,
+}
+
+impl Leaving {
+    /// The radiance: the parts summed in [`Whitted::shade`]'s order.
+    pub fn total(&self) -> Vec3 {
+        self.local + self.lights + self.refracted + self.reflected
+    }
+}
+
+/// Where the local model's shadow rays get their answers.
+pub enum Shadows<'b> {
+    /// Traced as they are needed.
+    Trace,
+    /// Deferred to a batch, for sample `.1`: each light's term goes to it with its shadow ray,
+    /// to be added once the batch has been traced as packets (`shadow_batch.rs`). Only where
+    /// every occluder is opaque ([`Whitted::shadows_ahead`]), so that an answer is one any-hit
+    /// query.
+    Defer(&'b mut ShadowBatch, usize),
+}
 
 /// The recursive Whitted/Hall integrator over a scene and the backend answering its rays.
 pub struct Whitted<'a> {
@@ -110,18 +143,46 @@ impl<'a> Whitted<'a> {
         weight: Vec3,
         counts: &mut RayCounts,
     ) -> Vec3 {
+        self.shade_parts(ray, d, hit, depth, weight, &mut Shadows::Trace, counts)
+            .total()
+    }
+
+    /// Whether the shadow rays of primary hits may be deferred and traced as packets
+    /// ([`Shadows::Defer`]): where every occluder is opaque and there are lights.
+    pub fn shadows_ahead(&self) -> bool {
+        !self.transparent_scene && !self.scene.lights.is_empty()
+    }
+
+    /// [`Whitted::shade`] in its parts, its lights' shadow rays traced now or deferred.
+    #[allow(clippy::too_many_arguments)] // `shade`'s, and where the shadow rays go
+    pub fn shade_parts(
+        &self,
+        ray: &Ray,
+        d: Option<&Differential>,
+        hit: &Hit,
+        depth: u32,
+        weight: Vec3,
+        shadows: &mut Shadows,
+        counts: &mut RayCounts,
+    ) -> Leaving {
         let s = SurfacePoint::with_differential(self.scene, ray, hit, d);
         let m = s.material;
         let c = m.at(&s.footprint, &self.scene.images);
         if m.unlit {
-            return c.kd + c.ke;
+            return Leaving {
+                local: c.kd + c.ke,
+                ..Leaving::default()
+            };
         }
         let i = ray.dir;
         let v = -i;
-        let mut color = c.ke + self.ambient * c.ka + self.direct(&s, hit, &c, v, counts);
-
+        let mut out = Leaving {
+            local: c.ke + self.ambient * c.ka,
+            lights: self.direct(&s, hit, &c, v, shadows, counts),
+            ..Leaving::default()
+        };
         if depth >= self.max_depth {
-            return color;
+            return out;
         }
         let cos1 = s.ns.dot(v).max(0.0);
         // Relative index across the surface: entering goes from 1 to ior, leaving back.
@@ -136,7 +197,8 @@ impl<'a> Whitted<'a> {
                         .zip(s.change.as_ref())
                         .map(|(d, c)| refracted(ray, d, c, s.ns, [c.dndx, c.dndy], s.p, t, eta));
                     let dt = dt.filter(Differential::is_finite);
-                    color += kt * self.radiance(&Ray::new(origin, t), dt.as_ref(), depth + 1, weight * kt, counts);
+                    out.refracted =
+                        kt * self.radiance(&Ray::new(origin, t), dt.as_ref(), depth + 1, weight * kt, counts);
                 }
                 // Total internal reflection: the transmitted share goes to the reflected ray.
                 _ => kr += kt,
@@ -154,18 +216,27 @@ impl<'a> Whitted<'a> {
                 .zip(s.change.as_ref())
                 .map(|(d, c)| reflected(ray, d, c, n, dn.unwrap_or_default(), s.p, r));
             let dr = dr.filter(Differential::is_finite);
-            color += kr * self.radiance(&Ray::new(origin, r), dr.as_ref(), depth + 1, weight * kr, counts);
+            out.reflected = kr * self.radiance(&Ray::new(origin, r), dr.as_ref(), depth + 1, weight * kr, counts);
         }
-        color
+        out
     }
 
-    /// The local model's light terms, with shadows.
-    fn direct(&self, s: &SurfacePoint, hit: &Hit, c: &Coefficients, v: Vec3, counts: &mut RayCounts) -> Vec3 {
+    /// The local model's light terms, with shadows (the terms of lights on the viewer's side
+    /// deferred with their shadow rays where `shadows` says so: the sum is then zero).
+    fn direct(
+        &self,
+        s: &SurfacePoint,
+        hit: &Hit,
+        c: &Coefficients,
+        v: Vec3,
+        shadows: &mut Shadows,
+        counts: &mut RayCounts,
+    ) -> Vec3 {
         let m = s.material;
         let mut sum = Vec3::ZERO;
         // Where shadow rays to lights on the viewer's side leave from, found at the first such light.
         let mut lifted: Option<ErrorBoundedPoint> = None;
-        for light in &self.scene.lights {
+        for (k, light) in self.scene.lights.iter().enumerate() {
             let (l, dist) = light.towards(s.p);
             let ndl = s.ns.dot(l);
             let viewer_side = s.ng.dot(l) > 0.0;
@@ -174,13 +245,25 @@ impl<'a> Whitted<'a> {
                     continue;
                 }
                 let from = *lifted.get_or_insert_with(|| self.scene.shadow_point(hit, s.at, s.front));
-                let vis = self.transmittance(light, from.spawn(s.ng, l), counts);
+                let origin = from.spawn(s.ng, l);
+                let vis = match shadows {
+                    Shadows::Trace => self.transmittance(light, origin, counts),
+                    // Unblocked, the term is the one below with `vis` one: `x * 1` is `x`.
+                    Shadows::Defer(..) => Vec3::ONE,
+                };
                 if vis == Vec3::ZERO {
                     continue;
                 }
                 let h = (l + v).normalize();
                 let spec = s.ns.dot(h).max(0.0).powf(c.ns);
-                sum += light.intensity_towards(l, dist) * vis * (c.kd * ndl + c.ks * spec);
+                let term = light.intensity_towards(l, dist) * vis * (c.kd * ndl + c.ks * spec);
+                match shadows {
+                    Shadows::Trace => sum += term,
+                    Shadows::Defer(batch, sample) => {
+                        let (ray, dist) = light.shadow_ray(origin);
+                        batch.defer(*sample, k, ray, dist, term);
+                    }
+                }
             } else if !viewer_side && m.kt.max_element() > 0.0 {
                 // Hall's transmitted highlight: the light is on the far side of a transparent
                 // surface. eta = (index on the viewer's side) / (index on the light's side).

@@ -13,13 +13,15 @@ mod integrator;
 pub mod memory;
 pub mod output;
 pub(crate) mod sampling;
+mod shadow_batch;
 pub mod stats;
 mod surface;
 
 pub use control::{CancelToken, NoProgress, Progress};
 pub use differentials::SurfaceChange;
 pub use film::{Aov, AovSample, AovSet, Film, PixelBounds};
-pub use integrator::Whitted;
+pub use integrator::{Leaving, Shadows, Whitted};
+pub use shadow_batch::ShadowBatch;
 pub use stats::{RayCounts, RenderStats};
 pub use surface::SurfacePoint;
 
@@ -172,13 +174,24 @@ fn render_tile(w: &Whitted, cam: &CameraRays, opts: &RenderOptions, tile: PixelB
     }
 }
 
-/// What a camera ray sees, and whether it met geometry (its coverage, 1 or 0): with alpha
-/// recorded, what lies beyond the scene adds no colour, so the colour is premultiplied.
-fn camera_sees(w: &Whitted, ray: &Ray, d: Option<&Differential>, hit: Option<&Hit>, counts: &mut RayCounts) -> Vec4 {
-    match hit {
-        Some(h) => w.shade(ray, d, h, 0, Vec3::ONE, counts).extend(1.0),
-        None if w.scene.settings.alpha => Vec4::ZERO,
-        None => w.background(ray, d).extend(0.0),
+/// What a camera ray sees, in the parts of [`Leaving`] (the background is local light): with
+/// alpha recorded, what lies beyond the scene adds no colour, so the colour is premultiplied.
+fn camera_sees(
+    w: &Whitted,
+    ray: &Ray,
+    d: Option<&Differential>,
+    hit: Option<&Hit>,
+    shadows: &mut Shadows,
+    counts: &mut RayCounts,
+) -> Leaving {
+    let local = match hit {
+        Some(h) => return w.shade_parts(ray, d, h, 0, Vec3::ONE, shadows, counts),
+        None if w.scene.settings.alpha => Vec3::ZERO,
+        None => w.background(ray, d),
+    };
+    Leaving {
+        local,
+        ..Leaving::default()
     }
 }
 
@@ -209,7 +222,8 @@ fn adaptive_tile(
         let (ray, d) = camera_ray(w, cam, px, py, 1.0);
         counts.primary += 1;
         let hit = w.accel.intersect(&ray, 0.0, f32::INFINITY);
-        let c = camera_sees(w, &ray, d.as_ref(), hit.as_ref(), counts);
+        let seen = camera_sees(w, &ray, d.as_ref(), hit.as_ref(), &mut Shadows::Trace, counts);
+        let c = seen.total().extend(if hit.is_some() { 1.0 } else { 0.0 });
         // Without alpha, coverage must not make edges refine.
         if alpha {
             c
@@ -235,7 +249,9 @@ fn adaptive_tile(
 }
 
 /// A tile of `samples` jittered samples a pixel. A row of the tile's primary rays goes to the
-/// backend at once (Embree traces them as packets); each hit is then shaded on its own.
+/// backend at once (both backends trace them as packets); each hit is then shaded on its own,
+/// and where occluders are opaque the row's shadow rays go out together afterwards, as packets
+/// (`shadow_batch.rs`).
 fn grid_tile(
     w: &Whitted,
     cam: &CameraRays,
@@ -248,6 +264,8 @@ fn grid_tile(
     let PixelBounds { x0, x1, y0, y1 } = tile;
     let (mut samples, mut rays, mut diffs, mut hits) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let per = s.samples as usize;
+    let ahead = w.shadows_ahead();
+    let (mut batch, mut parts) = (ShadowBatch::default(), Vec::new());
     // Each of a pixel's samples stands for 1/spp of it: its footprint is 1/√spp as wide.
     let scale = 1.0 / (s.samples as f32).sqrt();
     for y in y0..y1 {
@@ -264,11 +282,25 @@ fn grid_tile(
         }
         w.accel.intersect_coherent(&rays, &mut hits);
         counts.primary += rays.len() as u64;
+        batch.clear();
+        parts.clear();
+        for (i, ((ray, d), hit)) in rays.iter().zip(&diffs).zip(&hits).enumerate() {
+            let mut shadows = if ahead {
+                Shadows::Defer(&mut batch, i)
+            } else {
+                Shadows::Trace
+            };
+            parts.push(camera_sees(w, ray, d.as_ref(), hit.as_ref(), &mut shadows, &mut counts));
+        }
+        if ahead {
+            batch.trace(w.accel, w.scene.lights.len(), &mut counts);
+            batch.add_lights(&mut parts);
+        }
         for (k, x) in (x0..x1).enumerate() {
             let pixel = k * per..(k + 1) * per;
             let mut sum = Vec4::ZERO;
-            for ((ray, d), hit) in rays[pixel.clone()].iter().zip(&diffs[pixel.clone()]).zip(&hits[pixel]) {
-                sum += camera_sees(w, ray, d.as_ref(), hit.as_ref(), &mut counts);
+            for (part, hit) in parts[pixel.clone()].iter().zip(&hits[pixel]) {
+                sum += part.total().extend(if hit.is_some() { 1.0 } else { 0.0 });
             }
             film.add(x, y, sum.truncate(), per as f32);
             film.add_coverage(x, y, sum.w);

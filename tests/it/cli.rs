@@ -366,6 +366,7 @@ fn bench_writes_the_documented_json_and_svg() {
             "primary_mrays",
             "incoherent_mrays",
             "shadow_mrays",
+            "coherent_shadow_mrays",
             "bytes_per_prim",
         ] {
             assert!(

@@ -16,5 +16,6 @@ mod ply;
 mod properties;
 mod regions;
 mod shading;
+mod shadow_packets;
 mod textures;
 mod transforms;

@@ -282,6 +282,36 @@ impl Accel for EmbreeAccel<'_> {
         r.tfar == f32::NEG_INFINITY
     }
 
+    /// Packets of eight (`rtcOccluded8` with the coherent flag), as primary rays go: the
+    /// shadow rays of neighbouring hits towards one light travel together.
+    fn occluded_coherent(&self, rays: &[Ray], t_max: &[f32], out: &mut Vec<bool>) {
+        debug_assert_eq!(rays.len(), t_max.len());
+        let mut args = sys::RTCOccludedArguments {
+            flags: sys::RTCRayQueryFlags::COHERENT,
+            feature_mask: sys::RTCFeatureFlags::RTC_FEATURE_FLAG_ALL,
+            context: std::ptr::null_mut(),
+            filter: None,
+            occluded: None,
+        };
+        for (p, limits) in rays.chunks(8).zip(t_max.chunks(8)) {
+            let mut valid = Valid8([0; 8]);
+            // SAFETY: RTCRay8 is plain old data (floats and integers); all zeroes is a valid value.
+            let mut r: sys::RTCRay8 = unsafe { std::mem::zeroed() };
+            for (i, (ray, &t)) in p.iter().zip(limits).enumerate() {
+                valid.0[i] = -1;
+                (r.org_x[i], r.org_y[i], r.org_z[i]) = (ray.origin.x, ray.origin.y, ray.origin.z);
+                (r.dir_x[i], r.dir_y[i], r.dir_z[i]) = (ray.dir.x, ray.dir.y, ray.dir.z);
+                r.tfar[i] = t;
+                r.mask[i] = u32::MAX;
+            }
+            // SAFETY: the scene is committed and alive; `valid` and `r` are live and 32-byte
+            // aligned (their types say so) and hold eight lanes; lanes without a ray are masked
+            // out; `args` is as rtcInitOccludedArguments would set it, with the coherent flag.
+            unsafe { sys::rtcOccluded8(valid.0.as_ptr(), self.scene.raw(), &mut r, &mut args) };
+            out.extend((0..p.len()).map(|i| r.tfar[i] == f32::NEG_INFINITY));
+        }
+    }
+
     fn backend(&self) -> Backend {
         Backend::Embree
     }

@@ -339,6 +339,39 @@ impl<'s> InstanceTree<'s> {
         );
     }
 
+    /// Which of the packet's rays hit any instance with `t` in `(t_min, t_max[r])`, as
+    /// [`WideBvh::any_packet`] answers it (a ray that does gets its bit in `blocked` and a
+    /// `t_max` of minus infinity); the top level walked as in [`InstanceTree::closest_packet`].
+    #[inline(always)]
+    pub fn any_packet<C: Compilation>(&self, p: &Packet<C>, t_min: f32, t_max: &mut [f32; PACKET], blocked: &mut u32) {
+        if self.is_empty() || p.active & !*blocked == 0 {
+            return;
+        }
+        let mut stack = PacketStack::new();
+        self.top.walk_packet(
+            p,
+            t_min,
+            t_max,
+            usize::MAX,
+            &mut stack,
+            #[inline(always)]
+            |placed, rays, t_max| {
+                let rays = rays & !*blocked;
+                if rays == 0 {
+                    return;
+                }
+                let bottom = &self.bottoms[placed.bottom as usize];
+                let lanes = placed.map_lanes(p);
+                if placed.masked() {
+                    let solid = self.solid(placed.object);
+                    any_local::<C, _>(bottom, p.len, rays, lanes, t_min, t_max, blocked, &solid);
+                } else {
+                    any_local::<C, _>(bottom, p.len, rays, lanes, t_min, t_max, blocked, &|_, _, _, _, _| true);
+                }
+            },
+        );
+    }
+
     /// Whether any instance is hit with `t` in `(t_min, t_max)`.
     #[inline(always)]
     pub fn any<C: Compilation>(&self, br: &BoxRay<C>, ray: &Ray, t_min: f32, t_max: f32) -> bool {
@@ -394,6 +427,41 @@ fn closest_local<C: Compilation, F: Fn(&Tri4, usize, f32, f32, f32) -> bool>(
                 );
                 if let Some(h) = bottom.closest_where(&BoxRay::<C>::new(ray), ray, t_min, t_max[r], accept) {
                     (t_max[r], best[r]) = (h.t, Some(h));
+                }
+            }
+        }
+    }
+}
+
+/// Which of the rays `active` of `len`, in a prototype's space, given in lanes, hit anything
+/// (`t_max` and `blocked` as for [`WideBvh::any_packet`]): as a packet, or ray by ray when their
+/// directions' signs differ.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn any_local<C: Compilation, F: Fn(&Tri4, usize, f32, f32, f32) -> bool>(
+    bottom: &WideBvh<Tri4>,
+    len: usize,
+    active: u32,
+    (org, dir): Lanes,
+    t_min: f32,
+    t_max: &mut [f32; PACKET],
+    blocked: &mut u32,
+    accept: &F,
+) {
+    match &Packet::<C>::from_lanes(len, active, org, dir) {
+        Some(packet) => bottom.any_packet(packet, t_min, t_max, blocked, accept),
+        None => {
+            for r in 0..len {
+                if active >> r & 1 == 0 {
+                    continue;
+                }
+                let ray = &Ray::new(
+                    Vec3::new(org[0][r], org[1][r], org[2][r]),
+                    Vec3::new(dir[0][r], dir[1][r], dir[2][r]),
+                );
+                if bottom.any_where(&BoxRay::<C>::new(ray), ray, t_min, t_max[r], accept) {
+                    t_max[r] = f32::NEG_INFINITY;
+                    *blocked |= 1 << r;
                 }
             }
         }

@@ -246,6 +246,37 @@ impl NativeAccel<'_> {
         }
     }
 
+    /// Packets of eight neighbouring shadow rays through the planes and every tree, each ray
+    /// leaving the query at its first hit (`WideBvh::any_packet`); a packet whose directions'
+    /// signs differ goes ray by ray.
+    #[inline(always)]
+    fn any_hits_coherent<C: Compilation>(&self, rays: &[Ray], t_max: &[f32], out: &mut Vec<bool>) {
+        for (chunk, limits) in rays.chunks(PACKET).zip(t_max.chunks(PACKET)) {
+            let made = Packet::<C>::new(chunk);
+            let Some(packet) = &made else {
+                for (ray, &t) in chunk.iter().zip(limits) {
+                    out.push(self.any_hit::<C>(ray, 0.0, t));
+                }
+                continue;
+            };
+            let mut t = [f32::NEG_INFINITY; PACKET];
+            t[..chunk.len()].copy_from_slice(limits);
+            let mut blocked = 0u32;
+            for (r, ray) in chunk.iter().enumerate() {
+                if self.planes.iter().any(|(_, p)| p.intersect(ray, 0.0, t[r]).is_some()) {
+                    (t[r], blocked) = (f32::NEG_INFINITY, blocked | 1 << r);
+                }
+            }
+            self.triangles
+                .any_packet(packet, 0.0, &mut t, &mut blocked, &|_, _, _, _, _| true);
+            self.spheres
+                .any_packet(packet, 0.0, &mut t, &mut blocked, &|_, _, _, _, _| true);
+            self.masked.any_packet(packet, 0.0, &mut t, &mut blocked, &self.solid());
+            self.instances.any_packet(packet, 0.0, &mut t, &mut blocked);
+            out.extend((0..chunk.len()).map(|r| blocked >> r & 1 != 0));
+        }
+    }
+
     /// [`Accel::occluded`], inlined into each of `simd.rs`'s compilations.
     #[inline(always)]
     fn any_hit<C: Compilation>(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
@@ -278,6 +309,11 @@ impl Accel for NativeAccel<'_> {
 
     fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
         simd::occluded(self, ray, t_min, t_max)
+    }
+
+    fn occluded_coherent(&self, rays: &[Ray], t_max: &[f32], out: &mut Vec<bool>) {
+        debug_assert_eq!(rays.len(), t_max.len());
+        simd::occluded_coherent(self, rays, t_max, out)
     }
 
     fn backend(&self) -> Backend {

@@ -232,6 +232,112 @@ impl<L: Leaf> WideBvh<L> {
         }
     }
 
+    /// Which of the packet's rays hit anything with `t` in `(t_min, t_max[r])` that `accept`
+    /// accepts (as [`WideBvh::any_where`]): each one that does gets its bit in `blocked` and a
+    /// `t_max` of minus infinity, which every box and leaf test after that fails, so a blocked
+    /// ray is carried on (its lanes are the packet's) but tests nothing more. Rays already in
+    /// `blocked` must come with that `t_max`.
+    #[inline(always)]
+    pub fn any_packet<C: Compilation, F: Fn(&L, usize, f32, f32, f32) -> bool>(
+        &self,
+        p: &Packet<C>,
+        t_min: f32,
+        t_max: &mut [f32; PACKET],
+        blocked: &mut u32,
+        accept: &F,
+    ) {
+        if self.is_empty() || p.active & !*blocked == 0 {
+            return;
+        }
+        let mut prepared_data: [Option<L::RayData>; PACKET] = Default::default();
+        let mut packet_data: Option<Option<L::PacketData>> = None;
+        let mut stack = PacketStack::new();
+        let complete = self.walk_packet(
+            p,
+            t_min,
+            t_max,
+            PACKET_NODE_BUDGET,
+            &mut stack,
+            #[inline(always)]
+            |leaf, mut rays, t_max| {
+                if by_triangle::<C>(rays) {
+                    let data = match &mut packet_data {
+                        Some(data) => data,
+                        None => packet_data.insert(L::prepare_packet(p)),
+                    };
+                    if let Some(data) = data {
+                        for lane in 0..LEAF_SIZE {
+                            if rays == 0 {
+                                return;
+                            }
+                            let Some(hits) = leaf.intersect_rays(data, p, lane, rays, t_min, t_max) else {
+                                return;
+                            };
+                            let mut mask = hits.mask & rays;
+                            while mask != 0 {
+                                let r = mask.trailing_zeros() as usize;
+                                mask &= mask - 1;
+                                if hits.t[r] < t_max[r] && accept(leaf, lane, hits.u[r], hits.v[r], hits.t[r]) {
+                                    t_max[r] = f32::NEG_INFINITY;
+                                    *blocked |= 1 << r;
+                                    rays &= !(1 << r);
+                                }
+                            }
+                        }
+                        return;
+                    }
+                }
+                while rays != 0 {
+                    let r = rays.trailing_zeros() as usize;
+                    rays &= rays - 1;
+                    let ray = p.ray(r);
+                    let data = prepared::<L>(&mut prepared_data[r], &ray);
+                    let hits = leaf.intersect(data, &ray, t_min, t_max[r]);
+                    let mut mask = hits.mask;
+                    while mask != 0 {
+                        let lane = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        if hits.t[lane] < t_max[r] && accept(leaf, lane, hits.u[lane], hits.v[lane], hits.t[lane]) {
+                            t_max[r] = f32::NEG_INFINITY;
+                            *blocked |= 1 << r;
+                            break;
+                        }
+                    }
+                }
+            },
+        );
+        if complete {
+            return;
+        }
+        // The packet gave up: each ray still open goes on on its own from the entries left
+        // that it is in (an any-hit answer does not depend on the order of the leaves).
+        let mut open = p.active & !*blocked;
+        while open != 0 {
+            let r = open.trailing_zeros() as usize;
+            open &= open - 1;
+            let ray = p.ray(r);
+            let br = BoxRay::<C>::new(&ray);
+            if self.any_where_from(
+                &br,
+                &ray,
+                #[inline(always)]
+                |own: &mut ArrayVec<u32, STACK_SIZE>| {
+                    for &(index, _, rays) in stack.iter() {
+                        if rays & (1 << r) != 0 {
+                            own.push(index);
+                        }
+                    }
+                },
+                t_min,
+                t_max[r],
+                accept,
+            ) {
+                t_max[r] = f32::NEG_INFINITY;
+                *blocked |= 1 << r;
+            }
+        }
+    }
+
     /// Each ray of a packet that gave up on its own from where the packet stopped: the entries
     /// left in `stack` that it is in, in the same order, below the closest hit the packet found
     /// it.

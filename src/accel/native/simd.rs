@@ -158,6 +158,11 @@ mod baseline {
     pub(super) fn closest_hits_coherent(acc: &NativeAccel, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
         acc.closest_hits_coherent::<Baseline>(rays, out)
     }
+
+    #[inline(never)]
+    pub(super) fn any_hits_coherent(acc: &NativeAccel, rays: &[Ray], t_max: &[f32], out: &mut Vec<bool>) {
+        acc.any_hits_coherent::<Baseline>(rays, t_max, out)
+    }
 }
 
 /// [`NativeAccel::closest_hit`] compiled for `acc.isa`.
@@ -192,11 +197,23 @@ pub(super) fn intersect_coherent(acc: &NativeAccel, rays: &[Ray], out: &mut Vec<
     }
 }
 
+/// [`NativeAccel::any_hits_coherent`] compiled as [`intersect_coherent`] is (AVX2 on an
+/// AVX-512 CPU, for the same reason).
+#[inline]
+pub(super) fn occluded_coherent(acc: &NativeAccel, rays: &[Ray], t_max: &[f32], out: &mut Vec<bool>) {
+    match acc.isa.0 {
+        Kind::Baseline => baseline::any_hits_coherent(acc, rays, t_max, out),
+        // SAFETY: as in `intersect_coherent`.
+        #[cfg(target_arch = "x86_64")]
+        Kind::Avx2 | Kind::Avx512 => unsafe { avx2::any_hits_coherent(acc, rays, t_max, out) },
+    }
+}
+
 /// A module of the queries compiled with `$features` enabled, under the marker `$marker`: the
 /// bodies are the baseline's, inlined. The marker is private to this module, so only the
 /// functions below, which run only where `Isa::available` found the features, run its code.
 macro_rules! compiled {
-    ($module:ident, $marker:ident, $features:literal, $doc:literal, $enters:path $(, $coherent:ident)?) => {
+    ($module:ident, $marker:ident, $features:literal, $doc:literal, $enters:path $(, $coherent:ident, $any_coherent:ident)?) => {
         #[doc = $doc]
         #[cfg(target_arch = "x86_64")]
         struct $marker;
@@ -240,6 +257,11 @@ macro_rules! compiled {
             pub(super) fn $coherent(acc: &NativeAccel, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
                 acc.closest_hits_coherent::<$marker>(rays, out)
             }
+
+            #[target_feature(enable = $features)]
+            pub(super) fn $any_coherent(acc: &NativeAccel, rays: &[Ray], t_max: &[f32], out: &mut Vec<bool>) {
+                acc.any_hits_coherent::<$marker>(rays, t_max, out)
+            }
             )?
         }
     };
@@ -251,7 +273,8 @@ compiled!(
     "avx2,fma",
     "The AVX2 and FMA compilation (every CPU with AVX2 runs its packets: see `intersect_coherent`).",
     x86::enters_avx2,
-    closest_hits_coherent
+    closest_hits_coherent,
+    any_hits_coherent
 );
 compiled!(
     avx512,

@@ -323,7 +323,29 @@ fn every_instruction_set_answers_alike() {
         bvh.intersect_coherent(&rays, &mut coherent);
         let coherent: Vec<_> = coherent.iter().map(key).collect();
         let occluded: Vec<_> = rays.iter().map(|r| bvh.occluded(r, 0.0, 60.0)).collect();
-        (single, coherent, occluded)
+        // Shadow rays: from the primary rays' points at `t` = 30 to a light, so that packets
+        // of neighbours converge, and some go past it (their `t_max`).
+        let light = Vec3::new(5.0, 30.0, 10.0);
+        let (towards, limits): (Vec<Ray>, Vec<f32>) = rays
+            .iter()
+            .map(|r| {
+                let p = r.origin + r.dir * 30.0;
+                (Ray::new(p, (light - p).normalize()), (light - p).length())
+            })
+            .unzip();
+        let mut shadow = Vec::new();
+        bvh.occluded_coherent(&towards, &limits, &mut shadow);
+        let one_by_one: Vec<_> = towards
+            .iter()
+            .zip(&limits)
+            .map(|(r, &t)| bvh.occluded(r, 0.0, t))
+            .collect();
+        assert!(
+            shadow == one_by_one,
+            "{}: shadow packets answer unlike single rays",
+            isa.name()
+        );
+        (single, coherent, occluded, shadow)
     };
     let want = answers(Isa::baseline());
     // Packets (the planes in lanes, the leaves ray by ray or a triangle at a time) answer as
@@ -386,6 +408,14 @@ fn packets_over_their_node_budget_finish_ray_by_ray_from_where_they_stopped() {
         for (ray, got) in rays.iter().zip(&got) {
             let want = bvh.intersect(ray, 0.0, f32::INFINITY);
             assert_eq!(hit_key(got), hit_key(&want), "{ray:?}");
+        }
+        // And as shadow rays, with no hit to stop them early: those over the budget finish
+        // one by one.
+        let limits = [f32::INFINITY; packet::PACKET];
+        let mut blocked = Vec::new();
+        bvh.occluded_coherent(&rays, &limits, &mut blocked);
+        for (ray, &b) in rays.iter().zip(&blocked) {
+            assert_eq!(b, bvh.occluded(ray, 0.0, f32::INFINITY), "{ray:?}");
         }
     }
     assert!(

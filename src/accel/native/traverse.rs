@@ -195,6 +195,27 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         br: &BoxRay<C>,
         t_min: f32,
         t_max: f32,
+        visit: V,
+    ) -> bool {
+        self.walk_any_from(
+            br,
+            #[inline(always)]
+            |stack| stack.push(0),
+            t_min,
+            t_max,
+            visit,
+        )
+    }
+
+    /// [`WideBvh::walk_any`] from the nodes and leaves `start` puts on the stack rather than
+    /// from the root (where a packet left off).
+    #[inline(always)]
+    pub fn walk_any_from<'a, C: Compilation, V: FnMut(&'a L) -> bool>(
+        &'a self,
+        br: &BoxRay<C>,
+        start: impl FnOnce(&mut ArrayVec<u32, STACK_SIZE>),
+        t_min: f32,
+        t_max: f32,
         mut visit: V,
     ) -> bool {
         let (nodes, leaves): (&[Node8], &'a [L]) = (&self.nodes, &self.leaves);
@@ -203,7 +224,7 @@ impl<L: bytemuck::Pod> WideBvh<L> {
         };
         let t_max_far = far_limit(t_max);
         let mut stack = LineAligned(ArrayVec::<u32, STACK_SIZE>::new());
-        stack.push(0);
+        start(&mut stack);
         while let Some(top) = stack.pop() {
             // A `usize`, as in `walk_closest_from`.
             let mut index = top as usize;
@@ -349,9 +370,32 @@ impl<L: Leaf> WideBvh<L> {
         t_max: f32,
         accept: &F,
     ) -> bool {
-        let mut prepared_data: Option<L::RayData> = None;
-        self.walk_any(
+        self.any_where_from(
             br,
+            ray,
+            #[inline(always)]
+            |stack| stack.push(0),
+            t_min,
+            t_max,
+            accept,
+        )
+    }
+
+    /// [`WideBvh::any_where`] from the nodes and leaves `start` puts on the stack.
+    #[inline(always)]
+    pub fn any_where_from<C: Compilation, F: Fn(&L, usize, f32, f32, f32) -> bool>(
+        &self,
+        br: &BoxRay<C>,
+        ray: &Ray,
+        start: impl FnOnce(&mut ArrayVec<u32, STACK_SIZE>),
+        t_min: f32,
+        t_max: f32,
+        accept: &F,
+    ) -> bool {
+        let mut prepared_data: Option<L::RayData> = None;
+        self.walk_any_from(
+            br,
+            start,
             t_min,
             t_max,
             #[inline(always)]

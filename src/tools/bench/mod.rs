@@ -36,8 +36,11 @@ pub struct RaySets {
     pub primary: Vec<Ray>,
     /// Cosine-distributed bounces from the primary hits.
     pub incoherent: Vec<Ray>,
-    /// Shadow rays with their segment length.
+    /// Shadow rays with their segment length: those of one image row's hits towards one light
+    /// after another, row by row, as the renderer traces them.
     pub shadow: Vec<(Ray, f32)>,
+    /// Where each image row's shadow rays end in `shadow`.
+    pub shadow_rows: Vec<usize>,
 }
 
 /// A backend's structure with its build times: the median, and the fastest and slowest.
@@ -59,6 +62,9 @@ pub struct BackendFigures {
     pub incoherent_mrays: f64,
     /// Any-hit throughput of the shadow rays, millions per second.
     pub shadow_mrays: f64,
+    /// Any-hit throughput of the shadow rays traced a row's worth at a time through
+    /// `occluded_coherent` (packets where the backend has them), as the renderer traces them.
+    pub coherent_shadow_mrays: f64,
     /// The structure's bytes per primitive.
     pub bytes_per_prim: f64,
     /// Embree only: a bare `rtcIntersect1` loop over the same rays (no wrapper), and with the
@@ -108,6 +114,8 @@ pub struct TimeRatios {
     pub incoherent: RatioSpread,
     /// Shadow rays.
     pub shadow: RatioSpread,
+    /// Shadow rays a row at a time (`occluded_coherent`).
+    pub coherent_shadow: RatioSpread,
 }
 
 #[derive(Clone, Copy, Debug, Default, Serialize)]
@@ -234,26 +242,31 @@ pub fn ray_sets(scene: &Scene, reference: &dyn Accel, resolution: Option<(u32, u
         .map(|(x, y)| cam.ray(x as f32 + 0.5, y as f32 + 0.5))
         .collect();
     let mut incoherent = Vec::new();
-    let mut shadow = Vec::new();
+    let (mut shadow, mut shadow_rows) = (Vec::new(), Vec::new());
+    let mut from = Vec::new();
     for (k, ray) in primary.iter().enumerate() {
-        let Some(hit) = reference.intersect(ray, 0.0, f32::INFINITY) else {
-            continue;
-        };
-        let n = hit.normal();
-        let n = if n.dot(ray.dir) < 0.0 { n } else { -n };
-        let at = scene.hit_point(ray, &hit);
-        let mut rng = PixelRng::new(k as u32, 0, 0x5eed);
-        let d = cosine_direction(n, rng.next_f32(), rng.next_f32());
-        incoherent.push(Ray::new(at.spawn(n, d), d));
-        let p = at.spawn(n, n);
-        for light in &scene.lights {
-            shadow.push(light.shadow_ray(p));
+        if let Some(hit) = reference.intersect(ray, 0.0, f32::INFINITY) {
+            let n = hit.normal();
+            let n = if n.dot(ray.dir) < 0.0 { n } else { -n };
+            let at = scene.hit_point(ray, &hit);
+            let mut rng = PixelRng::new(k as u32, 0, 0x5eed);
+            let d = cosine_direction(n, rng.next_f32(), rng.next_f32());
+            incoherent.push(Ray::new(at.spawn(n, d), d));
+            from.push(at.spawn(n, n));
+        }
+        if (k + 1) % w as usize == 0 {
+            for light in &scene.lights {
+                shadow.extend(from.iter().map(|&p| light.shadow_ray(p)));
+            }
+            shadow_rows.push(shadow.len());
+            from.clear();
         }
     }
     RaySets {
         primary,
         incoherent,
         shadow,
+        shadow_rows,
     }
 }
 
@@ -318,6 +331,22 @@ fn time_occluded(acc: &dyn Accel, rays: &[(Ray, f32)], pool: &rayon::ThreadPool)
     time_queries(acc, rays, pool, 4096, |(r, d)| acc.occluded(r, 0.0, *d))
 }
 
+/// Shadow rays a row at a time (each image row's, `RaySets::shadow_rows`), each row one
+/// `occluded_coherent` call.
+fn time_coherent_shadow(acc: &dyn Accel, rays: &RaySets, pool: &rayon::ThreadPool) -> f64 {
+    let starts = std::iter::once(0).chain(rays.shadow_rows.iter().copied());
+    let rows: Vec<(Vec<Ray>, Vec<f32>)> = starts
+        .zip(&rays.shadow_rows)
+        .map(|(a, &b)| rays.shadow[a..b].iter().copied().unzip())
+        .collect();
+    let per_task = (4096 * rows.len() / rays.shadow.len().max(1)).max(1);
+    time_queries(acc, &rows, pool, per_task, |(row, t_max)| {
+        let mut blocked = Vec::with_capacity(row.len());
+        acc.occluded_coherent(row, t_max, &mut blocked);
+        blocked.iter().any(|&b| b)
+    })
+}
+
 /// Seconds one backend takes for one kind of ray.
 type Measure<'a> = dyn Fn(&dyn Accel) -> f64 + 'a;
 
@@ -351,6 +380,7 @@ pub fn run_input(input: &BenchInput, opts: &BenchOptions) -> Result<InputReport>
                 coherent_primary: kind(1),
                 incoherent: kind(2),
                 shadow: kind(3),
+                coherent_shadow: kind(4),
             })
         }
         _ => None,
@@ -404,10 +434,10 @@ fn timed_builds<'s>(scene: &'s Scene, opts: &BenchOptions, pool: &rayon::ThreadP
 }
 
 /// Seconds of each repetition, per backend and kind of ray (primary, coherent primary,
-/// incoherent, shadow), and of raw Embree's loops (primary, incoherent, coherent primary,
+/// incoherent, shadow, coherent shadow), and of raw Embree's loops (primary, incoherent, coherent primary,
 /// 8-wide packets) when measured.
 struct Traced {
-    times: Vec<[Vec<f64>; 4]>,
+    times: Vec<[Vec<f64>; 5]>,
     raw: Option<[Vec<f64>; 4]>,
 }
 
@@ -433,7 +463,7 @@ fn timed_traces(
     } else {
         None
     };
-    let mut times = vec![[Vec::new(), Vec::new(), Vec::new(), Vec::new()]; built.len()];
+    let mut times = vec![[Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new()]; built.len()];
     #[allow(unused_mut)] // only Embree's loops fill it
     let mut raw_times: [Vec<f64>; 4] = Default::default();
     let row = opts.resolution.map_or(scene.settings.width, |(w, _)| w) as usize;
@@ -441,11 +471,12 @@ fn timed_traces(
         // Each kind of ray by both backends back to back: the pairs compared are measured
         // within a fraction of a second of each other, in turns first and second (whichever
         // goes second finds the rays they share in the caches).
-        let kinds: [&Measure; 4] = [
+        let kinds: [&Measure; 5] = [
             &|acc| time_closest(acc, &rays.primary, pool),
             &|acc| time_coherent(acc, &rays.primary, row, pool),
             &|acc| time_closest(acc, &rays.incoherent, pool),
             &|acc| time_occluded(acc, &rays.shadow, pool),
+            &|acc| time_coherent_shadow(acc, rays, pool),
         ];
         for (kind, measure) in kinds.iter().enumerate() {
             let order: Vec<usize> = if rep % 2 == 0 {
@@ -485,7 +516,9 @@ fn timed_traces(
 /// Each backend's medians as rates, by name.
 fn backend_figures(built: &[Built], traced: &Traced, rays: &RaySets, prims: usize) -> BTreeMap<String, BackendFigures> {
     let mut backends = BTreeMap::new();
-    for ((backend, acc, build_t, (fastest, slowest)), [prim, coherent, inco, shad]) in built.iter().zip(&traced.times) {
+    for ((backend, acc, build_t, (fastest, slowest)), [prim, coherent, inco, shad, coherent_shad]) in
+        built.iter().zip(&traced.times)
+    {
         let rate = |n: usize, t: &Vec<f64>| mrays(n, median(t.clone()));
         let mut figures = BackendFigures {
             build_ms: build_t * 1e3,
@@ -494,6 +527,7 @@ fn backend_figures(built: &[Built], traced: &Traced, rays: &RaySets, prims: usiz
             coherent_primary_mrays: rate(rays.primary.len(), coherent),
             incoherent_mrays: rate(rays.incoherent.len(), inco),
             shadow_mrays: rate(rays.shadow.len(), shad),
+            coherent_shadow_mrays: rate(rays.shadow.len(), coherent_shad),
             bytes_per_prim: acc.memory_bytes() as f64 / prims.max(1) as f64,
             ..Default::default()
         };

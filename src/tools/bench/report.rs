@@ -27,17 +27,26 @@ fn ratio(native: f64, embree: f64) -> String {
 pub fn to_table(reports: &[InputReport]) -> String {
     let mut out = String::new();
     out += &format!(
-        "{:<14} {:>9} {:>7} | {:>10} {:>10} {:>10} {:>10} {:>9} | {:>8}\n",
-        "input", "triangles", "backend", "primary", "coherent", "incoherent", "shadow", "build ms", "B/prim"
+        "{:<14} {:>9} {:>7} | {:>10} {:>10} {:>10} {:>10} {:>10} {:>9} | {:>8}\n",
+        "input",
+        "triangles",
+        "backend",
+        "primary",
+        "coherent",
+        "incoherent",
+        "shadow",
+        "coh shadow",
+        "build ms",
+        "B/prim"
     );
     out += &format!(
-        "{:<14} {:>9} {:>7} | {:>10} {:>10} {:>10} {:>10} {:>9} | {:>8}\n",
-        "", "", "", "Mrays/s", "Mrays/s", "Mrays/s", "Mrays/s", "", ""
+        "{:<14} {:>9} {:>7} | {:>10} {:>10} {:>10} {:>10} {:>10} {:>9} | {:>8}\n",
+        "", "", "", "Mrays/s", "Mrays/s", "Mrays/s", "Mrays/s", "Mrays/s", "", ""
     );
     for r in reports {
         for (name, f) in &r.backends {
             out += &format!(
-                "{:<14} {:>9} {:>7} | {:>10.2} {:>10.2} {:>10.2} {:>10.2} {:>9.1} | {:>8.1}\n",
+                "{:<14} {:>9} {:>7} | {:>10.2} {:>10.2} {:>10.2} {:>10.2} {:>10.2} {:>9.1} | {:>8.1}\n",
                 r.name,
                 r.triangles,
                 name,
@@ -45,6 +54,7 @@ pub fn to_table(reports: &[InputReport]) -> String {
                 f.coherent_primary_mrays,
                 f.incoherent_mrays,
                 f.shadow_mrays,
+                f.coherent_shadow_mrays,
                 f.build_ms,
                 f.bytes_per_prim
             );
@@ -52,15 +62,15 @@ pub fn to_table(reports: &[InputReport]) -> String {
         // (The ratios exist exactly when both backends ran.)
         if let (Some(t), Some(e), Some(n)) = (&r.time_ratios, r.backends.get("embree"), r.backends.get("native")) {
             let build = (ratio(n.build_ms, e.build_ms), ratio(n.bytes_per_prim, e.bytes_per_prim));
-            let kinds = [t.primary, t.coherent_primary, t.incoherent, t.shadow];
-            let [p, c, i, s] = kinds.map(|k| format!("{:.2}", k.median));
+            let kinds = [t.primary, t.coherent_primary, t.incoherent, t.shadow, t.coherent_shadow];
+            let [p, c, i, s, cs] = kinds.map(|k| format!("{:.2}", k.median));
             out += &format!(
-                "{:<14} {:>9} {:>7} | {p:>9}x {c:>9}x {i:>9}x {s:>9}x {:>8}x | {:>7}x   agreement {:.4}\n",
+                "{:<14} {:>9} {:>7} | {p:>9}x {c:>9}x {i:>9}x {s:>9}x {cs:>9}x {:>8}x | {:>7}x   agreement {:.4}\n",
                 "", "", "e/n", build.0, build.1, r.agreement
             );
-            let [p, c, i, s] = kinds.map(|k| format!("{:.2}-{:.2}", k.min, k.max));
+            let [p, c, i, s, cs] = kinds.map(|k| format!("{:.2}-{:.2}", k.min, k.max));
             out += &format!(
-                "{:<14} {:>9} {:>7} | {p:>10} {c:>10} {i:>10} {s:>10}\n",
+                "{:<14} {:>9} {:>7} | {p:>10} {c:>10} {i:>10} {s:>10} {cs:>10}\n",
                 "", "", "range"
             );
         }
@@ -91,11 +101,12 @@ pub fn to_table(reports: &[InputReport]) -> String {
 /// A grouped bar chart per ray kind (SVG): one group per input, one bar per backend.
 pub fn to_svg(reports: &[InputReport]) -> String {
     type Metric = fn(&BackendFigures) -> f64;
-    let kinds: [(&str, Metric); 4] = [
+    let kinds: [(&str, Metric); 5] = [
         ("primary", |f| f.primary_mrays),
         ("coherent primary", |f| f.coherent_primary_mrays),
         ("incoherent", |f| f.incoherent_mrays),
         ("shadow", |f| f.shadow_mrays),
+        ("coherent shadow", |f| f.coherent_shadow_mrays),
     ];
     let colors = [("embree", "#3b6fb6"), ("native", "#e08a2c")];
     let (panel_w, panel_h, margin) = (60.0 + 70.0 * reports.len() as f64, 260.0, 50.0);
