@@ -3,7 +3,10 @@
 
 Usage: convert.py SCENE.toml OUT_DIR
 Writes OUT_DIR/scene.pov (with OUT_DIR/mesh<k>.inc, each OBJ as a POV-Ray mesh2) and
-OUT_DIR/scene.xml (Mitsuba 3, OBJ files by reference), for one sample a pixel.
+OUT_DIR/scene.xml (Mitsuba 3, OBJ files by reference), for one sample a pixel; and, for the
+pictures' check against Mitsuba, OUT_DIR/check.toml (the whitted scene as Mitsuba's direct
+integrator sees it: no ambient light, no highlights, no reflection, inverse-square lights) with
+OUT_DIR/check.xml, its Mitsuba scene.
 
 The subset it converts is what the side-by-side runs use: a pinhole camera; point lights
 (constant, as whitted's default, or inverse-square); spheres, planes and OBJ meshes with
@@ -112,7 +115,9 @@ def pov_texture(m, ambient_light):
     amb = tuple((a * i / d) if d > 0 else 0.0 for a, i, d in zip(m["ka"], ambient_light, kd))
     if m["checker"] is not None:
         other, size = m["checker"]
-        pig = (f"pigment {{ checker color {pov_rgb(kd)} color {pov_rgb(other)} scale {size:.6g} }}")
+        # Negating z moves each cell across a cell boundary (floor(-z) = -floor(z) - 1): the
+        # colours swap to keep the pattern where whitted puts it.
+        pig = f"pigment {{ checker color {pov_rgb(other)} color {pov_rgb(kd)} scale {size:.6g} }}"
         amb = (lum(m["ka"]) * lum(ambient_light) / max(lum(kd), 1e-6),) * 3
     else:
         pig = f"pigment {{ color {pov_rgb(kd)} }}"
@@ -143,7 +148,7 @@ def write_pov(scene, base, out):
         if light.get("kind", "point") != "point":
             fail(f"light kind {light.get('kind')!r} not supported by the converter")
         i = rgb(light.get("intensity", 1.0))
-        fade = " fade_distance 1 fade_power 2" if light.get("inverse_square") else ""
+        fade = " fade_distance 1 fade_power 2" if light.get("falloff") == "inverse_square" else ""
         lines.append(f"light_source {{ {pov_vec(light['position'])} color {pov_rgb(i)}{fade} }}")
     for k, obj in enumerate(scene.get("objects", [])):
         m = material(scene, obj.get("material"))
@@ -179,7 +184,7 @@ def write_pov(scene, base, out):
         f.write("\n".join(lines) + "\n")
 
 
-def write_mitsuba(scene, base, out):
+def write_mitsuba(scene, base, out, name):
     cam = scene["camera"]
     r = scene.get("render", {})
     w, h = int(r.get("width", 640)), int(r.get("height", 480))
@@ -194,13 +199,14 @@ def write_mitsuba(scene, base, out):
         f'    <transform name="to_world"><lookat origin="{fmt(cam["position"])}" target="{fmt(cam["look_at"])}" up="0, 1, 0"/></transform>',
         '    <sampler type="independent"><integer name="sample_count" value="1"/></sampler>',
         f'    <film type="hdrfilm"><integer name="width" value="{w}"/><integer name="height" value="{h}"/>'
-        '<rfilter type="box"/><string name="pixel_format" value="rgb"/></film>',
+        # PFM, not OpenEXR: Mitsuba 3.9's EXR writer can hang with one render thread.
+        '<rfilter type="box"/><string name="pixel_format" value="rgb"/><string name="file_format" value="pfm"/></film>',
         "  </sensor>",
     ]
     for light in scene.get("lights", []):
         i = rgb(light.get("intensity", 1.0))
         # Mitsuba's point lights fall off with the square of the distance, as whitted's do with
-        # `inverse_square = true` (what run.sh's picture check renders).
+        # `falloff = "inverse_square"` (what the check scene asks for).
         x.append(f'  <emitter type="point"><point name="position" value="{fmt(light["position"])}"/>'
                  f'<rgb name="intensity" value="{fmt([c * math.pi for c in i])}"/></emitter>')
     for k, obj in enumerate(scene.get("objects", [])):
@@ -224,20 +230,80 @@ def write_mitsuba(scene, base, out):
             bsdf = plain
             if m["checker"] is not None:
                 other, size = m["checker"]
+                # Turned to face +y, the rectangle's v runs along -z: as for POV-Ray, the colours
+                # swap to keep whitted's pattern.
                 bsdf = (f'<bsdf type="diffuse"><texture type="checkerboard" name="reflectance">'
-                        f'<rgb name="color0" value="{fmt(m["kd"])}"/><rgb name="color1" value="{fmt(other)}"/>'
+                        f'<rgb name="color0" value="{fmt(other)}"/><rgb name="color1" value="{fmt(m["kd"])}"/>'
                         f'<transform name="to_uv"><scale value="{half / size:.9g}"/></transform></texture></bsdf>')
             x.append(f'  <shape type="rectangle"><transform name="to_world"><scale value="{half}"/>'
                      f'<rotate x="1" angle="-90"/><translate value="0, {y:.9g}, 0"/></transform>{bsdf}</shape>')
         elif kind == "mesh":
             x.append(f'  <shape type="obj"><string name="filename" value="{os.path.abspath(os.path.join(base, obj["path"]))}"/>'
                      f'<transform name="to_world"><scale value="{fmt(s)}"/><translate value="{fmt(t)}"/></transform>'
-                     f'<boolean name="face_normals" value="true"/>{plain}</shape>')
+                     f'{plain}</shape>')
         else:
             fail(f"object kind {kind!r} not supported by the converter")
     x.append("</scene>")
-    with open(os.path.join(out, "scene.xml"), "w") as f:
+    with open(os.path.join(out, name), "w") as f:
         f.write("\n".join(x) + "\n")
+
+
+def check_variant(scene, base):
+    """The scene as Mitsuba's `direct` integrator renders it, for the pictures' check."""
+    v = {k: (dict(x) if isinstance(x, dict) else list(x) if isinstance(x, list) else x) for k, x in scene.items()}
+    v["render"] = dict(scene.get("render", {}), ambient=0.0, max_depth=0)
+    # Inverse-square lights as bright where the camera looks as the scene's are.
+    target = scene["camera"]["look_at"]
+    v["lights"] = []
+    for light in scene.get("lights", []):
+        d2 = sum((a - b) ** 2 for a, b in zip(light["position"], target))
+        i = [c * d2 for c in rgb(light.get("intensity", 1.0))]
+        v["lights"].append(dict(light, intensity=i, falloff="inverse_square"))
+    v["materials"] = {n: dict(m, ks=0.0) for n, m in scene.get("materials", {}).items()}
+    v["materials"]["check_default"] = {"kd": DEFAULT_MATERIAL["kd"], "ks": 0.0}
+    v["objects"] = []
+    for obj in scene.get("objects", []):
+        o = dict(obj)
+        o.setdefault("material", "check_default")
+        if "path" in o:
+            o["path"] = os.path.join(base, o["path"])
+        v["objects"].append(o)
+    return v
+
+
+def toml_value(x):
+    if isinstance(x, bool):
+        return "true" if x else "false"
+    if isinstance(x, (int, float)):
+        return repr(x)
+    if isinstance(x, str):
+        return '"' + x.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(x, list):
+        return "[" + ", ".join(toml_value(e) for e in x) + "]"
+    if isinstance(x, dict):
+        return "{ " + ", ".join(f"{k} = {toml_value(e)}" for k, e in x.items()) + " }"
+    fail(f"cannot write {x!r} as TOML")
+
+
+def write_toml(scene, path):
+    """The subset of TOML a whitted scene uses: tables, arrays of tables, inline values."""
+    out = []
+    for key, value in scene.items():
+        if isinstance(value, dict) and key == "materials":
+            for name, m in value.items():
+                out.append(f"[materials.{name}]")
+                out += [f"{k} = {toml_value(e)}" for k, e in m.items()]
+        elif isinstance(value, dict):
+            out.append(f"[{key}]")
+            out += [f"{k} = {toml_value(e)}" for k, e in value.items()]
+        elif isinstance(value, list) and value and isinstance(value[0], dict):
+            for item in value:
+                out.append(f"[[{key}]]")
+                out += [f"{k} = {toml_value(e)}" for k, e in item.items()]
+        else:
+            fail(f"top-level key {key!r} not supported by the converter")
+    with open(path, "w") as f:
+        f.write("\n".join(out) + "\n")
 
 
 def main():
@@ -252,7 +318,10 @@ def main():
     os.makedirs(out, exist_ok=True)
     base = os.path.dirname(os.path.abspath(path))
     write_pov(scene, base, out)
-    write_mitsuba(scene, base, out)
+    write_mitsuba(scene, base, out, "scene.xml")
+    check = check_variant(scene, base)
+    write_toml(check, os.path.join(out, "check.toml"))
+    write_mitsuba(check, base, out, "check.xml")
 
 
 if __name__ == "__main__":
