@@ -362,11 +362,12 @@ impl Default for Material {
 /// of their sum is `(1 − Π(1 − 2 oᵢ)) / 2`.
 fn checker_share(q: Vec3, half: Vec3) -> f32 {
     // The integral of the square wave that is 1 on odd cells, from 0 to x.
-    let odd_integral = |x: f32| (0.5 * x).floor() + (x - 2.0 * (0.5 * x).floor() - 1.0).max(0.0);
+    use crate::util::float::floor;
+    let odd_integral = |x: f32| floor(0.5 * x) + (x - 2.0 * floor(0.5 * x) - 1.0).max(0.0);
     let odd = |x: f32, h: f32| {
-        let x = x - 2.0 * (0.5 * x).floor(); // the same parity, near zero: exact sums
+        let x = x - 2.0 * floor(0.5 * x); // the same parity, near zero: exact sums
         if h < 1e-4 {
-            (x.floor() as i64 & 1) as f32
+            (floor(x) as i64 & 1) as f32
         } else {
             ((odd_integral(x + h) - odd_integral(x - h)) / (2.0 * h)).clamp(0.0, 1.0)
         }
