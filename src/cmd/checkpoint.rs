@@ -101,19 +101,42 @@ pub fn render(scene: &Scene, accel: &dyn Accel, job: &RenderJob, bar: &TileBar) 
     bar.start(todo.iter().map(|b| render::tiles(*b).len() as u64).sum());
     let mut stats = RenderStats::default();
     let cancel = super::progress::cancel_on_ctrl_c();
-    for band in todo {
-        let opts = render::RenderOptions {
-            bounds: Some(band),
-            cancel: cancel.clone(),
-            ..job.render_options(cancel.clone())
-        };
-        let (part, st) = render::render_observed(scene, accel, &opts, &Bands(bar))?;
-        output::write_exr_tagged(&band_file(&folder, band), &part, 0.0, false, &[(KEY_ATTRIBUTE, &key)])?;
-        film.merge(&part)?;
-        stats.rays += st.rays;
-        stats.seconds += st.seconds;
-        stats.pixels += st.pixels;
-    }
+    // Bands are written by a thread of their own while the next renders: a band's write ends
+    // with a sync to disk, which the render need not wait for (on the end-to-end scene, 60
+    // bands of 1 to 3 ms each, a third of the render phase on one thread).
+    let (send, receive) = std::sync::mpsc::channel::<Film>();
+    std::thread::scope(|scope| -> Result<()> {
+        let writer = scope.spawn(|| -> Result<()> {
+            for part in receive {
+                let path = band_file(&folder, part.bounds);
+                output::write_exr_tagged(&path, &part, 0.0, false, &[(KEY_ATTRIBUTE, &key)])?;
+            }
+            Ok(())
+        });
+        let rendered = (|| -> Result<()> {
+            for band in todo {
+                let opts = render::RenderOptions {
+                    bounds: Some(band),
+                    cancel: cancel.clone(),
+                    ..job.render_options(cancel.clone())
+                };
+                let (part, st) = render::render_observed(scene, accel, &opts, &Bands(bar))?;
+                film.merge(&part)?;
+                stats.rays += st.rays;
+                stats.seconds += st.seconds;
+                stats.pixels += st.pixels;
+                if send.send(part).is_err() {
+                    break; // the writer stopped at an error, which it returns below
+                }
+            }
+            Ok(())
+        })();
+        drop(send);
+        let written = writer
+            .join()
+            .unwrap_or_else(|_| Err(Error::Render("the checkpoint writer panicked".into())));
+        rendered.and(written)
+    })?;
     Ok((film, stats))
 }
 

@@ -272,11 +272,12 @@ impl Film {
 
     /// The resolved colours of the film's pixels, row by row.
     pub fn colors(&self) -> Vec<Vec3> {
-        self.color
-            .iter()
-            .zip(&self.weight)
-            .map(|(&c, &w)| resolve(c, w))
-            .collect()
+        self.resolved_colors().collect()
+    }
+
+    /// [`Film::colors`], one at a time.
+    pub fn resolved_colors(&self) -> impl Iterator<Item = Vec3> + '_ {
+        self.color.iter().zip(&self.weight).map(|(&c, &w)| resolve(c, w))
     }
 
     /// Adds `other`'s sums and weights into this film. `other` must come from the same image

@@ -82,19 +82,27 @@ pub fn write_exr(path: &Path, film: &Film, exposure: f32, half: bool) -> Result<
 pub fn write_exr_tagged(path: &Path, film: &Film, exposure: f32, half: bool, tags: &[(&str, &str)]) -> Result<()> {
     use exr::prelude::*;
     let scale = exposure.exp2();
-    let colors = film.colors();
-    let rgb = |k: usize| -> FlatSamples {
-        let v = colors.iter().map(|p| p[k] * scale);
-        if half {
-            FlatSamples::F16(v.map(f16::from_f32).collect())
-        } else {
-            FlatSamples::F32(v.collect())
+    // The three planes in one pass over the film (no image of resolved colours in between).
+    let n = film.bounds.pixel_count();
+    let [r, g, b] = if half {
+        let mut planes: [Vec<f16>; 3] = std::array::from_fn(|_| Vec::with_capacity(n));
+        for c in film.resolved_colors() {
+            let c = c * scale;
+            (0..3).for_each(|k| planes[k].push(f16::from_f32(c[k])));
         }
+        planes.map(FlatSamples::F16)
+    } else {
+        let mut planes: [Vec<f32>; 3] = std::array::from_fn(|_| Vec::with_capacity(n));
+        for c in film.resolved_colors() {
+            let c = c * scale;
+            (0..3).for_each(|k| planes[k].push(c[k]));
+        }
+        planes.map(FlatSamples::F32)
     };
     let mut channels = vec![
-        AnyChannel::new("R", rgb(0)),
-        AnyChannel::new("G", rgb(1)),
-        AnyChannel::new("B", rgb(2)),
+        AnyChannel::new("R", r),
+        AnyChannel::new("G", g),
+        AnyChannel::new("B", b),
     ];
     // Coverage; the colour is premultiplied by it already (samples that left the scene added
     // nothing), as compositors expect of an EXR.

@@ -25,7 +25,19 @@ mod tests {
     #[test]
     fn floor_is_f32_floor() {
         let mut rng = crate::util::random::SplitMix64::new(7);
-        let specials = [0.0, -0.5, 0.5, -1.0, 1.0, -1.5, 8_388_607.5, -8_388_607.5, 8_388_608.0, 1e30, -1e30];
+        let specials = [
+            0.0,
+            -0.5,
+            0.5,
+            -1.0,
+            1.0,
+            -1.5,
+            8_388_607.5,
+            -8_388_607.5,
+            8_388_608.0,
+            1e30,
+            -1e30,
+        ];
         let randoms = (0..100_000).map(|k| {
             let scale = [1e-3, 1.0, 1e3, 1e7][k % 4];
             (rng.f32() - 0.5) * scale
