@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use whitted::accel::native::Isa;
 use whitted::accel::{Backend, BuildConfig, Compaction};
 use whitted::job::assets::Roots;
-use whitted::settings::{check, AovSet, PngCompression, Rgb, SceneEdits, SettingsLayer, TextureFilter};
+use whitted::settings::{check, AovSet, ExrCompression, PngCompression, Rgb, SceneEdits, SettingsLayer, TextureFilter};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -249,6 +249,10 @@ pub struct ImageSettings {
     /// to best [default: the scene's, else fast].
     #[arg(long, value_name = "LEVEL")]
     pub png_compression: Option<PngCompressionArg>,
+    /// How an EXR is compressed (all lossless): none, rle, zips, zip or piz, smaller and slower
+    /// to write in that order [default: the scene's, else rle].
+    #[arg(long, value_name = "METHOD")]
+    pub exr_compression: Option<ExrCompressionArg>,
     /// How image textures and the checker are filtered over each pixel's footprint: ewa
     /// (anisotropic), trilinear (mipmapped), bilinear (no footprint: aliases at a distance) or
     /// nearest [default: the scene's, else ewa].
@@ -326,6 +330,7 @@ impl ImageSettings {
             half: self.half.then_some(true),
             alpha: self.alpha.then_some(true),
             png_compression: self.png_compression.map(PngCompression::from),
+            exr_compression: self.exr_compression.map(ExrCompression::from),
             texture_filter: self.texture_filter.map(TextureFilter::from),
             backend: self.backend.map(Backend::from),
         }

@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use whitted::accel::Accel;
 use whitted::render::{self, output, Film, PixelBounds, Progress, RenderStats, TILE};
 use whitted::scene::Scene;
+use whitted::settings::ExrCompression;
 use whitted::{Error, Result};
 
 /// The header attribute holding a band's render key.
@@ -109,7 +110,12 @@ pub fn render(scene: &Scene, accel: &dyn Accel, job: &RenderJob, bar: &TileBar) 
         let writer = scope.spawn(|| -> Result<()> {
             for part in receive {
                 let path = band_file(&folder, part.bounds);
-                output::write_exr_tagged(&path, &part, 0.0, false, &[(KEY_ATTRIBUTE, &key)])?;
+                // Uncompressed: a band is read back once at most, and written while the next renders.
+                let how = output::ExrEncoding {
+                    compression: ExrCompression::None,
+                    ..Default::default()
+                };
+                output::write_exr_tagged(&path, &part, &how, &[(KEY_ATTRIBUTE, &key)])?;
             }
             Ok(())
         });

@@ -4,7 +4,7 @@
 use clap::ValueEnum;
 use whitted::accel::{Backend, Quality};
 use whitted::render::Aov;
-use whitted::settings::{PngCompression, TextureFilter};
+use whitted::settings::{ExrCompression, PngCompression, TextureFilter};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum PngCompressionArg {
@@ -19,6 +19,27 @@ impl From<PngCompressionArg> for PngCompression {
             PngCompressionArg::Fast => PngCompression::Fast,
             PngCompressionArg::Default => PngCompression::Default,
             PngCompressionArg::Best => PngCompression::Best,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ExrCompressionArg {
+    None,
+    Rle,
+    Zips,
+    Zip,
+    Piz,
+}
+
+impl From<ExrCompressionArg> for ExrCompression {
+    fn from(c: ExrCompressionArg) -> ExrCompression {
+        match c {
+            ExrCompressionArg::None => ExrCompression::None,
+            ExrCompressionArg::Rle => ExrCompression::Rle,
+            ExrCompressionArg::Zips => ExrCompression::Zips,
+            ExrCompressionArg::Zip => ExrCompression::Zip,
+            ExrCompressionArg::Piz => ExrCompression::Piz,
         }
     }
 }

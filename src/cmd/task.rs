@@ -96,11 +96,14 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
             render::render_observed(&scene, accel.as_ref(), &job.render_options(cancel.clone()), &bar)?
         };
         let task_text = index.to_string();
+        let how = output::ExrEncoding {
+            compression: job.settings.exr_compression,
+            ..Default::default()
+        };
         output::write_exr_tagged(
             &job.output,
             &film,
-            0.0,
-            false,
+            &how,
             &[
                 (JOB_ATTRIBUTE, &hash),
                 (TASK_ATTRIBUTE, &task_text),

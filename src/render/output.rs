@@ -66,7 +66,14 @@ pub fn format_of(path: &Path) -> Result<Format> {
 pub fn write(path: &Path, film: &Film, settings: &crate::settings::RenderSettings) -> Result<()> {
     match format_of(path)? {
         Format::Png => write_png(path, film, settings.exposure, settings.png_compression),
-        Format::Exr => write_exr(path, film, settings.exposure, settings.half),
+        Format::Exr => {
+            let how = ExrEncoding {
+                exposure: settings.exposure,
+                half: settings.half,
+                compression: settings.exr_compression,
+            };
+            write_exr_tagged(path, film, &how, &[])
+        }
     }
 }
 
@@ -74,14 +81,31 @@ pub fn write(path: &Path, film: &Film, settings: &crate::settings::RenderSetting
 /// premultiplied by it) when the film records it, plus the film's AOVs as float channels, each only when recorded: `Z` (depth; +inf on a miss), `N.X N.Y N.Z` (shading
 /// normal) and `albedo.R albedo.G albedo.B`.
 pub fn write_exr(path: &Path, film: &Film, exposure: f32, half: bool) -> Result<()> {
-    write_exr_tagged(path, film, exposure, half, &[])
+    let how = ExrEncoding {
+        exposure,
+        half,
+        ..ExrEncoding::default()
+    };
+    write_exr_tagged(path, film, &how, &[])
 }
 
-/// [`write_exr`], with text attributes `(name, value)` in the header (a job's tiles carry
-/// their job's hash and task there).
-pub fn write_exr_tagged(path: &Path, film: &Film, exposure: f32, half: bool, tags: &[(&str, &str)]) -> Result<()> {
+/// How an EXR's samples are written.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ExrEncoding {
+    /// Stops the linear values are scaled by (`2^exposure`).
+    pub exposure: f32,
+    /// Colour (and alpha) as half floats rather than 32-bit ones.
+    pub half: bool,
+    /// The lossless compression.
+    pub compression: crate::settings::ExrCompression,
+}
+
+/// [`write_exr`] as `how` says, with text attributes `(name, value)` in the header (a job's
+/// tiles carry their job's hash and task there).
+pub fn write_exr_tagged(path: &Path, film: &Film, how: &ExrEncoding, tags: &[(&str, &str)]) -> Result<()> {
+    use crate::settings::ExrCompression as Method;
     use exr::prelude::*;
-    let scale = exposure.exp2();
+    let (scale, half) = (how.exposure.exp2(), how.half);
     // The three planes in one pass over the film (no image of resolved colours in between).
     let n = film.bounds.pixel_count();
     let [r, g, b] = if half {
@@ -156,6 +180,13 @@ pub fn write_exr_tagged(path: &Path, film: &Film, exposure: f32, half: bool, tag
         // default lets parallel compression write blocks in whatever order they finish).
         Encoding {
             line_order: LineOrder::Increasing,
+            compression: match how.compression {
+                Method::None => Compression::Uncompressed,
+                Method::Rle => Compression::RLE,
+                Method::Zips => Compression::ZIP1,
+                Method::Zip => Compression::ZIP16,
+                Method::Piz => Compression::PIZ,
+            },
             ..Encoding::FAST_LOSSLESS
         },
         AnyChannels::sort(SmallVec::from_vec(channels)),
@@ -354,6 +385,64 @@ mod tests {
                 assert_eq!(to_srgb8_table(v), to_srgb8(v), "{v:e}");
             }
         }
+    }
+
+    #[test]
+    fn every_exr_compression_writes_the_same_samples() {
+        use crate::settings::ExrCompression;
+        use glam::Vec3;
+        let (w, h) = (67, 41);
+        let mut film = Film::full(w, h, crate::render::AovSet::NONE).with_alpha(true);
+        let bounds = film.bounds;
+        for (x, y) in bounds.pixels() {
+            // A flat half (what run lengths shorten) and a varied one.
+            let c = if x < w / 2 {
+                Vec3::splat(0.25)
+            } else {
+                Vec3::new(x as f32 / w as f32, y as f32 / h as f32, ((x * y) % 7) as f32 / 7.0)
+            };
+            film.add(x, y, c, 1.0);
+            film.add_coverage(x, y, 1.0);
+        }
+        let bits = |f: &Film| {
+            f.colors()
+                .iter()
+                .flat_map(|c| c.to_array().map(f32::to_bits))
+                .collect::<Vec<_>>()
+        };
+        let mut sizes = Vec::new();
+        for compression in ExrCompression::ALL {
+            for half in [false, true] {
+                let file = crate::load::temp_file::TempFile::new("exr-method", "exr", b"");
+                let how = ExrEncoding {
+                    exposure: 0.0,
+                    half,
+                    compression,
+                };
+                write_exr_tagged(file.path(), &film, &how, &[]).unwrap();
+                let (back, _) = read_exr(file.path()).unwrap();
+                if half {
+                    let halved = |v: f32| exr::prelude::f16::from_f32(v).to_f32();
+                    let want: Vec<_> = film.colors().iter().map(|c| c.to_array().map(halved)).collect();
+                    let got: Vec<_> = back.colors().iter().map(|c| c.to_array()).collect();
+                    assert!(want == got, "{} half", compression.name());
+                } else {
+                    assert!(bits(&back) == bits(&film), "{}", compression.name());
+                    sizes.push(std::fs::metadata(file.path()).unwrap().len());
+                }
+                let alpha = |a: f32| {
+                    if half {
+                        exr::prelude::f16::from_f32(a).to_f32()
+                    } else {
+                        a
+                    }
+                };
+                let want: Vec<_> = film.alphas().into_iter().map(alpha).collect();
+                assert_eq!(back.alphas(), want, "{}", compression.name());
+            }
+        }
+        // Uncompressed is the largest; run lengths shorten the flat half.
+        assert!(sizes.iter().all(|&s| s <= sizes[0]) && sizes[1] < sizes[0], "{sizes:?}");
     }
 
     #[test]

@@ -7,6 +7,7 @@
 mod aov;
 mod backend;
 mod edits;
+mod exr;
 mod png;
 mod reference;
 mod rgb;
@@ -15,6 +16,7 @@ mod texture_filter;
 pub use aov::{Aov, AovSet};
 pub use backend::Backend;
 pub use edits::SceneEdits;
+pub use exr::ExrCompression;
 pub use png::PngCompression;
 pub use reference::reference_table;
 pub(crate) use rgb::number_or_triple;
@@ -141,6 +143,9 @@ settings! {
     /// How hard a PNG is compressed: fast, default or best (the same picture; smaller files,
     /// slower to write).
     png_compression: PngCompression = PngCompression::Fast, check check::any;
+    /// How an EXR is compressed: none, rle, zips, zip or piz (all lossless; smaller files,
+    /// slower to write).
+    exr_compression: ExrCompression = ExrCompression::Rle, check check::any;
     /// How image textures and the checker are filtered over each pixel's footprint: ewa,
     /// trilinear, bilinear (no footprint) or nearest.
     texture_filter: TextureFilter = TextureFilter::Ewa, check check::any;

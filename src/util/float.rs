@@ -7,7 +7,7 @@
 #[inline(always)]
 pub fn floor(x: f32) -> f32 {
     // Beyond 2^23 every float is an integer (and NaN and the infinities are their own floor).
-    if !(x.abs() < 8_388_608.0) {
+    if x.abs() >= 8_388_608.0 || x.is_nan() {
         return x;
     }
     let t = x as i32 as f32;

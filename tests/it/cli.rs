@@ -1037,3 +1037,49 @@ fn rough_edges_each_get_a_sentence() {
         assert!(help.contains("Example"), "`whitted {sub} --help` shows no example");
     }
 }
+
+/// `--exr-compression` picks the method: the same samples in every file, the compressed ones
+/// smaller; an unknown method is refused before anything is loaded.
+#[test]
+fn exr_compression_methods_write_the_same_samples() {
+    let scene = default_scene();
+    let mut files = Vec::new();
+    for method in ["none", "rle", "zip", "piz"] {
+        let out = tmp(&format!("exr-method-{method}.exr"));
+        let o = whitted(&[
+            "render",
+            &scene,
+            "-o",
+            out.to_str().unwrap(),
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "-q",
+            "--exr-compression",
+            method,
+        ]);
+        assert!(o.status.success(), "{method}: {}", stderr(&o));
+        let (film, _) = whitted::render::output::read_exr(&out).unwrap();
+        let bits: Vec<u32> = film
+            .colors()
+            .iter()
+            .flat_map(|c| c.to_array().map(f32::to_bits))
+            .collect();
+        files.push((std::fs::metadata(&out).unwrap().len(), bits));
+    }
+    assert!(files.iter().all(|f| f.1 == files[0].1), "the methods' samples differ");
+    assert!(files[2].0 < files[0].0, "zip is no smaller than none");
+    let out = tmp("exr-method-bad.exr");
+    let o = whitted(&[
+        "render",
+        &scene,
+        "-o",
+        out.to_str().unwrap(),
+        "--exr-compression",
+        "lzw",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("exr-compression"), "{}", stderr(&o));
+    assert!(!out.exists());
+}
