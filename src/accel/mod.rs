@@ -58,13 +58,14 @@ pub use crate::settings::Backend;
 
 impl Backend {
     /// Peak bytes per triangle of building and holding this backend's structure, as measured
-    /// on large meshes (`whitted bench`, docs/perf/): Embree's BVH about 66 (34 with
-    /// its compact flag), the native BVH 63 plus 80 of build references.
+    /// on large meshes (`whitted bench`, docs/perf/): Embree's BVH about 66 (34 with its
+    /// compact flag); the native BVH's build 114 at its peak, on 10M and 100M triangles alike
+    /// (docs/perf/2026-12-25-epyc-zen5-100m).
     pub fn peak_bytes_per_triangle(self, compact: bool) -> u64 {
         match (self, compact) {
             (Backend::Embree, false) => 66,
             (Backend::Embree, true) => 34,
-            (Backend::Native, _) => 143,
+            (Backend::Native, _) => 114,
         }
     }
 }
