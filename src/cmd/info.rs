@@ -25,6 +25,13 @@ pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
         log.warn(w);
     }
     let file_bytes = std::fs::metadata(&a.input).map(|m| m.len()).unwrap_or(0);
+    // What the load read: every file the scene came from (a TOML scene's meshes and maps too).
+    let sources: std::collections::BTreeSet<_> = scene.sources.iter().collect();
+    let read_bytes: u64 = sources
+        .iter()
+        .map(|p| std::fs::metadata(p).map(|m| m.len()).unwrap_or(0))
+        .sum::<u64>()
+        .max(file_bytes);
     let (mut vertices, mut mesh_bytes, mut meshes) = (0u64, 0u64, 0u64);
     let stored = scene
         .objects
@@ -89,7 +96,7 @@ pub fn run(a: InfoArgs, log: &Log) -> anyhow::Result<Exit> {
     outln!("  materials  {}", names.join(", "));
     let texture_bytes = texture_bytes(&scene);
     let rate = if load_s >= 0.01 {
-        format!(" ({:.0} MB/s)", file_bytes as f64 / 1e6 / load_s)
+        format!(" ({:.0} MB/s)", read_bytes as f64 / 1e6 / load_s)
     } else {
         String::new()
     };
