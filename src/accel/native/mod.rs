@@ -26,6 +26,8 @@ mod sah;
 mod simd;
 mod sphere4;
 #[cfg(test)]
+mod packet_tests;
+#[cfg(test)]
 mod tests;
 mod traverse;
 mod tri4;
