@@ -20,13 +20,13 @@ mod layout;
 mod leaf;
 mod node;
 mod packet;
+#[cfg(test)]
+mod packet_tests;
 mod packet_traverse;
 mod prim_ref;
 mod sah;
 mod simd;
 mod sphere4;
-#[cfg(test)]
-mod packet_tests;
 #[cfg(test)]
 mod tests;
 mod traverse;
