@@ -545,6 +545,8 @@ mod tests {
             "--alpha",
             "--png-compression",
             "best",
+            "--exr-compression",
+            "zip",
             "--texture-filter",
             "trilinear",
             "--backend",
