@@ -8,7 +8,7 @@
 
 use super::leaf::{Leaf, Primitives};
 use super::node::BoxRay;
-use super::packet::{Packet, PACKET};
+use super::packet::{lane_ray, Packet, PACKET};
 use super::packet_traverse::PacketStack;
 use super::prim_ref::PrimRef;
 use super::simd::Compilation;
@@ -417,14 +417,11 @@ fn closest_local<C: Compilation, F: Fn(&Tri4, usize, f32, f32, f32) -> bool>(
     match &Packet::<C>::from_lanes(len, active, org, dir) {
         Some(packet) => bottom.closest_packet(packet, t_min, t_max, best, accept),
         None => {
-            for r in 0..len {
-                if active >> r & 1 == 0 {
-                    continue;
-                }
-                let ray = &Ray::new(
-                    Vec3::new(org[0][r], org[1][r], org[2][r]),
-                    Vec3::new(dir[0][r], dir[1][r], dir[2][r]),
-                );
+            let mut open = active;
+            while open != 0 {
+                let r = open.trailing_zeros() as usize;
+                open &= open - 1;
+                let ray = &lane_ray(&org, &dir, r);
                 if let Some(h) = bottom.closest_where(&BoxRay::<C>::new(ray), ray, t_min, t_max[r], accept) {
                     (t_max[r], best[r]) = (h.t, Some(h));
                 }
@@ -451,14 +448,11 @@ fn any_local<C: Compilation, F: Fn(&Tri4, usize, f32, f32, f32) -> bool>(
     match &Packet::<C>::from_lanes(len, active, org, dir) {
         Some(packet) => bottom.any_packet(packet, t_min, t_max, blocked, accept),
         None => {
-            for r in 0..len {
-                if active >> r & 1 == 0 {
-                    continue;
-                }
-                let ray = &Ray::new(
-                    Vec3::new(org[0][r], org[1][r], org[2][r]),
-                    Vec3::new(dir[0][r], dir[1][r], dir[2][r]),
-                );
+            let mut open = active;
+            while open != 0 {
+                let r = open.trailing_zeros() as usize;
+                open &= open - 1;
+                let ray = &lane_ray(&org, &dir, r);
                 if bottom.any_where(&BoxRay::<C>::new(ray), ray, t_min, t_max[r], accept) {
                     t_max[r] = f32::NEG_INFINITY;
                     *blocked |= 1 << r;

@@ -183,11 +183,7 @@ impl<C: Compilation> Packet<C> {
     /// 6%, in-process A/B); a triangle leaf reads the ray only to prepare its test.
     #[inline(always)]
     pub fn ray(&self, r: usize) -> Ray {
-        let (o, d) = (&self.org, &self.dir);
-        Ray::new(
-            Vec3::new(o[0][r], o[1][r], o[2][r]),
-            Vec3::new(d[0][r], d[1][r], d[2][r]),
-        )
+        lane_ray(&self.org, &self.dir, r)
     }
 
     /// A lower bound of every ray's entry distance into each of the eight children, and the
@@ -278,4 +274,13 @@ pub(crate) struct RayHits {
     pub t: [f32; PACKET],
     pub u: [f32; PACKET],
     pub v: [f32; PACKET],
+}
+
+/// Ray `r` of rays given in lanes (`org[axis][lane]`, `dir[axis][lane]`).
+#[inline(always)]
+pub(crate) fn lane_ray(org: &[[f32; PACKET]; 3], dir: &[[f32; PACKET]; 3], r: usize) -> Ray {
+    Ray::new(
+        Vec3::new(org[0][r], org[1][r], org[2][r]),
+        Vec3::new(dir[0][r], dir[1][r], dir[2][r]),
+    )
 }

@@ -47,6 +47,78 @@ fn by_triangle<C: Compilation>(rays: u32) -> bool {
     rays.count_ones() as usize * C::LANES > LEAF_SIZE * PACKET
 }
 
+/// What testing leaves for a packet's rays sets up once, at the first leaf that needs it.
+struct LeafScratch<L: Leaf> {
+    /// Each ray's set-up for its own test.
+    rays: [Option<L::RayData>; PACKET],
+    /// The packet's set-up for leaves tested a triangle at a time.
+    packet: Option<Option<L::PacketData>>,
+}
+
+impl<L: Leaf> Default for LeafScratch<L> {
+    fn default() -> Self {
+        LeafScratch {
+            rays: Default::default(),
+            packet: None,
+        }
+    }
+}
+
+/// Tests `leaf` for the packet's rays in `rays` (each within `(t_min, t_max[r])`): a triangle
+/// at a time with the rays in lanes where that takes fewer operations ([`by_triangle`]), else
+/// ray by ray, each ray meeting the primitives in lane order either way, so that it keeps the
+/// same hit where two are at the same `t`. `hit(t_max, r, lane, t, u, v)` hears of each hit
+/// nearer than the ray's `t_max` as it stands, and may narrow it (to `t` for the closest hit,
+/// to minus infinity once an any-hit query has its answer).
+#[inline(always)]
+fn test_leaf<C: Compilation, L: Leaf>(
+    leaf: &L,
+    p: &Packet<C>,
+    mut rays: u32,
+    t_min: f32,
+    t_max: &mut [f32; PACKET],
+    scratch: &mut LeafScratch<L>,
+    mut hit: impl FnMut(&mut [f32; PACKET], usize, usize, f32, f32, f32),
+) {
+    if by_triangle::<C>(rays) {
+        let data = match &mut scratch.packet {
+            Some(data) => data,
+            None => scratch.packet.insert(L::prepare_packet(p)),
+        };
+        if let Some(data) = data {
+            for lane in 0..LEAF_SIZE {
+                let Some(hits) = leaf.intersect_rays(data, p, lane, rays, t_min, t_max) else {
+                    break;
+                };
+                let mut mask = hits.mask;
+                while mask != 0 {
+                    let r = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    if hits.t[r] < t_max[r] {
+                        hit(t_max, r, lane, hits.t[r], hits.u[r], hits.v[r]);
+                    }
+                }
+            }
+            return;
+        }
+    }
+    while rays != 0 {
+        let r = rays.trailing_zeros() as usize;
+        rays &= rays - 1;
+        let ray = p.ray(r);
+        let data = prepared::<L>(&mut scratch.rays[r], &ray);
+        let hits = leaf.intersect(data, &ray, t_min, t_max[r]);
+        let mut mask = hits.mask;
+        while mask != 0 {
+            let lane = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            if hits.t[lane] < t_max[r] {
+                hit(t_max, r, lane, hits.t[lane], hits.u[lane], hits.v[lane]);
+            }
+        }
+    }
+}
+
 /// A packet's traversal stack: entries of node or leaf, entry bound, rays.
 pub(crate) type PacketStack = ArrayVec<(u32, f32, u32), STACK_SIZE>;
 
@@ -165,10 +237,8 @@ impl<L: Leaf> WideBvh<L> {
         if self.is_empty() {
             return;
         }
-        let mut prepared_data: [Option<L::RayData>; PACKET] = Default::default();
+        let mut scratch = LeafScratch::<L>::default();
         let mut found: [Option<(&L, usize, f32, f32)>; PACKET] = [None; PACKET];
-        // The packet's set-up for leaves tested a triangle at a time, made at the first.
-        let mut packet_data: Option<Option<L::PacketData>> = None;
         let mut stack = PacketStack::new();
         let complete = self.walk_packet(
             p,
@@ -177,49 +247,22 @@ impl<L: Leaf> WideBvh<L> {
             PACKET_NODE_BUDGET,
             &mut stack,
             #[inline(always)]
-            |leaf, mut rays, t_max| {
-                if by_triangle::<C>(rays) {
-                    let data = match &mut packet_data {
-                        Some(data) => data,
-                        None => packet_data.insert(L::prepare_packet(p)),
-                    };
-                    if let Some(data) = data {
-                        // Each ray meets the triangles in lane order, as in its own test below, so
-                        // it keeps the same hit where two are at the same `t`.
-                        for lane in 0..LEAF_SIZE {
-                            let Some(hits) = leaf.intersect_rays(data, p, lane, rays, t_min, t_max) else {
-                                break;
-                            };
-                            let mut mask = hits.mask;
-                            while mask != 0 {
-                                let r = mask.trailing_zeros() as usize;
-                                mask &= mask - 1;
-                                let (t, u, v) = (hits.t[r], hits.u[r], hits.v[r]);
-                                if t < t_max[r] && accept(leaf, lane, u, v, t) {
-                                    t_max[r] = t;
-                                    found[r] = Some((leaf, lane, u, v));
-                                }
-                            }
+            |leaf, rays, t_max| {
+                test_leaf(
+                    leaf,
+                    p,
+                    rays,
+                    t_min,
+                    t_max,
+                    &mut scratch,
+                    #[inline(always)]
+                    |t_max, r, lane, t, u, v| {
+                        if accept(leaf, lane, u, v, t) {
+                            t_max[r] = t;
+                            found[r] = Some((leaf, lane, u, v));
                         }
-                        return;
-                    }
-                }
-                while rays != 0 {
-                    let r = rays.trailing_zeros() as usize;
-                    rays &= rays - 1;
-                    let ray = p.ray(r);
-                    let data = prepared::<L>(&mut prepared_data[r], &ray);
-                    let hits = leaf.intersect(data, &ray, t_min, t_max[r]);
-                    let mut mask = hits.mask;
-                    while mask != 0 {
-                        let lane = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        if hits.t[lane] < t_max[r] && accept(leaf, lane, hits.u[lane], hits.v[lane], hits.t[lane]) {
-                            t_max[r] = hits.t[lane];
-                            found[r] = Some((leaf, lane, hits.u[lane], hits.v[lane]));
-                        }
-                    }
-                }
+                    },
+                )
             },
         );
         for (r, f) in found.iter().enumerate() {
@@ -249,8 +292,7 @@ impl<L: Leaf> WideBvh<L> {
         if self.is_empty() || p.active & !*blocked == 0 {
             return;
         }
-        let mut prepared_data: [Option<L::RayData>; PACKET] = Default::default();
-        let mut packet_data: Option<Option<L::PacketData>> = None;
+        let mut scratch = LeafScratch::<L>::default();
         let mut stack = PacketStack::new();
         let complete = self.walk_packet(
             p,
@@ -259,51 +301,22 @@ impl<L: Leaf> WideBvh<L> {
             PACKET_NODE_BUDGET,
             &mut stack,
             #[inline(always)]
-            |leaf, mut rays, t_max| {
-                if by_triangle::<C>(rays) {
-                    let data = match &mut packet_data {
-                        Some(data) => data,
-                        None => packet_data.insert(L::prepare_packet(p)),
-                    };
-                    if let Some(data) = data {
-                        for lane in 0..LEAF_SIZE {
-                            if rays == 0 {
-                                return;
-                            }
-                            let Some(hits) = leaf.intersect_rays(data, p, lane, rays, t_min, t_max) else {
-                                return;
-                            };
-                            let mut mask = hits.mask & rays;
-                            while mask != 0 {
-                                let r = mask.trailing_zeros() as usize;
-                                mask &= mask - 1;
-                                if hits.t[r] < t_max[r] && accept(leaf, lane, hits.u[r], hits.v[r], hits.t[r]) {
-                                    t_max[r] = f32::NEG_INFINITY;
-                                    *blocked |= 1 << r;
-                                    rays &= !(1 << r);
-                                }
-                            }
-                        }
-                        return;
-                    }
-                }
-                while rays != 0 {
-                    let r = rays.trailing_zeros() as usize;
-                    rays &= rays - 1;
-                    let ray = p.ray(r);
-                    let data = prepared::<L>(&mut prepared_data[r], &ray);
-                    let hits = leaf.intersect(data, &ray, t_min, t_max[r]);
-                    let mut mask = hits.mask;
-                    while mask != 0 {
-                        let lane = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        if hits.t[lane] < t_max[r] && accept(leaf, lane, hits.u[lane], hits.v[lane], hits.t[lane]) {
+            |leaf, rays, t_max| {
+                test_leaf(
+                    leaf,
+                    p,
+                    rays,
+                    t_min,
+                    t_max,
+                    &mut scratch,
+                    #[inline(always)]
+                    |t_max, r, lane, t, u, v| {
+                        if accept(leaf, lane, u, v, t) {
                             t_max[r] = f32::NEG_INFINITY;
                             *blocked |= 1 << r;
-                            break;
                         }
-                    }
-                }
+                    },
+                )
             },
         );
         if complete {
