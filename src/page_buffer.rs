@@ -27,6 +27,9 @@ pub struct PageBuffer<T: Pod> {
     storage: Storage<T>,
     /// Elements in use (of a mapping's capacity; a heap vector keeps its own length).
     len: usize,
+    /// The most elements a mapping has had in use: the room past them is still the mapping's
+    /// zero pages, never touched.
+    used: usize,
     _marker: PhantomData<T>,
 }
 
@@ -58,8 +61,21 @@ impl<T: Pod> PageBuffer<T> {
         PageBuffer {
             storage,
             len,
+            used: len,
             _marker: PhantomData,
         }
+    }
+
+    /// As [`PageBuffer::zeroed_with_room`], only in a mapping: `None` where mapping fails. The
+    /// room is address space until used (a generous estimate of a size costs no memory).
+    pub fn mapped_with_room(len: usize, spare: usize) -> Option<Self> {
+        let bytes = len.checked_add(spare)?.checked_mul(size_of::<T>())?;
+        Some(PageBuffer {
+            storage: Storage::Mapped(Self::map(bytes.max(1))?),
+            len,
+            used: len,
+            _marker: PhantomData,
+        })
     }
 
     fn map(bytes: usize) -> Option<MmapMut> {
@@ -82,9 +98,13 @@ impl<T: Pod> PageBuffer<T> {
         }
     }
 
-    /// Bytes held (the whole mapping or the heap allocation).
+    /// Bytes held: the heap allocation, or the pages of the mapping ever used (the room past
+    /// them is only address space).
     pub fn memory_bytes(&self) -> usize {
-        self.capacity() * size_of::<T>()
+        match &self.storage {
+            Storage::Mapped(m) => (self.used * size_of::<T>()).next_multiple_of(4096).min(m.len()),
+            Storage::Heap(v) => v.capacity() * size_of::<T>(),
+        }
     }
 
     /// Elements in use. (Inherent, not the slice's: making the slice checks the mapping's
@@ -120,6 +140,25 @@ impl<T: Pod> PageBuffer<T> {
             }
         }
         self.len += 1;
+        self.used = self.used.max(self.len);
+    }
+
+    /// Lengthens the array to `len` zeroed elements (no effect if it is longer), moving them
+    /// when there is no room. Room never used is left untouched: it reads as zeros already.
+    pub fn grow_zeroed(&mut self, len: usize) {
+        if len <= self.len {
+            return;
+        }
+        self.reserve_exact(len - self.len);
+        match &mut self.storage {
+            Storage::Heap(v) => v.resize(len, T::zeroed()),
+            Storage::Mapped(m) => {
+                let stale = self.len..len.min(self.used);
+                bytemuck::cast_slice_mut::<u8, T>(&mut m[..len * size_of::<T>()])[stale].fill(T::zeroed());
+            }
+        }
+        self.len = len;
+        self.used = self.used.max(len);
     }
 
     /// Makes room for at least `additional` more elements (exactly that many when the
@@ -215,6 +254,7 @@ impl<T: Pod> From<Vec<T>> for PageBuffer<T> {
     fn from(v: Vec<T>) -> Self {
         PageBuffer {
             len: v.len(),
+            used: v.len(),
             storage: Storage::Heap(v),
             _marker: PhantomData,
         }
@@ -268,6 +308,28 @@ mod tests {
         large[12345] = [1.0, 2.0, 3.0, 4.0];
         assert_eq!(large[12345], [1.0, 2.0, 3.0, 4.0]);
         assert!(large.memory_bytes() >= (1 << 17) * 16);
+    }
+
+    /// Grown arrays read zeros where elements were before a truncation too, room mapped with a
+    /// reservation counts as memory only once used, and growing past the room moves the
+    /// elements.
+    #[test]
+    fn grown_arrays_are_zeroed_and_room_costs_only_address_space() {
+        let mut a = PageBuffer::<u64>::mapped_with_room(10, 1 << 20).unwrap();
+        assert_eq!(a.memory_bytes(), 4096);
+        a.iter_mut().for_each(|x| *x = 7);
+        a.truncate(4);
+        a.grow_zeroed(1 << 19);
+        assert_eq!(&a[..6], &[7, 7, 7, 7, 0, 0]);
+        assert!(a[6..].iter().all(|&x| x == 0));
+        assert_eq!(a.memory_bytes(), 8 << 19);
+        a[100] = 5;
+        a.grow_zeroed(3 << 20);
+        assert_eq!((a.len(), a[100], a[99]), (3 << 20, 5, 0));
+        assert!(a[1 << 19..].iter().all(|&x| x == 0));
+        let mut heap = PageBuffer::<u64>::zeroed(3);
+        heap.grow_zeroed(5);
+        assert_eq!(&heap[..], &[0; 5]);
     }
 
     #[test]

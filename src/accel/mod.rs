@@ -57,14 +57,16 @@ pub trait Accel: Send + Sync {
 pub use crate::settings::Backend;
 
 impl Backend {
-    /// Peak bytes per triangle of building and holding this backend's structure, as measured
-    /// on large meshes (`whitted bench`, docs/perf/): Embree's BVH about 66 (34 with its
-    /// compact flag); the native BVH's build 114 at its peak, on 10M and 100M triangles alike
-    /// (docs/perf/2026-12-25-epyc-zen5-100m).
-    pub fn peak_bytes_per_triangle(self, compact: bool) -> u64 {
+    /// Peak bytes per triangle of building and holding this backend's structure over
+    /// `triangles`, as measured on large meshes (`whitted bench`, docs/perf/): Embree's BVH
+    /// about 66 (34 with its compact flag); the native BVH 114 at its build's peak, and from
+    /// `native::LEAN_FROM` triangles, built lean, 64: its finished arrays and little more
+    /// (docs/perf/2026-12-25-epyc-zen5-lean-build).
+    pub fn peak_bytes_per_triangle(self, triangles: u64, compact: bool) -> u64 {
         match (self, compact) {
             (Backend::Embree, false) => 66,
             (Backend::Embree, true) => 34,
+            (Backend::Native, _) if triangles >= native::LEAN_FROM as u64 => 64,
             (Backend::Native, _) => 114,
         }
     }

@@ -181,7 +181,7 @@ fn print_plan(scene: &Scene, build: &super::args::BuildArgs, scene_bytes: u64, t
     }
     let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
     let image = memory::image_bytes(s.width as u64 * s.height as u64, AovSet::NONE);
-    let need = |backend: Backend| scene_bytes + backend.peak_bytes_per_triangle(compact) * tris + image;
+    let need = |backend: Backend| scene_bytes + backend.peak_bytes_per_triangle(tris, compact) * tris + image;
     let estimates: Vec<String> = Backend::available()
         .into_iter()
         .map(|backend| format!("{:.1} MiB with {backend}", mib(need(backend))))

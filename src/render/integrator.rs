@@ -8,6 +8,7 @@
 
 use super::differentials::{reflected, refracted};
 use super::film::AovSample;
+use super::secondary_batch::{Branch, SecondaryBatch};
 use super::shadow_batch::ShadowBatch;
 use super::stats::RayCounts;
 use super::surface::SurfacePoint;
@@ -51,6 +52,15 @@ pub enum Shadows<'b> {
     /// every occluder is opaque ([`Whitted::shadows_ahead`]), so that an answer is one any-hit
     /// query.
     Defer(&'b mut ShadowBatch, usize),
+}
+
+/// Where a hit's reflected and refracted rays get their radiance.
+pub enum Secondary<'b> {
+    /// Traced (and their hits shaded) as they are spawned.
+    Trace,
+    /// Deferred to a batch, for sample `.1`, to be traced together once the row is shaded
+    /// (`secondary_batch.rs`).
+    Defer(&'b mut SecondaryBatch, usize),
 }
 
 /// The recursive Whitted/Hall integrator over a scene and the backend answering its rays.
@@ -143,8 +153,17 @@ impl<'a> Whitted<'a> {
         weight: Vec3,
         counts: &mut RayCounts,
     ) -> Vec3 {
-        self.shade_parts(ray, d, hit, depth, weight, &mut Shadows::Trace, counts)
-            .total()
+        self.shade_parts(
+            ray,
+            d,
+            hit,
+            depth,
+            weight,
+            &mut Shadows::Trace,
+            &mut Secondary::Trace,
+            counts,
+        )
+        .total()
     }
 
     /// Whether the shadow rays of primary hits may be deferred and traced as packets
@@ -153,8 +172,9 @@ impl<'a> Whitted<'a> {
         !self.transparent_scene && !self.scene.lights.is_empty()
     }
 
-    /// [`Whitted::shade`] in its parts, its lights' shadow rays traced now or deferred.
-    #[allow(clippy::too_many_arguments)] // `shade`'s, and where the shadow rays go
+    /// [`Whitted::shade`] in its parts, its lights' shadow rays and its reflected and
+    /// refracted rays traced now or deferred.
+    #[allow(clippy::too_many_arguments)] // `shade`'s, and where the shadow and other rays go
     pub fn shade_parts(
         &self,
         ray: &Ray,
@@ -163,6 +183,7 @@ impl<'a> Whitted<'a> {
         depth: u32,
         weight: Vec3,
         shadows: &mut Shadows,
+        secondary: &mut Secondary,
         counts: &mut RayCounts,
     ) -> Leaving {
         let s = SurfacePoint::with_differential(self.scene, ray, hit, d);
@@ -197,8 +218,15 @@ impl<'a> Whitted<'a> {
                         .zip(s.change.as_ref())
                         .map(|(d, c)| refracted(ray, d, c, s.ns, [c.dndx, c.dndy], s.p, t, eta));
                     let dt = dt.filter(Differential::is_finite);
-                    out.refracted =
-                        kt * self.radiance(&Ray::new(origin, t), dt.as_ref(), depth + 1, weight * kt, counts);
+                    let ray = Ray::new(origin, t);
+                    match secondary {
+                        Secondary::Trace => {
+                            out.refracted = kt * self.radiance(&ray, dt.as_ref(), depth + 1, weight * kt, counts)
+                        }
+                        Secondary::Defer(batch, sample) => {
+                            batch.defer(*sample, Branch::Refracted, ray, dt, depth + 1, weight * kt, kt)
+                        }
+                    }
                 }
                 // Total internal reflection: the transmitted share goes to the reflected ray.
                 _ => kr += kt,
@@ -216,7 +244,15 @@ impl<'a> Whitted<'a> {
                 .zip(s.change.as_ref())
                 .map(|(d, c)| reflected(ray, d, c, n, dn.unwrap_or_default(), s.p, r));
             let dr = dr.filter(Differential::is_finite);
-            out.reflected = kr * self.radiance(&Ray::new(origin, r), dr.as_ref(), depth + 1, weight * kr, counts);
+            let ray = Ray::new(origin, r);
+            match secondary {
+                Secondary::Trace => {
+                    out.reflected = kr * self.radiance(&ray, dr.as_ref(), depth + 1, weight * kr, counts)
+                }
+                Secondary::Defer(batch, sample) => {
+                    batch.defer(*sample, Branch::Reflected, ray, dr, depth + 1, weight * kr, kr)
+                }
+            }
         }
         out
     }

@@ -13,6 +13,7 @@ mod integrator;
 pub mod memory;
 pub mod output;
 pub(crate) mod sampling;
+mod secondary_batch;
 mod shadow_batch;
 pub mod stats;
 mod surface;
@@ -20,8 +21,9 @@ mod surface;
 pub use control::{CancelToken, NoProgress, Progress};
 pub use differentials::SurfaceChange;
 pub use film::{Aov, AovSample, AovSet, Film, PixelBounds};
-pub use integrator::{Leaving, Shadows, Whitted};
-pub use shadow_batch::ShadowBatch;
+pub use integrator::{Leaving, Secondary, Shadows, Whitted};
+pub use secondary_batch::SecondaryBatch;
+use shadow_batch::ShadowBatch;
 pub use stats::{RayCounts, RenderStats};
 pub use surface::SurfacePoint;
 
@@ -182,10 +184,11 @@ fn camera_sees(
     d: Option<&Differential>,
     hit: Option<&Hit>,
     shadows: &mut Shadows,
+    secondary: &mut Secondary,
     counts: &mut RayCounts,
 ) -> Leaving {
     let local = match hit {
-        Some(h) => return w.shade_parts(ray, d, h, 0, Vec3::ONE, shadows, counts),
+        Some(h) => return w.shade_parts(ray, d, h, 0, Vec3::ONE, shadows, secondary, counts),
         None if w.scene.settings.alpha => Vec3::ZERO,
         None => w.background(ray, d),
     };
@@ -222,7 +225,15 @@ fn adaptive_tile(
         let (ray, d) = camera_ray(w, cam, px, py, 1.0);
         counts.primary += 1;
         let hit = w.accel.intersect(&ray, 0.0, f32::INFINITY);
-        let seen = camera_sees(w, &ray, d.as_ref(), hit.as_ref(), &mut Shadows::Trace, counts);
+        let seen = camera_sees(
+            w,
+            &ray,
+            d.as_ref(),
+            hit.as_ref(),
+            &mut Shadows::Trace,
+            &mut Secondary::Trace,
+            counts,
+        );
         let c = seen.total().extend(if hit.is_some() { 1.0 } else { 0.0 });
         // Without alpha, coverage must not make edges refine.
         if alpha {
@@ -251,7 +262,8 @@ fn adaptive_tile(
 /// A tile of `samples` jittered samples a pixel. A row of the tile's primary rays goes to the
 /// backend at once (both backends trace them as packets); each hit is then shaded on its own,
 /// and where occluders are opaque the row's shadow rays go out together afterwards, as packets
-/// (`shadow_batch.rs`).
+/// (`shadow_batch.rs`); then the row's reflected and refracted rays, as packets where they stay
+/// coherent (`secondary_batch.rs`).
 fn grid_tile(
     w: &Whitted,
     cam: &CameraRays,
@@ -266,6 +278,7 @@ fn grid_tile(
     let per = s.samples as usize;
     let ahead = w.shadows_ahead();
     let (mut batch, mut parts) = (ShadowBatch::default(), Vec::new());
+    let mut spawned = SecondaryBatch::default();
     // Each of a pixel's samples stands for 1/spp of it: its footprint is 1/√spp as wide.
     let scale = 1.0 / (s.samples as f32).sqrt();
     for y in y0..y1 {
@@ -283,6 +296,7 @@ fn grid_tile(
         w.accel.intersect_coherent(&rays, &mut hits);
         counts.primary += rays.len() as u64;
         batch.clear();
+        spawned.clear();
         parts.clear();
         for (i, ((ray, d), hit)) in rays.iter().zip(&diffs).zip(&hits).enumerate() {
             let mut shadows = if ahead {
@@ -290,12 +304,22 @@ fn grid_tile(
             } else {
                 Shadows::Trace
             };
-            parts.push(camera_sees(w, ray, d.as_ref(), hit.as_ref(), &mut shadows, &mut counts));
+            let mut secondary = Secondary::Defer(&mut spawned, i);
+            parts.push(camera_sees(
+                w,
+                ray,
+                d.as_ref(),
+                hit.as_ref(),
+                &mut shadows,
+                &mut secondary,
+                &mut counts,
+            ));
         }
         if ahead {
             batch.trace(w.accel, w.scene.lights.len(), &mut counts);
             batch.add_lights(&mut parts);
         }
+        spawned.trace(w, &mut parts, &mut counts);
         for (k, x) in (x0..x1).enumerate() {
             let pixel = k * per..(k + 1) * per;
             let mut sum = Vec4::ZERO;

@@ -15,6 +15,7 @@ mod parity;
 mod ply;
 mod properties;
 mod regions;
+mod secondary_packets;
 mod shading;
 mod shadow_packets;
 mod textures;

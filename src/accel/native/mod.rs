@@ -39,6 +39,7 @@ use crate::error::Result;
 use crate::geometry::{Hit, Plane, Ray};
 use crate::page_buffer::FrozenBuffer;
 use crate::scene::{Scene, Shape};
+pub use build::LEAN_FROM;
 use instances::InstanceTree;
 use leaf::Leaf;
 use node::{BoxRay, Node8};
