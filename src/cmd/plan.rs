@@ -69,6 +69,13 @@ pub fn run(a: PlanArgs, log: &Log) -> anyhow::Result<Exit> {
         assets.iter().map(|a| a.bytes).sum::<u64>() as f64 / 1e6,
         t.elapsed().as_secs_f64()
     ));
+    // The environment map named on the command line is recorded as the scene's files are:
+    // relative to the job where they share a folder, so that the job moves with it.
+    let mut edits = edits;
+    if let Some(path) = &edits.environment {
+        let absolute = std::fs::canonicalize(path).map_err(|e| Error::io(path, e))?;
+        edits.environment = Some(recorded(&absolute, &job_dir));
+    }
     let manifest = Manifest {
         format: MANIFEST_FORMAT,
         whitted_version: env!("CARGO_PKG_VERSION").into(),

@@ -55,7 +55,11 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
     }
     let scene_path = resolve(&manifest.scene, job_dir, &roots);
     verify(&manifest.assets, job_dir, &roots)?;
-    let options = whitted::load::edits::load_options(&manifest.edits)?;
+    let mut edits = manifest.edits.clone();
+    if let Some(path) = &edits.environment {
+        edits.environment = Some(resolve(path, job_dir, &roots));
+    }
+    let options = whitted::load::edits::load_options(&edits)?;
     let mut scene = Scene::load_with(&scene_path, &options)?;
     check_sources(&scene.sources, &manifest.assets, job_dir, &roots)?;
     // The first tile's arguments are checked as a render's would be; the job they make
@@ -81,7 +85,7 @@ pub fn run(job_dir: &Path, a: &RenderArgs, log: &Log) -> anyhow::Result<Exit> {
         roots: Vec::new(),
     };
     let recorded = SettingsLayer::complete(&manifest.settings);
-    let first = RenderJob::new(&scene_path, &args, Some(&recorded), &manifest.edits, &mut scene, log)?;
+    let first = RenderJob::new(&scene_path, &args, Some(&recorded), &edits, &mut scene, log)?;
     let accel = accel::build_with(&scene, first.settings.backend, &first.build)?;
     let cancel = cancel_on_ctrl_c();
     for tile in &todo {

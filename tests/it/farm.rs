@@ -454,6 +454,41 @@ fn a_job_moved_with_its_scene_renders_and_merges_unchanged() {
     );
 }
 
+/// An environment map given to `plan` on the command line is recorded relative to the job, as
+/// the scene's files are: the job moved with it renders what a render of the moved scene makes.
+#[test]
+fn an_environment_map_given_to_plan_moves_with_the_job() {
+    let dir = project("moved-sky");
+    let sky = dir.join("sky.exr");
+    ok(whitted(&["generate", "sky", "-o", s(&sky), "-q"]));
+    let (scene, job) = (dir.join("showcase.toml"), dir.join("jobs/j"));
+    let mut args = vec!["plan", s(&scene), "-o", s(&job), "--tiles", "2x1"];
+    args.extend(["--environment", s(&sky)]);
+    args.extend(SIZE);
+    ok(whitted(&args));
+    let manifest = std::fs::read_to_string(dir.join("jobs/j/manifest.json")).unwrap();
+    assert!(manifest.contains("\"environment\": \"../../sky.exr\""), "{manifest}");
+    let moved = tmp("moved-sky-elsewhere/deeper");
+    let _ = std::fs::remove_dir_all(tmp("moved-sky-elsewhere"));
+    std::fs::create_dir_all(moved.parent().unwrap()).unwrap();
+    std::fs::rename(&dir, &moved).unwrap();
+    let job = moved.join("jobs/j");
+    for task in ["0", "1"] {
+        ok(whitted(&["render", "--job", s(&job), "--task", task, "-q"]));
+    }
+    ok(whitted(&["merge", s(&job), "-q"]));
+    let single = tmp("moved-sky-single.png");
+    let scene = moved.join("showcase.toml");
+    let sky = moved.join("sky.exr");
+    let mut args = vec!["render", "-q", s(&scene), "-o", s(&single), "--environment", s(&sky)];
+    args.extend(SIZE);
+    ok(whitted(&args));
+    assert_eq!(
+        std::fs::read(job.join("showcase.png")).unwrap(),
+        std::fs::read(&single).unwrap()
+    );
+}
+
 #[test]
 fn root_maps_the_absolute_paths_a_manifest_recorded() {
     let dir = project("rooted");
