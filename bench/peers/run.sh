@@ -8,7 +8,11 @@
 # the render phase (whitted's "render", POV-Ray's "Trace Time", Mitsuba's "Rendering
 # finished"), the ratios with their targets, and checks that the pictures agree.
 #
-# Usage: bench/peers/run.sh [WHITTED] [ROUNDS] [OUT_DIR] [SCENE.toml]
+# Usage: [WARM_GIB=N] bench/peers/run.sh [WHITTED] [ROUNDS] [OUT_DIR] [SCENE.toml]
+# WARM_GIB=N first writes N GiB of memory once: on a VM whose kernel initialises its memory
+# lazily (`deferred_init=lazy`, as Firecracker guests boot), memory never used since boot costs
+# about 220 MB/s on first touch against 7 GB/s after, which would otherwise fall on whichever
+# renderer first touches it.
 # Needs: povray (apt-get install povray), mitsuba, numpy and pillow (pip install mitsuba numpy
 # pillow), taskset (util-linux).
 set -euo pipefail
@@ -22,6 +26,12 @@ for tool in povray mitsuba taskset python3; do
 done
 python3 -c "import numpy, PIL" 2>/dev/null || { echo "run.sh: pip install numpy pillow" >&2; exit 2; }
 mkdir -p "$out"
+if [ "${WARM_GIB:-0}" -gt 0 ]; then
+  python3 -c "
+import numpy as np
+held = [np.ones(1 << 28, dtype=np.float32) for _ in range(${WARM_GIB})]
+"
+fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 core=$(( $(nproc) - 1 ))
