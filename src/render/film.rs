@@ -275,6 +275,16 @@ impl Film {
         self.resolved_colors().collect()
     }
 
+    /// The resolved colour of the `i`th pixel of the film's region, row by row.
+    pub fn resolved_color(&self, i: usize) -> Vec3 {
+        resolve(self.color[i], self.weight[i])
+    }
+
+    /// Pixels in the film's region.
+    pub fn pixel_count(&self) -> usize {
+        self.color.len()
+    }
+
     /// [`Film::colors`], one at a time.
     pub fn resolved_colors(&self) -> impl Iterator<Item = Vec3> + '_ {
         self.color.iter().zip(&self.weight).map(|(&c, &w)| resolve(c, w))

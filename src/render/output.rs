@@ -206,23 +206,24 @@ pub fn write_png(path: &Path, film: &Film, exposure: f32, compression: crate::se
     use crate::settings::PngCompression as Level;
     use rayon::prelude::*;
     let scale = exposure.exp2();
-    let colors = film.colors();
     // With alpha, RGBA with straight (not premultiplied) colour, as PNG defines it.
     let (channels, alphas) = if film.has_alpha() {
         (4, film.alphas())
     } else {
         (3, Vec::new())
     };
-    let mut bytes = vec![0u8; colors.len() * channels];
+    // Straight from the film's sums to bytes: no array of resolved colours in between
+    // (12 bytes a pixel more to fault in and go through).
+    let mut bytes = vec![0u8; film.pixel_count() * channels];
     bytes
         .par_chunks_mut(channels * 4096)
         .enumerate()
-        .zip(colors.par_chunks(4096))
-        .for_each(|((chunk, out), px)| {
-            for (k, (o, p)) in out.chunks_exact_mut(channels).zip(px).enumerate() {
-                let mut c = *p * scale;
+        .for_each(|(chunk, out)| {
+            for (k, o) in out.chunks_exact_mut(channels).enumerate() {
+                let i = chunk * 4096 + k;
+                let mut c = film.resolved_color(i) * scale;
                 if channels == 4 {
-                    let a = alphas[chunk * 4096 + k];
+                    let a = alphas[i];
                     c = if a > 0.0 { c / a } else { glam::Vec3::ZERO };
                     o[3] = (a.clamp(0.0, 1.0) * 255.0).round() as u8;
                 }
