@@ -220,17 +220,7 @@ impl<L: bytemuck::Pod + Send + Sync> WideBvh<L> {
             inner => inner,
         };
         let (nodes, leaves) = if shape.defer == 0 {
-            let (inner, leaves) = root.counts();
-            fits(inner, leaves, prims.len())?;
-            let (mut nodes, mut leaves) = (PageBuffer::zeroed(inner), PageBuffer::zeroed(leaves));
-            let out = Flat {
-                nodes: &mut nodes,
-                leaves: &mut leaves,
-                node_base: 0,
-                leaf_base: 0,
-            };
-            flatten(&root, out, &refs, prims, &[]);
-            (nodes, leaves)
+            lay_out_whole(&root, &refs, prims)?
         } else {
             build_deferred(&root, refs, shape, prims)?
         };
@@ -239,6 +229,25 @@ impl<L: bytemuck::Pod + Send + Sync> WideBvh<L> {
             leaves: leaves.into(),
         })
     }
+}
+
+/// The whole build's tree `root` laid out into arrays of its size.
+fn lay_out_whole<P: Primitives>(
+    root: &BuildNode,
+    refs: &[PrimRef],
+    prims: &P,
+) -> Result<(PageBuffer<Node8>, PageBuffer<P::Leaf>)> {
+    let (inner, leaves) = root.counts();
+    fits(inner, leaves, prims.len())?;
+    let (mut nodes, mut leaves) = (PageBuffer::zeroed(inner), PageBuffer::zeroed(leaves));
+    let out = Flat {
+        nodes: &mut nodes,
+        leaves: &mut leaves,
+        node_base: 0,
+        leaf_base: 0,
+    };
+    flatten(root, out, refs, prims, &[]);
+    Ok((nodes, leaves))
 }
 
 /// An error when a tree of `inner` nodes and `leaves` leaf blocks over `prims` primitives is
@@ -280,26 +289,10 @@ fn build_deferred<P: Primitives>(
     let mut children = Vec::with_capacity(deferred.len());
     let mut end = deferred.len();
     while end > 0 {
-        // The last subtrees, up to a batch's worth of references (at least one subtree).
-        let mut begin = end - 1;
-        let mut size = deferred[begin].count;
-        while begin > 0 && size + deferred[begin - 1].count <= n / LEAN_BATCHES {
-            begin -= 1;
-            size += deferred[begin].count;
-        }
+        let begin = batch_start(&deferred[..end], n / LEAN_BATCHES);
         let group = &deferred[begin..end];
         let first = group[0].start;
-        let mut slices = Vec::with_capacity(group.len());
-        let mut rest = &mut refs[first..];
-        for d in group {
-            let (mine, tail) = rest.split_at_mut(d.count);
-            slices.push((mine, *d));
-            rest = tail;
-        }
-        let subs: Vec<BuildNode> = slices
-            .into_par_iter()
-            .map(|(refs, d)| build_node(refs, d.start, d.ext, d.depth, shape))
-            .collect();
+        let subs = build_batch(&mut refs[first..], group, shape);
         // The last subtree first, each in its own share of the arrays' new elements.
         let (node_at, leaf_at) = (nodes.len(), leaves.len());
         let (inner, blocks) = subs
@@ -346,6 +339,33 @@ fn build_deferred<P: Primitives>(
     };
     flatten(top, out, &refs, prims, &children);
     Ok((nodes, leaves))
+}
+
+/// Where the batch ending the deferred subtrees `deferred` begins: the last of them, up to
+/// `limit` references (at least one subtree).
+fn batch_start(deferred: &[Deferred], limit: usize) -> usize {
+    let mut begin = deferred.len() - 1;
+    let mut size = deferred[begin].count;
+    while begin > 0 && size + deferred[begin - 1].count <= limit {
+        begin -= 1;
+        size += deferred[begin].count;
+    }
+    begin
+}
+
+/// The deferred subtrees `group`, whose references `refs` begin with, built on all threads.
+fn build_batch(refs: &mut [PrimRef], group: &[Deferred], shape: LeafShape) -> Vec<BuildNode> {
+    let mut slices = Vec::with_capacity(group.len());
+    let mut rest = refs;
+    for d in group {
+        let (mine, tail) = rest.split_at_mut(d.count);
+        slices.push((mine, *d));
+        rest = tail;
+    }
+    slices
+        .into_par_iter()
+        .map(|(refs, d)| build_node(refs, d.start, d.ext, d.depth, shape))
+        .collect()
 }
 
 /// A deferred subtree `sub` laid out into its share `out`; its parent's reference to it.
