@@ -8,7 +8,7 @@
 
 use super::differentials::{reflected, refracted};
 use super::film::AovSample;
-use super::secondary_batch::{Branch, SecondaryBatch};
+use super::secondary_batch::{Branch, SecondaryBatch, Spawned};
 use super::shadow_batch::ShadowBatch;
 use super::stats::RayCounts;
 use super::surface::SurfacePoint;
@@ -219,14 +219,14 @@ impl<'a> Whitted<'a> {
                         .map(|(d, c)| refracted(ray, d, c, s.ns, [c.dndx, c.dndy], s.p, t, eta));
                     let dt = dt.filter(Differential::is_finite);
                     let ray = Ray::new(origin, t);
-                    match secondary {
-                        Secondary::Trace => {
-                            out.refracted = kt * self.radiance(&ray, dt.as_ref(), depth + 1, weight * kt, counts)
-                        }
-                        Secondary::Defer(batch, sample) => {
-                            batch.defer(*sample, Branch::Refracted, ray, dt, depth + 1, weight * kt, kt)
-                        }
-                    }
+                    let spawned = Spawned {
+                        ray,
+                        d: dt,
+                        depth: depth + 1,
+                        weight: weight * kt,
+                        share: kt,
+                    };
+                    out.refracted = self.follow(spawned, Branch::Refracted, secondary, counts);
                 }
                 // Total internal reflection: the transmitted share goes to the reflected ray.
                 _ => kr += kt,
@@ -245,16 +245,31 @@ impl<'a> Whitted<'a> {
                 .map(|(d, c)| reflected(ray, d, c, n, dn.unwrap_or_default(), s.p, r));
             let dr = dr.filter(Differential::is_finite);
             let ray = Ray::new(origin, r);
-            match secondary {
-                Secondary::Trace => {
-                    out.reflected = kr * self.radiance(&ray, dr.as_ref(), depth + 1, weight * kr, counts)
-                }
-                Secondary::Defer(batch, sample) => {
-                    batch.defer(*sample, Branch::Reflected, ray, dr, depth + 1, weight * kr, kr)
-                }
-            }
+            let spawned = Spawned {
+                ray,
+                d: dr,
+                depth: depth + 1,
+                weight: weight * kr,
+                share: kr,
+            };
+            out.reflected = self.follow(spawned, Branch::Reflected, secondary, counts);
         }
         out
+    }
+
+    /// `spawned`'s share of radiance, traced now; or deferred to the batch (zero until it is
+    /// traced there).
+    fn follow(&self, spawned: Spawned, branch: Branch, secondary: &mut Secondary, counts: &mut RayCounts) -> Vec3 {
+        match secondary {
+            Secondary::Trace => {
+                let s = &spawned;
+                s.share * self.radiance(&s.ray, s.d.as_ref(), s.depth, s.weight, counts)
+            }
+            Secondary::Defer(batch, sample) => {
+                batch.defer(*sample, branch, spawned);
+                Vec3::ZERO
+            }
+        }
     }
 
     /// The local model's light terms, with shadows (the terms of lights on the viewer's side

@@ -32,6 +32,16 @@ pub enum Branch {
     Reflected,
 }
 
+/// A reflected or refracted ray and what tracing it takes: its differential, depth and weight,
+/// and its share (`kr` or `kt`) of the radiance it brings back.
+pub struct Spawned {
+    pub ray: Ray,
+    pub d: Option<Differential>,
+    pub depth: u32,
+    pub weight: Vec3,
+    pub share: Vec3,
+}
+
 /// A deferred ray: whose it is, what its radiance is weighted by, and what shading it needs.
 struct Deferred {
     sample: u32,
@@ -59,18 +69,15 @@ impl SecondaryBatch {
         self.rays.clear();
     }
 
-    /// Defers `ray` (at `depth`, with differential `d`) of `sample`'s `branch`.
-    #[allow(clippy::too_many_arguments)] // what `Whitted::radiance` takes, and where it goes
-    pub fn defer(
-        &mut self,
-        sample: usize,
-        branch: Branch,
-        ray: Ray,
-        d: Option<Differential>,
-        depth: u32,
-        weight: Vec3,
-        share: Vec3,
-    ) {
+    /// Defers `spawned`, `sample`'s `branch`.
+    pub fn defer(&mut self, sample: usize, branch: Branch, spawned: Spawned) {
+        let Spawned {
+            ray,
+            d,
+            depth,
+            weight,
+            share,
+        } = spawned;
         self.deferred.push(Deferred {
             sample: sample as u32,
             branch,

@@ -3,7 +3,8 @@
 
 use glam::Vec3;
 use std::path::PathBuf;
-use whitted::geometry::Ray;
+use whitted::accel::{Accel, Backend};
+use whitted::geometry::{Hit, Ray};
 use whitted::scene::Scene;
 
 pub fn repo() -> PathBuf {
@@ -24,6 +25,50 @@ pub fn scene_files() -> Vec<PathBuf> {
 
 pub fn load(path: &std::path::Path) -> Scene {
     Scene::load(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The backends this build has.
+pub fn backends() -> Vec<Backend> {
+    let mut v = vec![Backend::Native];
+    if cfg!(feature = "embree") {
+        v.push(Backend::Embree);
+    }
+    v
+}
+
+/// A backend whose shadow rays are traced one by one (the trait's own `occluded_coherent`), and
+/// its other rays too unless `primary_packets`; its other queries are the backend's.
+pub struct OneByOne<'a> {
+    pub inner: &'a dyn Accel,
+    pub primary_packets: bool,
+}
+
+impl Accel for OneByOne<'_> {
+    fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        self.inner.intersect(ray, t_min, t_max)
+    }
+    fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+        self.inner.occluded(ray, t_min, t_max)
+    }
+    fn intersect_coherent(&self, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
+        if self.primary_packets {
+            self.inner.intersect_coherent(rays, out)
+        } else {
+            out.extend(rays.iter().map(|r| self.inner.intersect(r, 0.0, f32::INFINITY)));
+        }
+    }
+    fn backend(&self) -> Backend {
+        self.inner.backend()
+    }
+    fn memory_bytes(&self) -> usize {
+        self.inner.memory_bytes()
+    }
+    fn prepare_thread(&self) {
+        self.inner.prepare_thread()
+    }
+    fn take_fault(&self) -> Option<String> {
+        self.inner.take_fault()
+    }
 }
 
 /// The crate's generator (`util::random::SplitMix64`) with what the tests ask of it.

@@ -7,46 +7,11 @@
 
 use crate::common;
 
-use common::{load, scene_files};
+use common::{backends, load, scene_files, OneByOne};
 use glam::Vec3;
-use whitted::accel::{self, Accel, Backend};
-use whitted::geometry::{Hit, Ray};
+use whitted::accel::{self, Backend};
+use whitted::geometry::Ray;
 use whitted::render::{render, RayCounts, RenderOptions, Secondary, SecondaryBatch, Shadows, Whitted};
-
-/// A backend that answers every query one ray at a time, packets of rays included.
-struct Singles<'a>(&'a dyn Accel);
-
-impl Accel for Singles<'_> {
-    fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
-        self.0.intersect(ray, t_min, t_max)
-    }
-    fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
-        self.0.occluded(ray, t_min, t_max)
-    }
-    fn intersect_coherent(&self, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
-        out.extend(rays.iter().map(|r| self.0.intersect(r, 0.0, f32::INFINITY)));
-    }
-    fn backend(&self) -> Backend {
-        self.0.backend()
-    }
-    fn memory_bytes(&self) -> usize {
-        self.0.memory_bytes()
-    }
-    fn prepare_thread(&self) {
-        self.0.prepare_thread()
-    }
-    fn take_fault(&self) -> Option<String> {
-        self.0.take_fault()
-    }
-}
-
-fn backends() -> Vec<Backend> {
-    let mut v = vec![Backend::Native];
-    if cfg!(feature = "embree") {
-        v.push(Backend::Embree);
-    }
-    v
-}
 
 /// Whether a difference between packets and single rays must fail the test.
 fn exact(backend: Backend) -> bool {
@@ -109,7 +74,15 @@ fn renders_with_secondary_packets_are_the_pictures_of_single_rays() {
             let a = accel::build(&scene, backend).unwrap();
             let opts = RenderOptions::default();
             let (packets, stats) = render(&scene, a.as_ref(), &opts).unwrap();
-            let (single, single_stats) = render(&scene, &Singles(a.as_ref()), &opts).unwrap();
+            let (single, single_stats) = render(
+                &scene,
+                &OneByOne {
+                    inner: a.as_ref(),
+                    primary_packets: false,
+                },
+                &opts,
+            )
+            .unwrap();
             assert_eq!(stats.rays, single_stats.rays, "{} {backend:?}", path.display());
             let colors = |f: &whitted::render::Film| f.colors();
             let (p, s) = (colors(&packets), colors(&single));

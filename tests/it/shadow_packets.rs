@@ -4,47 +4,11 @@
 
 use crate::common;
 
-use common::{load, scene_files};
-use whitted::accel::{self, Accel, Backend};
-use whitted::geometry::{Hit, Ray};
+use common::{backends, load, scene_files, OneByOne};
+use whitted::accel::{self, Accel};
+use whitted::geometry::Ray;
 use whitted::render::{render, RenderOptions, Whitted};
 use whitted::scene::Scene;
-
-/// A backend with its shadow rays traced one by one (the trait's own `occluded_coherent`); its
-/// other queries are the backend's, packets of primary rays included.
-struct OneByOne<'a>(&'a dyn Accel);
-
-impl Accel for OneByOne<'_> {
-    fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
-        self.0.intersect(ray, t_min, t_max)
-    }
-    fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
-        self.0.occluded(ray, t_min, t_max)
-    }
-    fn intersect_coherent(&self, rays: &[Ray], out: &mut Vec<Option<Hit>>) {
-        self.0.intersect_coherent(rays, out)
-    }
-    fn backend(&self) -> Backend {
-        self.0.backend()
-    }
-    fn memory_bytes(&self) -> usize {
-        self.0.memory_bytes()
-    }
-    fn prepare_thread(&self) {
-        self.0.prepare_thread()
-    }
-    fn take_fault(&self) -> Option<String> {
-        self.0.take_fault()
-    }
-}
-
-fn backends() -> Vec<Backend> {
-    let mut v = vec![Backend::Native];
-    if cfg!(feature = "embree") {
-        v.push(Backend::Embree);
-    }
-    v
-}
 
 /// The shadow rays of a scene's primary hits towards each of its lights, as the integrator
 /// makes them (in rows, one light after another), with how far each may go.
@@ -105,7 +69,15 @@ fn renders_with_shadow_packets_are_the_pictures_of_single_shadow_rays() {
             let a = accel::build(&scene, backend).unwrap();
             let opts = RenderOptions::default();
             let (packets, stats) = render(&scene, a.as_ref(), &opts).unwrap();
-            let (single, single_stats) = render(&scene, &OneByOne(a.as_ref()), &opts).unwrap();
+            let (single, single_stats) = render(
+                &scene,
+                &OneByOne {
+                    inner: a.as_ref(),
+                    primary_packets: true,
+                },
+                &opts,
+            )
+            .unwrap();
             assert_eq!(stats.rays, single_stats.rays, "{} {backend:?}", path.display());
             let bits = |f: &whitted::render::Film| {
                 f.colors()
