@@ -27,9 +27,6 @@ pub struct PageBuffer<T: Pod> {
     storage: Storage<T>,
     /// Elements in use (of a mapping's capacity; a heap vector keeps its own length).
     len: usize,
-    /// The most elements a mapping has had in use: the room past them is still the mapping's
-    /// zero pages, never touched.
-    used: usize,
     _marker: PhantomData<T>,
 }
 
@@ -61,7 +58,6 @@ impl<T: Pod> PageBuffer<T> {
         PageBuffer {
             storage,
             len,
-            used: len,
             _marker: PhantomData,
         }
     }
@@ -73,7 +69,6 @@ impl<T: Pod> PageBuffer<T> {
         Some(PageBuffer {
             storage: Storage::Mapped(Self::map(bytes.max(1))?),
             len,
-            used: len,
             _marker: PhantomData,
         })
     }
@@ -93,16 +88,16 @@ impl<T: Pod> PageBuffer<T> {
     /// Elements that fit before a push has to move them.
     pub fn capacity(&self) -> usize {
         match &self.storage {
-            Storage::Mapped(m) => m.len() / size_of::<T>(),
+            Storage::Mapped(map) => map.len() / size_of::<T>(),
             Storage::Heap(v) => v.capacity(),
         }
     }
 
-    /// Bytes held: the heap allocation, or the pages of the mapping ever used (the room past
-    /// them is only address space).
+    /// Bytes held: the heap allocation, or the mapping's pages up to its length (the room past
+    /// them is only address space until used).
     pub fn memory_bytes(&self) -> usize {
         match &self.storage {
-            Storage::Mapped(m) => (self.used * size_of::<T>()).next_multiple_of(4096).min(m.len()),
+            Storage::Mapped(map) => (self.len * size_of::<T>()).next_multiple_of(4096).min(map.len()),
             Storage::Heap(v) => v.capacity() * size_of::<T>(),
         }
     }
@@ -135,30 +130,25 @@ impl<T: Pod> PageBuffer<T> {
         }
         match &mut self.storage {
             Storage::Heap(v) => v.push(value),
-            Storage::Mapped(m) => {
-                bytemuck::cast_slice_mut(&mut m[..(self.len + 1) * size_of::<T>()])[self.len] = value;
+            Storage::Mapped(map) => {
+                bytemuck::cast_slice_mut(&mut map[..(self.len + 1) * size_of::<T>()])[self.len] = value;
             }
         }
         self.len += 1;
-        self.used = self.used.max(self.len);
     }
 
-    /// Lengthens the array to `len` zeroed elements (no effect if it is longer), moving them
-    /// when there is no room. Room never used is left untouched: it reads as zeros already.
-    pub fn grow_zeroed(&mut self, len: usize) {
+    /// Lengthens the array to `len` elements (no effect if it is longer), moving them when there
+    /// is no room, for the caller to write. The new elements are zeros, or in a mapping the values
+    /// they held if it was longer before a truncation; room never used is not touched.
+    pub fn grow(&mut self, len: usize) {
         if len <= self.len {
             return;
         }
         self.reserve_exact(len - self.len);
-        match &mut self.storage {
-            Storage::Heap(v) => v.resize(len, T::zeroed()),
-            Storage::Mapped(m) => {
-                let stale = self.len..len.min(self.used);
-                bytemuck::cast_slice_mut::<u8, T>(&mut m[..len * size_of::<T>()])[stale].fill(T::zeroed());
-            }
+        if let Storage::Heap(v) = &mut self.storage {
+            v.resize(len, T::zeroed());
         }
         self.len = len;
-        self.used = self.used.max(len);
     }
 
     /// Makes room for at least `additional` more elements (exactly that many when the
@@ -184,7 +174,7 @@ impl<T: Pod> PageBuffer<T> {
     pub fn shrink_to_fit(&mut self) {
         match &mut self.storage {
             Storage::Heap(v) => v.shrink_to_fit(),
-            Storage::Mapped(m) if m.len() - self.len * size_of::<T>() > 4096 => *self = self.copy_with_room(0),
+            Storage::Mapped(map) if map.len() - self.len * size_of::<T>() > 4096 => *self = self.copy_with_room(0),
             Storage::Mapped(_) => {}
         }
     }
@@ -201,7 +191,7 @@ impl<T: Pod> std::ops::Deref for PageBuffer<T> {
     #[inline(always)]
     fn deref(&self) -> &[T] {
         match &self.storage {
-            Storage::Mapped(m) => bytemuck::cast_slice(&m[..self.len * size_of::<T>()]),
+            Storage::Mapped(map) => bytemuck::cast_slice(&map[..self.len * size_of::<T>()]),
             Storage::Heap(v) => v,
         }
     }
@@ -211,7 +201,7 @@ impl<T: Pod> std::ops::DerefMut for PageBuffer<T> {
     #[inline(always)]
     fn deref_mut(&mut self) -> &mut [T] {
         match &mut self.storage {
-            Storage::Mapped(m) => bytemuck::cast_slice_mut(&mut m[..self.len * size_of::<T>()]),
+            Storage::Mapped(map) => bytemuck::cast_slice_mut(&mut map[..self.len * size_of::<T>()]),
             Storage::Heap(v) => v,
         }
     }
@@ -254,7 +244,6 @@ impl<T: Pod> From<Vec<T>> for PageBuffer<T> {
     fn from(v: Vec<T>) -> Self {
         PageBuffer {
             len: v.len(),
-            used: v.len(),
             storage: Storage::Heap(v),
             _marker: PhantomData,
         }
@@ -310,25 +299,23 @@ mod tests {
         assert!(large.memory_bytes() >= (1 << 17) * 16);
     }
 
-    /// Grown arrays read zeros where elements were before a truncation too, room mapped with a
-    /// reservation counts as memory only once used, and growing past the room moves the
-    /// elements.
+    /// Room mapped with a reservation counts as memory only once in use, grown arrays read zeros
+    /// where nothing was written, and growing past the room moves the elements.
     #[test]
     fn grown_arrays_are_zeroed_and_room_costs_only_address_space() {
         let mut a = PageBuffer::<u64>::mapped_with_room(10, 1 << 20).unwrap();
         assert_eq!(a.memory_bytes(), 4096);
         a.iter_mut().for_each(|x| *x = 7);
-        a.truncate(4);
-        a.grow_zeroed(1 << 19);
-        assert_eq!(&a[..6], &[7, 7, 7, 7, 0, 0]);
-        assert!(a[6..].iter().all(|&x| x == 0));
+        a.grow(1 << 19);
+        assert_eq!(&a[8..12], &[7, 7, 0, 0]);
+        assert!(a[10..].iter().all(|&x| x == 0));
         assert_eq!(a.memory_bytes(), 8 << 19);
         a[100] = 5;
-        a.grow_zeroed(3 << 20);
+        a.grow(3 << 20);
         assert_eq!((a.len(), a[100], a[99]), (3 << 20, 5, 0));
         assert!(a[1 << 19..].iter().all(|&x| x == 0));
         let mut heap = PageBuffer::<u64>::zeroed(3);
-        heap.grow_zeroed(5);
+        heap.grow(5);
         assert_eq!(&heap[..], &[0; 5]);
     }
 

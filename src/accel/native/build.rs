@@ -283,8 +283,12 @@ fn build_deferred<P: Primitives>(
     collect_deferred(top, &mut deferred);
     let n = refs.len();
     let top_inner = top.counts().0;
-    let mut nodes = PageBuffer::mapped_with_room(top_inner, n / 8).unwrap_or_else(|| PageBuffer::zeroed(top_inner));
-    let mut leaves = PageBuffer::mapped_with_room(0, n / 2).unwrap_or_else(|| PageBuffer::zeroed(0));
+    // Room for blocks half full (a block of one primitive is always full) and a node to every
+    // four blocks (the trees measured have one to six or seven).
+    let block_room = (2 * n / P::LEAF_SIZE).min(n);
+    let mut nodes =
+        PageBuffer::mapped_with_room(top_inner, block_room / 4).unwrap_or_else(|| PageBuffer::zeroed(top_inner));
+    let mut leaves = PageBuffer::mapped_with_room(0, block_room).unwrap_or_else(|| PageBuffer::zeroed(0));
     let shape = LeafShape { defer: 0, ..shape };
     let mut children = Vec::with_capacity(deferred.len());
     let mut end = deferred.len();
@@ -299,8 +303,8 @@ fn build_deferred<P: Primitives>(
             .iter()
             .fold((0, 0), |(i, b), s| (i + s.counts().0, b + s.counts().1));
         fits(node_at + inner, leaf_at + blocks, n)?;
-        nodes.grow_zeroed(node_at + inner);
-        leaves.grow_zeroed(leaf_at + blocks);
+        nodes.grow(node_at + inner);
+        leaves.grow(leaf_at + blocks);
         let mut jobs = Vec::with_capacity(subs.len());
         let (mut node_rest, mut leaf_rest) = (&mut nodes[node_at..], &mut leaves[leaf_at..]);
         let (mut node_base, mut leaf_base) = (node_at, leaf_at);
