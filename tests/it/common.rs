@@ -2,9 +2,10 @@
 #![allow(dead_code)]
 
 use glam::Vec3;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use whitted::accel::{Accel, Backend};
 use whitted::geometry::{Hit, Ray};
+use whitted::render::{render, Film, RenderOptions, RenderStats};
 use whitted::scene::Scene;
 
 pub fn repo() -> PathBuf {
@@ -68,6 +69,31 @@ impl Accel for OneByOne<'_> {
     }
     fn take_fault(&self) -> Option<String> {
         self.inner.take_fault()
+    }
+}
+
+/// Renders every scene at 96x72 with each backend, once as the renderer traces (packets) and
+/// once through [`OneByOne`] (`primary_packets` as given), checks that both traced the same
+/// rays, and hands `check` the scene, the backend, the structure, both films and the stats.
+pub fn packet_and_single_renders(
+    primary_packets: bool,
+    mut check: impl FnMut(&Path, &Scene, &dyn Accel, &Film, &Film, &RenderStats),
+) {
+    for path in scene_files() {
+        let mut scene = load(&path);
+        (scene.settings.width, scene.settings.height) = (96, 72);
+        for backend in backends() {
+            let a = whitted::accel::build(&scene, backend).unwrap();
+            let opts = RenderOptions::default();
+            let (packets, stats) = render(&scene, a.as_ref(), &opts).unwrap();
+            let one_by_one = OneByOne {
+                inner: a.as_ref(),
+                primary_packets,
+            };
+            let (single, single_stats) = render(&scene, &one_by_one, &opts).unwrap();
+            assert_eq!(stats.rays, single_stats.rays, "{} {backend:?}", path.display());
+            check(&path, &scene, a.as_ref(), &packets, &single, &stats);
+        }
     }
 }
 

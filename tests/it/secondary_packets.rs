@@ -7,11 +7,11 @@
 
 use crate::common;
 
-use common::{backends, load, scene_files, OneByOne};
+use common::{backends, load, packet_and_single_renders, scene_files};
 use glam::Vec3;
 use whitted::accel::{self, Backend};
 use whitted::geometry::Ray;
-use whitted::render::{render, RayCounts, RenderOptions, Secondary, SecondaryBatch, Shadows, Whitted};
+use whitted::render::{RayCounts, Secondary, SecondaryBatch, Shadows, Whitted};
 
 /// Whether a difference between packets and single rays must fail the test.
 fn exact(backend: Backend) -> bool {
@@ -67,47 +67,30 @@ fn deferred_secondary_rays_bring_what_rays_traced_at_once_bring() {
 #[test]
 fn renders_with_secondary_packets_are_the_pictures_of_single_rays() {
     let mut spawned = 0;
-    for path in scene_files() {
-        let mut scene = load(&path);
-        (scene.settings.width, scene.settings.height) = (96, 72);
-        for backend in backends() {
-            let a = accel::build(&scene, backend).unwrap();
-            let opts = RenderOptions::default();
-            let (packets, stats) = render(&scene, a.as_ref(), &opts).unwrap();
-            let (single, single_stats) = render(
-                &scene,
-                &OneByOne {
-                    inner: a.as_ref(),
-                    primary_packets: false,
-                },
-                &opts,
-            )
-            .unwrap();
-            assert_eq!(stats.rays, single_stats.rays, "{} {backend:?}", path.display());
-            let colors = |f: &whitted::render::Film| f.colors();
-            let (p, s) = (colors(&packets), colors(&single));
-            let differ = p.iter().zip(&s).filter(|(a, b)| bits(**a) != bits(**b)).count();
-            let worst = p
-                .iter()
-                .zip(&s)
-                .map(|(a, b)| (*a - *b).abs().max_element())
-                .fold(0.0, f32::max);
-            println!(
-                "{} {backend:?}: {differ} pixels differ, by at most {worst}",
+    packet_and_single_renders(false, |path, _, a, packets, single, stats| {
+        let backend = a.backend();
+        let (p, s) = (packets.colors(), single.colors());
+        let differ = p.iter().zip(&s).filter(|(a, b)| bits(**a) != bits(**b)).count();
+        let worst = p
+            .iter()
+            .zip(&s)
+            .map(|(a, b)| (*a - *b).abs().max_element())
+            .fold(0.0, f32::max);
+        println!(
+            "{} {backend:?}: {differ} pixels differ, by at most {worst}",
+            path.display()
+        );
+        if exact(backend) {
+            assert_eq!(differ, 0, "{} {backend:?}: the pictures differ", path.display());
+        } else {
+            assert!(
+                differ * 100 <= p.len(),
+                "{} {backend:?}: {differ} pixels differ",
                 path.display()
             );
-            if exact(backend) {
-                assert_eq!(differ, 0, "{} {backend:?}: the pictures differ", path.display());
-            } else {
-                assert!(
-                    differ * 100 <= p.len(),
-                    "{} {backend:?}: {differ} pixels differ",
-                    path.display()
-                );
-            }
-            spawned += (stats.rays.reflection + stats.rays.refraction > 0) as usize;
         }
-    }
+        spawned += (stats.rays.reflection + stats.rays.refraction > 0) as usize;
+    });
     assert!(
         spawned >= 4,
         "only {spawned} renders traced reflected or refracted rays"

@@ -4,10 +4,10 @@
 
 use crate::common;
 
-use common::{backends, load, scene_files, OneByOne};
+use common::{backends, load, packet_and_single_renders, scene_files};
 use whitted::accel::{self, Accel};
 use whitted::geometry::Ray;
-use whitted::render::{render, RenderOptions, Whitted};
+use whitted::render::Whitted;
 use whitted::scene::Scene;
 
 /// The shadow rays of a scene's primary hits towards each of its lights, as the integrator
@@ -62,38 +62,22 @@ fn shadow_packets_answer_as_single_shadow_rays_on_every_scene() {
 #[test]
 fn renders_with_shadow_packets_are_the_pictures_of_single_shadow_rays() {
     let (mut shadowed, mut deferred) = (0, 0);
-    for path in scene_files() {
-        let mut scene = load(&path);
-        (scene.settings.width, scene.settings.height) = (96, 72);
-        for backend in backends() {
-            let a = accel::build(&scene, backend).unwrap();
-            let opts = RenderOptions::default();
-            let (packets, stats) = render(&scene, a.as_ref(), &opts).unwrap();
-            let (single, single_stats) = render(
-                &scene,
-                &OneByOne {
-                    inner: a.as_ref(),
-                    primary_packets: true,
-                },
-                &opts,
-            )
-            .unwrap();
-            assert_eq!(stats.rays, single_stats.rays, "{} {backend:?}", path.display());
-            let bits = |f: &whitted::render::Film| {
-                f.colors()
-                    .iter()
-                    .flat_map(|c| c.to_array().map(f32::to_bits))
-                    .collect::<Vec<_>>()
-            };
-            assert!(
-                bits(&packets) == bits(&single),
-                "{} {backend:?}: the pictures differ",
-                path.display()
-            );
-            shadowed += (stats.rays.shadow > 0) as usize;
-            deferred += Whitted::new(&scene, a.as_ref()).shadows_ahead() as usize;
-        }
-    }
+    packet_and_single_renders(true, |path, scene, a, packets, single, stats| {
+        let bits = |f: &whitted::render::Film| {
+            f.colors()
+                .iter()
+                .flat_map(|c| c.to_array().map(f32::to_bits))
+                .collect::<Vec<_>>()
+        };
+        let backend = a.backend();
+        assert!(
+            bits(packets) == bits(single),
+            "{} {backend:?}: the pictures differ",
+            path.display()
+        );
+        shadowed += (stats.rays.shadow > 0) as usize;
+        deferred += Whitted::new(scene, a).shadows_ahead() as usize;
+    });
     assert!(shadowed >= 4, "only {shadowed} renders traced shadow rays");
     assert!(deferred >= 4, "only {deferred} renders traced shadow packets");
 }
